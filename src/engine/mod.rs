@@ -1,0 +1,176 @@
+//! Discrete-event core: integer time and the future-event set (DESIGN §2).
+//!
+//! Owns simulated time and event ordering. It knows nothing about vehicles, packets or files:
+//! events are a type parameter, so the same scheduler serves the simulation and the benches.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Simulated time in integer nanoseconds. No float time is ever compared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, serde::Serialize)]
+pub struct SimTime(pub u64);
+
+impl SimTime {
+    pub const ZERO: SimTime = SimTime(0);
+    pub const NANOS_PER_SEC: u64 = 1_000_000_000;
+
+    /// Rounds to the nearest nanosecond; negative or non-finite inputs clamp to zero
+    /// (validated configs never pass those).
+    pub fn from_secs_f64(s: f64) -> SimTime {
+        if s.is_finite() && s > 0.0 {
+            SimTime((s * Self::NANOS_PER_SEC as f64).round() as u64)
+        } else {
+            SimTime::ZERO
+        }
+    }
+
+    pub fn as_secs_f64(self) -> f64 {
+        self.0 as f64 / Self::NANOS_PER_SEC as f64
+    }
+
+    pub fn saturating_sub(self, other: SimTime) -> SimTime {
+        SimTime(self.0.saturating_sub(other.0))
+    }
+}
+
+impl std::ops::Add for SimTime {
+    type Output = SimTime;
+    fn add(self, rhs: SimTime) -> SimTime {
+        SimTime(self.0.saturating_add(rhs.0))
+    }
+}
+
+/// One pending event. Ordered by `(time, seq)` only; the payload never takes part.
+struct Entry<E> {
+    time: SimTime,
+    seq: u64,
+    event: E,
+}
+
+impl<E> PartialEq for Entry<E> {
+    fn eq(&self, other: &Self) -> bool {
+        self.time == other.time && self.seq == other.seq
+    }
+}
+impl<E> Eq for Entry<E> {}
+impl<E> PartialOrd for Entry<E> {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl<E> Ord for Entry<E> {
+    // Reversed so that `BinaryHeap` (a max-heap) pops the earliest `(time, seq)` first.
+    fn cmp(&self, other: &Self) -> Ordering {
+        (other.time, other.seq).cmp(&(self.time, self.seq))
+    }
+}
+
+/// Future-event set: a binary heap keyed by `(time, seq)`. `seq` is a global insertion
+/// counter, so events scheduled for the same instant run in scheduling order (FIFO).
+pub struct Scheduler<E> {
+    heap: BinaryHeap<Entry<E>>,
+    seq: u64,
+    now: SimTime,
+    processed: u64,
+}
+
+impl<E> Default for Scheduler<E> {
+    fn default() -> Self {
+        Self::with_capacity(0)
+    }
+}
+
+impl<E> Scheduler<E> {
+    pub fn with_capacity(capacity: usize) -> Self {
+        Scheduler {
+            heap: BinaryHeap::with_capacity(capacity),
+            seq: 0,
+            now: SimTime::ZERO,
+            processed: 0,
+        }
+    }
+
+    /// Current simulated time: the time of the last event popped.
+    pub fn now(&self) -> SimTime {
+        self.now
+    }
+
+    /// Number of events popped so far.
+    pub fn processed(&self) -> u64 {
+        self.processed
+    }
+
+    pub fn pending(&self) -> usize {
+        self.heap.len()
+    }
+
+    /// Schedules `event` at `time`. A time in the past is moved to `now`, so time never
+    /// decreases (handlers only schedule forward; this keeps the invariant unconditional).
+    pub fn schedule(&mut self, time: SimTime, event: E) {
+        let time = time.max(self.now);
+        self.heap.push(Entry {
+            time,
+            seq: self.seq,
+            event,
+        });
+        self.seq += 1;
+    }
+
+    /// Schedules `event` `delay` after now.
+    pub fn schedule_in(&mut self, delay: SimTime, event: E) {
+        self.schedule(self.now + delay, event);
+    }
+
+    /// Pops the earliest event and advances the clock to it.
+    pub fn pop(&mut self) -> Option<(SimTime, E)> {
+        let entry = self.heap.pop()?;
+        self.now = entry.time;
+        self.processed += 1;
+        Some((entry.time, entry.event))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn simtime_round_trips_seconds() {
+        assert_eq!(SimTime::from_secs_f64(1.5), SimTime(1_500_000_000));
+        assert_eq!(SimTime::from_secs_f64(-3.0), SimTime::ZERO);
+        assert_eq!(SimTime(250_000_000).as_secs_f64(), 0.25);
+    }
+
+    proptest! {
+        // Invariants of DESIGN §2: time never decreases and equal times pop in FIFO order.
+        #[test]
+        fn pops_in_time_then_fifo_order(times in proptest::collection::vec(0u64..20, 1..200)) {
+            let mut s = Scheduler::default();
+            for (i, t) in times.iter().enumerate() {
+                s.schedule(SimTime(*t), i);
+            }
+            let mut last: Option<(SimTime, usize)> = None;
+            while let Some((t, i)) = s.pop() {
+                prop_assert_eq!(t, SimTime(times[i]));
+                if let Some((lt, li)) = last {
+                    prop_assert!(t >= lt);
+                    if t == lt {
+                        prop_assert!(i > li, "same-time events must keep scheduling order");
+                    }
+                }
+                last = Some((t, i));
+            }
+            prop_assert_eq!(s.processed(), times.len() as u64);
+        }
+    }
+
+    #[test]
+    fn past_events_run_now_not_before() {
+        let mut s = Scheduler::default();
+        s.schedule(SimTime(10), 'a');
+        assert_eq!(s.pop(), Some((SimTime(10), 'a')));
+        s.schedule(SimTime(5), 'b');
+        assert_eq!(s.pop(), Some((SimTime(10), 'b')));
+    }
+}

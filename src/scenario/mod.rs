@@ -1,0 +1,370 @@
+//! Scenario files (DESIGN §8): TOML, with included topology and channel files, validated into
+//! a unit-carrying [`Scenario`]. Nothing downstream validates again.
+//!
+//! Owns reading and checking configuration; it builds no world and runs nothing.
+
+mod source;
+
+use std::path::Path;
+
+use nalgebra::Vector2;
+use serde::Serialize;
+
+pub use source::{Config, ConfigError, Range, SourceFile};
+
+use crate::acoustic::{Channel, LinkModel};
+use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
+use crate::topology::{Design, Generator, Policy};
+use crate::vehicle::{Hull, Model};
+
+/// One agent's initial condition and place in the formation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AgentSpec {
+    pub name: String,
+    pub start: [f64; 2],
+    pub heading_rad: f64,
+    /// δ_k: desired position relative to the leader's reference (0 for the leader).
+    pub offset: [f64; 2],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LeaderSpec {
+    pub reference: Reference,
+    pub gains: LeaderGains,
+    pub control_period_s: f64,
+    /// A virtual leader moves exactly along its reference and is no body to collide with.
+    pub is_virtual: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Beacon {
+    pub period_s: f64,
+    /// Each interval is `period_s` plus a uniform draw in ±`jitter_s`.
+    pub jitter_s: f64,
+    pub bits: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimator {
+    /// i0 of Eq. 16.
+    pub gain: f64,
+    /// Standard deviation of each axis of a measured relative position, m.
+    pub noise_m: f64,
+    /// Standard deviation of each axis of the initial position fix, m.
+    pub initial_error_m: f64,
+    /// Extrapolate held data by velocity × age (DESIGN §4); false is the naive hold.
+    pub time_align: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Controller {
+    pub gains: FormationGains,
+    pub avoidance: Avoidance,
+    pub avoidance_input: AvoidanceInput,
+    /// Optional periodic update besides the update on every packet arrival (0 = none).
+    pub period_s: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MetricsSpec {
+    /// `settle_time_s` is when the formation error last rises above this.
+    pub settle_threshold_m: f64,
+    /// Two bodies closer than this are in collision.
+    pub collision_distance_m: f64,
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scenario {
+    pub name: String,
+    pub seed: u64,
+    pub duration_s: f64,
+    pub physics_dt_s: f64,
+    pub sample_period_s: f64,
+    pub vehicle: Model,
+    /// Agent 0 is the leader, 1..N the followers.
+    pub agents: Vec<AgentSpec>,
+    pub leader: LeaderSpec,
+    pub topology_name: String,
+    pub design: Design,
+    pub policy: Policy,
+    pub channel_name: String,
+    pub channel: Channel,
+    pub beacon: Beacon,
+    pub estimator: Estimator,
+    pub controller: Controller,
+    pub metrics: MetricsSpec,
+}
+
+impl Scenario {
+    pub fn offset(&self, k: usize) -> Vector2<f64> {
+        Vector2::from(self.agents[k].offset)
+    }
+
+    /// SHA-256 of the resolved configuration (as canonical JSON), for the manifest.
+    pub fn config_hash(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let json = serde_json::to_string(self).expect("a scenario always serializes");
+        let digest = Sha256::digest(json.as_bytes());
+        digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+const COORD: Range = Range::closed(-1e7, 1e7);
+const MAX_AGENTS: usize = 100_000;
+
+/// Loads and validates a scenario file with `--set key=value` overrides.
+pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ConfigError> {
+    let main = SourceFile::load(path)?;
+    let mut cfg = Config::new(main, overrides)?;
+    for section in ["topology", "channel"] {
+        let key = format!("{section}.file");
+        if cfg.has(&key) {
+            let rel = cfg.string(&key, None)?;
+            let file = SourceFile::load(&cfg.relative_path(&rel))?;
+            cfg.include(section, file);
+        }
+    }
+    let scenario = read(&mut cfg)?;
+    cfg.finish()?;
+    Ok(scenario)
+}
+
+fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
+    let name = cfg.string("name", None)?;
+    let seed = cfg.u64("seed", Some(1), u64::MAX)?;
+    let duration_s = cfg.f64("duration_s", None, Range::positive(1e7))?;
+    let physics_dt_s = cfg.f64("physics.dt_s", Some(0.05), Range::positive(1.0))?;
+    let sample_period_s = cfg.f64("output.sample_period_s", Some(1.0), Range::positive(1e6))?;
+    let vehicle = read_vehicle(cfg)?;
+    let (leader_agent, leader) = read_leader(cfg)?;
+    let mut agents = vec![leader_agent];
+    agents.extend(read_followers(cfg, &leader.reference)?);
+    let (topology_name, design, policy) = read_topology(cfg, agents.len())?;
+    let (channel_name, channel) = read_channel(cfg)?;
+    let beacon = Beacon {
+        period_s: cfg.f64("beacon.period_s", Some(1.0), Range::positive(3600.0))?,
+        jitter_s: cfg.f64("beacon.jitter_s", Some(0.0), Range::closed(0.0, 3600.0))?,
+        bits: cfg.u64("beacon.bits", Some(256), 1 << 20)?.max(1) as u32,
+    };
+    if beacon.jitter_s >= beacon.period_s {
+        return Err(ConfigError::File {
+            file: cfg.main_path().display().to_string(),
+            message: format!(
+                "`beacon.jitter_s` = {} must be below `beacon.period_s` = {}",
+                beacon.jitter_s, beacon.period_s
+            ),
+        });
+    }
+    let estimator = Estimator {
+        gain: cfg.f64("estimator.gain", Some(0.2), Range::closed(0.0, 100.0))?,
+        noise_m: cfg.f64("estimator.noise_m", Some(0.0), Range::closed(0.0, 1e4))?,
+        initial_error_m: cfg.f64("estimator.initial_error_m", Some(0.0), Range::closed(0.0, 1e4))?,
+        time_align: cfg.bool("estimator.time_align", true)?,
+    };
+    let controller = read_controller(cfg)?;
+    let metrics = MetricsSpec {
+        settle_threshold_m: cfg.f64("metrics.settle_threshold_m", Some(0.1), Range::positive(1e6))?,
+        collision_distance_m: cfg.f64("metrics.collision_distance_m", Some(0.3), Range::closed(0.0, 1e3))?,
+    };
+    Ok(Scenario {
+        name,
+        seed,
+        duration_s,
+        physics_dt_s,
+        sample_period_s,
+        vehicle,
+        agents,
+        leader,
+        topology_name,
+        design,
+        policy,
+        channel_name,
+        channel,
+        beacon,
+        estimator,
+        controller,
+        metrics,
+    })
+}
+
+fn read_vehicle(cfg: &mut Config) -> Result<Model, ConfigError> {
+    let names = ["bluerov2", "cybership2", "remus100", "double-integrator"];
+    let model = cfg.choice("vehicle.model", Some("bluerov2"), &names)?;
+    if model == "double-integrator" {
+        let max_accel_mps2 = cfg.f64("vehicle.max_accel_mps2", Some(1.0), Range::positive(1e4))?;
+        return Ok(Model::DoubleIntegrator { max_accel_mps2 });
+    }
+    let preset = match model.as_str() {
+        "cybership2" => Hull::CYBERSHIP2,
+        "remus100" => Hull::REMUS100,
+        _ => Hull::BLUEROV2,
+    };
+    let hull = Hull {
+        max_force_n: cfg.f64("vehicle.max_force_n", Some(preset.max_force_n), Range::positive(1e6))?,
+        ..preset
+    };
+    let heading_hold = cfg.bool("vehicle.heading_hold", false)?;
+    Ok(Model::ThreeDof { hull, heading_hold })
+}
+
+fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError> {
+    let start = cfg.point("leader.start", None, COORD)?;
+    let kind = cfg.choice("leader.reference", Some("line"), &["line", "waypoints", "sinusoid"])?;
+    let reference = match kind.as_str() {
+        "sinusoid" => Reference::Sinusoid {
+            start,
+            velocity: cfg.point("leader.velocity", None, Range::closed(-100.0, 100.0))?,
+            amplitude_m: cfg.f64("leader.amplitude_m", None, Range::closed(0.0, 1e6))?,
+            period_s: cfg.f64("leader.period_s", None, Range::positive(1e7))?,
+        },
+        _ => {
+            let mut points = vec![start];
+            if kind == "line" {
+                points.push(cfg.point("leader.destination", None, COORD)?);
+            } else {
+                points.extend(cfg.points("leader.waypoints", 1, COORD)?);
+            }
+            Reference::Path {
+                points,
+                speed_mps: cfg.f64("leader.speed_mps", Some(0.3), Range::positive(100.0))?,
+            }
+        }
+    };
+    let agent = AgentSpec {
+        name: cfg.string("leader.name", Some("Leader"))?,
+        start,
+        heading_rad: cfg.f64("leader.heading_rad", Some(0.0), Range::closed(-10.0, 10.0))?,
+        offset: [0.0, 0.0],
+    };
+    let spec = LeaderSpec {
+        reference,
+        gains: LeaderGains {
+            kp: cfg.f64("leader.kp", Some(0.2), Range::closed(0.0, 1e3))?,
+            kd: cfg.f64("leader.kd", Some(0.8), Range::closed(0.0, 1e3))?,
+        },
+        control_period_s: cfg.f64("leader.control_period_s", Some(0.1), Range::positive(3600.0))?,
+        is_virtual: cfg.bool("leader.virtual", false)?,
+    };
+    Ok((agent, spec))
+}
+
+fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSpec>, ConfigError> {
+    let n = cfg.table_count("followers")?;
+    if n == 0 || n >= MAX_AGENTS {
+        return Err(ConfigError::File {
+            file: cfg.main_path().display().to_string(),
+            message: format!("needs between 1 and {} [[followers]] tables, found {n}", MAX_AGENTS - 1),
+        });
+    }
+    // A `slot` is where the follower should be when the leader's reference ends.
+    let end = match reference {
+        Reference::Path { points, .. } => points.last().copied(),
+        Reference::Sinusoid { .. } => None,
+    };
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let key = |k: &str| format!("followers.{i}.{k}");
+        let offset = match (cfg.has(&key("offset")), cfg.has(&key("slot")), end) {
+            (true, _, _) => cfg.point(&key("offset"), None, COORD)?,
+            (false, true, Some(end)) => {
+                let s = cfg.point(&key("slot"), None, COORD)?;
+                [s[0] - end[0], s[1] - end[1]]
+            }
+            _ => {
+                return Err(ConfigError::File {
+                    file: cfg.main_path().display().to_string(),
+                    message: format!(
+                        "follower {} needs `offset = [dx, dy]` (or `slot = [x, y]` with a line or waypoints reference)",
+                        i + 1
+                    ),
+                });
+            }
+        };
+        out.push(AgentSpec {
+            name: cfg.string(&key("name"), Some(&format!("AUV{}", i + 1)))?,
+            start: cfg.point(&key("start"), None, COORD)?,
+            heading_rad: cfg.f64(&key("heading_rad"), Some(0.0), Range::closed(-10.0, 10.0))?,
+            offset,
+        });
+    }
+    Ok(out)
+}
+
+fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Policy), ConfigError> {
+    let followers = agents - 1;
+    let name = cfg.string("topology.name", Some("unnamed"))?;
+    let generator = cfg.choice("topology.generator", Some("explicit"), &["explicit", "ring", "star", "line", "complete"])?;
+    let edges = match Generator::parse(&generator) {
+        Some(g) => g.edges(followers),
+        None => {
+            if cfg.has("topology.followers") {
+                let n = cfg.u64("topology.followers", None, MAX_AGENTS as u64)? as usize;
+                if n != followers {
+                    return Err(ConfigError::File {
+                        file: cfg.main_path().display().to_string(),
+                        message: format!("topology `{name}` is for {n} followers but the scenario has {followers}"),
+                    });
+                }
+            }
+            let mut e = cfg.pairs("topology.edges", followers)?;
+            e.sort_unstable();
+            e.dedup();
+            e
+        }
+    };
+    let pinned = cfg.indices("topology.pinned", Some(vec![1]), followers)?;
+    let policy_name = cfg.choice("topology.policy", Some("fixed"), &Policy::NAMES)?;
+    let timeout_s = cfg.f64("topology.timeout_s", Some(3.0), Range::positive(1e6))?;
+    let policy = match policy_name.as_str() {
+        "range" => Policy::Range { timeout_s },
+        _ => Policy::Fixed { timeout_s },
+    };
+    Ok((name, Design { agents, edges, pinned }, policy))
+}
+
+fn read_channel(cfg: &mut Config) -> Result<(String, Channel), ConfigError> {
+    let name = cfg.string("channel.name", Some("ideal"))?;
+    let model = cfg.choice("channel.model", Some("ideal"), &LinkModel::NAMES)?;
+    let link = match model.as_str() {
+        "range-disk" => LinkModel::RangeDisk {
+            range_m: cfg.f64("channel.range_m", None, Range::positive(1e7))?,
+        },
+        _ => LinkModel::Ideal,
+    };
+    let channel = Channel {
+        link,
+        sound_speed_mps: cfg.f64("channel.sound_speed_mps", Some(1500.0), Range::closed(1300.0, 1700.0))?,
+        bitrate_bps: cfg.f64("channel.bitrate_bps", Some(1000.0), Range::positive(1e9))?,
+        preamble_s: cfg.f64("channel.preamble_s", Some(0.0), Range::closed(0.0, 60.0))?,
+    };
+    Ok((name, channel))
+}
+
+fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigError> {
+    let safe_m = cfg.f64("controller.safe_distance_m", Some(0.5), Range::positive(1e3))?;
+    let detect_m = cfg.f64("controller.detection_radius_m", Some(1.2), Range::positive(1e4))?;
+    if detect_m <= safe_m {
+        return Err(ConfigError::File {
+            file: cfg.main_path().display().to_string(),
+            message: format!(
+                "`controller.detection_radius_m` = {detect_m} must exceed `controller.safe_distance_m` = {safe_m}"
+            ),
+        });
+    }
+    let input = cfg.choice("controller.avoidance_input", Some("estimate"), &["estimate", "measured"])?;
+    Ok(Controller {
+        gains: FormationGains {
+            kp: cfg.f64("controller.kp", Some(0.1), Range::closed(0.0, 1e3))?,
+            gamma: cfg.f64("controller.gamma", Some(2.0), Range::closed(0.0, 1e3))?,
+            k_avoid: cfg.f64("controller.k_avoid", Some(1.0), Range::closed(0.0, 1e6))?,
+        },
+        avoidance: Avoidance { detect_m, safe_m },
+        avoidance_input: if input == "measured" {
+            AvoidanceInput::Measured
+        } else {
+            AvoidanceInput::Estimate
+        },
+        period_s: cfg.f64("controller.period_s", Some(0.0), Range::closed(0.0, 3600.0))?,
+    })
+}

@@ -1,0 +1,550 @@
+//! Layered TOML reading with exact error positions.
+//!
+//! A value is looked up in priority order: `--set` overrides, the scenario file, then a file
+//! the scenario includes for that section (`[channel] file = ...`). Every read records its
+//! key, so whatever a file holds that no read asked for is an unknown key, reported at its
+//! line and column together with the keys that are allowed there.
+
+use std::collections::BTreeSet;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use toml_edit::{Document, Item, Value};
+
+/// A configuration error: where it is and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// A problem at a position in a file, with the offending line quoted.
+    #[error("{file}:{line}:{column}: {message}\n{snippet}")]
+    At {
+        file: String,
+        line: usize,
+        column: usize,
+        message: String,
+        snippet: String,
+    },
+    /// A problem with a whole file (missing, unreadable) or with no position in it.
+    #[error("{file}: {message}")]
+    File { file: String, message: String },
+    /// A problem with a `--set key=value` override.
+    #[error("--set {expr}: {message}")]
+    Override { expr: String, message: String },
+}
+
+/// One parsed TOML file, kept with its text so positions can be quoted.
+pub struct SourceFile {
+    pub path: PathBuf,
+    text: String,
+    doc: Document<String>,
+}
+
+impl SourceFile {
+    pub fn load(path: &Path) -> Result<SourceFile, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::File {
+            file: path.display().to_string(),
+            message: format!("cannot read: {e}"),
+        })?;
+        Self::parse(path, text)
+    }
+
+    pub fn parse(path: &Path, text: String) -> Result<SourceFile, ConfigError> {
+        match Document::parse(text.clone()) {
+            Ok(doc) => Ok(SourceFile {
+                path: path.to_path_buf(),
+                text,
+                doc,
+            }),
+            Err(e) => {
+                let at = e.span().map(|s| s.start).unwrap_or(0);
+                let message = format!("invalid TOML: {}", e.message().trim());
+                Err(error_at(path, &text, at, message))
+            }
+        }
+    }
+
+    fn error(&self, offset: usize, message: String) -> ConfigError {
+        error_at(&self.path, &self.text, offset, message)
+    }
+}
+
+fn error_at(path: &Path, text: &str, offset: usize, message: String) -> ConfigError {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+    let column = before[line_start..].chars().count() + 1;
+    let line_text = text[line_start..].lines().next().unwrap_or("");
+    let gutter = format!("{line:>5} | ");
+    let snippet = format!(
+        "{gutter}{line_text}\n{:>width$}^",
+        "| ",
+        width = gutter.len() + column - 1
+    );
+    ConfigError::At {
+        file: path.display().to_string(),
+        line,
+        column,
+        message,
+        snippet,
+    }
+}
+
+/// The allowed values of a number, for validation and for the message that explains it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    pub min: f64,
+    pub max: f64,
+    pub min_open: bool,
+}
+
+impl Range {
+    /// 0 < x ≤ max.
+    pub const fn positive(max: f64) -> Range {
+        Range {
+            min: 0.0,
+            max,
+            min_open: true,
+        }
+    }
+    /// min ≤ x ≤ max.
+    pub const fn closed(min: f64, max: f64) -> Range {
+        Range {
+            min,
+            max,
+            min_open: false,
+        }
+    }
+    pub const ANY: Range = Range::closed(-1e12, 1e12);
+
+    fn contains(&self, x: f64) -> bool {
+        let lower = if self.min_open { x > self.min } else { x >= self.min };
+        lower && x <= self.max
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let op = if self.min_open { "<" } else { "≤" };
+        write!(f, "{} {op} x ≤ {}", self.min, self.max)
+    }
+}
+
+/// Where a found value came from.
+enum From<'a> {
+    File(&'a SourceFile),
+    Set(&'a str),
+}
+
+struct Found<'a> {
+    item: &'a Item,
+    from: From<'a>,
+}
+
+impl Found<'_> {
+    fn error(&self, message: String) -> ConfigError {
+        match self.from {
+            From::File(src) => src.error(self.item.span().map(|s| s.start).unwrap_or(0), message),
+            From::Set(expr) => ConfigError::Override {
+                expr: expr.to_string(),
+                message,
+            },
+        }
+    }
+}
+
+/// A scenario being read: its file, the files it includes per section, and overrides.
+pub struct Config {
+    main: SourceFile,
+    includes: Vec<(String, SourceFile)>,
+    overrides: Vec<(String, String, Item)>,
+    used: BTreeSet<String>,
+}
+
+impl Config {
+    /// `overrides` are `key=value` strings; a value that is not valid TOML is a string.
+    pub fn new(main: SourceFile, overrides: &[String]) -> Result<Config, ConfigError> {
+        let mut parsed = Vec::new();
+        for expr in overrides {
+            let Some((key, raw)) = expr.split_once('=') else {
+                return Err(ConfigError::Override {
+                    expr: expr.clone(),
+                    message: "expected key=value, for example channel.range_m=80".into(),
+                });
+            };
+            let raw = raw.trim();
+            let value = raw
+                .parse::<Value>()
+                .unwrap_or_else(|_| Value::from(raw.to_string()));
+            parsed.push((key.trim().to_string(), expr.clone(), Item::Value(value)));
+        }
+        Ok(Config {
+            main,
+            includes: Vec::new(),
+            overrides: parsed,
+            used: BTreeSet::new(),
+        })
+    }
+
+    pub fn main_path(&self) -> &Path {
+        &self.main.path
+    }
+
+    /// Makes `file` the lower-priority source of every key under `section`.
+    pub fn include(&mut self, section: &str, file: SourceFile) {
+        self.includes.push((section.to_string(), file));
+    }
+
+    /// Resolves a path found at `key` relative to the scenario file's folder.
+    pub fn relative_path(&self, relative: &str) -> PathBuf {
+        self.main
+            .path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(relative)
+    }
+
+    fn find(&self, key: &str) -> Option<Found<'_>> {
+        if let Some((_, expr, item)) = self.overrides.iter().rev().find(|(k, _, _)| k == key) {
+            return Some(Found {
+                item,
+                from: From::Set(expr),
+            });
+        }
+        if let Some(item) = lookup(self.main.doc.as_item(), key) {
+            return Some(Found {
+                item,
+                from: From::File(&self.main),
+            });
+        }
+        for (section, file) in &self.includes {
+            if let Some(rest) = key.strip_prefix(section.as_str()).and_then(|r| r.strip_prefix('.'))
+                && let Some(item) = lookup(file.doc.as_item(), rest)
+            {
+                return Some(Found {
+                    item,
+                    from: From::File(file),
+                });
+            }
+        }
+        None
+    }
+
+    fn missing(&self, key: &str, what: &str) -> ConfigError {
+        ConfigError::File {
+            file: self.main.path.display().to_string(),
+            message: format!("missing required key `{key}` ({what})"),
+        }
+    }
+
+    pub fn has(&mut self, key: &str) -> bool {
+        self.used.insert(key.to_string());
+        self.find(key).is_some()
+    }
+
+    pub fn f64(&mut self, key: &str, default: Option<f64>, range: Range) -> Result<f64, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return default.ok_or_else(|| self.missing(key, &format!("a number, {range}")));
+        };
+        let x = number(found.item).ok_or_else(|| {
+            found.error(format!("`{key}` must be a number ({range}), found {}", kind(found.item)))
+        })?;
+        if !range.contains(x) {
+            return Err(found.error(format!("`{key}` = {x} is out of range (allowed: {range})")));
+        }
+        Ok(x)
+    }
+
+    pub fn u64(&mut self, key: &str, default: Option<u64>, max: u64) -> Result<u64, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return default.ok_or_else(|| self.missing(key, "a whole number"));
+        };
+        match found.item.as_integer() {
+            Some(i) if i >= 0 && i as u64 <= max => Ok(i as u64),
+            Some(i) => Err(found.error(format!("`{key}` = {i} is out of range (allowed: 0 ≤ x ≤ {max})"))),
+            None => Err(found.error(format!(
+                "`{key}` must be a whole number (0 ≤ x ≤ {max}), found {}",
+                kind(found.item)
+            ))),
+        }
+    }
+
+    pub fn bool(&mut self, key: &str, default: bool) -> Result<bool, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return Ok(default);
+        };
+        found
+            .item
+            .as_bool()
+            .ok_or_else(|| found.error(format!("`{key}` must be true or false, found {}", kind(found.item))))
+    }
+
+    pub fn string(&mut self, key: &str, default: Option<&str>) -> Result<String, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return default
+                .map(str::to_string)
+                .ok_or_else(|| self.missing(key, "a string"));
+        };
+        found
+            .item
+            .as_str()
+            .map(str::to_string)
+            .ok_or_else(|| found.error(format!("`{key}` must be a string, found {}", kind(found.item))))
+    }
+
+    /// A string that must be one of `allowed`.
+    pub fn choice(&mut self, key: &str, default: Option<&str>, allowed: &[&str]) -> Result<String, ConfigError> {
+        let s = self.string(key, default)?;
+        if allowed.contains(&s.as_str()) {
+            return Ok(s);
+        }
+        let found = self.find(key).expect("a default is always allowed");
+        Err(found.error(format!("`{key}` = \"{s}\" is not allowed (allowed: {})", allowed.join(", "))))
+    }
+
+    /// A 2-D point `[x, y]` with both coordinates in `range`.
+    pub fn point(&mut self, key: &str, default: Option<[f64; 2]>, range: Range) -> Result<[f64; 2], ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return default.ok_or_else(|| self.missing(key, "a point [x, y]"));
+        };
+        point(&found, key, range)
+    }
+
+    /// A list of points `[[x, y], ...]` (at least `min_len`).
+    pub fn points(&mut self, key: &str, min_len: usize, range: Range) -> Result<Vec<[f64; 2]>, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return Err(self.missing(key, "a list of points [[x, y], ...]"));
+        };
+        let arr = found
+            .item
+            .as_array()
+            .ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
+        if arr.len() < min_len {
+            return Err(found.error(format!("`{key}` needs at least {min_len} points, found {}", arr.len())));
+        }
+        arr.iter()
+            .map(|v| {
+                let xy = point_of(v).ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
+                check_point(&found, key, xy, range)
+            })
+            .collect()
+    }
+
+    /// A list of whole numbers each in `0..=max`.
+    pub fn indices(&mut self, key: &str, default: Option<Vec<usize>>, max: usize) -> Result<Vec<usize>, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return default.ok_or_else(|| self.missing(key, "a list of agent numbers"));
+        };
+        let bad = || found.error(format!("`{key}` must be a list of agent numbers 1 ≤ k ≤ {max}"));
+        let arr = found.item.as_array().ok_or_else(bad)?;
+        arr.iter()
+            .map(|v| match v.as_integer() {
+                Some(i) if i >= 1 && i as usize <= max => Ok(i as usize),
+                _ => Err(bad()),
+            })
+            .collect()
+    }
+
+    /// A list of pairs `[[k, l], ...]` of whole numbers each in `1..=max`.
+    pub fn pairs(&mut self, key: &str, max: usize) -> Result<Vec<(usize, usize)>, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return Err(self.missing(key, "a list of edges [[k, l], ...]"));
+        };
+        let bad = || found.error(format!("`{key}` must be a list of edges [[k, l], ...] with 1 ≤ k, l ≤ {max}, k ≠ l"));
+        let arr = found.item.as_array().ok_or_else(bad)?;
+        arr.iter()
+            .map(|v| {
+                let pair = v.as_array().filter(|a| a.len() == 2).ok_or_else(bad)?;
+                let get = |i: usize| pair.get(i).and_then(Value::as_integer);
+                match (get(0), get(1)) {
+                    (Some(a), Some(b)) if a != b && (1..=max as i64).contains(&a) && (1..=max as i64).contains(&b) => {
+                        Ok((a.min(b) as usize, a.max(b) as usize))
+                    }
+                    _ => Err(bad()),
+                }
+            })
+            .collect()
+    }
+
+    /// Number of tables in the array of tables `key` (`[[key]]`), 0 if absent.
+    pub fn table_count(&mut self, key: &str) -> Result<usize, ConfigError> {
+        self.used.insert(key.to_string());
+        match self.find(key) {
+            None => Ok(0),
+            Some(found) => match found.item {
+                Item::ArrayOfTables(a) => Ok(a.len()),
+                other => Err(found.error(format!("`{key}` must be tables written [[{key}]], found {}", kind(other)))),
+            },
+        }
+    }
+
+    /// Fails on any key that no read asked for: in the files, and in the overrides.
+    pub fn finish(&self) -> Result<(), ConfigError> {
+        for (key, expr, _) in &self.overrides {
+            if !self.used.contains(key) {
+                return Err(ConfigError::Override {
+                    expr: expr.clone(),
+                    message: format!("unknown key `{key}`{}", self.allowed_hint(parent(key))),
+                });
+            }
+        }
+        self.check_unknown(&self.main, self.main.doc.as_item(), "")?;
+        for (section, file) in &self.includes {
+            self.check_unknown(file, file.doc.as_item(), section)?;
+        }
+        Ok(())
+    }
+
+    fn check_unknown(&self, src: &SourceFile, item: &Item, prefix: &str) -> Result<(), ConfigError> {
+        let join = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
+        match item {
+            Item::Table(t) => {
+                for (k, v) in t.iter() {
+                    let path = join(k);
+                    self.check_key(src, &path, t.key(k).and_then(|k| k.span()), v)?;
+                }
+            }
+            Item::Value(Value::InlineTable(t)) => {
+                for (k, v) in t.iter() {
+                    let path = join(k);
+                    let span = t.key(k).and_then(|k| k.span());
+                    self.check_key(src, &path, span, &Item::Value(v.clone()))?;
+                }
+            }
+            Item::ArrayOfTables(a) => {
+                for (i, t) in a.iter().enumerate() {
+                    for (k, v) in t.iter() {
+                        let path = format!("{}.{i}.{k}", prefix);
+                        self.check_key(src, &path, t.key(k).and_then(|k| k.span()), v)?;
+                    }
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn check_key(
+        &self,
+        src: &SourceFile,
+        path: &str,
+        span: Option<std::ops::Range<usize>>,
+        item: &Item,
+    ) -> Result<(), ConfigError> {
+        let is_table = matches!(item, Item::Table(_) | Item::ArrayOfTables(_) | Item::Value(Value::InlineTable(_)));
+        let known = self.used.contains(path) || (is_table && self.used.iter().any(|u| u.starts_with(&format!("{path}."))));
+        if !known {
+            let at = span.or_else(|| item.span()).map(|s| s.start).unwrap_or(0);
+            return Err(src.error(at, format!("unknown key `{path}`{}", self.allowed_hint(parent(path)))));
+        }
+        if is_table {
+            self.check_unknown(src, item, path)?;
+        }
+        Ok(())
+    }
+
+    /// "; allowed here: a, b, c" from the keys read under `parent`.
+    fn allowed_hint(&self, parent: &str) -> String {
+        let strip_index = |p: &str| -> String {
+            p.split('.')
+                .map(|s| if s.chars().all(|c| c.is_ascii_digit()) { "#" } else { s })
+                .collect::<Vec<_>>()
+                .join(".")
+        };
+        let want = strip_index(parent);
+        let mut names: Vec<String> = self
+            .used
+            .iter()
+            .filter_map(|u| {
+                let u = strip_index(u);
+                let rest = if want.is_empty() { Some(u.as_str()) } else { u.strip_prefix(&format!("{want}.")) };
+                rest.map(|r| r.split('.').next().unwrap_or(r).to_string())
+            })
+            .filter(|n| n != "#")
+            .collect();
+        names.sort();
+        names.dedup();
+        if names.is_empty() {
+            String::new()
+        } else {
+            format!("; allowed here: {}", names.join(", "))
+        }
+    }
+}
+
+fn parent(path: &str) -> &str {
+    path.rsplit_once('.').map(|(p, _)| p).unwrap_or("")
+}
+
+/// Walks a dotted path (`a.b.2.c`, numbers index arrays of tables) from `root`.
+fn lookup<'a>(root: &'a Item, key: &str) -> Option<&'a Item> {
+    let mut segs = key.split('.');
+    let mut cur = root;
+    while let Some(seg) = segs.next() {
+        cur = match cur {
+            Item::ArrayOfTables(a) => a.get(seg.parse().ok()?)?.get(segs.next()?)?,
+            other => other.get(seg)?,
+        };
+    }
+    Some(cur)
+}
+
+fn number(item: &Item) -> Option<f64> {
+    match item.as_value()? {
+        Value::Float(f) => Some(*f.value()),
+        Value::Integer(i) => Some(*i.value() as f64),
+        _ => None,
+    }
+}
+
+fn point_of(v: &Value) -> Option<[f64; 2]> {
+    let a = v.as_array().filter(|a| a.len() == 2)?;
+    let n = |v: &Value| match v {
+        Value::Float(f) => Some(*f.value()),
+        Value::Integer(i) => Some(*i.value() as f64),
+        _ => None,
+    };
+    Some([n(a.get(0)?)?, n(a.get(1)?)?])
+}
+
+fn point(found: &Found<'_>, key: &str, range: Range) -> Result<[f64; 2], ConfigError> {
+    let xy = found
+        .item
+        .as_value()
+        .and_then(point_of)
+        .ok_or_else(|| found.error(format!("`{key}` must be a point [x, y] of two numbers")))?;
+    check_point(found, key, xy, range)
+}
+
+fn check_point(found: &Found<'_>, key: &str, xy: [f64; 2], range: Range) -> Result<[f64; 2], ConfigError> {
+    if !xy.iter().all(|c| range.contains(*c)) {
+        return Err(found.error(format!(
+            "`{key}` = [{}, {}] is out of range (allowed per coordinate: {range})",
+            xy[0], xy[1]
+        )));
+    }
+    Ok(xy)
+}
+
+fn kind(item: &Item) -> &'static str {
+    match item {
+        Item::None => "nothing",
+        Item::Table(_) | Item::ArrayOfTables(_) => "a table",
+        Item::Value(v) => match v {
+            Value::String(_) => "a string",
+            Value::Integer(_) => "an integer",
+            Value::Float(_) => "a float",
+            Value::Boolean(_) => "a boolean",
+            Value::Datetime(_) => "a datetime",
+            Value::Array(_) => "an array",
+            Value::InlineTable(_) => "a table",
+        },
+    }
+}

@@ -1,0 +1,269 @@
+//! Communication graphs (DESIGN §6): the designed graph of a scenario, its Laplacian
+//! spectrum and gain bounds, the switching policies that decide a_kl(t), and the measures of
+//! the effective graph (edges, components, λ2).
+//!
+//! Agent 0 is the leader; agents 1..N are the followers. Graph files (`topologies/`) name
+//! edges among followers and the followers that are pinned to (hear) the leader.
+
+use nalgebra::{DMatrix, SymmetricEigen};
+use petgraph::unionfind::UnionFind;
+use serde::Serialize;
+
+use crate::engine::SimTime;
+
+/// The designed interaction graph over all agents (leader = 0).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Design {
+    /// Number of agents, leader included.
+    pub agents: usize,
+    /// Undirected follower–follower edges (k, l), 1 ≤ k < l < agents.
+    pub edges: Vec<(usize, usize)>,
+    /// Followers that hear the leader: the leader → k edges, b_k = 1 in H = L + B.
+    pub pinned: Vec<usize>,
+}
+
+/// Families of graphs a topology file can ask for instead of listing edges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Generator {
+    Ring,
+    Star,
+    Line,
+    Complete,
+}
+
+impl Generator {
+    pub const NAMES: [&'static str; 4] = ["ring", "star", "line", "complete"];
+
+    pub fn parse(s: &str) -> Option<Generator> {
+        match s {
+            "ring" => Some(Generator::Ring),
+            "star" => Some(Generator::Star),
+            "line" => Some(Generator::Line),
+            "complete" => Some(Generator::Complete),
+            _ => None,
+        }
+    }
+
+    /// Follower edges over followers 1..=n (a star is centred on follower 1).
+    pub fn edges(self, n: usize) -> Vec<(usize, usize)> {
+        let mut e = Vec::new();
+        match self {
+            Generator::Line => e.extend((1..n).map(|k| (k, k + 1))),
+            Generator::Ring => {
+                e.extend((1..n).map(|k| (k, k + 1)));
+                if n >= 3 {
+                    e.push((1, n));
+                }
+            }
+            Generator::Star => e.extend((2..=n).map(|k| (1, k))),
+            Generator::Complete => {
+                for k in 1..=n {
+                    e.extend((k + 1..=n).map(|l| (k, l)));
+                }
+            }
+        }
+        e
+    }
+}
+
+impl Design {
+    pub fn followers(&self) -> usize {
+        self.agents - 1
+    }
+
+    /// Whether the design lets follower k use agent l's data.
+    pub fn designed(&self, k: usize, l: usize) -> bool {
+        if k == 0 {
+            return false; // the leader anchors the formation and listens to no one
+        }
+        if l == 0 {
+            return self.pinned.contains(&k);
+        }
+        self.edges.contains(&(k.min(l), k.max(l)))
+    }
+
+    /// Laplacian of the follower graph alone (the paper's L, nodes 1..N as rows 0..N−1).
+    pub fn follower_laplacian(&self) -> DMatrix<f64> {
+        let edges: Vec<(usize, usize)> = self.edges.iter().map(|&(k, l)| (k - 1, l - 1)).collect();
+        laplacian(self.followers(), &edges)
+    }
+
+    /// H = L + B with B = diag(b_k), b_k = 1 for pinned followers (paper Lemma 6).
+    pub fn pinned_laplacian(&self) -> DMatrix<f64> {
+        let mut h = self.follower_laplacian();
+        for &k in &self.pinned {
+            h[(k - 1, k - 1)] += 1.0;
+        }
+        h
+    }
+}
+
+/// Laplacian L = Δ − A of an undirected graph (paper Eq. 7).
+pub fn laplacian(n: usize, edges: &[(usize, usize)]) -> DMatrix<f64> {
+    let mut l = DMatrix::zeros(n, n);
+    for &(a, b) in edges {
+        if a == b {
+            continue;
+        }
+        l[(a, b)] -= 1.0;
+        l[(b, a)] -= 1.0;
+        l[(a, a)] += 1.0;
+        l[(b, b)] += 1.0;
+    }
+    l
+}
+
+/// Eigenvalues of a symmetric matrix, ascending.
+pub fn spectrum(m: &DMatrix<f64>) -> Vec<f64> {
+    if m.nrows() == 0 {
+        return Vec::new();
+    }
+    let mut ev: Vec<f64> = SymmetricEigen::new(m.clone()).eigenvalues.iter().copied().collect();
+    ev.sort_by(f64::total_cmp);
+    ev
+}
+
+/// Algebraic connectivity: the second-smallest Laplacian eigenvalue (0 when disconnected).
+pub fn lambda2(n: usize, edges: &[(usize, usize)]) -> f64 {
+    if n < 2 {
+        return 0.0;
+    }
+    let ev = spectrum(&laplacian(n, edges));
+    // Round-off can leave −1e−16 for a disconnected graph; λ2 is non-negative by theory.
+    ev[1].max(0.0)
+}
+
+/// Number of connected components of an undirected graph.
+pub fn components(n: usize, edges: &[(usize, usize)]) -> usize {
+    let mut uf = UnionFind::<usize>::new(n);
+    for &(a, b) in edges {
+        uf.union(a, b);
+    }
+    let mut roots: Vec<usize> = (0..n).map(|i| uf.find(i)).collect();
+    roots.sort_unstable();
+    roots.dedup();
+    roots.len()
+}
+
+/// Velocity-weight bounds for second-order consensus (Theorem 1, DESIGN §4), over the
+/// nonzero eigenvalues λ of a Laplacian with spectrum `eigs` (real, so Im λ = 0 here).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GammaBounds {
+    /// γ² > max Im²(λ)/(Re λ·|λ|²): 0 for a real spectrum, where any γ > 0 works.
+    pub exact: f64,
+    /// The paper's conservative ζ bound, max sqrt(2/Re λ).
+    pub paper: f64,
+}
+
+pub fn gamma_bounds(eigs: &[f64]) -> GammaBounds {
+    let nonzero = eigs.iter().copied().filter(|l| *l > 1e-9);
+    let paper = nonzero
+        .map(|l| (2.0 / l).sqrt())
+        .fold(0.0_f64, f64::max);
+    GammaBounds { exact: 0.0, paper }
+}
+
+/// Largest estimator gain for which i0·τ < π/(2 λ_max) holds (DESIGN §4), as a delay bound.
+pub fn delay_bound_s(i0: f64, lambda_max: f64) -> f64 {
+    std::f64::consts::FRAC_PI_2 / (lambda_max * i0)
+}
+
+/// How agent k decides a_kl(t) from what it has heard (DESIGN §6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "policy", rename_all = "kebab-case")]
+pub enum Policy {
+    /// A designed edge is used while data from that neighbour is fresher than the timeout.
+    Fixed { timeout_s: f64 },
+    /// Every neighbour heard within the timeout is used.
+    Range { timeout_s: f64 },
+}
+
+impl Policy {
+    pub const NAMES: [&'static str; 2] = ["fixed", "range"];
+
+    pub fn timeout(&self) -> SimTime {
+        match self {
+            Policy::Fixed { timeout_s } | Policy::Range { timeout_s } => {
+                SimTime::from_secs_f64(*timeout_s)
+            }
+        }
+    }
+
+    /// a_kl(t): does k use l's data, given the data's age (now − send time)?
+    pub fn uses(&self, design: &Design, k: usize, l: usize, age: SimTime) -> bool {
+        if k == 0 || age > self.timeout() {
+            return false;
+        }
+        match self {
+            Policy::Fixed { .. } => design.designed(k, l),
+            Policy::Range { .. } => true,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// DESIGN §6: the paper's house graph, followers 1..5 (0–1, 1–2, 2–3, 3–4, 4–0, 0–3).
+    fn house() -> Design {
+        Design {
+            agents: 6,
+            edges: vec![(1, 2), (2, 3), (3, 4), (4, 5), (1, 5), (1, 4)],
+            pinned: vec![1],
+        }
+    }
+
+    #[test]
+    fn house_graph_spectrum_is_exact() {
+        // DESIGN §6 and paper §5: {0, (5−√5)/2, (7−√5)/2, (5+√5)/2, (7+√5)/2}.
+        let s5 = 5f64.sqrt();
+        let want = [0.0, (5.0 - s5) / 2.0, (7.0 - s5) / 2.0, (5.0 + s5) / 2.0, (7.0 + s5) / 2.0];
+        let got = spectrum(&house().follower_laplacian());
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{got:?}");
+        }
+        assert!((want[1] - 1.382).abs() < 5e-4);
+    }
+
+    #[test]
+    fn lambda2_of_house_and_of_a_disconnected_graph() {
+        let h = house();
+        let e: Vec<_> = h.edges.iter().map(|&(a, b)| (a - 1, b - 1)).collect();
+        assert!((lambda2(5, &e) - 1.381966).abs() < 1e-6);
+        assert_eq!(lambda2(4, &[(0, 1), (2, 3)]), 0.0);
+        assert_eq!(components(4, &[(0, 1), (2, 3)]), 2);
+        assert_eq!(components(5, &e), 1);
+    }
+
+    #[test]
+    fn paper_gamma_bound_is_sqrt_2_over_lambda2() {
+        let b = gamma_bounds(&spectrum(&house().follower_laplacian()));
+        assert!((b.paper - (2.0 / 1.381966f64).sqrt()).abs() < 1e-6);
+        assert_eq!(b.exact, 0.0);
+    }
+
+    #[test]
+    fn generators_build_the_named_graphs() {
+        assert_eq!(Generator::Ring.edges(4), vec![(1, 2), (2, 3), (3, 4), (1, 4)]);
+        assert_eq!(Generator::Star.edges(3), vec![(1, 2), (1, 3)]);
+        assert_eq!(Generator::Line.edges(3), vec![(1, 2), (2, 3)]);
+        assert_eq!(Generator::Complete.edges(4).len(), 6);
+    }
+
+    #[test]
+    fn fixed_policy_uses_designed_fresh_edges_only() {
+        let d = house();
+        let p = Policy::Fixed { timeout_s: 3.0 };
+        let fresh = SimTime::from_secs_f64(1.0);
+        let stale = SimTime::from_secs_f64(3.5);
+        assert!(p.uses(&d, 1, 0, fresh)); // pinned to the leader
+        assert!(!p.uses(&d, 2, 0, fresh));
+        assert!(p.uses(&d, 1, 4, fresh)); // the chord
+        assert!(!p.uses(&d, 2, 4, fresh));
+        assert!(!p.uses(&d, 1, 2, stale));
+        assert!(!p.uses(&d, 0, 1, fresh)); // the leader listens to no one
+        let r = Policy::Range { timeout_s: 3.0 };
+        assert!(r.uses(&d, 2, 4, fresh) && !r.uses(&d, 2, 4, stale));
+    }
+}
