@@ -1,0 +1,246 @@
+//! What a run measures, and the records the core hands to sinks (DESIGN §8).
+//!
+//! Owns the accumulation of metrics during a run and the summary row at its end. Records go
+//! out through the [`Sink`] trait; this module never formats a file.
+
+use hdrhistogram::Histogram;
+
+/// One agent's state at a sample instant: a row of `timeseries.csv`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentSample {
+    pub t_s: f64,
+    pub agent: usize,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub psi_rad: f64,
+    pub u_mps: f64,
+    pub v_mps: f64,
+    pub r_radps: f64,
+    pub xhat_m: f64,
+    pub yhat_m: f64,
+    /// The agent's desired position η_kd = η_0d(t) + δ_k.
+    pub ref_x_m: f64,
+    pub ref_y_m: f64,
+}
+
+/// The effective graph at a sample instant: a row of `topology.csv`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TopologySample {
+    pub t_s: f64,
+    /// Undirected edges {k, l} with a_kl or a_lk = 1.
+    pub edges: usize,
+    pub components: usize,
+    /// λ2 of the symmetrised Laplacian of the effective graph.
+    pub lambda2: f64,
+    /// Directed a_kl changes since the previous sample.
+    pub switches: usize,
+}
+
+/// Where the core sends records. CSV writers, plots and tests implement it.
+pub trait Sink {
+    fn agent_sample(&mut self, sample: &AgentSample);
+    fn topology_sample(&mut self, sample: &TopologySample);
+}
+
+/// A sink that drops everything (benches).
+pub struct NullSink;
+
+impl Sink for NullSink {
+    fn agent_sample(&mut self, _: &AgentSample) {}
+    fn topology_sample(&mut self, _: &TopologySample) {}
+}
+
+/// A sink that keeps everything in memory (tests).
+#[derive(Default)]
+pub struct MemorySink {
+    pub agents: Vec<AgentSample>,
+    pub topology: Vec<TopologySample>,
+}
+
+impl Sink for MemorySink {
+    fn agent_sample(&mut self, s: &AgentSample) {
+        self.agents.push(*s);
+    }
+    fn topology_sample(&mut self, s: &TopologySample) {
+        self.topology.push(*s);
+    }
+}
+
+/// The one-row result of a run: `summary.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    pub scenario: String,
+    pub seed: u64,
+    pub duration_s: f64,
+    pub agents: usize,
+    pub events: u64,
+    /// Link-level attempts: every (broadcast, other agent) pair.
+    pub packets_sent: u64,
+    pub packets_delivered: u64,
+    pub latency_p50_s: f64,
+    pub latency_p99_s: f64,
+    /// Largest follower distance from its slot relative to the leader's true position, at the end.
+    pub formation_error_final_m: f64,
+    /// RMS of every follower's slot distance over all samples.
+    pub formation_error_rms_m: f64,
+    /// Time after which the formation error stays below the threshold (NaN: never).
+    pub settle_time_s: f64,
+    pub min_separation_m: f64,
+    pub collisions: u64,
+    /// Controller updates that found a neighbour inside the avoidance clamp.
+    pub safety_violations: u64,
+    pub estimation_error_final_m: f64,
+    pub leader_goal_error_m: f64,
+    /// `ok`, or `failed` with the reason in `error`.
+    pub status: &'static str,
+    pub error: String,
+}
+
+impl Summary {
+    pub fn pdr(&self) -> f64 {
+        if self.packets_sent == 0 {
+            f64::NAN
+        } else {
+            self.packets_delivered as f64 / self.packets_sent as f64
+        }
+    }
+
+    /// Column names and values, in `summary.csv` order.
+    pub fn columns(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("scenario", self.scenario.clone()),
+            ("seed", self.seed.to_string()),
+            ("duration_s", num(self.duration_s)),
+            ("agents", self.agents.to_string()),
+            ("events", self.events.to_string()),
+            ("packets_sent", self.packets_sent.to_string()),
+            ("packets_delivered", self.packets_delivered.to_string()),
+            ("pdr", num(self.pdr())),
+            ("latency_p50_s", num(self.latency_p50_s)),
+            ("latency_p99_s", num(self.latency_p99_s)),
+            ("formation_error_final_m", num(self.formation_error_final_m)),
+            ("formation_error_rms_m", num(self.formation_error_rms_m)),
+            ("settle_time_s", num(self.settle_time_s)),
+            ("min_separation_m", num(self.min_separation_m)),
+            ("collisions", self.collisions.to_string()),
+            ("safety_violations", self.safety_violations.to_string()),
+            ("estimation_error_final_m", num(self.estimation_error_final_m)),
+            ("leader_goal_error_m", num(self.leader_goal_error_m)),
+            ("status", self.status.to_string()),
+            ("error", self.error.clone()),
+        ]
+    }
+}
+
+/// A float for CSV: shortest round-trip form, `nan`/`inf` spelled out, rounded to 1e−9 so
+/// summation noise does not show as a difference.
+pub fn num(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        let r = (x * 1e9).round() / 1e9;
+        if r == 0.0 { "0".into() } else { r.to_string() }
+    }
+}
+
+/// Delivery latency in microseconds, 1 µs to 1 h at 3 significant digits.
+pub struct Latency(Histogram<u64>);
+
+impl Default for Latency {
+    fn default() -> Self {
+        Latency(Histogram::new_with_bounds(1, 3_600_000_000, 3).expect("static bounds are valid"))
+    }
+}
+
+impl Latency {
+    pub fn record(&mut self, seconds: f64) {
+        let us = (seconds * 1e6).round().clamp(1.0, 3.6e9) as u64;
+        self.0.saturating_record(us);
+    }
+
+    /// The q-quantile in seconds (NaN when empty).
+    pub fn quantile_s(&self, q: f64) -> f64 {
+        if self.0.is_empty() {
+            f64::NAN
+        } else {
+            self.0.value_at_quantile(q) as f64 / 1e6
+        }
+    }
+}
+
+/// Accumulates the formation error over samples.
+#[derive(Debug, Default)]
+pub struct FormationTracker {
+    sum_sq: f64,
+    count: u64,
+    last_above: Option<f64>,
+    first_sample: Option<f64>,
+    pub last_max: f64,
+}
+
+impl FormationTracker {
+    /// Records one sample's per-follower errors.
+    pub fn record(&mut self, t_s: f64, errors: impl Iterator<Item = f64>, threshold: f64) {
+        let mut max = 0.0_f64;
+        for e in errors {
+            self.sum_sq += e * e;
+            self.count += 1;
+            max = max.max(e);
+        }
+        self.first_sample.get_or_insert(t_s);
+        if max >= threshold {
+            self.last_above = Some(t_s);
+        }
+        self.last_max = max;
+    }
+
+    pub fn rms(&self) -> f64 {
+        if self.count == 0 { f64::NAN } else { (self.sum_sq / self.count as f64).sqrt() }
+    }
+
+    /// Time of the first sample after the last one above the threshold (NaN if the last
+    /// sample is above it, 0 if none ever was).
+    pub fn settle_time(&self, sample_period_s: f64, threshold: f64) -> f64 {
+        match self.last_above {
+            None => self.first_sample.unwrap_or(0.0),
+            Some(_) if self.last_max >= threshold => f64::NAN,
+            Some(t) => t + sample_period_s,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settle_time_is_after_the_last_excursion() {
+        let mut f = FormationTracker::default();
+        for (t, e) in [(0.0, 5.0), (1.0, 0.05), (2.0, 0.2), (3.0, 0.05), (4.0, 0.01)] {
+            f.record(t, [e].into_iter(), 0.1);
+        }
+        assert_eq!(f.settle_time(1.0, 0.1), 3.0);
+        f.record(5.0, [0.3].into_iter(), 0.1);
+        assert!(f.settle_time(1.0, 0.1).is_nan());
+    }
+
+    #[test]
+    fn latency_quantiles_in_seconds() {
+        let mut l = Latency::default();
+        for ms in 1..=100 {
+            l.record(ms as f64 / 1000.0);
+        }
+        assert!((l.quantile_s(0.5) - 0.050).abs() < 1e-4);
+        assert!((l.quantile_s(0.99) - 0.099).abs() < 1e-4);
+        assert!(Latency::default().quantile_s(0.5).is_nan());
+    }
+
+    #[test]
+    fn numbers_format_stably() {
+        assert_eq!(num(0.1 + 0.2), "0.3");
+        assert_eq!(num(-0.0), "0");
+        assert_eq!(num(f64::NAN), "nan");
+    }
+}

@@ -1,0 +1,203 @@
+//! Output sinks (DESIGN §8): CSV files and the run manifest.
+//!
+//! Owns every file the simulator writes. Files are written under a temporary name and renamed
+//! into place when complete, so a reader never sees a partial file as a finished one.
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::metrics::{AgentSample, Sink, Summary, TopologySample};
+
+pub const TIMESERIES_HEADER: &str = "t_s,agent,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,xhat_m,yhat_m,ref_x_m,ref_y_m,err_x_m,err_y_m";
+pub const TOPOLOGY_HEADER: &str = "t_s,edges,components,lambda2,switches";
+
+/// A file being written under `NAME.tmp`, renamed to `NAME` by [`AtomicFile::commit`].
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    out: BufWriter<File>,
+}
+
+impl AtomicFile {
+    pub fn create(path: PathBuf) -> io::Result<AtomicFile> {
+        let mut tmp = path.clone().into_os_string();
+        tmp.push(".tmp");
+        let tmp = PathBuf::from(tmp);
+        let out = BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
+        Ok(AtomicFile { path, tmp, out })
+    }
+
+    pub fn commit(mut self) -> io::Result<()> {
+        self.out.flush()?;
+        self.out.get_ref().sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.out.write(buf)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// Writes a whole small file atomically.
+pub fn write_atomic(path: PathBuf, contents: &str) -> io::Result<()> {
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(contents.as_bytes())?;
+    f.commit()
+}
+
+/// Fixed six decimals for time series (µm, µs), with −0 folded to 0.
+fn fixed(x: f64) -> String {
+    let s = format!("{x:.6}");
+    if s == "-0.000000" { "0.000000".into() } else { s }
+}
+
+/// `timeseries.csv` and `topology.csv` of one run.
+pub struct CsvSink {
+    timeseries: AtomicFile,
+    topology: AtomicFile,
+    error: Option<io::Error>,
+}
+
+impl CsvSink {
+    pub fn create(dir: &Path) -> io::Result<CsvSink> {
+        let mut timeseries = AtomicFile::create(dir.join("timeseries.csv"))?;
+        writeln!(timeseries, "{TIMESERIES_HEADER}")?;
+        let mut topology = AtomicFile::create(dir.join("topology.csv"))?;
+        writeln!(topology, "{TOPOLOGY_HEADER}")?;
+        Ok(CsvSink {
+            timeseries,
+            topology,
+            error: None,
+        })
+    }
+
+    fn keep(&mut self, r: io::Result<()>) {
+        if let Err(e) = r {
+            self.error.get_or_insert(e);
+        }
+    }
+
+    /// Commits both files, or reports the first write error.
+    pub fn finish(self) -> io::Result<()> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        self.timeseries.commit()?;
+        self.topology.commit()
+    }
+}
+
+impl Sink for CsvSink {
+    fn agent_sample(&mut self, s: &AgentSample) {
+        let r = writeln!(
+            self.timeseries,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            fixed(s.t_s),
+            s.agent,
+            fixed(s.x_m),
+            fixed(s.y_m),
+            fixed(s.psi_rad),
+            fixed(s.u_mps),
+            fixed(s.v_mps),
+            fixed(s.r_radps),
+            fixed(s.xhat_m),
+            fixed(s.yhat_m),
+            fixed(s.ref_x_m),
+            fixed(s.ref_y_m),
+            fixed(s.x_m - s.ref_x_m),
+            fixed(s.y_m - s.ref_y_m),
+        );
+        self.keep(r);
+    }
+
+    fn topology_sample(&mut self, s: &TopologySample) {
+        let r = writeln!(
+            self.topology,
+            "{},{},{},{},{}",
+            fixed(s.t_s),
+            s.edges,
+            s.components,
+            fixed(s.lambda2),
+            s.switches
+        );
+        self.keep(r);
+    }
+}
+
+/// CSV text of header and one row for `summary.csv`.
+pub fn summary_csv(summary: &Summary) -> String {
+    let cols = summary.columns();
+    let header: Vec<&str> = cols.iter().map(|(k, _)| *k).collect();
+    let row: Vec<String> = cols.iter().map(|(_, v)| csv_field(v)).collect();
+    format!("{}\n{}\n", header.join(","), row.join(","))
+}
+
+/// Quotes a CSV field when it holds a comma, quote or newline (RFC 4180).
+pub fn csv_field(v: &str) -> String {
+    if v.contains([',', '"', '\n']) {
+        format!("\"{}\"", v.replace('"', "\"\""))
+    } else {
+        v.to_string()
+    }
+}
+
+/// Build-time provenance for manifests.
+pub fn git_commit() -> Option<&'static str> {
+    Some(env!("SHOAL_GIT_COMMIT")).filter(|s| !s.is_empty())
+}
+
+pub fn git_dirty() -> Option<bool> {
+    match env!("SHOAL_GIT_DIRTY") {
+        "true" => Some(true),
+        "false" => Some(false),
+        _ => None,
+    }
+}
+
+/// ISO 8601 UTC time of a Unix timestamp (civil-from-days, H. Hinnant's algorithm).
+pub fn iso8601(unix_s: u64) -> String {
+    let days = (unix_s / 86_400) as i64;
+    let secs = unix_s % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + (m <= 2) as i64;
+    format!("{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z", secs / 3600, secs / 60 % 60, secs % 60)
+}
+
+pub fn now_unix() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iso8601_known_dates() {
+        assert_eq!(iso8601(0), "1970-01-01T00:00:00Z");
+        // 2000-03-01 is day 11017 after the epoch (a leap-year boundary).
+        assert_eq!(iso8601(11_017 * 86_400 + 3661), "2000-03-01T01:01:01Z");
+    }
+
+    #[test]
+    fn csv_fields_are_quoted_when_needed() {
+        assert_eq!(csv_field("a,b"), "\"a,b\"");
+        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
+        assert_eq!(csv_field("plain"), "plain");
+    }
+}

@@ -1,0 +1,533 @@
+//! The simulation: a [`World`] of agents driven by the discrete-event core (DESIGN §1–2).
+//!
+//! One event's path: a `Beacon` packs the sender's estimate and velocity into a packet in the
+//! slab and schedules an `RxEnd` at every agent in range, after distance / c + airtime. At
+//! `RxEnd` the receiver measures the relative position, stores the data, and runs its
+//! controller (Eq. 27), whose force is then held. `PhysicsTick` integrates every vehicle (RK4)
+//! and every estimate (Eq. 16) with that held force; it schedules `Sample` (records to the
+//! sink) and, at the end, `End`.
+//!
+//! Owns the run loop and agent state. It does no I/O: records go to a [`Sink`].
+
+use nalgebra::Vector2;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use slab::Slab;
+
+use crate::control::{self, NeighbourView, V2};
+use crate::engine::{Scheduler, SimTime};
+use crate::metrics::{AgentSample, FormationTracker, Latency, Sink, Summary, TopologySample};
+use crate::scenario::Scenario;
+use crate::topology;
+use crate::vehicle::{Actuation, State};
+
+/// Event payloads: plain data, ids into the world's tables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Event {
+    /// Integrate every vehicle and estimate over the last `physics_dt`.
+    PhysicsTick,
+    /// Agent transmits its beacon.
+    Beacon { agent: u32 },
+    /// The last bit of `packet` reaches `receiver`: delivery.
+    RxEnd { receiver: u32, packet: u32 },
+    /// Optional periodic controller update.
+    ControlTick { agent: u32 },
+    /// Record the state to the sink.
+    Sample,
+    End,
+}
+
+/// A broadcast in flight: what the sender knew when it sent.
+#[derive(Debug, Clone, Copy)]
+struct Packet {
+    from: u32,
+    sent: SimTime,
+    est: V2,
+    vel: V2,
+    /// Receptions still to complete; the slab slot is freed at zero.
+    pending: u32,
+}
+
+/// The latest data agent k holds about one neighbour.
+#[derive(Debug, Clone, Copy)]
+struct Heard {
+    from: usize,
+    sent: SimTime,
+    arrived: SimTime,
+    est: V2,
+    vel: V2,
+    /// η_lk measured at arrival.
+    rel: V2,
+}
+
+struct Agent {
+    state: State,
+    est: V2,
+    act: Actuation,
+    /// Sorted by `from`; bounded by the neighbourhood, not by N.
+    heard: Vec<Heard>,
+    beacon_rng: ChaCha8Rng,
+    noise_rng: ChaCha8Rng,
+}
+
+/// The result of a run.
+pub struct Outcome {
+    pub summary: Summary,
+}
+
+/// Derives an independent stream per (purpose, entity) from the run seed (DESIGN §8), so
+/// changing one parameter does not reshuffle unrelated draws.
+pub fn stream(seed: u64, purpose: &str, entity: u64) -> ChaCha8Rng {
+    // FNV-1a of the purpose, then SplitMix64 finalisation of the combination.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in purpose.bytes() {
+        h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+    }
+    let mut z = seed ^ h.rotate_left(17) ^ entity.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    ChaCha8Rng::seed_from_u64(z ^ (z >> 31))
+}
+
+pub struct World<'a> {
+    sc: &'a Scenario,
+    sched: Scheduler<Event>,
+    agents: Vec<Agent>,
+    packets: Slab<Packet>,
+    views: Vec<NeighbourView>,
+    dt: SimTime,
+    end: SimTime,
+    next_sample: SimTime,
+    // Metrics.
+    sent: u64,
+    delivered: u64,
+    latency: Latency,
+    formation: FormationTracker,
+    min_separation: f64,
+    in_contact: Vec<bool>,
+    collisions: u64,
+    safety_violations: u64,
+    prev_edges: Vec<(usize, usize)>,
+    failure: Option<String>,
+}
+
+impl<'a> World<'a> {
+    pub fn new(sc: &'a Scenario) -> World<'a> {
+        let n = sc.agents.len();
+        let agents = sc
+            .agents
+            .iter()
+            .enumerate()
+            .map(|(k, spec)| {
+                let start = Vector2::from(spec.start);
+                let mut init = stream(sc.seed, "initial-fix", k as u64);
+                let fix_error = if k == 0 && sc.leader.is_virtual {
+                    V2::zeros()
+                } else {
+                    gaussian2(&mut init, sc.estimator.initial_error_m)
+                };
+                Agent {
+                    state: State::at(start, spec.heading_rad),
+                    est: start + fix_error,
+                    act: Actuation::default(),
+                    heard: Vec::new(),
+                    beacon_rng: stream(sc.seed, "beacon", k as u64),
+                    noise_rng: stream(sc.seed, "measurement-noise", k as u64),
+                }
+            })
+            .collect();
+        let mut w = World {
+            sc,
+            sched: Scheduler::with_capacity(4 * n + 16),
+            agents,
+            packets: Slab::new(),
+            views: Vec::new(),
+            dt: SimTime::from_secs_f64(sc.physics_dt_s),
+            end: SimTime::from_secs_f64(sc.duration_s),
+            next_sample: SimTime::ZERO,
+            sent: 0,
+            delivered: 0,
+            latency: Latency::default(),
+            formation: FormationTracker::default(),
+            min_separation: f64::INFINITY,
+            in_contact: vec![false; n * n],
+            collisions: 0,
+            safety_violations: 0,
+            prev_edges: Vec::new(),
+            failure: None,
+        };
+        w.schedule_start();
+        w
+    }
+
+    fn schedule_start(&mut self) {
+        let sc = self.sc;
+        if sc.leader.is_virtual {
+            self.place_virtual_leader(SimTime::ZERO);
+        }
+        self.sched.schedule(SimTime::ZERO, Event::Sample);
+        self.sched.schedule(self.dt, Event::PhysicsTick);
+        let period = sc.beacon.period_s;
+        for (k, a) in self.agents.iter_mut().enumerate() {
+            let first = SimTime::from_secs_f64(a.beacon_rng.random_range(0.0..period));
+            self.sched.schedule(first, Event::Beacon { agent: k as u32 });
+        }
+        if !sc.leader.is_virtual {
+            self.sched.schedule(SimTime::ZERO, Event::ControlTick { agent: 0 });
+        }
+        if sc.controller.period_s > 0.0 {
+            for k in 1..self.agents.len() {
+                self.sched.schedule(SimTime::ZERO, Event::ControlTick { agent: k as u32 });
+            }
+        }
+    }
+
+    /// Runs to the end (or to the first numerical failure) and returns the summary.
+    pub fn run<S: Sink>(mut self, sink: &mut S) -> Outcome {
+        while let Some((now, event)) = self.sched.pop() {
+            match event {
+                Event::PhysicsTick => self.physics_tick(now),
+                Event::Beacon { agent } => self.beacon(now, agent as usize),
+                Event::RxEnd { receiver, packet } => self.deliver(now, receiver as usize, packet as usize),
+                Event::ControlTick { agent } => {
+                    let k = agent as usize;
+                    self.control(now, k);
+                    let period = if k == 0 { self.sc.leader.control_period_s } else { self.sc.controller.period_s };
+                    self.sched.schedule_in(SimTime::from_secs_f64(period), event);
+                }
+                Event::Sample => self.sample(now, sink),
+                Event::End => break,
+            }
+            if self.failure.is_some() {
+                break;
+            }
+        }
+        self.finish()
+    }
+
+    fn beacon(&mut self, now: SimTime, k: usize) {
+        let sc = self.sc;
+        let sender = &self.agents[k];
+        let from_pos = sender.state.position();
+        let airtime = sc.channel.airtime(sc.beacon.bits);
+        let id = self.packets.insert(Packet {
+            from: k as u32,
+            sent: now,
+            est: sender.est,
+            vel: sender.state.velocity(),
+            pending: 0,
+        });
+        let mut pending = 0;
+        for (l, other) in self.agents.iter().enumerate() {
+            if l == k {
+                continue;
+            }
+            self.sent += 1;
+            let d = (other.state.position() - from_pos).norm();
+            if !sc.channel.in_range(d) {
+                continue;
+            }
+            pending += 1;
+            let at = now + sc.channel.propagation(d) + airtime;
+            self.sched.schedule(at, Event::RxEnd { receiver: l as u32, packet: id as u32 });
+        }
+        if pending == 0 {
+            self.packets.remove(id);
+        } else {
+            self.packets[id].pending = pending;
+        }
+        let a = &mut self.agents[k];
+        let jitter = if sc.beacon.jitter_s > 0.0 {
+            a.beacon_rng.random_range(-sc.beacon.jitter_s..sc.beacon.jitter_s)
+        } else {
+            0.0
+        };
+        self.sched.schedule_in(SimTime::from_secs_f64(sc.beacon.period_s + jitter), Event::Beacon { agent: k as u32 });
+    }
+
+    fn deliver(&mut self, now: SimTime, k: usize, id: usize) {
+        let p = self.packets[id];
+        if p.pending <= 1 {
+            self.packets.remove(id);
+        } else {
+            self.packets[id].pending -= 1;
+        }
+        self.delivered += 1;
+        self.latency.record(now.saturating_sub(p.sent).as_secs_f64());
+        let l = p.from as usize;
+        let noise = self.sc.estimator.noise_m;
+        let true_rel = self.agents[l].state.position() - self.agents[k].state.position();
+        let agent = &mut self.agents[k];
+        let heard = Heard {
+            from: l,
+            sent: p.sent,
+            arrived: now,
+            est: p.est,
+            vel: p.vel,
+            rel: true_rel + gaussian2(&mut agent.noise_rng, noise),
+        };
+        match agent.heard.binary_search_by_key(&l, |h| h.from) {
+            Ok(i) => agent.heard[i] = heard,
+            Err(i) => agent.heard.insert(i, heard),
+        }
+        self.control(now, k);
+    }
+
+    /// Fills `self.views` with k's fresh neighbour data, time-aligned unless configured naive.
+    fn build_views(&mut self, now: SimTime, k: usize) {
+        let sc = self.sc;
+        let timeout = sc.policy.timeout();
+        let own_vel = self.agents[k].state.velocity();
+        self.views.clear();
+        for h in &self.agents[k].heard {
+            let age = now.saturating_sub(h.sent);
+            if age > timeout {
+                continue; // stale data is dropped
+            }
+            let (est, rel) = if sc.estimator.time_align {
+                let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
+                (h.est + h.vel * age.as_secs_f64(), h.rel + (h.vel - own_vel) * since_arrival)
+            } else {
+                (h.est, h.rel)
+            };
+            self.views.push(NeighbourView {
+                est,
+                vel: h.vel,
+                offset: sc.offset(h.from),
+                rel,
+                used: sc.policy.uses(&sc.design, k, h.from, age),
+            });
+        }
+    }
+
+    /// Controller update for agent k; the resulting force is held until the next update.
+    fn control(&mut self, now: SimTime, k: usize) {
+        let sc = self.sc;
+        if k == 0 && sc.leader.is_virtual {
+            return;
+        }
+        self.build_views(now, k);
+        let ctl = &sc.controller;
+        let agent = &self.agents[k];
+        let vel = agent.state.velocity();
+        let cmd = if k == 0 {
+            let r = sc.leader.reference.at(now.as_secs_f64());
+            let (repulse, violation) = control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);
+            control::Command {
+                accel: control::leader_accel(&sc.leader.gains, &r, agent.est, vel) - ctl.gains.k_avoid * repulse,
+                safety_violation: violation,
+            }
+        } else {
+            control::follower_accel(&ctl.gains, &ctl.avoidance, ctl.avoidance_input, agent.est, vel, sc.offset(k), &self.views)
+        };
+        self.safety_violations += cmd.safety_violation as u64;
+        let act = sc.vehicle.actuation_for(&agent.state, &cmd.accel);
+        self.agents[k].act = act;
+    }
+
+    fn physics_tick(&mut self, now: SimTime) {
+        let sc = self.sc;
+        let dt = sc.physics_dt_s;
+        for k in 0..self.agents.len() {
+            if k == 0 && sc.leader.is_virtual {
+                self.place_virtual_leader(now);
+                continue;
+            }
+            let correction = if k == 0 {
+                V2::zeros() // the leader anchors the estimates: dead reckoning only
+            } else {
+                self.build_views(now, k);
+                control::estimator_correction(sc.estimator.gain, self.agents[k].est, &self.views)
+            };
+            let a = &mut self.agents[k];
+            let v_before = a.state.velocity();
+            sc.vehicle.step(&mut a.state, &a.act, dt);
+            // Eq. 16 integrated with the trapezoid rule for the dead-reckoning part.
+            a.est += (v_before + a.state.velocity()) * (dt / 2.0) + correction * dt;
+            if !a.state.is_finite() || !a.est.iter().all(|x| x.is_finite()) {
+                self.failure = Some(format!(
+                    "agent {} ({}) diverged: non-finite state at t = {} s",
+                    k,
+                    sc.agents[k].name,
+                    now.as_secs_f64()
+                ));
+                return;
+            }
+        }
+        self.check_separation();
+        if now >= self.next_sample {
+            self.sched.schedule(now, Event::Sample);
+        }
+        if now >= self.end {
+            self.sched.schedule(now, Event::End);
+        } else {
+            self.sched.schedule(now + self.dt, Event::PhysicsTick);
+        }
+    }
+
+    fn place_virtual_leader(&mut self, now: SimTime) {
+        let r = self.sc.leader.reference.at(now.as_secs_f64());
+        let a = &mut self.agents[0];
+        a.state = State::at(r.pos, 0.0);
+        a.state.nu.x = r.vel.x;
+        a.state.nu.y = r.vel.y;
+        a.est = r.pos;
+    }
+
+    /// Pairwise true separations: minimum, and collisions counted when a pair first comes
+    /// closer than the collision distance.
+    fn check_separation(&mut self) {
+        let n = self.agents.len();
+        let first = if self.sc.leader.is_virtual { 1 } else { 0 };
+        let limit = self.sc.metrics.collision_distance_m;
+        for k in first..n {
+            let pk = self.agents[k].state.position();
+            for l in k + 1..n {
+                let d = (self.agents[l].state.position() - pk).norm();
+                self.min_separation = self.min_separation.min(d);
+                let touching = d < limit;
+                let slot = &mut self.in_contact[k * n + l];
+                if touching && !*slot {
+                    self.collisions += 1;
+                }
+                *slot = touching;
+            }
+        }
+    }
+
+    fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {
+        let sc = self.sc;
+        let t = now.as_secs_f64();
+        self.next_sample = now + SimTime::from_secs_f64(sc.sample_period_s);
+        let r0 = sc.leader.reference.at(t).pos;
+        let leader_pos = self.agents[0].state.position();
+        for (k, a) in self.agents.iter().enumerate() {
+            let desired = r0 + sc.offset(k);
+            sink.agent_sample(&AgentSample {
+                t_s: t,
+                agent: k,
+                x_m: a.state.eta.x,
+                y_m: a.state.eta.y,
+                psi_rad: a.state.eta.z,
+                u_mps: a.state.nu.x,
+                v_mps: a.state.nu.y,
+                r_radps: a.state.nu.z,
+                xhat_m: a.est.x,
+                yhat_m: a.est.y,
+                ref_x_m: desired.x,
+                ref_y_m: desired.y,
+            });
+        }
+        let errors = (1..self.agents.len()).map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm());
+        self.formation.record(t, errors, sc.metrics.settle_threshold_m);
+        sink.topology_sample(&self.effective_graph(now));
+    }
+
+    /// The graph the agents actually use now: a_kl from each agent's fresh data and policy.
+    fn effective_graph(&mut self, now: SimTime) -> TopologySample {
+        let sc = self.sc;
+        let n = self.agents.len();
+        let mut directed = Vec::new();
+        for (k, a) in self.agents.iter().enumerate() {
+            for h in &a.heard {
+                if sc.policy.uses(&sc.design, k, h.from, now.saturating_sub(h.sent)) {
+                    directed.push((k, h.from));
+                }
+            }
+        }
+        let switches = symmetric_difference(&self.prev_edges, &directed);
+        let mut undirected: Vec<(usize, usize)> = directed.iter().map(|&(k, l)| (k.min(l), k.max(l))).collect();
+        undirected.sort_unstable();
+        undirected.dedup();
+        self.prev_edges = directed;
+        TopologySample {
+            t_s: now.as_secs_f64(),
+            edges: undirected.len(),
+            components: topology::components(n, &undirected),
+            lambda2: topology::lambda2(n, &undirected),
+            switches,
+        }
+    }
+
+    fn finish(self) -> Outcome {
+        let sc = self.sc;
+        let leader_pos = self.agents[0].state.position();
+        let formation_final = (1..self.agents.len())
+            .map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm())
+            .fold(0.0, f64::max);
+        let estimation_final = self
+            .agents
+            .iter()
+            .map(|a| (a.est - a.state.position()).norm())
+            .fold(0.0, f64::max);
+        let goal = sc.leader.reference.at(sc.duration_s).pos;
+        let (status, error) = match self.failure {
+            Some(e) => ("failed", e),
+            None => ("ok", String::new()),
+        };
+        Outcome {
+            summary: Summary {
+                scenario: sc.name.clone(),
+                seed: sc.seed,
+                duration_s: sc.duration_s,
+                agents: self.agents.len(),
+                events: self.sched.processed(),
+                packets_sent: self.sent,
+                packets_delivered: self.delivered,
+                latency_p50_s: self.latency.quantile_s(0.5),
+                latency_p99_s: self.latency.quantile_s(0.99),
+                formation_error_final_m: formation_final,
+                formation_error_rms_m: self.formation.rms(),
+                settle_time_s: self.formation.settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m),
+                min_separation_m: self.min_separation,
+                collisions: self.collisions,
+                safety_violations: self.safety_violations,
+                estimation_error_final_m: estimation_final,
+                leader_goal_error_m: (leader_pos - goal).norm(),
+                status,
+                error,
+            },
+        }
+    }
+}
+
+/// Runs a scenario into a sink.
+pub fn run<S: Sink>(sc: &Scenario, sink: &mut S) -> Outcome {
+    World::new(sc).run(sink)
+}
+
+fn gaussian2(rng: &mut ChaCha8Rng, sigma: f64) -> V2 {
+    if sigma == 0.0 {
+        return V2::zeros();
+    }
+    let x: f64 = rng.sample(StandardNormal);
+    let y: f64 = rng.sample(StandardNormal);
+    V2::new(x, y) * sigma
+}
+
+/// Size of the symmetric difference of two sorted-or-not edge lists.
+fn symmetric_difference(a: &[(usize, usize)], b: &[(usize, usize)]) -> usize {
+    let mut a = a.to_vec();
+    let mut b = b.to_vec();
+    a.sort_unstable();
+    b.sort_unstable();
+    let (mut i, mut j, mut diff) = (0, 0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => {
+                diff += 1;
+                i += 1;
+            }
+            std::cmp::Ordering::Greater => {
+                diff += 1;
+                j += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    diff + (a.len() - i) + (b.len() - j)
+}
