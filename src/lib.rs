@@ -1,10 +1,10 @@
 pub mod acoustic;
+pub mod cli;
 pub mod control;
 pub mod engine;
 pub mod metrics;
+pub mod output;
 pub mod scenario;
 pub mod sim;
 pub mod topology;
 pub mod vehicle;
-pub mod cli;
-pub mod output;

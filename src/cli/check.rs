@@ -6,16 +6,35 @@ use crate::scenario::Scenario;
 use crate::topology::{self, spectrum};
 
 fn list(v: &[f64]) -> String {
-    v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ")
+    // Round-off leaves ±1e−16 where the spectrum has its zero; print it as 0.
+    v.iter()
+        .map(|x| format!("{:.4}", if x.abs() < 5e-5 { 0.0 } else { *x }))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 pub fn report(sc: &Scenario) -> String {
     let mut o = String::new();
     let w = &mut o;
-    let _ = writeln!(w, "scenario {} (seed {}, {} s, {} agents)", sc.name, sc.seed, sc.duration_s, sc.agents.len());
+    let _ = writeln!(
+        w,
+        "scenario {} (seed {}, {} s, {} agents)",
+        sc.name,
+        sc.seed,
+        sc.duration_s,
+        sc.agents.len()
+    );
     let _ = writeln!(w, "agents:");
     for (k, a) in sc.agents.iter().enumerate() {
-        let role = if k == 0 { if sc.leader.is_virtual { "virtual leader" } else { "leader" } } else { "follower" };
+        let role = if k == 0 {
+            if sc.leader.is_virtual {
+                "virtual leader"
+            } else {
+                "leader"
+            }
+        } else {
+            "follower"
+        };
         let _ = writeln!(
             w,
             "  {k:>3} {:<8} {role:<14} start ({:.2}, {:.2})  offset ({:.2}, {:.2})",
@@ -24,27 +43,65 @@ pub fn report(sc: &Scenario) -> String {
     }
     let d = &sc.design;
     let edges: Vec<String> = d.edges.iter().map(|(k, l)| format!("{k}-{l}")).collect();
-    let _ = writeln!(w, "topology {}: follower edges {}; pinned to the leader: {:?}", sc.topology_name, edges.join(" "), d.pinned);
+    let _ = writeln!(
+        w,
+        "topology {}: follower edges {}; pinned to the leader: {:?}",
+        sc.topology_name,
+        edges.join(" "),
+        d.pinned
+    );
     let l_spec = spectrum(&d.follower_laplacian());
     let h_spec = spectrum(&d.pinned_laplacian());
     let lambda2 = l_spec.get(1).copied().unwrap_or(0.0).max(0.0);
     let _ = writeln!(w, "follower Laplacian L spectrum: {}", list(&l_spec));
-    let _ = writeln!(w, "lambda2 = {lambda2:.4}{}", if lambda2 > 1e-9 { "" } else { "  (follower graph disconnected)" });
+    let _ = writeln!(
+        w,
+        "lambda2 = {lambda2:.4}{}",
+        if lambda2 > 1e-9 {
+            ""
+        } else {
+            "  (follower graph disconnected)"
+        }
+    );
     let _ = writeln!(w, "H = L + B spectrum: {}", list(&h_spec));
     let gamma = sc.controller.gains.gamma;
     let b = topology::gamma_bounds(&l_spec);
     let pass = |ok: bool| if ok { "pass" } else { "FAIL" };
-    let _ = writeln!(w, "gamma = {gamma}: exact bound gamma > {:.4} ({}); paper bound max sqrt(2/lambda) = {:.4} ({})", b.exact, pass(gamma > b.exact), b.paper, pass(gamma > b.paper));
+    let _ = writeln!(
+        w,
+        "gamma = {gamma}: exact bound gamma > {:.4} ({}); paper bound max sqrt(2/lambda) = {:.4} ({})",
+        b.exact,
+        pass(gamma > b.exact),
+        b.paper,
+        pass(gamma > b.paper)
+    );
     // Worst-case data delay: one beacon period of holding, airtime, and propagation at range.
-    let reach = if sc.channel.range_m().is_finite() { sc.channel.range_m() } else { max_start_distance(sc) };
-    let tau = sc.beacon.period_s + sc.channel.airtime(sc.beacon.bits).as_secs_f64() + sc.channel.propagation(reach).as_secs_f64();
+    let reach = if sc.channel.range_m().is_finite() {
+        sc.channel.range_m()
+    } else {
+        max_start_distance(sc)
+    };
+    let tau = sc.beacon.period_s
+        + sc.channel.airtime(sc.beacon.bits).as_secs_f64()
+        + sc.channel.propagation(reach).as_secs_f64();
     let i0 = sc.estimator.gain;
     for (name, spec) in [("L", &l_spec), ("H", &h_spec)] {
         let lmax = spec.last().copied().unwrap_or(0.0);
         let limit = std::f64::consts::FRAC_PI_2 / lmax;
-        let _ = writeln!(w, "estimator delay bound ({name}): i0*tau = {i0}*{tau:.3} = {:.4} < pi/(2 lambda_max) = {limit:.4} ({})", i0 * tau, pass(i0 * tau < limit));
+        let _ = writeln!(
+            w,
+            "estimator delay bound ({name}): i0*tau = {i0}*{tau:.3} = {:.4} < pi/(2 lambda_max) = {limit:.4} ({})",
+            i0 * tau,
+            pass(i0 * tau < limit)
+        );
     }
-    let _ = writeln!(w, "channel {}: range {} m, airtime {:.3} s", sc.channel_name, sc.channel.range_m(), sc.channel.airtime(sc.beacon.bits).as_secs_f64());
+    let _ = writeln!(
+        w,
+        "channel {}: range {} m, airtime {:.3} s",
+        sc.channel_name,
+        sc.channel.range_m(),
+        sc.channel.airtime(sc.beacon.bits).as_secs_f64()
+    );
     o
 }
 

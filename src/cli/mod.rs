@@ -16,7 +16,11 @@ use crate::scenario::{self, Scenario};
 use crate::sim;
 
 #[derive(Parser)]
-#[command(name = "shoal", version, about = "Discrete-event simulator for AUV swarms over acoustic links")]
+#[command(
+    name = "shoal",
+    version,
+    about = "Discrete-event simulator for AUV swarms over acoustic links"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -54,7 +58,12 @@ pub fn main() -> ExitCode {
         }
     };
     match cli.command {
-        Command::Run { scenario, out, seed, set } => run(&scenario, out, seed, set),
+        Command::Run {
+            scenario,
+            out,
+            seed,
+            set,
+        } => run(&scenario, out, seed, set),
         Command::Check { scenario, set } => match scenario::load(&scenario, &set) {
             Ok(sc) => {
                 print!("{}", check::report(&sc));
@@ -70,7 +79,11 @@ fn bad_input(e: scenario::ConfigError) -> ExitCode {
     ExitCode::from(2)
 }
 
-fn load_with_seed(path: &Path, seed: Option<u64>, mut set: Vec<String>) -> Result<Scenario, scenario::ConfigError> {
+fn load_with_seed(
+    path: &Path,
+    seed: Option<u64>,
+    mut set: Vec<String>,
+) -> Result<Scenario, scenario::ConfigError> {
     if let Some(seed) = seed {
         set.push(format!("seed={seed}"));
     }

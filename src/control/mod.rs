@@ -125,8 +125,7 @@ pub fn follower_accel(
 ) -> Command {
     let mut consensus = V2::zeros();
     for n in neighbours.iter().filter(|n| n.used) {
-        consensus +=
-            ((own_est - n.est) - (own_offset - n.offset)) + gains.gamma * (own_vel - n.vel);
+        consensus += ((own_est - n.est) - (own_offset - n.offset)) + gains.gamma * (own_vel - n.vel);
     }
     let (repulse, violation) = avoidance_sum(avoid, input, own_est, neighbours);
     Command {

@@ -36,10 +36,21 @@ pub struct TopologySample {
     pub switches: usize,
 }
 
+/// One packet delivered to one receiver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Delivery {
+    pub from: usize,
+    pub to: usize,
+    pub sent_s: f64,
+    pub arrived_s: f64,
+}
+
 /// Where the core sends records. CSV writers, plots and tests implement it.
 pub trait Sink {
     fn agent_sample(&mut self, sample: &AgentSample);
     fn topology_sample(&mut self, sample: &TopologySample);
+    /// Every delivery, for traces; most sinks ignore it.
+    fn delivery(&mut self, _delivery: &Delivery) {}
 }
 
 /// A sink that drops everything (benches).
@@ -55,6 +66,7 @@ impl Sink for NullSink {
 pub struct MemorySink {
     pub agents: Vec<AgentSample>,
     pub topology: Vec<TopologySample>,
+    pub deliveries: Vec<Delivery>,
 }
 
 impl Sink for MemorySink {
@@ -63,6 +75,9 @@ impl Sink for MemorySink {
     }
     fn topology_sample(&mut self, s: &TopologySample) {
         self.topology.push(*s);
+    }
+    fn delivery(&mut self, d: &Delivery) {
+        self.deliveries.push(*d);
     }
 }
 
@@ -197,7 +212,11 @@ impl FormationTracker {
     }
 
     pub fn rms(&self) -> f64 {
-        if self.count == 0 { f64::NAN } else { (self.sum_sq / self.count as f64).sqrt() }
+        if self.count == 0 {
+            f64::NAN
+        } else {
+            (self.sum_sq / self.count as f64).sqrt()
+        }
     }
 
     /// Time of the first sample after the last one above the threshold (NaN if the last

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 use crate::metrics::{AgentSample, Sink, Summary, TopologySample};
 
-pub const TIMESERIES_HEADER: &str = "t_s,agent,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,xhat_m,yhat_m,ref_x_m,ref_y_m,err_x_m,err_y_m";
+pub const TIMESERIES_HEADER: &str =
+    "t_s,agent,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,xhat_m,yhat_m,ref_x_m,ref_y_m,err_x_m,err_y_m";
 pub const TOPOLOGY_HEADER: &str = "t_s,edges,components,lambda2,switches";
 
 /// A file being written under `NAME.tmp`, renamed to `NAME` by [`AtomicFile::commit`].
@@ -173,7 +174,12 @@ pub fn iso8601(unix_s: u64) -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + (m <= 2) as i64;
-    format!("{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z", secs / 3600, secs / 60 % 60, secs % 60)
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        secs / 3600,
+        secs / 60 % 60,
+        secs % 60
+    )
 }
 
 pub fn now_unix() -> u64 {

@@ -115,7 +115,16 @@ const MAX_AGENTS: usize = 100_000;
 
 /// Loads and validates a scenario file with `--set key=value` overrides.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ConfigError> {
-    let main = SourceFile::load(path)?;
+    load_source(SourceFile::load(path)?, overrides)
+}
+
+/// Like [`load`] for scenario text that is not on disk; includes resolve against `path`'s
+/// folder.
+pub fn load_text(path: &Path, text: &str, overrides: &[String]) -> Result<Scenario, ConfigError> {
+    load_source(SourceFile::parse(path, text.to_string())?, overrides)
+}
+
+fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, ConfigError> {
     let mut cfg = Config::new(main, overrides)?;
     for section in ["topology", "channel"] {
         let key = format!("{section}.file");
@@ -201,7 +210,11 @@ fn read_vehicle(cfg: &mut Config) -> Result<Model, ConfigError> {
         _ => Hull::BLUEROV2,
     };
     let hull = Hull {
-        max_force_n: cfg.f64("vehicle.max_force_n", Some(preset.max_force_n), Range::positive(1e6))?,
+        max_force_n: cfg.f64(
+            "vehicle.max_force_n",
+            Some(preset.max_force_n),
+            Range::positive(1e6),
+        )?,
         ..preset
     };
     let heading_hold = cfg.bool("vehicle.heading_hold", false)?;
@@ -210,7 +223,11 @@ fn read_vehicle(cfg: &mut Config) -> Result<Model, ConfigError> {
 
 fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError> {
     let start = cfg.point("leader.start", None, COORD)?;
-    let kind = cfg.choice("leader.reference", Some("line"), &["line", "waypoints", "sinusoid"])?;
+    let kind = cfg.choice(
+        "leader.reference",
+        Some("line"),
+        &["line", "waypoints", "sinusoid"],
+    )?;
     let reference = match kind.as_str() {
         "sinusoid" => Reference::Sinusoid {
             start,
@@ -254,7 +271,10 @@ fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSp
     if n == 0 || n >= MAX_AGENTS {
         return Err(ConfigError::File {
             file: cfg.main_path().display().to_string(),
-            message: format!("needs between 1 and {} [[followers]] tables, found {n}", MAX_AGENTS - 1),
+            message: format!(
+                "needs between 1 and {} [[followers]] tables, found {n}",
+                MAX_AGENTS - 1
+            ),
         });
     }
     // A `slot` is where the follower should be when the leader's reference ends.
@@ -294,7 +314,17 @@ fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSp
 fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Policy), ConfigError> {
     let followers = agents - 1;
     let name = cfg.string("topology.name", Some("unnamed"))?;
-    let generator = cfg.choice("topology.generator", Some("explicit"), &["explicit", "ring", "star", "line", "complete"])?;
+    // Without a graph, everyone is designed to use everyone (complete follower graph).
+    let default = if cfg.has("topology.edges") {
+        "explicit"
+    } else {
+        "complete"
+    };
+    let generator = cfg.choice(
+        "topology.generator",
+        Some(default),
+        &["explicit", "ring", "star", "line", "complete"],
+    )?;
     let edges = match Generator::parse(&generator) {
         Some(g) => g.edges(followers),
         None => {
@@ -303,7 +333,9 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
                 if n != followers {
                     return Err(ConfigError::File {
                         file: cfg.main_path().display().to_string(),
-                        message: format!("topology `{name}` is for {n} followers but the scenario has {followers}"),
+                        message: format!(
+                            "topology `{name}` is for {n} followers but the scenario has {followers}"
+                        ),
                     });
                 }
             }
@@ -320,7 +352,15 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
         "range" => Policy::Range { timeout_s },
         _ => Policy::Fixed { timeout_s },
     };
-    Ok((name, Design { agents, edges, pinned }, policy))
+    Ok((
+        name,
+        Design {
+            agents,
+            edges,
+            pinned,
+        },
+        policy,
+    ))
 }
 
 fn read_channel(cfg: &mut Config) -> Result<(String, Channel), ConfigError> {
@@ -334,7 +374,11 @@ fn read_channel(cfg: &mut Config) -> Result<(String, Channel), ConfigError> {
     };
     let channel = Channel {
         link,
-        sound_speed_mps: cfg.f64("channel.sound_speed_mps", Some(1500.0), Range::closed(1300.0, 1700.0))?,
+        sound_speed_mps: cfg.f64(
+            "channel.sound_speed_mps",
+            Some(1500.0),
+            Range::closed(1300.0, 1700.0),
+        )?,
         bitrate_bps: cfg.f64("channel.bitrate_bps", Some(1000.0), Range::positive(1e9))?,
         preamble_s: cfg.f64("channel.preamble_s", Some(0.0), Range::closed(0.0, 60.0))?,
     };
@@ -352,7 +396,11 @@ fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigError> {
             ),
         });
     }
-    let input = cfg.choice("controller.avoidance_input", Some("estimate"), &["estimate", "measured"])?;
+    let input = cfg.choice(
+        "controller.avoidance_input",
+        Some("estimate"),
+        &["estimate", "measured"],
+    )?;
     Ok(Controller {
         gains: FormationGains {
             kp: cfg.f64("controller.kp", Some(0.1), Range::closed(0.0, 1e3))?,

@@ -76,9 +76,9 @@ fn error_at(path: &Path, text: &str, offset: usize, message: String) -> ConfigEr
     let line_text = text[line_start..].lines().next().unwrap_or("");
     let gutter = format!("{line:>5} | ");
     let snippet = format!(
-        "{gutter}{line_text}\n{:>width$}^",
-        "| ",
-        width = gutter.len() + column - 1
+        "{gutter}{line_text}\n{}| {}^",
+        " ".repeat(gutter.len() - 2),
+        " ".repeat(column - 1)
     );
     ConfigError::At {
         file: path.display().to_string(),
@@ -117,7 +117,11 @@ impl Range {
     pub const ANY: Range = Range::closed(-1e12, 1e12);
 
     fn contains(&self, x: f64) -> bool {
-        let lower = if self.min_open { x > self.min } else { x >= self.min };
+        let lower = if self.min_open {
+            x > self.min
+        } else {
+            x >= self.min
+        };
         lower && x <= self.max
     }
 }
@@ -196,11 +200,7 @@ impl Config {
 
     /// Resolves a path found at `key` relative to the scenario file's folder.
     pub fn relative_path(&self, relative: &str) -> PathBuf {
-        self.main
-            .path
-            .parent()
-            .unwrap_or(Path::new("."))
-            .join(relative)
+        self.main.path.parent().unwrap_or(Path::new(".")).join(relative)
     }
 
     fn find(&self, key: &str) -> Option<Found<'_>> {
@@ -217,7 +217,9 @@ impl Config {
             });
         }
         for (section, file) in &self.includes {
-            if let Some(rest) = key.strip_prefix(section.as_str()).and_then(|r| r.strip_prefix('.'))
+            if let Some(rest) = key
+                .strip_prefix(section.as_str())
+                .and_then(|r| r.strip_prefix('.'))
                 && let Some(item) = lookup(file.doc.as_item(), rest)
             {
                 return Some(Found {
@@ -247,7 +249,10 @@ impl Config {
             return default.ok_or_else(|| self.missing(key, &format!("a number, {range}")));
         };
         let x = number(found.item).ok_or_else(|| {
-            found.error(format!("`{key}` must be a number ({range}), found {}", kind(found.item)))
+            found.error(format!(
+                "`{key}` must be a number ({range}), found {}",
+                kind(found.item)
+            ))
         })?;
         if !range.contains(x) {
             return Err(found.error(format!("`{key}` = {x} is out of range (allowed: {range})")));
@@ -275,10 +280,12 @@ impl Config {
         let Some(found) = self.find(key) else {
             return Ok(default);
         };
-        found
-            .item
-            .as_bool()
-            .ok_or_else(|| found.error(format!("`{key}` must be true or false, found {}", kind(found.item))))
+        found.item.as_bool().ok_or_else(|| {
+            found.error(format!(
+                "`{key}` must be true or false, found {}",
+                kind(found.item)
+            ))
+        })
     }
 
     pub fn string(&mut self, key: &str, default: Option<&str>) -> Result<String, ConfigError> {
@@ -296,17 +303,30 @@ impl Config {
     }
 
     /// A string that must be one of `allowed`.
-    pub fn choice(&mut self, key: &str, default: Option<&str>, allowed: &[&str]) -> Result<String, ConfigError> {
+    pub fn choice(
+        &mut self,
+        key: &str,
+        default: Option<&str>,
+        allowed: &[&str],
+    ) -> Result<String, ConfigError> {
         let s = self.string(key, default)?;
         if allowed.contains(&s.as_str()) {
             return Ok(s);
         }
         let found = self.find(key).expect("a default is always allowed");
-        Err(found.error(format!("`{key}` = \"{s}\" is not allowed (allowed: {})", allowed.join(", "))))
+        Err(found.error(format!(
+            "`{key}` = \"{s}\" is not allowed (allowed: {})",
+            allowed.join(", ")
+        )))
     }
 
     /// A 2-D point `[x, y]` with both coordinates in `range`.
-    pub fn point(&mut self, key: &str, default: Option<[f64; 2]>, range: Range) -> Result<[f64; 2], ConfigError> {
+    pub fn point(
+        &mut self,
+        key: &str,
+        default: Option<[f64; 2]>,
+        range: Range,
+    ) -> Result<[f64; 2], ConfigError> {
         self.used.insert(key.to_string());
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, "a point [x, y]"));
@@ -325,18 +345,27 @@ impl Config {
             .as_array()
             .ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
         if arr.len() < min_len {
-            return Err(found.error(format!("`{key}` needs at least {min_len} points, found {}", arr.len())));
+            return Err(found.error(format!(
+                "`{key}` needs at least {min_len} points, found {}",
+                arr.len()
+            )));
         }
         arr.iter()
             .map(|v| {
-                let xy = point_of(v).ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
+                let xy = point_of(v)
+                    .ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
                 check_point(&found, key, xy, range)
             })
             .collect()
     }
 
     /// A list of whole numbers each in `0..=max`.
-    pub fn indices(&mut self, key: &str, default: Option<Vec<usize>>, max: usize) -> Result<Vec<usize>, ConfigError> {
+    pub fn indices(
+        &mut self,
+        key: &str,
+        default: Option<Vec<usize>>,
+        max: usize,
+    ) -> Result<Vec<usize>, ConfigError> {
         self.used.insert(key.to_string());
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, "a list of agent numbers"));
@@ -357,14 +386,20 @@ impl Config {
         let Some(found) = self.find(key) else {
             return Err(self.missing(key, "a list of edges [[k, l], ...]"));
         };
-        let bad = || found.error(format!("`{key}` must be a list of edges [[k, l], ...] with 1 ≤ k, l ≤ {max}, k ≠ l"));
+        let bad = || {
+            found.error(format!(
+                "`{key}` must be a list of edges [[k, l], ...] with 1 ≤ k, l ≤ {max}, k ≠ l"
+            ))
+        };
         let arr = found.item.as_array().ok_or_else(bad)?;
         arr.iter()
             .map(|v| {
                 let pair = v.as_array().filter(|a| a.len() == 2).ok_or_else(bad)?;
                 let get = |i: usize| pair.get(i).and_then(Value::as_integer);
                 match (get(0), get(1)) {
-                    (Some(a), Some(b)) if a != b && (1..=max as i64).contains(&a) && (1..=max as i64).contains(&b) => {
+                    (Some(a), Some(b))
+                        if a != b && (1..=max as i64).contains(&a) && (1..=max as i64).contains(&b) =>
+                    {
                         Ok((a.min(b) as usize, a.max(b) as usize))
                     }
                     _ => Err(bad()),
@@ -380,7 +415,10 @@ impl Config {
             None => Ok(0),
             Some(found) => match found.item {
                 Item::ArrayOfTables(a) => Ok(a.len()),
-                other => Err(found.error(format!("`{key}` must be tables written [[{key}]], found {}", kind(other)))),
+                other => Err(found.error(format!(
+                    "`{key}` must be tables written [[{key}]], found {}",
+                    kind(other)
+                ))),
             },
         }
     }
@@ -403,7 +441,13 @@ impl Config {
     }
 
     fn check_unknown(&self, src: &SourceFile, item: &Item, prefix: &str) -> Result<(), ConfigError> {
-        let join = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
+        let join = |k: &str| {
+            if prefix.is_empty() {
+                k.to_string()
+            } else {
+                format!("{prefix}.{k}")
+            }
+        };
         match item {
             Item::Table(t) => {
                 for (k, v) in t.iter() {
@@ -438,11 +482,18 @@ impl Config {
         span: Option<std::ops::Range<usize>>,
         item: &Item,
     ) -> Result<(), ConfigError> {
-        let is_table = matches!(item, Item::Table(_) | Item::ArrayOfTables(_) | Item::Value(Value::InlineTable(_)));
-        let known = self.used.contains(path) || (is_table && self.used.iter().any(|u| u.starts_with(&format!("{path}."))));
+        let is_table = matches!(
+            item,
+            Item::Table(_) | Item::ArrayOfTables(_) | Item::Value(Value::InlineTable(_))
+        );
+        let known = self.used.contains(path)
+            || (is_table && self.used.iter().any(|u| u.starts_with(&format!("{path}."))));
         if !known {
             let at = span.or_else(|| item.span()).map(|s| s.start).unwrap_or(0);
-            return Err(src.error(at, format!("unknown key `{path}`{}", self.allowed_hint(parent(path)))));
+            return Err(src.error(
+                at,
+                format!("unknown key `{path}`{}", self.allowed_hint(parent(path))),
+            ));
         }
         if is_table {
             self.check_unknown(src, item, path)?;
@@ -454,7 +505,13 @@ impl Config {
     fn allowed_hint(&self, parent: &str) -> String {
         let strip_index = |p: &str| -> String {
             p.split('.')
-                .map(|s| if s.chars().all(|c| c.is_ascii_digit()) { "#" } else { s })
+                .map(|s| {
+                    if s.chars().all(|c| c.is_ascii_digit()) {
+                        "#"
+                    } else {
+                        s
+                    }
+                })
                 .collect::<Vec<_>>()
                 .join(".")
         };
@@ -464,7 +521,11 @@ impl Config {
             .iter()
             .filter_map(|u| {
                 let u = strip_index(u);
-                let rest = if want.is_empty() { Some(u.as_str()) } else { u.strip_prefix(&format!("{want}.")) };
+                let rest = if want.is_empty() {
+                    Some(u.as_str())
+                } else {
+                    u.strip_prefix(&format!("{want}."))
+                };
                 rest.map(|r| r.split('.').next().unwrap_or(r).to_string())
             })
             .filter(|n| n != "#")

@@ -17,7 +17,7 @@ use slab::Slab;
 
 use crate::control::{self, NeighbourView, V2};
 use crate::engine::{Scheduler, SimTime};
-use crate::metrics::{AgentSample, FormationTracker, Latency, Sink, Summary, TopologySample};
+use crate::metrics::{AgentSample, Delivery, FormationTracker, Latency, Sink, Summary, TopologySample};
 use crate::scenario::Scenario;
 use crate::topology;
 use crate::vehicle::{Actuation, State};
@@ -28,11 +28,18 @@ pub enum Event {
     /// Integrate every vehicle and estimate over the last `physics_dt`.
     PhysicsTick,
     /// Agent transmits its beacon.
-    Beacon { agent: u32 },
+    Beacon {
+        agent: u32,
+    },
     /// The last bit of `packet` reaches `receiver`: delivery.
-    RxEnd { receiver: u32, packet: u32 },
+    RxEnd {
+        receiver: u32,
+        packet: u32,
+    },
     /// Optional periodic controller update.
-    ControlTick { agent: u32 },
+    ControlTick {
+        agent: u32,
+    },
     /// Record the state to the sink.
     Sample,
     End,
@@ -174,11 +181,13 @@ impl<'a> World<'a> {
             self.sched.schedule(first, Event::Beacon { agent: k as u32 });
         }
         if !sc.leader.is_virtual {
-            self.sched.schedule(SimTime::ZERO, Event::ControlTick { agent: 0 });
+            self.sched
+                .schedule(SimTime::ZERO, Event::ControlTick { agent: 0 });
         }
         if sc.controller.period_s > 0.0 {
             for k in 1..self.agents.len() {
-                self.sched.schedule(SimTime::ZERO, Event::ControlTick { agent: k as u32 });
+                self.sched
+                    .schedule(SimTime::ZERO, Event::ControlTick { agent: k as u32 });
             }
         }
     }
@@ -189,11 +198,17 @@ impl<'a> World<'a> {
             match event {
                 Event::PhysicsTick => self.physics_tick(now),
                 Event::Beacon { agent } => self.beacon(now, agent as usize),
-                Event::RxEnd { receiver, packet } => self.deliver(now, receiver as usize, packet as usize),
+                Event::RxEnd { receiver, packet } => {
+                    self.deliver(now, receiver as usize, packet as usize, sink)
+                }
                 Event::ControlTick { agent } => {
                     let k = agent as usize;
                     self.control(now, k);
-                    let period = if k == 0 { self.sc.leader.control_period_s } else { self.sc.controller.period_s };
+                    let period = if k == 0 {
+                        self.sc.leader.control_period_s
+                    } else {
+                        self.sc.controller.period_s
+                    };
                     self.sched.schedule_in(SimTime::from_secs_f64(period), event);
                 }
                 Event::Sample => self.sample(now, sink),
@@ -230,7 +245,13 @@ impl<'a> World<'a> {
             }
             pending += 1;
             let at = now + sc.channel.propagation(d) + airtime;
-            self.sched.schedule(at, Event::RxEnd { receiver: l as u32, packet: id as u32 });
+            self.sched.schedule(
+                at,
+                Event::RxEnd {
+                    receiver: l as u32,
+                    packet: id as u32,
+                },
+            );
         }
         if pending == 0 {
             self.packets.remove(id);
@@ -243,10 +264,13 @@ impl<'a> World<'a> {
         } else {
             0.0
         };
-        self.sched.schedule_in(SimTime::from_secs_f64(sc.beacon.period_s + jitter), Event::Beacon { agent: k as u32 });
+        self.sched.schedule_in(
+            SimTime::from_secs_f64(sc.beacon.period_s + jitter),
+            Event::Beacon { agent: k as u32 },
+        );
     }
 
-    fn deliver(&mut self, now: SimTime, k: usize, id: usize) {
+    fn deliver(&mut self, now: SimTime, k: usize, id: usize, sink: &mut impl Sink) {
         let p = self.packets[id];
         if p.pending <= 1 {
             self.packets.remove(id);
@@ -256,6 +280,12 @@ impl<'a> World<'a> {
         self.delivered += 1;
         self.latency.record(now.saturating_sub(p.sent).as_secs_f64());
         let l = p.from as usize;
+        sink.delivery(&Delivery {
+            from: l,
+            to: k,
+            sent_s: p.sent.as_secs_f64(),
+            arrived_s: now.as_secs_f64(),
+        });
         let noise = self.sc.estimator.noise_m;
         let true_rel = self.agents[l].state.position() - self.agents[k].state.position();
         let agent = &mut self.agents[k];
@@ -287,7 +317,10 @@ impl<'a> World<'a> {
             }
             let (est, rel) = if sc.estimator.time_align {
                 let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
-                (h.est + h.vel * age.as_secs_f64(), h.rel + (h.vel - own_vel) * since_arrival)
+                (
+                    h.est + h.vel * age.as_secs_f64(),
+                    h.rel + (h.vel - own_vel) * since_arrival,
+                )
             } else {
                 (h.est, h.rel)
             };
@@ -313,13 +346,23 @@ impl<'a> World<'a> {
         let vel = agent.state.velocity();
         let cmd = if k == 0 {
             let r = sc.leader.reference.at(now.as_secs_f64());
-            let (repulse, violation) = control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);
+            let (repulse, violation) =
+                control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);
             control::Command {
-                accel: control::leader_accel(&sc.leader.gains, &r, agent.est, vel) - ctl.gains.k_avoid * repulse,
+                accel: control::leader_accel(&sc.leader.gains, &r, agent.est, vel)
+                    - ctl.gains.k_avoid * repulse,
                 safety_violation: violation,
             }
         } else {
-            control::follower_accel(&ctl.gains, &ctl.avoidance, ctl.avoidance_input, agent.est, vel, sc.offset(k), &self.views)
+            control::follower_accel(
+                &ctl.gains,
+                &ctl.avoidance,
+                ctl.avoidance_input,
+                agent.est,
+                vel,
+                sc.offset(k),
+                &self.views,
+            )
         };
         self.safety_violations += cmd.safety_violation as u64;
         let act = sc.vehicle.actuation_for(&agent.state, &cmd.accel);
@@ -419,7 +462,8 @@ impl<'a> World<'a> {
                 ref_y_m: desired.y,
             });
         }
-        let errors = (1..self.agents.len()).map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm());
+        let errors = (1..self.agents.len())
+            .map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm());
         self.formation.record(t, errors, sc.metrics.settle_threshold_m);
         sink.topology_sample(&self.effective_graph(now));
     }
@@ -437,7 +481,8 @@ impl<'a> World<'a> {
             }
         }
         let switches = symmetric_difference(&self.prev_edges, &directed);
-        let mut undirected: Vec<(usize, usize)> = directed.iter().map(|&(k, l)| (k.min(l), k.max(l))).collect();
+        let mut undirected: Vec<(usize, usize)> =
+            directed.iter().map(|&(k, l)| (k.min(l), k.max(l))).collect();
         undirected.sort_unstable();
         undirected.dedup();
         self.prev_edges = directed;
@@ -479,7 +524,9 @@ impl<'a> World<'a> {
                 latency_p99_s: self.latency.quantile_s(0.99),
                 formation_error_final_m: formation_final,
                 formation_error_rms_m: self.formation.rms(),
-                settle_time_s: self.formation.settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m),
+                settle_time_s: self
+                    .formation
+                    .settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m),
                 min_separation_m: self.min_separation,
                 collisions: self.collisions,
                 safety_violations: self.safety_violations,

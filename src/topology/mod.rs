@@ -118,7 +118,11 @@ pub fn spectrum(m: &DMatrix<f64>) -> Vec<f64> {
     if m.nrows() == 0 {
         return Vec::new();
     }
-    let mut ev: Vec<f64> = SymmetricEigen::new(m.clone()).eigenvalues.iter().copied().collect();
+    let mut ev: Vec<f64> = SymmetricEigen::new(m.clone())
+        .eigenvalues
+        .iter()
+        .copied()
+        .collect();
     ev.sort_by(f64::total_cmp);
     ev
 }
@@ -157,9 +161,7 @@ pub struct GammaBounds {
 
 pub fn gamma_bounds(eigs: &[f64]) -> GammaBounds {
     let nonzero = eigs.iter().copied().filter(|l| *l > 1e-9);
-    let paper = nonzero
-        .map(|l| (2.0 / l).sqrt())
-        .fold(0.0_f64, f64::max);
+    let paper = nonzero.map(|l| (2.0 / l).sqrt()).fold(0.0_f64, f64::max);
     GammaBounds { exact: 0.0, paper }
 }
 
@@ -183,9 +185,7 @@ impl Policy {
 
     pub fn timeout(&self) -> SimTime {
         match self {
-            Policy::Fixed { timeout_s } | Policy::Range { timeout_s } => {
-                SimTime::from_secs_f64(*timeout_s)
-            }
+            Policy::Fixed { timeout_s } | Policy::Range { timeout_s } => SimTime::from_secs_f64(*timeout_s),
         }
     }
 
@@ -218,7 +218,13 @@ mod tests {
     fn house_graph_spectrum_is_exact() {
         // DESIGN §6 and paper §5: {0, (5−√5)/2, (7−√5)/2, (5+√5)/2, (7+√5)/2}.
         let s5 = 5f64.sqrt();
-        let want = [0.0, (5.0 - s5) / 2.0, (7.0 - s5) / 2.0, (5.0 + s5) / 2.0, (7.0 + s5) / 2.0];
+        let want = [
+            0.0,
+            (5.0 - s5) / 2.0,
+            (7.0 - s5) / 2.0,
+            (5.0 + s5) / 2.0,
+            (7.0 + s5) / 2.0,
+        ];
         let got = spectrum(&house().follower_laplacian());
         for (g, w) in got.iter().zip(want) {
             assert!((g - w).abs() < 1e-12, "{got:?}");

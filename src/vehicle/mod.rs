@@ -83,8 +83,7 @@ impl Hull {
         Vector3::new(
             (self.m22 * v * r - self.d_u * u - self.d_uu * u * u.abs() + tau.x) / self.m11,
             (-self.m11 * u * r - self.d_v * v - self.d_vv * v * v.abs() + tau.y) / self.m22,
-            ((self.m11 - self.m22) * u * v - self.d_r * r - self.d_rr * r * r.abs() + tau.z)
-                / self.m33,
+            ((self.m11 - self.m22) * u * v - self.d_r * r - self.d_rr * r * r.abs() + tau.z) / self.m33,
         )
     }
 
@@ -305,9 +304,7 @@ mod tests {
 
     #[test]
     fn double_integrator_is_exact_for_constant_acceleration() {
-        let model = Model::DoubleIntegrator {
-            max_accel_mps2: 10.0,
-        };
+        let model = Model::DoubleIntegrator { max_accel_mps2: 10.0 };
         let mut s = State::at(Vector2::zeros(), 0.0);
         let act = model.actuation_for(&s, &Vector2::new(1.0, -2.0));
         for _ in 0..100 {

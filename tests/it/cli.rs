@@ -1,0 +1,200 @@
+//! The command line's contract: outputs, determinism, and exit code 2 with a position for
+//! bad input.
+
+use std::process::Command;
+
+use crate::{read, repo, tempdir};
+
+fn shoal(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .expect("shoal runs")
+}
+
+#[test]
+fn run_writes_every_output_and_is_byte_identical_for_the_same_seed() {
+    let a = tempdir("det-a");
+    let b = tempdir("det-b");
+    let sc = "scenarios/paper-formation.toml";
+    for dir in [&a, &b] {
+        let out = shoal(&[
+            "run",
+            sc,
+            "--out",
+            dir.to_str().unwrap(),
+            "--seed",
+            "3",
+            "--set",
+            "duration_s=60",
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    for f in ["summary.csv", "timeseries.csv", "topology.csv"] {
+        assert_eq!(
+            read(&a.join(f)),
+            read(&b.join(f)),
+            "{f} differs between identical runs"
+        );
+    }
+    let summary = read(&a.join("summary.csv"));
+    let header = summary.lines().next().unwrap();
+    for col in [
+        "scenario",
+        "seed",
+        "duration_s",
+        "agents",
+        "events",
+        "packets_sent",
+        "packets_delivered",
+        "pdr",
+        "latency_p50_s",
+        "latency_p99_s",
+        "formation_error_final_m",
+        "formation_error_rms_m",
+        "settle_time_s",
+        "min_separation_m",
+        "collisions",
+        "estimation_error_final_m",
+        "leader_goal_error_m",
+    ] {
+        assert!(header.split(',').any(|c| c == col), "summary.csv lacks {col}");
+    }
+    assert!(
+        summary
+            .lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("paper-formation,3,60,6,")
+    );
+    assert_eq!(
+        read(&a.join("timeseries.csv")).lines().next().unwrap(),
+        "t_s,agent,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,xhat_m,yhat_m,ref_x_m,ref_y_m,err_x_m,err_y_m"
+    );
+    assert_eq!(
+        read(&a.join("topology.csv")).lines().next().unwrap(),
+        "t_s,edges,components,lambda2,switches"
+    );
+    let manifest: serde_json::Value = serde_json::from_str(&read(&a.join("manifest.json"))).unwrap();
+    assert_eq!(manifest["seed"], 3);
+    assert_eq!(manifest["config_sha256"].as_str().unwrap().len(), 64);
+    // A different seed changes the jittered beacon times, hence the results.
+    let c = tempdir("det-c");
+    shoal(&[
+        "run",
+        sc,
+        "--out",
+        c.to_str().unwrap(),
+        "--seed",
+        "4",
+        "--set",
+        "duration_s=60",
+    ]);
+    assert_ne!(read(&a.join("timeseries.csv")), read(&c.join("timeseries.csv")));
+}
+
+#[test]
+fn check_prints_the_house_graph_spectrum_and_bounds() {
+    let out = shoal(&["check", "scenarios/paper-formation.toml"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("spectrum: 0.0000, 1.3820, 2.3820, 3.6180, 4.6180"),
+        "{text}"
+    );
+    assert!(text.contains("lambda2 = 1.3820"));
+    assert!(text.contains("paper bound max sqrt(2/lambda) = 1.2030 (pass)"));
+    assert!(text.contains("estimator delay bound"));
+}
+
+/// Writes `body` as a scenario beside the bundled ones' includes and runs `shoal run` on it.
+fn run_bad(tag: &str, body: &str) -> (i32, String) {
+    let dir = tempdir(tag);
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, body).unwrap();
+    let out = shoal(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    assert!(!dir.join("out/summary.csv").exists(), "no output for bad input");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const GOOD: &str = "name = \"t\"\nduration_s = 10.0\n[leader]\nstart = [0, 0]\ndestination = [5, 0]\n[[followers]]\nstart = [3, 3]\noffset = [1, 1]\n";
+
+#[test]
+fn malformed_toml_gives_exit_2_with_the_line() {
+    let (code, err) = run_bad("malformed", &format!("{GOOD}[physics\ndt_s = 0.1\n"));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("bad.toml:9:"), "names line 9: {err}");
+    assert!(err.contains("invalid TOML"), "{err}");
+}
+
+#[test]
+fn unknown_key_gives_exit_2_with_line_column_and_allowed_keys() {
+    let (code, err) = run_bad("unknown", &format!("{GOOD}[physics]\ndt_s = 0.1\nd_ts = 0.2\n"));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("bad.toml:11:1: unknown key `physics.d_ts`"), "{err}");
+    assert!(err.contains("allowed here: dt_s"), "{err}");
+}
+
+#[test]
+fn out_of_range_value_gives_exit_2_with_line_and_range() {
+    let (code, err) = run_bad("range", &format!("{GOOD}[physics]\ndt_s = -0.1\n"));
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad.toml:10:8: `physics.dt_s` = -0.1 is out of range (allowed: 0 < x ≤ 1)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_choice_and_bad_override_are_exit_2() {
+    let (code, err) = run_bad("choice", &format!("{GOOD}[vehicle]\nmodel = \"submarine\"\n"));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("bad.toml:10:9")
+            && err.contains("allowed: bluerov2, cybership2, remus100, double-integrator"),
+        "{err}"
+    );
+    let out = shoal(&[
+        "run",
+        "scenarios/paper-formation.toml",
+        "--set",
+        "controller.kp=fast",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("--set controller.kp=fast: `controller.kp` must be a number")
+    );
+    let out = shoal(&[
+        "run",
+        "scenarios/paper-formation.toml",
+        "--set",
+        "controller.kpp=1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown key `controller.kpp`"));
+}
+
+#[test]
+fn errors_in_an_included_file_name_that_file() {
+    let dir = tempdir("include");
+    std::fs::write(dir.join("chan.toml"), "model = \"range-disk\"\nrange_m = -5\n").unwrap();
+    let path = dir.join("s.toml");
+    std::fs::write(&path, format!("{GOOD}[channel]\nfile = \"chan.toml\"\n")).unwrap();
+    let out = shoal(&["check", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("chan.toml:2:11: `channel.range_m` = -5 is out of range"),
+        "{err}"
+    );
+}

@@ -1,0 +1,101 @@
+//! The paper's experiments on the ideal channel (issue 2's acceptance criteria).
+
+use crate::{run, scenario};
+
+#[test]
+fn paper_formation_reaches_its_slots_without_collision() {
+    let sc = scenario("paper-formation.toml", &[]);
+    let (s, _) = run(&sc);
+    assert_eq!(s.status, "ok", "{}", s.error);
+    assert!(
+        s.formation_error_final_m < 0.1,
+        "formation error {}",
+        s.formation_error_final_m
+    );
+    assert_eq!(s.collisions, 0);
+    assert!(
+        s.min_separation_m > sc.controller.avoidance.safe_m,
+        "min separation {} below r = {}",
+        s.min_separation_m,
+        sc.controller.avoidance.safe_m
+    );
+    assert!(
+        s.leader_goal_error_m < 0.5,
+        "leader goal error {}",
+        s.leader_goal_error_m
+    );
+    assert!(s.settle_time_s.is_finite() && s.settle_time_s < sc.duration_s);
+    assert_eq!(s.pdr(), 1.0);
+}
+
+#[test]
+fn paper_sinusoid_tracking_error_decays() {
+    let sc = scenario("paper-sinusoid.toml", &[]);
+    let (s, sink) = run(&sc);
+    assert_eq!(s.status, "ok", "{}", s.error);
+    let mean_err = |from: f64, to: f64| {
+        let e: Vec<f64> = sink
+            .agents
+            .iter()
+            .filter(|a| a.agent != 0 && a.t_s >= from && a.t_s < to)
+            .map(|a| (a.x_m - a.ref_x_m).hypot(a.y_m - a.ref_y_m))
+            .collect();
+        e.iter().sum::<f64>() / e.len() as f64
+    };
+    let start = mean_err(0.0, 1.0);
+    let late = mean_err(100.0, 200.0);
+    assert!(start > 100.0, "followers start far from the path: {start}");
+    assert!(late < 1.0, "mean tracking error after 100 s: {late}");
+    assert!(mean_err(20.0, 200.0) < start / 10.0);
+}
+
+#[test]
+fn estimates_converge_to_a_common_offset() {
+    // Eq. 17–18: with a connected graph the estimation errors reach consensus. The leader
+    // anchors (it corrects nothing), so the common offset is the leader's own fix error.
+    let sc = scenario(
+        "paper-formation.toml",
+        &["estimator.initial_error_m=2.0", "duration_s=200", "seed=7"],
+    );
+    let (s, sink) = run(&sc);
+    assert_eq!(s.status, "ok");
+    let offsets_at = |t: f64| -> Vec<(f64, f64)> {
+        sink.agents
+            .iter()
+            .filter(|a| a.t_s == t)
+            .map(|a| (a.xhat_m - a.x_m, a.yhat_m - a.y_m))
+            .collect()
+    };
+    let spread = |v: &[(f64, f64)]| {
+        let mut worst = 0.0_f64;
+        for a in v {
+            for b in v {
+                worst = worst.max((a.0 - b.0).hypot(a.1 - b.1));
+            }
+        }
+        worst
+    };
+    let first = offsets_at(0.0);
+    let last = offsets_at(200.0);
+    assert_eq!(last.len(), 6);
+    assert!(spread(&first) > 1.0, "initial fixes differ: {}", spread(&first));
+    assert!(
+        spread(&last) < 0.05,
+        "errors reach a common offset: {}",
+        spread(&last)
+    );
+    let leader = last[0];
+    assert!(
+        leader.0.hypot(leader.1) > 0.1,
+        "the common offset is the leader's fix error"
+    );
+}
+
+#[test]
+fn naive_held_data_is_worse_than_time_aligned() {
+    // DESIGN §4: feeding held data into the continuous correction biases the estimates
+    // while vehicles move; time alignment is the default for that reason.
+    let aligned = run(&scenario("paper-formation.toml", &[])).0;
+    let naive = run(&scenario("paper-formation.toml", &["estimator.time_align=false"])).0;
+    assert!(naive.min_separation_m < aligned.min_separation_m);
+}

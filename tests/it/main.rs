@@ -1,0 +1,43 @@
+//! Integration tests, one binary (STYLE.md): the paper's scenarios end to end, the channel's
+//! invariants, and the command line's contract.
+
+mod channel;
+mod cli;
+mod formation;
+
+use std::path::{Path, PathBuf};
+
+use shoal::metrics::MemorySink;
+use shoal::scenario::{self, Scenario};
+use shoal::sim;
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn scenario(name: &str, overrides: &[&str]) -> Scenario {
+    let set: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    scenario::load(&repo().join("scenarios").join(name), &set).expect("bundled scenario is valid")
+}
+
+/// A scenario from text, as if it were a file in `scenarios/` (so includes resolve).
+pub fn scenario_text(text: &str) -> Scenario {
+    scenario::load_text(&repo().join("scenarios/inline.toml"), text, &[]).expect("valid test scenario")
+}
+
+pub fn run(sc: &Scenario) -> (shoal::metrics::Summary, MemorySink) {
+    let mut sink = MemorySink::default();
+    let out = sim::run(sc, &mut sink);
+    (out.summary, sink)
+}
+
+pub fn tempdir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shoal-it-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+pub fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
