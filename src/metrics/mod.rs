@@ -89,7 +89,8 @@ pub struct Summary {
     pub duration_s: f64,
     pub agents: usize,
     pub events: u64,
-    /// Link-level attempts: every (broadcast, other agent) pair.
+    /// Link-level attempts: every (broadcast, other agent) pair, less those still in flight
+    /// at the end.
     pub packets_sent: u64,
     pub packets_delivered: u64,
     pub latency_p50_s: f64,

@@ -507,6 +507,8 @@ impl<'a> World<'a> {
             .map(|a| (a.est - a.state.position()).norm())
             .fold(0.0, f64::max);
         let goal = sc.leader.reference.at(sc.duration_s).pos;
+        // Receptions still in flight at the end were neither delivered nor lost.
+        let in_flight: u64 = self.packets.iter().map(|(_, p)| p.pending as u64).sum();
         let (status, error) = match self.failure {
             Some(e) => ("failed", e),
             None => ("ok", String::new()),
@@ -518,7 +520,7 @@ impl<'a> World<'a> {
                 duration_s: sc.duration_s,
                 agents: self.agents.len(),
                 events: self.sched.processed(),
-                packets_sent: self.sent,
+                packets_sent: self.sent - in_flight,
                 packets_delivered: self.delivered,
                 latency_p50_s: self.latency.quantile_s(0.5),
                 latency_p99_s: self.latency.quantile_s(0.99),

@@ -25,7 +25,7 @@ fn paper_formation_reaches_its_slots_without_collision() {
         s.leader_goal_error_m
     );
     assert!(s.settle_time_s.is_finite() && s.settle_time_s < sc.duration_s);
-    assert_eq!(s.pdr(), 1.0);
+    assert_eq!(s.pdr(), 1.0, "the ideal channel loses nothing");
 }
 
 #[test]
@@ -47,6 +47,7 @@ fn paper_sinusoid_tracking_error_decays() {
     assert!(start > 100.0, "followers start far from the path: {start}");
     assert!(late < 1.0, "mean tracking error after 100 s: {late}");
     assert!(mean_err(20.0, 200.0) < start / 10.0);
+    assert_eq!(s.pdr(), 1.0, "the ideal channel loses nothing");
 }
 
 #[test]
