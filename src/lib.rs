@@ -1,3 +1,35 @@
+//! # shoal
+//!
+//! A discrete-event simulator for swarms of AUVs that coordinate over acoustic links.
+//!
+//! The pipeline (DESIGN §1): a scenario file is read and validated by [`scenario`] into a
+//! [`scenario::Scenario`]; [`sim::World`] turns it into agents and events on the
+//! [`engine::Scheduler`]; handlers emit records into a [`metrics::Sink`]; [`output`] writes
+//! those as CSV and a manifest. The core (`engine`, `vehicle`, `control`, `acoustic`,
+//! `topology`, `sim`, `metrics`) does no I/O.
+//!
+//! ## One event, from a beacon to a controller update
+//!
+//! 1. `Event::Beacon { agent: l }` fires. Agent l's estimate η̂_l and velocity v_l go into a
+//!    packet in a slab; for every other agent k within range ([`acoustic::Channel::in_range`])
+//!    an `RxEnd { receiver: k }` is scheduled after distance / c + airtime.
+//! 2. At `RxEnd`, k measures the relative position η_lk (plus noise) and stores the data.
+//! 3. k's controller runs: it time-aligns every fresh neighbour's data by velocity × age,
+//!    asks the topology [`topology::Policy`] which neighbours it may use (a_kl), and evaluates
+//!    the formation law of Eq. 27 with the avoidance gradient of Eq. 26
+//!    ([`control::follower_accel`]). The vehicle model maps the commanded acceleration to a
+//!    saturated thrust ([`vehicle::Model::actuation_for`]), held until the next update.
+//! 4. Every `PhysicsTick` integrates each hull with RK4 under its held thrust and each
+//!    estimate with Eq. 16 ([`control::estimator_correction`]).
+//!
+//! ```
+//! use shoal::{metrics::NullSink, scenario, sim};
+//! let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-formation.toml");
+//! let sc = scenario::load(&path, &["duration_s=20".to_string()]).unwrap();
+//! let summary = sim::run(&sc, &mut NullSink).summary;
+//! assert_eq!(summary.status, "ok");
+//! ```
+
 pub mod acoustic;
 pub mod cli;
 pub mod control;
