@@ -1,49 +1,162 @@
-//! The acoustic channel between agents (DESIGN §5): who can hear whom, and when a packet
-//! arrives. Files live in `channel-models/`.
+//! The acoustic channel between agents (DESIGN §5): who can hear whom, when a packet
+//! arrives, and with what power; loss models, the receiver and the MAC. Files live in
+//! `channel-models/`.
 //!
-//! Owns link physics only: distances in, delays and verdicts out. It never sees the
+//! Owns link physics only: distances in, delays, powers and verdicts out. It never sees the
 //! scheduler, the agents' controllers or any file.
+
+pub mod grid;
+pub mod loss;
+pub mod propagation;
+pub mod receiver;
 
 use serde::Serialize;
 
-use crate::engine::SimTime;
+pub use loss::Erasure;
+pub use propagation::Modulation;
+pub use receiver::{Cause, Decoder, End, Receiver};
 
-/// Which links carry a packet.
+use crate::engine::SimTime;
+use propagation::{from_db, noise_psd_db, transmission_loss_db};
+
+/// How the speed of sound is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "sound_speed", rename_all = "kebab-case")]
+pub enum SoundSpeed {
+    Constant {
+        c_mps: f64,
+    },
+    /// Mackenzie (1981) at the mean depth of the two ends of a link.
+    Mackenzie {
+        temperature_c: f64,
+        salinity_psu: f64,
+    },
+}
+
+/// The receiver of the `snr` model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "receiver", rename_all = "kebab-case")]
+pub enum RxModel {
+    /// ns-3's default: acquisition and decoding SINR thresholds in dB.
+    Threshold { acquisition_db: f64, decoding_db: f64 },
+    /// PER = 1 − (1 − BER(Eb/N0))^bits at the lowest SINR during the packet.
+    Ber { modulation: Modulation },
+}
+
+/// The power budget SNR = SL − TL(d, f) − NL(f) − 10·log10(B) (DESIGN §5.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Snr {
+    pub source_level_db: f64,
+    pub frequency_khz: f64,
+    pub bandwidth_khz: f64,
+    pub spreading_k: f64,
+    pub wind_mps: f64,
+    pub shipping: f64,
+    pub receiver: RxModel,
+    /// A locked packet survives weaker overlaps while its SINR allows (false: any overlap
+    /// destroys both).
+    pub capture: bool,
+    /// Arrivals weaker than noise + this (dB) are neither received nor counted as
+    /// interference: the range-culling cut-off (each such arrival would move SINR by
+    /// at most 10·log10(1 + 10^(x/10)) dB, 0.41 dB at −10 dB).
+    pub cull_snr_db: f64,
+}
+
+impl Snr {
+    /// Noise power in the band, linear µPa².
+    pub fn noise_power(&self) -> f64 {
+        from_db(
+            noise_psd_db(self.frequency_khz, self.wind_mps, self.shipping)
+                + 10.0 * (self.bandwidth_khz * 1e3).log10(),
+        )
+    }
+
+    /// Received power SL − TL(d), linear µPa².
+    pub fn rx_power(&self, distance_m: f64) -> f64 {
+        from_db(self.source_level_db - transmission_loss_db(distance_m, self.frequency_khz, self.spreading_k))
+    }
+
+    /// Noise-only SNR at `distance_m`, dB.
+    pub fn snr_db(&self, distance_m: f64) -> f64 {
+        propagation::to_db(self.rx_power(distance_m) / self.noise_power())
+    }
+
+    /// The distance at which the noise-only SNR falls to `cull_snr_db` (bisection; TL grows
+    /// monotonically with distance).
+    pub fn cull_range_m(&self) -> f64 {
+        let (mut lo, mut hi) = (1.0, 1e3);
+        while self.snr_db(hi) > self.cull_snr_db && hi < 1e8 {
+            hi *= 2.0;
+        }
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if self.snr_db(mid) > self.cull_snr_db {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        hi
+    }
+}
+
+/// What removes packets besides range and the MAC.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "model", rename_all = "kebab-case")]
-pub enum LinkModel {
-    /// Every packet reaches every other agent.
-    Ideal,
-    /// Nothing is heard beyond π_kl = `range_m` (paper Eq. 6's distance constraint).
-    RangeDisk { range_m: f64 },
+pub enum Loss {
+    /// No power model: erasures from `Erasure`, overlaps always collide.
+    Erasure(Erasure),
+    Snr(Snr),
 }
 
-impl LinkModel {
-    pub const NAMES: [&'static str; 2] = ["ideal", "range-disk"];
+/// Medium access.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "mac", rename_all = "kebab-case")]
+pub enum Mac {
+    /// No MAC at all: receptions never interact (no collisions, no half-duplex); the
+    /// ideal and pure-erasure channels.
+    None,
+    /// Transmit whenever a beacon is due; overlapping receptions interfere.
+    Aloha,
+    /// Node i transmits only at the start of slot i mod `slots` of each frame.
+    Tdma { slot_s: f64, slots: u32 },
 }
 
-/// A channel: link model, sound speed and modem timing.
+/// A channel: range limit, loss, receiver, MAC, sound speed and modem timing.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Channel {
-    pub link: LinkModel,
-    /// Constant sound speed c, m/s (1500 m/s is the usual nominal value for sea water).
-    pub sound_speed_mps: f64,
+    /// π_kl: nothing is heard beyond it (paper Eq. 6). `None`: no hard limit.
+    pub range_m: Option<f64>,
+    pub loss: Loss,
+    pub mac: Mac,
+    /// A transmitting node receives nothing.
+    pub half_duplex: bool,
+    pub sound: SoundSpeed,
     pub bitrate_bps: f64,
     pub preamble_s: f64,
 }
 
 impl Channel {
-    /// Largest distance at which anything is heard (∞ for an ideal channel).
-    pub fn range_m(&self) -> f64 {
-        match self.link {
-            LinkModel::Ideal => f64::INFINITY,
-            LinkModel::RangeDisk { range_m } => range_m,
+    /// The ideal channel: no range limit, no loss, receptions never interact.
+    pub fn ideal() -> Channel {
+        Channel {
+            range_m: None,
+            loss: Loss::Erasure(Erasure::None),
+            mac: Mac::None,
+            half_duplex: false,
+            sound: SoundSpeed::Constant { c_mps: 1500.0 },
+            bitrate_bps: 1000.0,
+            preamble_s: 0.0,
         }
     }
 
-    /// Whether a packet sent over `distance_m` can be heard at all.
-    pub fn in_range(&self, distance_m: f64) -> bool {
-        distance_m <= self.range_m()
+    /// Largest distance at which anything is heard (∞ when unlimited).
+    pub fn reach_m(&self) -> f64 {
+        let hard = self.range_m.unwrap_or(f64::INFINITY);
+        match &self.loss {
+            Loss::Snr(s) => hard.min(s.cull_range_m()),
+            Loss::Erasure(_) => hard,
+        }
     }
 
     /// Airtime = bits / bitrate + preamble.
@@ -51,9 +164,126 @@ impl Channel {
         SimTime::from_secs_f64(bits as f64 / self.bitrate_bps + self.preamble_s)
     }
 
+    /// Sound speed on a link between depths `za` and `zb`.
+    pub fn sound_speed(&self, za: f64, zb: f64) -> f64 {
+        match self.sound {
+            SoundSpeed::Constant { c_mps } => c_mps,
+            SoundSpeed::Mackenzie {
+                temperature_c,
+                salinity_psu,
+            } => propagation::mackenzie(temperature_c, salinity_psu, 0.5 * (za + zb)),
+        }
+    }
+
     /// Propagation delay distance / c.
-    pub fn propagation(&self, distance_m: f64) -> SimTime {
-        SimTime::from_secs_f64(distance_m / self.sound_speed_mps)
+    pub fn propagation(&self, distance_m: f64, za: f64, zb: f64) -> SimTime {
+        SimTime::from_secs_f64(distance_m / self.sound_speed(za, zb))
+    }
+
+    /// The receiver rule for this channel.
+    pub fn decoder(&self) -> Decoder {
+        match &self.loss {
+            Loss::Erasure(_) => Decoder::Overlap,
+            Loss::Snr(s) => match s.receiver {
+                RxModel::Threshold {
+                    acquisition_db,
+                    decoding_db,
+                } => Decoder::Threshold {
+                    acquire: from_db(acquisition_db),
+                    decode: from_db(decoding_db),
+                    capture: s.capture,
+                },
+                RxModel::Ber { .. } => Decoder::Ber { capture: s.capture },
+            },
+        }
+    }
+
+    /// (received power, noise power), linear; 1 and 1 without a power model.
+    pub fn powers(&self, distance_m: f64) -> (f64, f64) {
+        match &self.loss {
+            Loss::Snr(s) => (s.rx_power(distance_m), s.noise_power()),
+            Loss::Erasure(_) => (1.0, 1.0),
+        }
+    }
+
+    /// PER at linear SINR for a `bits`-bit packet (BER receiver).
+    pub fn per(&self, sinr: f64, bits: u32) -> f64 {
+        match &self.loss {
+            Loss::Snr(Snr {
+                receiver: RxModel::Ber { modulation },
+                bandwidth_khz,
+                ..
+            }) => {
+                // Eb/N0 = SINR · B / R.
+                let eb_n0 = sinr * bandwidth_khz * 1e3 / self.bitrate_bps;
+                propagation::per(propagation::ber(*modulation, eb_n0), bits)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// When node `node` may transmit a beacon due at `due`.
+    pub fn transmit_time(&self, node: usize, due: SimTime) -> SimTime {
+        match self.mac {
+            Mac::None | Mac::Aloha => due,
+            Mac::Tdma { slot_s, slots } => {
+                let slot = SimTime::from_secs_f64(slot_s).0.max(1);
+                let frame = slot * slots as u64;
+                let offset = (node as u64 % slots as u64) * slot;
+                let k = due.0.saturating_sub(offset).div_ceil(frame);
+                SimTime(offset + k * frame)
+            }
+        }
+    }
+}
+
+/// A modem preset: rate, band and source level, with its source.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Modem {
+    pub name: &'static str,
+    pub bitrate_bps: f64,
+    pub frequency_khz: f64,
+    pub bandwidth_khz: f64,
+    pub source_level_db: f64,
+    pub modulation: Modulation,
+}
+
+impl Modem {
+    pub const PRESETS: [Modem; 3] = [
+        // WHOI Micro-Modem FH-FSK, 80 bps in the 22.5–27.5 kHz band (Freitag et al. 2005,
+        // "The WHOI Micro-Modem: an acoustic communications and navigation system for
+        // multiple platforms", OCEANS 2005); source level about 185 dB re µPa @ 1 m.
+        Modem {
+            name: "whoi-fsk-80",
+            bitrate_bps: 80.0,
+            frequency_khz: 25.0,
+            bandwidth_khz: 5.0,
+            source_level_db: 185.0,
+            modulation: Modulation::Bfsk,
+        },
+        // WHOI Micro-Modem coherent PSK, rate 5: 5400 bps in the same band (Freitag 2005).
+        Modem {
+            name: "whoi-psk-5400",
+            bitrate_bps: 5400.0,
+            frequency_khz: 25.0,
+            bandwidth_khz: 5.0,
+            source_level_db: 185.0,
+            modulation: Modulation::Bpsk,
+        },
+        // FSK 1000 bps at 25 kHz centre, 5 kHz band, 190 dB: the setup of ns-3 UAN examples
+        // and studies that compare against it.
+        Modem {
+            name: "fsk-1000",
+            bitrate_bps: 1000.0,
+            frequency_khz: 25.0,
+            bandwidth_khz: 5.0,
+            source_level_db: 190.0,
+            modulation: Modulation::Bfsk,
+        },
+    ];
+
+    pub fn by_name(name: &str) -> Option<Modem> {
+        Self::PRESETS.iter().copied().find(|m| m.name == name)
     }
 }
 
@@ -64,13 +294,50 @@ mod tests {
     #[test]
     fn delay_is_distance_over_c_plus_airtime() {
         let c = Channel {
-            link: LinkModel::RangeDisk { range_m: 100.0 },
-            sound_speed_mps: 1500.0,
-            bitrate_bps: 1000.0,
+            range_m: Some(100.0),
             preamble_s: 0.01,
+            ..Channel::ideal()
         };
-        assert_eq!(c.propagation(1500.0), SimTime::from_secs_f64(1.0));
+        assert_eq!(c.propagation(1500.0, 0.0, 0.0), SimTime::from_secs_f64(1.0));
         assert_eq!(c.airtime(256), SimTime::from_secs_f64(0.266));
-        assert!(c.in_range(100.0) && !c.in_range(100.0001));
+        assert_eq!(c.reach_m(), 100.0);
+    }
+
+    #[test]
+    fn tdma_defers_to_the_nodes_own_slot() {
+        let c = Channel {
+            mac: Mac::Tdma {
+                slot_s: 1.0,
+                slots: 4,
+            },
+            ..Channel::ideal()
+        };
+        let s = |x: f64| SimTime::from_secs_f64(x);
+        assert_eq!(c.transmit_time(2, s(0.5)), s(2.0));
+        assert_eq!(c.transmit_time(2, s(2.0)), s(2.0));
+        assert_eq!(c.transmit_time(2, s(2.1)), s(6.0));
+        assert_eq!(c.transmit_time(5, s(0.0)), s(1.0), "node 5 shares slot 1 of 4");
+    }
+
+    #[test]
+    fn snr_budget_at_one_km() {
+        // SNR = 190 − 51.10 − (29.37 + 10·log10(5000)) = 190 − 51.10 − 66.36 = 72.54 dB.
+        let s = Snr {
+            source_level_db: 190.0,
+            frequency_khz: 25.0,
+            bandwidth_khz: 5.0,
+            spreading_k: 1.5,
+            wind_mps: 1.0,
+            shipping: 0.0,
+            receiver: RxModel::Threshold {
+                acquisition_db: 10.0,
+                decoding_db: 8.0,
+            },
+            capture: true,
+            cull_snr_db: -10.0,
+        };
+        assert!((s.snr_db(1000.0) - 72.54).abs() < 0.01, "{}", s.snr_db(1000.0));
+        let r = s.cull_range_m();
+        assert!((s.snr_db(r) + 10.0).abs() < 1e-6);
     }
 }

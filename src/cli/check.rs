@@ -76,14 +76,10 @@ pub fn report(sc: &Scenario) -> String {
         pass(gamma > b.paper)
     );
     // Worst-case data delay: one beacon period of holding, airtime, and propagation at range.
-    let reach = if sc.channel.range_m().is_finite() {
-        sc.channel.range_m()
-    } else {
-        max_start_distance(sc)
-    };
+    let reach = sc.channel.reach_m().min(max_start_distance(sc));
     let tau = sc.beacon.period_s
         + sc.channel.airtime(sc.beacon.bits).as_secs_f64()
-        + sc.channel.propagation(reach).as_secs_f64();
+        + sc.channel.propagation(reach, 0.0, 0.0).as_secs_f64();
     let i0 = sc.estimator.gain;
     for (name, spec) in [("L", &l_spec), ("H", &h_spec)] {
         let lmax = spec.last().copied().unwrap_or(0.0);
@@ -97,9 +93,9 @@ pub fn report(sc: &Scenario) -> String {
     }
     let _ = writeln!(
         w,
-        "channel {}: range {} m, airtime {:.3} s",
+        "channel {}: reach {:.1} m, airtime {:.3} s",
         sc.channel_name,
-        sc.channel.range_m(),
+        sc.channel.reach_m(),
         sc.channel.airtime(sc.beacon.bits).as_secs_f64()
     );
     o

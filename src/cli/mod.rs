@@ -28,7 +28,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run one scenario and write summary.csv, timeseries.csv, topology.csv, manifest.json.
+    /// Run one scenario and write summary.csv, timeseries.csv, topology.csv, links.csv,
+    /// manifest.json.
     Run {
         scenario: PathBuf,
         /// Output directory [default: results/<scenario name>/].
@@ -147,7 +148,7 @@ pub fn run_into(path: &Path, sc: &Scenario, dir: &Path) -> std::io::Result<crate
         "sim_s_per_wall_s": sc.duration_s / wall.elapsed().as_secs_f64().max(1e-9),
         "status": s.status,
         "error": s.error,
-        "outputs": ["summary.csv", "timeseries.csv", "topology.csv", "manifest.json"],
+        "outputs": ["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "manifest.json"],
     });
     let text = serde_json::to_string_pretty(&manifest).expect("json values serialize") + "\n";
     output::write_atomic(dir.join("manifest.json"), &text)?;

@@ -3,8 +3,6 @@
 //! Owns the accumulation of metrics during a run and the summary row at its end. Records go
 //! out through the [`Sink`] trait; this module never formats a file.
 
-use hdrhistogram::Histogram;
-
 /// One agent's state at a sample instant: a row of `timeseries.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AgentSample {
@@ -45,12 +43,27 @@ pub struct Delivery {
     pub arrived_s: f64,
 }
 
+/// One directed link's counters over a run: a row of `links.csv`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkRow {
+    pub from: usize,
+    pub to: usize,
+    pub sent: u64,
+    pub delivered: u64,
+    /// By cause, in [`crate::acoustic::Cause`] order: range, channel, collision, half-duplex.
+    pub lost: [u64; 4],
+    pub latency_p50_s: f64,
+    pub latency_p99_s: f64,
+}
+
 /// Where the core sends records. CSV writers, plots and tests implement it.
 pub trait Sink {
     fn agent_sample(&mut self, sample: &AgentSample);
     fn topology_sample(&mut self, sample: &TopologySample);
     /// Every delivery, for traces; most sinks ignore it.
     fn delivery(&mut self, _delivery: &Delivery) {}
+    /// Each directed link's totals, once, at the end of the run.
+    fn link(&mut self, _row: &LinkRow) {}
 }
 
 /// A sink that drops everything (benches).
@@ -67,6 +80,7 @@ pub struct MemorySink {
     pub agents: Vec<AgentSample>,
     pub topology: Vec<TopologySample>,
     pub deliveries: Vec<Delivery>,
+    pub links: Vec<LinkRow>,
 }
 
 impl Sink for MemorySink {
@@ -78,6 +92,9 @@ impl Sink for MemorySink {
     }
     fn delivery(&mut self, d: &Delivery) {
         self.deliveries.push(*d);
+    }
+    fn link(&mut self, row: &LinkRow) {
+        self.links.push(*row);
     }
 }
 
@@ -93,8 +110,13 @@ pub struct Summary {
     /// at the end.
     pub packets_sent: u64,
     pub packets_delivered: u64,
+    /// Losses by cause: range, channel, collision, half-duplex.
+    pub lost: [u64; 4],
     pub latency_p50_s: f64,
     pub latency_p99_s: f64,
+    /// Age of information over every (agent, neighbour heard) pair at every sample.
+    pub aoi_p50_s: f64,
+    pub aoi_p99_s: f64,
     /// Largest follower distance from its slot relative to the leader's true position, at the end.
     pub formation_error_final_m: f64,
     /// RMS of every follower's slot distance over all samples.
@@ -134,6 +156,12 @@ impl Summary {
             ("pdr", num(self.pdr())),
             ("latency_p50_s", num(self.latency_p50_s)),
             ("latency_p99_s", num(self.latency_p99_s)),
+            ("lost_range", self.lost[0].to_string()),
+            ("lost_channel", self.lost[1].to_string()),
+            ("lost_collision", self.lost[2].to_string()),
+            ("lost_half_duplex", self.lost[3].to_string()),
+            ("aoi_p50_s", num(self.aoi_p50_s)),
+            ("aoi_p99_s", num(self.aoi_p99_s)),
             ("formation_error_final_m", num(self.formation_error_final_m)),
             ("formation_error_rms_m", num(self.formation_error_rms_m)),
             ("settle_time_s", num(self.settle_time_s)),
@@ -161,16 +189,19 @@ pub fn num(x: f64) -> String {
     }
 }
 
-/// Delivery latency in microseconds, 1 µs to 1 h at 3 significant digits.
-pub struct Latency(Histogram<u64>);
+/// Durations (latency, age of information) in microseconds, 1 µs to 1 h at 3 significant
+/// digits.
+pub struct Histogram(hdrhistogram::Histogram<u64>);
 
-impl Default for Latency {
+impl Default for Histogram {
     fn default() -> Self {
-        Latency(Histogram::new_with_bounds(1, 3_600_000_000, 3).expect("static bounds are valid"))
+        Histogram(
+            hdrhistogram::Histogram::new_with_bounds(1, 3_600_000_000, 3).expect("static bounds are valid"),
+        )
     }
 }
 
-impl Latency {
+impl Histogram {
     pub fn record(&mut self, seconds: f64) {
         let us = (seconds * 1e6).round().clamp(1.0, 3.6e9) as u64;
         self.0.saturating_record(us);
@@ -248,13 +279,13 @@ mod tests {
 
     #[test]
     fn latency_quantiles_in_seconds() {
-        let mut l = Latency::default();
+        let mut l = Histogram::default();
         for ms in 1..=100 {
             l.record(ms as f64 / 1000.0);
         }
         assert!((l.quantile_s(0.5) - 0.050).abs() < 1e-4);
         assert!((l.quantile_s(0.99) - 0.099).abs() < 1e-4);
-        assert!(Latency::default().quantile_s(0.5).is_nan());
+        assert!(Histogram::default().quantile_s(0.5).is_nan());
     }
 
     #[test]

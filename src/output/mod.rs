@@ -7,11 +7,12 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::metrics::{AgentSample, Sink, Summary, TopologySample};
+use crate::metrics::{AgentSample, LinkRow, Sink, Summary, TopologySample, num};
 
 pub const TIMESERIES_HEADER: &str =
     "t_s,agent,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,xhat_m,yhat_m,ref_x_m,ref_y_m,err_x_m,err_y_m";
 pub const TOPOLOGY_HEADER: &str = "t_s,edges,components,lambda2,switches";
+pub const LINKS_HEADER: &str = "from,to,sent,delivered,lost_range,lost_channel,lost_collision,lost_half_duplex,latency_p50_s,latency_p99_s";
 
 /// A file being written under `NAME.tmp`, renamed to `NAME` by [`AtomicFile::commit`].
 pub struct AtomicFile {
@@ -58,10 +59,11 @@ fn fixed(x: f64) -> String {
     if s == "-0.000000" { "0.000000".into() } else { s }
 }
 
-/// `timeseries.csv` and `topology.csv` of one run.
+/// `timeseries.csv`, `topology.csv` and `links.csv` of one run.
 pub struct CsvSink {
     timeseries: AtomicFile,
     topology: AtomicFile,
+    links: AtomicFile,
     error: Option<io::Error>,
 }
 
@@ -71,9 +73,12 @@ impl CsvSink {
         writeln!(timeseries, "{TIMESERIES_HEADER}")?;
         let mut topology = AtomicFile::create(dir.join("topology.csv"))?;
         writeln!(topology, "{TOPOLOGY_HEADER}")?;
+        let mut links = AtomicFile::create(dir.join("links.csv"))?;
+        writeln!(links, "{LINKS_HEADER}")?;
         Ok(CsvSink {
             timeseries,
             topology,
+            links,
             error: None,
         })
     }
@@ -84,13 +89,14 @@ impl CsvSink {
         }
     }
 
-    /// Commits both files, or reports the first write error.
+    /// Commits every file, or reports the first write error.
     pub fn finish(self) -> io::Result<()> {
         if let Some(e) = self.error {
             return Err(e);
         }
         self.timeseries.commit()?;
-        self.topology.commit()
+        self.topology.commit()?;
+        self.links.commit()
     }
 }
 
@@ -126,6 +132,24 @@ impl Sink for CsvSink {
             s.components,
             fixed(s.lambda2),
             s.switches
+        );
+        self.keep(r);
+    }
+
+    fn link(&mut self, l: &LinkRow) {
+        let r = writeln!(
+            self.links,
+            "{},{},{},{},{},{},{},{},{},{}",
+            l.from,
+            l.to,
+            l.sent,
+            l.delivered,
+            l.lost[0],
+            l.lost[1],
+            l.lost[2],
+            l.lost[3],
+            num(l.latency_p50_s),
+            num(l.latency_p99_s)
         );
         self.keep(r);
     }

@@ -12,7 +12,7 @@ use serde::Serialize;
 
 pub use source::{Config, ConfigError, Range, SourceFile};
 
-use crate::acoustic::{Channel, LinkModel};
+use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
 use crate::topology::{Design, Generator, Policy};
 use crate::vehicle::{Hull, Model};
@@ -23,6 +23,8 @@ pub struct AgentSpec {
     pub name: String,
     pub start: [f64; 2],
     pub heading_rad: f64,
+    /// Constant depth; links use 3-D distance.
+    pub depth_m: f64,
     /// δ_k: desired position relative to the leader's reference (0 for the leader).
     pub offset: [f64; 2],
 }
@@ -79,6 +81,9 @@ pub struct Scenario {
     pub name: String,
     pub seed: u64,
     pub duration_s: f64,
+    /// Nodes hold position and only beacon: no physics, estimator or controller (for
+    /// checking the link layer against other simulators).
+    pub network_only: bool,
     pub physics_dt_s: f64,
     pub sample_period_s: f64,
     pub vehicle: Model,
@@ -146,11 +151,14 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let physics_dt_s = cfg.f64("physics.dt_s", Some(0.05), Range::positive(1.0))?;
     let sample_period_s = cfg.f64("output.sample_period_s", Some(1.0), Range::positive(1e6))?;
     let vehicle = read_vehicle(cfg)?;
-    let (leader_agent, leader) = read_leader(cfg)?;
-    let mut agents = vec![leader_agent];
-    agents.extend(read_followers(cfg, &leader.reference)?);
+    let network_only = cfg.has("nodes.count");
+    let (agents, leader) = if network_only {
+        read_nodes(cfg, seed)?
+    } else {
+        read_formation(cfg)?
+    };
     let (topology_name, design, policy) = read_topology(cfg, agents.len())?;
-    let (channel_name, channel) = read_channel(cfg)?;
+    let (channel_name, channel) = read_channel(cfg, agents.len())?;
     let beacon = Beacon {
         period_s: cfg.f64("beacon.period_s", Some(1.0), Range::positive(3600.0))?,
         jitter_s: cfg.f64("beacon.jitter_s", Some(0.0), Range::closed(0.0, 3600.0))?,
@@ -180,6 +188,7 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         name,
         seed,
         duration_s,
+        network_only,
         physics_dt_s,
         sample_period_s,
         vehicle,
@@ -221,6 +230,57 @@ fn read_vehicle(cfg: &mut Config) -> Result<Model, ConfigError> {
     Ok(Model::ThreeDof { hull, heading_hold })
 }
 
+fn read_formation(cfg: &mut Config) -> Result<(Vec<AgentSpec>, LeaderSpec), ConfigError> {
+    let (leader_agent, leader) = read_leader(cfg)?;
+    let mut agents = vec![leader_agent];
+    agents.extend(read_followers(cfg, &leader.reference)?);
+    Ok((agents, leader))
+}
+
+/// Network-only scenarios: `count` nodes placed uniformly at random in an area and a depth
+/// band, from the run seed's "placement" stream.
+fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>, LeaderSpec), ConfigError> {
+    use rand::RngExt;
+    let count = cfg.u64("nodes.count", None, MAX_AGENTS as u64)? as usize;
+    if count < 2 {
+        return Err(ConfigError::File {
+            file: cfg.main_path().display().to_string(),
+            message: format!("`nodes.count` = {count}: a network needs at least 2 nodes"),
+        });
+    }
+    let area = cfg.point("nodes.area_m", None, Range::positive(1e7))?;
+    let depth = cfg.point("nodes.depth_m", Some([0.0, 0.0]), Range::closed(0.0, 11_000.0))?;
+    let mut rng = crate::sim::stream(seed, "placement", 0);
+    let agents: Vec<AgentSpec> = (0..count)
+        .map(|i| {
+            let x = rng.random_range(0.0..area[0]);
+            let y = rng.random_range(0.0..area[1]);
+            let z = if depth[1] > depth[0] {
+                rng.random_range(depth[0]..depth[1])
+            } else {
+                depth[0]
+            };
+            AgentSpec {
+                name: format!("node{i}"),
+                start: [x, y],
+                heading_rad: 0.0,
+                depth_m: z,
+                offset: [0.0, 0.0],
+            }
+        })
+        .collect();
+    let leader = LeaderSpec {
+        reference: Reference::Path {
+            points: vec![agents[0].start],
+            speed_mps: 1.0,
+        },
+        gains: LeaderGains { kp: 0.0, kd: 0.0 },
+        control_period_s: 1.0,
+        is_virtual: false,
+    };
+    Ok((agents, leader))
+}
+
 fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError> {
     let start = cfg.point("leader.start", None, COORD)?;
     let kind = cfg.choice(
@@ -252,6 +312,7 @@ fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError>
         name: cfg.string("leader.name", Some("Leader"))?,
         start,
         heading_rad: cfg.f64("leader.heading_rad", Some(0.0), Range::closed(-10.0, 10.0))?,
+        depth_m: cfg.f64("leader.depth_m", Some(0.0), Range::closed(0.0, 11_000.0))?,
         offset: [0.0, 0.0],
     };
     let spec = LeaderSpec {
@@ -305,6 +366,7 @@ fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSp
             name: cfg.string(&key("name"), Some(&format!("AUV{}", i + 1)))?,
             start: cfg.point(&key("start"), None, COORD)?,
             heading_rad: cfg.f64(&key("heading_rad"), Some(0.0), Range::closed(-10.0, 10.0))?,
+            depth_m: cfg.f64(&key("depth_m"), Some(0.0), Range::closed(0.0, 11_000.0))?,
             offset,
         });
     }
@@ -325,8 +387,14 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
         Some(default),
         &["explicit", "ring", "star", "line", "complete"],
     )?;
+    let all_to_all = generator == "complete";
     let edges = match Generator::parse(&generator) {
-        Some(g) => g.edges(followers),
+        Some(Generator::Complete) => Vec::new(),
+        Some(g) => {
+            let mut e = g.edges(followers);
+            e.sort_unstable();
+            e
+        }
         None => {
             if cfg.has("topology.followers") {
                 let n = cfg.u64("topology.followers", None, MAX_AGENTS as u64)? as usize;
@@ -357,29 +425,141 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
         Design {
             agents,
             edges,
+            all_to_all,
             pinned,
         },
         policy,
     ))
 }
 
-fn read_channel(cfg: &mut Config) -> Result<(String, Channel), ConfigError> {
+fn read_channel(cfg: &mut Config, agents: usize) -> Result<(String, Channel), ConfigError> {
     let name = cfg.string("channel.name", Some("ideal"))?;
-    let model = cfg.choice("channel.model", Some("ideal"), &LinkModel::NAMES)?;
-    let link = match model.as_str() {
-        "range-disk" => LinkModel::RangeDisk {
-            range_m: cfg.f64("channel.range_m", None, Range::positive(1e7))?,
+    let range_m = if cfg.has("channel.range_m") {
+        Some(cfg.f64("channel.range_m", None, Range::positive(1e7))?)
+    } else {
+        None
+    };
+    let modems: Vec<&str> = Modem::PRESETS.iter().map(|m| m.name).collect();
+    let modem = if cfg.has("channel.modem") {
+        let name = cfg.choice("channel.modem", None, &modems)?;
+        Modem::by_name(&name)
+    } else {
+        None
+    };
+    let prob = Range::closed(0.0, 1.0);
+    let kind = cfg.choice(
+        "channel.loss",
+        Some("none"),
+        &["none", "bernoulli", "gilbert-elliott", "snr"],
+    )?;
+    let loss = match kind.as_str() {
+        "bernoulli" => Loss::Erasure(Erasure::Bernoulli {
+            p: cfg.f64("channel.p", None, prob)?,
+        }),
+        "gilbert-elliott" => Loss::Erasure(Erasure::GilbertElliott {
+            p_gb: cfg.f64("channel.p_gb", None, Range::closed(1e-9, 1.0))?,
+            p_bg: cfg.f64("channel.p_bg", None, Range::closed(1e-9, 1.0))?,
+            loss_good: cfg.f64("channel.loss_good", Some(0.0), prob)?,
+            loss_bad: cfg.f64("channel.loss_bad", Some(1.0), prob)?,
+        }),
+        "snr" => {
+            let receiver = match cfg
+                .choice("channel.receiver", Some("threshold"), &["threshold", "ber"])?
+                .as_str()
+            {
+                "ber" => {
+                    let default = match modem.map(|m| m.modulation) {
+                        Some(Modulation::Bpsk) => "bpsk",
+                        _ => "bfsk",
+                    };
+                    let m = cfg.choice("channel.modulation", Some(default), &["bpsk", "bfsk"])?;
+                    RxModel::Ber {
+                        modulation: if m == "bpsk" {
+                            Modulation::Bpsk
+                        } else {
+                            Modulation::Bfsk
+                        },
+                    }
+                }
+                _ => RxModel::Threshold {
+                    acquisition_db: cfg.f64(
+                        "channel.acquisition_db",
+                        Some(10.0),
+                        Range::closed(-50.0, 100.0),
+                    )?,
+                    decoding_db: cfg.f64("channel.decoding_db", Some(8.0), Range::closed(-50.0, 100.0))?,
+                },
+            };
+            Loss::Snr(Snr {
+                source_level_db: cfg.f64(
+                    "channel.source_level_db",
+                    modem.map(|m| m.source_level_db),
+                    Range::closed(100.0, 250.0),
+                )?,
+                frequency_khz: cfg.f64(
+                    "channel.frequency_khz",
+                    modem.map(|m| m.frequency_khz),
+                    Range::closed(0.4, 1000.0),
+                )?,
+                bandwidth_khz: cfg.f64(
+                    "channel.bandwidth_khz",
+                    modem.map(|m| m.bandwidth_khz),
+                    Range::positive(1000.0),
+                )?,
+                spreading_k: cfg.f64("channel.spreading_k", Some(1.5), Range::closed(1.0, 2.0))?,
+                wind_mps: cfg.f64("channel.wind_mps", Some(0.0), Range::closed(0.0, 50.0))?,
+                shipping: cfg.f64("channel.shipping", Some(0.0), prob)?,
+                receiver,
+                capture: cfg.bool("channel.capture", true)?,
+                cull_snr_db: cfg.f64("channel.cull_snr_db", Some(-10.0), Range::closed(-100.0, 0.0))?,
+            })
+        }
+        _ => Loss::Erasure(Erasure::None),
+    };
+    let mac = match cfg
+        .choice("channel.mac", Some("aloha"), &["none", "aloha", "tdma"])?
+        .as_str()
+    {
+        "none" => Mac::None,
+        "tdma" => Mac::Tdma {
+            slot_s: cfg.f64("channel.tdma_slot_s", None, Range::positive(3600.0))?,
+            slots: cfg
+                .u64("channel.tdma_slots", Some(agents as u64), 1 << 20)?
+                .max(1) as u32,
         },
-        _ => LinkModel::Ideal,
+        _ => Mac::Aloha,
+    };
+    let sound = match cfg
+        .choice(
+            "channel.sound_speed",
+            Some("constant"),
+            &["constant", "mackenzie"],
+        )?
+        .as_str()
+    {
+        "mackenzie" => SoundSpeed::Mackenzie {
+            temperature_c: cfg.f64("channel.temperature_c", None, Range::closed(-2.0, 40.0))?,
+            salinity_psu: cfg.f64("channel.salinity_psu", Some(35.0), Range::closed(0.0, 45.0))?,
+        },
+        _ => SoundSpeed::Constant {
+            c_mps: cfg.f64(
+                "channel.sound_speed_mps",
+                Some(1500.0),
+                Range::closed(1300.0, 1700.0),
+            )?,
+        },
     };
     let channel = Channel {
-        link,
-        sound_speed_mps: cfg.f64(
-            "channel.sound_speed_mps",
-            Some(1500.0),
-            Range::closed(1300.0, 1700.0),
+        range_m,
+        loss,
+        mac,
+        half_duplex: cfg.bool("channel.half_duplex", !matches!(mac, Mac::None))?,
+        sound,
+        bitrate_bps: cfg.f64(
+            "channel.bitrate_bps",
+            modem.map(|m| m.bitrate_bps).or(Some(1000.0)),
+            Range::positive(1e9),
         )?,
-        bitrate_bps: cfg.f64("channel.bitrate_bps", Some(1000.0), Range::positive(1e9))?,
         preamble_s: cfg.f64("channel.preamble_s", Some(0.0), Range::closed(0.0, 60.0))?,
     };
     Ok((name, channel))

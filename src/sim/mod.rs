@@ -1,13 +1,16 @@
 //! The simulation: a [`World`] of agents driven by the discrete-event core (DESIGN §1–2).
 //!
 //! One event's path: a `Beacon` packs the sender's estimate and velocity into a packet in the
-//! slab and schedules an `RxEnd` at every agent in range, after distance / c + airtime. At
+//! slab and schedules, at every agent within reach, an `RxStart` after distance / c and an
+//! `RxEnd` one airtime later (`link.rs`: loss, half-duplex, collisions). At a successful
 //! `RxEnd` the receiver measures the relative position, stores the data, and runs its
-//! controller (Eq. 27), whose force is then held. `PhysicsTick` integrates every vehicle (RK4)
-//! and every estimate (Eq. 16) with that held force; it schedules `Sample` (records to the
-//! sink) and, at the end, `End`.
+//! controller (Eq. 27), whose force is then held. `PhysicsTick` integrates every vehicle
+//! (RK4) and every estimate (Eq. 16) with that held force; it schedules `Sample` (records to
+//! the sink) and, at the end, `End`.
 //!
 //! Owns the run loop and agent state. It does no I/O: records go to a [`Sink`].
+
+mod link;
 
 use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
@@ -15,12 +18,16 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use slab::Slab;
 
+use crate::acoustic::Receiver;
+use crate::acoustic::grid::Grid;
 use crate::control::{self, NeighbourView, V2};
 use crate::engine::{Scheduler, SimTime};
-use crate::metrics::{AgentSample, Delivery, FormationTracker, Latency, Sink, Summary, TopologySample};
+use crate::metrics::{AgentSample, FormationTracker, Histogram, Sink, Summary, TopologySample};
 use crate::scenario::Scenario;
 use crate::topology;
 use crate::vehicle::{Actuation, State};
+
+use link::{LinkStats, Reception};
 
 /// Event payloads: plain data, ids into the world's tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,10 +38,13 @@ pub enum Event {
     Beacon {
         agent: u32,
     },
-    /// The last bit of `packet` reaches `receiver`: delivery.
+    /// The first bit of reception `rx` reaches its receiver.
+    RxStart {
+        rx: u32,
+    },
+    /// The last bit of reception `rx` reaches its receiver: delivery, or a loss.
     RxEnd {
-        receiver: u32,
-        packet: u32,
+        rx: u32,
     },
     /// Optional periodic controller update.
     ControlTick {
@@ -43,17 +53,6 @@ pub enum Event {
     /// Record the state to the sink.
     Sample,
     End,
-}
-
-/// A broadcast in flight: what the sender knew when it sent.
-#[derive(Debug, Clone, Copy)]
-struct Packet {
-    from: u32,
-    sent: SimTime,
-    est: V2,
-    vel: V2,
-    /// Receptions still to complete; the slab slot is freed at zero.
-    pending: u32,
 }
 
 /// The latest data agent k holds about one neighbour.
@@ -70,10 +69,13 @@ struct Heard {
 
 struct Agent {
     state: State,
+    depth_m: f64,
     est: V2,
     act: Actuation,
     /// Sorted by `from`; bounded by the neighbourhood, not by N.
     heard: Vec<Heard>,
+    receiver: Receiver,
+    beacons_sent: u64,
     beacon_rng: ChaCha8Rng,
     noise_rng: ChaCha8Rng,
 }
@@ -101,15 +103,24 @@ pub struct World<'a> {
     sc: &'a Scenario,
     sched: Scheduler<Event>,
     agents: Vec<Agent>,
-    packets: Slab<Packet>,
+    packets: Slab<link::Packet>,
+    receptions: Slab<Reception>,
     views: Vec<NeighbourView>,
+    /// Range culling, when the channel's reach is finite and the swarm is large.
+    grid: Option<Grid>,
+    candidates: Vec<u32>,
     dt: SimTime,
     end: SimTime,
     next_sample: SimTime,
     // Metrics.
     sent: u64,
     delivered: u64,
-    latency: Latency,
+    lost: [u64; 4],
+    links: std::collections::HashMap<(u32, u32), LinkStats>,
+    /// Gilbert–Elliott state per directed link (true: bad).
+    erasure_state: std::collections::HashMap<(u32, u32), bool>,
+    latency: Histogram,
+    aoi: Histogram,
     formation: FormationTracker,
     min_separation: f64,
     in_contact: Vec<bool>,
@@ -118,6 +129,9 @@ pub struct World<'a> {
     prev_edges: Vec<(usize, usize)>,
     failure: Option<String>,
 }
+
+/// Swarms at least this large use the culling grid when the channel's reach is finite.
+const GRID_MIN_AGENTS: usize = 32;
 
 impl<'a> World<'a> {
     pub fn new(sc: &'a Scenario) -> World<'a> {
@@ -136,29 +150,45 @@ impl<'a> World<'a> {
                 };
                 Agent {
                     state: State::at(start, spec.heading_rad),
+                    depth_m: spec.depth_m,
                     est: start + fix_error,
                     act: Actuation::default(),
                     heard: Vec::new(),
+                    receiver: Receiver::default(),
+                    beacons_sent: 0,
                     beacon_rng: stream(sc.seed, "beacon", k as u64),
                     noise_rng: stream(sc.seed, "measurement-noise", k as u64),
                 }
             })
             .collect();
+        let reach = sc.channel.reach_m();
+        let grid = (reach.is_finite() && n >= GRID_MIN_AGENTS).then(|| Grid::new(reach));
         let mut w = World {
             sc,
             sched: Scheduler::with_capacity(4 * n + 16),
             agents,
             packets: Slab::new(),
+            receptions: Slab::new(),
             views: Vec::new(),
+            grid,
+            candidates: Vec::new(),
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
             end: SimTime::from_secs_f64(sc.duration_s),
             next_sample: SimTime::ZERO,
             sent: 0,
             delivered: 0,
-            latency: Latency::default(),
+            lost: [0; 4],
+            links: Default::default(),
+            erasure_state: Default::default(),
+            latency: Histogram::default(),
+            aoi: Histogram::default(),
             formation: FormationTracker::default(),
             min_separation: f64::INFINITY,
-            in_contact: vec![false; n * n],
+            in_contact: if sc.network_only {
+                Vec::new()
+            } else {
+                vec![false; n * n]
+            },
             collisions: 0,
             safety_violations: 0,
             prev_edges: Vec::new(),
@@ -173,13 +203,18 @@ impl<'a> World<'a> {
         if sc.leader.is_virtual {
             self.place_virtual_leader(SimTime::ZERO);
         }
+        self.rebuild_grid();
         self.sched.schedule(SimTime::ZERO, Event::Sample);
-        self.sched.schedule(self.dt, Event::PhysicsTick);
         let period = sc.beacon.period_s;
-        for (k, a) in self.agents.iter_mut().enumerate() {
-            let first = SimTime::from_secs_f64(a.beacon_rng.random_range(0.0..period));
-            self.sched.schedule(first, Event::Beacon { agent: k as u32 });
+        for k in 0..self.agents.len() {
+            let first = SimTime::from_secs_f64(self.agents[k].beacon_rng.random_range(0.0..period));
+            let at = sc.channel.transmit_time(k, first);
+            self.sched.schedule(at, Event::Beacon { agent: k as u32 });
         }
+        if sc.network_only {
+            return; // nodes hold position: no physics, no control
+        }
+        self.sched.schedule(self.dt, Event::PhysicsTick);
         if !sc.leader.is_virtual {
             self.sched
                 .schedule(SimTime::ZERO, Event::ControlTick { agent: 0 });
@@ -192,15 +227,20 @@ impl<'a> World<'a> {
         }
     }
 
+    fn rebuild_grid(&mut self) {
+        if let Some(g) = &mut self.grid {
+            g.rebuild(self.agents.iter().map(|a| a.state.position()));
+        }
+    }
+
     /// Runs to the end (or to the first numerical failure) and returns the summary.
     pub fn run<S: Sink>(mut self, sink: &mut S) -> Outcome {
         while let Some((now, event)) = self.sched.pop() {
             match event {
                 Event::PhysicsTick => self.physics_tick(now),
                 Event::Beacon { agent } => self.beacon(now, agent as usize),
-                Event::RxEnd { receiver, packet } => {
-                    self.deliver(now, receiver as usize, packet as usize, sink)
-                }
+                Event::RxStart { rx } => self.rx_start(now, rx as usize),
+                Event::RxEnd { rx } => self.rx_end(now, rx as usize, sink),
                 Event::ControlTick { agent } => {
                     let k = agent as usize;
                     self.control(now, k);
@@ -218,74 +258,12 @@ impl<'a> World<'a> {
                 break;
             }
         }
-        self.finish()
+        self.finish(sink)
     }
 
-    fn beacon(&mut self, now: SimTime, k: usize) {
-        let sc = self.sc;
-        let sender = &self.agents[k];
-        let from_pos = sender.state.position();
-        let airtime = sc.channel.airtime(sc.beacon.bits);
-        let id = self.packets.insert(Packet {
-            from: k as u32,
-            sent: now,
-            est: sender.est,
-            vel: sender.state.velocity(),
-            pending: 0,
-        });
-        let mut pending = 0;
-        for (l, other) in self.agents.iter().enumerate() {
-            if l == k {
-                continue;
-            }
-            self.sent += 1;
-            let d = (other.state.position() - from_pos).norm();
-            if !sc.channel.in_range(d) {
-                continue;
-            }
-            pending += 1;
-            let at = now + sc.channel.propagation(d) + airtime;
-            self.sched.schedule(
-                at,
-                Event::RxEnd {
-                    receiver: l as u32,
-                    packet: id as u32,
-                },
-            );
-        }
-        if pending == 0 {
-            self.packets.remove(id);
-        } else {
-            self.packets[id].pending = pending;
-        }
-        let a = &mut self.agents[k];
-        let jitter = if sc.beacon.jitter_s > 0.0 {
-            a.beacon_rng.random_range(-sc.beacon.jitter_s..sc.beacon.jitter_s)
-        } else {
-            0.0
-        };
-        self.sched.schedule_in(
-            SimTime::from_secs_f64(sc.beacon.period_s + jitter),
-            Event::Beacon { agent: k as u32 },
-        );
-    }
-
-    fn deliver(&mut self, now: SimTime, k: usize, id: usize, sink: &mut impl Sink) {
-        let p = self.packets[id];
-        if p.pending <= 1 {
-            self.packets.remove(id);
-        } else {
-            self.packets[id].pending -= 1;
-        }
-        self.delivered += 1;
-        self.latency.record(now.saturating_sub(p.sent).as_secs_f64());
+    /// A packet from `l` reached `k` intact: measure, store, and run k's controller.
+    fn deliver(&mut self, now: SimTime, k: usize, p: &link::Packet) {
         let l = p.from as usize;
-        sink.delivery(&Delivery {
-            from: l,
-            to: k,
-            sent_s: p.sent.as_secs_f64(),
-            arrived_s: now.as_secs_f64(),
-        });
         let noise = self.sc.estimator.noise_m;
         let true_rel = self.agents[l].state.position() - self.agents[k].state.position();
         let agent = &mut self.agents[k];
@@ -301,7 +279,9 @@ impl<'a> World<'a> {
             Ok(i) => agent.heard[i] = heard,
             Err(i) => agent.heard.insert(i, heard),
         }
-        self.control(now, k);
+        if !self.sc.network_only {
+            self.control(now, k);
+        }
     }
 
     /// Fills `self.views` with k's fresh neighbour data, time-aligned unless configured naive.
@@ -398,6 +378,7 @@ impl<'a> World<'a> {
                 return;
             }
         }
+        self.rebuild_grid();
         self.check_separation();
         if now >= self.next_sample {
             self.sched.schedule(now, Event::Sample);
@@ -442,9 +423,21 @@ impl<'a> World<'a> {
     fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {
         let sc = self.sc;
         let t = now.as_secs_f64();
-        self.next_sample = now + SimTime::from_secs_f64(sc.sample_period_s);
+        let period = SimTime::from_secs_f64(sc.sample_period_s);
+        self.next_sample = now + period;
+        if sc.network_only {
+            // Without physics ticks, samples drive themselves.
+            let next = now + period;
+            self.sched.schedule(
+                next.min(self.end),
+                if next < self.end {
+                    Event::Sample
+                } else {
+                    Event::End
+                },
+            );
+        }
         let r0 = sc.leader.reference.at(t).pos;
-        let leader_pos = self.agents[0].state.position();
         for (k, a) in self.agents.iter().enumerate() {
             let desired = r0 + sc.offset(k);
             sink.agent_sample(&AgentSample {
@@ -461,11 +454,19 @@ impl<'a> World<'a> {
                 ref_x_m: desired.x,
                 ref_y_m: desired.y,
             });
+            // Age of information of every neighbour k has heard from.
+            for h in &a.heard {
+                self.aoi.record(now.saturating_sub(h.sent).as_secs_f64());
+            }
         }
-        let errors = (1..self.agents.len())
-            .map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm());
-        self.formation.record(t, errors, sc.metrics.settle_threshold_m);
-        sink.topology_sample(&self.effective_graph(now));
+        if !sc.network_only {
+            let leader_pos = self.agents[0].state.position();
+            let errors = (1..self.agents.len())
+                .map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm());
+            self.formation.record(t, errors, sc.metrics.settle_threshold_m);
+        }
+        let g = self.effective_graph(now);
+        sink.topology_sample(&g);
     }
 
     /// The graph the agents actually use now: a_kl from each agent's fresh data and policy.
@@ -495,24 +496,32 @@ impl<'a> World<'a> {
         }
     }
 
-    fn finish(self) -> Outcome {
+    fn finish(self, sink: &mut impl Sink) -> Outcome {
         let sc = self.sc;
+        let nan = f64::NAN;
         let leader_pos = self.agents[0].state.position();
-        let formation_final = (1..self.agents.len())
-            .map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm())
-            .fold(0.0, f64::max);
-        let estimation_final = self
-            .agents
-            .iter()
-            .map(|a| (a.est - a.state.position()).norm())
-            .fold(0.0, f64::max);
-        let goal = sc.leader.reference.at(sc.duration_s).pos;
+        let (formation_final, estimation_final, goal_error) = if sc.network_only {
+            (nan, nan, nan)
+        } else {
+            let formation = (1..self.agents.len())
+                .map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm())
+                .fold(0.0, f64::max);
+            let estimation = self
+                .agents
+                .iter()
+                .map(|a| (a.est - a.state.position()).norm())
+                .fold(0.0, f64::max);
+            let goal = sc.leader.reference.at(sc.duration_s).pos;
+            (formation, estimation, (leader_pos - goal).norm())
+        };
         // Receptions still in flight at the end were neither delivered nor lost.
-        let in_flight: u64 = self.packets.iter().map(|(_, p)| p.pending as u64).sum();
+        let in_flight = self.receptions.len() as u64;
+        self.report_links(sink);
         let (status, error) = match self.failure {
             Some(e) => ("failed", e),
             None => ("ok", String::new()),
         };
+        let separation = if sc.network_only { nan } else { self.min_separation };
         Outcome {
             summary: Summary {
                 scenario: sc.name.clone(),
@@ -522,18 +531,28 @@ impl<'a> World<'a> {
                 events: self.sched.processed(),
                 packets_sent: self.sent - in_flight,
                 packets_delivered: self.delivered,
+                lost: self.lost,
                 latency_p50_s: self.latency.quantile_s(0.5),
                 latency_p99_s: self.latency.quantile_s(0.99),
+                aoi_p50_s: self.aoi.quantile_s(0.5),
+                aoi_p99_s: self.aoi.quantile_s(0.99),
                 formation_error_final_m: formation_final,
-                formation_error_rms_m: self.formation.rms(),
-                settle_time_s: self
-                    .formation
-                    .settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m),
-                min_separation_m: self.min_separation,
+                formation_error_rms_m: if sc.network_only {
+                    nan
+                } else {
+                    self.formation.rms()
+                },
+                settle_time_s: if sc.network_only {
+                    nan
+                } else {
+                    self.formation
+                        .settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m)
+                },
+                min_separation_m: separation,
                 collisions: self.collisions,
                 safety_violations: self.safety_violations,
                 estimation_error_final_m: estimation_final,
-                leader_goal_error_m: (leader_pos - goal).norm(),
+                leader_goal_error_m: goal_error,
                 status,
                 error,
             },
@@ -555,7 +574,7 @@ fn gaussian2(rng: &mut ChaCha8Rng, sigma: f64) -> V2 {
     V2::new(x, y) * sigma
 }
 
-/// Size of the symmetric difference of two sorted-or-not edge lists.
+/// Size of the symmetric difference of two edge lists.
 fn symmetric_difference(a: &[(usize, usize)], b: &[(usize, usize)]) -> usize {
     let mut a = a.to_vec();
     let mut b = b.to_vec();

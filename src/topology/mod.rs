@@ -16,8 +16,11 @@ use crate::engine::SimTime;
 pub struct Design {
     /// Number of agents, leader included.
     pub agents: usize,
-    /// Undirected follower–follower edges (k, l), 1 ≤ k < l < agents.
+    /// Undirected follower–follower edges (k, l), 1 ≤ k < l < agents, sorted.
     pub edges: Vec<(usize, usize)>,
+    /// Every follower pair is an edge (`edges` is then left empty, so large swarms cost
+    /// nothing here).
+    pub all_to_all: bool,
     /// Followers that hear the leader: the leader → k edges, b_k = 1 in H = L + B.
     pub pinned: Vec<usize>,
 }
@@ -79,12 +82,21 @@ impl Design {
         if l == 0 {
             return self.pinned.contains(&k);
         }
-        self.edges.contains(&(k.min(l), k.max(l)))
+        self.all_to_all || self.edges.binary_search(&(k.min(l), k.max(l))).is_ok()
+    }
+
+    /// The follower edges, listed even for an all-to-all design.
+    pub fn edge_list(&self) -> Vec<(usize, usize)> {
+        if self.all_to_all {
+            Generator::Complete.edges(self.followers())
+        } else {
+            self.edges.clone()
+        }
     }
 
     /// Laplacian of the follower graph alone (the paper's L, nodes 1..N as rows 0..N−1).
     pub fn follower_laplacian(&self) -> DMatrix<f64> {
-        let edges: Vec<(usize, usize)> = self.edges.iter().map(|&(k, l)| (k - 1, l - 1)).collect();
+        let edges: Vec<(usize, usize)> = self.edge_list().iter().map(|&(k, l)| (k - 1, l - 1)).collect();
         laplacian(self.followers(), &edges)
     }
 
@@ -209,7 +221,8 @@ mod tests {
     fn house() -> Design {
         Design {
             agents: 6,
-            edges: vec![(1, 2), (2, 3), (3, 4), (4, 5), (1, 5), (1, 4)],
+            edges: vec![(1, 2), (1, 4), (1, 5), (2, 3), (3, 4), (4, 5)],
+            all_to_all: false,
             pinned: vec![1],
         }
     }

@@ -1,29 +1,31 @@
-//! Channel invariants on stationary nodes, where distances are known exactly.
+//! Channel behaviour inside runs: invariants on stationary nodes (where distances are known
+//! exactly), loss statistics with real bounds, and the bundled network benchmarks.
 
 use proptest::prelude::*;
 
-use crate::{run, scenario_text};
+use shoal::metrics::Summary;
+
+use crate::{run, scenario, scenario_text};
 
 /// Nodes that hold position: double integrators with all gains 0, a leader whose line
-/// reference ends where it starts.
-fn stationary(positions: &[(f64, f64)], range_m: f64) -> String {
+/// reference ends where it starts. `channel` is the body of the `[channel]` table.
+fn stationary(positions: &[(f64, f64)], channel: &str, duration_s: f64) -> String {
     let mut s = format!(
         r#"
 name = "stationary"
-duration_s = 20.0
+duration_s = {duration_s}
 [vehicle]
 model = "double-integrator"
 [leader]
-start = [{}, {}]
-destination = [{}, {}]
+start = [{x}, {y}]
+destination = [{x}, {y}]
 kp = 0.0
 kd = 0.0
 [topology]
 generator = "complete"
 policy = "range"
 [channel]
-model = "range-disk"
-range_m = {range_m}
+{channel}
 [controller]
 kp = 0.0
 gamma = 0.0
@@ -32,12 +34,22 @@ k_avoid = 0.0
 period_s = 1.0
 jitter_s = 0.2
 "#,
-        positions[0].0, positions[0].1, positions[0].0, positions[0].1
+        x = positions[0].0,
+        y = positions[0].1,
     );
     for p in &positions[1..] {
         s += &format!("[[followers]]\nstart = [{}, {}]\noffset = [0, 0]\n", p.0, p.1);
     }
     s
+}
+
+/// Every attempt has exactly one outcome.
+fn assert_conserved(s: &Summary) {
+    assert_eq!(
+        s.packets_sent,
+        s.packets_delivered + s.lost.iter().sum::<u64>(),
+        "{s:?}"
+    );
 }
 
 proptest! {
@@ -47,11 +59,15 @@ proptest! {
     fn nothing_is_heard_beyond_range_or_before_propagation_and_airtime(
         positions in proptest::collection::vec((-300.0..300.0f64, -300.0..300.0f64), 2..7),
         range_m in 50.0..400.0f64,
+        aloha in any::<bool>(),
     ) {
-        let sc = scenario_text(&stationary(&positions, range_m));
+        let mac = if aloha { "aloha" } else { "none" };
+        let sc = scenario_text(&stationary(&positions, &format!("loss = \"none\"\nmac = \"{mac}\"\nrange_m = {range_m}"), 20.0));
         let (s, sink) = run(&sc);
         prop_assert_eq!(s.status, "ok");
+        assert_conserved(&s);
         let airtime = sc.channel.airtime(sc.beacon.bits).as_secs_f64();
+        let c = sc.channel.sound_speed(0.0, 0.0);
         let mut in_range_pairs = 0;
         for k in 0..positions.len() {
             for l in 0..positions.len() {
@@ -63,10 +79,125 @@ proptest! {
             let (a, b) = (positions[d.from], positions[d.to]);
             let dist = (a.0 - b.0).hypot(a.1 - b.1);
             prop_assert!(dist <= range_m, "heard at {dist} m > {range_m} m");
-            let earliest = dist / sc.channel.sound_speed_mps + airtime;
-            prop_assert!(d.arrived_s - d.sent_s >= earliest - 1e-9);
+            prop_assert!(d.arrived_s - d.sent_s >= dist / c + airtime - 1e-9);
         }
-        // Every in-range pair hears beacons (about one per second for 20 s).
-        prop_assert!(sink.deliveries.len() >= in_range_pairs * 15);
+        if !aloha {
+            // Without a MAC every in-range pair hears every beacon (about 20 in 20 s).
+            prop_assert!(sink.deliveries.len() >= in_range_pairs * 15);
+        }
+    }
+}
+
+/// Six nodes 10–50 m apart: every pair in range of every channel used here.
+const CLUSTER: [(f64, f64); 6] = [
+    (0.0, 0.0),
+    (10.0, 0.0),
+    (0.0, 20.0),
+    (30.0, 5.0),
+    (15.0, 40.0),
+    (50.0, 10.0),
+];
+
+#[test]
+fn bernoulli_delivery_ratio_is_inside_the_binomial_interval() {
+    let sc = scenario_text(&stationary(
+        &CLUSTER,
+        "loss = \"bernoulli\"\np = 0.3\nmac = \"none\"",
+        400.0,
+    ));
+    let (s, _) = run(&sc);
+    assert_conserved(&s);
+    let n = s.packets_sent as f64;
+    assert!(n > 10_000.0);
+    // 99.9 % two-sided normal interval of a binomial proportion: z = 3.29.
+    let half = 3.29 * (0.7 * 0.3 / n).sqrt();
+    assert!(
+        (s.pdr() - 0.7).abs() < half,
+        "pdr {} outside 0.7 ± {half}",
+        s.pdr()
+    );
+    assert_eq!(
+        s.lost[1],
+        s.packets_sent - s.packets_delivered,
+        "all losses are channel losses"
+    );
+}
+
+#[test]
+fn gilbert_elliott_long_run_loss_matches_the_stationary_formula() {
+    let ch = "loss = \"gilbert-elliott\"\np_gb = 0.05\np_bg = 0.25\nloss_good = 0.02\nloss_bad = 0.8\nmac = \"none\"";
+    let sc = scenario_text(&stationary(&CLUSTER, ch, 2000.0));
+    let (s, _) = run(&sc);
+    let loss = 1.0 - s.pdr();
+    // Stationary loss 0.15; 30 links × 2000 packets with bursts of ~4: allow ±0.01.
+    assert!((loss - 0.15).abs() < 0.01, "long-run loss {loss}");
+}
+
+#[test]
+fn aloha_overlaps_collide_and_transmitters_hear_nothing() {
+    // Beacons of 2.56 s airtime every 1 s: every reception overlaps another, so under ALOHA
+    // without a power model nothing gets through, and half-duplex losses appear.
+    let ch = "loss = \"none\"\nmac = \"aloha\"\nbitrate_bps = 100.0";
+    let sc = scenario_text(&stationary(&CLUSTER, ch, 60.0));
+    let (s, _) = run(&sc);
+    assert_conserved(&s);
+    assert!(s.lost[2] > 0 && s.lost[3] > 0, "{s:?}");
+    assert!(s.pdr() < 0.05, "{}", s.pdr());
+}
+
+#[test]
+fn snr_channel_loses_distant_packets_to_the_channel() {
+    // The snr-ber model's cliff: nodes 1 km apart are far below decoding.
+    let pts = [(0.0, 0.0), (5.0, 0.0), (1000.0, 0.0)];
+    let ch = "file = \"../channel-models/snr-ber.toml\"\nmac = \"none\"";
+    let sc = scenario_text(&stationary(&pts, ch, 50.0));
+    let (s, sink) = run(&sc);
+    assert_conserved(&s);
+    assert!(s.lost[0] + s.lost[1] > 0);
+    for d in &sink.deliveries {
+        assert!(d.from != 2 && d.to != 2, "1 km is beyond this modem: {d:?}");
+    }
+    assert!(sink.deliveries.iter().any(|d| d.from == 0 && d.to == 1));
+}
+
+#[test]
+fn bench_uan_200_reports_sent_delivered_and_losses_by_cause() {
+    let sc = scenario("bench-uan-200.toml", &[]);
+    assert!(sc.network_only && sc.agents.len() == 200);
+    let (s, sink) = run(&sc);
+    assert_eq!(s.status, "ok");
+    assert_conserved(&s);
+    // 200 nodes × ~30 beacons × 199 receivers.
+    assert!(s.packets_sent > 1_000_000);
+    assert!(
+        s.lost[2] > 0 && s.lost[3] > 0,
+        "ALOHA at this load collides: {s:?}"
+    );
+    // Half-duplex: each node transmits 0.256 s in every 10 s, so ~2.6 % of receptions.
+    let hd = s.lost[3] as f64 / s.packets_sent as f64;
+    assert!((hd - 0.0256).abs() < 0.005, "{hd}");
+    // links.csv accounts for the same attempts as the summary (those in flight at the end
+    // are sent but have no outcome yet).
+    assert_eq!(sink.links.len(), 200 * 199);
+    let outcomes: u64 = sink
+        .links
+        .iter()
+        .map(|l| l.delivered + l.lost.iter().sum::<u64>())
+        .sum();
+    assert_eq!(outcomes, s.packets_sent);
+    assert!(sink.links.iter().map(|l| l.sent).sum::<u64>() >= s.packets_sent);
+}
+
+#[test]
+fn paper_formation_still_runs_under_bernoulli_and_snr() {
+    for file in ["bernoulli.toml", "snr-threshold.toml", "gilbert-elliott.toml"] {
+        let sc = scenario(
+            "paper-formation.toml",
+            &[&format!("channel.file=../channel-models/{file}")],
+        );
+        let (s, _) = run(&sc);
+        assert_eq!(s.status, "ok", "{file}: {}", s.error);
+        assert_conserved(&s);
+        assert!(s.pdr() < 1.0, "{file} loses something");
     }
 }
