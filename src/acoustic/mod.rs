@@ -134,6 +134,9 @@ pub struct Channel {
     pub sound: SoundSpeed,
     pub bitrate_bps: f64,
     pub preamble_s: f64,
+    /// Visit only nodes within reach through a spatial grid (results are identical; false
+    /// visits every node, for checking).
+    pub culling: bool,
 }
 
 impl Channel {
@@ -147,6 +150,7 @@ impl Channel {
             sound: SoundSpeed::Constant { c_mps: 1500.0 },
             bitrate_bps: 1000.0,
             preamble_s: 0.0,
+            culling: true,
         }
     }
 

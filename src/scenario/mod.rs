@@ -561,6 +561,7 @@ fn read_channel(cfg: &mut Config, agents: usize) -> Result<(String, Channel), Co
             Range::positive(1e9),
         )?,
         preamble_s: cfg.f64("channel.preamble_s", Some(0.0), Range::closed(0.0, 60.0))?,
+        culling: cfg.bool("channel.culling", true)?,
     };
     Ok((name, channel))
 }
