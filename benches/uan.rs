@@ -18,7 +18,9 @@ fn uan(c: &mut Criterion) {
         let sc = shoal::scenario::load(&path, &[]).expect("bundled scenario");
         let events = shoal::sim::run(&sc, &mut NullSink).summary.events;
         g.throughput(Throughput::Elements(events));
-        g.bench_function(name, |b| b.iter(|| black_box(shoal::sim::run(&sc, &mut NullSink).summary.events)));
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(shoal::sim::run(&sc, &mut NullSink).summary.events))
+        });
     }
     g.finish();
 }

@@ -162,7 +162,8 @@ impl<'a> World<'a> {
             })
             .collect();
         let reach = sc.channel.reach_m();
-        let grid = (sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS).then(|| Grid::new(reach));
+        let grid =
+            (sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS).then(|| Grid::new(reach));
         let mut w = World {
             sc,
             sched: Scheduler::with_capacity(4 * n + 16),

@@ -207,12 +207,21 @@ fn range_culling_changes_nothing_but_the_work() {
     // 60 nodes in 2 km with a 400 m range: the grid visits a fraction of them.
     let base = ["nodes.count=60", "duration_s=120", "channel.range_m=400"];
     let with = scenario("bench-uan-50.toml", &base);
-    let without = scenario("bench-uan-50.toml", &[&base[..], &["channel.culling=false"]].concat());
+    let without = scenario(
+        "bench-uan-50.toml",
+        &[&base[..], &["channel.culling=false"]].concat(),
+    );
     let (a, sa) = run(&with);
     let (b, sb) = run(&without);
-    assert_eq!((a.packets_sent, a.packets_delivered, a.lost), (b.packets_sent, b.packets_delivered, b.lost));
+    assert_eq!(
+        (a.packets_sent, a.packets_delivered, a.lost),
+        (b.packets_sent, b.packets_delivered, b.lost)
+    );
     assert_eq!(sa.deliveries, sb.deliveries);
-    assert!(a.lost[0] > a.packets_sent / 2, "most pairs are out of range: {a:?}");
+    assert!(
+        a.lost[0] > a.packets_sent / 2,
+        "most pairs are out of range: {a:?}"
+    );
     // Without culling links.csv lists every pair; with it, only pairs the grid visited.
     assert_eq!(sb.links.len(), 60 * 59);
     assert!(sa.links.len() < sb.links.len());
@@ -220,10 +229,16 @@ fn range_culling_changes_nothing_but_the_work() {
 
 #[test]
 fn tdma_slots_that_fit_the_airtime_never_collide() {
-    let sc = scenario("paper-formation.toml", &["channel.file=../channel-models/snr-tdma.toml", "duration_s=60"]);
+    let sc = scenario(
+        "paper-formation.toml",
+        &["channel.file=../channel-models/snr-tdma.toml", "duration_s=60"],
+    );
     let (s, _) = run(&sc);
     assert_conserved(&s);
     assert_eq!(s.lost[2], 0, "collisions under TDMA: {s:?}");
-    assert_eq!(s.lost[3], 0, "a node never receives during its own slot's neighbours' slots");
+    assert_eq!(
+        s.lost[3], 0,
+        "a node never receives during its own slot's neighbours' slots"
+    );
     assert!(s.pdr() > 0.99);
 }
