@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::scenario::Scenario;
-use crate::topology::{self, spectrum};
+use crate::topology::{self, Policy, spectrum};
 
 fn list(v: &[f64]) -> String {
     // Round-off leaves ±1e−16 where the spectrum has its zero; print it as 0.
@@ -89,6 +89,36 @@ pub fn report(sc: &Scenario) -> String {
             "estimator delay bound ({name}): i0*tau = {i0}*{tau:.3} = {:.4} < pi/(2 lambda_max) = {limit:.4} ({})",
             i0 * tau,
             pass(i0 * tau < limit)
+        );
+    }
+    if let Some((radius, why)) = match sc.policy {
+        Policy::Range { .. } => Some((sc.channel.reach_m(), "channel reach")),
+        Policy::Hysteresis { pi_on_m, .. } => Some((pi_on_m.min(sc.channel.reach_m()), "pi_on")),
+        _ => None,
+    } {
+        // The graph the initial geometry gives: agents closer than the radius hear and use
+        // each other (the leader's edges count once, undirected).
+        let n = sc.agents.len();
+        let mut edges = Vec::new();
+        for a in 0..n {
+            for b in a + 1..n {
+                let (p, q) = (&sc.agents[a], &sc.agents[b]);
+                let d = ((p.start[0] - q.start[0]).powi(2)
+                    + (p.start[1] - q.start[1]).powi(2)
+                    + (p.depth_m - q.depth_m).powi(2))
+                .sqrt();
+                if d <= radius {
+                    edges.push((a, b));
+                }
+            }
+        }
+        let spec = spectrum(&topology::laplacian(n, &edges));
+        let _ = writeln!(
+            w,
+            "initial geometry graph ({why} {radius:.1} m, all {n} agents): {} edges, {} component(s), spectrum: {}",
+            edges.len(),
+            topology::components(n, &edges),
+            list(&spec)
         );
     }
     let _ = writeln!(

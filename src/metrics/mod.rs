@@ -123,6 +123,11 @@ pub struct Summary {
     pub formation_error_rms_m: f64,
     /// Time after which the formation error stays below the threshold (NaN: never).
     pub settle_time_s: f64,
+    /// Fraction of samples at which the effective graph is connected.
+    pub connected_fraction: f64,
+    /// Directed a_kl changes over the run.
+    pub topology_switches: u64,
+    pub mean_lambda2: f64,
     pub min_separation_m: f64,
     pub collisions: u64,
     /// Controller updates that found a neighbour inside the avoidance clamp.
@@ -165,6 +170,9 @@ impl Summary {
             ("formation_error_final_m", num(self.formation_error_final_m)),
             ("formation_error_rms_m", num(self.formation_error_rms_m)),
             ("settle_time_s", num(self.settle_time_s)),
+            ("connected_fraction", num(self.connected_fraction)),
+            ("topology_switches", self.topology_switches.to_string()),
+            ("mean_lambda2", num(self.mean_lambda2)),
             ("min_separation_m", num(self.min_separation_m)),
             ("collisions", self.collisions.to_string()),
             ("safety_violations", self.safety_violations.to_string()),
@@ -214,6 +222,32 @@ impl Histogram {
         } else {
             self.0.value_at_quantile(q) as f64 / 1e6
         }
+    }
+}
+
+/// Accumulates the effective graph over samples.
+#[derive(Debug, Default)]
+pub struct GraphStats {
+    samples: u64,
+    connected: u64,
+    lambda2_sum: f64,
+    pub switches: u64,
+}
+
+impl GraphStats {
+    pub fn record(&mut self, g: &TopologySample) {
+        self.samples += 1;
+        self.connected += (g.components == 1) as u64;
+        self.lambda2_sum += g.lambda2;
+        self.switches += g.switches as u64;
+    }
+
+    pub fn connected_fraction(&self) -> f64 {
+        self.connected as f64 / self.samples.max(1) as f64
+    }
+
+    pub fn mean_lambda2(&self) -> f64 {
+        self.lambda2_sum / self.samples.max(1) as f64
     }
 }
 

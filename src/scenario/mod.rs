@@ -416,8 +416,37 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
     let pinned = cfg.indices("topology.pinned", Some(vec![1]), followers)?;
     let policy_name = cfg.choice("topology.policy", Some("fixed"), &Policy::NAMES)?;
     let timeout_s = cfg.f64("topology.timeout_s", Some(3.0), Range::positive(1e6))?;
+    // Every policy's parameters may sit beside the choice, so switching policies with
+    // --set topology.policy=... needs no other edit.
+    let pi_on_m = cfg.f64("topology.pi_on_m", Some(40.0), Range::positive(1e7))?;
+    let pi_off_m = cfg.f64("topology.pi_off_m", Some(50.0), Range::positive(1e7))?;
+    let k = cfg.u64("topology.k", Some(3), MAX_AGENTS as u64)? as usize;
     let policy = match policy_name.as_str() {
         "range" => Policy::Range { timeout_s },
+        "hysteresis" => {
+            if pi_on_m >= pi_off_m {
+                return Err(ConfigError::File {
+                    file: cfg.main_path().display().to_string(),
+                    message: format!(
+                        "hysteresis needs `topology.pi_on_m` < `topology.pi_off_m`, found {pi_on_m} ≥ {pi_off_m}"
+                    ),
+                });
+            }
+            Policy::Hysteresis {
+                timeout_s,
+                pi_on_m,
+                pi_off_m,
+            }
+        }
+        "knn" => {
+            if k == 0 {
+                return Err(ConfigError::File {
+                    file: cfg.main_path().display().to_string(),
+                    message: "knn needs `topology.k` ≥ 1".into(),
+                });
+            }
+            Policy::Knn { timeout_s, k }
+        }
         _ => Policy::Fixed { timeout_s },
     };
     Ok((

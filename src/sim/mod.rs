@@ -22,9 +22,9 @@ use crate::acoustic::Receiver;
 use crate::acoustic::grid::Grid;
 use crate::control::{self, NeighbourView, V2};
 use crate::engine::{Scheduler, SimTime};
-use crate::metrics::{AgentSample, FormationTracker, Histogram, Sink, Summary, TopologySample};
+use crate::metrics::{AgentSample, FormationTracker, GraphStats, Histogram, Sink, Summary, TopologySample};
 use crate::scenario::Scenario;
-use crate::topology;
+use crate::topology::{self, Candidate, SwitchingPolicy};
 use crate::vehicle::{Actuation, State};
 
 use link::{LinkStats, Reception};
@@ -65,6 +65,8 @@ struct Heard {
     vel: V2,
     /// η_lk measured at arrival.
     rel: V2,
+    /// The policy's last decision about this neighbour (hysteresis keeps state in it).
+    used: bool,
 }
 
 struct Agent {
@@ -106,6 +108,9 @@ pub struct World<'a> {
     packets: Slab<link::Packet>,
     receptions: Slab<Reception>,
     views: Vec<NeighbourView>,
+    /// Scratch beside `views`: the policy's view of each neighbour, and its index in `heard`.
+    choice: Vec<Candidate>,
+    choice_heard: Vec<usize>,
     /// Range culling, when the channel's reach is finite and the swarm is large.
     grid: Option<Grid>,
     candidates: Vec<u32>,
@@ -127,6 +132,7 @@ pub struct World<'a> {
     collisions: u64,
     safety_violations: u64,
     prev_edges: Vec<(usize, usize)>,
+    graph_stats: GraphStats,
     failure: Option<String>,
 }
 
@@ -171,6 +177,8 @@ impl<'a> World<'a> {
             packets: Slab::new(),
             receptions: Slab::new(),
             views: Vec::new(),
+            choice: Vec::new(),
+            choice_heard: Vec::new(),
             grid,
             candidates: Vec::new(),
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
@@ -193,6 +201,7 @@ impl<'a> World<'a> {
             collisions: 0,
             safety_violations: 0,
             prev_edges: Vec::new(),
+            graph_stats: GraphStats::default(),
             failure: None,
         };
         w.schedule_start();
@@ -275,9 +284,13 @@ impl<'a> World<'a> {
             est: p.est,
             vel: p.vel,
             rel: true_rel + gaussian2(&mut agent.noise_rng, noise),
+            used: false,
         };
         match agent.heard.binary_search_by_key(&l, |h| h.from) {
-            Ok(i) => agent.heard[i] = heard,
+            Ok(i) => {
+                let used = agent.heard[i].used;
+                agent.heard[i] = Heard { used, ..heard };
+            }
             Err(i) => agent.heard.insert(i, heard),
         }
         if !self.sc.network_only {
@@ -285,13 +298,16 @@ impl<'a> World<'a> {
         }
     }
 
-    /// Fills `self.views` with k's fresh neighbour data, time-aligned unless configured naive.
+    /// Fills `self.views` with k's fresh neighbour data, time-aligned unless configured naive,
+    /// and lets the switching policy decide which of them k uses (a_kl).
     fn build_views(&mut self, now: SimTime, k: usize) {
         let sc = self.sc;
         let timeout = sc.policy.timeout();
         let own_vel = self.agents[k].state.velocity();
         self.views.clear();
-        for h in &self.agents[k].heard {
+        self.choice.clear();
+        self.choice_heard.clear();
+        for (i, h) in self.agents[k].heard.iter().enumerate() {
             let age = now.saturating_sub(h.sent);
             if age > timeout {
                 continue; // stale data is dropped
@@ -310,8 +326,32 @@ impl<'a> World<'a> {
                 vel: h.vel,
                 offset: sc.offset(h.from),
                 rel,
-                used: sc.policy.uses(&sc.design, k, h.from, age),
+                used: false,
             });
+            self.choice_heard.push(i);
+            self.choice.push(Candidate {
+                from: h.from,
+                age,
+                distance_m: rel.norm(),
+                designed: sc.design.designed(k, h.from),
+                was_used: h.used,
+                used: false,
+            });
+        }
+        // The leader anchors the formation and uses no one; followers ask the policy.
+        if k != 0 {
+            sc.policy.select(&mut self.choice);
+        }
+        let heard = &mut self.agents[k].heard;
+        heard.iter_mut().for_each(|h| h.used = false);
+        for ((c, &i), v) in self
+            .choice
+            .iter()
+            .zip(&self.choice_heard)
+            .zip(self.views.iter_mut())
+        {
+            v.used = c.used;
+            heard[i].used = c.used;
         }
     }
 
@@ -472,15 +512,11 @@ impl<'a> World<'a> {
 
     /// The graph the agents actually use now: a_kl from each agent's fresh data and policy.
     fn effective_graph(&mut self, now: SimTime) -> TopologySample {
-        let sc = self.sc;
         let n = self.agents.len();
         let mut directed = Vec::new();
-        for (k, a) in self.agents.iter().enumerate() {
-            for h in &a.heard {
-                if sc.policy.uses(&sc.design, k, h.from, now.saturating_sub(h.sent)) {
-                    directed.push((k, h.from));
-                }
-            }
+        for k in 0..n {
+            self.build_views(now, k);
+            directed.extend(self.choice.iter().filter(|c| c.used).map(|c| (k, c.from)));
         }
         let switches = symmetric_difference(&self.prev_edges, &directed);
         let mut undirected: Vec<(usize, usize)> =
@@ -488,13 +524,15 @@ impl<'a> World<'a> {
         undirected.sort_unstable();
         undirected.dedup();
         self.prev_edges = directed;
-        TopologySample {
+        let g = TopologySample {
             t_s: now.as_secs_f64(),
             edges: undirected.len(),
             components: topology::components(n, &undirected),
             lambda2: topology::lambda2(n, &undirected),
             switches,
-        }
+        };
+        self.graph_stats.record(&g);
+        g
     }
 
     fn finish(self, sink: &mut impl Sink) -> Outcome {
@@ -549,6 +587,9 @@ impl<'a> World<'a> {
                     self.formation
                         .settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m)
                 },
+                connected_fraction: self.graph_stats.connected_fraction(),
+                topology_switches: self.graph_stats.switches,
+                mean_lambda2: self.graph_stats.mean_lambda2(),
                 min_separation_m: separation,
                 collisions: self.collisions,
                 safety_violations: self.safety_violations,

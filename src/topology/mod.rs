@@ -9,8 +9,6 @@ use nalgebra::{DMatrix, SymmetricEigen};
 use petgraph::unionfind::UnionFind;
 use serde::Serialize;
 
-use crate::engine::SimTime;
-
 /// The designed interaction graph over all agents (leader = 0).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Design {
@@ -182,36 +180,8 @@ pub fn delay_bound_s(i0: f64, lambda_max: f64) -> f64 {
     std::f64::consts::FRAC_PI_2 / (lambda_max * i0)
 }
 
-/// How agent k decides a_kl(t) from what it has heard (DESIGN §6).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "policy", rename_all = "kebab-case")]
-pub enum Policy {
-    /// A designed edge is used while data from that neighbour is fresher than the timeout.
-    Fixed { timeout_s: f64 },
-    /// Every neighbour heard within the timeout is used.
-    Range { timeout_s: f64 },
-}
-
-impl Policy {
-    pub const NAMES: [&'static str; 2] = ["fixed", "range"];
-
-    pub fn timeout(&self) -> SimTime {
-        match self {
-            Policy::Fixed { timeout_s } | Policy::Range { timeout_s } => SimTime::from_secs_f64(*timeout_s),
-        }
-    }
-
-    /// a_kl(t): does k use l's data, given the data's age (now − send time)?
-    pub fn uses(&self, design: &Design, k: usize, l: usize, age: SimTime) -> bool {
-        if k == 0 || age > self.timeout() {
-            return false;
-        }
-        match self {
-            Policy::Fixed { .. } => design.designed(k, l),
-            Policy::Range { .. } => true,
-        }
-    }
-}
+mod policy;
+pub use policy::{Candidate, Policy, SwitchingPolicy};
 
 #[cfg(test)]
 mod tests {
@@ -268,21 +238,5 @@ mod tests {
         assert_eq!(Generator::Star.edges(3), vec![(1, 2), (1, 3)]);
         assert_eq!(Generator::Line.edges(3), vec![(1, 2), (2, 3)]);
         assert_eq!(Generator::Complete.edges(4).len(), 6);
-    }
-
-    #[test]
-    fn fixed_policy_uses_designed_fresh_edges_only() {
-        let d = house();
-        let p = Policy::Fixed { timeout_s: 3.0 };
-        let fresh = SimTime::from_secs_f64(1.0);
-        let stale = SimTime::from_secs_f64(3.5);
-        assert!(p.uses(&d, 1, 0, fresh)); // pinned to the leader
-        assert!(!p.uses(&d, 2, 0, fresh));
-        assert!(p.uses(&d, 1, 4, fresh)); // the chord
-        assert!(!p.uses(&d, 2, 4, fresh));
-        assert!(!p.uses(&d, 1, 2, stale));
-        assert!(!p.uses(&d, 0, 1, fresh)); // the leader listens to no one
-        let r = Policy::Range { timeout_s: 3.0 };
-        assert!(r.uses(&d, 2, 4, fresh) && !r.uses(&d, 2, 4, stale));
     }
 }
