@@ -38,5 +38,6 @@ pub mod metrics;
 pub mod output;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 pub mod topology;
 pub mod vehicle;

@@ -11,9 +11,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::output::{self, CsvSink};
-use crate::scenario::{self, Scenario};
-use crate::sim;
+use crate::output;
+use crate::scenario;
 
 #[derive(Parser)]
 #[command(
@@ -31,7 +30,15 @@ enum Command {
     /// Run one scenario and write summary.csv, timeseries.csv, topology.csv, links.csv,
     /// manifest.json.
     Run {
-        scenario: PathBuf,
+        /// The scenario file (omit with --sweep).
+        #[arg(required_unless_present = "sweep")]
+        scenario: Option<PathBuf>,
+        /// Reproduce one run of a sweep alone (with --only RUN_ID).
+        #[arg(long, requires = "only", conflicts_with = "scenario")]
+        sweep: Option<PathBuf>,
+        /// The run id, as in the sweep's runs.csv or `shoal sweep --list`.
+        #[arg(long, requires = "sweep")]
+        only: Option<String>,
         /// Output directory [default: results/<scenario name>/].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -41,6 +48,36 @@ enum Command {
         /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+    },
+    /// Run a sweep: every run's summary as a row of runs.csv, plus manifest.json.
+    Sweep {
+        sweep: PathBuf,
+        /// Output directory [default: results/<sweep name>/, or .../shard-I-of-N/ for a shard].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs at once [default: the number of cores].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Take only runs whose index modulo N is I [default: from SLURM_ARRAY_TASK_ID and
+        /// SLURM_ARRAY_TASK_COUNT].
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Skip runs already in DIR/runs.csv.
+        #[arg(long)]
+        resume: bool,
+        /// Print the runs with their ids and parameters, and run nothing.
+        #[arg(long)]
+        list: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Join the runs.csv of shard directories of one sweep.
+    Merge {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Validate a scenario and print its agents, graph spectrum and gain checks.
     Check {
@@ -60,11 +97,43 @@ pub fn main() -> ExitCode {
     };
     match cli.command {
         Command::Run {
-            scenario,
+            scenario: Some(scenario),
             out,
             seed,
-            set,
-        } => run(&scenario, out, seed, set),
+            mut set,
+            ..
+        } => {
+            if let Some(seed) = seed {
+                set.push(format!("seed={seed}"));
+            }
+            run_scenario(&scenario, set, out)
+        }
+        Command::Run {
+            sweep: Some(sweep),
+            only: Some(id),
+            out,
+            ..
+        } => run_one_of_sweep(&sweep, &id, out),
+        Command::Run { .. } => unreachable!("clap requires a scenario, or --sweep with --only"),
+        Command::Sweep {
+            sweep,
+            out,
+            jobs,
+            shard,
+            resume,
+            list,
+            quiet,
+        } => sweep_cmd(&sweep, out, jobs, shard, resume, list, quiet),
+        Command::Merge { dirs, out } => match crate::sweep::merge(&dirs, &out) {
+            Ok(n) => {
+                println!("merged {n} runs into {}", out.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
         Command::Check { scenario, set } => match scenario::load(&scenario, &set) {
             Ok(sc) => {
                 print!("{}", check::report(&sc));
@@ -80,24 +149,15 @@ fn bad_input(e: scenario::ConfigError) -> ExitCode {
     ExitCode::from(2)
 }
 
-fn load_with_seed(
-    path: &Path,
-    seed: Option<u64>,
-    mut set: Vec<String>,
-) -> Result<Scenario, scenario::ConfigError> {
-    if let Some(seed) = seed {
-        set.push(format!("seed={seed}"));
-    }
-    scenario::load(path, &set)
-}
-
-fn run(path: &Path, out: Option<PathBuf>, seed: Option<u64>, set: Vec<String>) -> ExitCode {
-    let sc = match load_with_seed(path, seed, set) {
+/// Runs one scenario with overrides into `dir` (default `results/<name>/`) and prints its
+/// summary.
+fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>) -> ExitCode {
+    let sc = match scenario::load(path, &set) {
         Ok(sc) => sc,
         Err(e) => return bad_input(e),
     };
-    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
-    match run_into(path, &sc, &dir) {
+    let dir = dir.unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
+    match output::run_to_dir(path, &sc, &dir, None) {
         Ok(summary) => {
             for (k, v) in summary.columns() {
                 if !v.is_empty() {
@@ -119,38 +179,105 @@ fn run(path: &Path, out: Option<PathBuf>, seed: Option<u64>, set: Vec<String>) -
     }
 }
 
-/// Runs `sc` and writes every output file of a run into `dir`.
-pub fn run_into(path: &Path, sc: &Scenario, dir: &Path) -> std::io::Result<crate::metrics::Summary> {
-    std::fs::create_dir_all(dir)?;
-    let started = output::now_unix();
-    let wall = std::time::Instant::now();
-    let mut sink = CsvSink::create(dir)?;
-    let outcome = sim::run(sc, &mut sink);
-    sink.finish()?;
-    let s = outcome.summary;
-    output::write_atomic(dir.join("summary.csv"), &output::summary_csv(&s))?;
-    let manifest = serde_json::json!({
-        "tool": "shoal",
-        "version": env!("CARGO_PKG_VERSION"),
-        "git_commit": output::git_commit(),
-        "git_dirty": output::git_dirty(),
-        "scenario_file": path.display().to_string(),
-        "scenario": sc.name,
-        "config_sha256": sc.config_hash(),
-        "seed": sc.seed,
-        "seed_derivation": "the scenario's `seed` (or --seed); each purpose and entity draws from ChaCha8 seeded by SplitMix64(seed ^ FNV-1a(purpose) ^ entity)",
-        "command_line": std::env::args().collect::<Vec<_>>(),
-        "shard": null,
-        "started_at": output::iso8601(started),
-        "finished_at": output::iso8601(output::now_unix()),
-        "wall_s": wall.elapsed().as_secs_f64(),
-        "events": s.events,
-        "sim_s_per_wall_s": sc.duration_s / wall.elapsed().as_secs_f64().max(1e-9),
-        "status": s.status,
-        "error": s.error,
-        "outputs": ["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "manifest.json"],
+fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>) -> ExitCode {
+    let spec = match crate::sweep::load(path) {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    let Some(run) = crate::sweep::expand(&spec).into_iter().find(|r| r.run_id == id) else {
+        eprintln!(
+            "error: {}: no run {id} (list them with `shoal sweep {} --list`)",
+            path.display(),
+            path.display()
+        );
+        return ExitCode::from(2);
+    };
+    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&spec.name).join("runs").join(id));
+    run_scenario(&spec.scenario, run.overrides(&spec.set), Some(dir))
+}
+
+fn sweep_cmd(
+    path: &Path,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    shard: Option<String>,
+    resume: bool,
+    list: bool,
+    quiet: bool,
+) -> ExitCode {
+    use crate::sweep::{self, Shard};
+    let spec = match sweep::load(path) {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
+    let shard = match shard
+        .map(|s| Shard::parse(&s))
+        .or_else(Shard::from_slurm)
+        .transpose()
+    {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let runs = sweep::expand(&spec);
+    if list {
+        use std::io::Write;
+        let mut stdout = std::io::stdout().lock();
+        for r in runs.iter().filter(|r| shard.is_none_or(|s| s.owns(r))) {
+            let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            if writeln!(
+                stdout,
+                "{:>5}  {}  seed={}  {}",
+                r.index,
+                r.run_id,
+                r.seed,
+                params.join(" ")
+            )
+            .is_err()
+            {
+                break; // the reader went away (`| head`)
+            }
+        }
+        return ExitCode::SUCCESS;
+    }
+    let default_out = PathBuf::from("results").join(&spec.name);
+    let out = out.unwrap_or_else(|| match shard {
+        Some(s) => default_out.join(format!("shard-{}-of-{}", s.index, s.count)),
+        None => default_out,
     });
-    let text = serde_json::to_string_pretty(&manifest).expect("json values serialize") + "\n";
-    output::write_atomic(dir.join("manifest.json"), &text)?;
-    Ok(s)
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let opts = sweep::Options {
+        out: out.clone(),
+        jobs,
+        shard,
+        resume,
+        progress: !quiet,
+    };
+    match sweep::run(&spec, &opts) {
+        Ok(r) => {
+            println!(
+                "{}: {} runs planned, {} already done, {} run ({} not ok) in {:.2} s; wrote {}",
+                spec.name,
+                r.planned,
+                r.skipped,
+                r.ran,
+                r.failed,
+                r.wall_s,
+                out.join("runs.csv").display()
+            );
+            if r.interrupted {
+                eprintln!("interrupted: finish with --resume");
+                ExitCode::from(130)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(sweep::SweepError::Config(e)) => bad_input(e),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
 }

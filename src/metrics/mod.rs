@@ -99,7 +99,7 @@ impl Sink for MemorySink {
 }
 
 /// The one-row result of a run: `summary.csv`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Summary {
     pub scenario: String,
     pub seed: u64,
@@ -146,6 +146,11 @@ impl Summary {
         } else {
             self.packets_delivered as f64 / self.packets_sent as f64
         }
+    }
+
+    /// Column names in `summary.csv` order.
+    pub fn column_names() -> Vec<&'static str> {
+        Summary::default().columns().into_iter().map(|(k, _)| k).collect()
     }
 
     /// Column names and values, in `summary.csv` order.

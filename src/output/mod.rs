@@ -6,6 +6,10 @@
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use crate::scenario::Scenario;
+use crate::sim;
 
 use crate::metrics::{AgentSample, LinkRow, Sink, Summary, TopologySample, num};
 
@@ -211,6 +215,47 @@ pub fn now_unix() -> u64 {
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs())
         .unwrap_or(0)
+}
+
+/// Runs `sc` and writes every output file of a run into `dir`.
+pub fn run_to_dir(
+    path: &Path,
+    sc: &Scenario,
+    dir: &Path,
+    stop: Option<&AtomicBool>,
+) -> std::io::Result<crate::metrics::Summary> {
+    std::fs::create_dir_all(dir)?;
+    let started = now_unix();
+    let wall = std::time::Instant::now();
+    let mut sink = CsvSink::create(dir)?;
+    let outcome = sim::World::new(sc).run_until_stopped(&mut sink, stop);
+    sink.finish()?;
+    let s = outcome.summary;
+    write_atomic(dir.join("summary.csv"), &summary_csv(&s))?;
+    let manifest = serde_json::json!({
+        "tool": "shoal",
+        "version": env!("CARGO_PKG_VERSION"),
+        "git_commit": git_commit(),
+        "git_dirty": git_dirty(),
+        "scenario_file": path.display().to_string(),
+        "scenario": sc.name,
+        "config_sha256": sc.config_hash(),
+        "seed": sc.seed,
+        "seed_derivation": "the scenario's `seed` (or --seed); each purpose and entity draws from ChaCha8 seeded by SplitMix64(seed ^ FNV-1a(purpose) ^ entity)",
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "shard": null,
+        "started_at": iso8601(started),
+        "finished_at": iso8601(now_unix()),
+        "wall_s": wall.elapsed().as_secs_f64(),
+        "events": s.events,
+        "sim_s_per_wall_s": sc.duration_s / wall.elapsed().as_secs_f64().max(1e-9),
+        "status": s.status,
+        "error": s.error,
+        "outputs": ["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "manifest.json"],
+    });
+    let text = serde_json::to_string_pretty(&manifest).expect("json values serialize") + "\n";
+    write_atomic(dir.join("manifest.json"), &text)?;
+    Ok(s)
 }
 
 #[cfg(test)]

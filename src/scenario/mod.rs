@@ -146,7 +146,7 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
 
 fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let name = cfg.string("name", None)?;
-    let seed = cfg.u64("seed", Some(1), u64::MAX)?;
+    let seed = cfg.u64("seed", Some(1), i64::MAX as u64)?;
     let duration_s = cfg.f64("duration_s", None, Range::positive(1e7))?;
     let physics_dt_s = cfg.f64("physics.dt_s", Some(0.05), Range::positive(1.0))?;
     let sample_period_s = cfg.f64("output.sample_period_s", Some(1.0), Range::positive(1e6))?;

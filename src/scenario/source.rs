@@ -408,6 +408,45 @@ impl Config {
             .collect()
     }
 
+    /// The elements of the array at `key`, as TOML values (`None` if absent).
+    pub fn array(&mut self, key: &str) -> Result<Option<Vec<Value>>, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return Ok(None);
+        };
+        match found.item.as_array() {
+            Some(a) => Ok(Some(a.iter().cloned().collect())),
+            None => Err(found.error(format!("`{key}` must be an array, found {}", kind(found.item)))),
+        }
+    }
+
+    /// A list of strings (empty if absent).
+    pub fn strings(&mut self, key: &str) -> Result<Vec<String>, ConfigError> {
+        let Some(values) = self.array(key)? else {
+            return Ok(Vec::new());
+        };
+        let found = self.find(key).expect("just read");
+        values
+            .iter()
+            .map(|v| {
+                v.as_str()
+                    .map(str::to_string)
+                    .ok_or_else(|| found.error(format!("`{key}` must be a list of strings")))
+            })
+            .collect()
+    }
+
+    /// An error about `key`, at its position when it is written somewhere.
+    pub fn error(&self, key: &str, message: String) -> ConfigError {
+        match self.find(key) {
+            Some(found) => found.error(message),
+            None => ConfigError::File {
+                file: self.main.path.display().to_string(),
+                message,
+            },
+        }
+    }
+
     /// Number of tables in the array of tables `key` (`[[key]]`), 0 if absent.
     pub fn table_count(&mut self, key: &str) -> Result<usize, ConfigError> {
         self.used.insert(key.to_string());

@@ -12,6 +12,8 @@
 
 mod link;
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -244,8 +246,24 @@ impl<'a> World<'a> {
     }
 
     /// Runs to the end (or to the first numerical failure) and returns the summary.
-    pub fn run<S: Sink>(mut self, sink: &mut S) -> Outcome {
+    pub fn run<S: Sink>(self, sink: &mut S) -> Outcome {
+        self.run_until_stopped(sink, None)
+    }
+
+    /// Like [`World::run`], but gives up (as a failed run) once `stop` is set; the flag is
+    /// looked at every 4096 events. Sweeps use it for per-run time limits.
+    pub fn run_until_stopped<S: Sink>(mut self, sink: &mut S, stop: Option<&AtomicBool>) -> Outcome {
         while let Some((now, event)) = self.sched.pop() {
+            if let Some(stop) = stop
+                && self.sched.processed() % 4096 == 0
+                && stop.load(Ordering::Relaxed)
+            {
+                self.failure = Some(format!(
+                    "stopped at t = {} s: time limit exceeded",
+                    now.as_secs_f64()
+                ));
+                break;
+            }
             match event {
                 Event::PhysicsTick => self.physics_tick(now),
                 Event::Beacon { agent } => self.beacon(now, agent as usize),

@@ -4,6 +4,7 @@
 mod channel;
 mod cli;
 mod formation;
+mod sweep;
 mod topology;
 
 use std::path::{Path, PathBuf};

@@ -1,0 +1,541 @@
+//! Sweeps (DESIGN §8–10): many independent runs of one base scenario, in parallel on a tokio
+//! runtime outside the simulation core, written so that a kill at any instant loses nothing
+//! and duplicates nothing.
+//!
+//! Owns sweep files, run planning, the runner, `runs.csv` and merging of shards. Each run is
+//! an ordinary single-threaded simulation on a blocking worker.
+
+pub mod spec;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs::OpenOptions;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+pub use spec::{RunSpec, SweepSpec, expand, load};
+
+use crate::metrics::{NullSink, Summary};
+use crate::output::{self, csv_field, write_atomic};
+use crate::scenario;
+use crate::sim;
+
+/// Run ownership across array jobs: every run whose index modulo `count` is `index`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// Parses `I/N` with 0 ≤ I < N.
+    pub fn parse(s: &str) -> Result<Shard, String> {
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("--shard {s}: expected I/N, for example 0/4"))?;
+        let (index, count): (usize, usize) = match (i.trim().parse(), n.trim().parse()) {
+            (Ok(i), Ok(n)) => (i, n),
+            _ => return Err(format!("--shard {s}: I and N must be whole numbers")),
+        };
+        if count == 0 || index >= count {
+            return Err(format!("--shard {s}: needs 0 ≤ I < N"));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// From `SLURM_ARRAY_TASK_ID` and `SLURM_ARRAY_TASK_COUNT`, when both are set.
+    pub fn from_slurm() -> Option<Result<Shard, String>> {
+        let id = std::env::var("SLURM_ARRAY_TASK_ID").ok()?;
+        let count = std::env::var("SLURM_ARRAY_TASK_COUNT").ok()?;
+        Some(Shard::parse(&format!("{id}/{count}")))
+    }
+
+    pub fn owns(&self, run: &RunSpec) -> bool {
+        run.index % self.count == self.index
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub out: PathBuf,
+    pub jobs: usize,
+    pub shard: Option<Shard>,
+    pub resume: bool,
+    pub progress: bool,
+}
+
+/// What a sweep did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    pub planned: usize,
+    pub skipped: usize,
+    pub ran: usize,
+    pub failed: usize,
+    pub interrupted: bool,
+    pub wall_s: f64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error("{0}")]
+    Config(#[from] scenario::ConfigError),
+    #[error("{path}: {message}")]
+    Output { path: String, message: String },
+    #[error("{0}")]
+    Io(#[from] io::Error),
+}
+
+fn out_err(path: &Path, message: impl Into<String>) -> SweepError {
+    SweepError::Output {
+        path: path.display().to_string(),
+        message: message.into(),
+    }
+}
+
+/// Summary columns that runs.csv repeats after its own (the run's own ids come first).
+fn metric_columns() -> Vec<&'static str> {
+    Summary::column_names()
+        .into_iter()
+        .filter(|c| !["scenario", "seed", "status", "error"].contains(c))
+        .collect()
+}
+
+/// The header of `runs.csv`.
+pub fn header(spec: &SweepSpec) -> Vec<String> {
+    let mut h: Vec<String> = ["run_id", "point_id", "rep", "seed"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    h.extend(spec.axes.iter().flat_map(|a| a.keys.iter().cloned()));
+    h.push("status".into());
+    h.push("error".into());
+    h.extend(metric_columns().iter().map(|s| s.to_string()));
+    h
+}
+
+/// One finished run: status, error and, unless the scenario was invalid, its summary.
+#[derive(Debug, Clone)]
+pub struct Finished {
+    pub status: String,
+    pub error: String,
+    pub summary: Option<Summary>,
+}
+
+/// A `runs.csv` line (with its newline).
+pub fn row(run: &RunSpec, f: &Finished) -> String {
+    let mut v = vec![
+        run.run_id.clone(),
+        run.point_id.clone(),
+        run.rep.to_string(),
+        run.seed.to_string(),
+    ];
+    v.extend(run.params.iter().map(|(_, val)| spec::display_value(val)));
+    v.push(f.status.clone());
+    // One line per row: multi-line messages (scenario errors quote their line) are folded.
+    v.push(f.error.replace('\n', " | "));
+    let metrics = metric_columns();
+    match &f.summary {
+        Some(s) => {
+            let cols: BTreeMap<&str, String> = s.columns().into_iter().collect();
+            v.extend(metrics.iter().map(|c| cols.get(c).cloned().unwrap_or_default()));
+        }
+        None => v.extend(metrics.iter().map(|_| String::new())),
+    }
+    let fields: Vec<String> = v.iter().map(|s| csv_field(s)).collect();
+    fields.join(",") + "\n"
+}
+
+/// Runs one sweep run to completion on the calling thread.
+pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, stop: &AtomicBool) -> Finished {
+    let sc = match scenario::load(&spec.scenario, &run.overrides(&spec.set)) {
+        Ok(sc) => sc,
+        Err(e) => {
+            return Finished {
+                status: "invalid".into(),
+                error: e.to_string(),
+                summary: None,
+            };
+        }
+    };
+    let summary = if spec.keep.is_empty() {
+        Ok(sim::World::new(&sc)
+            .run_until_stopped(&mut NullSink, Some(stop))
+            .summary)
+    } else {
+        let dir = out.join("runs").join(&run.run_id);
+        output::run_to_dir(&spec.scenario, &sc, &dir, Some(stop)).and_then(|s| {
+            for f in spec::KEEPABLE {
+                if !spec.keep.iter().any(|k| k == f) {
+                    std::fs::remove_file(dir.join(f))?;
+                }
+            }
+            Ok(s)
+        })
+    };
+    match summary {
+        Ok(s) => Finished {
+            status: s.status.to_string(),
+            error: s.error.clone(),
+            summary: Some(s),
+        },
+        Err(e) => Finished {
+            status: "failed".into(),
+            error: format!("writing the run's files: {e}"),
+            summary: None,
+        },
+    }
+}
+
+/// Splits one CSV line into fields (RFC 4180 quoting, no embedded newlines).
+pub fn split_csv(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            (c, _) => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// Reads the complete rows of a `runs.csv`: a last line without its newline (cut by a kill)
+/// and rows of the wrong width are dropped; the first row of a run id wins.
+pub fn read_rows(path: &Path, want_header: &[String]) -> Result<BTreeMap<String, String>, SweepError> {
+    let text = std::fs::read_to_string(path)?;
+    let mut lines = text.split_inclusive('\n');
+    let header = lines.next().unwrap_or("");
+    if split_csv(header.trim_end_matches('\n')) != want_header {
+        return Err(out_err(
+            path,
+            "runs.csv was written by a different sweep (its header differs)",
+        ));
+    }
+    let mut rows = BTreeMap::new();
+    for line in lines {
+        let Some(body) = line.strip_suffix('\n') else {
+            break; // torn last line
+        };
+        let fields = split_csv(body);
+        if fields.len() != want_header.len() {
+            continue;
+        }
+        rows.entry(fields[0].clone()).or_insert_with(|| line.to_string());
+    }
+    Ok(rows)
+}
+
+/// Writes `runs.csv` with its rows in run-id order (the canonical form).
+fn write_sorted(path: &Path, header: &[String], rows: &BTreeMap<String, String>) -> io::Result<()> {
+    let mut text = header.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(",") + "\n";
+    for line in rows.values() {
+        text.push_str(line);
+    }
+    write_atomic(path.to_path_buf(), &text)
+}
+
+/// Runs `spec` (the shard's part of it) into `opts.out`.
+pub fn run(spec: &SweepSpec, opts: &Options) -> Result<Report, SweepError> {
+    let wall = Instant::now();
+    let started = output::now_unix();
+    std::fs::create_dir_all(&opts.out).map_err(|e| out_err(&opts.out, format!("cannot create: {e}")))?;
+    let runs_path = opts.out.join("runs.csv");
+    let header = header(spec);
+    let plan: Vec<RunSpec> = expand(spec)
+        .into_iter()
+        .filter(|r| opts.shard.is_none_or(|s| s.owns(r)))
+        .collect();
+    let planned_ids: BTreeSet<&str> = plan.iter().map(|r| r.run_id.as_str()).collect();
+    let done = if runs_path.exists() {
+        if !opts.resume {
+            return Err(out_err(
+                &runs_path,
+                "exists: pass --resume to continue it, or choose another --out",
+            ));
+        }
+        let mut rows = read_rows(&runs_path, &header)?;
+        rows.retain(|id, _| planned_ids.contains(id.as_str()));
+        write_sorted(&runs_path, &header, &rows)?; // drop torn and foreign rows before appending
+        rows
+    } else {
+        write_sorted(&runs_path, &header, &BTreeMap::new())?;
+        BTreeMap::new()
+    };
+    let todo: Vec<RunSpec> = plan
+        .iter()
+        .filter(|r| !done.contains_key(&r.run_id))
+        .cloned()
+        .collect();
+    let skipped = plan.len() - todo.len();
+    let (ran, failed, interrupted) = execute_all(spec, opts, &runs_path, todo)?;
+    let complete = !interrupted;
+    if complete {
+        let rows = read_rows(&runs_path, &header)?;
+        write_sorted(&runs_path, &header, &rows)?;
+    }
+    let wall_s = wall.elapsed().as_secs_f64();
+    write_manifest(
+        spec,
+        opts,
+        plan.len(),
+        skipped + ran,
+        failed,
+        complete,
+        started,
+        wall_s,
+    )?;
+    Ok(Report {
+        planned: plan.len(),
+        skipped,
+        ran,
+        failed,
+        interrupted,
+        wall_s,
+    })
+}
+
+/// The tokio part: bounded concurrency over blocking workers, one writer, signals.
+fn execute_all(
+    spec: &SweepSpec,
+    opts: &Options,
+    runs_path: &Path,
+    todo: Vec<RunSpec>,
+) -> Result<(usize, usize, bool), SweepError> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .max_blocking_threads(opts.jobs.max(1) + 1)
+        .enable_all()
+        .build()?;
+    let file = OpenOptions::new().append(true).open(runs_path)?;
+    let spec = Arc::new(spec.clone());
+    let out = opts.out.clone();
+    let jobs = opts.jobs.max(1);
+    let bar = progress_bar(todo.len(), opts.progress);
+    rt.block_on(async move {
+        let stopping = Arc::new(AtomicBool::new(false));
+        let sem = Arc::new(tokio::sync::Semaphore::new(jobs));
+        spawn_signal_watch(stopping.clone(), sem.clone());
+        let (tx, mut rx) = tokio::sync::mpsc::channel::<(RunSpec, Finished)>(2 * jobs);
+        // The one writer: appends each finished row with a single write, then syncs, so a
+        // kill leaves at most a torn last line, which resume drops.
+        let writer = tokio::task::spawn_blocking(move || -> io::Result<(usize, usize)> {
+            let mut file = file;
+            let (mut ran, mut failed) = (0, 0);
+            while let Some((run, f)) = rx.blocking_recv() {
+                file.write_all(row(&run, &f).as_bytes())?;
+                file.sync_data()?;
+                ran += 1;
+                failed += (f.status != "ok") as usize;
+                bar.inc(1);
+            }
+            bar.finish_and_clear();
+            Ok((ran, failed))
+        });
+        let mut tasks = tokio::task::JoinSet::new();
+        for run in todo {
+            let Ok(permit) = sem.clone().acquire_owned().await else {
+                break; // closed by a signal: start nothing new
+            };
+            if stopping.load(Ordering::SeqCst) {
+                break;
+            }
+            let (spec, out, tx) = (spec.clone(), out.clone(), tx.clone());
+            tasks.spawn(async move {
+                let stop = Arc::new(AtomicBool::new(false));
+                let timer = (spec.time_limit_s > 0.0).then(|| {
+                    let (stop, limit) = (stop.clone(), spec.time_limit_s);
+                    tokio::spawn(async move {
+                        tokio::time::sleep(std::time::Duration::from_secs_f64(limit)).await;
+                        stop.store(true, Ordering::Relaxed);
+                    })
+                });
+                let r = run.clone();
+                let f = tokio::task::spawn_blocking(move || execute(&spec, &r, &out, &stop)).await;
+                if let Some(t) = timer {
+                    t.abort();
+                }
+                let f = f.unwrap_or_else(|e| Finished {
+                    status: "failed".into(),
+                    error: format!("the run panicked: {e}"),
+                    summary: None,
+                });
+                let _ = tx.send((run, f)).await;
+                drop(permit);
+            });
+        }
+        while tasks.join_next().await.is_some() {}
+        drop(tx);
+        let (ran, failed) = writer.await.map_err(io::Error::other)??;
+        Ok((ran, failed, stopping.load(Ordering::SeqCst)))
+    })
+}
+
+/// SIGINT or SIGTERM: let the runs in flight finish, start no more.
+fn spawn_signal_watch(stopping: Arc<AtomicBool>, sem: Arc<tokio::sync::Semaphore>) {
+    tokio::spawn(async move {
+        #[cfg(unix)]
+        {
+            use tokio::signal::unix::{SignalKind, signal};
+            let (Ok(mut int), Ok(mut term)) =
+                (signal(SignalKind::interrupt()), signal(SignalKind::terminate()))
+            else {
+                return;
+            };
+            tokio::select! {
+                _ = int.recv() => {}
+                _ = term.recv() => {}
+            }
+        }
+        #[cfg(not(unix))]
+        {
+            let _ = tokio::signal::ctrl_c().await;
+        }
+        stopping.store(true, Ordering::SeqCst);
+        sem.close();
+    });
+}
+
+fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !show || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total as u64);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_manifest(
+    spec: &SweepSpec,
+    opts: &Options,
+    planned: usize,
+    done: usize,
+    failed_now: usize,
+    complete: bool,
+    started: u64,
+    wall_s: f64,
+) -> Result<(), SweepError> {
+    let axes: Vec<serde_json::Value> = spec
+        .axes
+        .iter()
+        .map(|a| serde_json::json!({"keys": a.keys, "values": a.values}))
+        .collect();
+    let m = serde_json::json!({
+        "tool": "shoal",
+        "version": env!("CARGO_PKG_VERSION"),
+        "git_commit": output::git_commit(),
+        "git_dirty": output::git_dirty(),
+        "sweep": spec.name,
+        "sweep_file": spec.path.display().to_string(),
+        "scenario_file": spec.scenario.display().to_string(),
+        "fingerprint": spec.fingerprint,
+        "master_seed": spec.master_seed,
+        "replications": spec.replications,
+        "axes": axes,
+        "seed_derivation": "seed = (first 8 bytes, little-endian, of SHA-256(\"{master_seed}\\n{sorted key=value lines}\\nrep={rep}\")) >> 1; point_id = first 6 bytes of SHA-256(sorted key=value lines); run_id = {point_id}-{rep:04}",
+        "shard": opts.shard.map(|s| serde_json::json!({"index": s.index, "count": s.count})),
+        "jobs": opts.jobs,
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "started_at": output::iso8601(started),
+        "finished_at": output::iso8601(output::now_unix()),
+        "wall_s": wall_s,
+        "runs_planned": planned,
+        "runs_done": done,
+        "runs_failed_this_session": failed_now,
+        "runs_per_s": (done as f64) / wall_s.max(1e-9),
+        "complete": complete,
+    });
+    let text = serde_json::to_string_pretty(&m).expect("json serializes") + "\n";
+    write_atomic(opts.out.join("manifest.json"), &text)?;
+    Ok(())
+}
+
+/// Joins the `runs.csv` of several shard directories of one sweep into `out`. Refuses
+/// directories of different sweeps (fingerprint or header) and run ids found twice.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, SweepError> {
+    let mut fingerprint: Option<String> = None;
+    let mut header: Option<Vec<String>> = None;
+    let mut rows = BTreeMap::new();
+    let mut manifests = Vec::new();
+    for dir in dirs {
+        let mpath = dir.join("manifest.json");
+        let m: serde_json::Value = std::fs::read_to_string(&mpath)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .ok_or_else(|| out_err(&mpath, "missing or unreadable sweep manifest"))?;
+        let fp = m["fingerprint"].as_str().unwrap_or_default().to_string();
+        match &fingerprint {
+            None => fingerprint = Some(fp),
+            Some(f) if *f != fp => {
+                return Err(out_err(dir, "belongs to a different sweep (fingerprint differs)"));
+            }
+            _ => {}
+        }
+        let rpath = dir.join("runs.csv");
+        let text =
+            std::fs::read_to_string(&rpath).map_err(|e| out_err(&rpath, format!("cannot read: {e}")))?;
+        let h = split_csv(text.lines().next().unwrap_or(""));
+        if header.get_or_insert_with(|| h.clone()) != &h {
+            return Err(out_err(&rpath, "has a different header"));
+        }
+        for (id, line) in read_rows(&rpath, &h)? {
+            if rows.insert(id.clone(), line).is_some() {
+                return Err(out_err(&rpath, format!("run {id} is in more than one directory")));
+            }
+        }
+        manifests.push(m);
+    }
+    let header = header.ok_or_else(|| out_err(out, "nothing to merge"))?;
+    std::fs::create_dir_all(out)?;
+    write_sorted(&out.join("runs.csv"), &header, &rows)?;
+    let planned: u64 = manifests
+        .iter()
+        .map(|m| m["runs_planned"].as_u64().unwrap_or(0))
+        .sum();
+    let mut m = manifests.first().cloned().unwrap_or_default();
+    m["shard"] = serde_json::Value::Null;
+    m["merged_from"] = serde_json::json!(dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>());
+    m["runs_planned"] = serde_json::json!(planned);
+    m["runs_done"] = serde_json::json!(rows.len());
+    m["complete"] = serde_json::json!(rows.len() as u64 == planned);
+    write_atomic(
+        out.join("manifest.json"),
+        &(serde_json::to_string_pretty(&m).expect("json") + "\n"),
+    )?;
+    Ok(rows.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_lines_split_with_quotes() {
+        assert_eq!(
+            split_csv("a,\"b,c\",\"d \"\"e\"\"\",,f"),
+            vec!["a", "b,c", "d \"e\"", "", "f"]
+        );
+    }
+
+    #[test]
+    fn shards_partition_the_runs() {
+        let s = Shard::parse("1/3").unwrap();
+        assert_eq!(s, Shard { index: 1, count: 3 });
+        assert!(Shard::parse("3/3").is_err() && Shard::parse("x").is_err());
+    }
+}

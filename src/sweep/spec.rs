@@ -1,0 +1,297 @@
+//! Sweep files (DESIGN §8–9): a base scenario, axes over any scenario key, replications and a
+//! master seed, expanded into runs whose ids and seeds depend only on their parameter values.
+
+use std::path::{Path, PathBuf};
+
+use sha2::{Digest, Sha256};
+use toml_edit::Value;
+
+use crate::scenario::{Config, ConfigError, Range, SourceFile};
+
+/// One axis: one key, or several keys stepping together, and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub keys: Vec<String>,
+    /// Each entry gives one TOML value per key (as text, ready for `--set`).
+    pub values: Vec<Vec<String>>,
+}
+
+/// A validated sweep file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSpec {
+    pub path: PathBuf,
+    pub name: String,
+    pub scenario: PathBuf,
+    pub replications: u64,
+    pub master_seed: u64,
+    pub axes: Vec<Axis>,
+    /// Overrides applied to every run before the swept values (`set = ["duration_s=60"]`).
+    pub set: Vec<String>,
+    /// Per-run files to keep under `runs/<run_id>/` (none by default).
+    pub keep: Vec<String>,
+    /// Wall-clock limit per run, s (0: none).
+    pub time_limit_s: f64,
+    /// SHA-256 of the sweep file and the base scenario's text: shards of one sweep agree.
+    pub fingerprint: String,
+}
+
+/// One run of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSpec {
+    /// Position in the expanded sweep (for sharding only; never for seeds).
+    pub index: usize,
+    pub run_id: String,
+    pub point_id: String,
+    pub rep: u64,
+    pub seed: u64,
+    /// (key, TOML value) for every swept key.
+    pub params: Vec<(String, String)>,
+}
+
+impl RunSpec {
+    /// The `--set` overrides that make this run from the base scenario: the sweep's fixed
+    /// ones, then the swept values, then the seed.
+    pub fn overrides(&self, fixed: &[String]) -> Vec<String> {
+        let mut o = fixed.to_vec();
+        o.extend(self.params.iter().map(|(k, v)| format!("{k}={v}")));
+        o.push(format!("seed={}", self.seed));
+        o
+    }
+}
+
+pub const KEEPABLE: [&str; 5] = [
+    "summary.csv",
+    "timeseries.csv",
+    "topology.csv",
+    "links.csv",
+    "manifest.json",
+];
+
+/// Reads and validates a sweep file.
+pub fn load(path: &Path) -> Result<SweepSpec, ConfigError> {
+    let src = SourceFile::load(path)?;
+    let sweep_text = std::fs::read_to_string(path).unwrap_or_default();
+    let mut cfg = Config::new(src, &[])?;
+    let name = cfg.string("name", None)?;
+    let scenario = cfg.string("scenario", None)?;
+    let scenario = cfg.relative_path(&scenario);
+    let replications = cfg.u64("replications", Some(1), 1_000_000)?.max(1);
+    let master_seed = cfg.u64("master_seed", Some(1), u64::MAX)?;
+    let set = cfg.strings("set")?;
+    let keep = cfg.strings("keep")?;
+    if let Some(bad) = keep.iter().find(|k| !KEEPABLE.contains(&k.as_str())) {
+        return Err(cfg.error(
+            "keep",
+            format!("`keep` names `{bad}` (allowed: {})", KEEPABLE.join(", ")),
+        ));
+    }
+    let time_limit_s = cfg.f64("time_limit_s", Some(0.0), Range::closed(0.0, 1e7))?;
+    let mut axes = Vec::new();
+    for i in 0..cfg.table_count("axes")? {
+        axes.push(read_axis(&mut cfg, i)?);
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for key in axes.iter().flat_map(|a| &a.keys) {
+        if !seen.insert(key.clone()) {
+            return Err(cfg.error("axes", format!("key `{key}` is swept by two axes")));
+        }
+    }
+    cfg.finish()?;
+    let base_text = std::fs::read_to_string(&scenario).map_err(|e| ConfigError::File {
+        file: scenario.display().to_string(),
+        message: format!("cannot read the sweep's scenario: {e}"),
+    })?;
+    let fingerprint = hex(&Sha256::digest(
+        format!("{sweep_text}\u{0}{base_text}").as_bytes(),
+    ));
+    Ok(SweepSpec {
+        path: path.to_path_buf(),
+        name,
+        scenario,
+        replications,
+        master_seed,
+        axes,
+        set,
+        keep,
+        time_limit_s,
+        fingerprint,
+    })
+}
+
+fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
+    let at = |k: &str| format!("axes.{i}.{k}");
+    let keys = if cfg.has(&at("keys")) {
+        cfg.strings(&at("keys"))?
+    } else {
+        vec![cfg.string(&at("key"), None)?]
+    };
+    if keys.is_empty() {
+        return Err(cfg.error(&at("keys"), format!("axis {} names no key", i + 1)));
+    }
+    let values: Vec<Vec<String>> = if cfg.has(&at("values")) {
+        let raw = cfg.array(&at("values"))?.unwrap_or_default();
+        let mut out = Vec::new();
+        for v in raw {
+            let row = match (&v, keys.len()) {
+                (_, 1) => vec![text(&v)],
+                (Value::Array(a), n) if a.len() == n => a.iter().map(text).collect(),
+                _ => {
+                    return Err(cfg.error(
+                        &at("values"),
+                        format!(
+                            "each value of a {}-key axis must be a list of {} values",
+                            keys.len(),
+                            keys.len()
+                        ),
+                    ));
+                }
+            };
+            out.push(row);
+        }
+        out
+    } else {
+        // A numeric range: start, start + step, ... up to stop (inclusive, within 1e−9 step).
+        let start = cfg.f64(&at("start"), None, Range::ANY)?;
+        let stop = cfg.f64(&at("stop"), None, Range::ANY)?;
+        let step = cfg.f64(&at("step"), None, Range::positive(1e12))?;
+        if keys.len() != 1 || stop < start {
+            return Err(cfg.error(&at("start"), "a range axis has one key and start ≤ stop".into()));
+        }
+        let n = ((stop - start) / step + 1e-9).floor() as u64 + 1;
+        if n > 100_000 {
+            return Err(cfg.error(&at("step"), format!("the range has {n} values (at most 100000)")));
+        }
+        (0..n)
+            .map(|j| vec![number_text(start + j as f64 * step)])
+            .collect()
+    };
+    if values.is_empty() {
+        return Err(cfg.error(&at("values"), format!("axis {} has no values", i + 1)));
+    }
+    Ok(Axis { keys, values })
+}
+
+/// A TOML value as text for `--set` (strings quoted, no decoration).
+fn text(v: &Value) -> String {
+    let mut v = v.clone();
+    v.decor_mut().clear();
+    v.to_string()
+}
+
+/// A float written so that 0.1 + 0.2 reads 0.3 and integers keep a decimal point.
+fn number_text(x: f64) -> String {
+    let r = (x * 1e9).round() / 1e9;
+    let s = r.to_string();
+    if s.contains('.') || s.contains('e') {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The value as it goes into a CSV column: strings unquoted.
+pub fn display_value(toml_text: &str) -> String {
+    match toml_text.parse::<Value>() {
+        Ok(Value::String(s)) => s.value().clone(),
+        _ => toml_text.to_string(),
+    }
+}
+
+/// Expands the sweep into runs: the Cartesian product of the axes, times replications.
+/// A point's id hashes its (key, value) pairs; a run's seed hashes the master seed, those
+/// pairs and the replication; neither depends on the run's position.
+pub fn expand(spec: &SweepSpec) -> Vec<RunSpec> {
+    let mut points: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for axis in &spec.axes {
+        let mut next = Vec::with_capacity(points.len() * axis.values.len());
+        for p in &points {
+            for row in &axis.values {
+                let mut q = p.clone();
+                q.extend(axis.keys.iter().cloned().zip(row.iter().cloned()));
+                next.push(q);
+            }
+        }
+        points = next;
+    }
+    let mut runs = Vec::new();
+    for params in points {
+        let mut canon: Vec<String> = params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        canon.sort();
+        let canon = canon.join("\n");
+        let point_id = hex(&Sha256::digest(canon.as_bytes())[..6]);
+        for rep in 0..spec.replications {
+            let digest = Sha256::digest(format!("{}\n{canon}\nrep={rep}", spec.master_seed).as_bytes());
+            // 63 bits: seeds are TOML integers (i64) when a run is reproduced by hand.
+            let seed = u64::from_le_bytes(digest[..8].try_into().expect("8 bytes")) >> 1;
+            runs.push(RunSpec {
+                index: runs.len(),
+                run_id: format!("{point_id}-{rep:04}"),
+                point_id: point_id.clone(),
+                rep,
+                seed,
+                params: params.clone(),
+            });
+        }
+    }
+    runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(axes: Vec<Axis>) -> SweepSpec {
+        SweepSpec {
+            path: "s.toml".into(),
+            name: "t".into(),
+            scenario: "x.toml".into(),
+            replications: 2,
+            master_seed: 9,
+            axes,
+            set: vec![],
+            keep: vec![],
+            time_limit_s: 0.0,
+            fingerprint: String::new(),
+        }
+    }
+
+    fn axis(key: &str, values: &[&str]) -> Axis {
+        Axis {
+            keys: vec![key.into()],
+            values: values.iter().map(|v| vec![v.to_string()]).collect(),
+        }
+    }
+
+    #[test]
+    fn adding_an_axis_value_keeps_existing_ids_and_seeds() {
+        let a = expand(&spec(vec![
+            axis("channel.p", &["0.1", "0.2"]),
+            axis("topology.policy", &["\"knn\""]),
+        ]));
+        let b = expand(&spec(vec![
+            axis("channel.p", &["0.0", "0.1", "0.2"]),
+            axis("topology.policy", &["\"knn\""]),
+        ]));
+        assert_eq!((a.len(), b.len()), (4, 6));
+        for r in &a {
+            let same = b.iter().find(|s| s.run_id == r.run_id).expect("still there");
+            assert_eq!((same.seed, &same.params), (r.seed, &r.params));
+        }
+        let mut ids: Vec<_> = b.iter().map(|r| &r.run_id).collect();
+        ids.sort();
+        ids.dedup();
+        assert_eq!(ids.len(), 6, "ids are unique");
+    }
+
+    #[test]
+    fn ranges_step_exactly() {
+        assert_eq!(number_text(0.1 + 0.2), "0.3");
+        assert_eq!(number_text(3.0), "3.0");
+        assert_eq!(display_value("\"knn\""), "knn");
+        assert_eq!(display_value("0.3"), "0.3");
+    }
+}
