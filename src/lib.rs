@@ -36,6 +36,7 @@ pub mod control;
 pub mod engine;
 pub mod metrics;
 pub mod output;
+pub mod planner;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;

@@ -5,6 +5,7 @@
 //! [`crate::sim`].
 
 mod check;
+pub mod plan;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -72,6 +73,34 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Plan paths with DPC or a baseline: on a MovingAI map and scenario, or for a
+    /// scenario's agents. Writes plan.csv and plan_summary.csv.
+    Plan {
+        /// A scenario with a [planner] section (instead of --map, --scen, --agents).
+        #[arg(required_unless_present = "map", conflicts_with_all = ["map", "scen", "agents"])]
+        scenario: Option<PathBuf>,
+        /// A MovingAI .map file.
+        #[arg(long, requires_all = ["scen", "agents"])]
+        map: Option<PathBuf>,
+        /// A MovingAI .scen file; its first K rows are the agents.
+        #[arg(long)]
+        scen: Option<PathBuf>,
+        #[arg(long)]
+        agents: Option<usize>,
+        /// dpc, independent or prioritized [default: dpc, or the scenario's planner.kind].
+        #[arg(long)]
+        planner: Option<String>,
+        /// 4 (MAPF mode: unit moves and waits) or 8 (Euclidean costs).
+        #[arg(long, default_value_t = 4)]
+        connectivity: u8,
+        /// Communication constraint in cells between consecutive agents.
+        #[arg(long)]
+        pi: Option<f64>,
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Join the runs.csv of shard directories of one sweep.
     Merge {
         #[arg(required = true)]
@@ -124,6 +153,17 @@ pub fn main() -> ExitCode {
             list,
             quiet,
         } => sweep_cmd(&sweep, out, jobs, shard, resume, list, quiet),
+        Command::Plan {
+            scenario,
+            map,
+            scen,
+            agents,
+            planner,
+            connectivity,
+            pi,
+            out,
+            set,
+        } => plan_cmd(scenario, map, scen, agents, planner, connectivity, pi, out, set),
         Command::Merge { dirs, out } => match crate::sweep::merge(&dirs, &out) {
             Ok(n) => {
                 println!("merged {n} runs into {}", out.display());
@@ -278,6 +318,77 @@ fn sweep_cmd(
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plan_cmd(
+    scenario: Option<PathBuf>,
+    map: Option<PathBuf>,
+    scen: Option<PathBuf>,
+    agents: Option<usize>,
+    planner: Option<String>,
+    connectivity: u8,
+    pi: Option<f64>,
+    out: Option<PathBuf>,
+    set: Vec<String>,
+) -> ExitCode {
+    use crate::planner::PlannerKind;
+    let usage = |m: String| {
+        eprintln!("error: {m}");
+        ExitCode::from(2)
+    };
+    if connectivity != 4 && connectivity != 8 {
+        return usage(format!("--connectivity {connectivity}: allowed 4 or 8"));
+    }
+    let parse_kind = |s: &str| {
+        PlannerKind::parse(s).ok_or(format!(
+            "--planner {s}: allowed {}",
+            PlannerKind::NAMES.join(", ")
+        ))
+    };
+    let (job, kind, name) = match (scenario, map, scen, agents) {
+        (Some(path), ..) => {
+            let sc = match scenario::load(&path, &set) {
+                Ok(sc) => sc,
+                Err(e) => return bad_input(e),
+            };
+            let job = match plan::scenario_job(&sc) {
+                Ok(j) => j,
+                Err(e) => return bad_input(e),
+            };
+            let kind = match planner.as_deref().map(parse_kind).transpose() {
+                Ok(k) => k
+                    .or(sc.planner.as_ref().map(|p| p.kind))
+                    .unwrap_or(PlannerKind::Dpc),
+                Err(m) => return usage(m),
+            };
+            (job, kind, sc.name.clone())
+        }
+        (None, Some(map), Some(scen), Some(k)) => {
+            let job = match plan::mapf_job(&map, &scen, k, connectivity, pi) {
+                Ok(j) => j,
+                Err(e) => return bad_input(e),
+            };
+            let kind = match parse_kind(planner.as_deref().unwrap_or("dpc")) {
+                Ok(k) => k,
+                Err(m) => return usage(m),
+            };
+            let stem = map
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            (job, kind, format!("{stem}-{k}"))
+        }
+        _ => return usage("give a SCENARIO, or --map, --scen and --agents".into()),
+    };
+    let out = out.unwrap_or_else(|| plan::default_out(&name).join(kind.name()));
+    match plan::run(&job, kind, &out) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: writing {}: {e}", out.display());
+            ExitCode::from(1)
         }
     }
 }

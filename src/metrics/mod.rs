@@ -56,6 +56,17 @@ pub struct LinkRow {
     pub latency_p99_s: f64,
 }
 
+/// One step of one agent's plan, as planned in one DPC round: a row of `plan.csv`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanPoint {
+    pub round_t_s: f64,
+    pub agent: usize,
+    pub step: usize,
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+}
+
 /// Where the core sends records. CSV writers, plots and tests implement it.
 pub trait Sink {
     fn agent_sample(&mut self, sample: &AgentSample);
@@ -64,6 +75,8 @@ pub trait Sink {
     fn delivery(&mut self, _delivery: &Delivery) {}
     /// Each directed link's totals, once, at the end of the run.
     fn link(&mut self, _row: &LinkRow) {}
+    /// Every step of every plan made in a DPC round.
+    fn plan_point(&mut self, _p: &PlanPoint) {}
 }
 
 /// A sink that drops everything (benches).

@@ -11,7 +11,7 @@ use std::sync::atomic::AtomicBool;
 use crate::scenario::Scenario;
 use crate::sim;
 
-use crate::metrics::{AgentSample, LinkRow, Sink, Summary, TopologySample, num};
+use crate::metrics::{AgentSample, LinkRow, PlanPoint, Sink, Summary, TopologySample, num};
 
 pub const TIMESERIES_HEADER: &str =
     "t_s,agent,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,xhat_m,yhat_m,ref_x_m,ref_y_m,err_x_m,err_y_m";
@@ -65,11 +65,16 @@ fn fixed(x: f64) -> String {
 
 /// `timeseries.csv`, `topology.csv` and `links.csv` of one run.
 pub struct CsvSink {
+    dir: PathBuf,
     timeseries: AtomicFile,
     topology: AtomicFile,
     links: AtomicFile,
+    /// `plan.csv`, opened at the first plan (planning runs only).
+    plan: Option<AtomicFile>,
     error: Option<io::Error>,
 }
+
+pub const PLAN_HEADER: &str = "round_t_s,agent,step,t_s,x_m,y_m";
 
 impl CsvSink {
     pub fn create(dir: &Path) -> io::Result<CsvSink> {
@@ -80,9 +85,11 @@ impl CsvSink {
         let mut links = AtomicFile::create(dir.join("links.csv"))?;
         writeln!(links, "{LINKS_HEADER}")?;
         Ok(CsvSink {
+            dir: dir.to_path_buf(),
             timeseries,
             topology,
             links,
+            plan: None,
             error: None,
         })
     }
@@ -100,6 +107,9 @@ impl CsvSink {
         }
         self.timeseries.commit()?;
         self.topology.commit()?;
+        if let Some(p) = self.plan {
+            p.commit()?;
+        }
         self.links.commit()
     }
 }
@@ -136,6 +146,29 @@ impl Sink for CsvSink {
             s.components,
             fixed(s.lambda2),
             s.switches
+        );
+        self.keep(r);
+    }
+
+    fn plan_point(&mut self, p: &PlanPoint) {
+        if self.plan.is_none() {
+            let opened = AtomicFile::create(self.dir.join("plan.csv"))
+                .and_then(|mut f| writeln!(f, "{PLAN_HEADER}").map(|_| f));
+            match opened {
+                Ok(f) => self.plan = Some(f),
+                Err(e) => return self.keep(Err(e)),
+            }
+        }
+        let file = self.plan.as_mut().expect("opened above");
+        let r = writeln!(
+            file,
+            "{},{},{},{},{},{}",
+            fixed(p.round_t_s),
+            p.agent,
+            p.step,
+            fixed(p.t_s),
+            fixed(p.x_m),
+            fixed(p.y_m)
         );
         self.keep(r);
     }
@@ -251,7 +284,11 @@ pub fn run_to_dir(
         "sim_s_per_wall_s": sc.duration_s / wall.elapsed().as_secs_f64().max(1e-9),
         "status": s.status,
         "error": s.error,
-        "outputs": ["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "manifest.json"],
+        "outputs": if sc.planner.is_some() {
+            vec!["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "plan.csv", "manifest.json"]
+        } else {
+            vec!["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "manifest.json"]
+        },
     });
     let text = serde_json::to_string_pretty(&manifest).expect("json values serialize") + "\n";
     write_atomic(dir.join("manifest.json"), &text)?;

@@ -10,10 +10,11 @@ use std::path::Path;
 use nalgebra::Vector2;
 use serde::Serialize;
 
-pub use source::{Config, ConfigError, Range, SourceFile};
+pub use source::{Config, ConfigError, Range, SourceFile, error_at};
 
 use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
+use crate::planner::{Connectivity, PlannerKind};
 use crate::topology::{Design, Generator, Policy};
 use crate::vehicle::{Hull, Model};
 
@@ -75,6 +76,37 @@ pub struct MetricsSpec {
     pub collision_distance_m: f64,
 }
 
+/// Distributed Path Consensus inside the run (DESIGN §7): rounds on a schedule, plans sent
+/// in beacons, the controller tracking the agent's own plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlannerSpec {
+    pub kind: PlannerKind,
+    pub cell_m: f64,
+    pub connectivity: Connectivity,
+    /// Cost of a wait, in cells of travel.
+    pub wait_cost: f64,
+    /// π_kl for the designed graph's pairs, m (None: no communication constraint).
+    pub pi_m: Option<f64>,
+    /// Pairs closer than this violate safety, m.
+    pub r_safe_m: f64,
+    pub max_iterations: usize,
+    pub weight_step: f64,
+    /// Speed along the plan: one grid step takes cell_m / speed_mps seconds.
+    pub speed_mps: f64,
+    /// A DPC round every this many seconds (round 0, at t = 0, plans everyone alone).
+    pub round_period_s: f64,
+    /// Plans are sent for this long ahead; beyond it an agent is assumed to stay put.
+    pub horizon_s: f64,
+    /// Open water around the agents' starts and goals, m.
+    pub margin_m: f64,
+}
+
+impl PlannerSpec {
+    pub fn step_s(&self) -> f64 {
+        self.cell_m / self.speed_mps
+    }
+}
+
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scenario {
@@ -99,6 +131,7 @@ pub struct Scenario {
     pub estimator: Estimator,
     pub controller: Controller,
     pub metrics: MetricsSpec,
+    pub planner: Option<PlannerSpec>,
 }
 
 impl Scenario {
@@ -180,6 +213,7 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         time_align: cfg.bool("estimator.time_align", true)?,
     };
     let controller = read_controller(cfg)?;
+    let planner = read_planner(cfg, &controller, &leader.reference)?;
     let metrics = MetricsSpec {
         settle_threshold_m: cfg.f64("metrics.settle_threshold_m", Some(0.1), Range::positive(1e6))?,
         collision_distance_m: cfg.f64("metrics.collision_distance_m", Some(0.3), Range::closed(0.0, 1e3))?,
@@ -203,7 +237,59 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         estimator,
         controller,
         metrics,
+        planner,
     })
+}
+
+fn read_planner(
+    cfg: &mut Config,
+    ctl: &Controller,
+    reference: &Reference,
+) -> Result<Option<PlannerSpec>, ConfigError> {
+    if !cfg.has("planner.kind") {
+        return Ok(None);
+    }
+    if !matches!(reference, Reference::Path { .. }) {
+        return Err(cfg.error(
+            "planner.kind",
+            "planning needs a `line` or `waypoints` leader reference: its end is the leader's goal".into(),
+        ));
+    }
+    let kind = cfg.choice("planner.kind", None, &PlannerKind::NAMES)?;
+    let conn = cfg.u64("planner.connectivity", Some(8), 8)?;
+    if conn != 4 && conn != 8 {
+        return Err(cfg.error(
+            "planner.connectivity",
+            format!("`planner.connectivity` = {conn} (allowed: 4, 8)"),
+        ));
+    }
+    let pi_m = if cfg.has("planner.pi_m") {
+        Some(cfg.f64("planner.pi_m", None, Range::positive(1e6))?)
+    } else {
+        None
+    };
+    Ok(Some(PlannerSpec {
+        kind: PlannerKind::parse(&kind).expect("validated choice"),
+        cell_m: cfg.f64("planner.cell_m", Some(1.0), Range::positive(1e4))?,
+        connectivity: if conn == 4 {
+            Connectivity::Four
+        } else {
+            Connectivity::Eight
+        },
+        wait_cost: cfg.f64("planner.wait_cost", Some(0.5), Range::closed(0.0, 100.0))?,
+        pi_m,
+        r_safe_m: cfg.f64(
+            "planner.r_safe_m",
+            Some(ctl.avoidance.safe_m),
+            Range::closed(0.0, 1e4),
+        )?,
+        max_iterations: cfg.u64("planner.max_iterations", Some(200), 100_000)? as usize,
+        weight_step: cfg.f64("planner.weight_step", Some(1.0), Range::positive(1e6))?,
+        speed_mps: cfg.f64("planner.speed_mps", Some(0.3), Range::positive(100.0))?,
+        round_period_s: cfg.f64("planner.round_period_s", Some(5.0), Range::positive(1e6))?,
+        horizon_s: cfg.f64("planner.horizon_s", Some(120.0), Range::positive(1e7))?,
+        margin_m: cfg.f64("planner.margin_m", Some(10.0), Range::closed(0.0, 1e6))?,
+    }))
 }
 
 fn read_vehicle(cfg: &mut Config) -> Result<Model, ConfigError> {

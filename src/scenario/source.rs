@@ -67,7 +67,8 @@ impl SourceFile {
     }
 }
 
-fn error_at(path: &Path, text: &str, offset: usize, message: String) -> ConfigError {
+/// An error at byte `offset` of `text` (the file at `path`), with the line quoted.
+pub fn error_at(path: &Path, text: &str, offset: usize, message: String) -> ConfigError {
     let offset = offset.min(text.len());
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;

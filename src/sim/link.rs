@@ -11,7 +11,7 @@ use crate::metrics::{LinkRow, Sink};
 use super::{Event, V2, World};
 
 /// A broadcast in flight: what the sender knew when it sent.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub(super) struct Packet {
     pub from: u32,
     /// The sender's beacon counter: keys the per-link random draws.
@@ -21,6 +21,8 @@ pub(super) struct Packet {
     pub vel: V2,
     /// Receptions still to complete; the slab slot is freed at zero.
     pub pending: u32,
+    /// The sender's current plan (planning runs only).
+    pub plan: Option<super::planning::SharedPlan>,
 }
 
 /// One packet's arrival at one receiver.
@@ -76,6 +78,7 @@ impl World<'_> {
             est: sender.est,
             vel: sender.state.velocity(),
             pending: 0,
+            plan: self.planning.as_ref().map(|p| p.own[k].clone()),
         };
         let id = self.packets.insert(packet);
         let n = self.agents.len();
@@ -137,13 +140,14 @@ impl World<'_> {
     pub(super) fn rx_start(&mut self, now: SimTime, rx: usize) {
         let ch = &self.sc.channel;
         let r = self.receptions[rx];
-        let p = self.packets[r.packet as usize];
+        let p = &self.packets[r.packet as usize];
+        let (from, seq) = (p.from, p.seq);
         let to = r.to as usize;
         let receiver_busy = ch.half_duplex && self.agents[to].receiver.is_transmitting(now);
         // Erasure models drop the packet before it can interfere: the channel ate it.
         if !receiver_busy && let Loss::Erasure(e) = &ch.loss {
-            let bad = self.erasure_state.entry((p.from, r.to)).or_default();
-            if e.erased(self.sc.seed, p.from as u64, r.to as u64, p.seq, bad) {
+            let bad = self.erasure_state.entry((from, r.to)).or_default();
+            if e.erased(self.sc.seed, from as u64, r.to as u64, seq, bad) {
                 self.receptions[rx].fate = Some(Cause::Channel);
                 return;
             }
@@ -165,12 +169,13 @@ impl World<'_> {
         let sc = self.sc;
         let ch = &sc.channel;
         let r = self.receptions.remove(rx);
-        let p = self.packets[r.packet as usize];
-        if p.pending <= 1 {
-            self.packets.remove(r.packet as usize);
+        let p = if self.packets[r.packet as usize].pending <= 1 {
+            self.packets.remove(r.packet as usize)
         } else {
-            self.packets[r.packet as usize].pending -= 1;
-        }
+            let q = &mut self.packets[r.packet as usize];
+            q.pending -= 1;
+            q.clone()
+        };
         let noise = ch.powers(1.0).1;
         let end = if r.started {
             self.agents[r.to as usize]

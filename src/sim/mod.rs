@@ -11,6 +11,7 @@
 //! Owns the run loop and agent state. It does no I/O: records go to a [`Sink`].
 
 mod link;
+pub mod planning;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -52,13 +53,15 @@ pub enum Event {
     ControlTick {
         agent: u32,
     },
+    /// A DPC round: every agent replans (DESIGN §7).
+    PlanRound,
     /// Record the state to the sink.
     Sample,
     End,
 }
 
 /// The latest data agent k holds about one neighbour.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Heard {
     from: usize,
     sent: SimTime,
@@ -69,6 +72,8 @@ struct Heard {
     rel: V2,
     /// The policy's last decision about this neighbour (hysteresis keeps state in it).
     used: bool,
+    /// The neighbour's plan as last received (planning runs only).
+    plan: Option<planning::SharedPlan>,
 }
 
 struct Agent {
@@ -135,6 +140,7 @@ pub struct World<'a> {
     safety_violations: u64,
     prev_edges: Vec<(usize, usize)>,
     graph_stats: GraphStats,
+    planning: Option<planning::Planning>,
     failure: Option<String>,
 }
 
@@ -204,6 +210,7 @@ impl<'a> World<'a> {
             safety_violations: 0,
             prev_edges: Vec::new(),
             graph_stats: GraphStats::default(),
+            planning: sc.planner.as_ref().map(|ps| planning::Planning::new(sc, ps)),
             failure: None,
         };
         w.schedule_start();
@@ -227,6 +234,9 @@ impl<'a> World<'a> {
             return; // nodes hold position: no physics, no control
         }
         self.sched.schedule(self.dt, Event::PhysicsTick);
+        if self.planning.is_some() {
+            self.sched.schedule(SimTime::ZERO, Event::PlanRound);
+        }
         if !sc.leader.is_virtual {
             self.sched
                 .schedule(SimTime::ZERO, Event::ControlTick { agent: 0 });
@@ -255,7 +265,7 @@ impl<'a> World<'a> {
     pub fn run_until_stopped<S: Sink>(mut self, sink: &mut S, stop: Option<&AtomicBool>) -> Outcome {
         while let Some((now, event)) = self.sched.pop() {
             if let Some(stop) = stop
-                && self.sched.processed() % 4096 == 0
+                && self.sched.processed().is_multiple_of(4096)
                 && stop.load(Ordering::Relaxed)
             {
                 self.failure = Some(format!(
@@ -280,6 +290,7 @@ impl<'a> World<'a> {
                     self.sched.schedule_in(SimTime::from_secs_f64(period), event);
                 }
                 Event::Sample => self.sample(now, sink),
+                Event::PlanRound => self.plan_round(now, sink),
                 Event::End => break,
             }
             if self.failure.is_some() {
@@ -287,6 +298,40 @@ impl<'a> World<'a> {
             }
         }
         self.finish(sink)
+    }
+
+    /// Every agent replans from its estimate against the plans it has received.
+    fn plan_round(&mut self, now: SimTime, sink: &mut impl Sink) {
+        let Some(mut pl) = self.planning.take() else {
+            return;
+        };
+        for k in 0..self.agents.len() {
+            let received: Vec<(usize, planning::SharedPlan)> = self.agents[k]
+                .heard
+                .iter()
+                .filter_map(|h| h.plan.clone().map(|p| (h.from, p)))
+                .collect();
+            pl.replan(k, now, self.agents[k].est, &received);
+            for (step, (t_s, p)) in pl.plan_points(k).into_iter().enumerate() {
+                sink.plan_point(&crate::metrics::PlanPoint {
+                    round_t_s: now.as_secs_f64(),
+                    agent: k,
+                    step,
+                    t_s,
+                    x_m: p.x,
+                    y_m: p.y,
+                });
+            }
+        }
+        pl.finish_round();
+        self.planning = Some(pl);
+        let period = self.sc.planner.as_ref().map(|p| p.round_period_s).unwrap_or(1.0);
+        self.sched
+            .schedule_in(SimTime::from_secs_f64(period), Event::PlanRound);
+        // Controllers pick up the new plans at once.
+        for k in 0..self.agents.len() {
+            self.control(now, k);
+        }
     }
 
     /// A packet from `l` reached `k` intact: measure, store, and run k's controller.
@@ -303,6 +348,7 @@ impl<'a> World<'a> {
             vel: p.vel,
             rel: true_rel + gaussian2(&mut agent.noise_rng, noise),
             used: false,
+            plan: p.plan.clone(),
         };
         match agent.heard.binary_search_by_key(&l, |h| h.from) {
             Ok(i) => {
@@ -357,7 +403,7 @@ impl<'a> World<'a> {
             });
         }
         // The leader anchors the formation and uses no one; followers ask the policy.
-        if k != 0 {
+        if k != 0 && self.planning.is_none() {
             sc.policy.select(&mut self.choice);
         }
         let heard = &mut self.agents[k].heard;
@@ -383,7 +429,22 @@ impl<'a> World<'a> {
         let ctl = &sc.controller;
         let agent = &self.agents[k];
         let vel = agent.state.velocity();
-        let cmd = if k == 0 {
+        let cmd = if let Some(pl) = &self.planning {
+            // Track the agent's own plan; avoidance stays on as the safety layer.
+            let (pos, v) = pl.reference(k, now);
+            let r = control::RefPoint {
+                pos,
+                vel: v,
+                acc: V2::zeros(),
+            };
+            let (repulse, violation) =
+                control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);
+            control::Command {
+                accel: control::leader_accel(&sc.leader.gains, &r, agent.est, vel)
+                    - ctl.gains.k_avoid * repulse,
+                safety_violation: violation,
+            }
+        } else if k == 0 {
             let r = sc.leader.reference.at(now.as_secs_f64());
             let (repulse, violation) =
                 control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);

@@ -1,0 +1,126 @@
+//! `shoal plan`: plans on a MovingAI map and scenario, or for a scenario's agents, and writes
+//! `plan.csv` and `plan_summary.csv`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::output::write_atomic;
+use crate::planner::{self, Connectivity, GridMap, Moves, PlannerKind, Problem};
+use crate::scenario::{ConfigError, Scenario};
+
+/// A planning job: the grid, the problem, and how grid steps map to metres and seconds.
+pub struct Job {
+    pub map: GridMap,
+    pub problem: Problem,
+    /// World coordinates of cell (0, 0)'s centre; cells are `map.cell_m` wide.
+    pub origin: [f64; 2],
+    pub step_s: f64,
+}
+
+/// The MovingAI job of `shoal plan --map --scen --agents`.
+pub fn mapf_job(
+    map_path: &Path,
+    scen_path: &Path,
+    agents: usize,
+    connectivity: u8,
+    pi: Option<f64>,
+) -> Result<Job, ConfigError> {
+    let read = |p: &Path| {
+        std::fs::read_to_string(p).map_err(|e| ConfigError::File {
+            file: p.display().to_string(),
+            message: format!("cannot read: {e}"),
+        })
+    };
+    let map = GridMap::parse_map(map_path, &read(map_path)?)?;
+    let tasks = planner::parse_scen(scen_path, &read(scen_path)?, agents, &map)?;
+    let moves = if connectivity == 4 {
+        Moves::MAPF
+    } else {
+        Moves {
+            connectivity: Connectivity::Eight,
+            unit_cost: false,
+            wait_cost: 1.0,
+        }
+    };
+    // With --pi, consecutive agents (k, k + 1) must stay in contact: the sparsest graph that
+    // keeps the whole team connected.
+    let contact = if pi.is_some() {
+        (0..agents.saturating_sub(1)).map(|k| (k, k + 1)).collect()
+    } else {
+        vec![]
+    };
+    Ok(Job {
+        map,
+        problem: Problem {
+            tasks,
+            moves,
+            pi_cells: pi,
+            contact,
+            r_safe_cells: 0.0,
+            max_iterations: 200,
+            weight_step: 1.0,
+        },
+        origin: [0.0, 0.0],
+        step_s: 1.0,
+    })
+}
+
+/// The job for a scenario's agents: open water around their starts and slots, the
+/// scenario's planner settings, contact pairs from its designed graph.
+pub fn scenario_job(sc: &Scenario) -> Result<Job, ConfigError> {
+    let ps = sc.planner.as_ref().ok_or_else(|| ConfigError::File {
+        file: sc.name.clone(),
+        message: "the scenario has no [planner] section".into(),
+    })?;
+    Ok(crate::sim::planning::job(sc, ps))
+}
+
+pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(out)?;
+    let t0 = Instant::now();
+    let plan = planner::plan(&job.map, &job.problem, kind);
+    let runtime = t0.elapsed().as_secs_f64();
+    let v = planner::violations(&job.map, &job.problem, &plan.paths);
+    let collisions: u32 = v.values().map(|x| x.collisions + x.too_close).sum();
+    let comm: u32 = v.values().map(|x| x.comm).sum();
+    let soc = planner::sum_of_costs(&job.map, &job.problem.moves, &plan.paths) * job.map.cell_m;
+    let mut csv = String::from("agent,step,t_s,x,y\n");
+    for (k, path) in plan.paths.iter().enumerate() {
+        for (step, &c) in path.iter().enumerate() {
+            let (x, y) = job.map.xy(c);
+            let (wx, wy) = (
+                job.origin[0] + x as f64 * job.map.cell_m,
+                job.origin[1] + y as f64 * job.map.cell_m,
+            );
+            csv += &format!(
+                "{k},{step},{},{},{}\n",
+                crate::metrics::num(step as f64 * job.step_s),
+                crate::metrics::num(wx),
+                crate::metrics::num(wy)
+            );
+        }
+    }
+    write_atomic(out.join("plan.csv"), &csv)?;
+    let solved = plan.solved && v.is_empty();
+    let summary = format!(
+        "planner,agents,sum_of_costs,makespan,iterations,collisions,comm_violations,runtime_s,solved\n{},{},{},{},{},{},{},{},{}\n",
+        kind.name(),
+        plan.paths.len(),
+        crate::metrics::num(soc),
+        planner::makespan(&plan.paths),
+        plan.iterations,
+        collisions,
+        comm,
+        runtime,
+        solved
+    );
+    write_atomic(out.join("plan_summary.csv"), &summary)?;
+    print!("{summary}");
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// Default output folder for a plan.
+pub fn default_out(name: &str) -> PathBuf {
+    PathBuf::from("results").join(name).join("plan")
+}

@@ -1,0 +1,567 @@
+//! Distributed Path Consensus (paper Eq. 5–8, 29–33; DESIGN §7) and its baselines.
+//!
+//! Iteration 0 plans every agent alone. Then, while any pairwise constraint is violated and
+//! the iteration cap is not reached: the weight w_kl of every still-violated pair grows by a
+//! step, and every agent in a violated pair best-responds to the others' latest paths with the
+//! cost c(P) + 2 Σ_l w_kl Σ_t max(0, violation_t) (Eq. 32–33). Constraints per pair and step:
+//! a collision (same cell, or a swap), closer than r_safe, or — for pairs that must stay in
+//! contact — farther apart than π_kl (Eq. 6, made soft by Eq. 30).
+
+use std::collections::HashMap;
+
+use super::grid::{Cell, GridMap, Task};
+use super::search::{Constraints, Moves, Planned, Searcher, arrival};
+
+/// Which planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlannerKind {
+    Dpc,
+    /// A* per agent, no coordination.
+    Independent,
+    /// Agents in index order, each avoiding (as hard constraints) the paths before it.
+    Prioritized,
+}
+
+impl PlannerKind {
+    pub const NAMES: [&'static str; 3] = ["dpc", "independent", "prioritized"];
+
+    pub fn parse(s: &str) -> Option<PlannerKind> {
+        match s {
+            "dpc" => Some(PlannerKind::Dpc),
+            "independent" => Some(PlannerKind::Independent),
+            "prioritized" => Some(PlannerKind::Prioritized),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Dpc => "dpc",
+            PlannerKind::Independent => "independent",
+            PlannerKind::Prioritized => "prioritized",
+        }
+    }
+}
+
+/// A planning problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    pub tasks: Vec<Task>,
+    pub moves: Moves,
+    /// π in cells for the pairs in `contact` (None: no communication constraint).
+    pub pi_cells: Option<f64>,
+    /// Pairs (k, l), k < l, that must stay within π.
+    pub contact: Vec<(usize, usize)>,
+    /// Pairs closer than this (cells) violate safety; 0: only collisions count.
+    pub r_safe_cells: f64,
+    /// Extra time steps beyond the grid's size that a search may use.
+    pub max_iterations: usize,
+    /// How much a violated pair's weight grows per iteration (Eq. 31).
+    pub weight_step: f64,
+}
+
+/// The result of planning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub paths: Vec<Vec<Cell>>,
+    pub iterations: usize,
+    pub solved: bool,
+    /// Final pair weights (k < l), for inspection and tests.
+    pub weights: HashMap<(usize, usize), f64>,
+}
+
+/// Violations of one pair over all steps.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PairViolation {
+    /// Steps with the same cell, plus swaps.
+    pub collisions: u32,
+    /// Steps closer than r_safe (not already collisions).
+    pub too_close: u32,
+    /// Steps farther apart than π (contact pairs only).
+    pub comm: u32,
+    /// Σ_t max(0, violation_t) in cells (a collision counts 1).
+    pub amount: f64,
+}
+
+impl PairViolation {
+    pub fn any(&self) -> bool {
+        self.collisions + self.too_close + self.comm > 0
+    }
+}
+
+fn at(path: &[Cell], t: usize) -> Cell {
+    path[t.min(path.len() - 1)]
+}
+
+/// Every pair's violations, over the time until the last agent stops moving.
+pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(usize, usize), PairViolation> {
+    let horizon = paths.iter().map(|q| q.len()).max().unwrap_or(1);
+    let mut out: HashMap<(usize, usize), PairViolation> = HashMap::new();
+    let contact: std::collections::HashSet<(usize, usize)> = p.contact.iter().copied().collect();
+    // Collisions through an occupancy table, so large swarms stay O(K·T).
+    for t in 0..horizon {
+        let mut here: HashMap<Cell, Vec<usize>> = HashMap::new();
+        for (k, q) in paths.iter().enumerate() {
+            here.entry(at(q, t)).or_default().push(k);
+        }
+        for ks in here.values() {
+            for (i, &k) in ks.iter().enumerate() {
+                for &l in &ks[i + 1..] {
+                    let v = out.entry((k.min(l), k.max(l))).or_default();
+                    v.collisions += 1;
+                    v.amount += 1.0;
+                }
+            }
+        }
+        if t + 1 < horizon {
+            // Swaps: k goes a → b while l goes b → a.
+            let mut moves: HashMap<(Cell, Cell), usize> = HashMap::new();
+            for (k, q) in paths.iter().enumerate() {
+                let (a, b) = (at(q, t), at(q, t + 1));
+                if a != b {
+                    if let Some(&l) = moves.get(&(b, a)) {
+                        let v = out.entry((k.min(l), k.max(l))).or_default();
+                        v.collisions += 1;
+                        v.amount += 1.0;
+                    }
+                    moves.insert((a, b), k);
+                }
+            }
+        }
+        if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
+            for k in 0..paths.len() {
+                for l in k + 1..paths.len() {
+                    let d = map.dist(at(&paths[k], t), at(&paths[l], t));
+                    if d > 0.0 && d < p.r_safe_cells {
+                        let v = out.entry((k, l)).or_default();
+                        v.too_close += 1;
+                        v.amount += p.r_safe_cells - d;
+                    }
+                    if let Some(pi) = p.pi_cells
+                        && d > pi
+                        && contact.contains(&(k, l))
+                    {
+                        let v = out.entry((k, l)).or_default();
+                        v.comm += 1;
+                        v.amount += d - pi;
+                    }
+                }
+            }
+        }
+    }
+    out.retain(|_, v| v.any());
+    out
+}
+
+/// What the other agents impose on agent `me`: weighted penalties (DPC) or hard
+/// constraints (prioritized planning).
+struct Others<'a> {
+    map: &'a GridMap,
+    problem: &'a Problem,
+    me: usize,
+    paths: &'a [Vec<Cell>],
+    /// The agents that count, with their weight w_me,l (∞ for hard constraints).
+    weights: Vec<(usize, f64)>,
+    /// (cell, t) → agents there at t, for the agents that count.
+    occupied: HashMap<(Cell, usize), Vec<usize>>,
+    /// Agents resting at their final cell from a time on: cell → (agent, since).
+    resting: HashMap<Cell, Vec<(usize, usize)>>,
+    contact: Vec<bool>,
+    settle: usize,
+}
+
+impl<'a> Others<'a> {
+    fn new(
+        map: &'a GridMap,
+        problem: &'a Problem,
+        me: usize,
+        paths: &'a [Vec<Cell>],
+        weights: Vec<(usize, f64)>,
+    ) -> Self {
+        let mut occupied: HashMap<(Cell, usize), Vec<usize>> = HashMap::new();
+        let mut resting: HashMap<Cell, Vec<(usize, usize)>> = HashMap::new();
+        let mut settle = 0;
+        for &(l, _) in &weights {
+            let q = &paths[l];
+            for (t, &c) in q.iter().enumerate() {
+                occupied.entry((c, t)).or_default().push(l);
+            }
+            resting
+                .entry(*q.last().expect("non-empty"))
+                .or_default()
+                .push((l, q.len() - 1));
+            settle = settle.max(q.len() - 1);
+        }
+        let mut contact = vec![false; problem.tasks.len().max(paths.len())];
+        for &(k, l) in &problem.contact {
+            if k == me {
+                contact[l] = true;
+            } else if l == me {
+                contact[k] = true;
+            }
+        }
+        Others {
+            map,
+            problem,
+            me,
+            paths,
+            weights,
+            occupied,
+            resting,
+            contact,
+            settle,
+        }
+    }
+
+    fn weight(&self, l: usize) -> f64 {
+        self.weights
+            .iter()
+            .find(|(k, _)| *k == l)
+            .map(|x| x.1)
+            .unwrap_or(0.0)
+    }
+
+    /// Agents at `c` at time `t` (moving or resting).
+    fn at(&self, c: Cell, t: usize, mut f: impl FnMut(usize)) {
+        if let Some(v) = self.occupied.get(&(c, t)) {
+            v.iter().for_each(|&l| f(l));
+        }
+        if let Some(v) = self.resting.get(&c) {
+            v.iter().filter(|(_, since)| t > *since).for_each(|&(l, _)| f(l));
+        }
+    }
+}
+
+/// A weighted violation: ∞ when the weight is (hard constraint), else w · amount.
+fn weighted(w: f64, amount: f64) -> f64 {
+    if w.is_infinite() {
+        f64::INFINITY
+    } else {
+        w * amount
+    }
+}
+
+impl Constraints for Others<'_> {
+    fn cost(&self, a: Cell, b: Cell, t: usize) -> f64 {
+        let mut c = 0.0;
+        // Vertex conflicts at t + 1, and swaps over (t, t + 1).
+        self.at(b, t + 1, |l| c += weighted(self.weight(l), 1.0));
+        if a != b {
+            self.at(a, t + 1, |l| {
+                if at(&self.paths[l], t) == b {
+                    c += weighted(self.weight(l), 1.0);
+                }
+            });
+        }
+        let p = self.problem;
+        if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
+            for &(l, w) in &self.weights {
+                let d = self.map.dist(b, at(&self.paths[l], t + 1));
+                if d > 0.0 && d < p.r_safe_cells {
+                    c += weighted(w, p.r_safe_cells - d);
+                }
+                if let Some(pi) = p.pi_cells
+                    && self.contact[l]
+                    && d > pi
+                {
+                    c += weighted(w, d - pi);
+                }
+            }
+        }
+        // Eq. 32: the penalty enters the edge cost twice (w_kl = w_lk, both sides' terms).
+        2.0 * c
+    }
+
+    fn settle(&self) -> usize {
+        self.settle
+    }
+}
+
+fn horizon(map: &GridMap, others_settle: usize) -> usize {
+    others_settle + 3 * (map.width + map.height)
+}
+
+/// Plans every agent with the chosen planner.
+pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
+    let k = p.tasks.len();
+    let mut s = Searcher::default();
+    let alone = |s: &mut Searcher, t: &Task| {
+        s.plan(
+            map,
+            t.start,
+            t.goal,
+            &p.moves,
+            horizon(map, 0),
+            &super::search::Alone,
+        )
+        .map(|x| x.path)
+        .unwrap_or_else(|| vec![t.start])
+    };
+    match kind {
+        PlannerKind::Independent => Plan {
+            paths: p.tasks.iter().map(|t| alone(&mut s, t)).collect(),
+            iterations: 0,
+            solved: true,
+            weights: HashMap::new(),
+        },
+        PlannerKind::Prioritized => {
+            let mut paths: Vec<Vec<Cell>> = Vec::with_capacity(k);
+            let mut solved = true;
+            for (i, t) in p.tasks.iter().enumerate() {
+                let placeholder: Vec<Vec<Cell>> = paths
+                    .iter()
+                    .cloned()
+                    .chain(std::iter::once(vec![t.start]))
+                    .collect();
+                let c = Others::new(
+                    map,
+                    p,
+                    i,
+                    &placeholder,
+                    (0..i).map(|l| (l, f64::INFINITY)).collect(),
+                );
+                match s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c) {
+                    Some(Planned { path, .. }) => paths.push(path),
+                    None => {
+                        solved = false;
+                        paths.push(alone(&mut s, t));
+                    }
+                }
+            }
+            let solved = solved && violations(map, p, &paths).is_empty();
+            Plan {
+                paths,
+                iterations: 0,
+                solved,
+                weights: HashMap::new(),
+            }
+        }
+        PlannerKind::Dpc => dpc(map, p, &mut s),
+    }
+}
+
+fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
+    let k = p.tasks.len();
+    let mut paths: Vec<Vec<Cell>> = p
+        .tasks
+        .iter()
+        .map(|t| {
+            s.plan(
+                map,
+                t.start,
+                t.goal,
+                &p.moves,
+                horizon(map, 0),
+                &super::search::Alone,
+            )
+            .map(|x| x.path)
+            .unwrap_or_else(|| vec![t.start])
+        })
+        .collect();
+    let mut weights: HashMap<(usize, usize), f64> = HashMap::new();
+    let mut iterations = 0;
+    loop {
+        let v = violations(map, p, &paths);
+        if v.is_empty() {
+            return Plan {
+                paths,
+                iterations,
+                solved: true,
+                weights,
+            };
+        }
+        if iterations == p.max_iterations {
+            return Plan {
+                paths,
+                iterations,
+                solved: false,
+                weights,
+            };
+        }
+        iterations += 1;
+        // Eq. 31: only still-violated pairs get heavier.
+        let mut involved = vec![false; k];
+        let mut pairs: Vec<(usize, usize)> = v.keys().copied().collect();
+        pairs.sort_unstable();
+        for &(a, b) in &pairs {
+            *weights.entry((a, b)).or_insert(0.0) += p.weight_step;
+            involved[a] = true;
+            involved[b] = true;
+        }
+        // Gauss–Seidel best responses (Eq. 33): each agent sees the others' latest paths.
+        for i in (0..k).filter(|&i| involved[i]) {
+            let w: Vec<(usize, f64)> = (0..k)
+                .filter(|&l| l != i)
+                .map(|l| (l, weights.get(&(i.min(l), i.max(l))).copied().unwrap_or(0.0)))
+                .collect();
+            let c = Others::new(map, p, i, &paths, w);
+            let t = &p.tasks[i];
+            if let Some(Planned { path, .. }) =
+                s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
+            {
+                paths[i] = path;
+            }
+        }
+    }
+}
+
+/// One agent's best response (Eq. 33) to the others' paths: `paths[l]` for every `l` in
+/// `weights`, each with its weight w_me,l (∞ makes it a hard constraint).
+#[allow(clippy::too_many_arguments)]
+pub fn respond(
+    map: &GridMap,
+    p: &Problem,
+    s: &mut Searcher,
+    me: usize,
+    start: Cell,
+    goal: Cell,
+    paths: &[Vec<Cell>],
+    weights: Vec<(usize, f64)>,
+) -> Option<Vec<Cell>> {
+    let c = Others::new(map, p, me, paths, weights);
+    s.plan(map, start, goal, &p.moves, horizon(map, c.settle), &c)
+        .map(|x| x.path)
+}
+
+/// Sum of costs (MovingAI convention in unit mode: each agent's last arrival time; otherwise
+/// the Euclidean length plus waits before the last arrival), in cells.
+pub fn sum_of_costs(map: &GridMap, moves: &Moves, paths: &[Vec<Cell>]) -> f64 {
+    paths.iter().map(|q| moves.path_cost(map, q)).sum()
+}
+
+pub fn makespan(paths: &[Vec<Cell>]) -> usize {
+    paths.iter().map(|q| arrival(q)).max().unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::search::Alone;
+
+    fn problem(tasks: Vec<Task>) -> Problem {
+        Problem {
+            tasks,
+            moves: Moves::MAPF,
+            pi_cells: None,
+            contact: vec![],
+            r_safe_cells: 0.0,
+            max_iterations: 100,
+            weight_step: 1.0,
+        }
+    }
+
+    #[test]
+    fn one_agent_dpc_equals_astar() {
+        let map = GridMap::open(6, 5, 1.0);
+        let t = Task {
+            start: 0,
+            goal: map.cell(5, 4),
+        };
+        let want = Searcher::default()
+            .plan(&map, t.start, t.goal, &Moves::MAPF, 40, &Alone)
+            .unwrap();
+        let got = plan(&map, &problem(vec![t]), PlannerKind::Dpc);
+        assert_eq!(got.paths[0], want.path);
+        assert_eq!(got.iterations, 0);
+        assert!(got.solved);
+    }
+
+    #[test]
+    fn a_two_agent_crossing_is_resolved() {
+        // Two agents cross at the centre of an open 5 × 5 grid at the same instant.
+        let map = GridMap::open(5, 5, 1.0);
+        let tasks = vec![
+            Task {
+                start: map.cell(0, 2),
+                goal: map.cell(4, 2),
+            },
+            Task {
+                start: map.cell(2, 0),
+                goal: map.cell(2, 4),
+            },
+        ];
+        let p = problem(tasks);
+        let ind = plan(&map, &p, PlannerKind::Independent);
+        let v = violations(&map, &p, &ind.paths);
+        assert_eq!(v[&(0, 1)].collisions, 1, "independent plans meet at the centre");
+        let d = plan(&map, &p, PlannerKind::Dpc);
+        assert!(
+            d.solved && violations(&map, &p, &d.paths).is_empty(),
+            "{:?}",
+            d.paths
+        );
+        assert_eq!(d.iterations, 1);
+        // One of them waits a step or sidesteps: the sum of costs grows by exactly one... or two.
+        let soc = sum_of_costs(&map, &p.moves, &d.paths);
+        assert!((9.0..=10.0).contains(&soc), "{soc}");
+        for (q, t) in d.paths.iter().zip(&p.tasks) {
+            assert_eq!((q[0], *q.last().unwrap()), (t.start, t.goal));
+        }
+    }
+
+    #[test]
+    fn penalties_rise_only_on_violated_pairs() {
+        // Agents 0 and 1 cross; agent 2 is far away and never conflicts.
+        let map = GridMap::open(7, 7, 1.0);
+        let tasks = vec![
+            Task {
+                start: map.cell(0, 3),
+                goal: map.cell(6, 3),
+            },
+            Task {
+                start: map.cell(6, 3),
+                goal: map.cell(0, 3),
+            },
+            Task {
+                start: map.cell(0, 0),
+                goal: map.cell(1, 0),
+            },
+        ];
+        let d = plan(&map, &problem(tasks), PlannerKind::Dpc);
+        assert!(d.solved);
+        assert!(d.weights.get(&(0, 1)).copied().unwrap_or(0.0) > 0.0);
+        assert!(
+            !d.weights.contains_key(&(0, 2)) && !d.weights.contains_key(&(1, 2)),
+            "{:?}",
+            d.weights
+        );
+    }
+
+    #[test]
+    fn a_communication_constraint_keeps_a_pair_on_one_side_of_a_pillar() {
+        // Side by side below a 3-wide pillar, goals side by side above it: alone, each takes
+        // its own side and they end up 4 cells apart; with π = 3 DPC sends both one way.
+        let text = "type octile\nheight 7\nwidth 9\nmap\n.........\n.........\n...@@@...\n...@@@...\n...@@@...\n.........\n.........\n";
+        let map = GridMap::parse_map(std::path::Path::new("pillar"), text).unwrap();
+        let tasks = vec![
+            Task {
+                start: map.cell(3, 6),
+                goal: map.cell(3, 0),
+            },
+            Task {
+                start: map.cell(5, 6),
+                goal: map.cell(5, 0),
+            },
+        ];
+        let mut p = problem(tasks);
+        p.moves = Moves {
+            connectivity: super::super::search::Connectivity::Eight,
+            unit_cost: false,
+            wait_cost: 0.5,
+        };
+        p.pi_cells = Some(3.0);
+        p.contact = vec![(0, 1)];
+        let comm = |paths: &[Vec<Cell>]| violations(&map, &p, paths).values().map(|v| v.comm).sum::<u32>();
+        let ind = plan(&map, &p, PlannerKind::Independent);
+        assert!(
+            comm(&ind.paths) > 0,
+            "alone they split around the pillar: {:?}",
+            ind.paths
+        );
+        let d = plan(&map, &p, PlannerKind::Dpc);
+        assert!(d.solved, "{:?}", d.paths);
+        assert_eq!(comm(&d.paths), 0);
+        assert!(violations(&map, &p, &d.paths).is_empty());
+    }
+}

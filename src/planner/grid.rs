@@ -1,0 +1,245 @@
+//! Grid maps for the planner (DESIGN §7): open space of a given size, or a MovingAI `.map`
+//! file; and MovingAI `.scen` scenario files.
+
+use std::path::Path;
+
+use crate::scenario::{ConfigError, error_at};
+
+/// A 4- or 8-connected occupancy grid; cell (x, y) is column x, row y, origin top left.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridMap {
+    pub width: usize,
+    pub height: usize,
+    /// Side of a cell in metres (1 for MovingAI maps).
+    pub cell_m: f64,
+    free: Vec<bool>,
+}
+
+pub type Cell = usize;
+
+impl GridMap {
+    /// Free space with no obstacles.
+    pub fn open(width: usize, height: usize, cell_m: f64) -> GridMap {
+        GridMap {
+            width,
+            height,
+            cell_m,
+            free: vec![true; width * height],
+        }
+    }
+
+    pub fn cells(&self) -> usize {
+        self.width * self.height
+    }
+
+    pub fn cell(&self, x: usize, y: usize) -> Cell {
+        y * self.width + x
+    }
+
+    pub fn xy(&self, c: Cell) -> (usize, usize) {
+        (c % self.width, c / self.width)
+    }
+
+    pub fn is_free(&self, c: Cell) -> bool {
+        self.free[c]
+    }
+
+    pub fn in_bounds(&self, x: i64, y: i64) -> bool {
+        x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height
+    }
+
+    /// Euclidean distance between cell centres, in cells.
+    pub fn dist(&self, a: Cell, b: Cell) -> f64 {
+        let ((ax, ay), (bx, by)) = (self.xy(a), self.xy(b));
+        (ax as f64 - bx as f64).hypot(ay as f64 - by as f64)
+    }
+
+    /// Parses a MovingAI map: `type`, `height H`, `width W`, `map`, then H rows of W
+    /// characters where `.` and `G` are free and everything else (`@`, `O`, `T`, `S`, `W`) is
+    /// blocked (Sturtevant 2012, "Benchmarks for grid-based pathfinding").
+    pub fn parse_map(path: &Path, text: &str) -> Result<GridMap, ConfigError> {
+        let mut lines = text.split_inclusive('\n');
+        let mut offset = 0;
+        let mut next = |what: &str| -> Result<(usize, String), ConfigError> {
+            let line = lines.next().ok_or_else(|| {
+                error_at(
+                    path,
+                    text,
+                    text.len(),
+                    format!("unexpected end of file: expected {what}"),
+                )
+            })?;
+            let at = offset;
+            offset += line.len();
+            Ok((at, line.trim_end_matches(['\n', '\r']).to_string()))
+        };
+        let (at, t) = next("`type ...`")?;
+        if !t.starts_with("type ") {
+            return Err(error_at(
+                path,
+                text,
+                at,
+                format!("expected `type octile`, found `{t}`"),
+            ));
+        }
+        let mut dims = [0usize; 2];
+        for (i, key) in ["height", "width"].iter().enumerate() {
+            let (at, l) = next(&format!("`{key} N`"))?;
+            dims[i] = l
+                .strip_prefix(key)
+                .and_then(|v| v.trim().parse().ok())
+                .filter(|v| (1..=100_000).contains(v))
+                .ok_or_else(|| {
+                    error_at(
+                        path,
+                        text,
+                        at,
+                        format!("expected `{key} N` with 1 ≤ N ≤ 100000, found `{l}`"),
+                    )
+                })?;
+        }
+        let (height, width) = (dims[0], dims[1]);
+        let (at, m) = next("`map`")?;
+        if m.trim() != "map" {
+            return Err(error_at(path, text, at, format!("expected `map`, found `{m}`")));
+        }
+        let mut free = Vec::with_capacity(width * height);
+        for row in 0..height {
+            let (at, l) = next(&format!("map row {} of {height}", row + 1))?;
+            if l.chars().count() != width {
+                return Err(error_at(
+                    path,
+                    text,
+                    at,
+                    format!(
+                        "map row {} has {} cells, expected width {width}",
+                        row + 1,
+                        l.chars().count()
+                    ),
+                ));
+            }
+            free.extend(l.chars().map(|c| c == '.' || c == 'G'));
+        }
+        Ok(GridMap {
+            width,
+            height,
+            cell_m: 1.0,
+            free,
+        })
+    }
+}
+
+/// One agent of a MovingAI `.scen` file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Task {
+    pub start: Cell,
+    pub goal: Cell,
+}
+
+/// Reads the first `k` agents of a MovingAI scenario file (`version 1`, then rows of
+/// bucket, map, width, height, start x, start y, goal x, goal y, optimal length; x is the
+/// column, y the row).
+pub fn parse_scen(path: &Path, text: &str, k: usize, map: &GridMap) -> Result<Vec<Task>, ConfigError> {
+    let mut tasks = Vec::with_capacity(k);
+    let mut offset = 0;
+    for (n, line) in text.split_inclusive('\n').enumerate() {
+        let at = offset;
+        offset += line.len();
+        let line = line.trim_end_matches(['\n', '\r']);
+        if n == 0 && line.starts_with("version") || line.trim().is_empty() {
+            continue;
+        }
+        if tasks.len() == k {
+            break;
+        }
+        let f: Vec<&str> = line.split('\t').collect();
+        let bad = |m: String| error_at(path, text, at, m);
+        if f.len() < 9 {
+            return Err(bad(format!("expected 9 tab-separated fields, found {}", f.len())));
+        }
+        let num = |i: usize, what: &str, max: usize| -> Result<usize, ConfigError> {
+            f[i].trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|v| *v < max)
+                .ok_or_else(|| bad(format!("{what} `{}` must be a whole number below {max}", f[i])))
+        };
+        let (sx, sy) = (num(4, "start x", map.width)?, num(5, "start y", map.height)?);
+        let (gx, gy) = (num(6, "goal x", map.width)?, num(7, "goal y", map.height)?);
+        let (start, goal) = (map.cell(sx, sy), map.cell(gx, gy));
+        if !map.is_free(start) || !map.is_free(goal) {
+            return Err(bad("start or goal is on a blocked cell".into()));
+        }
+        tasks.push(Task { start, goal });
+    }
+    if tasks.len() < k {
+        return Err(ConfigError::File {
+            file: path.display().to_string(),
+            message: format!("has {} agents, {k} asked for", tasks.len()),
+        });
+    }
+    Ok(tasks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_a_small_map_and_scenario() {
+        let map = GridMap::parse_map(
+            Path::new("m.map"),
+            "type octile\nheight 2\nwidth 3\nmap\n.@.\nG..\n",
+        )
+        .unwrap();
+        assert_eq!((map.width, map.height), (3, 2));
+        assert!(map.is_free(map.cell(0, 0)) && !map.is_free(map.cell(1, 0)) && map.is_free(map.cell(0, 1)));
+        let scen = "version 1\n0\tm.map\t3\t2\t0\t0\t2\t1\t2.4\n";
+        let t = parse_scen(Path::new("s.scen"), scen, 1, &map).unwrap();
+        assert_eq!(
+            t,
+            vec![Task {
+                start: 0,
+                goal: map.cell(2, 1)
+            }]
+        );
+    }
+
+    #[test]
+    fn malformed_files_name_the_line() {
+        let e = GridMap::parse_map(
+            Path::new("m.map"),
+            "type octile\nheight 2\nwidth 3\nmap\n.@.\n..\n",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("m.map:6:1: map row 2 has 2 cells, expected width 3"),
+            "{e}"
+        );
+        let map = GridMap::open(3, 3, 1.0);
+        let e = parse_scen(
+            Path::new("s.scen"),
+            "version 1\n0\tm\t3\t3\t0\t9\t1\t1\t1\n",
+            1,
+            &map,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("s.scen:2:1: start y `9` must be a whole number below 3"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn bundled_benchmark_map_loads() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/mapf/random-32-32-10.map");
+        if let Ok(text) = std::fs::read_to_string(&p) {
+            let m = GridMap::parse_map(&p, &text).unwrap();
+            assert_eq!((m.width, m.height), (32, 32));
+            let blocked = (0..m.cells()).filter(|&c| !m.is_free(c)).count();
+            assert!((90..=120).contains(&blocked), "about 10 % obstacles: {blocked}");
+        }
+    }
+}

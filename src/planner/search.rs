@@ -1,0 +1,381 @@
+//! Time-expanded A* (paper §3, DESIGN §7): states (cell, t), edges (s, t) → (ŝ, t + 1) to a
+//! 4- or 8-neighbour or a wait, Euclidean (or unit) edge cost plus whatever the other agents'
+//! paths impose, and an admissible heuristic (constraint costs are never negative).
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use super::grid::{Cell, GridMap};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Connectivity {
+    Four,
+    Eight,
+}
+
+/// How an agent may move and what moving costs.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Moves {
+    pub connectivity: Connectivity,
+    /// Every move costs 1 (MAPF mode); otherwise the Euclidean distance between centres.
+    pub unit_cost: bool,
+    /// Cost of waiting one step anywhere but at the goal (waiting at the goal is free: the
+    /// MovingAI convention counts an agent's cost up to its last arrival).
+    pub wait_cost: f64,
+}
+
+impl Moves {
+    /// MAPF benchmark mode: 4-connected, unit moves and waits.
+    pub const MAPF: Moves = Moves {
+        connectivity: Connectivity::Four,
+        unit_cost: true,
+        wait_cost: 1.0,
+    };
+
+    pub fn offsets(&self) -> &'static [(i64, i64)] {
+        match self.connectivity {
+            Connectivity::Four => &[(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)],
+            Connectivity::Eight => &[
+                (0, 0),
+                (1, 0),
+                (-1, 0),
+                (0, 1),
+                (0, -1),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ],
+        }
+    }
+
+    /// Cost of a move between neighbouring cells (not a wait).
+    fn step_cost(&self, dx: i64, dy: i64) -> f64 {
+        if self.unit_cost || dx == 0 || dy == 0 {
+            1.0
+        } else {
+            std::f64::consts::SQRT_2
+        }
+    }
+
+    /// The neighbour of (x, y) by (dx, dy) if the agent may go there: in bounds, free, and
+    /// for a diagonal without cutting a blocked corner.
+    pub fn neighbour(&self, map: &GridMap, x: usize, y: usize, dx: i64, dy: i64) -> Option<Cell> {
+        let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+        if !map.in_bounds(nx, ny) {
+            return None;
+        }
+        let next = map.cell(nx as usize, ny as usize);
+        let corner_ok = dx == 0
+            || dy == 0
+            || (map.is_free(map.cell(nx as usize, y)) && map.is_free(map.cell(x, ny as usize)));
+        (map.is_free(next) && corner_ok).then_some(next)
+    }
+
+    /// The search's own cost of one step from `a` to `b`: waiting at the goal is free.
+    pub fn edge_cost(&self, map: &GridMap, a: Cell, b: Cell, goal: Cell) -> f64 {
+        if a == b {
+            return if a == goal { 0.0 } else { self.wait_cost };
+        }
+        let ((ax, ay), (bx, by)) = (map.xy(a), map.xy(b));
+        self.step_cost(bx as i64 - ax as i64, by as i64 - ay as i64)
+    }
+
+    /// Admissible estimate of the cost from `a` to `b`: Manhattan, Chebyshev or octile.
+    pub fn heuristic(&self, map: &GridMap, a: Cell, b: Cell) -> f64 {
+        let ((ax, ay), (bx, by)) = (map.xy(a), map.xy(b));
+        let (dx, dy) = ((ax as f64 - bx as f64).abs(), (ay as f64 - by as f64).abs());
+        match (self.connectivity, self.unit_cost) {
+            (Connectivity::Four, _) => dx + dy,
+            (Connectivity::Eight, true) => dx.max(dy),
+            (Connectivity::Eight, false) => dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy),
+        }
+    }
+
+    /// The plain cost of a path: moves, plus waits before the last arrival at the goal.
+    pub fn path_cost(&self, map: &GridMap, path: &[Cell]) -> f64 {
+        let last = arrival(path);
+        path.windows(2)
+            .take(last)
+            .map(|w| {
+                let ((ax, ay), (bx, by)) = (map.xy(w[0]), map.xy(w[1]));
+                if w[0] == w[1] {
+                    self.wait_cost
+                } else {
+                    self.step_cost(bx as i64 - ax as i64, by as i64 - ay as i64)
+                }
+            })
+            .sum()
+    }
+}
+
+/// Index of the last arrival at the path's final cell (its MovingAI cost in unit mode).
+pub fn arrival(path: &[Cell]) -> usize {
+    let goal = *path.last().expect("paths are never empty");
+    path.iter().rposition(|&c| c != goal).map(|i| i + 1).unwrap_or(0)
+}
+
+/// What the other agents' paths impose on one agent's search.
+pub trait Constraints {
+    /// Extra cost (≥ 0; ∞ forbids) of moving from `a` at time t to `b` at t + 1.
+    fn cost(&self, a: Cell, b: Cell, t: usize) -> f64;
+    /// After this time the others no longer move: the search may end at the goal.
+    fn settle(&self) -> usize;
+}
+
+/// No other agents.
+pub struct Alone;
+
+impl Constraints for Alone {
+    fn cost(&self, _: Cell, _: Cell, _: usize) -> f64 {
+        0.0
+    }
+    fn settle(&self) -> usize {
+        0
+    }
+}
+
+#[derive(PartialEq)]
+struct Open {
+    f: f64,
+    g: f64,
+    state: u32,
+}
+impl Eq for Open {}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Open {
+    // Smallest f first; among equal f, the deeper (larger g) first; then by state for a
+    // deterministic order.
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.f.total_cmp(&self.f)
+            .then(self.g.total_cmp(&o.g))
+            .then(o.state.cmp(&self.state))
+    }
+}
+
+/// Reusable A* buffers over cells × time.
+#[derive(Default)]
+pub struct Searcher {
+    g: Vec<f64>,
+    parent: Vec<u32>,
+    stamp: Vec<u32>,
+    generation: u32,
+    open: BinaryHeap<Open>,
+}
+
+/// A planned path: one cell per time step, and its cost including constraint costs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Planned {
+    pub path: Vec<Cell>,
+    pub cost: f64,
+}
+
+impl Searcher {
+    /// Cheapest path from `start` to `goal` that is at the goal at some t ≥ settle, within
+    /// `horizon` steps. `None` if there is none.
+    pub fn plan(
+        &mut self,
+        map: &GridMap,
+        start: Cell,
+        goal: Cell,
+        moves: &Moves,
+        horizon: usize,
+        c: &impl Constraints,
+    ) -> Option<Planned> {
+        let n = map.cells();
+        let size = n * (horizon + 1);
+        if self.g.len() < size {
+            self.g.resize(size, 0.0);
+            self.parent.resize(size, u32::MAX);
+            self.stamp.resize(size, 0);
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.generation = 1;
+        }
+        let generation = self.generation;
+        self.open.clear();
+        let settle = c.settle();
+        let s0 = start as u32;
+        self.stamp[start] = generation;
+        self.g[start] = 0.0;
+        self.parent[start] = u32::MAX;
+        self.open.push(Open {
+            f: moves.heuristic(map, start, goal),
+            g: 0.0,
+            state: s0,
+        });
+        while let Some(Open { g, state, .. }) = self.open.pop() {
+            let s = state as usize;
+            if g > self.g[s] {
+                continue; // a stale heap entry
+            }
+            let (cell, t) = (s % n, s / n);
+            if cell == goal && t >= settle {
+                return Some(Planned {
+                    path: self.unwind(s, n),
+                    cost: g,
+                });
+            }
+            if t == horizon {
+                continue;
+            }
+            let (x, y) = map.xy(cell);
+            for &(dx, dy) in moves.offsets() {
+                let Some(next) = moves.neighbour(map, x, y, dx, dy) else {
+                    continue;
+                };
+                let base = moves.edge_cost(map, cell, next, goal);
+                let extra = c.cost(cell, next, t);
+                if !extra.is_finite() {
+                    continue;
+                }
+                let ng = g + base + extra;
+                let ns = (t + 1) * n + next;
+                if self.stamp[ns] != generation || ng < self.g[ns] {
+                    self.stamp[ns] = generation;
+                    self.g[ns] = ng;
+                    self.parent[ns] = state;
+                    self.open.push(Open {
+                        f: ng + moves.heuristic(map, next, goal),
+                        g: ng,
+                        state: ns as u32,
+                    });
+                }
+            }
+        }
+        None
+    }
+
+    fn unwind(&self, mut s: usize, n: usize) -> Vec<Cell> {
+        let mut path = vec![s % n];
+        while self.parent[s] != u32::MAX {
+            s = self.parent[s] as usize;
+            path.push(s % n);
+        }
+        path.reverse();
+        path
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A constraint that makes some (cell, time) pairs expensive.
+    struct Tolls(Vec<(Cell, usize, f64)>);
+    impl Constraints for Tolls {
+        fn cost(&self, _: Cell, b: Cell, t: usize) -> f64 {
+            self.0
+                .iter()
+                .filter(|(c, tt, _)| *c == b && *tt == t + 1)
+                .map(|x| x.2)
+                .sum()
+        }
+        fn settle(&self) -> usize {
+            self.0.iter().map(|x| x.1).max().unwrap_or(0)
+        }
+    }
+
+    /// Exhaustive search over every move sequence up to `depth` steps.
+    fn brute(map: &GridMap, start: Cell, goal: Cell, moves: &Moves, depth: usize, c: &Tolls) -> f64 {
+        fn go(
+            map: &GridMap,
+            goal: Cell,
+            moves: &Moves,
+            c: &Tolls,
+            path: &mut Vec<Cell>,
+            depth: usize,
+            best: &mut f64,
+        ) {
+            let t = path.len() - 1;
+            let cell = path[t];
+            if cell == goal && t >= c.settle() {
+                let cost: f64 = (0..t)
+                    .map(|w| {
+                        moves.edge_cost(map, path[w], path[w + 1], goal) + c.cost(path[w], path[w + 1], w)
+                    })
+                    .sum();
+                *best = best.min(cost);
+            }
+            if t == depth {
+                return;
+            }
+            let (x, y) = map.xy(cell);
+            for &(dx, dy) in moves.offsets() {
+                if let Some(next) = moves.neighbour(map, x, y, dx, dy) {
+                    path.push(next);
+                    go(map, goal, moves, c, path, depth, best);
+                    path.pop();
+                }
+            }
+        }
+        let mut best = f64::INFINITY;
+        go(map, goal, moves, c, &mut vec![start], depth, &mut best);
+        best
+    }
+
+    #[test]
+    fn time_expanded_astar_matches_brute_force_on_small_grids() {
+        let mut map = GridMap::parse_map(
+            std::path::Path::new("t"),
+            "type octile\nheight 3\nwidth 3\nmap\n...\n.@.\n...\n",
+        )
+        .unwrap();
+        let cases = [
+            (0, 8, vec![]),
+            (0, 8, vec![(1, 1, 5.0), (2, 2, 5.0)]),
+            (0, 2, vec![(1, 1, 9.0), (1, 2, 9.0), (2, 3, 0.5)]),
+            (6, 2, vec![(3, 1, 2.0), (7, 1, 2.0), (3, 2, 2.0)]),
+        ];
+        let mut s = Searcher::default();
+        for moves in [
+            Moves::MAPF,
+            Moves {
+                connectivity: Connectivity::Eight,
+                unit_cost: false,
+                wait_cost: 0.5,
+            },
+        ] {
+            for (start, goal, tolls) in &cases {
+                let c = Tolls(tolls.clone());
+                let got = s
+                    .plan(&map, *start, *goal, &moves, 6, &c)
+                    .expect("reachable")
+                    .cost;
+                let want = brute(&map, *start, *goal, &moves, 6, &c);
+                assert!(
+                    (got - want).abs() < 1e-9,
+                    "{moves:?} {start}->{goal} {tolls:?}: {got} vs {want}"
+                );
+            }
+        }
+        // An open 4 × 4 grid, 8-connected: the diagonal costs 3√2.
+        map = GridMap::open(4, 4, 1.0);
+        let m8 = Moves {
+            connectivity: Connectivity::Eight,
+            unit_cost: false,
+            wait_cost: 1.0,
+        };
+        let p = s.plan(&map, 0, 15, &m8, 10, &Alone).unwrap();
+        assert!((p.cost - 3.0 * std::f64::consts::SQRT_2).abs() < 1e-12);
+        assert_eq!(p.path.len(), 4);
+    }
+
+    #[test]
+    fn waiting_at_the_goal_is_free_and_arrival_counts() {
+        let map = GridMap::open(3, 1, 1.0);
+        let c = Tolls(vec![(0, 6, 0.0)]); // forces the search to run until t = 6
+        let p = Searcher::default()
+            .plan(&map, 0, 2, &Moves::MAPF, 10, &c)
+            .unwrap();
+        assert_eq!(p.path.len(), 7);
+        assert_eq!(arrival(&p.path), 2);
+        assert_eq!(Moves::MAPF.path_cost(&map, &p.path), 2.0);
+    }
+}

@@ -1,0 +1,260 @@
+//! DPC inside the run (DESIGN §7): rounds on a schedule in which each agent replans from its
+//! estimated position, best-responding to the latest plans it has *received*; plans travel in
+//! beacons, so a lost packet means a stale plan. The controller then tracks the agent's own
+//! plan.
+
+use std::collections::HashMap;
+use std::rc::Rc;
+
+use crate::cli::plan::Job;
+use crate::control::V2;
+use crate::engine::SimTime;
+use crate::planner::{self, Cell, GridMap, Moves, PlannerKind, Problem, Searcher, Task};
+use crate::scenario::{PlannerSpec, Scenario};
+
+/// A plan as sent: cells from `start` on, one per grid step.
+#[derive(Debug, Clone)]
+pub struct SharedPlan {
+    pub cells: Rc<[Cell]>,
+    pub start: SimTime,
+    /// Where the agent was (its estimate) when it made the plan: step 0 is this point, not
+    /// the centre of its cell, so a replan never jerks the reference sideways.
+    pub from: V2,
+}
+
+/// The agents' goals: the leader's reference end, each follower's slot relative to it.
+pub fn goals(sc: &Scenario) -> Vec<[f64; 2]> {
+    let end = sc.leader.reference.at(f64::INFINITY.min(1e12)).pos;
+    sc.agents
+        .iter()
+        .map(|a| [end.x + a.offset[0], end.y + a.offset[1]])
+        .collect()
+}
+
+/// The planning job for a scenario's agents: open water around starts and goals.
+pub fn job(sc: &Scenario, ps: &PlannerSpec) -> Job {
+    let goals = goals(sc);
+    let pts: Vec<[f64; 2]> = sc
+        .agents
+        .iter()
+        .map(|a| a.start)
+        .chain(goals.iter().copied())
+        .collect();
+    let min = |i: usize| pts.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min) - ps.margin_m;
+    let max = |i: usize| pts.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max) + ps.margin_m;
+    let origin = [min(0).floor(), min(1).floor()];
+    let width = ((max(0) - origin[0]) / ps.cell_m).ceil() as usize + 1;
+    let height = ((max(1) - origin[1]) / ps.cell_m).ceil() as usize + 1;
+    let map = GridMap::open(width, height, ps.cell_m);
+    let cell_of = |p: [f64; 2]| cell_at(&map, origin, p);
+    let tasks = sc
+        .agents
+        .iter()
+        .zip(&goals)
+        .map(|(a, g)| Task {
+            start: cell_of(a.start),
+            goal: cell_of(*g),
+        })
+        .collect();
+    let d = &sc.design;
+    let mut contact: Vec<(usize, usize)> = d.edge_list();
+    contact.extend(d.pinned.iter().map(|&k| (0, k)));
+    contact.sort_unstable();
+    Job {
+        problem: Problem {
+            tasks,
+            moves: Moves {
+                connectivity: ps.connectivity,
+                unit_cost: false,
+                wait_cost: ps.wait_cost,
+            },
+            pi_cells: ps.pi_m.map(|pi| pi / ps.cell_m),
+            contact,
+            r_safe_cells: ps.r_safe_m / ps.cell_m,
+            max_iterations: ps.max_iterations,
+            weight_step: ps.weight_step,
+        },
+        map,
+        origin,
+        step_s: ps.step_s(),
+    }
+}
+
+/// The cell whose centre is nearest to `p` (clamped to the grid).
+pub fn cell_at(map: &GridMap, origin: [f64; 2], p: [f64; 2]) -> Cell {
+    let ix = ((p[0] - origin[0]) / map.cell_m)
+        .round()
+        .clamp(0.0, (map.width - 1) as f64) as usize;
+    let iy = ((p[1] - origin[1]) / map.cell_m)
+        .round()
+        .clamp(0.0, (map.height - 1) as f64) as usize;
+    map.cell(ix, iy)
+}
+
+/// Planning state of a run.
+pub struct Planning {
+    job: Job,
+    kind: PlannerKind,
+    goals: Vec<V2>,
+    horizon_steps: usize,
+    searcher: Searcher,
+    /// Each agent's own current plan.
+    pub own: Vec<SharedPlan>,
+    /// Each agent's local pair weights w_kl, grown when its plan and l's latest violate.
+    weights: Vec<HashMap<usize, f64>>,
+    pub rounds: usize,
+}
+
+impl Planning {
+    pub fn new(sc: &Scenario, ps: &PlannerSpec) -> Planning {
+        let job = job(sc, ps);
+        let n = sc.agents.len();
+        let own = job
+            .problem
+            .tasks
+            .iter()
+            .map(|t| SharedPlan {
+                cells: Rc::from(vec![t.start]),
+                start: SimTime::ZERO,
+                from: V2::zeros(),
+            })
+            .collect();
+        Planning {
+            goals: goals(sc).into_iter().map(V2::from).collect(),
+            horizon_steps: (ps.horizon_s / ps.step_s()).ceil().max(1.0) as usize,
+            kind: ps.kind,
+            job,
+            searcher: Searcher::default(),
+            own,
+            weights: vec![HashMap::new(); n],
+            rounds: 0,
+        }
+    }
+
+    fn centre(&self, c: Cell) -> V2 {
+        let (x, y) = self.job.map.xy(c);
+        V2::new(
+            self.job.origin[0] + x as f64 * self.job.map.cell_m,
+            self.job.origin[1] + y as f64 * self.job.map.cell_m,
+        )
+    }
+
+    /// Where agent k's plan is `step` steps in: cell centres, except that step 0 is where the
+    /// plan was made from and the final cell of a plan ending at the goal is the exact goal.
+    fn point(&self, k: usize, plan: &SharedPlan, step: usize) -> V2 {
+        let cells = &plan.cells;
+        let i = step.min(cells.len() - 1);
+        if i == cells.len() - 1 && cells[i] == self.job.problem.tasks[k].goal {
+            self.goals[k]
+        } else if i == 0 {
+            plan.from
+        } else {
+            self.centre(cells[i])
+        }
+    }
+
+    /// Agent k's reference on its own plan at `now`: position and velocity.
+    pub fn reference(&self, k: usize, now: SimTime) -> (V2, V2) {
+        let p = &self.own[k];
+        let s = now.saturating_sub(p.start).as_secs_f64() / self.job.step_s;
+        let i = s.floor() as usize;
+        let f = s - s.floor();
+        let (a, b) = (self.point(k, p, i), self.point(k, p, i + 1));
+        let vel = if i + 1 < p.cells.len() {
+            (b - a) / self.job.step_s
+        } else {
+            V2::zeros()
+        };
+        (a + (b - a) * f, vel)
+    }
+
+    /// A received plan as it stands at `now`: the steps still ahead, up to the horizon.
+    fn shifted(&self, plan: &SharedPlan, now: SimTime) -> Vec<Cell> {
+        let elapsed = (now.saturating_sub(plan.start).as_secs_f64() / self.job.step_s).round() as usize;
+        let from = elapsed.min(plan.cells.len() - 1);
+        let to = (from + self.horizon_steps).min(plan.cells.len());
+        plan.cells[from..to].to_vec()
+    }
+
+    /// One round for agent k at `now`, from its estimate `est`, given the plans it has
+    /// received (agent → plan). Round 0 and the independent planner plan alone.
+    pub fn replan(&mut self, k: usize, now: SimTime, est: V2, received: &[(usize, SharedPlan)]) {
+        let n = self.own.len();
+        let start = cell_at(&self.job.map, self.job.origin, [est.x, est.y]);
+        let goal = self.job.problem.tasks[k].goal;
+        let mut paths: Vec<Vec<Cell>> = vec![vec![start]; n];
+        let mut weights = Vec::new();
+        if self.rounds > 0 && self.kind != PlannerKind::Independent {
+            let mine = self.shifted(&self.own[k].clone(), now);
+            paths[k] = mine;
+            for (l, plan) in received {
+                paths[*l] = self.shifted(plan, now);
+            }
+            // Eq. 31, locally: a pair still violated by the plans k knows gets heavier.
+            for (l, _) in received {
+                let w = self.weights[k].entry(*l).or_insert(0.0);
+                if pair_violated(&self.job, k, *l, &paths[k], &paths[*l]) {
+                    *w += self.job.problem.weight_step;
+                }
+                let hard = self.kind == PlannerKind::Prioritized && *l < k;
+                weights.push((*l, if hard { f64::INFINITY } else { *w }));
+            }
+        }
+        let path = planner::respond(
+            &self.job.map,
+            &self.job.problem,
+            &mut self.searcher,
+            k,
+            start,
+            goal,
+            &paths,
+            weights,
+        )
+        .or_else(|| {
+            planner::respond(
+                &self.job.map,
+                &self.job.problem,
+                &mut self.searcher,
+                k,
+                start,
+                goal,
+                &paths,
+                Vec::new(),
+            )
+        })
+        .unwrap_or_else(|| vec![start]);
+        self.own[k] = SharedPlan {
+            cells: Rc::from(path),
+            start: now,
+            from: est,
+        };
+    }
+
+    pub fn finish_round(&mut self) {
+        self.rounds += 1;
+    }
+
+    /// World coordinates of every step of agent k's current plan, with absolute times.
+    pub fn plan_points(&self, k: usize) -> Vec<(f64, V2)> {
+        let p = &self.own[k];
+        (0..p.cells.len())
+            .map(|i| {
+                (
+                    p.start.as_secs_f64() + i as f64 * self.job.step_s,
+                    self.point(k, p, i),
+                )
+            })
+            .collect()
+    }
+}
+
+/// Whether the plans of k and l violate any of their pairwise constraints.
+fn pair_violated(job: &Job, k: usize, l: usize, pk: &[Cell], pl: &[Cell]) -> bool {
+    let contact = job.problem.contact.contains(&(k.min(l), k.max(l)));
+    let pair = Problem {
+        tasks: vec![job.problem.tasks[k], job.problem.tasks[l]],
+        contact: if contact { vec![(0, 1)] } else { vec![] },
+        ..job.problem.clone()
+    };
+    !planner::violations(&job.map, &pair, &[pk.to_vec(), pl.to_vec()]).is_empty()
+}

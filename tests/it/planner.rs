@@ -1,0 +1,136 @@
+//! The planner on the MovingAI benchmark and on the paper's scenario, offline and in the run.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use shoal::planner::{self, PlannerKind};
+
+use crate::{read, repo, run, scenario, tempdir};
+
+fn mapf_dir() -> PathBuf {
+    repo().join("../shared/data/mapf")
+}
+
+#[test]
+fn dpc_plans_the_random_32_map_without_collisions() {
+    let dir = mapf_dir();
+    if !dir.exists() {
+        eprintln!("skipped: {} not found", dir.display());
+        return;
+    }
+    let map = dir.join("random-32-32-10.map");
+    let scen = dir.join("random-32-32-10-random-1.scen");
+    for k in [20, 50, 100] {
+        let job = shoal::cli::plan::mapf_job(&map, &scen, k, 4, None).unwrap();
+        let ind = planner::plan(&job.map, &job.problem, PlannerKind::Independent);
+        let dpc = planner::plan(&job.map, &job.problem, PlannerKind::Dpc);
+        assert!(
+            !planner::violations(&job.map, &job.problem, &ind.paths).is_empty(),
+            "k = {k}: independent collides"
+        );
+        assert!(dpc.solved, "k = {k}");
+        assert!(
+            planner::violations(&job.map, &job.problem, &dpc.paths).is_empty(),
+            "k = {k}"
+        );
+        for (p, t) in dpc.paths.iter().zip(&job.problem.tasks) {
+            assert_eq!((p[0], *p.last().unwrap()), (t.start, t.goal));
+            for w in p.windows(2) {
+                assert!(
+                    job.map.dist(w[0], w[1]) <= 1.0 && job.map.is_free(w[1]),
+                    "unit 4-connected moves"
+                );
+            }
+        }
+        // MovingAI sum of costs is at least the sum of the agents' own shortest paths.
+        let lower = planner::sum_of_costs(&job.map, &job.problem.moves, &ind.paths);
+        assert!(planner::sum_of_costs(&job.map, &job.problem.moves, &dpc.paths) >= lower);
+    }
+}
+
+#[test]
+fn plan_command_writes_plan_and_summary() {
+    let dir = mapf_dir();
+    if !dir.exists() {
+        return;
+    }
+    let out = tempdir("plan-cli");
+    let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(["plan", "--map"])
+        .arg(dir.join("random-32-32-10.map"))
+        .arg("--scen")
+        .arg(dir.join("random-32-32-10-random-1.scen"))
+        .args(["--agents", "20", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = read(&out.join("plan_summary.csv"));
+    let mut lines = summary.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "planner,agents,sum_of_costs,makespan,iterations,collisions,comm_violations,runtime_s,solved"
+    );
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        (row[0], row[1], row[5], row[6], row[8]),
+        ("dpc", "20", "0", "0", "true")
+    );
+    let plan = read(&out.join("plan.csv"));
+    assert!(plan.starts_with("agent,step,t_s,x,y\n0,0,0,"));
+}
+
+#[test]
+fn a_malformed_map_is_exit_2_with_its_line() {
+    let dir = tempdir("plan-bad");
+    std::fs::write(
+        dir.join("bad.map"),
+        "type octile\nheight 2\nwidth 2\nmap\n..\n.\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("s.scen"), "version 1\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(["plan", "--agents", "1", "--map"])
+        .arg(dir.join("bad.map"))
+        .arg("--scen")
+        .arg(dir.join("s.scen"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.map:6:1: map row 2 has 1 cells"));
+}
+
+#[test]
+fn on_the_paper_scenario_dpc_removes_what_independent_planning_violates() {
+    let sc = scenario("paper-dpc.toml", &[]);
+    let job = shoal::cli::plan::scenario_job(&sc).unwrap();
+    let ind = planner::plan(&job.map, &job.problem, PlannerKind::Independent);
+    let v = planner::violations(&job.map, &job.problem, &ind.paths);
+    assert!(
+        v.values().any(|x| x.collisions + x.too_close > 0),
+        "independent plans come too close: {v:?}"
+    );
+    let dpc = planner::plan(&job.map, &job.problem, PlannerKind::Dpc);
+    assert!(dpc.solved);
+    let v = planner::violations(&job.map, &job.problem, &dpc.paths);
+    assert!(v.is_empty(), "{v:?}");
+}
+
+#[test]
+fn the_planned_run_reaches_every_destination_without_collision() {
+    let sc = scenario("paper-dpc.toml", &[]);
+    let (s, sink) = run(&sc);
+    assert_eq!(s.status, "ok", "{}", s.error);
+    assert_eq!(s.collisions, 0);
+    assert!(s.min_separation_m > sc.controller.avoidance.safe_m);
+    let goals = shoal::sim::planning::goals(&sc);
+    let last_t = sink.agents.last().unwrap().t_s;
+    for a in sink.agents.iter().filter(|a| a.t_s == last_t) {
+        let g = goals[a.agent];
+        assert!(
+            (a.x_m - g[0]).hypot(a.y_m - g[1]) < 0.1,
+            "agent {} ends off its goal",
+            a.agent
+        );
+    }
+}
