@@ -159,7 +159,6 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
 struct Others<'a> {
     map: &'a GridMap,
     problem: &'a Problem,
-    me: usize,
     paths: &'a [Vec<Cell>],
     /// The agents that count, with their weight w_me,l (∞ for hard constraints).
     weights: Vec<(usize, f64)>,
@@ -204,7 +203,6 @@ impl<'a> Others<'a> {
         Others {
             map,
             problem,
-            me,
             paths,
             weights,
             occupied,
