@@ -91,6 +91,44 @@ pub fn report(sc: &Scenario) -> String {
             pass(i0 * tau < limit)
         );
     }
+    // Lemma 5: finite-time average consensus step sizes for the follower graph.
+    let l = d.follower_laplacian();
+    let steps = topology::finite_time_steps(&l, 1e-9);
+    let _ = writeln!(
+        w,
+        "finite-time consensus (Lemma 5): D = {} steps, alpha_i = 1/lambda: {}; max |prod(I - alpha_i L) - 11'/N| = {:.3e}",
+        steps.len(),
+        list(&steps),
+        topology::finite_time_residual(&l, &steps)
+    );
+    // Theorem 3: the fixed-time observer's gains and settling bound.
+    let (beta, gamma, u0) = sc
+        .observer
+        .as_ref()
+        .map(|o| (o.beta, o.gamma, o.leader_accel_bound_mps2))
+        .unwrap_or(([1.0, 1.0], 1.5, 0.1));
+    match crate::control::observer::fixed_time_gains(&d.pinned_laplacian(), 1.0, u0, beta, gamma) {
+        Some(g) => {
+            let _ = writeln!(
+                w,
+                "fixed-time observer (Theorem 3, gamma {gamma}, beta {beta:?}, u0 {u0}): P = diag({}), p_bar = {:.4}, lambda_min(Q) = {:.4}, alpha = [{:.4}, {:.4}], t_1 = {:.1} s, t_2 = {:.1} s, T0 = {:.1} s",
+                list(&g.p),
+                g.p_bar,
+                g.lambda_min_q,
+                g.alpha[0],
+                g.alpha[1],
+                g.t_k[0],
+                g.t_k[1],
+                g.t0_s
+            );
+        }
+        None => {
+            let _ = writeln!(
+                w,
+                "fixed-time observer: H = L + B is singular (no follower pinned to the leader?)"
+            );
+        }
+    }
     if let Some((radius, why)) = match sc.policy {
         Policy::Range { .. } => Some((sc.channel.reach_m(), "channel reach")),
         Policy::Hysteresis { pi_on_m, .. } => Some((pi_on_m.min(sc.channel.reach_m()), "pi_on")),

@@ -7,6 +7,8 @@
 use nalgebra::Vector2;
 use serde::Serialize;
 
+pub mod observer;
+
 pub type V2 = Vector2<f64>;
 
 /// What agent k knows of neighbour l at the current instant, already time-aligned

@@ -142,6 +142,17 @@ pub struct Summary {
     pub topology_switches: u64,
     pub mean_lambda2: f64,
     pub min_separation_m: f64,
+    /// Eq. 14's J, and ∫ Σ ‖T_k‖² dt alone.
+    pub control_cost: f64,
+    pub control_effort: f64,
+    /// Finite-time consensus: largest distance from the true average after D rounds, and
+    /// neighbour values that came from an older round (NaN / 0 when off).
+    pub ftc_error_m: f64,
+    pub ftc_stale: u64,
+    /// Fixed-time observer: final error, settling time, and Theorem 3's bound T0.
+    pub observer_error_final_m: f64,
+    pub observer_settle_s: f64,
+    pub observer_t0_s: f64,
     pub collisions: u64,
     /// Controller updates that found a neighbour inside the avoidance clamp.
     pub safety_violations: u64,
@@ -193,6 +204,13 @@ impl Summary {
             ("mean_lambda2", num(self.mean_lambda2)),
             ("min_separation_m", num(self.min_separation_m)),
             ("collisions", self.collisions.to_string()),
+            ("control_cost", num(self.control_cost)),
+            ("control_effort", num(self.control_effort)),
+            ("ftc_error_m", num(self.ftc_error_m)),
+            ("ftc_stale", self.ftc_stale.to_string()),
+            ("observer_error_final_m", num(self.observer_error_final_m)),
+            ("observer_settle_s", num(self.observer_settle_s)),
+            ("observer_t0_s", num(self.observer_t0_s)),
             ("safety_violations", self.safety_violations.to_string()),
             ("estimation_error_final_m", num(self.estimation_error_final_m)),
             ("leader_goal_error_m", num(self.leader_goal_error_m)),
@@ -241,6 +259,11 @@ impl Histogram {
             self.0.value_at_quantile(q) as f64 / 1e6
         }
     }
+}
+
+/// The integrand of Eq. 14 for one agent: ½ (eᵀ Q e + Tᵀ F T) with diagonal Q and F.
+pub fn quadratic_cost(e: [f64; 2], t: [f64; 2], q: [f64; 2], f: [f64; 2]) -> f64 {
+    0.5 * (q[0] * e[0] * e[0] + q[1] * e[1] * e[1] + f[0] * t[0] * t[0] + f[1] * t[1] * t[1])
 }
 
 /// Accumulates the effective graph over samples.
@@ -338,6 +361,15 @@ mod tests {
         assert!((l.quantile_s(0.5) - 0.050).abs() < 1e-4);
         assert!((l.quantile_s(0.99) - 0.099).abs() < 1e-4);
         assert!(Histogram::default().quantile_s(0.5).is_nan());
+    }
+
+    #[test]
+    fn quadratic_cost_of_constant_error_and_force() {
+        // Eq. 14 with e = (3, 4), T = (1, −2), Q = diag(2, 1), F = diag(1, 0.5) over 10 s:
+        // ½ (2·9 + 16 + 1 + 0.5·4) · 10 = ½ · 37 · 10 = 185.
+        let per_s = quadratic_cost([3.0, 4.0], [1.0, -2.0], [2.0, 1.0], [1.0, 0.5]);
+        let j: f64 = (0..1000).map(|_| per_s * 0.01).sum();
+        assert!((j - 185.0).abs() < 1e-9, "{j}");
     }
 
     #[test]

@@ -74,6 +74,30 @@ pub struct MetricsSpec {
     pub settle_threshold_m: f64,
     /// Two bodies closer than this are in collision.
     pub collision_distance_m: f64,
+    /// Diagonals of Q and F in the quadratic performance index of Eq. 14.
+    pub cost_q: [f64; 2],
+    pub cost_f: [f64; 2],
+}
+
+/// Finite-time average consensus (Lemma 5) over the designed follower graph, one step per
+/// round, on the followers' estimated positions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FiniteTimeSpec {
+    pub start_s: f64,
+    pub round_s: f64,
+}
+
+/// The fixed-time leader observer (Theorem 3).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObserverSpec {
+    pub beta: [f64; 2],
+    pub gamma: f64,
+    /// ū0: a bound on the leader's acceleration (Eq. 49).
+    pub leader_accel_bound_mps2: f64,
+    /// The observer has settled once its error stays below this.
+    pub tolerance_m: f64,
+    /// Followers track the observed leader plus their offset instead of running Eq. 27.
+    pub use_for_control: bool,
 }
 
 /// Distributed Path Consensus inside the run (DESIGN §7): rounds on a schedule, plans sent
@@ -132,6 +156,8 @@ pub struct Scenario {
     pub controller: Controller,
     pub metrics: MetricsSpec,
     pub planner: Option<PlannerSpec>,
+    pub finite_time: Option<FiniteTimeSpec>,
+    pub observer: Option<ObserverSpec>,
 }
 
 impl Scenario {
@@ -217,6 +243,36 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let metrics = MetricsSpec {
         settle_threshold_m: cfg.f64("metrics.settle_threshold_m", Some(0.1), Range::positive(1e6))?,
         collision_distance_m: cfg.f64("metrics.collision_distance_m", Some(0.3), Range::closed(0.0, 1e3))?,
+        cost_q: cfg.point("metrics.cost_q", Some([1.0, 1.0]), Range::closed(0.0, 1e9))?,
+        cost_f: cfg.point("metrics.cost_f", Some([1.0, 1.0]), Range::closed(0.0, 1e9))?,
+    };
+    let finite_time = if cfg.bool("consensus.finite_time", false)? {
+        Some(FiniteTimeSpec {
+            start_s: cfg.f64("consensus.start_s", Some(1.0), Range::closed(0.0, 1e7))?,
+            round_s: cfg.f64(
+                "consensus.round_s",
+                Some(2.0 * beacon.period_s),
+                Range::positive(1e6),
+            )?,
+        })
+    } else {
+        None
+    };
+    let observer = if cfg.bool("observer.enabled", false)? {
+        let gamma = cfg.f64("observer.gamma", Some(1.5), Range::closed(1.000001, 10.0))?;
+        Some(ObserverSpec {
+            beta: cfg.point("observer.beta", Some([1.0, 1.0]), Range::closed(1e-9, 1e6))?,
+            gamma,
+            leader_accel_bound_mps2: cfg.f64(
+                "observer.leader_accel_bound_mps2",
+                Some(0.1),
+                Range::closed(0.0, 1e4),
+            )?,
+            tolerance_m: cfg.f64("observer.tolerance_m", Some(1e-3), Range::positive(1e6))?,
+            use_for_control: cfg.bool("observer.use_for_control", false)?,
+        })
+    } else {
+        None
     };
     Ok(Scenario {
         name,
@@ -238,6 +294,8 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         controller,
         metrics,
         planner,
+        finite_time,
+        observer,
     })
 }
 

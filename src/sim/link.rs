@@ -23,6 +23,7 @@ pub(super) struct Packet {
     pub pending: u32,
     /// The sender's current plan (planning runs only).
     pub plan: Option<super::planning::SharedPlan>,
+    pub extras: super::paper::Extras,
 }
 
 /// One packet's arrival at one receiver.
@@ -79,6 +80,14 @@ impl World<'_> {
             vel: sender.state.velocity(),
             pending: 0,
             plan: self.planning.as_ref().map(|p| p.own[k].clone()),
+            extras: super::paper::Extras {
+                observed: self.observer.as_ref().filter(|_| k > 0).map(|o| o.estimate[k]),
+                consensus: self
+                    .finite_time
+                    .as_ref()
+                    .filter(|f| k > 0 && f.round > 0)
+                    .map(|f| f.value[k]),
+            },
         };
         let id = self.packets.insert(packet);
         let n = self.agents.len();

@@ -11,6 +11,7 @@
 //! Owns the run loop and agent state. It does no I/O: records go to a [`Sink`].
 
 mod link;
+mod paper;
 pub mod planning;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -25,7 +26,9 @@ use crate::acoustic::Receiver;
 use crate::acoustic::grid::Grid;
 use crate::control::{self, NeighbourView, V2};
 use crate::engine::{Scheduler, SimTime};
-use crate::metrics::{AgentSample, FormationTracker, GraphStats, Histogram, Sink, Summary, TopologySample};
+use crate::metrics::{
+    AgentSample, FormationTracker, GraphStats, Histogram, Sink, Summary, TopologySample, quadratic_cost,
+};
 use crate::scenario::Scenario;
 use crate::topology::{self, Candidate, SwitchingPolicy};
 use crate::vehicle::{Actuation, State};
@@ -55,6 +58,8 @@ pub enum Event {
     },
     /// A DPC round: every agent replans (DESIGN §7).
     PlanRound,
+    /// A finite-time consensus round (Lemma 5): every follower takes one step.
+    ConsensusRound,
     /// Record the state to the sink.
     Sample,
     End,
@@ -74,6 +79,7 @@ struct Heard {
     used: bool,
     /// The neighbour's plan as last received (planning runs only).
     plan: Option<planning::SharedPlan>,
+    extras: paper::Extras,
 }
 
 struct Agent {
@@ -141,6 +147,11 @@ pub struct World<'a> {
     prev_edges: Vec<(usize, usize)>,
     graph_stats: GraphStats,
     planning: Option<planning::Planning>,
+    observer: Option<paper::Observer>,
+    finite_time: Option<paper::FiniteTime>,
+    /// Eq. 14: J = ½ Σ_k ∫ (e_kᵀ Q e_k + T_kᵀ F T_k) dt, and ∫ Σ ‖T_k‖² dt alone.
+    control_cost: f64,
+    control_effort: f64,
     failure: Option<String>,
 }
 
@@ -211,6 +222,10 @@ impl<'a> World<'a> {
             prev_edges: Vec::new(),
             graph_stats: GraphStats::default(),
             planning: sc.planner.as_ref().map(|ps| planning::Planning::new(sc, ps)),
+            observer: sc.observer.as_ref().and_then(|o| paper::Observer::new(sc, o)),
+            finite_time: sc.finite_time.as_ref().map(|_| paper::FiniteTime::new(sc)),
+            control_cost: 0.0,
+            control_effort: 0.0,
             failure: None,
         };
         w.schedule_start();
@@ -236,6 +251,10 @@ impl<'a> World<'a> {
         self.sched.schedule(self.dt, Event::PhysicsTick);
         if self.planning.is_some() {
             self.sched.schedule(SimTime::ZERO, Event::PlanRound);
+        }
+        if let Some(f) = &sc.finite_time {
+            self.sched
+                .schedule(SimTime::from_secs_f64(f.start_s), Event::ConsensusRound);
         }
         if !sc.leader.is_virtual {
             self.sched
@@ -291,6 +310,7 @@ impl<'a> World<'a> {
                 }
                 Event::Sample => self.sample(now, sink),
                 Event::PlanRound => self.plan_round(now, sink),
+                Event::ConsensusRound => self.consensus_round(),
                 Event::End => break,
             }
             if self.failure.is_some() {
@@ -298,6 +318,93 @@ impl<'a> World<'a> {
             }
         }
         self.finish(sink)
+    }
+
+    /// Eq. 14 over the last physics step: e_k = η_kd − η̂_k, T_k the held actuation.
+    fn accumulate_cost(&mut self, now: SimTime) {
+        let sc = self.sc;
+        let dt = sc.physics_dt_s;
+        let (q, f) = (sc.metrics.cost_q, sc.metrics.cost_f);
+        let r0 = sc.leader.reference.at(now.as_secs_f64()).pos;
+        let first = if sc.leader.is_virtual { 1 } else { 0 };
+        for k in first..self.agents.len() {
+            let a = &self.agents[k];
+            let e = r0 + sc.offset(k) - a.est;
+            let t = a.act.input;
+            self.control_cost += quadratic_cost([e.x, e.y], [t.x, t.y], q, f) * dt;
+            self.control_effort += t.norm_squared() * dt;
+        }
+    }
+
+    /// Theorem 3's observer: every follower steps on its neighbours' latest estimates.
+    fn observe(&mut self, now: SimTime) {
+        let Some(mut obs) = self.observer.take() else {
+            return;
+        };
+        let sc = self.sc;
+        let timeout = sc.policy.timeout();
+        let mut nbrs = Vec::new();
+        for k in 1..self.agents.len() {
+            nbrs.clear();
+            let mut leader = None;
+            for h in &self.agents[k].heard {
+                let age = now.saturating_sub(h.sent);
+                if age > timeout || !sc.design.designed(k, h.from) {
+                    continue;
+                }
+                let a = age.as_secs_f64();
+                if h.from == 0 {
+                    leader = Some((h.est + h.vel * a, h.vel));
+                } else if let Some((p, v)) = h.extras.observed {
+                    nbrs.push((p + v * a, v));
+                }
+            }
+            obs.step(k, &nbrs, leader, sc.physics_dt_s);
+        }
+        obs.record(now.as_secs_f64(), self.agents[0].state.position());
+        self.observer = Some(obs);
+    }
+
+    /// One finite-time consensus round: round 0 takes the followers' estimates as values;
+    /// round i applies x ← x − α_i Σ_l (x − x_l) with the neighbours' latest received values.
+    fn consensus_round(&mut self) {
+        let Some(mut ft) = self.finite_time.take() else {
+            return;
+        };
+        let sc = self.sc;
+        let n = self.agents.len();
+        if ft.round == 0 {
+            for k in 1..n {
+                ft.value[k] = (0, self.agents[k].est);
+            }
+            ft.initial_mean = (1..n).map(|k| ft.value[k].1).sum::<V2>() / (n - 1) as f64;
+        } else {
+            let alpha = ft.steps[ft.round - 1];
+            let mut next = ft.value.clone();
+            for k in 1..n {
+                let (_, x) = ft.value[k];
+                let mut sum = V2::zeros();
+                for h in &self.agents[k].heard {
+                    if h.from == 0 || !sc.design.designed(k, h.from) {
+                        continue;
+                    }
+                    if let Some((step, xl)) = h.extras.consensus {
+                        ft.stale += (step + 1 != ft.round) as u64;
+                        sum += x - xl;
+                    }
+                }
+                next[k] = (ft.round, x - sum * alpha);
+            }
+            ft.value = next;
+        }
+        ft.round += 1;
+        if !ft.done()
+            && let Some(f) = &sc.finite_time
+        {
+            self.sched
+                .schedule_in(SimTime::from_secs_f64(f.round_s), Event::ConsensusRound);
+        }
+        self.finite_time = Some(ft);
     }
 
     /// Every agent replans from its estimate against the plans it has received.
@@ -349,6 +456,7 @@ impl<'a> World<'a> {
             rel: true_rel + gaussian2(&mut agent.noise_rng, noise),
             used: false,
             plan: p.plan.clone(),
+            extras: p.extras,
         };
         match agent.heard.binary_search_by_key(&l, |h| h.from) {
             Ok(i) => {
@@ -444,6 +552,25 @@ impl<'a> World<'a> {
                     - ctl.gains.k_avoid * repulse,
                 safety_violation: violation,
             }
+        } else if let Some(obs) = self
+            .observer
+            .as_ref()
+            .filter(|_| k > 0 && sc.observer.as_ref().is_some_and(|o| o.use_for_control))
+        {
+            // Track the observed leader plus the offset (Theorem 3's observer instead of Eq. 27).
+            let (p0, v0) = obs.estimate[k];
+            let r = control::RefPoint {
+                pos: p0 + sc.offset(k),
+                vel: v0,
+                acc: V2::zeros(),
+            };
+            let (repulse, violation) =
+                control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);
+            control::Command {
+                accel: control::leader_accel(&sc.leader.gains, &r, agent.est, vel)
+                    - ctl.gains.k_avoid * repulse,
+                safety_violation: violation,
+            }
         } else if k == 0 {
             let r = sc.leader.reference.at(now.as_secs_f64());
             let (repulse, violation) =
@@ -498,6 +625,8 @@ impl<'a> World<'a> {
                 return;
             }
         }
+        self.accumulate_cost(now);
+        self.observe(now);
         self.rebuild_grid();
         self.check_separation();
         if now >= self.next_sample {
@@ -670,6 +799,17 @@ impl<'a> World<'a> {
                 topology_switches: self.graph_stats.switches,
                 mean_lambda2: self.graph_stats.mean_lambda2(),
                 min_separation_m: separation,
+                control_cost: self.control_cost,
+                control_effort: self.control_effort,
+                ftc_error_m: self
+                    .finite_time
+                    .as_ref()
+                    .filter(|f| f.done())
+                    .map_or(nan, |f| f.error()),
+                ftc_stale: self.finite_time.as_ref().map_or(0, |f| f.stale),
+                observer_error_final_m: self.observer.as_ref().map_or(nan, |o| o.error),
+                observer_settle_s: self.observer.as_ref().map_or(nan, |o| o.settle_s()),
+                observer_t0_s: self.observer.as_ref().map_or(nan, |o| o.gains.t0_s),
                 collisions: self.collisions,
                 safety_violations: self.safety_violations,
                 estimation_error_final_m: estimation_final,

@@ -175,6 +175,28 @@ pub fn gamma_bounds(eigs: &[f64]) -> GammaBounds {
     GammaBounds { exact: 0.0, paper }
 }
 
+/// Lemma 5 (Eq. 19–23): for a symmetric Laplacian with D distinct nonzero eigenvalues
+/// λ_2..λ_{D+1}, the step sizes α_i = 1/λ_{i+1} give ∏_i (I − α_i L) = (1/N) 11ᵀ: average
+/// consensus in exactly D steps. Eigenvalues closer than `tol` count as one.
+pub fn finite_time_steps(l: &DMatrix<f64>, tol: f64) -> Vec<f64> {
+    let mut distinct: Vec<f64> = Vec::new();
+    for ev in spectrum(l).into_iter().filter(|e| *e > tol) {
+        if distinct.last().is_none_or(|d| (ev - d).abs() > tol) {
+            distinct.push(ev);
+        }
+    }
+    distinct.into_iter().map(|e| 1.0 / e).collect()
+}
+
+/// The largest entry of |∏_i (I − α_i L) − (1/N) 11ᵀ| for the given step sizes.
+pub fn finite_time_residual(l: &DMatrix<f64>, steps: &[f64]) -> f64 {
+    let n = l.nrows();
+    let id = DMatrix::<f64>::identity(n, n);
+    let prod = steps.iter().fold(id.clone(), |acc, a| (&id - l * *a) * acc);
+    let avg = DMatrix::from_element(n, n, 1.0 / n as f64);
+    (prod - avg).amax()
+}
+
 /// Largest estimator gain for which i0·τ < π/(2 λ_max) holds (DESIGN §4), as a delay bound.
 pub fn delay_bound_s(i0: f64, lambda_max: f64) -> f64 {
     std::f64::consts::FRAC_PI_2 / (lambda_max * i0)
@@ -230,6 +252,21 @@ mod tests {
         let b = gamma_bounds(&spectrum(&house().follower_laplacian()));
         assert!((b.paper - (2.0 / 1.381966f64).sqrt()).abs() < 1e-6);
         assert_eq!(b.exact, 0.0);
+    }
+
+    #[test]
+    fn lemma5_product_is_the_averaging_matrix() {
+        // The house graph has 4 distinct nonzero eigenvalues; a path of 6 has 5.
+        let l = house().follower_laplacian();
+        let steps = finite_time_steps(&l, 1e-9);
+        assert_eq!(steps.len(), 4);
+        assert!(finite_time_residual(&l, &steps) < 1e-9);
+        let path = laplacian(6, &[(0, 1), (1, 2), (2, 3), (3, 4), (4, 5)]);
+        let steps = finite_time_steps(&path, 1e-9);
+        assert_eq!(steps.len(), 5);
+        assert!(finite_time_residual(&path, &steps) < 1e-9);
+        // Leaving a step out breaks it.
+        assert!(finite_time_residual(&path, &steps[1..]) > 1e-3);
     }
 
     #[test]

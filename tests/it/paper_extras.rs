@@ -1,0 +1,97 @@
+//! The paper's remaining pieces: control cost (Eq. 14), finite-time consensus (Lemma 5) and
+//! the fixed-time leader observer (Theorem 3).
+
+use crate::{run, scenario, scenario_text};
+
+#[test]
+fn control_cost_of_an_uncontrolled_follower_with_a_constant_error() {
+    // A leader holding its start, a follower 5 m from its slot with every gain 0: the force
+    // stays 0 and e = (3, 4) for the whole run, so J = ½·|e|²·T = ½·25·40 = 500.
+    let sc = scenario_text(
+        r#"
+name = "cost"
+duration_s = 40.0
+[vehicle]
+model = "double-integrator"
+[leader]
+start = [0.0, 0.0]
+destination = [0.0, 0.0]
+kp = 0.0
+kd = 0.0
+[[followers]]
+start = [10.0, 0.0]
+offset = [13.0, 4.0]
+[controller]
+kp = 0.0
+gamma = 0.0
+k_avoid = 0.0
+"#,
+    );
+    let (s, _) = run(&sc);
+    assert!((s.control_cost - 500.0).abs() < 1e-6, "{}", s.control_cost);
+    assert_eq!(s.control_effort, 0.0);
+    // Q scales the error part.
+    let mut sc2 = sc.clone();
+    sc2.metrics.cost_q = [2.0, 2.0];
+    assert!((run(&sc2).0.control_cost - 1000.0).abs() < 1e-6);
+}
+
+#[test]
+fn a_lossy_channel_raises_the_control_cost() {
+    let ideal = run(&scenario("paper-formation.toml", &[])).0;
+    let lossy = run(&scenario(
+        "paper-formation.toml",
+        &["channel.file=../channel-models/bernoulli.toml"],
+    ))
+    .0;
+    assert!(ideal.control_cost > 0.0 && ideal.control_effort > 0.0);
+    assert!(lossy.control_cost > ideal.control_cost);
+}
+
+#[test]
+fn finite_time_consensus_is_exact_on_the_ideal_channel_and_breaks_with_loss() {
+    let on = "consensus.finite_time=true";
+    let ideal = run(&scenario("paper-formation.toml", &[on, "duration_s=30"])).0;
+    assert!(
+        ideal.ftc_error_m < 1e-9,
+        "D = 4 rounds give the exact average: {}",
+        ideal.ftc_error_m
+    );
+    assert_eq!(ideal.ftc_stale, 0);
+    let lossy = run(&scenario(
+        "paper-formation.toml",
+        &[
+            on,
+            "duration_s=30",
+            "channel.file=../channel-models/bernoulli.toml",
+        ],
+    ))
+    .0;
+    assert!(
+        lossy.ftc_stale > 0 && lossy.ftc_error_m > 1e-3,
+        "{} {}",
+        lossy.ftc_stale,
+        lossy.ftc_error_m
+    );
+}
+
+#[test]
+fn the_fixed_time_observer_settles_before_its_bound_on_the_ideal_channel() {
+    let sc = scenario("paper-formation.toml", &["observer.enabled=true"]);
+    let (s, _) = run(&sc);
+    assert!(s.observer_t0_s.is_finite());
+    assert!(s.observer_error_final_m < 1e-3, "{}", s.observer_error_final_m);
+    assert!(
+        s.observer_settle_s < s.observer_t0_s,
+        "settled at {} s, T0 = {} s",
+        s.observer_settle_s,
+        s.observer_t0_s
+    );
+    // Used for control instead of Eq. 27, it still brings the formation home.
+    let c = run(&scenario(
+        "paper-formation.toml",
+        &["observer.enabled=true", "observer.use_for_control=true"],
+    ))
+    .0;
+    assert!(c.formation_error_final_m < 0.1 && c.collisions == 0);
+}
