@@ -96,9 +96,18 @@ pub fn sig(x: f64, gamma: f64) -> f64 {
     x.signum() * x.abs().powf(gamma)
 }
 
+/// The gains of one layer's sign-plus-power term α sign(ξ) + β [ξ]^γ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SignPower {
+    pub alpha: f64,
+    pub beta: f64,
+    pub gamma: f64,
+}
+
 /// One implicit step of x' = drift − α sign(ξ) − β [ξ]^γ with ξ = c·x − r (c > 0 the agent's
 /// weighted degree d_i + b_i, r the neighbours' weighted values): returns x after `h`.
-pub fn implicit_step(x: f64, drift: f64, c: f64, r: f64, alpha: f64, beta: f64, gamma: f64, h: f64) -> f64 {
+pub fn implicit_step(x: f64, drift: f64, c: f64, r: f64, g: SignPower, h: f64) -> f64 {
+    let SignPower { alpha, beta, gamma } = g;
     let x_pred = x + h * drift;
     let xi_pred = c * x_pred - r;
     let k = h * c;
@@ -153,7 +162,18 @@ mod tests {
         let mut x = 10.0;
         let mut last = f64::INFINITY;
         for _ in 0..200 {
-            x = implicit_step(x, 0.0, 1.0, 2.0, 1.0, 1.0, 1.5, 0.05);
+            x = implicit_step(
+                x,
+                0.0,
+                1.0,
+                2.0,
+                SignPower {
+                    alpha: 1.0,
+                    beta: 1.0,
+                    gamma: 1.5,
+                },
+                0.05,
+            );
             assert!(x >= 2.0 && (x - 2.0) <= last);
             last = x - 2.0;
         }

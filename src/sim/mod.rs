@@ -381,6 +381,7 @@ impl<'a> World<'a> {
         } else {
             let alpha = ft.steps[ft.round - 1];
             let mut next = ft.value.clone();
+            #[allow(clippy::needless_range_loop)] // k indexes agents, values and heard alike
             for k in 1..n {
                 let (_, x) = ft.value[k];
                 let mut sum = V2::zeros();

@@ -2,7 +2,7 @@
 //! and finite-time average consensus (Lemma 5), both fed by what beacons carry.
 
 use crate::control::V2;
-use crate::control::observer::{FixedTimeGains, fixed_time_gains, implicit_step};
+use crate::control::observer::{FixedTimeGains, SignPower, fixed_time_gains, implicit_step};
 use crate::scenario::{ObserverSpec, Scenario};
 use crate::topology;
 
@@ -57,9 +57,14 @@ impl Observer {
         let r_v: V2 = all().map(|x| x.1).sum();
         let r_p: V2 = all().map(|x| x.0).sum();
         let g = &self.gains;
+        let layer = |i: usize| SignPower {
+            alpha: g.alpha[i],
+            beta: g.beta[i],
+            gamma: g.gamma,
+        };
         for axis in 0..2 {
-            v[axis] = implicit_step(v[axis], 0.0, c, r_v[axis], g.alpha[1], g.beta[1], g.gamma, h);
-            p[axis] = implicit_step(p[axis], v[axis], c, r_p[axis], g.alpha[0], g.beta[0], g.gamma, h);
+            v[axis] = implicit_step(v[axis], 0.0, c, r_v[axis], layer(1), h);
+            p[axis] = implicit_step(p[axis], v[axis], c, r_p[axis], layer(0), h);
         }
         self.estimate[k] = (p, v);
     }
