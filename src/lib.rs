@@ -37,6 +37,7 @@ pub mod engine;
 pub mod metrics;
 pub mod output;
 pub mod planner;
+pub mod plot;
 pub mod scenario;
 pub mod sim;
 pub mod sweep;

@@ -101,6 +101,22 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Draw figures (SVG and PNG) of a run's or a sweep's output, beside the data.
+    Plot {
+        dir: PathBuf,
+        /// Snapshot times for a run, comma-separated [default: 0,25,50,75,100 and the end].
+        #[arg(long, value_delimiter = ',')]
+        times: Vec<f64>,
+        /// Sweep: the swept key on the x axis [default: the first].
+        #[arg(long)]
+        x: Option<String>,
+        /// Sweep: one line per value of this key [default: the second swept key].
+        #[arg(long)]
+        group: Option<String>,
+        /// Sweep: metrics to plot (repeatable) [default: formation error, settle time, pdr, ...].
+        #[arg(long = "metric")]
+        metrics: Vec<String>,
+    },
     /// Join the runs.csv of shard directories of one sweep.
     Merge {
         #[arg(required = true)]
@@ -164,6 +180,32 @@ pub fn main() -> ExitCode {
             out,
             set,
         } => plan_cmd(scenario, map, scen, agents, planner, connectivity, pi, out, set),
+        Command::Plot {
+            dir,
+            times,
+            x,
+            group,
+            metrics,
+        } => match crate::plot::plot_dir(
+            &dir,
+            &crate::plot::Options {
+                times,
+                x,
+                group,
+                metrics,
+            },
+        ) {
+            Ok(files) => {
+                for f in files {
+                    println!("wrote {}", f.display());
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
         Command::Merge { dirs, out } => match crate::sweep::merge(&dirs, &out) {
             Ok(n) => {
                 println!("merged {n} runs into {}", out.display());

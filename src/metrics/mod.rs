@@ -251,6 +251,14 @@ impl Histogram {
         self.0.saturating_record(us);
     }
 
+    /// Every recorded value (seconds, at the histogram's precision) with its count.
+    pub fn recorded(&self) -> Vec<(f64, u64)> {
+        self.0
+            .iter_recorded()
+            .map(|v| (v.value_iterated_to() as f64 / 1e6, v.count_at_value()))
+            .collect()
+    }
+
     /// The q-quantile in seconds (NaN when empty).
     pub fn quantile_s(&self, q: f64) -> f64 {
         if self.0.is_empty() {

@@ -71,6 +71,8 @@ pub struct CsvSink {
     links: AtomicFile,
     /// `plan.csv`, opened at the first plan (planning runs only).
     plan: Option<AtomicFile>,
+    /// Every delivery's latency, for `latency.csv` (the histogram `shoal plot` draws).
+    latency: crate::metrics::Histogram,
     error: Option<io::Error>,
 }
 
@@ -90,6 +92,7 @@ impl CsvSink {
             topology,
             links,
             plan: None,
+            latency: Default::default(),
             error: None,
         })
     }
@@ -107,6 +110,11 @@ impl CsvSink {
         }
         self.timeseries.commit()?;
         self.topology.commit()?;
+        let mut text = String::from("latency_s,count\n");
+        for (v, c) in self.latency.recorded() {
+            text += &format!("{},{c}\n", num(v));
+        }
+        write_atomic(self.dir.join("latency.csv"), &text)?;
         if let Some(p) = self.plan {
             p.commit()?;
         }
@@ -148,6 +156,10 @@ impl Sink for CsvSink {
             s.switches
         );
         self.keep(r);
+    }
+
+    fn delivery(&mut self, d: &crate::metrics::Delivery) {
+        self.latency.record(d.arrived_s - d.sent_s);
     }
 
     fn plan_point(&mut self, p: &PlanPoint) {
@@ -285,9 +297,9 @@ pub fn run_to_dir(
         "status": s.status,
         "error": s.error,
         "outputs": if sc.planner.is_some() {
-            vec!["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "plan.csv", "manifest.json"]
+            vec!["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "latency.csv", "plan.csv", "manifest.json"]
         } else {
-            vec!["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "manifest.json"]
+            vec!["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "latency.csv", "manifest.json"]
         },
     });
     let text = serde_json::to_string_pretty(&manifest).expect("json values serialize") + "\n";

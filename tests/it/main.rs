@@ -6,6 +6,7 @@ mod cli;
 mod formation;
 mod paper_extras;
 mod planner;
+mod plot;
 mod sweep;
 mod topology;
 

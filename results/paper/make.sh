@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Regenerates the figures and summaries in results/paper/ from the bundled scenarios:
+#   bash results/paper/make.sh        (from the repository root)
+# Each run's large or wall-clock files (time series, manifest) are not kept; rerunning the
+# scenario with the same seed recreates them byte for byte.
+set -euo pipefail
+cargo build --quiet --release
+bin="${CARGO_TARGET_DIR:-target}/release/shoal"
+for s in formation sinusoid; do
+  dir="results/paper/$s"
+  rm -rf "$dir"
+  "$bin" run "scenarios/paper-$s.toml" --out "$dir" >/dev/null
+  "$bin" plot "$dir" >/dev/null
+  rm -f "$dir"/timeseries.csv "$dir"/topology.csv "$dir"/links.csv "$dir"/latency.csv "$dir"/manifest.json
+done
+echo "wrote results/paper/formation and results/paper/sinusoid"
