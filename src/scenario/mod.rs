@@ -378,6 +378,12 @@ fn read_formation(cfg: &mut Config) -> Result<(Vec<AgentSpec>, LeaderSpec), Conf
     let (leader_agent, leader) = read_leader(cfg)?;
     let mut agents = vec![leader_agent];
     agents.extend(read_followers(cfg, &leader.reference)?);
+    // Spreads the whole formation about the leader: every offset δ_k times this factor
+    // (sweeping it tests the channel over growing spacing).
+    let scale = cfg.f64("formation.scale", Some(1.0), Range::positive(1e4))?;
+    for a in &mut agents[1..] {
+        a.offset = [a.offset[0] * scale, a.offset[1] * scale];
+    }
     Ok((agents, leader))
 }
 
