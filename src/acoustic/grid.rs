@@ -1,21 +1,20 @@
 //! Range culling: a uniform grid over (x, y) with cells as wide as the largest range at which
 //! anything is heard, so a broadcast visits only the 3 × 3 cells around its sender.
 
-use std::collections::HashMap;
 
 use nalgebra::Vector2;
 
 #[derive(Debug, Default)]
 pub struct Grid {
     cell: f64,
-    cells: HashMap<(i64, i64), Vec<u32>>,
+    cells: rustc_hash::FxHashMap<(i64, i64), Vec<u32>>,
 }
 
 impl Grid {
     pub fn new(cell_m: f64) -> Grid {
         Grid {
             cell: cell_m,
-            cells: HashMap::new(),
+            cells: Default::default(),
         }
     }
 

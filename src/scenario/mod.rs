@@ -137,6 +137,12 @@ pub struct Scenario {
     pub name: String,
     pub seed: u64,
     pub duration_s: f64,
+    /// `timeseries.csv` covers agents 0..this (all by default).
+    pub timeseries_agents: usize,
+    /// Keep per-link latencies for `links.csv` (memory grows with deliveries).
+    pub links_output: bool,
+    /// λ2 of the effective graph is computed (dense) up to this many agents, NaN beyond.
+    pub lambda2_max_agents: usize,
     /// Nodes hold position and only beacon: no physics, estimator or controller (for
     /// checking the link layer against other simulators).
     pub network_only: bool,
@@ -209,12 +215,15 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let duration_s = cfg.f64("duration_s", None, Range::positive(1e7))?;
     let physics_dt_s = cfg.f64("physics.dt_s", Some(0.05), Range::positive(1.0))?;
     let sample_period_s = cfg.f64("output.sample_period_s", Some(1.0), Range::positive(1e6))?;
+    let timeseries_agents = cfg.u64("output.timeseries_agents", Some(MAX_AGENTS as u64), MAX_AGENTS as u64)? as usize;
+    let links_output = cfg.bool("output.links", true)?;
+    let lambda2_max_agents = cfg.u64("output.lambda2_max_agents", Some(500), MAX_AGENTS as u64)? as usize;
     let vehicle = read_vehicle(cfg)?;
     let network_only = cfg.has("nodes.count");
     let (agents, leader) = if network_only {
         read_nodes(cfg, seed)?
     } else {
-        read_formation(cfg)?
+        read_formation(cfg, seed)?
     };
     let (topology_name, design, policy) = read_topology(cfg, agents.len())?;
     let (channel_name, channel) = read_channel(cfg, agents.len())?;
@@ -278,6 +287,9 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         name,
         seed,
         duration_s,
+        timeseries_agents,
+        links_output,
+        lambda2_max_agents,
         network_only,
         physics_dt_s,
         sample_period_s,
@@ -374,10 +386,14 @@ fn read_vehicle(cfg: &mut Config) -> Result<Model, ConfigError> {
     Ok(Model::ThreeDof { hull, heading_hold })
 }
 
-fn read_formation(cfg: &mut Config) -> Result<(Vec<AgentSpec>, LeaderSpec), ConfigError> {
+fn read_formation(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>, LeaderSpec), ConfigError> {
     let (leader_agent, leader) = read_leader(cfg)?;
     let mut agents = vec![leader_agent];
-    agents.extend(read_followers(cfg, &leader.reference)?);
+    if cfg.has("swarm.followers") {
+        agents.extend(read_swarm(cfg, &agents[0], seed)?);
+    } else {
+        agents.extend(read_followers(cfg, &leader.reference)?);
+    }
     // Spreads the whole formation about the leader: every offset δ_k times this factor
     // (sweeping it tests the channel over growing spacing).
     let scale = cfg.f64("formation.scale", Some(1.0), Range::positive(1e4))?;
@@ -475,6 +491,36 @@ fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError>
         is_virtual: cfg.bool("leader.virtual", false)?,
     };
     Ok((agent, spec))
+}
+
+/// Large formations: `swarm.followers` followers on a square lattice of `spacing_m` around
+/// the leader (nearest lattice points first), each starting at its slot relative to the
+/// leader's start plus a uniform offset within ±`jitter_m` per axis.
+fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<AgentSpec>, ConfigError> {
+    use rand::RngExt;
+    let n = cfg.u64("swarm.followers", None, MAX_AGENTS as u64 - 1)? as usize;
+    let spacing = cfg.f64("swarm.spacing_m", Some(10.0), Range::positive(1e5))?;
+    let jitter = cfg.f64("swarm.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
+    let m = ((n as f64 + 1.0).sqrt() / 2.0).ceil() as i64 + 1;
+    let mut lattice: Vec<(i64, i64)> = (-m..=m).flat_map(|i| (-m..=m).map(move |j| (i, j))).filter(|p| *p != (0, 0)).collect();
+    lattice.sort_by_key(|&(i, j)| (i * i + j * j, i, j));
+    let mut rng = crate::sim::stream(seed, "swarm-placement", 0);
+    Ok(lattice
+        .into_iter()
+        .take(n)
+        .enumerate()
+        .map(|(k, (i, j))| {
+            let offset = [i as f64 * spacing, j as f64 * spacing];
+            let mut d = || if jitter > 0.0 { rng.random_range(-jitter..jitter) } else { 0.0 };
+            AgentSpec {
+                name: format!("AUV{}", k + 1),
+                start: [leader.start[0] + offset[0] + d(), leader.start[1] + offset[1] + d()],
+                heading_rad: 0.0,
+                depth_m: 0.0,
+                offset,
+            }
+        })
+        .collect())
 }
 
 fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSpec>, ConfigError> {

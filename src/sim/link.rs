@@ -210,7 +210,9 @@ impl World<'_> {
                 self.latency.record(latency);
                 let link = self.links.entry((p.from, r.to)).or_default();
                 link.delivered += 1;
-                link.latency_us.push((latency * 1e6).round() as u32);
+                if self.sc.links_output {
+                    link.latency_us.push((latency * 1e6).round() as u32);
+                }
                 sink.delivery(&crate::metrics::Delivery {
                     from: p.from as usize,
                     to: r.to as usize,
@@ -256,6 +258,9 @@ impl World<'_> {
 
     /// Sends every link's counters to the sink, in (from, to) order.
     pub(super) fn report_links(&self, sink: &mut impl Sink) {
+        if !self.sc.links_output {
+            return;
+        }
         let mut keys: Vec<&(u32, u32)> = self.links.keys().collect();
         keys.sort_unstable();
         for key in keys {

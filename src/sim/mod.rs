@@ -17,6 +17,7 @@ pub mod planning;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector2;
+use rustc_hash::FxHashMap;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -134,14 +135,17 @@ pub struct World<'a> {
     sent: u64,
     delivered: u64,
     lost: [u64; 4],
-    links: std::collections::HashMap<(u32, u32), LinkStats>,
+    links: FxHashMap<(u32, u32), LinkStats>,
     /// Gilbert–Elliott state per directed link (true: bad).
-    erasure_state: std::collections::HashMap<(u32, u32), bool>,
+    erasure_state: FxHashMap<(u32, u32), bool>,
     latency: Histogram,
     aoi: Histogram,
     formation: FormationTracker,
     min_separation: f64,
-    in_contact: Vec<bool>,
+    /// Pairs in contact now (sorted), and scratch for the next step.
+    contacts: Vec<(u32, u32)>,
+    touching: Vec<(u32, u32)>,
+    near: Vec<u32>,
     collisions: u64,
     safety_violations: u64,
     prev_edges: Vec<(usize, usize)>,
@@ -212,11 +216,9 @@ impl<'a> World<'a> {
             aoi: Histogram::default(),
             formation: FormationTracker::default(),
             min_separation: f64::INFINITY,
-            in_contact: if sc.network_only {
-                Vec::new()
-            } else {
-                vec![false; n * n]
-            },
+            contacts: Vec::new(),
+            touching: Vec::new(),
+            near: Vec::new(),
             collisions: 0,
             safety_violations: 0,
             prev_edges: Vec::new(),
@@ -650,24 +652,38 @@ impl<'a> World<'a> {
     }
 
     /// Pairwise true separations: minimum, and collisions counted when a pair first comes
-    /// closer than the collision distance.
+    /// closer than the collision distance. With the culling grid only pairs within the
+    /// channel's reach are visited (the minimum is exact whenever it is below the reach).
     fn check_separation(&mut self) {
         let n = self.agents.len();
         let first = if self.sc.leader.is_virtual { 1 } else { 0 };
         let limit = self.sc.metrics.collision_distance_m;
+        let mut touching = std::mem::take(&mut self.touching);
+        touching.clear();
+        let mut near = std::mem::take(&mut self.near);
         for k in first..n {
             let pk = self.agents[k].state.position();
-            for l in k + 1..n {
-                let d = (self.agents[l].state.position() - pk).norm();
-                self.min_separation = self.min_separation.min(d);
-                let touching = d < limit;
-                let slot = &mut self.in_contact[k * n + l];
-                if touching && !*slot {
-                    self.collisions += 1;
+            match &self.grid {
+                Some(g) => g.near(&pk, &mut near),
+                None => {
+                    near.clear();
+                    near.extend(k as u32 + 1..n as u32);
                 }
-                *slot = touching;
+            }
+            for &l in near.iter().filter(|&&l| l as usize > k) {
+                let d = (self.agents[l as usize].state.position() - pk).norm();
+                self.min_separation = self.min_separation.min(d);
+                if d < limit {
+                    touching.push((k as u32, l));
+                }
             }
         }
+        touching.sort_unstable();
+        // A collision is a pair entering contact.
+        self.collisions += touching.iter().filter(|p| self.contacts.binary_search(p).is_err()).count() as u64;
+        std::mem::swap(&mut self.contacts, &mut touching);
+        self.touching = touching;
+        self.near = near;
     }
 
     fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {
@@ -689,6 +705,13 @@ impl<'a> World<'a> {
         }
         let r0 = sc.leader.reference.at(t).pos;
         for (k, a) in self.agents.iter().enumerate() {
+            // Age of information of every neighbour k has heard from.
+            for h in &a.heard {
+                self.aoi.record(now.saturating_sub(h.sent).as_secs_f64());
+            }
+            if k >= sc.timeseries_agents {
+                continue;
+            }
             let desired = r0 + sc.offset(k);
             sink.agent_sample(&AgentSample {
                 t_s: t,
@@ -704,10 +727,6 @@ impl<'a> World<'a> {
                 ref_x_m: desired.x,
                 ref_y_m: desired.y,
             });
-            // Age of information of every neighbour k has heard from.
-            for h in &a.heard {
-                self.aoi.record(now.saturating_sub(h.sent).as_secs_f64());
-            }
         }
         if !sc.network_only {
             let leader_pos = self.agents[0].state.position();
@@ -733,11 +752,21 @@ impl<'a> World<'a> {
         undirected.sort_unstable();
         undirected.dedup();
         self.prev_edges = directed;
+        let components = topology::components(n, &undirected);
+        // λ2 is 0 for a disconnected graph; a dense eigensolve beyond the configured size
+        // would dominate large runs, so it is left out (NaN) there.
+        let lambda2 = if components > 1 {
+            0.0
+        } else if n <= self.sc.lambda2_max_agents {
+            topology::lambda2(n, &undirected)
+        } else {
+            f64::NAN
+        };
         let g = TopologySample {
             t_s: now.as_secs_f64(),
             edges: undirected.len(),
-            components: topology::components(n, &undirected),
-            lambda2: topology::lambda2(n, &undirected),
+            components,
+            lambda2,
             switches,
         };
         self.graph_stats.record(&g);
