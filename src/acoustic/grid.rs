@@ -36,6 +36,12 @@ impl Grid {
     /// Agents in the 3 × 3 cells around `p`, in ascending id order (so scheduling order,
     /// and with it the results, do not depend on the grid).
     pub fn near(&self, p: &Vector2<f64>, out: &mut Vec<u32>) {
+        self.near_unordered(p, out);
+        out.sort_unstable();
+    }
+
+    /// Like [`Grid::near`], in no particular order (for order-free uses such as distances).
+    pub fn near_unordered(&self, p: &Vector2<f64>, out: &mut Vec<u32>) {
         out.clear();
         let (cx, cy) = self.key(p);
         for dx in -1..=1 {
@@ -45,7 +51,6 @@ impl Grid {
                 }
             }
         }
-        out.sort_unstable();
     }
 }
 

@@ -126,7 +126,11 @@ impl World<'_> {
                 started: false,
             }) as u32;
             let start = now + ch.propagation(d, self.agents[k].depth_m, self.agents[l].depth_m);
-            self.sched.schedule(start, Event::RxStart { rx });
+            // Without a MAC receptions never interact: the arrival's start changes nothing,
+            // so only its end is an event.
+            if !matches!(ch.mac, Mac::None) {
+                self.sched.schedule(start, Event::RxStart { rx });
+            }
             self.sched.schedule(start + airtime, Event::RxEnd { rx });
         }
         self.candidates = candidates;
@@ -149,20 +153,12 @@ impl World<'_> {
     pub(super) fn rx_start(&mut self, now: SimTime, rx: usize) {
         let ch = &self.sc.channel;
         let r = self.receptions[rx];
-        let p = &self.packets[r.packet as usize];
-        let (from, seq) = (p.from, p.seq);
         let to = r.to as usize;
         let receiver_busy = ch.half_duplex && self.agents[to].receiver.is_transmitting(now);
         // Erasure models drop the packet before it can interfere: the channel ate it.
-        if !receiver_busy && let Loss::Erasure(e) = &ch.loss {
-            let bad = self.erasure_state.entry((from, r.to)).or_default();
-            if e.erased(self.sc.seed, from as u64, r.to as u64, seq, bad) {
-                self.receptions[rx].fate = Some(Cause::Channel);
-                return;
-            }
-        }
-        if matches!(ch.mac, Mac::None) {
-            return; // receptions never interact
+        if !receiver_busy && self.erased(&r) {
+            self.receptions[rx].fate = Some(Cause::Channel);
+            return;
         }
         let noise = ch.powers(1.0).1;
         let decoder = ch.decoder();
@@ -177,7 +173,10 @@ impl World<'_> {
     pub(super) fn rx_end(&mut self, now: SimTime, rx: usize, sink: &mut impl Sink) {
         let sc = self.sc;
         let ch = &sc.channel;
-        let r = self.receptions.remove(rx);
+        let mut r = self.receptions.remove(rx);
+        if matches!(ch.mac, Mac::None) && self.erased(&r) {
+            r.fate = Some(Cause::Channel); // no RxStart without a MAC: the erasure is decided here
+        }
         let p = if self.packets[r.packet as usize].pending <= 1 {
             self.packets.remove(r.packet as usize)
         } else {
@@ -222,6 +221,20 @@ impl World<'_> {
                 self.deliver(now, r.to as usize, &p);
             }
         }
+    }
+
+    /// Whether the erasure model (if any) drops this arrival, stepping its link's state.
+    fn erased(&mut self, r: &Reception) -> bool {
+        let Loss::Erasure(e) = self.sc.channel.loss else {
+            return false;
+        };
+        if matches!(e, crate::acoustic::Erasure::None) {
+            return false;
+        }
+        let p = &self.packets[r.packet as usize];
+        let (from, seq) = (p.from, p.seq);
+        let bad = self.erasure_state.entry((from, r.to)).or_default();
+        e.erased(self.sc.seed, from as u64, r.to as u64, seq, bad)
     }
 
     /// BER receiver: success against PER at the lowest SINR; a failure that the noise-only

@@ -664,7 +664,7 @@ impl<'a> World<'a> {
         for k in first..n {
             let pk = self.agents[k].state.position();
             match &self.grid {
-                Some(g) => g.near(&pk, &mut near),
+                Some(g) => g.near_unordered(&pk, &mut near),
                 None => {
                     near.clear();
                     near.extend(k as u32 + 1..n as u32);
