@@ -1,35 +1,88 @@
-//! Range culling: a uniform grid over (x, y) with cells as wide as the largest range at which
-//! anything is heard, so a broadcast visits only the 3 × 3 cells around its sender.
-
+//! Range culling: a uniform grid over (x, y) with cells at least as wide as the largest
+//! range at which anything is heard, so a query visits only the 3 × 3 cells around a point.
+//!
+//! The grid is dense over the agents' bounding box and rebuilt by a counting sort, so a
+//! rebuild is O(N + cells) with no allocation in steady state and a lookup is arithmetic.
 
 use nalgebra::Vector2;
 
 #[derive(Debug, Default)]
 pub struct Grid {
+    /// Requested cell width (the reach); the actual one may be larger for sparse swarms.
+    min_cell: f64,
     cell: f64,
-    cells: rustc_hash::FxHashMap<(i64, i64), Vec<u32>>,
+    origin: (f64, f64),
+    dims: (usize, usize),
+    /// `start[c]..start[c + 1]` indexes `order` for cell c.
+    start: Vec<u32>,
+    order: Vec<u32>,
+    keys: Vec<u32>,
 }
 
 impl Grid {
     pub fn new(cell_m: f64) -> Grid {
         Grid {
+            min_cell: cell_m,
             cell: cell_m,
-            cells: Default::default(),
+            ..Default::default()
         }
     }
 
-    fn key(&self, p: &Vector2<f64>) -> (i64, i64) {
-        ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64)
+    fn key_of(&self, p: &Vector2<f64>) -> (i64, i64) {
+        (
+            ((p.x - self.origin.0) / self.cell).floor() as i64,
+            ((p.y - self.origin.1) / self.cell).floor() as i64,
+        )
     }
 
-    /// Re-files every agent, keeping the cells' allocations.
-    pub fn rebuild(&mut self, positions: impl Iterator<Item = Vector2<f64>>) {
-        for v in self.cells.values_mut() {
-            v.clear();
+    /// Re-files every agent.
+    pub fn rebuild(&mut self, positions: impl Iterator<Item = Vector2<f64>> + Clone) {
+        let (mut x0, mut y0, mut x1, mut y1) =
+            (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let mut n = 0usize;
+        for p in positions.clone() {
+            x0 = x0.min(p.x);
+            y0 = y0.min(p.y);
+            x1 = x1.max(p.x);
+            y1 = y1.max(p.y);
+            n += 1;
         }
-        for (i, p) in positions.enumerate() {
-            let k = self.key(&p);
-            self.cells.entry(k).or_default().push(i as u32);
+        if n == 0 || !(x0.is_finite() && y0.is_finite() && x1.is_finite() && y1.is_finite()) {
+            self.dims = (0, 0);
+            return;
+        }
+        // Keep at most ~4 cells per agent: a sparse swarm gets wider cells (still ≥ reach,
+        // so the 3 × 3 neighbourhood still covers it).
+        self.cell = self.min_cell;
+        let cells_for =
+            |c: f64| (((x1 - x0) / c).floor() as usize + 1) * (((y1 - y0) / c).floor() as usize + 1);
+        while cells_for(self.cell) > 4 * n + 16 {
+            self.cell *= 2.0;
+        }
+        self.origin = (x0, y0);
+        self.dims = (
+            ((x1 - x0) / self.cell).floor() as usize + 1,
+            ((y1 - y0) / self.cell).floor() as usize + 1,
+        );
+        let cells = self.dims.0 * self.dims.1;
+        self.start.clear();
+        self.start.resize(cells + 1, 0);
+        self.keys.clear();
+        for p in positions.clone() {
+            let (cx, cy) = self.key_of(&p);
+            let c = cy as usize * self.dims.0 + cx as usize;
+            self.keys.push(c as u32);
+            self.start[c + 1] += 1;
+        }
+        for c in 0..cells {
+            self.start[c + 1] += self.start[c];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        let mut fill = self.start.clone();
+        for (i, &c) in self.keys.iter().enumerate() {
+            self.order[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
         }
     }
 
@@ -43,12 +96,12 @@ impl Grid {
     /// Like [`Grid::near`], in no particular order (for order-free uses such as distances).
     pub fn near_unordered(&self, p: &Vector2<f64>, out: &mut Vec<u32>) {
         out.clear();
-        let (cx, cy) = self.key(p);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                if let Some(v) = self.cells.get(&(cx + dx, cy + dy)) {
-                    out.extend_from_slice(v);
-                }
+        let (cx, cy) = self.key_of(p);
+        let (w, h) = (self.dims.0 as i64, self.dims.1 as i64);
+        for y in (cy - 1).max(0)..=(cy + 1).min(h - 1) {
+            for x in (cx - 1).max(0)..=(cx + 1).min(w - 1) {
+                let c = (y * w + x) as usize;
+                out.extend_from_slice(&self.order[self.start[c] as usize..self.start[c + 1] as usize]);
             }
         }
     }
@@ -63,14 +116,16 @@ mod tests {
         let pts: Vec<Vector2<f64>> = (0..200)
             .map(|i| Vector2::new((i * 37 % 1000) as f64, (i * 91 % 1000) as f64))
             .collect();
-        let mut g = Grid::new(120.0);
-        g.rebuild(pts.iter().copied());
-        let mut out = Vec::new();
-        for p in &pts {
-            g.near(p, &mut out);
-            for (j, q) in pts.iter().enumerate() {
-                if (q - p).norm() <= 120.0 {
-                    assert!(out.binary_search(&(j as u32)).is_ok());
+        for cell in [120.0, 3.0] {
+            let mut g = Grid::new(cell);
+            g.rebuild(pts.iter().copied());
+            let mut out = Vec::new();
+            for p in &pts {
+                g.near(p, &mut out);
+                for (j, q) in pts.iter().enumerate() {
+                    if (q - p).norm() <= cell {
+                        assert!(out.binary_search(&(j as u32)).is_ok(), "cell {cell}");
+                    }
                 }
             }
         }

@@ -215,7 +215,11 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let duration_s = cfg.f64("duration_s", None, Range::positive(1e7))?;
     let physics_dt_s = cfg.f64("physics.dt_s", Some(0.05), Range::positive(1.0))?;
     let sample_period_s = cfg.f64("output.sample_period_s", Some(1.0), Range::positive(1e6))?;
-    let timeseries_agents = cfg.u64("output.timeseries_agents", Some(MAX_AGENTS as u64), MAX_AGENTS as u64)? as usize;
+    let timeseries_agents = cfg.u64(
+        "output.timeseries_agents",
+        Some(MAX_AGENTS as u64),
+        MAX_AGENTS as u64,
+    )? as usize;
     let links_output = cfg.bool("output.links", true)?;
     let lambda2_max_agents = cfg.u64("output.lambda2_max_agents", Some(500), MAX_AGENTS as u64)? as usize;
     let vehicle = read_vehicle(cfg)?;
@@ -502,7 +506,10 @@ fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<Age
     let spacing = cfg.f64("swarm.spacing_m", Some(10.0), Range::positive(1e5))?;
     let jitter = cfg.f64("swarm.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
     let m = ((n as f64 + 1.0).sqrt() / 2.0).ceil() as i64 + 1;
-    let mut lattice: Vec<(i64, i64)> = (-m..=m).flat_map(|i| (-m..=m).map(move |j| (i, j))).filter(|p| *p != (0, 0)).collect();
+    let mut lattice: Vec<(i64, i64)> = (-m..=m)
+        .flat_map(|i| (-m..=m).map(move |j| (i, j)))
+        .filter(|p| *p != (0, 0))
+        .collect();
     lattice.sort_by_key(|&(i, j)| (i * i + j * j, i, j));
     let mut rng = crate::sim::stream(seed, "swarm-placement", 0);
     Ok(lattice
@@ -511,10 +518,19 @@ fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<Age
         .enumerate()
         .map(|(k, (i, j))| {
             let offset = [i as f64 * spacing, j as f64 * spacing];
-            let mut d = || if jitter > 0.0 { rng.random_range(-jitter..jitter) } else { 0.0 };
+            let mut d = || {
+                if jitter > 0.0 {
+                    rng.random_range(-jitter..jitter)
+                } else {
+                    0.0
+                }
+            };
             AgentSpec {
                 name: format!("AUV{}", k + 1),
-                start: [leader.start[0] + offset[0] + d(), leader.start[1] + offset[1] + d()],
+                start: [
+                    leader.start[0] + offset[0] + d(),
+                    leader.start[1] + offset[1] + d(),
+                ],
                 heading_rad: 0.0,
                 depth_m: 0.0,
                 offset,

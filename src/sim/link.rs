@@ -57,7 +57,9 @@ impl World<'_> {
 
     fn count_loss(&mut self, from: u32, to: u32, cause: Cause) {
         self.lost[cause.index()] += 1;
-        self.links.entry((from, to)).or_default().lost[cause.index()] += 1;
+        if self.sc.links_output {
+            self.links.entry((from, to)).or_default().lost[cause.index()] += 1;
+        }
     }
 
     pub(super) fn beacon(&mut self, now: SimTime, k: usize) {
@@ -110,7 +112,9 @@ impl World<'_> {
             if l == k {
                 continue;
             }
-            self.links.entry((k as u32, l as u32)).or_default().sent += 1;
+            if sc.links_output {
+                self.links.entry((k as u32, l as u32)).or_default().sent += 1;
+            }
             let d = self.distance(k, l);
             if d > reach {
                 self.count_loss(k as u32, l as u32, Cause::Range);
@@ -207,9 +211,9 @@ impl World<'_> {
                 self.delivered += 1;
                 let latency = now.saturating_sub(p.sent).as_secs_f64();
                 self.latency.record(latency);
-                let link = self.links.entry((p.from, r.to)).or_default();
-                link.delivered += 1;
-                if self.sc.links_output {
+                if sc.links_output {
+                    let link = self.links.entry((p.from, r.to)).or_default();
+                    link.delivered += 1;
                     link.latency_us.push((latency * 1e6).round() as u32);
                 }
                 sink.delivery(&crate::metrics::Delivery {

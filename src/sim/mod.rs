@@ -17,10 +17,10 @@ pub mod planning;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector2;
-use rustc_hash::FxHashMap;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use rustc_hash::FxHashMap;
 use slab::Slab;
 
 use crate::acoustic::Receiver;
@@ -31,7 +31,7 @@ use crate::metrics::{
     AgentSample, FormationTracker, GraphStats, Histogram, Sink, Summary, TopologySample, quadratic_cost,
 };
 use crate::scenario::Scenario;
-use crate::topology::{self, Candidate, SwitchingPolicy};
+use crate::topology::{self, Candidate, Policy, SwitchingPolicy};
 use crate::vehicle::{Actuation, State};
 
 use link::{LinkStats, Reception};
@@ -530,6 +530,42 @@ impl<'a> World<'a> {
         }
     }
 
+    /// Eq. 16's correction for follower k. The fixed and range policies decide a_kl from
+    /// freshness and the design alone, so their hot path sums the time-aligned terms in
+    /// place; policies with memory or ranking go through the full view.
+    fn estimator_correction(&mut self, now: SimTime, k: usize) -> V2 {
+        let sc = self.sc;
+        let (fixed, range) = (
+            matches!(sc.policy, Policy::Fixed { .. }),
+            matches!(sc.policy, Policy::Range { .. }),
+        );
+        if !(fixed || range) || self.planning.is_some() {
+            self.build_views(now, k);
+            return control::estimator_correction(sc.estimator.gain, self.agents[k].est, &self.views);
+        }
+        let timeout = sc.policy.timeout();
+        let a = &self.agents[k];
+        let own_vel = a.state.velocity();
+        let mut sum = V2::zeros();
+        for h in &a.heard {
+            let age = now.saturating_sub(h.sent);
+            if age > timeout || (fixed && !sc.design.designed(k, h.from)) {
+                continue;
+            }
+            let (est, rel) = if sc.estimator.time_align {
+                let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
+                (
+                    h.est + h.vel * age.as_secs_f64(),
+                    h.rel + (h.vel - own_vel) * since_arrival,
+                )
+            } else {
+                (h.est, h.rel)
+            };
+            sum += (est - a.est) - rel;
+        }
+        sum * sc.estimator.gain
+    }
+
     /// Controller update for agent k; the resulting force is held until the next update.
     fn control(&mut self, now: SimTime, k: usize) {
         let sc = self.sc;
@@ -610,8 +646,7 @@ impl<'a> World<'a> {
             let correction = if k == 0 {
                 V2::zeros() // the leader anchors the estimates: dead reckoning only
             } else {
-                self.build_views(now, k);
-                control::estimator_correction(sc.estimator.gain, self.agents[k].est, &self.views)
+                self.estimator_correction(now, k)
             };
             let a = &mut self.agents[k];
             let v_before = a.state.velocity();
@@ -680,7 +715,10 @@ impl<'a> World<'a> {
         }
         touching.sort_unstable();
         // A collision is a pair entering contact.
-        self.collisions += touching.iter().filter(|p| self.contacts.binary_search(p).is_err()).count() as u64;
+        self.collisions += touching
+            .iter()
+            .filter(|p| self.contacts.binary_search(p).is_err())
+            .count() as u64;
         std::mem::swap(&mut self.contacts, &mut touching);
         self.touching = touching;
         self.near = near;
