@@ -122,7 +122,10 @@ pub struct World<'a> {
     packets: Slab<link::Packet>,
     receptions: Slab<Reception>,
     views: Vec<NeighbourView>,
-    /// Scratch beside `views`: the policy's view of each neighbour, and its index in `heard`.
+    /// Who each view is of.
+    view_from: Vec<usize>,
+    /// Scratch beside `views` for policies that rank or remember: the policy's view of each
+    /// neighbour, and its index in `heard`.
     choice: Vec<Candidate>,
     choice_heard: Vec<usize>,
     /// Range culling, when the channel's reach is finite and the swarm is large.
@@ -200,6 +203,7 @@ impl<'a> World<'a> {
             packets: Slab::new(),
             receptions: Slab::new(),
             views: Vec::new(),
+            view_from: Vec::new(),
             choice: Vec::new(),
             choice_heard: Vec::new(),
             grid,
@@ -479,7 +483,11 @@ impl<'a> World<'a> {
         let sc = self.sc;
         let timeout = sc.policy.timeout();
         let own_vel = self.agents[k].state.velocity();
+        // Fixed and range decide from freshness and the design alone: no ranking, no memory.
+        let simple = matches!(sc.policy, Policy::Fixed { .. } | Policy::Range { .. });
+        let listens = k != 0 && self.planning.is_none();
         self.views.clear();
+        self.view_from.clear();
         self.choice.clear();
         self.choice_heard.clear();
         for (i, h) in self.agents[k].heard.iter().enumerate() {
@@ -487,34 +495,35 @@ impl<'a> World<'a> {
             if age > timeout {
                 continue; // stale data is dropped
             }
-            let (est, rel) = if sc.estimator.time_align {
-                let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
-                (
-                    h.est + h.vel * age.as_secs_f64(),
-                    h.rel + (h.vel - own_vel) * since_arrival,
-                )
-            } else {
-                (h.est, h.rel)
-            };
+            let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
+            let used = listens
+                && simple
+                && (matches!(sc.policy, Policy::Range { .. }) || sc.design.designed(k, h.from));
             self.views.push(NeighbourView {
                 est,
                 vel: h.vel,
                 offset: sc.offset(h.from),
                 rel,
-                used: false,
+                used,
             });
-            self.choice_heard.push(i);
-            self.choice.push(Candidate {
-                from: h.from,
-                age,
-                distance_m: rel.norm(),
-                designed: sc.design.designed(k, h.from),
-                was_used: h.used,
-                used: false,
-            });
+            self.view_from.push(h.from);
+            if !simple {
+                self.choice_heard.push(i);
+                self.choice.push(Candidate {
+                    from: h.from,
+                    age,
+                    distance_m: rel.norm(),
+                    designed: sc.design.designed(k, h.from),
+                    was_used: h.used,
+                    used: false,
+                });
+            }
+        }
+        if simple {
+            return;
         }
         // The leader anchors the formation and uses no one; followers ask the policy.
-        if k != 0 && self.planning.is_none() {
+        if listens {
             sc.policy.select(&mut self.choice);
         }
         let heard = &mut self.agents[k].heard;
@@ -552,15 +561,7 @@ impl<'a> World<'a> {
             if age > timeout || (fixed && !sc.design.designed(k, h.from)) {
                 continue;
             }
-            let (est, rel) = if sc.estimator.time_align {
-                let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
-                (
-                    h.est + h.vel * age.as_secs_f64(),
-                    h.rel + (h.vel - own_vel) * since_arrival,
-                )
-            } else {
-                (h.est, h.rel)
-            };
+            let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
             sum += (est - a.est) - rel;
         }
         sum * sc.estimator.gain
@@ -782,7 +783,13 @@ impl<'a> World<'a> {
         let mut directed = Vec::new();
         for k in 0..n {
             self.build_views(now, k);
-            directed.extend(self.choice.iter().filter(|c| c.used).map(|c| (k, c.from)));
+            directed.extend(
+                self.views
+                    .iter()
+                    .zip(&self.view_from)
+                    .filter(|(v, _)| v.used)
+                    .map(|(_, &l)| (k, l)),
+            );
         }
         let switches = symmetric_difference(&self.prev_edges, &directed);
         let mut undirected: Vec<(usize, usize)> =
@@ -892,6 +899,21 @@ impl<'a> World<'a> {
 /// Runs a scenario into a sink.
 pub fn run<S: Sink>(sc: &Scenario, sink: &mut S) -> Outcome {
     World::new(sc).run(sink)
+}
+
+/// Held data brought to `now` (DESIGN §4): l's estimate advanced by its velocity over the
+/// data's age, the measured relative position by the relative velocity since arrival; or
+/// the naive hold.
+fn aligned(time_align: bool, h: &Heard, now: SimTime, age: SimTime, own_vel: V2) -> (V2, V2) {
+    if time_align {
+        let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
+        (
+            h.est + h.vel * age.as_secs_f64(),
+            h.rel + (h.vel - own_vel) * since_arrival,
+        )
+    } else {
+        (h.est, h.rel)
+    }
 }
 
 fn gaussian2(rng: &mut ChaCha8Rng, sigma: f64) -> V2 {

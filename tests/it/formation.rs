@@ -100,3 +100,17 @@ fn naive_held_data_is_worse_than_time_aligned() {
     let naive = run(&scenario("paper-formation.toml", &["estimator.time_align=false"])).0;
     assert!(naive.min_separation_m < aligned.min_separation_m);
 }
+
+#[test]
+fn the_scaling_scenarios_keep_neighbourhoods_bounded() {
+    // Every follower hears its lattice neighbours within 15 m and no more, whatever N.
+    for n in [10usize, 100] {
+        let sc = scenario(&format!("scale-{n}.toml"), &["duration_s=60"]);
+        assert_eq!(sc.agents.len(), n);
+        let (s, _) = run(&sc);
+        assert_eq!(s.status, "ok");
+        let heard_per_agent_per_beacon = s.packets_delivered as f64 / (n as f64 * 60.0);
+        assert!(heard_per_agent_per_beacon < 9.0, "{heard_per_agent_per_beacon}");
+        assert_eq!(s.collisions, 0);
+    }
+}
