@@ -511,10 +511,13 @@ fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<Age
         .filter(|p| *p != (0, 0))
         .collect();
     lattice.sort_by_key(|&(i, j)| (i * i + j * j, i, j));
+    // The n lattice points nearest the leader, numbered row by row so that neighbours in
+    // space are neighbours in memory (agents are stored by id).
+    lattice.truncate(n);
+    lattice.sort_by_key(|&(i, j)| (j, i));
     let mut rng = crate::sim::stream(seed, "swarm-placement", 0);
     Ok(lattice
         .into_iter()
-        .take(n)
         .enumerate()
         .map(|(k, (i, j))| {
             let offset = [i as f64 * spacing, j as f64 * spacing];

@@ -143,9 +143,8 @@ impl World<'_> {
         } else {
             self.packets[id].pending = pending;
         }
-        let a = &mut self.agents[k];
         let jitter = if sc.beacon.jitter_s > 0.0 {
-            a.beacon_rng.random_range(-sc.beacon.jitter_s..sc.beacon.jitter_s)
+            self.streams[k].beacon.random_range(-sc.beacon.jitter_s..sc.beacon.jitter_s)
         } else {
             0.0
         };

@@ -92,8 +92,13 @@ struct Agent {
     heard: Vec<Heard>,
     receiver: Receiver,
     beacons_sent: u64,
-    beacon_rng: ChaCha8Rng,
-    noise_rng: ChaCha8Rng,
+}
+
+/// Each agent's random streams, apart from the hot agent state (a ChaCha8 generator is a
+/// few hundred bytes; keeping them out of `Agent` keeps the per-event working set small).
+struct Streams {
+    beacon: ChaCha8Rng,
+    noise: ChaCha8Rng,
 }
 
 /// The result of a run.
@@ -119,6 +124,7 @@ pub struct World<'a> {
     sc: &'a Scenario,
     sched: Scheduler<Event>,
     agents: Vec<Agent>,
+    streams: Vec<Streams>,
     packets: Slab<link::Packet>,
     receptions: Slab<Reception>,
     views: Vec<NeighbourView>,
@@ -188,16 +194,21 @@ impl<'a> World<'a> {
                     heard: Vec::new(),
                     receiver: Receiver::default(),
                     beacons_sent: 0,
-                    beacon_rng: stream(sc.seed, "beacon", k as u64),
-                    noise_rng: stream(sc.seed, "measurement-noise", k as u64),
                 }
             })
             .collect();
         let reach = sc.channel.reach_m();
         let grid =
             (sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS).then(|| Grid::new(reach));
+        let streams = (0..n as u64)
+            .map(|k| Streams {
+                beacon: stream(sc.seed, "beacon", k),
+                noise: stream(sc.seed, "measurement-noise", k),
+            })
+            .collect();
         let mut w = World {
             sc,
+            streams,
             sched: Scheduler::with_capacity(4 * n + 16),
             agents,
             packets: Slab::new(),
@@ -247,7 +258,7 @@ impl<'a> World<'a> {
         self.sched.schedule(SimTime::ZERO, Event::Sample);
         let period = sc.beacon.period_s;
         for k in 0..self.agents.len() {
-            let first = SimTime::from_secs_f64(self.agents[k].beacon_rng.random_range(0.0..period));
+            let first = SimTime::from_secs_f64(self.streams[k].beacon.random_range(0.0..period));
             let at = sc.channel.transmit_time(k, first);
             self.sched.schedule(at, Event::Beacon { agent: k as u32 });
         }
@@ -453,6 +464,7 @@ impl<'a> World<'a> {
         let l = p.from as usize;
         let noise = self.sc.estimator.noise_m;
         let true_rel = self.agents[l].state.position() - self.agents[k].state.position();
+        let rel = true_rel + gaussian2(&mut self.streams[k].noise, noise);
         let agent = &mut self.agents[k];
         let heard = Heard {
             from: l,
@@ -460,7 +472,7 @@ impl<'a> World<'a> {
             arrived: now,
             est: p.est,
             vel: p.vel,
-            rel: true_rel + gaussian2(&mut agent.noise_rng, noise),
+            rel,
             used: false,
             plan: p.plan.clone(),
             extras: p.extras,
