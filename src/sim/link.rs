@@ -67,7 +67,7 @@ impl World<'_> {
         let ch = &sc.channel;
         let airtime = ch.airtime(sc.beacon.bits);
         if ch.half_duplex
-            && let Some(abandoned) = self.agents[k].receiver.transmit(now + airtime)
+            && let Some(abandoned) = self.receivers[k].transmit(now + airtime)
         {
             self.receptions[abandoned as usize].fate = Some(Cause::HalfDuplex);
         }
@@ -144,7 +144,9 @@ impl World<'_> {
             self.packets[id].pending = pending;
         }
         let jitter = if sc.beacon.jitter_s > 0.0 {
-            self.streams[k].beacon.random_range(-sc.beacon.jitter_s..sc.beacon.jitter_s)
+            self.streams[k]
+                .beacon
+                .random_range(-sc.beacon.jitter_s..sc.beacon.jitter_s)
         } else {
             0.0
         };
@@ -157,7 +159,7 @@ impl World<'_> {
         let ch = &self.sc.channel;
         let r = self.receptions[rx];
         let to = r.to as usize;
-        let receiver_busy = ch.half_duplex && self.agents[to].receiver.is_transmitting(now);
+        let receiver_busy = ch.half_duplex && self.receivers[to].is_transmitting(now);
         // Erasure models drop the packet before it can interfere: the channel ate it.
         if !receiver_busy && self.erased(&r) {
             self.receptions[rx].fate = Some(Cause::Channel);
@@ -165,9 +167,7 @@ impl World<'_> {
         }
         let noise = ch.powers(1.0).1;
         let decoder = ch.decoder();
-        let verdict = self.agents[to]
-            .receiver
-            .start(now, rx as u32, r.power, noise, &decoder);
+        let verdict = self.receivers[to].start(now, rx as u32, r.power, noise, &decoder);
         let rec = &mut self.receptions[rx];
         rec.started = true;
         rec.fate = verdict;
@@ -189,9 +189,7 @@ impl World<'_> {
         };
         let noise = ch.powers(1.0).1;
         let end = if r.started {
-            self.agents[r.to as usize]
-                .receiver
-                .end(rx as u32, noise, &ch.decoder())
+            self.receivers[r.to as usize].end(rx as u32, noise, &ch.decoder())
         } else {
             End::NotLocked
         };

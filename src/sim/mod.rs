@@ -90,7 +90,6 @@ struct Agent {
     act: Actuation,
     /// Sorted by `from`; bounded by the neighbourhood, not by N.
     heard: Vec<Heard>,
-    receiver: Receiver,
     beacons_sent: u64,
 }
 
@@ -125,6 +124,8 @@ pub struct World<'a> {
     sched: Scheduler<Event>,
     agents: Vec<Agent>,
     streams: Vec<Streams>,
+    /// Each agent's acoustic receiver (used only with a MAC).
+    receivers: Vec<Receiver>,
     packets: Slab<link::Packet>,
     receptions: Slab<Reception>,
     views: Vec<NeighbourView>,
@@ -192,7 +193,6 @@ impl<'a> World<'a> {
                     est: start + fix_error,
                     act: Actuation::default(),
                     heard: Vec::new(),
-                    receiver: Receiver::default(),
                     beacons_sent: 0,
                 }
             })
@@ -209,6 +209,7 @@ impl<'a> World<'a> {
         let mut w = World {
             sc,
             streams,
+            receivers: (0..n).map(|_| Receiver::default()).collect(),
             sched: Scheduler::with_capacity(4 * n + 16),
             agents,
             packets: Slab::new(),
