@@ -155,7 +155,7 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, String> {
         }
         snaps.push(c);
     }
-    let cols = times.len().min(3).max(1);
+    let cols = times.len().clamp(1, 3);
     let rows = times.len().div_ceil(cols) as u32;
     out.extend(save(
         &Figure {
