@@ -249,6 +249,26 @@ pub fn leader_accel(gains: &LeaderGains, r: &RefPoint, own_est: V2, own_vel: V2)
     r.acc + gains.kp * (r.pos - own_est) + gains.kd * (r.vel - own_vel)
 }
 
+/// Tracking a reference with the PD law, minus the avoidance gradient of every known
+/// neighbour (the leader's law; also planned and observer-driven followers').
+#[allow(clippy::too_many_arguments)]
+pub fn track(
+    pd: &LeaderGains,
+    gains: &FormationGains,
+    avoid: &Avoidance,
+    input: AvoidanceInput,
+    r: &RefPoint,
+    own_est: V2,
+    own_vel: V2,
+    neighbours: &[NeighbourView],
+) -> Command {
+    let (repulse, violation) = avoidance_sum(avoid, input, own_est, neighbours);
+    Command {
+        accel: leader_accel(pd, r, own_est, own_vel) - gains.k_avoid * repulse,
+        safety_violation: violation,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -284,21 +284,9 @@ fn horizon(map: &GridMap, others_settle: usize) -> usize {
 pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
     let k = p.tasks.len();
     let mut s = Searcher::default();
-    let alone = |s: &mut Searcher, t: &Task| {
-        s.plan(
-            map,
-            t.start,
-            t.goal,
-            &p.moves,
-            horizon(map, 0),
-            &super::search::Alone,
-        )
-        .map(|x| x.path)
-        .unwrap_or_else(|| vec![t.start])
-    };
     match kind {
         PlannerKind::Independent => Plan {
-            paths: p.tasks.iter().map(|t| alone(&mut s, t)).collect(),
+            paths: p.tasks.iter().map(|t| alone(map, p, &mut s, t)).collect(),
             iterations: 0,
             solved: true,
             weights: HashMap::new(),
@@ -323,7 +311,7 @@ pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
                     Some(Planned { path, .. }) => paths.push(path),
                     None => {
                         solved = false;
-                        paths.push(alone(&mut s, t));
+                        paths.push(alone(map, p, &mut s, t));
                     }
                 }
             }
@@ -339,24 +327,23 @@ pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
     }
 }
 
+/// Iteration 0: the agent's shortest path, ignoring everyone (its start if unreachable).
+fn alone(map: &GridMap, p: &Problem, s: &mut Searcher, t: &Task) -> Vec<Cell> {
+    s.plan(
+        map,
+        t.start,
+        t.goal,
+        &p.moves,
+        horizon(map, 0),
+        &super::search::Alone,
+    )
+    .map(|x| x.path)
+    .unwrap_or_else(|| vec![t.start])
+}
+
 fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     let k = p.tasks.len();
-    let mut paths: Vec<Vec<Cell>> = p
-        .tasks
-        .iter()
-        .map(|t| {
-            s.plan(
-                map,
-                t.start,
-                t.goal,
-                &p.moves,
-                horizon(map, 0),
-                &super::search::Alone,
-            )
-            .map(|x| x.path)
-            .unwrap_or_else(|| vec![t.start])
-        })
-        .collect();
+    let mut paths: Vec<Vec<Cell>> = p.tasks.iter().map(|t| alone(map, p, s, t)).collect();
     let mut weights: HashMap<(usize, usize), f64> = HashMap::new();
     let mut iterations = 0;
     loop {

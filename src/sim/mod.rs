@@ -590,51 +590,45 @@ impl<'a> World<'a> {
         let ctl = &sc.controller;
         let agent = &self.agents[k];
         let vel = agent.state.velocity();
-        let cmd = if let Some(pl) = &self.planning {
-            // Track the agent's own plan; avoidance stays on as the safety layer.
-            let (pos, v) = pl.reference(k, now);
-            let r = control::RefPoint {
+        // A reference to track, for the leader and for planned or observer-driven followers;
+        // otherwise the consensus law of Eq. 27.
+        let reference = if let Some(pl) = &self.planning {
+            let (pos, vel) = pl.reference(k, now);
+            Some(control::RefPoint {
                 pos,
-                vel: v,
+                vel,
                 acc: V2::zeros(),
-            };
-            let (repulse, violation) =
-                control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);
-            control::Command {
-                accel: control::leader_accel(&sc.leader.gains, &r, agent.est, vel)
-                    - ctl.gains.k_avoid * repulse,
-                safety_violation: violation,
-            }
+            })
         } else if let Some(obs) = self
             .observer
             .as_ref()
             .filter(|_| k > 0 && sc.observer.as_ref().is_some_and(|o| o.use_for_control))
         {
-            // Track the observed leader plus the offset (Theorem 3's observer instead of Eq. 27).
+            // Theorem 3's observed leader plus the offset, instead of Eq. 27.
             let (p0, v0) = obs.estimate[k];
-            let r = control::RefPoint {
+            Some(control::RefPoint {
                 pos: p0 + sc.offset(k),
                 vel: v0,
                 acc: V2::zeros(),
-            };
-            let (repulse, violation) =
-                control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);
-            control::Command {
-                accel: control::leader_accel(&sc.leader.gains, &r, agent.est, vel)
-                    - ctl.gains.k_avoid * repulse,
-                safety_violation: violation,
-            }
+            })
         } else if k == 0 {
-            let r = sc.leader.reference.at(now.as_secs_f64());
-            let (repulse, violation) =
-                control::avoidance_sum(&ctl.avoidance, ctl.avoidance_input, agent.est, &self.views);
-            control::Command {
-                accel: control::leader_accel(&sc.leader.gains, &r, agent.est, vel)
-                    - ctl.gains.k_avoid * repulse,
-                safety_violation: violation,
-            }
+            Some(sc.leader.reference.at(now.as_secs_f64()))
         } else {
-            control::follower_accel(
+            None
+        };
+        let cmd = match reference {
+            // Avoidance stays on as the safety layer.
+            Some(r) => control::track(
+                &sc.leader.gains,
+                &ctl.gains,
+                &ctl.avoidance,
+                ctl.avoidance_input,
+                &r,
+                agent.est,
+                vel,
+                &self.views,
+            ),
+            None => control::follower_accel(
                 &ctl.gains,
                 &ctl.avoidance,
                 ctl.avoidance_input,
@@ -642,7 +636,7 @@ impl<'a> World<'a> {
                 vel,
                 sc.offset(k),
                 &self.views,
-            )
+            ),
         };
         self.safety_violations += cmd.safety_violation as u64;
         let act = sc.vehicle.actuation_for(&agent.state, &cmd.accel);
