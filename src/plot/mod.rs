@@ -50,6 +50,15 @@ pub struct Options {
     pub metrics: Vec<String>,
 }
 
+/// A figure of one chart.
+fn single(chart: Chart, size: (u32, u32)) -> Figure {
+    Figure {
+        charts: vec![chart],
+        cols: 1,
+        size,
+    }
+}
+
 /// Plots whatever `dir` holds: a run (timeseries.csv) or a sweep (runs.csv).
 pub fn plot_dir(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, String> {
     if dir.join("runs.csv").exists() {
@@ -111,15 +120,7 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, String> {
         traj.series
             .push(Series::new("", vec![(l[1], l[2])], Kind::Crosses, k));
     }
-    out.extend(save(
-        &Figure {
-            charts: vec![traj],
-            cols: 1,
-            size: (900, 800),
-        },
-        dir,
-        "trajectories",
-    )?);
+    out.extend(save(&single(traj, (900, 800)), dir, "trajectories")?);
     // Formation snapshots (Figs. 3–5): positions (●) and desired positions (✕).
     let end = agents
         .values()
@@ -182,15 +183,7 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, String> {
                 k,
             ));
         }
-        out.extend(save(
-            &Figure {
-                charts: vec![c],
-                cols: 1,
-                size: (900, 500),
-            },
-            dir,
-            stem,
-        )?);
+        out.extend(save(&single(c, (900, 500)), dir, stem)?);
     }
     // The effective graph: edges and λ2 against time.
     if dir.join("topology.csv").exists() {
@@ -243,15 +236,7 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, String> {
                 series: vec![Series::new("", pts, Kind::Bars(w * 0.9), 0)],
                 ..Default::default()
             };
-            out.extend(save(
-                &Figure {
-                    charts: vec![c],
-                    cols: 1,
-                    size: (800, 500),
-                },
-                dir,
-                "latency",
-            )?);
+            out.extend(save(&single(c, (800, 500)), dir, "latency")?);
         }
     }
     Ok(out)
