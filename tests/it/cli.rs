@@ -198,3 +198,31 @@ fn errors_in_an_included_file_name_that_file() {
         "{err}"
     );
 }
+
+mod parser_never_panics {
+    use proptest::prelude::*;
+
+    use crate::repo;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        // Bad input is an error, never a panic: arbitrary text, and the bundled scenario with
+        // a stretch of it replaced by arbitrary text.
+        #[test]
+        fn arbitrary_text(text in "\\PC{0,400}") {
+            let _ = shoal::scenario::load_text(&repo().join("scenarios/x.toml"), &text, &[]);
+        }
+
+        #[test]
+        fn mutated_scenario(at in 0usize..3000, len in 0usize..40, junk in "[ -~\\n]{0,40}") {
+            let base = std::fs::read_to_string(repo().join("scenarios/paper-formation.toml")).unwrap();
+            let at = at.min(base.len());
+            let end = (at + len).min(base.len());
+            if base.is_char_boundary(at) && base.is_char_boundary(end) {
+                let text = format!("{}{}{}", &base[..at], junk, &base[end..]);
+                let _ = shoal::scenario::load_text(&repo().join("scenarios/x.toml"), &text, &[]);
+            }
+        }
+    }
+}
