@@ -40,16 +40,23 @@ impl std::ops::Add for SimTime {
     }
 }
 
-/// One pending event. Ordered by `(time, seq)` only; the payload never takes part.
+/// One pending event. Ordered by `(time, seq)` only, packed into one integer key (time in
+/// the high 64 bits) so a heap comparison is a single 128-bit compare; the payload never
+/// takes part.
 struct Entry<E> {
-    time: SimTime,
-    seq: u64,
+    key: u128,
     event: E,
+}
+
+impl<E> Entry<E> {
+    fn time(&self) -> SimTime {
+        SimTime((self.key >> 64) as u64)
+    }
 }
 
 impl<E> PartialEq for Entry<E> {
     fn eq(&self, other: &Self) -> bool {
-        self.time == other.time && self.seq == other.seq
+        self.key == other.key
     }
 }
 impl<E> Eq for Entry<E> {}
@@ -61,7 +68,7 @@ impl<E> PartialOrd for Entry<E> {
 impl<E> Ord for Entry<E> {
     // Reversed so that `BinaryHeap` (a max-heap) pops the earliest `(time, seq)` first.
     fn cmp(&self, other: &Self) -> Ordering {
-        (other.time, other.seq).cmp(&(self.time, self.seq))
+        other.key.cmp(&self.key)
     }
 }
 
@@ -109,8 +116,7 @@ impl<E> Scheduler<E> {
     pub fn schedule(&mut self, time: SimTime, event: E) {
         let time = time.max(self.now);
         self.heap.push(Entry {
-            time,
-            seq: self.seq,
+            key: ((time.0 as u128) << 64) | self.seq as u128,
             event,
         });
         self.seq += 1;
@@ -124,9 +130,9 @@ impl<E> Scheduler<E> {
     /// Pops the earliest event and advances the clock to it.
     pub fn pop(&mut self) -> Option<(SimTime, E)> {
         let entry = self.heap.pop()?;
-        self.now = entry.time;
+        self.now = entry.time();
         self.processed += 1;
-        Some((entry.time, entry.event))
+        Some((self.now, entry.event))
     }
 }
 
