@@ -5,17 +5,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::output::write_atomic;
-use crate::planner::{self, Connectivity, GridMap, Moves, PlannerKind, Problem};
+use crate::planner::{self, Connectivity, GridMap, Job, Moves, PlannerKind, Problem};
 use crate::scenario::{ConfigError, Scenario};
-
-/// A planning job: the grid, the problem, and how grid steps map to metres and seconds.
-pub struct Job {
-    pub map: GridMap,
-    pub problem: Problem,
-    /// World coordinates of cell (0, 0)'s centre; cells are `map.cell_m` wide.
-    pub origin: [f64; 2],
-    pub step_s: f64,
-}
 
 /// The MovingAI job of `shoal plan --map --scen --agents`.
 pub fn mapf_job(

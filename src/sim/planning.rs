@@ -6,10 +6,9 @@
 use std::collections::HashMap;
 use std::rc::Rc;
 
-use crate::cli::plan::Job;
 use crate::control::V2;
 use crate::engine::SimTime;
-use crate::planner::{self, Cell, GridMap, Moves, PlannerKind, Problem, Searcher, Task};
+use crate::planner::{self, Cell, GridMap, Job, Moves, PlannerKind, Problem, Searcher, Task};
 use crate::scenario::{PlannerSpec, Scenario};
 
 /// A plan as sent: cells from `start` on, one per grid step.
