@@ -25,7 +25,11 @@ pub fn report(sc: &Scenario) -> String {
         sc.agents.len()
     );
     let _ = writeln!(w, "agents:");
-    for (k, a) in sc.agents.iter().enumerate() {
+    const LISTED: usize = 20;
+    if sc.agents.len() > LISTED {
+        let _ = writeln!(w, "  (the first {LISTED} of {})", sc.agents.len());
+    }
+    for (k, a) in sc.agents.iter().enumerate().take(LISTED) {
         let role = if k == 0 {
             if sc.leader.is_virtual {
                 "virtual leader"
@@ -42,7 +46,11 @@ pub fn report(sc: &Scenario) -> String {
         );
     }
     let d = &sc.design;
-    let edges: Vec<String> = d.edges.iter().map(|(k, l)| format!("{k}-{l}")).collect();
+    let edges: Vec<String> = if d.all_to_all {
+        vec!["all pairs".into()]
+    } else {
+        d.edges.iter().map(|(k, l)| format!("{k}-{l}")).collect()
+    };
     let _ = writeln!(
         w,
         "topology {}: follower edges {}; pinned to the leader: {:?}",
@@ -50,6 +58,29 @@ pub fn report(sc: &Scenario) -> String {
         edges.join(" "),
         d.pinned
     );
+    if d.followers() > sc.lambda2_max_agents {
+        let _ = writeln!(
+            w,
+            "spectral checks skipped: {} followers > output.lambda2_max_agents = {} (dense eigensolves grow as N^3; raise it to compute them)",
+            d.followers(),
+            sc.lambda2_max_agents
+        );
+    } else {
+        spectral(w, sc);
+    }
+    let _ = writeln!(
+        w,
+        "channel {}: reach {:.1} m, airtime {:.3} s",
+        sc.channel_name,
+        sc.channel.reach_m(),
+        sc.channel.airtime(sc.beacon.bits).as_secs_f64()
+    );
+    o
+}
+
+/// The designed graph's spectrum and every bound that depends on it.
+fn spectral(w: &mut String, sc: &Scenario) {
+    let d = &sc.design;
     let l_spec = spectrum(&d.follower_laplacian());
     let h_spec = spectrum(&d.pinned_laplacian());
     let lambda2 = l_spec.get(1).copied().unwrap_or(0.0).max(0.0);
@@ -159,14 +190,6 @@ pub fn report(sc: &Scenario) -> String {
             list(&spec)
         );
     }
-    let _ = writeln!(
-        w,
-        "channel {}: reach {:.1} m, airtime {:.3} s",
-        sc.channel_name,
-        sc.channel.reach_m(),
-        sc.channel.airtime(sc.beacon.bits).as_secs_f64()
-    );
-    o
 }
 
 fn max_start_distance(sc: &Scenario) -> f64 {

@@ -590,7 +590,7 @@ fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSp
 
 fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Policy), ConfigError> {
     let followers = agents - 1;
-    let name = cfg.string("topology.name", Some("unnamed"))?;
+    let name = cfg.string("topology.name", Some("inline"))?;
     // Without a graph, everyone is designed to use everyone (complete follower graph).
     let default = if cfg.has("topology.edges") {
         "explicit"
@@ -677,7 +677,7 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
 }
 
 fn read_channel(cfg: &mut Config, agents: usize) -> Result<(String, Channel), ConfigError> {
-    let name = cfg.string("channel.name", Some("ideal"))?;
+    let name = cfg.string("channel.name", Some("inline"))?;
     let range_m = if cfg.has("channel.range_m") {
         Some(cfg.f64("channel.range_m", None, Range::positive(1e7))?)
     } else {
