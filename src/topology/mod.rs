@@ -197,10 +197,6 @@ pub fn finite_time_residual(l: &DMatrix<f64>, steps: &[f64]) -> f64 {
     (prod - avg).amax()
 }
 
-/// Largest estimator gain for which i0·τ < π/(2 λ_max) holds (DESIGN §4), as a delay bound.
-pub fn delay_bound_s(i0: f64, lambda_max: f64) -> f64 {
-    std::f64::consts::FRAC_PI_2 / (lambda_max * i0)
-}
 
 mod policy;
 pub use policy::{Candidate, Policy, SwitchingPolicy};
