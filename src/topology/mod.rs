@@ -197,7 +197,6 @@ pub fn finite_time_residual(l: &DMatrix<f64>, steps: &[f64]) -> f64 {
     (prod - avg).amax()
 }
 
-
 mod policy;
 pub use policy::{Candidate, Policy, SwitchingPolicy};
 
