@@ -424,6 +424,13 @@ mod tests {
     use super::*;
     use crate::planner::search::Alone;
 
+    fn task(map: &GridMap, start: (usize, usize), goal: (usize, usize)) -> Task {
+        Task {
+            start: map.cell(start.0, start.1),
+            goal: map.cell(goal.0, goal.1),
+        }
+    }
+
     fn problem(tasks: Vec<Task>) -> Problem {
         Problem {
             tasks,
@@ -456,16 +463,7 @@ mod tests {
     fn a_two_agent_crossing_is_resolved() {
         // Two agents cross at the centre of an open 5 × 5 grid at the same instant.
         let map = GridMap::open(5, 5, 1.0);
-        let tasks = vec![
-            Task {
-                start: map.cell(0, 2),
-                goal: map.cell(4, 2),
-            },
-            Task {
-                start: map.cell(2, 0),
-                goal: map.cell(2, 4),
-            },
-        ];
+        let tasks = vec![task(&map, (0, 2), (4, 2)), task(&map, (2, 0), (2, 4))];
         let p = problem(tasks);
         let ind = plan(&map, &p, PlannerKind::Independent);
         let v = violations(&map, &p, &ind.paths);
@@ -490,18 +488,9 @@ mod tests {
         // Agents 0 and 1 cross; agent 2 is far away and never conflicts.
         let map = GridMap::open(7, 7, 1.0);
         let tasks = vec![
-            Task {
-                start: map.cell(0, 3),
-                goal: map.cell(6, 3),
-            },
-            Task {
-                start: map.cell(6, 3),
-                goal: map.cell(0, 3),
-            },
-            Task {
-                start: map.cell(0, 0),
-                goal: map.cell(1, 0),
-            },
+            task(&map, (0, 3), (6, 3)),
+            task(&map, (6, 3), (0, 3)),
+            task(&map, (0, 0), (1, 0)),
         ];
         let d = plan(&map, &problem(tasks), PlannerKind::Dpc);
         assert!(d.solved);
@@ -519,16 +508,7 @@ mod tests {
         // its own side and they end up 4 cells apart; with π = 3 DPC sends both one way.
         let text = "type octile\nheight 7\nwidth 9\nmap\n.........\n.........\n...@@@...\n...@@@...\n...@@@...\n.........\n.........\n";
         let map = GridMap::parse_map(std::path::Path::new("pillar"), text).unwrap();
-        let tasks = vec![
-            Task {
-                start: map.cell(3, 6),
-                goal: map.cell(3, 0),
-            },
-            Task {
-                start: map.cell(5, 6),
-                goal: map.cell(5, 0),
-            },
-        ];
+        let tasks = vec![task(&map, (3, 6), (3, 0)), task(&map, (5, 6), (5, 0))];
         let mut p = problem(tasks);
         p.moves = Moves {
             connectivity: super::super::search::Connectivity::Eight,

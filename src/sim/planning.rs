@@ -23,7 +23,8 @@ pub struct SharedPlan {
 
 /// The agents' goals: the leader's reference end, each follower's slot relative to it.
 pub fn goals(sc: &Scenario) -> Vec<[f64; 2]> {
-    let end = sc.leader.reference.at(f64::INFINITY.min(1e12)).pos;
+    // Long after the end of any path reference: where it holds.
+    let end = sc.leader.reference.at(1e12).pos;
     sc.agents
         .iter()
         .map(|a| [end.x + a.offset[0], end.y + a.offset[1]])
@@ -184,7 +185,7 @@ impl Planning {
         let mut paths: Vec<Vec<Cell>> = vec![vec![start]; n];
         let mut weights = Vec::new();
         if self.rounds > 0 && self.kind != PlannerKind::Independent {
-            let mine = self.shifted(&self.own[k].clone(), now);
+            let mine = self.shifted(&self.own[k], now);
             paths[k] = mine;
             for (l, plan) in received {
                 paths[*l] = self.shifted(plan, now);
@@ -199,34 +200,36 @@ impl Planning {
                 weights.push((*l, if hard { f64::INFINITY } else { *w }));
             }
         }
-        let path = planner::respond(
+        // Hard constraints (prioritized) can leave no path: then plan alone.
+        let path = self
+            .respond(k, start, goal, &paths, weights)
+            .or_else(|| self.respond(k, start, goal, &paths, Vec::new()))
+            .unwrap_or_else(|| vec![start]);
+        self.own[k] = SharedPlan {
+            cells: Rc::from(path),
+            start: now,
+            from: est,
+        };
+    }
+
+    fn respond(
+        &mut self,
+        k: usize,
+        start: Cell,
+        goal: Cell,
+        paths: &[Vec<Cell>],
+        weights: Vec<(usize, f64)>,
+    ) -> Option<Vec<Cell>> {
+        planner::respond(
             &self.job.map,
             &self.job.problem,
             &mut self.searcher,
             k,
             start,
             goal,
-            &paths,
+            paths,
             weights,
         )
-        .or_else(|| {
-            planner::respond(
-                &self.job.map,
-                &self.job.problem,
-                &mut self.searcher,
-                k,
-                start,
-                goal,
-                &paths,
-                Vec::new(),
-            )
-        })
-        .unwrap_or_else(|| vec![start]);
-        self.own[k] = SharedPlan {
-            cells: Rc::from(path),
-            start: now,
-            from: est,
-        };
     }
 
     pub fn finish_round(&mut self) {
