@@ -278,30 +278,20 @@ pub fn run(spec: &SweepSpec, opts: &Options) -> Result<Report, SweepError> {
         .collect();
     let skipped = plan.len() - todo.len();
     let (ran, failed, interrupted) = execute_all(spec, opts, &runs_path, todo)?;
-    let complete = !interrupted;
-    if complete {
+    if !interrupted {
         let rows = read_rows(&runs_path, &header)?;
         write_sorted(&runs_path, &header, &rows)?;
     }
-    let wall_s = wall.elapsed().as_secs_f64();
-    write_manifest(
-        spec,
-        opts,
-        plan.len(),
-        skipped + ran,
-        failed,
-        complete,
-        started,
-        wall_s,
-    )?;
-    Ok(Report {
+    let report = Report {
         planned: plan.len(),
         skipped,
         ran,
         failed,
         interrupted,
-        wall_s,
-    })
+        wall_s: wall.elapsed().as_secs_f64(),
+    };
+    write_manifest(spec, opts, &report, started)?;
+    Ok(report)
 }
 
 /// The tokio part: bounded concurrency over blocking workers, one writer, signals.
@@ -419,17 +409,7 @@ fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {
     bar
 }
 
-#[allow(clippy::too_many_arguments)]
-fn write_manifest(
-    spec: &SweepSpec,
-    opts: &Options,
-    planned: usize,
-    done: usize,
-    failed_now: usize,
-    complete: bool,
-    started: u64,
-    wall_s: f64,
-) -> Result<(), SweepError> {
+fn write_manifest(spec: &SweepSpec, opts: &Options, r: &Report, started: u64) -> Result<(), SweepError> {
     let axes: Vec<serde_json::Value> = spec
         .axes
         .iter()
@@ -453,12 +433,12 @@ fn write_manifest(
         "command_line": std::env::args().collect::<Vec<_>>(),
         "started_at": output::iso8601(started),
         "finished_at": output::iso8601(output::now_unix()),
-        "wall_s": wall_s,
-        "runs_planned": planned,
-        "runs_done": done,
-        "runs_failed_this_session": failed_now,
-        "runs_per_s": (done as f64) / wall_s.max(1e-9),
-        "complete": complete,
+        "wall_s": r.wall_s,
+        "runs_planned": r.planned,
+        "runs_done": r.skipped + r.ran,
+        "runs_failed_this_session": r.failed,
+        "runs_per_s": r.ran as f64 / r.wall_s.max(1e-9),
+        "complete": !r.interrupted,
     });
     let text = serde_json::to_string_pretty(&m).expect("json serializes") + "\n";
     write_atomic(opts.out.join("manifest.json"), &text)?;
