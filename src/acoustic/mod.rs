@@ -14,7 +14,7 @@ use serde::Serialize;
 
 pub use loss::Erasure;
 pub use propagation::Modulation;
-pub use receiver::{Cause, Decoder, End, Receiver};
+pub use receiver::{Arrival, Cause, Decoder, End, Receiver};
 
 use crate::engine::SimTime;
 use propagation::{from_db, noise_psd_db, transmission_loss_db};
@@ -134,6 +134,10 @@ pub struct Channel {
     pub sound: SoundSpeed,
     pub bitrate_bps: f64,
     pub preamble_s: f64,
+    /// Bits the MAC adds to every packet, counted in the airtime and the PER
+    /// (`channel.mac_header_bits`; defaults: 0 without a MAC, 24 for ALOHA and TDMA, the
+    /// 3-byte UanHeaderCommon (source, destination, type) of ns-3's UAN MACs).
+    pub mac_header_bits: u32,
     /// Visit only nodes within reach through a spatial grid (results are identical; false
     /// visits every node, for checking).
     pub culling: bool,
@@ -150,6 +154,7 @@ impl Channel {
             sound: SoundSpeed::Constant { c_mps: 1500.0 },
             bitrate_bps: 1000.0,
             preamble_s: 0.0,
+            mac_header_bits: 0,
             culling: true,
         }
     }
@@ -163,9 +168,14 @@ impl Channel {
         }
     }
 
-    /// Airtime = bits / bitrate + preamble.
-    pub fn airtime(&self, bits: u32) -> SimTime {
-        SimTime::from_secs_f64(bits as f64 / self.bitrate_bps + self.preamble_s)
+    /// Bits on the air for a `payload_bits` payload: payload plus the MAC header.
+    pub fn frame_bits(&self, payload_bits: u32) -> u32 {
+        payload_bits + self.mac_header_bits
+    }
+
+    /// Airtime of a `payload_bits` payload = (payload + MAC header) / bitrate + preamble.
+    pub fn airtime(&self, payload_bits: u32) -> SimTime {
+        SimTime::from_secs_f64(self.frame_bits(payload_bits) as f64 / self.bitrate_bps + self.preamble_s)
     }
 
     /// Sound speed on a link between depths `za` and `zb`.
@@ -210,8 +220,9 @@ impl Channel {
         }
     }
 
-    /// PER at linear SINR for a `bits`-bit packet (BER receiver).
-    pub fn per(&self, sinr: f64, bits: u32) -> f64 {
+    /// PER at linear SINR for a `payload_bits` payload and its MAC header (BER receiver).
+    pub fn per(&self, sinr: f64, payload_bits: u32) -> f64 {
+        let bits = self.frame_bits(payload_bits);
         match &self.loss {
             Loss::Snr(Snr {
                 receiver: RxModel::Ber { modulation },
@@ -237,6 +248,60 @@ impl Channel {
                 let k = due.0.saturating_sub(offset).div_ceil(frame);
                 SimTime(offset + k * frame)
             }
+        }
+    }
+}
+
+/// A channel's constants for one run, computed once (the noise power, the reach, the
+/// decoder's linear thresholds and the airtime cost transcendental functions), and the
+/// received power as a cheap function of distance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Budget {
+    pub reach_m: f64,
+    /// Noise power in the band, linear (1 without a power model).
+    pub noise: f64,
+    pub decoder: Decoder,
+    pub airtime: SimTime,
+    /// ln of the source level (linear), the spreading factor k, and Thorp absorption in
+    /// nepers per metre: P(d) = exp(ln_sl − k ln d − absorption · d), the linear form of
+    /// SL − TL(d) (DESIGN §5.2). `None` without a power model.
+    thorp: Option<(f64, f64, f64)>,
+}
+
+impl Budget {
+    /// Received power at `distance_m`, linear; equals [`Snr::rx_power`] (to rounding).
+    pub fn rx_power(&self, distance_m: f64) -> f64 {
+        let Some((ln_sl, k, absorption)) = self.thorp else {
+            return 1.0;
+        };
+        let d = distance_m.max(1.0);
+        if k == 1.5 {
+            // The common "practical" spreading: d^1.5 without a logarithm.
+            (ln_sl - absorption * d).exp() / (d * d.sqrt())
+        } else {
+            (ln_sl - k * d.ln() - absorption * d).exp()
+        }
+    }
+}
+
+impl Channel {
+    /// The constants of this channel for `payload_bits` beacons.
+    pub fn budget(&self, payload_bits: u32) -> Budget {
+        const DB: f64 = std::f64::consts::LN_10 / 10.0; // nepers per dB (power)
+        let thorp = match &self.loss {
+            Loss::Snr(s) => Some((
+                s.source_level_db * DB,
+                s.spreading_k,
+                propagation::thorp_db_per_km(s.frequency_khz) / 1000.0 * DB,
+            )),
+            Loss::Erasure(_) => None,
+        };
+        Budget {
+            reach_m: self.reach_m(),
+            noise: self.powers(1.0).1,
+            decoder: self.decoder(),
+            airtime: self.airtime(payload_bits),
+            thorp,
         }
     }
 }
@@ -308,6 +373,19 @@ mod tests {
     }
 
     #[test]
+    fn the_mac_header_is_on_the_air() {
+        // ns-3's ALOHA frames a 32-byte payload with its 3-byte UanHeaderCommon: 280 bits,
+        // 0.28 s at 1000 bps.
+        let c = Channel {
+            mac: Mac::Aloha,
+            mac_header_bits: 24,
+            ..Channel::ideal()
+        };
+        assert_eq!(c.frame_bits(256), 280);
+        assert_eq!(c.airtime(256), SimTime::from_secs_f64(0.28));
+    }
+
+    #[test]
     fn tdma_defers_to_the_nodes_own_slot() {
         let c = Channel {
             mac: Mac::Tdma {
@@ -343,5 +421,19 @@ mod tests {
         assert!((s.snr_db(1000.0) - 72.54).abs() < 0.01, "{}", s.snr_db(1000.0));
         let r = s.cull_range_m();
         assert!((s.snr_db(r) + 10.0).abs() < 1e-6);
+        // The budget's closed form is the same power, for every spreading factor.
+        for k in [1.0, 1.5, 2.0] {
+            let s = Snr { spreading_k: k, ..s };
+            let c = Channel {
+                loss: Loss::Snr(s),
+                ..Channel::ideal()
+            };
+            let b = c.budget(256);
+            assert_eq!(b.noise, s.noise_power());
+            for d in [0.5, 1.0, 37.0, 1000.0, 2828.4, 50_000.0] {
+                let rel = b.rx_power(d) / s.rx_power(d) - 1.0;
+                assert!(rel.abs() < 1e-12, "k {k}, d {d}: {rel}");
+            }
+        }
     }
 }

@@ -7,6 +7,8 @@
 //!
 //! Pure state: arrivals in, verdicts out. Times, powers and draws come from the caller.
 
+use std::collections::{BinaryHeap, VecDeque};
+
 use crate::engine::SimTime;
 
 /// Why a reception was lost (every attempt has exactly one outcome).
@@ -26,6 +28,16 @@ impl Cause {
     pub const ALL: [Cause; 4] = [Cause::Range, Cause::Channel, Cause::Collision, Cause::HalfDuplex];
     pub fn index(self) -> usize {
         self as usize
+    }
+
+    /// The name used in CSV files (`lost_<name>` columns, `receptions.csv`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Cause::Range => "range",
+            Cause::Channel => "channel",
+            Cause::Collision => "collision",
+            Cause::HalfDuplex => "half_duplex",
+        }
     }
 }
 
@@ -58,8 +70,6 @@ impl Decoder {
 /// What became of a reception when it ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum End {
-    /// It was not the locked packet: its fate was decided when it started.
-    NotLocked,
     Received,
     Lost(Cause),
     /// BER decoder: the caller draws against PER at `min_sinr` (linear), and attributes a
@@ -70,6 +80,55 @@ pub enum End {
     },
 }
 
+/// One packet's arrival at this receiver, as the channel computed it when it was sent.
+#[derive(Debug, Clone, Copy)]
+pub struct Arrival {
+    /// The caller's id of the reception.
+    pub key: u32,
+    pub start: SimTime,
+    pub end: SimTime,
+    /// Received power (linear; any units for `Decoder::Overlap`).
+    pub power: f64,
+    /// Erased by the loss model: lost to the channel, and never interferes.
+    pub erased: bool,
+}
+
+impl PartialEq for Arrival {
+    fn eq(&self, other: &Self) -> bool {
+        (self.start, self.key) == (other.start, other.key)
+    }
+}
+impl Eq for Arrival {}
+impl PartialOrd for Arrival {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Arrival {
+    // Reversed: `BinaryHeap` pops the earliest start (ties: the first scheduled) first.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        (other.start, other.key).cmp(&(self.start, self.key))
+    }
+}
+
+/// An arrival in the air at this receiver.
+#[derive(Debug, Clone, Copy)]
+struct InAir {
+    key: u32,
+    end: SimTime,
+    power: f64,
+    /// Erased arrivals take up no power.
+    interferes: bool,
+    /// Already decided: lost to this cause (`None`: the locked packet).
+    fate: Option<Cause>,
+}
+
+impl InAir {
+    fn interference(&self) -> f64 {
+        if self.interferes { self.power } else { 0.0 }
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Lock {
     key: u32,
@@ -78,11 +137,15 @@ struct Lock {
     collided: bool,
 }
 
-/// Receiver state of one node.
+/// Receiver state of one node, with its own timeline: arrivals are handed over when they
+/// are sent and resolved in time order by [`Receiver::advance`], so the simulation needs no
+/// event per arrival start, and none per end unless someone acts on the delivery.
 #[derive(Debug, Clone, Default)]
 pub struct Receiver {
-    /// Arrivals in progress: (key, power). Kept small: only what overlaps in time.
-    active: Vec<(u32, f64)>,
+    /// Arrivals whose first bit has not been processed yet, earliest start first.
+    pending: BinaryHeap<Arrival>,
+    /// Arrivals in the air, in order of their end. Small: only what overlaps in time.
+    air: VecDeque<InAir>,
     lock: Option<Lock>,
     tx_until: SimTime,
 }
@@ -92,72 +155,115 @@ impl Receiver {
         now < self.tx_until
     }
 
-    /// The node starts transmitting until `until`. Returns the key of a reception it
-    /// abandons (lost to half-duplex), if any.
-    pub fn transmit(&mut self, until: SimTime) -> Option<u32> {
+    /// Arrivals handed over and not yet ended.
+    pub fn in_flight(&self) -> usize {
+        self.pending.len() + self.air.len()
+    }
+
+    /// Hands over an arrival; nothing is decided before [`Receiver::advance`] reaches it.
+    pub fn arrive(&mut self, a: Arrival) {
+        self.pending.push(a);
+    }
+
+    /// The node starts transmitting until `until` (call [`Receiver::advance`] to now first):
+    /// the reception in progress is abandoned, lost to half-duplex.
+    pub fn transmit(&mut self, until: SimTime) {
         self.tx_until = self.tx_until.max(until);
-        self.lock.take().map(|l| l.key)
+        if let Some(l) = self.lock.take()
+            && let Some(a) = self.air.iter_mut().find(|a| a.key == l.key)
+        {
+            a.fate = Some(Cause::HalfDuplex);
+        }
     }
 
-    fn interference_except(&self, key: u32) -> f64 {
-        self.active
-            .iter()
-            .filter(|(k, _)| *k != key)
-            .map(|(_, p)| p)
-            .sum()
+    /// Processes every arrival start and end up to and including `now`, in time order (an
+    /// end before a start at the same instant), and appends each ended arrival with its
+    /// outcome to `ended`.
+    pub fn advance(&mut self, now: SimTime, noise: f64, d: &Decoder, ended: &mut Vec<(u32, End)>) {
+        loop {
+            let next_end = self.air.front().map(|a| a.end);
+            let next_start = self.pending.peek().map(|a| a.start);
+            match (next_start, next_end) {
+                (_, Some(e)) if e <= now && next_start.is_none_or(|s| e <= s) => {
+                    let a = self.air.pop_front().expect("peeked");
+                    ended.push((a.key, self.end(a, noise, d)));
+                }
+                (Some(s), _) if s <= now => {
+                    let a = self.pending.pop().expect("peeked");
+                    self.start(a, noise, d);
+                }
+                _ => return,
+            }
+        }
     }
 
-    /// An arrival begins with received power `power` over noise power `noise` (linear; any
-    /// units for `Decoder::Overlap`). Returns `None` if the receiver locked onto it, or the
-    /// cause it is already lost to.
-    pub fn start(&mut self, now: SimTime, key: u32, power: f64, noise: f64, d: &Decoder) -> Option<Cause> {
-        let others = self.interference_except(key);
-        let overlapping = !self.active.is_empty();
-        self.active.push((key, power));
-        if self.is_transmitting(now) {
+    fn start(&mut self, a: Arrival, noise: f64, d: &Decoder) {
+        let transmitting = self.is_transmitting(a.start);
+        if a.erased && !transmitting {
+            // The loss model ate it before it could interfere.
+            return self.push_air(a, Some(Cause::Channel), false);
+        }
+        let fate = self.decide_start(&a, noise, d, transmitting);
+        self.push_air(a, fate, true);
+    }
+
+    /// Inserts in end order (arrivals of equal airtime come in end order: a push at the back).
+    fn push_air(&mut self, a: Arrival, fate: Option<Cause>, interferes: bool) {
+        let entry = InAir {
+            key: a.key,
+            end: a.end,
+            power: a.power,
+            interferes,
+            fate,
+        };
+        let at = self.air.iter().rposition(|x| x.end <= a.end).map_or(0, |i| i + 1);
+        self.air.insert(at, entry);
+    }
+
+    /// The threshold receiver's rule at an arrival's first bit: `None` if it locks.
+    fn decide_start(&mut self, a: &Arrival, noise: f64, d: &Decoder, transmitting: bool) -> Option<Cause> {
+        if transmitting {
             return Some(Cause::HalfDuplex);
         }
+        let others: f64 = self.air.iter().map(InAir::interference).sum();
         if let Some(lock) = &mut self.lock {
             if d.capture() {
                 // Everything in the air but the locked packet itself interferes.
-                let sinr = lock.power / (noise + others + power - lock.power);
+                let sinr = lock.power / (noise + others - lock.power + a.power);
                 lock.min_sinr = lock.min_sinr.min(sinr);
             } else {
                 lock.collided = true;
             }
             return Some(Cause::Collision);
         }
-        if overlapping && !d.capture() {
+        if self.air.iter().any(|x| x.interferes) && !d.capture() {
             return Some(Cause::Collision);
         }
-        let sinr = power / (noise + others);
+        let sinr = a.power / (noise + others);
         if let Decoder::Threshold { acquire, .. } = d
             && sinr < *acquire
         {
-            return Some(if power / noise >= *acquire {
+            return Some(if a.power / noise >= *acquire {
                 Cause::Collision
             } else {
                 Cause::Channel
             });
         }
         self.lock = Some(Lock {
-            key,
-            power,
+            key: a.key,
+            power: a.power,
             min_sinr: sinr,
             collided: false,
         });
         None
     }
 
-    /// An arrival ends.
-    pub fn end(&mut self, key: u32, noise: f64, d: &Decoder) -> End {
-        if let Some(i) = self.active.iter().position(|(k, _)| *k == key) {
-            self.active.swap_remove(i);
+    fn end(&mut self, a: InAir, noise: f64, d: &Decoder) -> End {
+        if let Some(cause) = a.fate {
+            return End::Lost(cause);
         }
-        let Some(lock) = self.lock.filter(|l| l.key == key) else {
-            return End::NotLocked;
-        };
-        self.lock = None;
+        let lock = self.lock.take().expect("an undecided arrival is the locked one");
+        debug_assert_eq!(lock.key, a.key);
         if lock.collided {
             return End::Lost(Cause::Collision);
         }
@@ -185,40 +291,68 @@ impl Receiver {
 mod tests {
     use super::*;
 
-    const T0: SimTime = SimTime(0);
     const TH: Decoder = Decoder::Threshold {
         acquire: 10.0,
         decode: 6.31, // 8 dB
         capture: true,
     };
+    const AIR: u64 = 100;
+
+    /// Hands over arrivals (key, start, power), runs to `until`, and returns the outcomes.
+    fn run(r: &mut Receiver, arrivals: &[(u32, u64, f64)], until: u64, d: &Decoder) -> Vec<(u32, End)> {
+        for &(key, start, power) in arrivals {
+            r.arrive(Arrival {
+                key,
+                start: SimTime(start),
+                end: SimTime(start + AIR),
+                power,
+                erased: false,
+            });
+        }
+        let mut out = Vec::new();
+        r.advance(SimTime(until), 1.0, d, &mut out);
+        out
+    }
 
     #[test]
     fn two_overlapping_packets_are_both_lost_without_capture() {
         let mut r = Receiver::default();
-        assert_eq!(r.start(T0, 1, 1.0, 1.0, &Decoder::Overlap), None);
+        let d = Decoder::Overlap;
+        let out = run(&mut r, &[(2, 5, 1.0), (1, 0, 1.0)], 200, &d);
         assert_eq!(
-            r.start(SimTime(5), 2, 1.0, 1.0, &Decoder::Overlap),
-            Some(Cause::Collision)
+            out,
+            vec![(1, End::Lost(Cause::Collision)), (2, End::Lost(Cause::Collision))],
+            "resolved in time order, whatever the hand-over order"
         );
-        assert_eq!(r.end(1, 1.0, &Decoder::Overlap), End::Lost(Cause::Collision));
-        assert_eq!(r.end(2, 1.0, &Decoder::Overlap), End::NotLocked);
         // Alone again, the next one is received.
-        assert_eq!(r.start(SimTime(9), 3, 1.0, 1.0, &Decoder::Overlap), None);
-        assert_eq!(r.end(3, 1.0, &Decoder::Overlap), End::Received);
+        assert_eq!(run(&mut r, &[(3, 300, 1.0)], 400, &d), vec![(3, End::Received)]);
+    }
+
+    #[test]
+    fn nothing_is_decided_before_its_end() {
+        let mut r = Receiver::default();
+        assert_eq!(run(&mut r, &[(1, 0, 100.0)], 99, &TH), vec![]);
+        assert_eq!(r.in_flight(), 1);
+        let mut out = Vec::new();
+        r.advance(SimTime(100), 1.0, &TH, &mut out);
+        assert_eq!(out, vec![(1, End::Received)]);
+        assert_eq!(r.in_flight(), 0);
     }
 
     #[test]
     fn a_transmitting_node_hears_nothing_and_abandons_its_reception() {
         let mut r = Receiver::default();
-        assert_eq!(r.start(T0, 1, 100.0, 1.0, &TH), None);
-        assert_eq!(r.transmit(SimTime(10)), Some(1));
-        assert_eq!(r.end(1, 1.0, &TH), End::NotLocked);
-        assert_eq!(r.start(SimTime(5), 2, 1e6, 1.0, &TH), Some(Cause::HalfDuplex));
-        assert_eq!(r.end(2, 1.0, &TH), End::NotLocked);
+        run(&mut r, &[(1, 0, 100.0)], 5, &TH);
+        r.transmit(SimTime(50));
+        let out = run(&mut r, &[(2, 10, 1e6), (3, 50, 1e6)], 1000, &TH);
         assert_eq!(
-            r.start(SimTime(10), 3, 1e6, 1.0, &TH),
-            None,
-            "free again once the transmission ends"
+            out,
+            vec![
+                (1, End::Lost(Cause::HalfDuplex)),
+                (2, End::Lost(Cause::HalfDuplex)),
+                // Free again once the transmission ends, but packet 2 still interferes.
+                (3, End::Lost(Cause::Collision)),
+            ]
         );
     }
 
@@ -227,33 +361,44 @@ mod tests {
         let mut r = Receiver::default();
         // Strong packet locks (SINR 1000); a weak one arrives: interference only, and the
         // strong one's SINR stays 1000/(1+10) ≈ 91 > 6.31, so it is received.
-        assert_eq!(r.start(T0, 1, 1000.0, 1.0, &TH), None);
-        assert_eq!(r.start(SimTime(1), 2, 10.0, 1.0, &TH), Some(Cause::Collision));
-        assert_eq!(r.end(2, 1.0, &TH), End::NotLocked);
-        assert_eq!(r.end(1, 1.0, &TH), End::Received);
+        let out = run(&mut r, &[(1, 0, 1000.0), (2, 1, 10.0)], 200, &TH);
+        assert_eq!(out, vec![(1, End::Received), (2, End::Lost(Cause::Collision))]);
         // An equal-power overlap drags SINR to 1000/1001 < 6.31: lost to collision.
-        assert_eq!(r.start(SimTime(2), 3, 1000.0, 1.0, &TH), None);
-        assert_eq!(r.start(SimTime(3), 4, 1000.0, 1.0, &TH), Some(Cause::Collision));
-        assert_eq!(r.end(3, 1.0, &TH), End::Lost(Cause::Collision));
+        let out = run(&mut r, &[(3, 300, 1000.0), (4, 301, 1000.0)], 500, &TH);
+        assert_eq!(
+            out,
+            vec![(3, End::Lost(Cause::Collision)), (4, End::Lost(Cause::Collision))]
+        );
     }
 
     #[test]
     fn threshold_receiver_rejects_weak_or_drowned_arrivals() {
         let mut r = Receiver::default();
+        // SNR 7 dB < 10 dB; then, with that weak arrival in the air, SINR 40/(1+5) < 10
+        // though SNR 40 ≥ 10.
+        let out = run(&mut r, &[(1, 0, 5.0), (2, 0, 40.0)], 200, &TH);
         assert_eq!(
-            r.start(T0, 1, 5.0, 1.0, &TH),
-            Some(Cause::Channel),
-            "SNR 7 dB < 10 dB"
+            out,
+            vec![(1, End::Lost(Cause::Channel)), (2, End::Lost(Cause::Collision))]
         );
-        // Idle, with that weak arrival still in the air: SINR 40/(1+5) < 10 though SNR 40 ≥ 10.
-        assert_eq!(r.start(T0, 2, 40.0, 1.0, &TH), Some(Cause::Collision));
-        r.end(1, 1.0, &TH);
-        r.end(2, 1.0, &TH);
-        assert_eq!(r.start(T0, 3, 40.0, 1.0, &TH), None);
+        assert_eq!(run(&mut r, &[(3, 300, 40.0)], 500, &TH), vec![(3, End::Received)]);
         // Decoding threshold: locked at SINR 12, interference drops it to 12/1.5 = 8 (≥ 6.31).
         let mut r3 = Receiver::default();
-        assert_eq!(r3.start(T0, 1, 12.0, 1.0, &TH), None);
-        r3.start(T0, 2, 0.5, 1.0, &TH);
-        assert_eq!(r3.end(1, 1.0, &TH), End::Received);
+        let out = run(&mut r3, &[(1, 0, 12.0), (2, 0, 0.5)], 200, &TH);
+        assert_eq!(out[0], (1, End::Received));
+    }
+
+    #[test]
+    fn erased_arrivals_do_not_interfere() {
+        let mut r = Receiver::default();
+        r.arrive(Arrival {
+            key: 1,
+            start: SimTime(0),
+            end: SimTime(AIR),
+            power: 1000.0,
+            erased: true,
+        });
+        let out = run(&mut r, &[(2, 10, 100.0)], 500, &TH);
+        assert_eq!(out, vec![(1, End::Lost(Cause::Channel)), (2, End::Received)]);
     }
 }

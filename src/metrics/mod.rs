@@ -43,7 +43,33 @@ pub struct Delivery {
     pub arrived_s: f64,
 }
 
-/// One directed link's counters over a run: a row of `links.csv`.
+/// One transmission: a row of `transmissions.csv` (what `scripts/ns3/` replays in ns-3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transmission {
+    pub t_s: f64,
+    pub agent: usize,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub depth_m: f64,
+    /// On the air: payload and MAC header.
+    pub bits: u32,
+}
+
+/// One packet's arrival at one receiver and its outcome: a row of `receptions.csv`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReceptionRecord {
+    pub from: usize,
+    pub to: usize,
+    pub sent_s: f64,
+    pub start_s: f64,
+    pub end_s: f64,
+    /// `None`: delivered.
+    pub outcome: Option<crate::acoustic::Cause>,
+}
+
+/// One directed link's counters over a run: a row of `links.csv`. Every completed attempt
+/// has one outcome: `sent = delivered + Σ lost`; receptions still in the air at the end are
+/// `in_flight`, not in `sent`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkRow {
     pub from: usize,
@@ -52,6 +78,7 @@ pub struct LinkRow {
     pub delivered: u64,
     /// By cause, in [`crate::acoustic::Cause`] order: range, channel, collision, half-duplex.
     pub lost: [u64; 4],
+    pub in_flight: u64,
     pub latency_p50_s: f64,
     pub latency_p99_s: f64,
 }
@@ -77,6 +104,10 @@ pub trait Sink {
     fn link(&mut self, _row: &LinkRow) {}
     /// Every step of every plan made in a DPC round.
     fn plan_point(&mut self, _p: &PlanPoint) {}
+    /// Every transmission (`output.transmissions`).
+    fn transmission(&mut self, _t: &Transmission) {}
+    /// Every reception's outcome (`output.receptions`), in the order they are decided.
+    fn reception(&mut self, _r: &ReceptionRecord) {}
 }
 
 /// A sink that drops everything (benches).

@@ -11,12 +11,16 @@ use std::sync::atomic::AtomicBool;
 use crate::scenario::Scenario;
 use crate::sim;
 
-use crate::metrics::{AgentSample, LinkRow, PlanPoint, Sink, Summary, TopologySample, num};
+use crate::metrics::{
+    AgentSample, LinkRow, PlanPoint, ReceptionRecord, Sink, Summary, TopologySample, Transmission, num,
+};
 
 pub const TIMESERIES_HEADER: &str =
     "t_s,agent,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,xhat_m,yhat_m,ref_x_m,ref_y_m,err_x_m,err_y_m";
 pub const TOPOLOGY_HEADER: &str = "t_s,edges,components,lambda2,switches";
-pub const LINKS_HEADER: &str = "from,to,sent,delivered,lost_range,lost_channel,lost_collision,lost_half_duplex,latency_p50_s,latency_p99_s";
+pub const LINKS_HEADER: &str = "from,to,sent,delivered,lost_range,lost_channel,lost_collision,lost_half_duplex,in_flight,latency_p50_s,latency_p99_s";
+pub const TRANSMISSIONS_HEADER: &str = "t_s,agent,x_m,y_m,depth_m,bits";
+pub const RECEPTIONS_HEADER: &str = "from,to,sent_s,start_s,end_s,outcome";
 
 /// A file being written under `NAME.tmp`, renamed to `NAME` by [`AtomicFile::commit`].
 pub struct AtomicFile {
@@ -71,6 +75,9 @@ pub struct CsvSink {
     links: AtomicFile,
     /// `plan.csv`, opened at the first plan (planning runs only).
     plan: Option<AtomicFile>,
+    /// `transmissions.csv` and `receptions.csv`, opened at their first row.
+    transmissions: Option<AtomicFile>,
+    receptions: Option<AtomicFile>,
     /// Every delivery's latency, for `latency.csv` (the histogram `shoal plot` draws).
     latency: crate::metrics::Histogram,
     error: Option<io::Error>,
@@ -92,6 +99,8 @@ impl CsvSink {
             topology,
             links,
             plan: None,
+            transmissions: None,
+            receptions: None,
             latency: Default::default(),
             error: None,
         })
@@ -115,8 +124,11 @@ impl CsvSink {
             text += &format!("{},{c}\n", num(v));
         }
         write_atomic(self.dir.join("latency.csv"), &text)?;
-        if let Some(p) = self.plan {
-            p.commit()?;
+        for f in [self.plan, self.transmissions, self.receptions]
+            .into_iter()
+            .flatten()
+        {
+            f.commit()?;
         }
         self.links.commit()
     }
@@ -163,15 +175,15 @@ impl Sink for CsvSink {
     }
 
     fn plan_point(&mut self, p: &PlanPoint) {
-        if self.plan.is_none() {
-            let opened = AtomicFile::create(self.dir.join("plan.csv"))
-                .and_then(|mut f| writeln!(f, "{PLAN_HEADER}").map(|_| f));
-            match opened {
-                Ok(f) => self.plan = Some(f),
-                Err(e) => return self.keep(Err(e)),
-            }
-        }
-        let file = self.plan.as_mut().expect("opened above");
+        let Some(file) = opened(
+            &mut self.plan,
+            &self.dir,
+            "plan.csv",
+            PLAN_HEADER,
+            &mut self.error,
+        ) else {
+            return;
+        };
         let r = writeln!(
             file,
             "{},{},{},{},{},{}",
@@ -185,10 +197,55 @@ impl Sink for CsvSink {
         self.keep(r);
     }
 
+    fn transmission(&mut self, t: &Transmission) {
+        let Some(file) = opened(
+            &mut self.transmissions,
+            &self.dir,
+            "transmissions.csv",
+            TRANSMISSIONS_HEADER,
+            &mut self.error,
+        ) else {
+            return;
+        };
+        // Shortest round-trip forms: a replay sees exactly the same instants and positions.
+        let r = writeln!(
+            file,
+            "{},{},{},{},{},{}",
+            t.t_s, t.agent, t.x_m, t.y_m, t.depth_m, t.bits
+        );
+        self.keep(r);
+    }
+
+    fn reception(&mut self, x: &ReceptionRecord) {
+        let Some(file) = opened(
+            &mut self.receptions,
+            &self.dir,
+            "receptions.csv",
+            RECEPTIONS_HEADER,
+            &mut self.error,
+        ) else {
+            return;
+        };
+        let outcome = match x.outcome {
+            None => "delivered",
+            Some(c) => c.name(),
+        };
+        let r = writeln!(
+            file,
+            "{},{},{},{},{},{outcome}",
+            x.from,
+            x.to,
+            fixed9(x.sent_s),
+            fixed9(x.start_s),
+            fixed9(x.end_s)
+        );
+        self.keep(r);
+    }
+
     fn link(&mut self, l: &LinkRow) {
         let r = writeln!(
             self.links,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             l.from,
             l.to,
             l.sent,
@@ -197,11 +254,38 @@ impl Sink for CsvSink {
             l.lost[1],
             l.lost[2],
             l.lost[3],
+            l.in_flight,
             num(l.latency_p50_s),
             num(l.latency_p99_s)
         );
         self.keep(r);
     }
+}
+
+/// An optional file, opened with its header at its first row; a failure to open is kept
+/// as the sink's error.
+fn opened<'f>(
+    slot: &'f mut Option<AtomicFile>,
+    dir: &Path,
+    name: &str,
+    header: &str,
+    error: &mut Option<io::Error>,
+) -> Option<&'f mut AtomicFile> {
+    if slot.is_none() {
+        match AtomicFile::create(dir.join(name)).and_then(|mut f| writeln!(f, "{header}").map(|_| f)) {
+            Ok(f) => *slot = Some(f),
+            Err(e) => {
+                error.get_or_insert(e);
+                return None;
+            }
+        }
+    }
+    slot.as_mut()
+}
+
+/// Nanosecond precision for event instants.
+fn fixed9(x: f64) -> String {
+    format!("{x:.9}")
 }
 
 /// CSV text of header and one row for `summary.csv`.

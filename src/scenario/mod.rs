@@ -139,8 +139,13 @@ pub struct Scenario {
     pub duration_s: f64,
     /// `timeseries.csv` covers agents 0..this (all by default).
     pub timeseries_agents: usize,
-    /// Keep per-link latencies for `links.csv` (memory grows with deliveries).
+    /// Keep per-link counters and latencies for `links.csv` (memory grows with links and
+    /// deliveries).
     pub links_output: bool,
+    /// Write `transmissions.csv` (every transmission, with the sender's position).
+    pub transmissions_output: bool,
+    /// Write `receptions.csv` (every reception's outcome: a per-reception trace).
+    pub receptions_output: bool,
     /// λ2 of the effective graph is computed (dense) up to this many agents, NaN beyond.
     pub lambda2_max_agents: usize,
     /// Nodes hold position and only beacon: no physics, estimator or controller (for
@@ -221,6 +226,8 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         MAX_AGENTS as u64,
     )? as usize;
     let links_output = cfg.bool("output.links", true)?;
+    let transmissions_output = cfg.bool("output.transmissions", false)?;
+    let receptions_output = cfg.bool("output.receptions", false)?;
     let lambda2_max_agents = cfg.u64("output.lambda2_max_agents", Some(500), MAX_AGENTS as u64)? as usize;
     let vehicle = read_vehicle(cfg)?;
     let network_only = cfg.has("nodes.count");
@@ -293,6 +300,8 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         duration_s,
         timeseries_agents,
         links_output,
+        transmissions_output,
+        receptions_output,
         lambda2_max_agents,
         network_only,
         physics_dt_s,
@@ -805,6 +814,13 @@ fn read_channel(cfg: &mut Config, agents: usize) -> Result<(String, Channel), Co
             Range::positive(1e9),
         )?,
         preamble_s: cfg.f64("channel.preamble_s", Some(0.0), Range::closed(0.0, 60.0))?,
+        // ns-3's UAN MACs put a 3-byte UanHeaderCommon (source, destination, type) on every
+        // packet; without a MAC there is no framing.
+        mac_header_bits: cfg.u64(
+            "channel.mac_header_bits",
+            Some(if matches!(mac, Mac::None) { 0 } else { 24 }),
+            1 << 16,
+        )? as u32,
         culling: cfg.bool("channel.culling", true)?,
     };
     Ok((name, channel))

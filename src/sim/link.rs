@@ -1,12 +1,19 @@
-//! The link layer inside a run: broadcasting a beacon, the arrival window at each receiver
-//! (half-duplex, erasure, collisions, SINR), and the accounting of every attempt by cause.
+//! The link layer inside a run: broadcasting a beacon, handing each arrival to its receiver's
+//! timeline (half-duplex, erasure, collisions, SINR: `acoustic::Receiver`), and the accounting
+//! of every attempt by cause.
+//!
+//! Events: a beacon schedules nothing per arrival start. When receptions interact (a MAC),
+//! each receiver resolves its arrivals in time order whenever it is settled: before it
+//! transmits, at every `RxEnd` (runs whose agents act on deliveries), and on the periodic
+//! `Settle` of network-only runs, which therefore have no event per reception at all.
 
 use rand::RngExt;
+use rustc_hash::FxHashMap;
 
 use crate::acoustic::loss::{DRAW_PER, uniform};
-use crate::acoustic::{Cause, End, Loss, Mac, RxModel};
+use crate::acoustic::{Arrival, Cause, End, Erasure, Loss, Mac, RxModel};
 use crate::engine::SimTime;
-use crate::metrics::{LinkRow, Sink};
+use crate::metrics::{LinkRow, ReceptionRecord, Sink, Transmission};
 
 use super::{Event, V2, World};
 
@@ -31,21 +38,59 @@ pub(super) struct Packet {
 pub(super) struct Reception {
     packet: u32,
     to: u32,
-    /// Received power (linear; 1 without a power model).
+    /// Row in the link table, or [`NO_LINK`] without `links.csv`.
+    link: u32,
     power: f64,
-    /// Already decided: lost to this cause.
-    fate: Option<Cause>,
-    /// Whether the receiver saw its start (and so must see its end).
-    started: bool,
+    erased: bool,
+    start: SimTime,
+    end: SimTime,
+    /// Decided by the receiver, waiting for its `RxEnd` event to be acted on.
+    outcome: Option<Result<(), Cause>>,
 }
 
-/// Counters of one directed link.
+const NO_LINK: u32 = u32::MAX;
+
+/// Counters of one directed link (`links.csv`); kept only when that file is asked for.
+#[derive(Debug, Clone, Copy)]
+struct LinkCounters {
+    from: u32,
+    to: u32,
+    /// Attempts, in flight ones included.
+    sent: u32,
+    delivered: u32,
+    lost: [u32; 4],
+    /// Receptions still in the air at the end (set by [`World::in_flight`]).
+    in_flight: u32,
+}
+
+/// The link table: a row per directed link that saw an attempt, and every delivery's
+/// latency tagged with its row, so memory grows with links and deliveries, never with a
+/// per-link list.
 #[derive(Debug, Default)]
-pub(super) struct LinkStats {
-    sent: u64,
-    delivered: u64,
-    lost: [u64; 4],
-    latency_us: Vec<u32>,
+pub(super) struct Links {
+    row: FxHashMap<(u32, u32), u32>,
+    rows: Vec<LinkCounters>,
+    /// (row << 32) | latency in µs, one per delivery.
+    latencies: Vec<u64>,
+}
+
+impl Links {
+    fn attempt(&mut self, from: u32, to: u32) -> u32 {
+        let rows = &mut self.rows;
+        let i = *self.row.entry((from, to)).or_insert_with(|| {
+            rows.push(LinkCounters {
+                from,
+                to,
+                sent: 0,
+                delivered: 0,
+                lost: [0; 4],
+                in_flight: 0,
+            });
+            (rows.len() - 1) as u32
+        });
+        self.rows[i as usize].sent += 1;
+        i
+    }
 }
 
 impl World<'_> {
@@ -55,25 +100,44 @@ impl World<'_> {
         (d2 + (a.depth_m - b.depth_m).powi(2)).sqrt()
     }
 
-    fn count_loss(&mut self, from: u32, to: u32, cause: Cause) {
+    fn count_loss(&mut self, link: u32, cause: Cause) {
         self.lost[cause.index()] += 1;
-        if self.sc.links_output {
-            self.links.entry((from, to)).or_default().lost[cause.index()] += 1;
+        if link != NO_LINK {
+            self.links.rows[link as usize].lost[cause.index()] += 1;
         }
     }
 
-    pub(super) fn beacon(&mut self, now: SimTime, k: usize) {
+    /// Whether receptions interact at the receiver (any MAC), so that arrivals go through
+    /// the receivers' timelines.
+    fn interacting(&self) -> bool {
+        !matches!(self.sc.channel.mac, Mac::None)
+    }
+
+    pub(super) fn beacon(&mut self, now: SimTime, k: usize, sink: &mut impl Sink) {
         let sc = self.sc;
         let ch = &sc.channel;
-        let airtime = ch.airtime(sc.beacon.bits);
-        if ch.half_duplex
-            && let Some(abandoned) = self.receivers[k].transmit(now + airtime)
-        {
-            self.receptions[abandoned as usize].fate = Some(Cause::HalfDuplex);
+        let budget = self.budget;
+        let interacting = self.interacting();
+        if interacting {
+            // Everything k heard up to now is decided before it goes deaf.
+            self.settle(k, now, sink);
+            if ch.half_duplex {
+                self.receivers[k].transmit(now + budget.airtime);
+            }
         }
         let sender = &mut self.agents[k];
         let seq = sender.beacons_sent;
         sender.beacons_sent += 1;
+        if sc.transmissions_output {
+            sink.transmission(&Transmission {
+                t_s: now.as_secs_f64(),
+                agent: k,
+                x_m: sender.state.eta.x,
+                y_m: sender.state.eta.y,
+                depth_m: sender.depth_m,
+                bits: ch.frame_bits(sc.beacon.bits),
+            });
+        }
         let packet = Packet {
             from: k as u32,
             seq,
@@ -91,7 +155,7 @@ impl World<'_> {
                     .map(|f| f.value[k]),
             },
         };
-        let id = self.packets.insert(packet);
+        let id = self.packets.insert(packet) as u32;
         let n = self.agents.len();
         let mut candidates = std::mem::take(&mut self.candidates);
         match &self.grid {
@@ -105,43 +169,56 @@ impl World<'_> {
         self.sent += n as u64 - 1;
         let visited = candidates.iter().filter(|&&l| l as usize != k).count();
         self.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
-        let reach = ch.reach_m();
+        let events_per_reception = !interacting || !sc.network_only;
         let mut pending = 0;
         for &l in &candidates {
-            let l = l as usize;
-            if l == k {
+            if l as usize == k {
                 continue;
             }
-            if sc.links_output {
-                self.links.entry((k as u32, l as u32)).or_default().sent += 1;
-            }
+            let link = if sc.links_output {
+                self.links.attempt(k as u32, l)
+            } else {
+                NO_LINK
+            };
+            let l = l as usize;
             let d = self.distance(k, l);
-            if d > reach {
-                self.count_loss(k as u32, l as u32, Cause::Range);
+            if d > budget.reach_m {
+                self.count_loss(link, Cause::Range);
                 continue;
             }
             pending += 1;
-            let power = ch.powers(d).0;
-            let rx = self.receptions.insert(Reception {
-                packet: id as u32,
-                to: l as u32,
-                power,
-                fate: None,
-                started: false,
-            }) as u32;
             let start = now + ch.propagation(d, self.agents[k].depth_m, self.agents[l].depth_m);
-            // Without a MAC receptions never interact: the arrival's start changes nothing,
-            // so only its end is an event.
-            if !matches!(ch.mac, Mac::None) {
-                self.sched.schedule(start, Event::RxStart { rx });
+            let end = start + budget.airtime;
+            let power = budget.rx_power(d);
+            let erased = self.erased(k as u32, l as u32, seq);
+            let rx = self.receptions.insert(Reception {
+                packet: id,
+                to: l as u32,
+                link,
+                power,
+                erased,
+                start,
+                end,
+                outcome: None,
+            }) as u32;
+            if interacting {
+                self.receivers[l].arrive(Arrival {
+                    key: rx,
+                    start,
+                    end,
+                    power,
+                    erased,
+                });
             }
-            self.sched.schedule(start + airtime, Event::RxEnd { rx });
+            if events_per_reception {
+                self.sched.schedule(end, Event::RxEnd { rx });
+            }
         }
         self.candidates = candidates;
         if pending == 0 {
-            self.packets.remove(id);
+            self.packets.remove(id as usize);
         } else {
-            self.packets[id].pending = pending;
+            self.packets[id as usize].pending = pending;
         }
         let jitter = if sc.beacon.jitter_s > 0.0 {
             self.streams[k]
@@ -155,94 +232,158 @@ impl World<'_> {
             .schedule(ch.transmit_time(k, due), Event::Beacon { agent: k as u32 });
     }
 
-    pub(super) fn rx_start(&mut self, now: SimTime, rx: usize) {
-        let ch = &self.sc.channel;
-        let r = self.receptions[rx];
-        let to = r.to as usize;
-        let receiver_busy = ch.half_duplex && self.receivers[to].is_transmitting(now);
-        // Erasure models drop the packet before it can interfere: the channel ate it.
-        if !receiver_busy && self.erased(&r) {
-            self.receptions[rx].fate = Some(Cause::Channel);
-            return;
+    /// Resolves receiver `to`'s arrivals up to `now`. Receptions an agent acts on wait for
+    /// their `RxEnd`; in network-only runs they are completed here.
+    pub(super) fn settle(&mut self, to: usize, now: SimTime, sink: &mut impl Sink) {
+        let b = self.budget;
+        let mut ended = std::mem::take(&mut self.ended);
+        self.receivers[to].advance(now, b.noise, &b.decoder, &mut ended);
+        for (rx, end) in ended.drain(..) {
+            let outcome = self.outcome(rx as usize, end);
+            if self.sc.network_only {
+                self.complete(rx as usize, outcome, sink);
+            } else {
+                self.receptions[rx as usize].outcome = Some(outcome);
+            }
         }
-        let noise = ch.powers(1.0).1;
-        let decoder = ch.decoder();
-        let verdict = self.receivers[to].start(now, rx as u32, r.power, noise, &decoder);
-        let rec = &mut self.receptions[rx];
-        rec.started = true;
-        rec.fate = verdict;
+        self.ended = ended;
     }
 
-    pub(super) fn rx_end(&mut self, now: SimTime, rx: usize, sink: &mut impl Sink) {
-        let sc = self.sc;
-        let ch = &sc.channel;
-        let mut r = self.receptions.remove(rx);
-        if matches!(ch.mac, Mac::None) && self.erased(&r) {
-            r.fate = Some(Cause::Channel); // no RxStart without a MAC: the erasure is decided here
-        }
-        let p = if self.packets[r.packet as usize].pending <= 1 {
-            self.packets.remove(r.packet as usize)
-        } else {
-            let q = &mut self.packets[r.packet as usize];
-            q.pending -= 1;
-            q.clone()
-        };
-        let noise = ch.powers(1.0).1;
-        let end = if r.started {
-            self.receivers[r.to as usize].end(rx as u32, noise, &ch.decoder())
-        } else {
-            End::NotLocked
-        };
-        let outcome = match (r.fate, end) {
-            (Some(cause), _) => Err(cause),
-            (None, End::Received) => Ok(()),
-            (None, End::Lost(cause)) => Err(cause),
-            (None, End::Draw { min_sinr, snr }) => self.per_draw(&p, r.to, min_sinr, snr),
-            // Never started (no MAC): only the power budget can still fail it.
-            (None, End::NotLocked) if !r.started => self.noise_only(&p, r.to, r.power / noise),
-            (None, End::NotLocked) => Err(Cause::Collision),
-        };
-        match outcome {
-            Err(cause) => self.count_loss(p.from, r.to, cause),
-            Ok(()) => {
-                self.delivered += 1;
-                let latency = now.saturating_sub(p.sent).as_secs_f64();
-                self.latency.record(latency);
-                if sc.links_output {
-                    let link = self.links.entry((p.from, r.to)).or_default();
-                    link.delivered += 1;
-                    link.latency_us.push((latency * 1e6).round() as u32);
-                }
-                sink.delivery(&crate::metrics::Delivery {
-                    from: p.from as usize,
-                    to: r.to as usize,
-                    sent_s: p.sent.as_secs_f64(),
-                    arrived_s: now.as_secs_f64(),
-                });
-                self.deliver(now, r.to as usize, &p);
+    /// Settles every receiver (network-only runs: before samples, periodically, at the end).
+    pub(super) fn settle_all(&mut self, now: SimTime, sink: &mut impl Sink) {
+        if self.interacting() && self.sc.network_only {
+            for k in 0..self.receivers.len() {
+                self.settle(k, now, sink);
             }
         }
     }
 
-    /// Whether the erasure model (if any) drops this arrival, stepping its link's state.
-    fn erased(&mut self, r: &Reception) -> bool {
+    /// The last bit of reception `rx` has arrived: decide it (if its receiver has not) and
+    /// act on it.
+    pub(super) fn rx_end(&mut self, now: SimTime, rx: usize, sink: &mut impl Sink) {
+        let outcome = if self.interacting() {
+            let to = self.receptions[rx].to as usize;
+            self.settle(to, now, sink);
+            self.receptions[rx]
+                .outcome
+                .expect("a reception is decided by its end")
+        } else {
+            self.alone(rx)
+        };
+        if let Some(to) = self.complete(rx, outcome, sink)
+            && !self.sc.network_only
+        {
+            self.control(now, to);
+        }
+    }
+
+    /// Books a reception's outcome and frees it; on delivery the receiver stores the data,
+    /// and its index is returned.
+    fn complete(&mut self, rx: usize, outcome: Result<(), Cause>, sink: &mut impl Sink) -> Option<usize> {
+        let r = self.receptions.remove(rx);
+        let pid = r.packet as usize;
+        let to = r.to as usize;
+        if self.sc.receptions_output {
+            let p = &self.packets[pid];
+            sink.reception(&ReceptionRecord {
+                from: p.from as usize,
+                to,
+                sent_s: p.sent.as_secs_f64(),
+                start_s: r.start.as_secs_f64(),
+                end_s: r.end.as_secs_f64(),
+                outcome: outcome.err(),
+            });
+        }
+        let delivered = match outcome {
+            Err(cause) => {
+                self.count_loss(r.link, cause);
+                None
+            }
+            Ok(()) => {
+                self.delivered += 1;
+                let p = &self.packets[pid];
+                let latency = r.end.saturating_sub(p.sent);
+                self.latency.record(latency.as_secs_f64());
+                if r.link != NO_LINK {
+                    self.links.rows[r.link as usize].delivered += 1;
+                    let us = latency.0.div_ceil(500) / 2; // nearest µs
+                    let us = us.min(u32::MAX as u64);
+                    self.links.latencies.push(((r.link as u64) << 32) | us);
+                }
+                sink.delivery(&crate::metrics::Delivery {
+                    from: p.from as usize,
+                    to,
+                    sent_s: p.sent.as_secs_f64(),
+                    arrived_s: r.end.as_secs_f64(),
+                });
+                self.store(r.end, to, pid);
+                Some(to)
+            }
+        };
+        let p = &mut self.packets[pid];
+        p.pending -= 1;
+        if p.pending == 0 {
+            self.packets.remove(pid);
+        }
+        delivered
+    }
+
+    /// What a receiver's verdict means for the count (BER receivers draw here).
+    fn outcome(&self, rx: usize, end: End) -> Result<(), Cause> {
+        match end {
+            End::Received => Ok(()),
+            End::Lost(cause) => Err(cause),
+            End::Draw { min_sinr, snr } => self.per_draw(rx, min_sinr, snr),
+        }
+    }
+
+    /// Without a MAC receptions never interact: erasure, then the noise-only power budget.
+    fn alone(&self, rx: usize) -> Result<(), Cause> {
+        let r = &self.receptions[rx];
+        if r.erased {
+            return Err(Cause::Channel);
+        }
+        match &self.sc.channel.loss {
+            Loss::Erasure(_) => Ok(()),
+            Loss::Snr(s) => {
+                let snr = r.power / self.budget.noise;
+                match s.receiver {
+                    RxModel::Threshold { decoding_db, .. } => {
+                        if crate::acoustic::propagation::to_db(snr) >= decoding_db {
+                            Ok(())
+                        } else {
+                            Err(Cause::Channel)
+                        }
+                    }
+                    RxModel::Ber { .. } => self.per_draw(rx, snr, snr),
+                }
+            }
+        }
+    }
+
+    /// Whether the erasure model (if any) drops packet `seq` on link (from → to), stepping
+    /// the link's Gilbert–Elliott chain once per packet that reaches the receiver.
+    fn erased(&mut self, from: u32, to: u32, seq: u64) -> bool {
         let Loss::Erasure(e) = self.sc.channel.loss else {
             return false;
         };
-        if matches!(e, crate::acoustic::Erasure::None) {
-            return false;
-        }
-        let p = &self.packets[r.packet as usize];
-        let (from, seq) = (p.from, p.seq);
-        let bad = self.erasure_state.entry((from, r.to)).or_default();
-        e.erased(self.sc.seed, from as u64, r.to as u64, seq, bad)
+        let seed = self.sc.seed;
+        let mut stateless = false;
+        let bad = match e {
+            Erasure::None => return false,
+            Erasure::Bernoulli { .. } => &mut stateless,
+            Erasure::GilbertElliott { .. } => self.erasure_state.entry((from, to)).or_default(),
+        };
+        e.erased(seed, from as u64, to as u64, seq, bad)
     }
 
     /// BER receiver: success against PER at the lowest SINR; a failure that the noise-only
     /// SNR would have survived with the same draw is blamed on the interference.
-    fn per_draw(&self, p: &Packet, to: u32, min_sinr: f64, snr: f64) -> Result<(), Cause> {
+    fn per_draw(&self, rx: usize, min_sinr: f64, snr: f64) -> Result<(), Cause> {
+        let r = &self.receptions[rx];
+        let p = &self.packets[r.packet as usize];
         let bits = self.sc.beacon.bits;
-        let u = uniform(self.sc.seed, DRAW_PER, p.from as u64, to as u64, p.seq);
+        let u = uniform(self.sc.seed, DRAW_PER, p.from as u64, r.to as u64, p.seq);
         let ch = &self.sc.channel;
         if u >= ch.per(min_sinr, bits) {
             Ok(())
@@ -253,52 +394,62 @@ impl World<'_> {
         }
     }
 
-    /// Without a MAC, the `snr` model still decides each packet on its noise-only SNR.
-    fn noise_only(&self, p: &Packet, to: u32, snr: f64) -> Result<(), Cause> {
-        match &self.sc.channel.loss {
-            Loss::Erasure(_) => Ok(()),
-            Loss::Snr(s) => match s.receiver {
-                RxModel::Threshold { decoding_db, .. } => {
-                    if crate::acoustic::propagation::to_db(snr) >= decoding_db {
-                        Ok(())
-                    } else {
-                        Err(Cause::Channel)
-                    }
-                }
-                RxModel::Ber { .. } => self.per_draw(p, to, snr, snr),
-            },
+    /// Receptions still in flight at the end: neither delivered nor lost. Taken out of the
+    /// links' attempts (as `summary.csv` leaves them out of `packets_sent`) and counted in
+    /// their own column. Returns how many there are.
+    pub(super) fn in_flight(&mut self) -> u64 {
+        for (_, r) in &self.receptions {
+            if r.link != NO_LINK {
+                let row = &mut self.links.rows[r.link as usize];
+                row.sent -= 1;
+                row.in_flight += 1;
+            }
         }
+        self.receptions.len() as u64
     }
 
     /// Sends every link's counters to the sink, in (from, to) order.
-    pub(super) fn report_links(&self, sink: &mut impl Sink) {
+    pub(super) fn report_links(&mut self, sink: &mut impl Sink) {
         if !self.sc.links_output {
             return;
         }
-        let mut keys: Vec<&(u32, u32)> = self.links.keys().collect();
-        keys.sort_unstable();
-        for key in keys {
-            let s = &self.links[key];
-            let mut lat = s.latency_us.clone();
-            lat.sort_unstable();
+        let links = &mut self.links;
+        links.latencies.sort_unstable();
+        // Each row's latencies are one sorted run of `latencies`.
+        let mut runs = vec![(0usize, 0usize); links.rows.len()];
+        let mut i = 0;
+        while i < links.latencies.len() {
+            let row = (links.latencies[i] >> 32) as usize;
+            let j = i + links.latencies[i..].partition_point(|&x| (x >> 32) as usize == row);
+            runs[row] = (i, j);
+            i = j;
+        }
+        let mut order: Vec<usize> = (0..links.rows.len()).collect();
+        order.sort_unstable_by_key(|&r| (links.rows[r].from, links.rows[r].to));
+        for r in order {
+            let c = &links.rows[r];
+            let (a, b) = runs[r];
+            let lat = &links.latencies[a..b];
             sink.link(&LinkRow {
-                from: key.0 as usize,
-                to: key.1 as usize,
-                sent: s.sent,
-                delivered: s.delivered,
-                lost: s.lost,
-                latency_p50_s: nearest_rank(&lat, 0.5),
-                latency_p99_s: nearest_rank(&lat, 0.99),
+                from: c.from as usize,
+                to: c.to as usize,
+                sent: c.sent as u64,
+                delivered: c.delivered as u64,
+                lost: c.lost.map(u64::from),
+                in_flight: c.in_flight as u64,
+                latency_p50_s: nearest_rank(lat, 0.5),
+                latency_p99_s: nearest_rank(lat, 0.99),
             });
         }
     }
 }
 
-/// Nearest-rank quantile of sorted microseconds, in seconds (NaN when empty).
-fn nearest_rank(sorted_us: &[u32], q: f64) -> f64 {
-    if sorted_us.is_empty() {
+/// Nearest-rank quantile of one link's sorted tagged latencies (low 32 bits: µs), in
+/// seconds (NaN when empty).
+fn nearest_rank(sorted: &[u64], q: f64) -> f64 {
+    if sorted.is_empty() {
         return f64::NAN;
     }
-    let rank = ((q * sorted_us.len() as f64).ceil() as usize).clamp(1, sorted_us.len());
-    sorted_us[rank - 1] as f64 / 1e6
+    let rank = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    (sorted[rank - 1] & 0xffff_ffff) as f64 / 1e6
 }

@@ -1,8 +1,9 @@
 //! The simulation: a [`World`] of agents driven by the discrete-event core (DESIGN §1–2).
 //!
 //! One event's path: a `Beacon` packs the sender's estimate and velocity into a packet in the
-//! slab and schedules, at every agent within reach, an `RxStart` after distance / c and an
-//! `RxEnd` one airtime later (`link.rs`: loss, half-duplex, collisions). At a successful
+//! slab and hands, to every agent within reach, an arrival that starts after distance / c and
+//! ends one airtime later; its `RxEnd` event comes at the end (`link.rs`: loss, half-duplex,
+//! collisions, each receiver resolving its own arrivals in time order). At a successful
 //! `RxEnd` the receiver measures the relative position, stores the data, and runs its
 //! controller (Eq. 27), whose force is then held. `PhysicsTick` integrates every vehicle
 //! (RK4) and every estimate (Eq. 16) with that held force; it schedules `Sample` (records to
@@ -23,8 +24,8 @@ use rand_distr::StandardNormal;
 use rustc_hash::FxHashMap;
 use slab::Slab;
 
-use crate::acoustic::Receiver;
 use crate::acoustic::grid::Grid;
+use crate::acoustic::{Budget, End, Receiver};
 use crate::control::{self, NeighbourView, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{
@@ -34,7 +35,7 @@ use crate::scenario::Scenario;
 use crate::topology::{self, Candidate, Policy, SwitchingPolicy};
 use crate::vehicle::{Actuation, State};
 
-use link::{LinkStats, Reception};
+use link::{Links, Reception};
 
 /// Event payloads: plain data, ids into the world's tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,10 +46,9 @@ pub enum Event {
     Beacon {
         agent: u32,
     },
-    /// The first bit of reception `rx` reaches its receiver.
-    RxStart {
-        rx: u32,
-    },
+    /// Network-only runs with a MAC: every receiver resolves its arrivals up to now (they
+    /// have no event per reception; this bounds what is held in flight).
+    Settle,
     /// The last bit of reception `rx` reaches its receiver: delivery, or a loss.
     RxEnd {
         rx: u32,
@@ -126,6 +126,10 @@ pub struct World<'a> {
     streams: Vec<Streams>,
     /// Each agent's acoustic receiver (used only with a MAC).
     receivers: Vec<Receiver>,
+    /// The channel's constants for this run.
+    budget: Budget,
+    /// Scratch: receptions a receiver has just resolved.
+    ended: Vec<(u32, End)>,
     packets: Slab<link::Packet>,
     receptions: Slab<Reception>,
     views: Vec<NeighbourView>,
@@ -145,7 +149,7 @@ pub struct World<'a> {
     sent: u64,
     delivered: u64,
     lost: [u64; 4],
-    links: FxHashMap<(u32, u32), LinkStats>,
+    links: Links,
     /// Gilbert–Elliott state per directed link (true: bad).
     erasure_state: FxHashMap<(u32, u32), bool>,
     latency: Histogram,
@@ -197,7 +201,7 @@ impl<'a> World<'a> {
                 }
             })
             .collect();
-        let reach = sc.channel.reach_m();
+        let reach = sc.channel.budget(sc.beacon.bits).reach_m;
         let grid =
             (sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS).then(|| Grid::new(reach));
         let streams = (0..n as u64)
@@ -210,6 +214,8 @@ impl<'a> World<'a> {
             sc,
             streams,
             receivers: (0..n).map(|_| Receiver::default()).collect(),
+            budget: sc.channel.budget(sc.beacon.bits),
+            ended: Vec::new(),
             sched: Scheduler::with_capacity(4 * n + 16),
             agents,
             packets: Slab::new(),
@@ -264,6 +270,9 @@ impl<'a> World<'a> {
             self.sched.schedule(at, Event::Beacon { agent: k as u32 });
         }
         if sc.network_only {
+            if !matches!(sc.channel.mac, crate::acoustic::Mac::None) {
+                self.sched.schedule(self.settle_period(), Event::Settle);
+            }
             return; // nodes hold position: no physics, no control
         }
         self.sched.schedule(self.dt, Event::PhysicsTick);
@@ -284,6 +293,12 @@ impl<'a> World<'a> {
                     .schedule(SimTime::ZERO, Event::ControlTick { agent: k as u32 });
             }
         }
+    }
+
+    /// How often network-only runs settle every receiver: an airtime, within 0.1–1 s.
+    fn settle_period(&self) -> SimTime {
+        let (lo, hi) = (SimTime::from_secs_f64(0.1), SimTime::from_secs_f64(1.0));
+        self.budget.airtime.clamp(lo, hi)
     }
 
     fn rebuild_grid(&mut self) {
@@ -313,9 +328,15 @@ impl<'a> World<'a> {
             }
             match event {
                 Event::PhysicsTick => self.physics_tick(now),
-                Event::Beacon { agent } => self.beacon(now, agent as usize),
-                Event::RxStart { rx } => self.rx_start(now, rx as usize),
+                Event::Beacon { agent } => self.beacon(now, agent as usize, sink),
                 Event::RxEnd { rx } => self.rx_end(now, rx as usize, sink),
+                Event::Settle => {
+                    self.settle_all(now, sink);
+                    let next = now + self.settle_period();
+                    if next < self.end {
+                        self.sched.schedule(next, Event::Settle);
+                    }
+                }
                 Event::ControlTick { agent } => {
                     let k = agent as usize;
                     self.control(now, k);
@@ -329,7 +350,10 @@ impl<'a> World<'a> {
                 Event::Sample => self.sample(now, sink),
                 Event::PlanRound => self.plan_round(now, sink),
                 Event::ConsensusRound => self.consensus_round(),
-                Event::End => break,
+                Event::End => {
+                    self.settle_all(now, sink);
+                    break;
+                }
             }
             if self.failure.is_some() {
                 break;
@@ -460,8 +484,10 @@ impl<'a> World<'a> {
         }
     }
 
-    /// A packet from `l` reached `k` intact: measure, store, and run k's controller.
-    fn deliver(&mut self, now: SimTime, k: usize, p: &link::Packet) {
+    /// Packet `pid` from `l` reached `k` intact at `now`: measure and store (the caller runs
+    /// k's controller).
+    fn store(&mut self, now: SimTime, k: usize, pid: usize) {
+        let p = &self.packets[pid];
         let l = p.from as usize;
         let noise = self.sc.estimator.noise_m;
         let true_rel = self.agents[l].state.position() - self.agents[k].state.position();
@@ -484,9 +510,6 @@ impl<'a> World<'a> {
                 agent.heard[i] = Heard { used, ..heard };
             }
             Err(i) => agent.heard.insert(i, heard),
-        }
-        if !self.sc.network_only {
-            self.control(now, k);
         }
     }
 
@@ -734,6 +757,9 @@ impl<'a> World<'a> {
 
     fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {
         let sc = self.sc;
+        if sc.network_only {
+            self.settle_all(now, sink); // what has arrived by now counts for AoI and the graph
+        }
         let t = now.as_secs_f64();
         let period = SimTime::from_secs_f64(sc.sample_period_s);
         self.next_sample = now + period;
@@ -825,7 +851,7 @@ impl<'a> World<'a> {
         g
     }
 
-    fn finish(self, sink: &mut impl Sink) -> Outcome {
+    fn finish(mut self, sink: &mut impl Sink) -> Outcome {
         let sc = self.sc;
         let nan = f64::NAN;
         let leader_pos = self.agents[0].state.position();
@@ -844,7 +870,7 @@ impl<'a> World<'a> {
             (formation, estimation, (leader_pos - goal).norm())
         };
         // Receptions still in flight at the end were neither delivered nor lost.
-        let in_flight = self.receptions.len() as u64;
+        let in_flight = self.in_flight();
         self.report_links(sink);
         let (status, error) = match self.failure {
             Some(e) => ("failed", e),

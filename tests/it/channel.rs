@@ -173,19 +173,38 @@ fn bench_uan_200_reports_sent_delivered_and_losses_by_cause() {
         s.lost[2] > 0 && s.lost[3] > 0,
         "ALOHA at this load collides: {s:?}"
     );
-    // Half-duplex: each node transmits 0.256 s in every 10 s, so ~2.6 % of receptions.
+    // Half-duplex: each node transmits 0.28 s (256 bits and ALOHA's 24-bit header at
+    // 1000 bps) in every 10 s, so ~2.8 % of receptions.
     let hd = s.lost[3] as f64 / s.packets_sent as f64;
-    assert!((hd - 0.0256).abs() < 0.005, "{hd}");
-    // links.csv accounts for the same attempts as the summary (those in flight at the end
-    // are sent but have no outcome yet).
-    assert_eq!(sink.links.len(), 200 * 199);
-    let outcomes: u64 = sink
-        .links
-        .iter()
-        .map(|l| l.delivered + l.lost.iter().sum::<u64>())
-        .sum();
-    assert_eq!(outcomes, s.packets_sent);
-    assert!(sink.links.iter().map(|l| l.sent).sum::<u64>() >= s.packets_sent);
+    assert!((hd - 0.028).abs() < 0.005, "{hd}");
+    assert_links_add_up(&s, &sink.links, 200 * 199);
+}
+
+/// links.csv accounts for the same attempts as the summary: on every row, sent = delivered
+/// + every loss cause, and receptions still in the air at the end are `in_flight` only.
+fn assert_links_add_up(s: &shoal::metrics::Summary, links: &[shoal::metrics::LinkRow], rows: usize) {
+    assert_eq!(links.len(), rows);
+    for l in links {
+        assert_eq!(l.sent, l.delivered + l.lost.iter().sum::<u64>(), "{l:?}");
+    }
+    assert_eq!(links.iter().map(|l| l.sent).sum::<u64>(), s.packets_sent);
+    assert_eq!(
+        links.iter().map(|l| l.delivered).sum::<u64>(),
+        s.packets_delivered
+    );
+    for c in 0..4 {
+        assert_eq!(links.iter().map(|l| l.lost[c]).sum::<u64>(), s.lost[c]);
+    }
+    assert!(
+        links.iter().any(|l| l.in_flight > 0),
+        "some receptions are in the air at the end"
+    );
+}
+
+#[test]
+fn links_add_up_on_bench_uan_50() {
+    let (s, sink) = run(&scenario("bench-uan-50.toml", &[]));
+    assert_links_add_up(&s, &sink.links, 50 * 49);
 }
 
 #[test]

@@ -4,6 +4,7 @@
 mod channel;
 mod cli;
 mod formation;
+mod golden;
 mod paper_extras;
 mod planner;
 mod plot;
