@@ -7,7 +7,7 @@
 //!
 //! Pure state: arrivals in, verdicts out. Times, powers and draws come from the caller.
 
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::VecDeque;
 
 use crate::engine::SimTime;
 
@@ -93,24 +93,6 @@ pub struct Arrival {
     pub erased: bool,
 }
 
-impl PartialEq for Arrival {
-    fn eq(&self, other: &Self) -> bool {
-        (self.start, self.key) == (other.start, other.key)
-    }
-}
-impl Eq for Arrival {}
-impl PartialOrd for Arrival {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Arrival {
-    // Reversed: `BinaryHeap` pops the earliest start (ties: the first scheduled) first.
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        (other.start, other.key).cmp(&(self.start, self.key))
-    }
-}
-
 /// An arrival in the air at this receiver.
 #[derive(Debug, Clone, Copy)]
 struct InAir {
@@ -142,8 +124,9 @@ struct Lock {
 /// event per arrival start, and none per end unless someone acts on the delivery.
 #[derive(Debug, Clone, Default)]
 pub struct Receiver {
-    /// Arrivals whose first bit has not been processed yet, earliest start first.
-    pending: BinaryHeap<Arrival>,
+    /// Arrivals whose first bit has not been processed yet, in order of (start, key): a
+    /// handful at a time, so a sorted insert beats a heap.
+    pending: VecDeque<Arrival>,
     /// Arrivals in the air, in order of their end. Small: only what overlaps in time.
     air: VecDeque<InAir>,
     lock: Option<Lock>,
@@ -162,7 +145,10 @@ impl Receiver {
 
     /// Hands over an arrival; nothing is decided before [`Receiver::advance`] reaches it.
     pub fn arrive(&mut self, a: Arrival) {
-        self.pending.push(a);
+        let at = self
+            .pending
+            .partition_point(|p| (p.start, p.key) < (a.start, a.key));
+        self.pending.insert(at, a);
     }
 
     /// The node starts transmitting until `until` (call [`Receiver::advance`] to now first):
@@ -182,14 +168,14 @@ impl Receiver {
     pub fn advance(&mut self, now: SimTime, noise: f64, d: &Decoder, ended: &mut Vec<(u32, End)>) {
         loop {
             let next_end = self.air.front().map(|a| a.end);
-            let next_start = self.pending.peek().map(|a| a.start);
+            let next_start = self.pending.front().map(|a| a.start);
             match (next_start, next_end) {
                 (_, Some(e)) if e <= now && next_start.is_none_or(|s| e <= s) => {
                     let a = self.air.pop_front().expect("peeked");
                     ended.push((a.key, self.end(a, noise, d)));
                 }
                 (Some(s), _) if s <= now => {
-                    let a = self.pending.pop().expect("peeked");
+                    let a = self.pending.pop_front().expect("peeked");
                     self.start(a, noise, d);
                 }
                 _ => return,

@@ -104,6 +104,8 @@ pub trait Sink {
     fn link(&mut self, _row: &LinkRow) {}
     /// Every step of every plan made in a DPC round.
     fn plan_point(&mut self, _p: &PlanPoint) {}
+    /// Every delivery's latency, once, at the end of the run.
+    fn latency(&mut self, _h: &Histogram) {}
     /// Every transmission (`output.transmissions`).
     fn transmission(&mut self, _t: &Transmission) {}
     /// Every reception's outcome (`output.receptions`), in the order they are decided.
@@ -266,6 +268,7 @@ pub fn num(x: f64) -> String {
 
 /// Durations (latency, age of information) in microseconds, 1 µs to 1 h at 3 significant
 /// digits.
+#[derive(Clone)]
 pub struct Histogram(hdrhistogram::Histogram<u64>);
 
 impl Default for Histogram {

@@ -61,8 +61,18 @@ pub fn write_atomic(path: PathBuf, contents: &str) -> io::Result<()> {
     f.commit()
 }
 
-/// Fixed six decimals for time series (µm, µs), with −0 folded to 0.
+/// Fixed six decimals for time series (µm, µs), with −0 folded to 0: exactly what
+/// `format!("{x:.6}")` prints, from an integer when x·10⁶ is clearly not a tie.
 fn fixed(x: f64) -> String {
+    let m = (x * 1e6).round();
+    // x·10⁶ − m with one rounding: when it is clearly inside ±½, m is the exact decimal
+    // rounding of x's binary value; near a tie (or for huge values) let core::fmt decide.
+    if m.abs() < 1e15 && x.mul_add(1e6, -m).abs() < 0.499 {
+        let m = m as i64;
+        let (int, frac) = (m.unsigned_abs() / 1_000_000, m.unsigned_abs() % 1_000_000);
+        let sign = if m < 0 { "-" } else { "" };
+        return format!("{sign}{int}.{frac:06}");
+    }
     let s = format!("{x:.6}");
     if s == "-0.000000" { "0.000000".into() } else { s }
 }
@@ -78,8 +88,8 @@ pub struct CsvSink {
     /// `transmissions.csv` and `receptions.csv`, opened at their first row.
     transmissions: Option<AtomicFile>,
     receptions: Option<AtomicFile>,
-    /// Every delivery's latency, for `latency.csv` (the histogram `shoal plot` draws).
-    latency: crate::metrics::Histogram,
+    /// `latency.csv` (the histogram `shoal plot` draws), handed over at the end of the run.
+    latency: Option<crate::metrics::Histogram>,
     error: Option<io::Error>,
 }
 
@@ -101,7 +111,7 @@ impl CsvSink {
             plan: None,
             transmissions: None,
             receptions: None,
-            latency: Default::default(),
+            latency: None,
             error: None,
         })
     }
@@ -120,7 +130,7 @@ impl CsvSink {
         self.timeseries.commit()?;
         self.topology.commit()?;
         let mut text = String::from("latency_s,count\n");
-        for (v, c) in self.latency.recorded() {
+        for (v, c) in self.latency.map(|h| h.recorded()).unwrap_or_default() {
             text += &format!("{},{c}\n", num(v));
         }
         write_atomic(self.dir.join("latency.csv"), &text)?;
@@ -170,8 +180,8 @@ impl Sink for CsvSink {
         self.keep(r);
     }
 
-    fn delivery(&mut self, d: &crate::metrics::Delivery) {
-        self.latency.record(d.arrived_s - d.sent_s);
+    fn latency(&mut self, h: &crate::metrics::Histogram) {
+        self.latency = Some(h.clone());
     }
 
     fn plan_point(&mut self, p: &PlanPoint) {
@@ -400,6 +410,30 @@ mod tests {
         assert_eq!(iso8601(0), "1970-01-01T00:00:00Z");
         // 2000-03-01 is day 11017 after the epoch (a leap-year boundary).
         assert_eq!(iso8601(11_017 * 86_400 + 3661), "2000-03-01T01:01:01Z");
+    }
+
+    #[test]
+    fn fixed_prints_what_core_fmt_prints() {
+        let mut z = 99u64;
+        let mut xs = vec![
+            0.0, -0.0, -1e-7, 4e-7, 0.5e-6, 1.5e-6, 2.5e-6, 123.4565, -7.0000005, 1e14, 3e20,
+        ];
+        for _ in 0..100_000 {
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let u = (z >> 11) as f64 / (1u64 << 53) as f64;
+            xs.push((u - 0.5) * 10f64.powi((z % 14) as i32 - 4));
+        }
+        for x in xs {
+            let reference = format!("{x:.6}");
+            let reference = if reference == "-0.000000" {
+                "0.000000".to_string()
+            } else {
+                reference
+            };
+            assert_eq!(fixed(x), reference, "{x:e}");
+        }
     }
 
     #[test]

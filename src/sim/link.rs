@@ -65,29 +65,58 @@ struct LinkCounters {
 
 /// The link table: a row per directed link that saw an attempt, and every delivery's
 /// latency tagged with its row, so memory grows with links and deliveries, never with a
-/// per-link list.
+/// per-link list. Small swarms index rows directly by (from, to): a beacon's attempts then
+/// touch one contiguous stretch of rows.
 #[derive(Debug, Default)]
 pub(super) struct Links {
+    /// `Some(n)`: row from·n + to, all n² rows allocated up front.
+    dense: Option<usize>,
     row: FxHashMap<(u32, u32), u32>,
     rows: Vec<LinkCounters>,
     /// (row << 32) | latency in µs, one per delivery.
     latencies: Vec<u64>,
 }
 
+/// Swarms up to this size get the direct n² link table (36 MB at 1,000 nodes).
+const DENSE_LINKS_MAX_AGENTS: usize = 1024;
+
+fn counters(from: u32, to: u32) -> LinkCounters {
+    LinkCounters {
+        from,
+        to,
+        sent: 0,
+        delivered: 0,
+        lost: [0; 4],
+        in_flight: 0,
+    }
+}
+
 impl Links {
+    pub(super) fn new(n: usize, wanted: bool) -> Links {
+        if !wanted || n > DENSE_LINKS_MAX_AGENTS {
+            return Links::default();
+        }
+        let n32 = n as u32;
+        Links {
+            dense: Some(n),
+            rows: (0..n32)
+                .flat_map(|f| (0..n32).map(move |t| counters(f, t)))
+                .collect(),
+            ..Links::default()
+        }
+    }
+
     fn attempt(&mut self, from: u32, to: u32) -> u32 {
-        let rows = &mut self.rows;
-        let i = *self.row.entry((from, to)).or_insert_with(|| {
-            rows.push(LinkCounters {
-                from,
-                to,
-                sent: 0,
-                delivered: 0,
-                lost: [0; 4],
-                in_flight: 0,
-            });
-            (rows.len() - 1) as u32
-        });
+        let i = match self.dense {
+            Some(n) => from * n as u32 + to,
+            None => {
+                let rows = &mut self.rows;
+                *self.row.entry((from, to)).or_insert_with(|| {
+                    rows.push(counters(from, to));
+                    (rows.len() - 1) as u32
+                })
+            }
+        };
         self.rows[i as usize].sent += 1;
         i
     }
@@ -424,8 +453,13 @@ impl World<'_> {
             runs[row] = (i, j);
             i = j;
         }
-        let mut order: Vec<usize> = (0..links.rows.len()).collect();
-        order.sort_unstable_by_key(|&r| (links.rows[r].from, links.rows[r].to));
+        // Rows of links that saw no attempt (direct table) are not reported.
+        let mut order: Vec<usize> = (0..links.rows.len())
+            .filter(|&r| links.rows[r].sent + links.rows[r].in_flight > 0)
+            .collect();
+        if links.dense.is_none() {
+            order.sort_unstable_by_key(|&r| (links.rows[r].from, links.rows[r].to));
+        }
         for r in order {
             let c = &links.rows[r];
             let (a, b) = runs[r];

@@ -163,6 +163,8 @@ pub struct World<'a> {
     collisions: u64,
     safety_violations: u64,
     prev_edges: Vec<(usize, usize)>,
+    /// The last connected graph whose λ2 was solved for, and that λ2.
+    last_lambda2: Option<(Vec<(usize, usize)>, f64)>,
     graph_stats: GraphStats,
     planning: Option<planning::Planning>,
     observer: Option<paper::Observer>,
@@ -232,7 +234,7 @@ impl<'a> World<'a> {
             sent: 0,
             delivered: 0,
             lost: [0; 4],
-            links: Default::default(),
+            links: Links::new(n, sc.links_output),
             erasure_state: Default::default(),
             latency: Histogram::default(),
             aoi: Histogram::default(),
@@ -244,6 +246,7 @@ impl<'a> World<'a> {
             collisions: 0,
             safety_violations: 0,
             prev_edges: Vec::new(),
+            last_lambda2: None,
             graph_stats: GraphStats::default(),
             planning: sc.planner.as_ref().map(|ps| planning::Planning::new(sc, ps)),
             observer: sc.observer.as_ref().and_then(|o| paper::Observer::new(sc, o)),
@@ -295,10 +298,10 @@ impl<'a> World<'a> {
         }
     }
 
-    /// How often network-only runs settle every receiver: an airtime, within 0.1–1 s.
+    /// How often network-only runs settle every receiver: once a second keeps what is held
+    /// in flight to about a second of arrivals beyond the propagation delays.
     fn settle_period(&self) -> SimTime {
-        let (lo, hi) = (SimTime::from_secs_f64(0.1), SimTime::from_secs_f64(1.0));
-        self.budget.airtime.clamp(lo, hi)
+        SimTime::from_secs_f64(1.0)
     }
 
     fn rebuild_grid(&mut self) {
@@ -835,10 +838,16 @@ impl<'a> World<'a> {
         // would dominate large runs, so it is left out (NaN) there.
         let lambda2 = if components > 1 {
             0.0
-        } else if n <= self.sc.lambda2_max_agents {
-            topology::lambda2(n, &undirected)
-        } else {
+        } else if n > self.sc.lambda2_max_agents {
             f64::NAN
+        } else if let Some((edges, l2)) = &self.last_lambda2
+            && *edges == undirected
+        {
+            *l2 // the same graph as at the last sample: no new eigensolve
+        } else {
+            let l2 = topology::lambda2(n, &undirected);
+            self.last_lambda2 = Some((undirected.clone(), l2));
+            l2
         };
         let g = TopologySample {
             t_s: now.as_secs_f64(),
@@ -872,6 +881,7 @@ impl<'a> World<'a> {
         // Receptions still in flight at the end were neither delivered nor lost.
         let in_flight = self.in_flight();
         self.report_links(sink);
+        sink.latency(&self.latency);
         let (status, error) = match self.failure {
             Some(e) => ("failed", e),
             None => ("ok", String::new()),

@@ -5,7 +5,7 @@
 //! Agent 0 is the leader; agents 1..N are the followers. Graph files (`topologies/`) name
 //! edges among followers and the followers that are pinned to (hear) the leader.
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 use petgraph::unionfind::UnionFind;
 use serde::Serialize;
 
@@ -128,23 +128,57 @@ pub fn spectrum(m: &DMatrix<f64>) -> Vec<f64> {
     if m.nrows() == 0 {
         return Vec::new();
     }
-    let mut ev: Vec<f64> = SymmetricEigen::new(m.clone())
-        .eigenvalues
-        .iter()
-        .copied()
-        .collect();
+    // Eigenvalues only: no eigenvectors are accumulated.
+    let mut ev: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
     ev.sort_by(f64::total_cmp);
     ev
 }
 
 /// Algebraic connectivity: the second-smallest Laplacian eigenvalue (0 when disconnected).
+///
+/// Householder tridiagonalisation, then bisection on Sturm sequence counts for that one
+/// eigenvalue (Golub & Van Loan, *Matrix Computations*, 4th ed., §8.4.1), instead of the
+/// whole spectrum: samples of large swarms call this often.
 pub fn lambda2(n: usize, edges: &[(usize, usize)]) -> f64 {
     if n < 2 {
         return 0.0;
     }
-    let ev = spectrum(&laplacian(n, edges));
+    let t = nalgebra::linalg::SymmetricTridiagonal::new(laplacian(n, edges));
+    let (a, b) = (t.diagonal(), t.off_diagonal());
+    // Gershgorin bounds of the tridiagonal matrix.
+    let radius =
+        |i: usize| (if i > 0 { b[i - 1].abs() } else { 0.0 }) + (if i + 1 < n { b[i].abs() } else { 0.0 });
+    let mut lo = (0..n).map(|i| a[i] - radius(i)).fold(f64::INFINITY, f64::min);
+    let mut hi = (0..n).map(|i| a[i] + radius(i)).fold(f64::NEG_INFINITY, f64::max);
+    // Eigenvalues below x: the negative terms of the Sturm sequence of T − xI.
+    let floor = f64::EPSILON * (hi - lo).abs().max(1.0);
+    let below = |x: f64| {
+        let mut count = 0;
+        let mut q = 1.0;
+        for i in 0..n {
+            let off = if i > 0 { b[i - 1] * b[i - 1] } else { 0.0 };
+            q = a[i] - x - if i > 0 { off / q } else { 0.0 };
+            if q == 0.0 {
+                q = -floor;
+            }
+            count += (q < 0.0) as usize;
+        }
+        count
+    };
+    let tolerance = 4.0 * f64::EPSILON * hi.abs().max(lo.abs()).max(1.0);
+    while hi - lo > tolerance {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if below(mid) >= 2 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
     // Round-off can leave −1e−16 for a disconnected graph; λ2 is non-negative by theory.
-    ev[1].max(0.0)
+    (0.5 * (lo + hi)).max(0.0)
 }
 
 /// Number of connected components of an undirected graph.
@@ -237,9 +271,42 @@ mod tests {
         let h = house();
         let e: Vec<_> = h.edges.iter().map(|&(a, b)| (a - 1, b - 1)).collect();
         assert!((lambda2(5, &e) - 1.381966).abs() < 1e-6);
-        assert_eq!(lambda2(4, &[(0, 1), (2, 3)]), 0.0);
+        assert!(lambda2(4, &[(0, 1), (2, 3)]) < 1e-12);
+        // The complete graph K_n has λ2 = n; the path P_n has 2 − 2cos(π/n).
+        let k6: Vec<(usize, usize)> = (0..6).flat_map(|a| (a + 1..6).map(move |b| (a, b))).collect();
+        assert!((lambda2(6, &k6) - 6.0).abs() < 1e-12);
+        let p7: Vec<(usize, usize)> = (0..6).map(|a| (a, a + 1)).collect();
+        let exact = 2.0 - 2.0 * (std::f64::consts::PI / 7.0).cos();
+        assert!((lambda2(7, &p7) - exact).abs() < 1e-12);
         assert_eq!(components(4, &[(0, 1), (2, 3)]), 2);
         assert_eq!(components(5, &e), 1);
+    }
+
+    #[test]
+    fn lambda2_by_bisection_matches_the_full_spectrum() {
+        // Pseudo-random graphs of every density: the second entry of the QR spectrum.
+        let mut z = 12345u64;
+        for n in [2usize, 3, 10, 40, 90] {
+            for density in [0.05, 0.3, 0.9] {
+                let mut edges = Vec::new();
+                for a in 0..n {
+                    for b in a + 1..n {
+                        z = z
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        if ((z >> 11) as f64 / (1u64 << 53) as f64) < density {
+                            edges.push((a, b));
+                        }
+                    }
+                }
+                let full = spectrum(&laplacian(n, &edges))[1].max(0.0);
+                let fast = lambda2(n, &edges);
+                assert!(
+                    (full - fast).abs() < 1e-9 * full.max(1.0),
+                    "n {n}, p {density}: {full} vs {fast}"
+                );
+            }
+        }
     }
 
     #[test]
