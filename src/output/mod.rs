@@ -61,20 +61,68 @@ pub fn write_atomic(path: PathBuf, contents: &str) -> io::Result<()> {
     f.commit()
 }
 
-/// Fixed six decimals for time series (µm, µs), with −0 folded to 0: exactly what
-/// `format!("{x:.6}")` prints, from an integer when x·10⁶ is clearly not a tie.
-fn fixed(x: f64) -> String {
-    let m = (x * 1e6).round();
-    // x·10⁶ − m with one rounding: when it is clearly inside ±½, m is the exact decimal
-    // rounding of x's binary value; near a tie (or for huge values) let core::fmt decide.
-    if m.abs() < 1e15 && x.mul_add(1e6, -m).abs() < 0.499 {
-        let m = m as i64;
-        let (int, frac) = (m.unsigned_abs() / 1_000_000, m.unsigned_abs() % 1_000_000);
-        let sign = if m < 0 { "-" } else { "" };
-        return format!("{sign}{int}.{frac:06}");
+/// A CSV row built in place, numbers written without allocating (`timeseries.csv` has a
+/// row per agent per sample).
+#[derive(Default)]
+struct Row(Vec<u8>);
+
+impl Row {
+    /// Six decimals, with −0 folded to 0: exactly what `format!("{x:.6}")` prints, from an
+    /// integer when x·10⁶ is clearly not a tie.
+    fn fixed(&mut self, x: f64) -> &mut Row {
+        let m = (x * 1e6).round();
+        // x·10⁶ − m with one rounding: when it is clearly inside ±½, m is the exact decimal
+        // rounding of x's binary value; near a tie (or for huge values) core::fmt decides.
+        if m.abs() < 1e15 && x.mul_add(1e6, -m).abs() < 0.499 {
+            let m = m as i64;
+            if m < 0 {
+                self.0.push(b'-');
+            }
+            let u = m.unsigned_abs();
+            self.uint(u / 1_000_000);
+            self.0.push(b'.');
+            let frac = u % 1_000_000;
+            for p in [100_000, 10_000, 1_000, 100, 10, 1] {
+                self.0.push(b'0' + (frac / p % 10) as u8);
+            }
+        } else {
+            let s = format!("{x:.6}");
+            self.0
+                .extend_from_slice(if s == "-0.000000" { b"0.000000" } else { s.as_bytes() });
+        }
+        self.0.push(b',');
+        self
     }
-    let s = format!("{x:.6}");
-    if s == "-0.000000" { "0.000000".into() } else { s }
+
+    fn int(&mut self, v: usize) -> &mut Row {
+        self.uint(v as u64);
+        self.0.push(b',');
+        self
+    }
+
+    fn uint(&mut self, mut v: u64) {
+        let mut digits = [0u8; 20];
+        let mut i = digits.len();
+        loop {
+            i -= 1;
+            digits[i] = b'0' + (v % 10) as u8;
+            v /= 10;
+            if v == 0 {
+                break;
+            }
+        }
+        self.0.extend_from_slice(&digits[i..]);
+    }
+
+    /// Ends the row (the last comma becomes a newline), writes it and starts afresh.
+    fn write_to(&mut self, out: &mut impl Write) -> io::Result<()> {
+        if let Some(last) = self.0.last_mut() {
+            *last = b'\n';
+        }
+        let r = out.write_all(&self.0);
+        self.0.clear();
+        r
+    }
 }
 
 /// `timeseries.csv`, `topology.csv` and `links.csv` of one run.
@@ -85,6 +133,7 @@ pub struct CsvSink {
     links: AtomicFile,
     /// `plan.csv`, opened at the first plan (planning runs only).
     plan: Option<AtomicFile>,
+    row: Row,
     /// `transmissions.csv` and `receptions.csv`, opened at their first row.
     transmissions: Option<AtomicFile>,
     receptions: Option<AtomicFile>,
@@ -109,6 +158,7 @@ impl CsvSink {
             topology,
             links,
             plan: None,
+            row: Row::default(),
             transmissions: None,
             receptions: None,
             latency: None,
@@ -146,37 +196,33 @@ impl CsvSink {
 
 impl Sink for CsvSink {
     fn agent_sample(&mut self, s: &AgentSample) {
-        let r = writeln!(
-            self.timeseries,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            fixed(s.t_s),
-            s.agent,
-            fixed(s.x_m),
-            fixed(s.y_m),
-            fixed(s.psi_rad),
-            fixed(s.u_mps),
-            fixed(s.v_mps),
-            fixed(s.r_radps),
-            fixed(s.xhat_m),
-            fixed(s.yhat_m),
-            fixed(s.ref_x_m),
-            fixed(s.ref_y_m),
-            fixed(s.x_m - s.ref_x_m),
-            fixed(s.y_m - s.ref_y_m),
-        );
+        self.row
+            .fixed(s.t_s)
+            .int(s.agent)
+            .fixed(s.x_m)
+            .fixed(s.y_m)
+            .fixed(s.psi_rad)
+            .fixed(s.u_mps)
+            .fixed(s.v_mps)
+            .fixed(s.r_radps)
+            .fixed(s.xhat_m)
+            .fixed(s.yhat_m)
+            .fixed(s.ref_x_m)
+            .fixed(s.ref_y_m)
+            .fixed(s.x_m - s.ref_x_m)
+            .fixed(s.y_m - s.ref_y_m);
+        let r = self.row.write_to(&mut self.timeseries);
         self.keep(r);
     }
 
     fn topology_sample(&mut self, s: &TopologySample) {
-        let r = writeln!(
-            self.topology,
-            "{},{},{},{},{}",
-            fixed(s.t_s),
-            s.edges,
-            s.components,
-            fixed(s.lambda2),
-            s.switches
-        );
+        self.row
+            .fixed(s.t_s)
+            .int(s.edges)
+            .int(s.components)
+            .fixed(s.lambda2)
+            .int(s.switches);
+        let r = self.row.write_to(&mut self.topology);
         self.keep(r);
     }
 
@@ -194,16 +240,14 @@ impl Sink for CsvSink {
         ) else {
             return;
         };
-        let r = writeln!(
-            file,
-            "{},{},{},{},{},{}",
-            fixed(p.round_t_s),
-            p.agent,
-            p.step,
-            fixed(p.t_s),
-            fixed(p.x_m),
-            fixed(p.y_m)
-        );
+        self.row
+            .fixed(p.round_t_s)
+            .int(p.agent)
+            .int(p.step)
+            .fixed(p.t_s)
+            .fixed(p.x_m)
+            .fixed(p.y_m);
+        let r = self.row.write_to(file);
         self.keep(r);
     }
 
@@ -425,6 +469,7 @@ mod tests {
             let u = (z >> 11) as f64 / (1u64 << 53) as f64;
             xs.push((u - 0.5) * 10f64.powi((z % 14) as i32 - 4));
         }
+        let mut row = Row::default();
         for x in xs {
             let reference = format!("{x:.6}");
             let reference = if reference == "-0.000000" {
@@ -432,7 +477,9 @@ mod tests {
             } else {
                 reference
             };
-            assert_eq!(fixed(x), reference, "{x:e}");
+            let mut out = Vec::new();
+            row.fixed(x).write_to(&mut out).unwrap();
+            assert_eq!(String::from_utf8(out).unwrap(), reference + "\n", "{x:e}");
         }
     }
 
