@@ -7,7 +7,8 @@
 //!
 //! Pure state: arrivals in, verdicts out. Times, powers and draws come from the caller.
 
-use std::collections::VecDeque;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, VecDeque};
 
 use crate::engine::SimTime;
 
@@ -124,9 +125,10 @@ struct Lock {
 /// event per arrival start, and none per end unless someone acts on the delivery.
 #[derive(Debug, Clone, Default)]
 pub struct Receiver {
-    /// Arrivals whose first bit has not been processed yet, in order of (start, key): a
-    /// handful at a time, so a sorted insert beats a heap.
-    pending: VecDeque<Arrival>,
+    /// Arrivals whose first bit has not been processed yet, as (start ns << 32 | key), so
+    /// that the heap orders them by (start, key) with one integer compare; the rest of an
+    /// arrival is looked up when it starts.
+    pending: BinaryHeap<Reverse<u128>>,
     /// Arrivals in the air, in order of their end. Small: only what overlaps in time.
     air: VecDeque<InAir>,
     lock: Option<Lock>,
@@ -143,12 +145,11 @@ impl Receiver {
         self.pending.len() + self.air.len()
     }
 
-    /// Hands over an arrival; nothing is decided before [`Receiver::advance`] reaches it.
-    pub fn arrive(&mut self, a: Arrival) {
-        let at = self
-            .pending
-            .partition_point(|p| (p.start, p.key) < (a.start, a.key));
-        self.pending.insert(at, a);
+    /// Hands over an arrival starting at `start`, known to the caller as `key`; nothing is
+    /// decided before [`Receiver::advance`] reaches it.
+    pub fn arrive(&mut self, start: SimTime, key: u32) {
+        self.pending
+            .push(Reverse(((start.0 as u128) << 32) | key as u128));
     }
 
     /// The node starts transmitting until `until` (call [`Receiver::advance`] to now first):
@@ -164,19 +165,26 @@ impl Receiver {
 
     /// Processes every arrival start and end up to and including `now`, in time order (an
     /// end before a start at the same instant), and appends each ended arrival with its
-    /// outcome to `ended`.
-    pub fn advance(&mut self, now: SimTime, noise: f64, d: &Decoder, ended: &mut Vec<(u32, End)>) {
+    /// outcome to `ended`. `arrival` gives the whole arrival of a key handed over.
+    pub fn advance(
+        &mut self,
+        now: SimTime,
+        noise: f64,
+        d: &Decoder,
+        arrival: impl Fn(u32) -> Arrival,
+        ended: &mut Vec<(u32, End)>,
+    ) {
         loop {
             let next_end = self.air.front().map(|a| a.end);
-            let next_start = self.pending.front().map(|a| a.start);
+            let next_start = self.pending.peek().map(|p| SimTime((p.0 >> 32) as u64));
             match (next_start, next_end) {
                 (_, Some(e)) if e <= now && next_start.is_none_or(|s| e <= s) => {
                     let a = self.air.pop_front().expect("peeked");
                     ended.push((a.key, self.end(a, noise, d)));
                 }
                 (Some(s), _) if s <= now => {
-                    let a = self.pending.pop_front().expect("peeked");
-                    self.start(a, noise, d);
+                    let key = self.pending.pop().expect("peeked").0 as u32;
+                    self.start(arrival(key), noise, d);
                 }
                 _ => return,
             }
@@ -284,19 +292,40 @@ mod tests {
     };
     const AIR: u64 = 100;
 
+    /// Arrivals (key, start, power, erased) known to a test.
+    #[derive(Default)]
+    struct Book(std::collections::HashMap<u32, Arrival>);
+
+    impl Book {
+        fn arrival(&self, key: u32) -> Arrival {
+            self.0[&key]
+        }
+    }
+
     /// Hands over arrivals (key, start, power), runs to `until`, and returns the outcomes.
     fn run(r: &mut Receiver, arrivals: &[(u32, u64, f64)], until: u64, d: &Decoder) -> Vec<(u32, End)> {
+        let mut book = Book::default();
         for &(key, start, power) in arrivals {
-            r.arrive(Arrival {
-                key,
-                start: SimTime(start),
-                end: SimTime(start + AIR),
-                power,
-                erased: false,
-            });
+            add(r, &mut book, key, start, power, false);
         }
+        advance(r, &book, until, d)
+    }
+
+    fn add(r: &mut Receiver, book: &mut Book, key: u32, start: u64, power: f64, erased: bool) {
+        let a = Arrival {
+            key,
+            start: SimTime(start),
+            end: SimTime(start + AIR),
+            power,
+            erased,
+        };
+        book.0.insert(key, a);
+        r.arrive(a.start, key);
+    }
+
+    fn advance(r: &mut Receiver, book: &Book, until: u64, d: &Decoder) -> Vec<(u32, End)> {
         let mut out = Vec::new();
-        r.advance(SimTime(until), 1.0, d, &mut out);
+        r.advance(SimTime(until), 1.0, d, |k| book.arrival(k), &mut out);
         out
     }
 
@@ -317,11 +346,11 @@ mod tests {
     #[test]
     fn nothing_is_decided_before_its_end() {
         let mut r = Receiver::default();
-        assert_eq!(run(&mut r, &[(1, 0, 100.0)], 99, &TH), vec![]);
+        let mut book = Book::default();
+        add(&mut r, &mut book, 1, 0, 100.0, false);
+        assert_eq!(advance(&mut r, &book, 99, &TH), vec![]);
         assert_eq!(r.in_flight(), 1);
-        let mut out = Vec::new();
-        r.advance(SimTime(100), 1.0, &TH, &mut out);
-        assert_eq!(out, vec![(1, End::Received)]);
+        assert_eq!(advance(&mut r, &book, 100, &TH), vec![(1, End::Received)]);
         assert_eq!(r.in_flight(), 0);
     }
 
@@ -377,14 +406,10 @@ mod tests {
     #[test]
     fn erased_arrivals_do_not_interfere() {
         let mut r = Receiver::default();
-        r.arrive(Arrival {
-            key: 1,
-            start: SimTime(0),
-            end: SimTime(AIR),
-            power: 1000.0,
-            erased: true,
-        });
-        let out = run(&mut r, &[(2, 10, 100.0)], 500, &TH);
+        let mut book = Book::default();
+        add(&mut r, &mut book, 1, 0, 1000.0, true);
+        add(&mut r, &mut book, 2, 10, 100.0, false);
+        let out = advance(&mut r, &book, 500, &TH);
         assert_eq!(out, vec![(1, End::Lost(Cause::Channel)), (2, End::Received)]);
     }
 }

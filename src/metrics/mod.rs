@@ -285,6 +285,13 @@ impl Histogram {
         self.0.saturating_record(us);
     }
 
+    /// Records a simulated duration: the same as [`Histogram::record`] of its seconds,
+    /// rounded to the µs in integers.
+    pub fn record_time(&mut self, t: crate::engine::SimTime) {
+        let us = ((t.0 + 500) / 1000).clamp(1, 3_600_000_000);
+        self.0.saturating_record(us);
+    }
+
     /// Every recorded value (seconds, at the histogram's precision) with its count.
     pub fn recorded(&self) -> Vec<(f64, u64)> {
         self.0
@@ -392,6 +399,27 @@ mod tests {
         assert_eq!(f.settle_time(1.0, 0.1), 3.0);
         f.record(5.0, [0.3].into_iter(), 0.1);
         assert!(f.settle_time(1.0, 0.1).is_nan());
+    }
+
+    #[test]
+    fn durations_record_as_their_seconds_do() {
+        let mut a = Histogram::default();
+        let mut b = Histogram::default();
+        for ns in [
+            0u64,
+            1,
+            499,
+            500,
+            1_499,
+            1_500,
+            999_999_499,
+            3_000_000_000_500,
+            9_999_999_999_999,
+        ] {
+            a.record(crate::engine::SimTime(ns).as_secs_f64());
+            b.record_time(crate::engine::SimTime(ns));
+        }
+        assert_eq!(a.recorded(), b.recorded());
     }
 
     #[test]

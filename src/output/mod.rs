@@ -87,8 +87,11 @@ impl Row {
             }
         } else {
             let s = format!("{x:.6}");
-            self.0
-                .extend_from_slice(if s == "-0.000000" { b"0.000000" } else { s.as_bytes() });
+            self.0.extend_from_slice(if s == "-0.000000" {
+                b"0.000000"
+            } else {
+                s.as_bytes()
+            });
         }
         self.0.push(b',');
         self

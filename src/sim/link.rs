@@ -50,6 +50,13 @@ pub(super) struct Reception {
 
 const NO_LINK: u32 = u32::MAX;
 
+/// A pair whose path has not been computed yet (see [`World::path`]); a negative power
+/// marks one beyond reach.
+pub(super) const UNKNOWN_PATH: SimTime = SimTime(u64::MAX);
+
+/// Network-only runs up to this size keep every pair's delay and power (1 MB at 256 nodes).
+pub(super) const PATH_CACHE_MAX_AGENTS: usize = 256;
+
 /// Counters of one directed link (`links.csv`); kept only when that file is asked for.
 #[derive(Debug, Clone, Copy)]
 struct LinkCounters {
@@ -127,6 +134,27 @@ impl World<'_> {
         let (a, b) = (&self.agents[k], &self.agents[l]);
         let d2 = (a.state.position() - b.state.position()).norm_squared();
         (d2 + (a.depth_m - b.depth_m).powi(2)).sqrt()
+    }
+
+    /// Propagation delay and received power from k to l, or `None` beyond reach. Nodes of
+    /// network-only runs never move, so small ones keep every pair's values once computed.
+    fn path(&mut self, k: usize, l: usize) -> Option<(SimTime, f64)> {
+        let n = self.agents.len();
+        if let Some(&(delay, power)) = self.paths.get(k * n + l)
+            && delay != UNKNOWN_PATH
+        {
+            return (power >= 0.0).then_some((delay, power));
+        }
+        let d = self.distance(k, l);
+        let ch = &self.sc.channel;
+        let path = (d <= self.budget.reach_m).then(|| {
+            let delay = ch.propagation(d, self.agents[k].depth_m, self.agents[l].depth_m);
+            (delay, self.budget.rx_power(d))
+        });
+        if let Some(slot) = self.paths.get_mut(k * n + l) {
+            *slot = path.unwrap_or((SimTime::ZERO, -1.0));
+        }
+        path
     }
 
     fn count_loss(&mut self, link: u32, cause: Cause) {
@@ -210,15 +238,13 @@ impl World<'_> {
                 NO_LINK
             };
             let l = l as usize;
-            let d = self.distance(k, l);
-            if d > budget.reach_m {
+            let Some((delay, power)) = self.path(k, l) else {
                 self.count_loss(link, Cause::Range);
                 continue;
-            }
+            };
             pending += 1;
-            let start = now + ch.propagation(d, self.agents[k].depth_m, self.agents[l].depth_m);
+            let start = now + delay;
             let end = start + budget.airtime;
-            let power = budget.rx_power(d);
             let erased = self.erased(k as u32, l as u32, seq);
             let rx = self.receptions.insert(Reception {
                 packet: id,
@@ -231,13 +257,7 @@ impl World<'_> {
                 outcome: None,
             }) as u32;
             if interacting {
-                self.receivers[l].arrive(Arrival {
-                    key: rx,
-                    start,
-                    end,
-                    power,
-                    erased,
-                });
+                self.receivers[l].arrive(start, rx);
             }
             if events_per_reception {
                 self.sched.schedule(end, Event::RxEnd { rx });
@@ -266,7 +286,18 @@ impl World<'_> {
     pub(super) fn settle(&mut self, to: usize, now: SimTime, sink: &mut impl Sink) {
         let b = self.budget;
         let mut ended = std::mem::take(&mut self.ended);
-        self.receivers[to].advance(now, b.noise, &b.decoder, &mut ended);
+        let receptions = &self.receptions;
+        let arrival = |key: u32| {
+            let r = &receptions[key as usize];
+            Arrival {
+                key,
+                start: r.start,
+                end: r.end,
+                power: r.power,
+                erased: r.erased,
+            }
+        };
+        self.receivers[to].advance(now, b.noise, &b.decoder, arrival, &mut ended);
         for (rx, end) in ended.drain(..) {
             let outcome = self.outcome(rx as usize, end);
             if self.sc.network_only {
@@ -332,7 +363,7 @@ impl World<'_> {
                 self.delivered += 1;
                 let p = &self.packets[pid];
                 let latency = r.end.saturating_sub(p.sent);
-                self.latency.record(latency.as_secs_f64());
+                self.latency.record_time(latency);
                 if r.link != NO_LINK {
                     self.links.rows[r.link as usize].delivered += 1;
                     let us = latency.0.div_ceil(500) / 2; // nearest µs

@@ -130,6 +130,8 @@ pub struct World<'a> {
     budget: Budget,
     /// Scratch: receptions a receiver has just resolved.
     ended: Vec<(u32, End)>,
+    /// (delay, power) of every pair k·n + l, for nodes that never move (empty otherwise).
+    paths: Vec<(SimTime, f64)>,
     packets: Slab<link::Packet>,
     receptions: Slab<Reception>,
     views: Vec<NeighbourView>,
@@ -218,6 +220,11 @@ impl<'a> World<'a> {
             receivers: (0..n).map(|_| Receiver::default()).collect(),
             budget: sc.channel.budget(sc.beacon.bits),
             ended: Vec::new(),
+            paths: if sc.network_only && n <= link::PATH_CACHE_MAX_AGENTS {
+                vec![(link::UNKNOWN_PATH, 0.0); n * n]
+            } else {
+                Vec::new()
+            },
             sched: Scheduler::with_capacity(4 * n + 16),
             agents,
             packets: Slab::new(),
@@ -782,7 +789,7 @@ impl<'a> World<'a> {
         for (k, a) in self.agents.iter().enumerate() {
             // Age of information of every neighbour k has heard from.
             for h in &a.heard {
-                self.aoi.record(now.saturating_sub(h.sent).as_secs_f64());
+                self.aoi.record_time(now.saturating_sub(h.sent));
             }
             if k >= sc.timeseries_agents {
                 continue;
