@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# shoal against ns-3's UAN module, side by side, on the same machine in one run.
+#
+#   bash scripts/ns3/run.sh            # every setup, 8 seeds (about 15 minutes on 2 cores)
+#   SEEDS=2 bash scripts/ns3/run.sh    # a quicker look
+#
+# Fetches Debian's ns-3 3.37 packages with `apt-get download` (no root, nothing installed
+# system-wide) and unpacks them under $SHOAL_NS3_DIR (default ~/.cache/shoal-ns3), builds
+# scripts/ns3/uan-replay.cc against them, then for every setup and seed:
+#   1. shoal runs the scenario once with `output.transmissions=true` (untimed), so that ns-3
+#      replays exactly the same nodes, positions and send instants;
+#   2. shoal runs it again with `output.links=false` (receptions only, as ns-3 counts them)
+#      and ns-3 replays it, one after the other, each timed by /usr/bin/time (wall, peak RSS);
+#   3. at 1000 nodes, shoal also runs with links.csv on.
+# Writes results/ns3/runs.csv (every run) and results/ns3/README.md (scripts/ns3/report.py).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+root="$PWD"
+seeds="${SEEDS:-8}"
+ns3="${SHOAL_NS3_DIR:-$HOME/.cache/shoal-ns3}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/shoal-target}"
+
+# --- ns-3 from Debian's packages, unpacked into a folder -----------------------------------
+lib="$ns3/root/usr/lib/x86_64-linux-gnu"
+if [ ! -e "$lib/libns3-uan.so" ]; then
+  mkdir -p "$ns3/debs"
+  (cd "$ns3/debs" && apt-get download libns3-dev libns3.37 libgsl27 libgslcblas0)
+  for deb in "$ns3"/debs/*.deb; do dpkg-deb -x "$deb" "$ns3/root"; done
+fi
+replay="$ns3/uan-replay"
+if [ ! -x "$replay" ] || [ scripts/ns3/uan-replay.cc -nt "$replay" ]; then
+  g++ -O2 -std=c++17 -I"$ns3/root/usr/include" -o "$replay" scripts/ns3/uan-replay.cc \
+    -L"$lib" -Wl,-rpath-link,"$lib" -lns3-uan -lns3-mobility -lns3-network -lns3-core -lns3-energy
+fi
+export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+
+cargo build --release --quiet
+shoal="$CARGO_TARGET_DIR/release/shoal"
+command -v /usr/bin/time >/dev/null || { echo "needs /usr/bin/time (Debian package time)" >&2; exit 1; }
+
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+out="results/ns3/runs.csv"
+echo "setup,nodes,duration_s,payload_bytes,seed,tool,delivered,wall_s,peak_kb" > "$work/runs.csv"
+
+# name | scenario | nodes | duration | payload bytes | extra shoal settings
+setups=(
+  "50 nodes / 2 km / 3600 s|bench-uan-50|50|3600|32|"
+  "200 nodes / 2 km / 300 s|bench-uan-200|200|300|32|"
+  "500 nodes / 2 km / 300 s|bench-uan-200|500|300|32|"
+  "1000 nodes / 2 km / 60 s|bench-uan-200|1000|60|32|"
+  "50 nodes / 2 km / 3600 s / 128-byte payload (1.05 s packets)|bench-uan-50|50|3600|128|"
+  "100 nodes / 10 km / 1800 s (range-limited)|bench-uan-50|100|1800|32|nodes.area_m=[10000.0,10000.0]"
+)
+
+timed() { # timed FILE CMD... : runs CMD, writes "wall_s,peak_kb" of it to FILE
+  local f="$1"; shift
+  local t0 t1
+  t0=$(date +%s%N)
+  /usr/bin/time -f "%M" -o "$f.kb" "$@" > "$f.out" 2>&1 || { cat "$f.out" >&2; exit 1; }
+  t1=$(date +%s%N)
+  awk -v ns=$((t1 - t0)) -v kb="$(tail -1 "$f.kb")" 'BEGIN { printf "%.4f,%s\n", ns / 1e9, kb }' > "$f"
+}
+
+for setup in "${setups[@]}"; do
+  IFS='|' read -r name scen nodes duration payload extra <<< "$setup"
+  set_args=(--set "nodes.count=$nodes" --set "duration_s=$duration" --set "beacon.bits=$((payload * 8))")
+  [ -n "$extra" ] && set_args+=(--set "$extra")
+  for seed in $(seq 1 "$seeds"); do
+    echo "== $name, seed $seed" >&2
+    run=(run "scenarios/$scen.toml" --seed "$seed" "${set_args[@]}")
+    "$shoal" "${run[@]}" --out "$work/tx" --set output.links=false --set output.transmissions=true > /dev/null
+    timed "$work/t-shoal" "$shoal" "${run[@]}" --out "$work/s" --set output.links=false
+    delivered=$(python3 -c "import csv,sys; print(next(csv.DictReader(open(sys.argv[1])))['packets_delivered'])" "$work/s/summary.csv")
+    echo "$name,$nodes,$duration,$payload,$seed,shoal,$delivered,$(cat "$work/t-shoal")" >> "$work/runs.csv"
+    timed "$work/t-ns3" "$replay" --tx="$work/tx/transmissions.csv" --nodes="$nodes" \
+      --duration="$duration" --payload="$payload"
+    delivered=$(sed -n 's/.*delivered=\([0-9]*\).*/\1/p' "$work/t-ns3.out")
+    echo "$name,$nodes,$duration,$payload,$seed,ns-3,$delivered,$(cat "$work/t-ns3")" >> "$work/runs.csv"
+    if [ "$nodes" = 1000 ]; then
+      timed "$work/t-links" "$shoal" "${run[@]}" --out "$work/l"
+      delivered=$(python3 -c "import csv,sys; print(next(csv.DictReader(open(sys.argv[1])))['packets_delivered'])" "$work/l/summary.csv")
+      echo "$name,$nodes,$duration,$payload,$seed,shoal+links,$delivered,$(cat "$work/t-links")" >> "$work/runs.csv"
+    fi
+  done
+done
+
+mv "$work/runs.csv" "$out"
+python3 scripts/ns3/report.py "$out" results/ns3/README.md
+echo "wrote $out and results/ns3/README.md" >&2
