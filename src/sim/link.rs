@@ -200,7 +200,7 @@ impl World<'_> {
             seq,
             sent: now,
             est: sender.est,
-            vel: sender.state.velocity(),
+            vel: sender.vel,
             pending: 0,
             plan: self.planning.as_ref().map(|p| p.own[k].clone()),
             extras: super::paper::Extras {

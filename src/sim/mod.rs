@@ -85,6 +85,9 @@ struct Heard {
 
 struct Agent {
     state: State,
+    /// The inertial velocity R(ψ)[u, v]ᵀ of `state`, kept beside it so that it is rotated
+    /// once per physics step, not at every use.
+    vel: V2,
     depth_m: f64,
     est: V2,
     act: Actuation,
@@ -197,6 +200,7 @@ impl<'a> World<'a> {
                 };
                 Agent {
                     state: State::at(start, spec.heading_rad),
+                    vel: State::at(start, spec.heading_rad).velocity(),
                     depth_m: spec.depth_m,
                     est: start + fix_error,
                     act: Actuation::default(),
@@ -528,7 +532,7 @@ impl<'a> World<'a> {
     fn build_views(&mut self, now: SimTime, k: usize) {
         let sc = self.sc;
         let timeout = sc.policy.timeout();
-        let own_vel = self.agents[k].state.velocity();
+        let own_vel = self.agents[k].vel;
         // Fixed and range decide from freshness and the design alone: no ranking, no memory.
         let simple = matches!(sc.policy, Policy::Fixed { .. } | Policy::Range { .. });
         let listens = k != 0 && self.planning.is_none();
@@ -600,7 +604,7 @@ impl<'a> World<'a> {
         }
         let timeout = sc.policy.timeout();
         let a = &self.agents[k];
-        let own_vel = a.state.velocity();
+        let own_vel = a.vel;
         let mut sum = V2::zeros();
         for h in &a.heard {
             let age = now.saturating_sub(h.sent);
@@ -622,7 +626,7 @@ impl<'a> World<'a> {
         self.build_views(now, k);
         let ctl = &sc.controller;
         let agent = &self.agents[k];
-        let vel = agent.state.velocity();
+        let vel = agent.vel;
         // A reference to track, for the leader and for planned or observer-driven followers;
         // otherwise the consensus law of Eq. 27.
         let reference = if let Some(pl) = &self.planning {
@@ -690,10 +694,11 @@ impl<'a> World<'a> {
                 self.estimator_correction(now, k)
             };
             let a = &mut self.agents[k];
-            let v_before = a.state.velocity();
-            sc.vehicle.step(&mut a.state, &a.act, dt);
+            let v_before = a.vel;
+            sc.vehicle.step_from(&mut a.state, v_before, &a.act, dt);
+            a.vel = a.state.velocity();
             // Eq. 16 integrated with the trapezoid rule for the dead-reckoning part.
-            a.est += (v_before + a.state.velocity()) * (dt / 2.0) + correction * dt;
+            a.est += (v_before + a.vel) * (dt / 2.0) + correction * dt;
             if !a.state.is_finite() || !a.est.iter().all(|x| x.is_finite()) {
                 self.failure = Some(format!(
                     "agent {} ({}) diverged: non-finite state at t = {} s",
@@ -724,6 +729,7 @@ impl<'a> World<'a> {
         a.state = State::at(r.pos, 0.0);
         a.state.nu.x = r.vel.x;
         a.state.nu.y = r.vel.y;
+        a.vel = a.state.velocity();
         a.est = r.pos;
     }
 
@@ -734,6 +740,9 @@ impl<'a> World<'a> {
         let n = self.agents.len();
         let first = if self.sc.leader.is_virtual { 1 } else { 0 };
         let limit = self.sc.metrics.collision_distance_m;
+        // A little above limit², so that the exact test `d < limit` decides at the edge.
+        let limit2 = limit * limit * (1.0 + 1e-9);
+        let mut min_d2 = f64::INFINITY;
         let mut touching = std::mem::take(&mut self.touching);
         touching.clear();
         let mut near = std::mem::take(&mut self.near);
@@ -746,14 +755,16 @@ impl<'a> World<'a> {
                     near.extend(k as u32 + 1..n as u32);
                 }
             }
+            // Squared distances: √ is monotone, so the minimum's root is the least distance.
             for &l in near.iter().filter(|&&l| l as usize > k) {
-                let d = (self.agents[l as usize].state.position() - pk).norm();
-                self.min_separation = self.min_separation.min(d);
-                if d < limit {
+                let d2 = (self.agents[l as usize].state.position() - pk).norm_squared();
+                min_d2 = min_d2.min(d2);
+                if d2 < limit2 && d2.sqrt() < limit {
                     touching.push((k as u32, l));
                 }
             }
         }
+        self.min_separation = self.min_separation.min(min_d2.sqrt());
         touching.sort_unstable();
         // A collision is a pair entering contact.
         self.collisions += touching

@@ -171,8 +171,14 @@ impl Model {
 
     /// Advances `state` by `dt` seconds with one classic RK4 step, the actuation held (ZOH).
     pub fn step(&self, state: &mut State, act: &Actuation, dt: f64) {
-        let f = |s: &State| self.derivative(s, act);
-        let k1 = f(state);
+        self.step_from(state, state.velocity(), act, dt);
+    }
+
+    /// [`Model::step`] for a caller that already holds the state's inertial velocity
+    /// (`vel` = `state.velocity()`), which saves its rotation in the first stage.
+    pub fn step_from(&self, state: &mut State, vel: Vector2<f64>, act: &Actuation, dt: f64) {
+        let f = |s: &State| self.derivative(s, s.velocity(), act);
+        let k1 = self.derivative(state, vel, act);
         let k2 = f(&state.add(&k1, dt / 2.0));
         let k3 = f(&state.add(&k2, dt / 2.0));
         let k4 = f(&state.add(&k3, dt));
@@ -180,8 +186,8 @@ impl Model {
         state.nu += (k1.nu + 2.0 * k2.nu + 2.0 * k3.nu + k4.nu) * (dt / 6.0);
     }
 
-    /// (η̇, ν̇) as a `State`-shaped derivative.
-    fn derivative(&self, s: &State, act: &Actuation) -> State {
+    /// (η̇, ν̇) as a `State`-shaped derivative; `vel` is `s.velocity()`.
+    fn derivative(&self, s: &State, vel: Vector2<f64>, act: &Actuation) -> State {
         match self {
             Model::ThreeDof { hull, heading_hold } => {
                 let tau_r = if *heading_hold {
@@ -196,7 +202,6 @@ impl Model {
                     0.0
                 };
                 let tau = Vector3::new(act.input.x, act.input.y, tau_r);
-                let vel = s.velocity();
                 State {
                     eta: Vector3::new(vel.x, vel.y, s.nu.z),
                     nu: hull.nu_dot(&s.nu, &tau),
