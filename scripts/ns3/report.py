@@ -1,4 +1,5 @@
-"""Writes results/ns3/README.md from the runs.csv of scripts/ns3/run.sh (python3, stdlib only).
+"""Writes results/ns3/README.md, and the table between README.md's ns3 markers, from the
+runs.csv of scripts/ns3/run.sh (python3, stdlib only; run from the repository root).
 
 usage: python3 scripts/ns3/report.py results/ns3/runs.csv results/ns3/README.md
 """
@@ -44,6 +45,25 @@ def mean_sd(xs):
     m = statistics.fmean(xs)
     sd = statistics.stdev(xs) if len(xs) > 1 else 0.0
     return m, sd
+
+
+def readme_block(setups, seeds):
+    """The compact table README.md shows between its ns3 markers."""
+    out = [f"<!-- begin:ns3 (written by scripts/ns3/report.py from results/ns3/runs.csv; commit {commit()}, {len(seeds)} seeds) -->",
+           "| setup | delivered, shoal / ns-3 | identical runs | speed-up (median, min) | peak memory shoal / ns-3 |",
+           "|---|---|---|---|---|"]
+    for name, rs in setups.items():
+        by = {t: {int(r["seed"]): r for r in rs if r["tool"] == t} for t in ("shoal", "ns-3")}
+        ks = sorted(set(by["shoal"]) & set(by["ns-3"]))
+        s = sum(int(by["shoal"][k]["delivered"]) for k in ks)
+        n = sum(int(by["ns-3"][k]["delivered"]) for k in ks)
+        same = sum(by["shoal"][k]["delivered"] == by["ns-3"][k]["delivered"] for k in ks)
+        up = [float(by["ns-3"][k]["wall_s"]) / max(float(by["shoal"][k]["wall_s"]), 1e-3) for k in ks]
+        sp = statistics.median(int(by["shoal"][k]["peak_kb"]) for k in ks) / 1024
+        np_ = statistics.median(int(by["ns-3"][k]["peak_kb"]) for k in ks) / 1024
+        out.append(f"| {name} | {s / n:.4f} | {same} of {len(ks)} | {statistics.median(up):.1f}×, {min(up):.1f}× | {sp:.1f} / {np_:.1f} MB |")
+    out.append("<!-- end:ns3 -->")
+    return "\n".join(out)
 
 
 def main(runs_path, out_path):
@@ -120,6 +140,11 @@ def main(runs_path, out_path):
           f"{lp:.1f} MB at peak ({lp / np_:.2f}× ns-3's {np_:.1f} MB).")
         w("")
     open(out_path, "w").write("\n".join(lines))
+    readme = "README.md"
+    text = open(readme).read()
+    a = text.index("<!-- begin:ns3 ")
+    b = text.index("<!-- end:ns3 -->") + len("<!-- end:ns3 -->")
+    open(readme, "w").write(text[:a] + readme_block(setups, seeds) + text[b:])
 
 
 if __name__ == "__main__":

@@ -1,12 +1,14 @@
 //! Golden counts of the link layer: delivered receptions and losses by cause on the
 //! bench-uan scenarios, for a few seeds, so that no change of the link layer passes
-//! unnoticed. The values live in `tests/golden/bench-uan.csv`.
+//! unnoticed. The values live in `tests/golden/bench-uan.csv`, and README's bench-uan
+//! paragraph is written from them (between its `begin:bench-uan` and `end:bench-uan`
+//! markers), so neither can go stale.
 //!
-//! After an intended change, re-bless them on purpose and say why in the commit:
+//! After an intended change, re-bless both on purpose and say why in the commit:
 //!
 //! ```sh
 //! SHOAL_BLESS=1 cargo test golden
-//! git diff tests/golden/
+//! git diff tests/golden/ README.md
 //! ```
 
 use crate::{repo, run, scenario};
@@ -15,6 +17,8 @@ const SCENARIOS: [&str; 2] = ["bench-uan-50.toml", "bench-uan-200.toml"];
 const SEEDS: [u64; 3] = [1, 2, 3];
 const HEADER: &str =
     "scenario,seed,packets_sent,packets_delivered,lost_range,lost_channel,lost_collision,lost_half_duplex";
+const BEGIN: &str = "<!-- begin:bench-uan";
+const END: &str = "<!-- end:bench-uan -->";
 
 fn counts() -> String {
     let mut text = format!("{HEADER}\n");
@@ -31,12 +35,79 @@ fn counts() -> String {
     text
 }
 
+/// 1234567 → "1,234,567".
+fn grouped(x: u64) -> String {
+    let s = x.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// README's bench-uan paragraph, from the seed-1 rows of the golden counts and the pure
+/// ALOHA offered load of each scenario.
+fn readme_block(golden: &str) -> String {
+    let mut text = format!(
+        "{BEGIN} (written by `SHOAL_BLESS=1 cargo test golden` from tests/golden/bench-uan.csv) -->\n"
+    );
+    for name in SCENARIOS.iter().rev() {
+        let sc = scenario(name, &[]);
+        let row: Vec<u64> = golden
+            .lines()
+            .find(|l| l.starts_with(&format!("{},1,", sc.name)))
+            .expect("a seed-1 row per scenario")
+            .split(',')
+            .skip(2)
+            .map(|v| v.parse().expect("counts"))
+            .collect();
+        let (sent, delivered, lost) = (row[0], row[1], &row[2..]);
+        let n = sc.agents.len();
+        let airtime = sc.channel.airtime(sc.beacon.bits).as_secs_f64();
+        // Pure ALOHA: G = (N − 1)·airtime/period packets overlapping a reception; success e^(−2G).
+        let g = (n - 1) as f64 * airtime / sc.beacon.period_s;
+        text += &format!(
+            "- `{}` ({n} nodes, {} s; {} payload bits and a {}-bit MAC header, {airtime:.2} s on the \
+             air every {} s): {} attempts, **{} delivered** (pdr {:.4}), {} lost to collision, {} to \
+             half-duplex, {} to range and {} to the channel. Pure ALOHA's offered load is \
+             G = {g:.2} per receiver and its success e^(−2G) = {:.2e}; the threshold receiver's \
+             capture lets more through.\n",
+            sc.name,
+            sc.duration_s,
+            sc.beacon.bits,
+            sc.channel.mac_header_bits,
+            sc.beacon.period_s,
+            grouped(sent),
+            grouped(delivered),
+            delivered as f64 / sent as f64,
+            grouped(lost[2]),
+            grouped(lost[3]),
+            grouped(lost[0]),
+            grouped(lost[1]),
+            (-2.0 * g).exp(),
+        );
+    }
+    text + END
+}
+
+fn replace_block(readme: &str, block: &str) -> String {
+    let a = readme.find(BEGIN).expect("README has a begin:bench-uan marker");
+    let b = readme.find(END).expect("README has an end:bench-uan marker") + END.len();
+    format!("{}{block}{}", &readme[..a], &readme[b..])
+}
+
 #[test]
 fn golden_bench_uan_counts() {
     let path = repo().join("tests/golden/bench-uan.csv");
+    let readme_path = repo().join("README.md");
     let now = counts();
+    let readme = std::fs::read_to_string(&readme_path).expect("README.md");
     if std::env::var_os("SHOAL_BLESS").is_some() {
         std::fs::write(&path, &now).expect("write golden file");
+        std::fs::write(&readme_path, replace_block(&readme, &readme_block(&now))).expect("write README");
         return;
     }
     let pinned = std::fs::read_to_string(&path).expect("tests/golden/bench-uan.csv exists");
@@ -44,5 +115,10 @@ fn golden_bench_uan_counts() {
         now, pinned,
         "bench-uan counts moved: if the change is intended, re-bless with \
          `SHOAL_BLESS=1 cargo test golden` and say why in the commit"
+    );
+    assert_eq!(
+        replace_block(&readme, &readme_block(&pinned)),
+        readme,
+        "README's bench-uan paragraph is stale: `SHOAL_BLESS=1 cargo test golden` rewrites it"
     );
 }

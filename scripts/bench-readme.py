@@ -1,0 +1,58 @@
+"""Writes README's benchmark block from criterion's estimates of the last bench run.
+
+    cargo bench --bench uan --bench scale && python3 scripts/bench-readme.py
+
+Reads $CARGO_TARGET_DIR (default target)/criterion/{uan,scale}/*/new/{estimates,benchmark}.json
+and rewrites the lines between `<!-- begin:bench` and `<!-- end:bench -->` in README.md with
+the mean time per run and its 95 % interval, simulated seconds per wall second (bench ids end
+in the simulated seconds) and throughput, with the commit and machine that made them.
+"""
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+GROUPS = {"uan": "receptions", "scale": "events"}
+
+
+def machine():
+    model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+    return f"{os.cpu_count()} cores, {model}"
+
+
+def main():
+    root = Path(__file__).resolve().parent.parent
+    target = Path(os.environ.get("CARGO_TARGET_DIR", root / "target"))
+    rows = []
+    for group, unit in GROUPS.items():
+        for bench in sorted((target / "criterion" / group).glob("*/new")):
+            est = json.load(open(bench / "estimates.json"))
+            meta = json.load(open(bench / "benchmark.json"))
+            mean = est["mean"]["point_estimate"] / 1e9
+            lo = est["mean"]["confidence_interval"]["lower_bound"] / 1e9
+            hi = est["mean"]["confidence_interval"]["upper_bound"] / 1e9
+            name = meta["function_id"]
+            sim_s = float(re.search(r"_(\d+(?:\.\d+)?)s$", name).group(1))
+            elements = (meta.get("throughput") or {}).get("Elements", 0)
+            rows.append((group, name, mean, lo, hi, sim_s / mean, elements / mean / 1e6, unit))
+    if not rows:
+        sys.exit("no criterion estimates: run `cargo bench --bench uan --bench scale` first")
+    rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=root).stdout.strip()
+    out = [f"<!-- begin:bench (written by `python3 scripts/bench-readme.py` after `cargo bench --bench uan --bench scale`; commit {rev}, {machine()}) -->",
+           "| bench | time per run (95 % interval) | real time | throughput | command |",
+           "|---|---|---|---|---|"]
+    for group, name, mean, lo, hi, rt, mps, unit in rows:
+        out.append(f"| {group}/{name} | {mean:.3f} s ({lo:.3f}–{hi:.3f}) | **{rt:,.0f}×** | {mps:.2f} M {unit}/s | `cargo bench --bench {group}` |")
+    out.append("<!-- end:bench -->")
+    readme = (root / "README.md").read_text()
+    a = readme.index("<!-- begin:bench ")
+    b = readme.index("<!-- end:bench -->") + len("<!-- end:bench -->")
+    (root / "README.md").write_text(readme[:a] + "\n".join(out) + readme[b:])
+    print("\n".join(out))
+
+
+if __name__ == "__main__":
+    main()
