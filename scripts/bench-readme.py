@@ -4,7 +4,7 @@
 
 Reads $CARGO_TARGET_DIR (default target)/criterion/{uan,scale}/*/new/{estimates,benchmark}.json
 and rewrites the lines between `<!-- begin:bench` and `<!-- end:bench -->` in README.md with
-the mean time per run and its 95 % interval, simulated seconds per wall second (bench ids end
+the time per run criterion prints and its 95 % interval, simulated seconds per wall second (bench ids end
 in the simulated seconds) and throughput, with the commit and machine that made them.
 """
 
@@ -23,6 +23,13 @@ def machine():
     return f"{os.cpu_count()} cores, {model}"
 
 
+def span(mean, lo, hi):
+    """Mean and interval in ms below a second, in s above."""
+    if mean < 1:
+        return f"{mean * 1e3:.1f} ms ({lo * 1e3:.1f}–{hi * 1e3:.1f})"
+    return f"{mean:.3f} s ({lo:.3f}–{hi:.3f})"
+
+
 def main():
     root = Path(__file__).resolve().parent.parent
     target = Path(os.environ.get("CARGO_TARGET_DIR", root / "target"))
@@ -31,13 +38,17 @@ def main():
         for bench in sorted((target / "criterion" / group).glob("*/new")):
             est = json.load(open(bench / "estimates.json"))
             meta = json.load(open(bench / "benchmark.json"))
-            mean = est["mean"]["point_estimate"] / 1e9
-            lo = est["mean"]["confidence_interval"]["lower_bound"] / 1e9
-            hi = est["mean"]["confidence_interval"]["upper_bound"] / 1e9
+            # The figure criterion prints: the slope of linear sampling if it ran, else the mean.
+            fit = est.get("slope") or est["mean"]
+            mean = fit["point_estimate"] / 1e9
+            lo = fit["confidence_interval"]["lower_bound"] / 1e9
+            hi = fit["confidence_interval"]["upper_bound"] / 1e9
             name = meta["function_id"]
             sim_s = float(re.search(r"_(\d+(?:\.\d+)?)s$", name).group(1))
             elements = (meta.get("throughput") or {}).get("Elements", 0)
             rows.append((group, name, mean, lo, hi, sim_s / mean, elements / mean / 1e6, unit))
+    # Smallest swarm first within each group.
+    rows.sort(key=lambda r: (r[0] != "uan", int(re.search(r"(?:nodes|scale)_(\d+)_", r[1]).group(1))))
     if not rows:
         sys.exit("no criterion estimates: run `cargo bench --bench uan --bench scale` first")
     rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=root).stdout.strip()
@@ -45,7 +56,7 @@ def main():
            "| bench | time per run (95 % interval) | real time | throughput | command |",
            "|---|---|---|---|---|"]
     for group, name, mean, lo, hi, rt, mps, unit in rows:
-        out.append(f"| {group}/{name} | {mean:.3f} s ({lo:.3f}–{hi:.3f}) | **{rt:,.0f}×** | {mps:.2f} M {unit}/s | `cargo bench --bench {group}` |")
+        out.append(f"| {group}/{name} | {span(mean, lo, hi)} | **{rt:,.0f}×** | {mps:.2f} M {unit}/s | `cargo bench --bench {group}` |")
     out.append("<!-- end:bench -->")
     readme = (root / "README.md").read_text()
     a = readme.index("<!-- begin:bench ")
