@@ -97,6 +97,12 @@ impl Row {
         self
     }
 
+    fn text(&mut self, t: &str) -> &mut Row {
+        self.0.extend_from_slice(t.as_bytes());
+        self.0.push(b',');
+        self
+    }
+
     fn int(&mut self, v: usize) -> &mut Row {
         self.uint(v as u64);
         self.0.push(b',');
@@ -300,21 +306,19 @@ impl Sink for CsvSink {
     }
 
     fn link(&mut self, l: &LinkRow) {
-        let r = writeln!(
-            self.links,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            l.from,
-            l.to,
-            l.sent,
-            l.delivered,
-            l.lost[0],
-            l.lost[1],
-            l.lost[2],
-            l.lost[3],
-            l.in_flight,
-            num(l.latency_p50_s),
-            num(l.latency_p99_s)
-        );
+        self.row
+            .int(l.from)
+            .int(l.to)
+            .int(l.sent as usize)
+            .int(l.delivered as usize);
+        for lost in l.lost {
+            self.row.int(lost as usize);
+        }
+        self.row.int(l.in_flight as usize);
+        for q in [l.latency_p50_s, l.latency_p99_s] {
+            self.row.text(&num(q));
+        }
+        let r = self.row.write_to(&mut self.links);
         self.keep(r);
     }
 }

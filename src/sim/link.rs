@@ -57,13 +57,13 @@ pub(super) const UNKNOWN_PATH: SimTime = SimTime(u64::MAX);
 /// Network-only runs up to this size keep every pair's delay and power (1 MB at 256 nodes).
 pub(super) const PATH_CACHE_MAX_AGENTS: usize = 256;
 
-/// Counters of one directed link (`links.csv`); kept only when that file is asked for.
+/// Counters of one directed link (`links.csv`); kept only when that file is asked for. An
+/// attempt is counted where it ends (delivered, a loss or in flight), so `sent` is their sum
+/// and a beacon touches no row.
 #[derive(Debug, Clone, Copy)]
 struct LinkCounters {
     from: u32,
     to: u32,
-    /// Attempts, in flight ones included.
-    sent: u32,
     delivered: u32,
     lost: [u32; 4],
     /// Receptions still in the air at the end (set by [`World::in_flight`]).
@@ -72,17 +72,24 @@ struct LinkCounters {
 
 /// The link table: a row per directed link that saw an attempt, and every delivery's
 /// latency tagged with its row, so memory grows with links and deliveries, never with a
-/// per-link list. Small swarms index rows directly by (from, to): a beacon's attempts then
-/// touch one contiguous stretch of rows.
+/// per-link list. Small swarms index rows directly by (to, from): the receptions a receiver
+/// resolves then land in one contiguous stretch of rows.
 #[derive(Debug, Default)]
 pub(super) struct Links {
-    /// `Some(n)`: row from·n + to, all n² rows allocated up front.
+    /// `Some(n)`: row to·n + from, all n² rows allocated up front.
     dense: Option<usize>,
     row: FxHashMap<(u32, u32), u32>,
     rows: Vec<LinkCounters>,
     /// (row << 32) | latency in µs, one per delivery.
     latencies: Vec<u64>,
+    /// Outcomes not yet added to their rows, as (row << 3) | outcome (0: delivered, 1 + the
+    /// loss cause). A row is rarely in cache when its reception ends, so outcomes are added
+    /// in batches, where the processor overlaps the misses, instead of one at a time.
+    outcomes: Vec<u64>,
 }
+
+/// Outcomes held before they are added to the rows.
+const OUTCOME_BATCH: usize = 1 << 16;
 
 /// Swarms up to this size get the direct n² link table (36 MB at 1,000 nodes).
 const DENSE_LINKS_MAX_AGENTS: usize = 1024;
@@ -91,7 +98,6 @@ fn counters(from: u32, to: u32) -> LinkCounters {
     LinkCounters {
         from,
         to,
-        sent: 0,
         delivered: 0,
         lost: [0; 4],
         in_flight: 0,
@@ -107,15 +113,37 @@ impl Links {
         Links {
             dense: Some(n),
             rows: (0..n32)
-                .flat_map(|f| (0..n32).map(move |t| counters(f, t)))
+                .flat_map(|t| (0..n32).map(move |f| counters(f, t)))
                 .collect(),
             ..Links::default()
         }
     }
 
-    fn attempt(&mut self, from: u32, to: u32) -> u32 {
-        let i = match self.dense {
-            Some(n) => from * n as u32 + to,
+    /// Books one outcome of link `row`: `None` delivered, else lost to the cause.
+    fn count(&mut self, row: u32, lost: Option<Cause>) {
+        let code = lost.map_or(0, |c| 1 + c.index() as u64);
+        self.outcomes.push(((row as u64) << 3) | code);
+        if self.outcomes.len() >= OUTCOME_BATCH {
+            self.flush();
+        }
+    }
+
+    /// Adds the held outcomes to their rows.
+    fn flush(&mut self) {
+        for &x in &self.outcomes {
+            let row = &mut self.rows[(x >> 3) as usize];
+            match x & 7 {
+                0 => row.delivered += 1,
+                c => row.lost[c as usize - 1] += 1,
+            }
+        }
+        self.outcomes.clear();
+    }
+
+    /// The row of link (from → to), made on its first attempt.
+    fn row(&mut self, from: u32, to: u32) -> u32 {
+        match self.dense {
+            Some(n) => to * n as u32 + from,
             None => {
                 let rows = &mut self.rows;
                 *self.row.entry((from, to)).or_insert_with(|| {
@@ -123,9 +151,7 @@ impl Links {
                     (rows.len() - 1) as u32
                 })
             }
-        };
-        self.rows[i as usize].sent += 1;
-        i
+        }
     }
 }
 
@@ -160,7 +186,7 @@ impl World<'_> {
     fn count_loss(&mut self, link: u32, cause: Cause) {
         self.lost[cause.index()] += 1;
         if link != NO_LINK {
-            self.links.rows[link as usize].lost[cause.index()] += 1;
+            self.links.count(link, Some(cause));
         }
     }
 
@@ -233,7 +259,7 @@ impl World<'_> {
                 continue;
             }
             let link = if sc.links_output {
-                self.links.attempt(k as u32, l)
+                self.links.row(k as u32, l)
             } else {
                 NO_LINK
             };
@@ -365,7 +391,7 @@ impl World<'_> {
                 let latency = r.end.saturating_sub(p.sent);
                 self.latency.record_time(latency);
                 if r.link != NO_LINK {
-                    self.links.rows[r.link as usize].delivered += 1;
+                    self.links.count(r.link, None);
                     let us = latency.0.div_ceil(500) / 2; // nearest µs
                     let us = us.min(u32::MAX as u64);
                     self.links.latencies.push(((r.link as u64) << 32) | us);
@@ -454,15 +480,13 @@ impl World<'_> {
         }
     }
 
-    /// Receptions still in flight at the end: neither delivered nor lost. Taken out of the
-    /// links' attempts (as `summary.csv` leaves them out of `packets_sent`) and counted in
+    /// Receptions still in flight at the end: neither delivered nor lost, so left out of the
+    /// links' `sent` (as `summary.csv` leaves them out of `packets_sent`) and counted in
     /// their own column. Returns how many there are.
     pub(super) fn in_flight(&mut self) -> u64 {
         for (_, r) in &self.receptions {
             if r.link != NO_LINK {
-                let row = &mut self.links.rows[r.link as usize];
-                row.sent -= 1;
-                row.in_flight += 1;
+                self.links.rows[r.link as usize].in_flight += 1;
             }
         }
         self.receptions.len() as u64
@@ -474,6 +498,7 @@ impl World<'_> {
             return;
         }
         let links = &mut self.links;
+        links.flush();
         links.latencies.sort_unstable();
         // Each row's latencies are one sorted run of `latencies`.
         let mut runs = vec![(0usize, 0usize); links.rows.len()];
@@ -484,13 +509,16 @@ impl World<'_> {
             runs[row] = (i, j);
             i = j;
         }
-        // Rows of links that saw no attempt (direct table) are not reported.
-        let mut order: Vec<usize> = (0..links.rows.len())
-            .filter(|&r| links.rows[r].sent + links.rows[r].in_flight > 0)
-            .collect();
+        let sent = |c: &LinkCounters| c.delivered + c.lost.iter().sum::<u32>();
+        let mut order: Vec<usize> = match links.dense {
+            Some(n) => (0..n).flat_map(|f| (0..n).map(move |t| t * n + f)).collect(),
+            None => (0..links.rows.len()).collect(),
+        };
         if links.dense.is_none() {
             order.sort_unstable_by_key(|&r| (links.rows[r].from, links.rows[r].to));
         }
+        // Rows of links that saw no attempt (direct table) are not reported.
+        order.retain(|&r| sent(&links.rows[r]) + links.rows[r].in_flight > 0);
         for r in order {
             let c = &links.rows[r];
             let (a, b) = runs[r];
@@ -498,7 +526,7 @@ impl World<'_> {
             sink.link(&LinkRow {
                 from: c.from as usize,
                 to: c.to as usize,
-                sent: c.sent as u64,
+                sent: sent(c) as u64,
                 delivered: c.delivered as u64,
                 lost: c.lost.map(u64::from),
                 in_flight: c.in_flight as u64,

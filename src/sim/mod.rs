@@ -25,7 +25,7 @@ use rustc_hash::FxHashMap;
 use slab::Slab;
 
 use crate::acoustic::grid::Grid;
-use crate::acoustic::{Budget, End, Receiver};
+use crate::acoustic::{Budget, End, Mac, Receiver};
 use crate::control::{self, NeighbourView, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{
@@ -180,6 +180,10 @@ pub struct World<'a> {
     failure: Option<String>,
 }
 
+/// How often network-only runs settle every receiver: once a simulated second keeps what is
+/// held in flight to about a second of arrivals beyond the propagation delays.
+const SETTLE_PERIOD: SimTime = SimTime(SimTime::NANOS_PER_SEC);
+
 /// Swarms at least this large use the culling grid when the channel's reach is finite.
 const GRID_MIN_AGENTS: usize = 32;
 
@@ -209,7 +213,8 @@ impl<'a> World<'a> {
                 }
             })
             .collect();
-        let reach = sc.channel.budget(sc.beacon.bits).reach_m;
+        let budget = sc.channel.budget(sc.beacon.bits);
+        let reach = budget.reach_m;
         let grid =
             (sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS).then(|| Grid::new(reach));
         let streams = (0..n as u64)
@@ -222,7 +227,7 @@ impl<'a> World<'a> {
             sc,
             streams,
             receivers: (0..n).map(|_| Receiver::default()).collect(),
-            budget: sc.channel.budget(sc.beacon.bits),
+            budget,
             ended: Vec::new(),
             paths: if sc.network_only && n <= link::PATH_CACHE_MAX_AGENTS {
                 vec![(link::UNKNOWN_PATH, 0.0); n * n]
@@ -284,8 +289,8 @@ impl<'a> World<'a> {
             self.sched.schedule(at, Event::Beacon { agent: k as u32 });
         }
         if sc.network_only {
-            if !matches!(sc.channel.mac, crate::acoustic::Mac::None) {
-                self.sched.schedule(self.settle_period(), Event::Settle);
+            if !matches!(sc.channel.mac, Mac::None) {
+                self.sched.schedule(SETTLE_PERIOD, Event::Settle);
             }
             return; // nodes hold position: no physics, no control
         }
@@ -307,12 +312,6 @@ impl<'a> World<'a> {
                     .schedule(SimTime::ZERO, Event::ControlTick { agent: k as u32 });
             }
         }
-    }
-
-    /// How often network-only runs settle every receiver: once a second keeps what is held
-    /// in flight to about a second of arrivals beyond the propagation delays.
-    fn settle_period(&self) -> SimTime {
-        SimTime::from_secs_f64(1.0)
     }
 
     fn rebuild_grid(&mut self) {
@@ -346,7 +345,7 @@ impl<'a> World<'a> {
                 Event::RxEnd { rx } => self.rx_end(now, rx as usize, sink),
                 Event::Settle => {
                     self.settle_all(now, sink);
-                    let next = now + self.settle_period();
+                    let next = now + SETTLE_PERIOD;
                     if next < self.end {
                         self.sched.schedule(next, Event::Settle);
                     }
