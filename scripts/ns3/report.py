@@ -21,7 +21,8 @@ def machine():
 
 def commit():
     run = lambda *a: subprocess.run(["git", *a], capture_output=True, text=True).stdout.strip()
-    dirty = run("status", "--porcelain", "--untracked-files=no")
+    # The script's own outputs (runs.csv, this report, README's block) do not count.
+    dirty = run("status", "--porcelain", "--untracked-files=no", "--", ".", ":!results/ns3", ":!README.md")
     return run("rev-parse", "--short", "HEAD") + (" (with uncommitted changes)" if dirty else "")
 
 
