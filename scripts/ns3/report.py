@@ -20,6 +20,10 @@ def machine():
 
 
 def commit():
+    """The commit measured: run.sh names it in SHOAL_COMMIT when it starts, before its own
+    outputs change the tree."""
+    if os.environ.get("SHOAL_COMMIT"):
+        return os.environ["SHOAL_COMMIT"]
     run = lambda *a: subprocess.run(["git", *a], capture_output=True, text=True).stdout.strip()
     # The script's own outputs (runs.csv, this report, README's block) do not count.
     dirty = run("status", "--porcelain", "--untracked-files=no", "--", ".", ":!results/ns3", ":!README.md")

@@ -19,6 +19,10 @@ root="$PWD"
 seeds="${SEEDS:-8}"
 ns3="${SHOAL_NS3_DIR:-$HOME/.cache/shoal-ns3}"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/shoal-target}"
+# The commit measured, named in the report (its outputs would make the tree look dirty later).
+SHOAL_COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+git diff --quiet HEAD -- . ':!results/ns3' ':!README.md' 2>/dev/null || SHOAL_COMMIT+=" (with uncommitted changes)"
+export SHOAL_COMMIT
 
 # --- ns-3 from Debian's packages, unpacked into a folder -----------------------------------
 lib="$ns3/root/usr/lib/x86_64-linux-gnu"
