@@ -218,8 +218,8 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let name = cfg.string("name", None)?;
     let seed = cfg.u64("seed", Some(1), i64::MAX as u64)?;
     let duration_s = cfg.f64("duration_s", None, Range::positive(1e7))?;
-    let physics_dt_s = cfg.f64("physics.dt_s", Some(0.05), Range::positive(1.0))?;
-    let sample_period_s = cfg.f64("output.sample_period_s", Some(1.0), Range::positive(1e6))?;
+    let physics_dt_s = cfg.f64("physics.dt_s", Some(0.05), Range::duration(1.0))?;
+    let sample_period_s = cfg.f64("output.sample_period_s", Some(1.0), Range::duration(1e6))?;
     let timeseries_agents = cfg.u64(
         "output.timeseries_agents",
         Some(MAX_AGENTS as u64),
@@ -239,18 +239,22 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let (topology_name, design, policy) = read_topology(cfg, agents.len())?;
     let (channel_name, channel) = read_channel(cfg, agents.len())?;
     let beacon = Beacon {
-        period_s: cfg.f64("beacon.period_s", Some(1.0), Range::positive(3600.0))?,
+        period_s: cfg.f64("beacon.period_s", Some(1.0), Range::duration(3600.0))?,
         jitter_s: cfg.f64("beacon.jitter_s", Some(0.0), Range::closed(0.0, 3600.0))?,
-        bits: cfg.u64("beacon.bits", Some(256), 1 << 20)?.max(1) as u32,
+        bits: cfg.count("beacon.bits", Some(256), 1, 1 << 20)? as u32,
     };
-    if beacon.jitter_s >= beacon.period_s {
-        return Err(ConfigError::File {
-            file: cfg.main_path().display().to_string(),
-            message: format!(
-                "`beacon.jitter_s` = {} must be below `beacon.period_s` = {}",
-                beacon.jitter_s, beacon.period_s
+    // The shortest interval, period − jitter, must stay a period too.
+    if beacon.jitter_s > beacon.period_s - source::RESOLUTION_S {
+        return Err(cfg.error(
+            "beacon.jitter_s",
+            format!(
+                "`beacon.jitter_s` = {} must be below `beacon.period_s` = {} (set at {}) by at least {} s",
+                beacon.jitter_s,
+                beacon.period_s,
+                cfg.place("beacon.period_s"),
+                source::RESOLUTION_S
             ),
-        });
+        ));
     }
     let estimator = Estimator {
         gain: cfg.f64("estimator.gain", Some(0.2), Range::closed(0.0, 100.0))?,
@@ -272,7 +276,7 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
             round_s: cfg.f64(
                 "consensus.round_s",
                 Some(2.0 * beacon.period_s),
-                Range::positive(1e6),
+                Range::duration(1e6),
             )?,
         })
     } else {
@@ -294,6 +298,23 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     } else {
         None
     };
+    if let Some(o) = &observer {
+        // Theorem 3's gains exist only for an invertible H = L + B: checked here, so that a
+        // run never drops the observer (or its use for control) without a word.
+        let h = design.pinned_laplacian();
+        let gains =
+            crate::control::observer::fixed_time_gains(&h, 1.0, o.leader_accel_bound_mps2, o.beta, o.gamma);
+        if gains.is_none() {
+            return Err(cfg.error(
+                "observer.enabled",
+                "the fixed-time observer needs H = L + B invertible with a positive definite \
+                 P-weighted form (Theorem 3): every follower must be connected to a pinned one \
+                 in the designed graph (`topology.pinned`, `topology.edges`)"
+                    .to_string(),
+            ));
+        }
+    }
+    check_distinct_starts(cfg, &agents)?;
     Ok(Scenario {
         name,
         seed,
@@ -369,7 +390,7 @@ fn read_planner(
         max_iterations: cfg.u64("planner.max_iterations", Some(200), 100_000)? as usize,
         weight_step: cfg.f64("planner.weight_step", Some(1.0), Range::positive(1e6))?,
         speed_mps: cfg.f64("planner.speed_mps", Some(0.3), Range::positive(100.0))?,
-        round_period_s: cfg.f64("planner.round_period_s", Some(5.0), Range::positive(1e6))?,
+        round_period_s: cfg.f64("planner.round_period_s", Some(5.0), Range::duration(1e6))?,
         horizon_s: cfg.f64("planner.horizon_s", Some(120.0), Range::positive(1e7))?,
         margin_m: cfg.f64("planner.margin_m", Some(10.0), Range::closed(0.0, 1e6))?,
     }))
@@ -500,10 +521,41 @@ fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError>
             kp: cfg.f64("leader.kp", Some(0.2), Range::closed(0.0, 1e3))?,
             kd: cfg.f64("leader.kd", Some(0.8), Range::closed(0.0, 1e3))?,
         },
-        control_period_s: cfg.f64("leader.control_period_s", Some(0.1), Range::positive(3600.0))?,
+        control_period_s: cfg.f64("leader.control_period_s", Some(0.1), Range::duration(3600.0))?,
         is_virtual: cfg.bool("leader.virtual", false)?,
     };
     Ok((agent, spec))
+}
+
+/// Two agents starting at the same point collide at t = 0: refused, naming both.
+fn check_distinct_starts(cfg: &Config, agents: &[AgentSpec]) -> Result<(), ConfigError> {
+    let mut order: Vec<usize> = (0..agents.len()).collect();
+    let at = |k: usize| (agents[k].start[0], agents[k].start[1], agents[k].depth_m);
+    order.sort_by(|&a, &b| {
+        at(a)
+            .partial_cmp(&at(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(a.cmp(&b))
+    });
+    for w in order.windows(2) {
+        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+        if at(a) == at(b) {
+            // Point at the later agent's start if a file writes it (followers.N is agent N + 1).
+            let key = if b == 0 {
+                "leader.start".to_string()
+            } else {
+                format!("followers.{}.start", b - 1)
+            };
+            return Err(cfg.error(
+                &key,
+                format!(
+                    "agents {} and {} start at the same point ({}, {}) and would collide at t = 0",
+                    agents[a].name, agents[b].name, agents[a].start[0], agents[a].start[1]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Large formations: `swarm.followers` followers on a square lattice of `spacing_m` around
@@ -511,7 +563,7 @@ fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError>
 /// leader's start plus a uniform offset within ±`jitter_m` per axis.
 fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<AgentSpec>, ConfigError> {
     use rand::RngExt;
-    let n = cfg.u64("swarm.followers", None, MAX_AGENTS as u64 - 1)? as usize;
+    let n = cfg.count("swarm.followers", None, 1, MAX_AGENTS as u64 - 1)? as usize;
     let spacing = cfg.f64("swarm.spacing_m", Some(10.0), Range::positive(1e5))?;
     let jitter = cfg.f64("swarm.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
     let m = ((n as f64 + 1.0).sqrt() / 2.0).ceil() as i64 + 1;
@@ -775,10 +827,8 @@ fn read_channel(cfg: &mut Config, agents: usize) -> Result<(String, Channel), Co
     {
         "none" => Mac::None,
         "tdma" => Mac::Tdma {
-            slot_s: cfg.f64("channel.tdma_slot_s", None, Range::positive(3600.0))?,
-            slots: cfg
-                .u64("channel.tdma_slots", Some(agents as u64), 1 << 20)?
-                .max(1) as u32,
+            slot_s: cfg.f64("channel.tdma_slot_s", None, Range::duration(3600.0))?,
+            slots: cfg.count("channel.tdma_slots", Some(agents as u64), 1, 1 << 20)? as u32,
         },
         _ => Mac::Aloha,
     };
@@ -830,12 +880,13 @@ fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigError> {
     let safe_m = cfg.f64("controller.safe_distance_m", Some(0.5), Range::positive(1e3))?;
     let detect_m = cfg.f64("controller.detection_radius_m", Some(1.2), Range::positive(1e4))?;
     if detect_m <= safe_m {
-        return Err(ConfigError::File {
-            file: cfg.main_path().display().to_string(),
-            message: format!(
-                "`controller.detection_radius_m` = {detect_m} must exceed `controller.safe_distance_m` = {safe_m}"
+        return Err(cfg.error(
+            "controller.detection_radius_m",
+            format!(
+                "`controller.detection_radius_m` = {detect_m} must exceed `controller.safe_distance_m` = {safe_m} (set at {})",
+                cfg.place("controller.safe_distance_m")
             ),
-        });
+        ));
     }
     let input = cfg.choice(
         "controller.avoidance_input",
@@ -854,6 +905,23 @@ fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigError> {
         } else {
             AvoidanceInput::Estimate
         },
-        period_s: cfg.f64("controller.period_s", Some(0.0), Range::closed(0.0, 3600.0))?,
+        period_s: controller_period(cfg)?,
     })
+}
+
+/// `controller.period_s`: 0 (update on arrivals only) or a period of at least
+/// [`source::RESOLUTION_S`].
+fn controller_period(cfg: &mut Config) -> Result<f64, ConfigError> {
+    let key = "controller.period_s";
+    let p = cfg.f64(key, Some(0.0), Range::closed(0.0, 3600.0))?;
+    if p > 0.0 && p < source::RESOLUTION_S {
+        return Err(cfg.error(
+            key,
+            format!(
+                "`{key}` = {p} is out of range (allowed: 0, or {} ≤ x ≤ 3600)",
+                source::RESOLUTION_S
+            ),
+        ));
+    }
+    Ok(p)
 }

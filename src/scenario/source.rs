@@ -90,6 +90,9 @@ pub fn error_at(path: &Path, text: &str, offset: usize, message: String) -> Conf
     }
 }
 
+/// The shortest period or step a scenario may ask for (1 µs; the clock counts nanoseconds).
+pub const RESOLUTION_S: f64 = 1e-6;
+
 /// The allowed values of a number, for validation and for the message that explains it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
@@ -116,6 +119,12 @@ impl Range {
         }
     }
     pub const ANY: Range = Range::closed(-1e12, 1e12);
+
+    /// A period or step: at least [`RESOLUTION_S`], so that it can never round to zero on
+    /// the nanosecond clock and reschedule an event at the same instant forever.
+    pub const fn duration(max: f64) -> Range {
+        Range::closed(RESOLUTION_S, max)
+    }
 
     fn contains(&self, x: f64) -> bool {
         let lower = if self.min_open {
@@ -262,15 +271,22 @@ impl Config {
     }
 
     pub fn u64(&mut self, key: &str, default: Option<u64>, max: u64) -> Result<u64, ConfigError> {
+        self.count(key, default, 0, max)
+    }
+
+    /// A whole number in `min..=max` (a count that must not be zero has `min` 1).
+    pub fn count(&mut self, key: &str, default: Option<u64>, min: u64, max: u64) -> Result<u64, ConfigError> {
         self.used.insert(key.to_string());
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, "a whole number"));
         };
         match found.item.as_integer() {
-            Some(i) if i >= 0 && i as u64 <= max => Ok(i as u64),
-            Some(i) => Err(found.error(format!("`{key}` = {i} is out of range (allowed: 0 ≤ x ≤ {max})"))),
+            Some(i) if i >= min as i64 && i as u64 <= max => Ok(i as u64),
+            Some(i) => Err(found.error(format!(
+                "`{key}` = {i} is out of range (allowed: {min} ≤ x ≤ {max})"
+            ))),
             None => Err(found.error(format!(
-                "`{key}` must be a whole number (0 ≤ x ≤ {max}), found {}",
+                "`{key}` must be a whole number ({min} ≤ x ≤ {max}), found {}",
                 kind(found.item)
             ))),
         }
@@ -369,7 +385,15 @@ impl Config {
     ) -> Result<Vec<usize>, ConfigError> {
         self.used.insert(key.to_string());
         let Some(found) = self.find(key) else {
-            return default.ok_or_else(|| self.missing(key, "a list of agent numbers"));
+            // A default is held to the same rule as a written value.
+            let d = default.ok_or_else(|| self.missing(key, "a list of agent numbers"))?;
+            if let Some(k) = d.iter().find(|&&k| k < 1 || k > max) {
+                return Err(self.error(
+                    key,
+                    format!("`{key}` (by default {d:?}) names agent {k}, but agents here are 1 ≤ k ≤ {max}"),
+                ));
+            }
+            return Ok(d);
         };
         let bad = || found.error(format!("`{key}` must be a list of agent numbers 1 ≤ k ≤ {max}"));
         let arr = found.item.as_array().ok_or_else(bad)?;
@@ -435,6 +459,25 @@ impl Config {
                     .ok_or_else(|| found.error(format!("`{key}` must be a list of strings")))
             })
             .collect()
+    }
+
+    /// Where `key` is set, for messages about two keys: "line L of FILE", "--set", or
+    /// "its default".
+    pub fn place(&self, key: &str) -> String {
+        match self.find(key) {
+            Some(Found {
+                from: From::File(src),
+                item,
+            }) => {
+                let offset = item.span().map(|s| s.start).unwrap_or(0).min(src.text.len());
+                let line = src.text[..offset].matches('\n').count() + 1;
+                format!("line {line} of {}", src.path.display())
+            }
+            Some(Found {
+                from: From::Set(_), ..
+            }) => "--set".to_string(),
+            None => "its default".to_string(),
+        }
     }
 
     /// An error about `key`, at its position when it is written somewhere.

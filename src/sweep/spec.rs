@@ -75,7 +75,7 @@ pub fn load(path: &Path) -> Result<SweepSpec, ConfigError> {
     let name = cfg.string("name", None)?;
     let scenario = cfg.string("scenario", None)?;
     let scenario = cfg.relative_path(&scenario);
-    let replications = cfg.u64("replications", Some(1), 1_000_000)?.max(1);
+    let replications = cfg.count("replications", Some(1), 1, 1_000_000)?;
     let master_seed = cfg.u64("master_seed", Some(1), u64::MAX)?;
     let set = cfg.strings("set")?;
     let keep = cfg.strings("keep")?;

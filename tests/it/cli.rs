@@ -149,7 +149,7 @@ fn out_of_range_value_gives_exit_2_with_line_and_range() {
     let (code, err) = run_bad("range", &format!("{GOOD}[physics]\ndt_s = -0.1\n"));
     assert_eq!(code, 2, "{err}");
     assert!(
-        err.contains("bad.toml:10:8: `physics.dt_s` = -0.1 is out of range (allowed: 0 < x ≤ 1)"),
+        err.contains("bad.toml:10:8: `physics.dt_s` = -0.1 is out of range (allowed: 0.000001 ≤ x ≤ 1)"),
         "{err}"
     );
 }

@@ -1,0 +1,126 @@
+//! Regression tests for the defects of the input-validation review (issue 14), one per
+//! defect: each input used to panic, hang or be silently changed, and must now be refused at
+//! load with a message naming the key (and its line when a file writes it).
+
+use shoal::scenario::{self, ConfigError};
+
+use crate::repo;
+
+fn refused(scenario_file: &str, overrides: &[&str]) -> String {
+    let set: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match scenario::load(&repo().join("scenarios").join(scenario_file), &set) {
+        Ok(_) => panic!("{scenario_file} with {overrides:?} was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn refused_text(text: &str) -> ConfigError {
+    scenario::load_text(&repo().join("scenarios/inline.toml"), text, &[]).expect_err("refused")
+}
+
+#[test]
+fn zero_followers_is_an_error_not_a_panic_in_the_pinned_laplacian() {
+    let e = refused("scale-10.toml", &["swarm.followers=0"]);
+    assert!(e.contains("swarm.followers") && e.contains("1 ≤ x"), "{e}");
+}
+
+#[test]
+fn defaults_are_validated_like_written_values() {
+    // A default list naming an agent that does not exist is refused, as a written one is.
+    let file = scenario::SourceFile::parse(std::path::Path::new("d.toml"), String::new()).unwrap();
+    let mut cfg = scenario::Config::new(file, &[]).unwrap();
+    let e = cfg
+        .indices("topology.pinned", Some(vec![1]), 0)
+        .expect_err("no follower 1");
+    assert!(
+        e.to_string().contains("topology.pinned") && e.to_string().contains("by default"),
+        "{e}"
+    );
+}
+
+#[test]
+fn periods_that_round_to_zero_nanoseconds_are_errors_not_hangs() {
+    for key in [
+        "physics.dt_s",
+        "beacon.period_s",
+        "leader.control_period_s",
+        "controller.period_s",
+        "output.sample_period_s",
+    ] {
+        let e = refused(
+            "paper-formation.toml",
+            &[&format!("{key}=1e-12"), "beacon.jitter_s=0"],
+        );
+        assert!(e.contains(key) && e.contains("0.000001 ≤ x"), "{key}: {e}");
+    }
+    let e = refused("paper-dpc.toml", &["planner.round_period_s=1e-12"]);
+    assert!(e.contains("planner.round_period_s"), "{e}");
+    let e = refused(
+        "paper-formation.toml",
+        &["consensus.finite_time=true", "consensus.round_s=1e-12"],
+    );
+    assert!(e.contains("consensus.round_s"), "{e}");
+}
+
+#[test]
+fn zero_counts_are_errors_not_silently_one() {
+    let e = refused("paper-formation.toml", &["beacon.bits=0"]);
+    assert!(e.contains("beacon.bits") && e.contains("1 ≤ x"), "{e}");
+    let e = refused(
+        "paper-formation.toml",
+        &[
+            "channel.file=../channel-models/snr-tdma.toml",
+            "channel.tdma_slots=0",
+        ],
+    );
+    assert!(e.contains("channel.tdma_slots") && e.contains("1 ≤ x"), "{e}");
+    let sweep = "name = \"s\"\nscenario = \"paper-formation.toml\"\nreplications = 0\nmaster_seed = 1\n\
+                 [[axes]]\nkey = \"channel.p\"\nvalues = [0.1]\n";
+    let dir = crate::tempdir("zero-replications");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(
+        repo().join("scenarios/paper-formation.toml"),
+        dir.join("paper-formation.toml"),
+    )
+    .unwrap();
+    std::fs::write(dir.join("sweep.toml"), sweep).unwrap();
+    let e = shoal::sweep::spec::load(&dir.join("sweep.toml")).expect_err("replications = 0 refused");
+    assert!(e.to_string().contains("replications"), "{e}");
+}
+
+#[test]
+fn a_singular_h_with_the_observer_is_an_error_not_a_silent_drop() {
+    let e = refused(
+        "paper-formation.toml",
+        &["observer.enabled=true", "topology.pinned=[]"],
+    );
+    assert!(e.contains("observer.enabled") && e.contains("H = L + B"), "{e}");
+}
+
+#[test]
+fn cross_field_errors_name_the_line_of_each_key() {
+    let text = std::fs::read_to_string(repo().join("scenarios/paper-formation.toml")).unwrap();
+    let jitter = text.replace("jitter_s = 0.05", "jitter_s = 5.0");
+    match refused_text(&jitter) {
+        ConfigError::At { message, line, .. } => {
+            let period_line = jitter.lines().position(|l| l.starts_with("period_s")).unwrap() + 1;
+            assert!(message.contains(&format!("line {period_line}")), "{message}");
+            assert_eq!(jitter.lines().nth(line - 1).unwrap(), "jitter_s = 5.0");
+        }
+        other => panic!("no position: {other}"),
+    }
+    let e = refused("paper-formation.toml", &["controller.safe_distance_m=2"]);
+    assert!(
+        e.contains(":77:") && e.contains("controller.safe_distance_m") && e.contains("--set"),
+        "{e}"
+    );
+}
+
+#[test]
+fn two_agents_at_the_same_start_are_an_error_naming_both() {
+    let e = refused("paper-formation.toml", &["followers.1.start=[45.0,27.0]"]);
+    assert!(
+        e.contains("AUV1") && e.contains("AUV2") && e.contains("followers.1.start"),
+        "{e}"
+    );
+}
