@@ -54,9 +54,9 @@ impl Grid {
         // Keep at most ~4 cells per agent: a sparse swarm gets wider cells (still ≥ reach,
         // so the 3 × 3 neighbourhood still covers it).
         self.cell = self.min_cell;
-        let cells_for =
-            |c: f64| (((x1 - x0) / c).floor() as usize + 1) * (((y1 - y0) / c).floor() as usize + 1);
-        while cells_for(self.cell) > 4 * n + 16 {
+        // Counted in floating point: a tiny reach would overflow an integer count.
+        let cells_for = |c: f64| (((x1 - x0) / c).floor() + 1.0) * (((y1 - y0) / c).floor() + 1.0);
+        while cells_for(self.cell) > (4 * n + 16) as f64 {
             self.cell *= 2.0;
         }
         self.origin = (x0, y0);

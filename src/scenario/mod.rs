@@ -264,6 +264,9 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     };
     let controller = read_controller(cfg)?;
     let planner = read_planner(cfg, &controller, &leader.reference)?;
+    if let Some(ps) = &planner {
+        check_planning_grid(cfg, ps, &agents, &leader.reference, duration_s)?;
+    }
     let metrics = MetricsSpec {
         settle_threshold_m: cfg.f64("metrics.settle_threshold_m", Some(0.1), Range::positive(1e6))?,
         collision_distance_m: cfg.f64("metrics.collision_distance_m", Some(0.3), Range::closed(0.0, 1e3))?,
@@ -314,7 +317,24 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
             ));
         }
     }
-    check_distinct_starts(cfg, &agents)?;
+    check_distinct(
+        cfg,
+        &agents,
+        |a| [a.start[0], a.start[1], a.depth_m],
+        "start",
+        "start at the same point",
+    )?;
+    if planner.is_some() {
+        // Goals are the leader's end plus each slot (the leader's is 0): two agents with one
+        // goal make a plan no penalty can resolve.
+        check_distinct(
+            cfg,
+            &agents,
+            |a| [a.offset[0], a.offset[1], 0.0],
+            "slot",
+            "have the same slot",
+        )?;
+    }
     Ok(Scenario {
         name,
         seed,
@@ -527,30 +547,79 @@ fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError>
     Ok((agent, spec))
 }
 
-/// Two agents starting at the same point collide at t = 0: refused, naming both.
-fn check_distinct_starts(cfg: &Config, agents: &[AgentSpec]) -> Result<(), ConfigError> {
+/// The planner's grid covers every start and goal (the leader's reference at the end plus
+/// each agent's offset) with `planner.margin_m` around; refused when it would exceed
+/// [`MAX_PLAN_CELLS`], which a tiny `planner.cell_m` or a huge margin asks for.
+fn check_planning_grid(
+    cfg: &Config,
+    ps: &PlannerSpec,
+    agents: &[AgentSpec],
+    reference: &Reference,
+    duration_s: f64,
+) -> Result<(), ConfigError> {
+    let end = reference.at(duration_s).pos;
+    let pts = agents
+        .iter()
+        .flat_map(|a| [a.start, [end.x + a.offset[0], end.y + a.offset[1]]]);
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pts {
+        for i in 0..2 {
+            lo[i] = lo[i].min(p[i]);
+            hi[i] = hi[i].max(p[i]);
+        }
+    }
+    let side = |i: usize| ((hi[i] - lo[i] + 2.0 * ps.margin_m) / ps.cell_m).ceil() + 2.0;
+    let cells = side(0) * side(1);
+    if !(cells <= MAX_PLAN_CELLS as f64) {
+        return Err(cfg.error(
+            "planner.cell_m",
+            format!(
+                "`planner.cell_m` = {} with `planner.margin_m` = {} makes a {:.0} × {:.0} grid; at most {MAX_PLAN_CELLS} cells are allowed",
+                ps.cell_m,
+                ps.margin_m,
+                side(0),
+                side(1)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The largest planning grid a scenario may ask for (cells).
+pub const MAX_PLAN_CELLS: u64 = 1 << 24;
+
+/// Two agents at the same start (they collide at t = 0) or with the same slot (they fight
+/// over it): refused, naming both, at the later one's `followers.N.<field>` if a file writes
+/// it (followers.N is agent N + 1).
+fn check_distinct(
+    cfg: &Config,
+    agents: &[AgentSpec],
+    at: impl Fn(&AgentSpec) -> [f64; 3],
+    field: &str,
+    what: &str,
+) -> Result<(), ConfigError> {
     let mut order: Vec<usize> = (0..agents.len()).collect();
-    let at = |k: usize| (agents[k].start[0], agents[k].start[1], agents[k].depth_m);
+    let key = |k: usize| at(&agents[k]);
     order.sort_by(|&a, &b| {
-        at(a)
-            .partial_cmp(&at(b))
+        key(a)
+            .partial_cmp(&key(b))
             .unwrap_or(std::cmp::Ordering::Equal)
             .then(a.cmp(&b))
     });
     for w in order.windows(2) {
         let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
-        if at(a) == at(b) {
-            // Point at the later agent's start if a file writes it (followers.N is agent N + 1).
-            let key = if b == 0 {
-                "leader.start".to_string()
+        if key(a) == key(b) {
+            let place = if b == 0 {
+                format!("leader.{field}")
             } else {
-                format!("followers.{}.start", b - 1)
+                format!("followers.{}.{field}", b - 1)
             };
+            let p = key(a);
             return Err(cfg.error(
-                &key,
+                &place,
                 format!(
-                    "agents {} and {} start at the same point ({}, {}) and would collide at t = 0",
-                    agents[a].name, agents[b].name, agents[a].start[0], agents[a].start[1]
+                    "agents {} and {} {what} ({}, {})",
+                    agents[a].name, agents[b].name, p[0], p[1]
                 ),
             ));
         }

@@ -117,10 +117,125 @@ fn cross_field_errors_name_the_line_of_each_key() {
 }
 
 #[test]
+fn a_planning_grid_too_large_to_allocate_is_an_error_not_a_panic() {
+    let e = refused("paper-dpc.toml", &["planner.cell_m=1e-300"]);
+    assert!(e.contains("planner.cell_m") && e.contains("cells"), "{e}");
+}
+
+#[test]
+fn a_reach_below_any_spacing_builds_its_grid() {
+    // A 1e-300 m range made the culling grid's cell count overflow.
+    let sc = crate::scenario("scale-100.toml", &["channel.range_m=1e-300", "duration_s=2"]);
+    let (s, _) = crate::run(&sc);
+    assert_eq!(s.status, "ok");
+    assert_eq!(s.packets_delivered, 0);
+}
+
+#[test]
 fn two_agents_at_the_same_start_are_an_error_naming_both() {
     let e = refused("paper-formation.toml", &["followers.1.start=[45.0,27.0]"]);
     assert!(
         e.contains("AUV1") && e.contains("AUV2") && e.contains("followers.1.start"),
+        "{e}"
+    );
+}
+
+/// Every key written in a bundled scenario, as `--set` paths (`followers.0.start`, ...).
+fn keys_of(text: &str) -> Vec<String> {
+    fn walk(prefix: &str, table: &dyn toml_edit::TableLike, out: &mut Vec<String>) {
+        for (k, item) in table.iter() {
+            let key = if prefix.is_empty() {
+                k.to_string()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match item {
+                toml_edit::Item::Table(t) => walk(&key, t, out),
+                toml_edit::Item::ArrayOfTables(a) => {
+                    for (i, t) in a.iter().enumerate() {
+                        walk(&format!("{key}.{i}"), t, out);
+                    }
+                }
+                toml_edit::Item::Value(toml_edit::Value::InlineTable(t)) => walk(&key, t, out),
+                _ => out.push(key),
+            }
+        }
+    }
+    let doc: toml_edit::DocumentMut = text.parse().expect("bundled scenarios parse");
+    let mut out = Vec::new();
+    walk("", doc.as_table(), &mut out);
+    out
+}
+
+/// Every key of every bundled scenario, set to extreme, tiny, zero, negative, NaN and
+/// wrong-type values: loading is an error or a scenario, never a panic, and a scenario that
+/// loads runs its first 4,096 events without a panic (and so without a hang at one instant).
+#[test]
+fn every_key_of_every_bundled_scenario_survives_extreme_values() {
+    const VALUES: [&str; 9] = [
+        "0",
+        "-1",
+        "1e-300",
+        "1e300",
+        "nan",
+        "inf",
+        "\"x\"",
+        "true",
+        "[1.0, 2.0]",
+    ];
+    let stop = std::sync::atomic::AtomicBool::new(true);
+    let mut loaded = 0;
+    let mut tried = 0;
+    for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        // Sweep files are not scenarios; the two largest swarms have the keys of scale-10.
+        if text.contains("[[axes]]") || name == "scale-1000.toml" || name == "scale-10000.toml" {
+            continue;
+        }
+        for key in keys_of(&text) {
+            if key.ends_with(".file") || key == "name" {
+                continue; // includes and names are strings by design, covered elsewhere
+            }
+            for v in VALUES {
+                tried += 1;
+                let set = vec![format!("{key}={v}")];
+                // Planning scenarios are loaded only: DPC's own cost on hard instances (a
+                // minute for some goals) is issue 13's, not bad input.
+                let runs = !text.contains("[planner]");
+                let outcome = std::panic::catch_unwind(|| {
+                    let Ok(sc) = scenario::load(&path, &set) else {
+                        return false;
+                    };
+                    // Bounded work: a stop flag that is already set ends the run at 4,096 events.
+                    if runs {
+                        let _ = shoal::sim::World::new(&sc)
+                            .run_until_stopped(&mut shoal::metrics::NullSink, Some(&stop));
+                    }
+                    runs
+                });
+                match outcome {
+                    Ok(ran) => loaded += ran as usize,
+                    Err(_) => panic!("{} with --set {key}={v} panicked", path.display()),
+                }
+            }
+        }
+    }
+    assert!(
+        tried > 1000 && loaded > 0,
+        "{tried} tried, {loaded} loaded and ran"
+    );
+}
+
+#[test]
+fn two_agents_with_the_same_slot_are_an_error_not_a_planner_fighting_forever() {
+    // The second follower given the first's slot: DPC spent minutes on the conflict.
+    let text = std::fs::read_to_string(repo().join("scenarios/paper-dpc.toml")).unwrap();
+    let slots: Vec<&str> = text.lines().filter(|l| l.starts_with("slot")).collect();
+    let e = refused_text(&text.replacen(slots[1], slots[0], 1)).to_string();
+    assert!(
+        e.contains("have the same slot") && e.contains("AUV1") && e.contains("AUV2"),
         "{e}"
     );
 }
