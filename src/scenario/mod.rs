@@ -570,7 +570,7 @@ fn check_planning_grid(
     }
     let side = |i: usize| ((hi[i] - lo[i] + 2.0 * ps.margin_m) / ps.cell_m).ceil() + 2.0;
     let cells = side(0) * side(1);
-    if !(cells <= MAX_PLAN_CELLS as f64) {
+    if cells.is_nan() || cells > MAX_PLAN_CELLS as f64 {
         return Err(cfg.error(
             "planner.cell_m",
             format!(
