@@ -11,8 +11,11 @@
 //! ## One event, from a beacon to a controller update
 //!
 //! 1. `Event::Beacon { agent: l }` fires. Agent l's estimate η̂_l and velocity v_l go into a
-//!    packet in a slab; for every other agent k within range ([`acoustic::Channel::in_range`])
-//!    an `RxEnd { receiver: k }` is scheduled after distance / c + airtime.
+//!    packet in a slab; every other agent k within the channel's reach
+//!    ([`acoustic::Budget`]) is handed an arrival starting after distance / c, and an
+//!    `RxEnd { rx }` is scheduled one airtime later. With a MAC, k's
+//!    [`acoustic::Receiver`] resolves its arrivals in time order (lock, interference,
+//!    half-duplex) when it is settled.
 //! 2. At `RxEnd`, k measures the relative position η_lk (plus noise) and stores the data.
 //! 3. k's controller runs: it time-aligns every fresh neighbour's data by velocity × age,
 //!    asks the topology [`topology::Policy`] which neighbours it may use (a_kl), and evaluates
