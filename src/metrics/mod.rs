@@ -104,6 +104,11 @@ pub trait Sink {
     fn link(&mut self, _row: &LinkRow) {}
     /// Every step of every plan made in a DPC round.
     fn plan_point(&mut self, _p: &PlanPoint) {}
+    /// Whether the sink can no longer write: the run then stops (looked at every 4,096
+    /// events) instead of going on with its output lost.
+    fn failed(&self) -> bool {
+        false
+    }
     /// Every delivery's latency, once, at the end of the run.
     fn latency(&mut self, _h: &Histogram) {}
     /// Every transmission (`output.transmissions`).

@@ -235,6 +235,10 @@ impl Sink for CsvSink {
         self.keep(r);
     }
 
+    fn failed(&self) -> bool {
+        self.error.is_some()
+    }
+
     fn latency(&mut self, h: &crate::metrics::Histogram) {
         self.latency = Some(h.clone());
     }

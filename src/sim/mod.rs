@@ -325,19 +325,26 @@ impl<'a> World<'a> {
         self.run_until_stopped(sink, None)
     }
 
-    /// Like [`World::run`], but gives up (as a failed run) once `stop` is set; the flag is
-    /// looked at every 4096 events. Sweeps use it for per-run time limits.
+    /// Like [`World::run`], but gives up (as a failed run) once `stop` is set or the sink can
+    /// no longer write; both are looked at every 4096 events. Sweeps use the flag for
+    /// per-run time limits.
     pub fn run_until_stopped<S: Sink>(mut self, sink: &mut S, stop: Option<&AtomicBool>) -> Outcome {
         while let Some((now, event)) = self.sched.pop() {
-            if let Some(stop) = stop
-                && self.sched.processed().is_multiple_of(4096)
-                && stop.load(Ordering::Relaxed)
-            {
-                self.failure = Some(format!(
-                    "stopped at t = {} s: time limit exceeded",
-                    now.as_secs_f64()
-                ));
-                break;
+            if self.sched.processed().is_multiple_of(4096) {
+                if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                    self.failure = Some(format!(
+                        "stopped at t = {} s: time limit exceeded",
+                        now.as_secs_f64()
+                    ));
+                    break;
+                }
+                if sink.failed() {
+                    self.failure = Some(format!(
+                        "stopped at t = {} s: an output file could not be written",
+                        now.as_secs_f64()
+                    ));
+                    break;
+                }
             }
             match event {
                 Event::PhysicsTick => self.physics_tick(now),

@@ -239,3 +239,39 @@ fn two_agents_with_the_same_slot_are_an_error_not_a_planner_fighting_forever() {
         "{e}"
     );
 }
+
+/// A sink whose disk filled up after its first few rows.
+#[derive(Default)]
+struct FailingSink {
+    rows: usize,
+}
+
+impl shoal::metrics::Sink for FailingSink {
+    fn agent_sample(&mut self, _: &shoal::metrics::AgentSample) {
+        self.rows += 1;
+    }
+    fn topology_sample(&mut self, _: &shoal::metrics::TopologySample) {}
+    fn failed(&self) -> bool {
+        self.rows >= 12
+    }
+}
+
+#[test]
+fn a_sink_that_cannot_write_stops_the_run_instead_of_losing_its_output() {
+    let sc = crate::scenario("paper-formation.toml", &[]);
+    let (full, _) = crate::run(&sc);
+    let out = shoal::sim::World::new(&sc).run(&mut FailingSink::default());
+    assert_eq!(out.summary.status, "failed");
+    assert!(
+        out.summary.error.contains("could not be written"),
+        "{}",
+        out.summary.error
+    );
+    // It fails within the first 4,096 events, at the first look.
+    assert!(
+        out.summary.events <= 4096 && out.summary.events < full.events,
+        "stopped early: {} of {}",
+        out.summary.events,
+        full.events
+    );
+}
