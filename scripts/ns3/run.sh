@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # shoal against ns-3's UAN module, side by side, on the same machine in one run.
 #
-#   bash scripts/ns3/run.sh            # every setup, 8 seeds (about 15 minutes on 2 cores)
+#   bash scripts/ns3/run.sh            # every setup, 8 seeds (11–12 minutes on 2 cores)
 #   SEEDS=2 bash scripts/ns3/run.sh    # a quicker look
 #
 # Fetches Debian's ns-3 3.37 packages with `apt-get download` (no root, nothing installed

@@ -212,14 +212,6 @@ impl Channel {
         }
     }
 
-    /// (received power, noise power), linear; 1 and 1 without a power model.
-    pub fn powers(&self, distance_m: f64) -> (f64, f64) {
-        match &self.loss {
-            Loss::Snr(s) => (s.rx_power(distance_m), s.noise_power()),
-            Loss::Erasure(_) => (1.0, 1.0),
-        }
-    }
-
     /// PER at linear SINR for a `payload_bits` payload and its MAC header (BER receiver).
     pub fn per(&self, sinr: f64, payload_bits: u32) -> f64 {
         let bits = self.frame_bits(payload_bits);
@@ -252,9 +244,9 @@ impl Channel {
     }
 }
 
-/// A channel's constants for one run, computed once (the noise power, the reach, the
-/// decoder's linear thresholds and the airtime cost transcendental functions), and the
-/// received power as a cheap function of distance.
+/// A channel's constants for one run, computed once because each costs transcendental
+/// functions (the noise power, the reach, the decoder's linear thresholds, the airtime), and
+/// the received power as a cheap function of distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Budget {
     pub reach_m: f64,
@@ -298,7 +290,10 @@ impl Channel {
         };
         Budget {
             reach_m: self.reach_m(),
-            noise: self.powers(1.0).1,
+            noise: match &self.loss {
+                Loss::Snr(s) => s.noise_power(),
+                Loss::Erasure(_) => 1.0,
+            },
             decoder: self.decoder(),
             airtime: self.airtime(payload_bits),
             thorp,

@@ -136,12 +136,13 @@ pub struct Receiver {
 }
 
 impl Receiver {
-    pub fn is_transmitting(&self, now: SimTime) -> bool {
+    fn is_transmitting(&self, now: SimTime) -> bool {
         now < self.tx_until
     }
 
     /// Arrivals handed over and not yet ended.
-    pub fn in_flight(&self) -> usize {
+    #[cfg(test)]
+    fn in_flight(&self) -> usize {
         self.pending.len() + self.air.len()
     }
 

@@ -28,6 +28,11 @@ impl SimTime {
         self.0 as f64 / Self::NANOS_PER_SEC as f64
     }
 
+    /// Whole microseconds, rounded half up (as `(secs · 10⁶).round()` is, without floats).
+    pub fn as_micros_rounded(self) -> u64 {
+        (self.0 + 500) / 1000
+    }
+
     pub fn saturating_sub(self, other: SimTime) -> SimTime {
         SimTime(self.0.saturating_sub(other.0))
     }

@@ -293,7 +293,7 @@ impl Histogram {
     /// Records a simulated duration: the same as [`Histogram::record`] of its seconds,
     /// rounded to the µs in integers.
     pub fn record_time(&mut self, t: crate::engine::SimTime) {
-        let us = ((t.0 + 500) / 1000).clamp(1, 3_600_000_000);
+        let us = t.as_micros_rounded().clamp(1, 3_600_000_000);
         self.0.saturating_record(us);
     }
 

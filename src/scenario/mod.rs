@@ -98,6 +98,10 @@ pub struct ObserverSpec {
     pub tolerance_m: f64,
     /// Followers track the observed leader plus their offset instead of running Eq. 27.
     pub use_for_control: bool,
+    /// Theorem 3's gains for the designed H = L + B, computed (and found to exist) at load;
+    /// derived, so not part of the resolved configuration.
+    #[serde(skip)]
+    pub gains: crate::control::observer::FixedTimeGains,
 }
 
 /// Distributed Path Consensus inside the run (DESIGN §7): rounds on a schedule, plans sent
@@ -265,7 +269,7 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let controller = read_controller(cfg)?;
     let planner = read_planner(cfg, &controller, &leader.reference)?;
     if let Some(ps) = &planner {
-        check_planning_grid(cfg, ps, &agents, &leader.reference, duration_s)?;
+        check_planning_grid(cfg, ps, &agents, &leader.reference)?;
     }
     let metrics = MetricsSpec {
         settle_threshold_m: cfg.f64("metrics.settle_threshold_m", Some(0.1), Range::positive(1e6))?,
@@ -287,27 +291,16 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     };
     let observer = if cfg.bool("observer.enabled", false)? {
         let gamma = cfg.f64("observer.gamma", Some(1.5), Range::closed(1.000001, 10.0))?;
-        Some(ObserverSpec {
-            beta: cfg.point("observer.beta", Some([1.0, 1.0]), Range::closed(1e-9, 1e6))?,
-            gamma,
-            leader_accel_bound_mps2: cfg.f64(
-                "observer.leader_accel_bound_mps2",
-                Some(0.1),
-                Range::closed(0.0, 1e4),
-            )?,
-            tolerance_m: cfg.f64("observer.tolerance_m", Some(1e-3), Range::positive(1e6))?,
-            use_for_control: cfg.bool("observer.use_for_control", false)?,
-        })
-    } else {
-        None
-    };
-    if let Some(o) = &observer {
-        // Theorem 3's gains exist only for an invertible H = L + B: checked here, so that a
-        // run never drops the observer (or its use for control) without a word.
+        let beta = cfg.point("observer.beta", Some([1.0, 1.0]), Range::closed(1e-9, 1e6))?;
+        let u0 = cfg.f64(
+            "observer.leader_accel_bound_mps2",
+            Some(0.1),
+            Range::closed(0.0, 1e4),
+        )?;
+        // Theorem 3's gains exist only for an invertible H = L + B: found here, so that a run
+        // never drops the observer (or its use for control) without a word.
         let h = design.pinned_laplacian();
-        let gains =
-            crate::control::observer::fixed_time_gains(&h, 1.0, o.leader_accel_bound_mps2, o.beta, o.gamma);
-        if gains.is_none() {
+        let Some(gains) = crate::control::observer::fixed_time_gains(&h, 1.0, u0, beta, gamma) else {
             return Err(cfg.error(
                 "observer.enabled",
                 "the fixed-time observer needs H = L + B invertible with a positive definite \
@@ -315,8 +308,18 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
                  in the designed graph (`topology.pinned`, `topology.edges`)"
                     .to_string(),
             ));
-        }
-    }
+        };
+        Some(ObserverSpec {
+            beta,
+            gamma,
+            leader_accel_bound_mps2: u0,
+            tolerance_m: cfg.f64("observer.tolerance_m", Some(1e-3), Range::positive(1e6))?,
+            use_for_control: cfg.bool("observer.use_for_control", false)?,
+            gains,
+        })
+    } else {
+        None
+    };
     check_distinct(
         cfg,
         &agents,
@@ -547,38 +550,38 @@ fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError>
     Ok((agent, spec))
 }
 
-/// The planner's grid covers every start and goal (the leader's reference at the end plus
-/// each agent's offset) with `planner.margin_m` around; refused when it would exceed
-/// [`MAX_PLAN_CELLS`], which a tiny `planner.cell_m` or a huge margin asks for.
+/// The agents' goals: the leader's reference long after its end (where a path reference
+/// holds), plus each agent's slot.
+pub fn goals(agents: &[AgentSpec], reference: &Reference) -> Vec<[f64; 2]> {
+    let end = reference.at(1e12).pos;
+    agents
+        .iter()
+        .map(|a| [end.x + a.offset[0], end.y + a.offset[1]])
+        .collect()
+}
+
+/// The planner's grid (`planner::grid_around` every start and goal, as the run builds it)
+/// is refused beyond [`MAX_PLAN_CELLS`], which a tiny `planner.cell_m` or a huge margin
+/// asks for.
 fn check_planning_grid(
     cfg: &Config,
     ps: &PlannerSpec,
     agents: &[AgentSpec],
     reference: &Reference,
-    duration_s: f64,
 ) -> Result<(), ConfigError> {
-    let end = reference.at(duration_s).pos;
-    let pts = agents
+    let pts: Vec<[f64; 2]> = agents
         .iter()
-        .flat_map(|a| [a.start, [end.x + a.offset[0], end.y + a.offset[1]]]);
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pts {
-        for i in 0..2 {
-            lo[i] = lo[i].min(p[i]);
-            hi[i] = hi[i].max(p[i]);
-        }
-    }
-    let side = |i: usize| ((hi[i] - lo[i] + 2.0 * ps.margin_m) / ps.cell_m).ceil() + 2.0;
-    let cells = side(0) * side(1);
+        .map(|a| a.start)
+        .chain(goals(agents, reference))
+        .collect();
+    let (_, [w, h]) = crate::planner::grid_around(&pts, ps.margin_m, ps.cell_m);
+    let cells = w * h;
     if cells.is_nan() || cells > MAX_PLAN_CELLS as f64 {
         return Err(cfg.error(
             "planner.cell_m",
             format!(
-                "`planner.cell_m` = {} with `planner.margin_m` = {} makes a {:.0} × {:.0} grid; at most {MAX_PLAN_CELLS} cells are allowed",
-                ps.cell_m,
-                ps.margin_m,
-                side(0),
-                side(1)
+                "`planner.cell_m` = {} with `planner.margin_m` = {} makes a {w:.0} × {h:.0} grid; at most {MAX_PLAN_CELLS} cells are allowed",
+                ps.cell_m, ps.margin_m
             ),
         ));
     }

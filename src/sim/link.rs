@@ -40,10 +40,8 @@ pub(super) struct Reception {
     to: u32,
     /// Row in the link table, or [`NO_LINK`] without `links.csv`.
     link: u32,
-    power: f64,
-    erased: bool,
-    start: SimTime,
-    end: SimTime,
+    /// What the receiver is handed: times, power, erasure (its key is this reception's).
+    arrival: Arrival,
     /// Decided by the receiver, waiting for its `RxEnd` event to be acted on.
     outcome: Option<Result<(), Cause>>,
 }
@@ -91,7 +89,7 @@ pub(super) struct Links {
 /// Outcomes held before they are added to the rows.
 const OUTCOME_BATCH: usize = 1 << 16;
 
-/// Swarms up to this size get the direct n² link table (36 MB at 1,000 nodes).
+/// Swarms up to this size get the direct n² link table (32 MB at 1,000 nodes).
 const DENSE_LINKS_MAX_AGENTS: usize = 1024;
 
 fn counters(from: u32, to: u32) -> LinkCounters {
@@ -192,7 +190,7 @@ impl World<'_> {
 
     /// Whether receptions interact at the receiver (any MAC), so that arrivals go through
     /// the receivers' timelines.
-    fn interacting(&self) -> bool {
+    pub(super) fn interacting(&self) -> bool {
         !matches!(self.sc.channel.mac, Mac::None)
     }
 
@@ -272,16 +270,21 @@ impl World<'_> {
             let start = now + delay;
             let end = start + budget.airtime;
             let erased = self.erased(k as u32, l as u32, seq);
-            let rx = self.receptions.insert(Reception {
+            let slot = self.receptions.vacant_entry();
+            let rx = slot.key() as u32;
+            slot.insert(Reception {
                 packet: id,
                 to: l as u32,
                 link,
-                power,
-                erased,
-                start,
-                end,
+                arrival: Arrival {
+                    key: rx,
+                    start,
+                    end,
+                    power,
+                    erased,
+                },
                 outcome: None,
-            }) as u32;
+            });
             if interacting {
                 self.receivers[l].arrive(start, rx);
             }
@@ -313,16 +316,7 @@ impl World<'_> {
         let b = self.budget;
         let mut ended = std::mem::take(&mut self.ended);
         let receptions = &self.receptions;
-        let arrival = |key: u32| {
-            let r = &receptions[key as usize];
-            Arrival {
-                key,
-                start: r.start,
-                end: r.end,
-                power: r.power,
-                erased: r.erased,
-            }
-        };
+        let arrival = |key: u32| receptions[key as usize].arrival;
         self.receivers[to].advance(now, b.noise, &b.decoder, arrival, &mut ended);
         for (rx, end) in ended.drain(..) {
             let outcome = self.outcome(rx as usize, end);
@@ -375,8 +369,8 @@ impl World<'_> {
                 from: p.from as usize,
                 to,
                 sent_s: p.sent.as_secs_f64(),
-                start_s: r.start.as_secs_f64(),
-                end_s: r.end.as_secs_f64(),
+                start_s: r.arrival.start.as_secs_f64(),
+                end_s: r.arrival.end.as_secs_f64(),
                 outcome: outcome.err(),
             });
         }
@@ -388,21 +382,20 @@ impl World<'_> {
             Ok(()) => {
                 self.delivered += 1;
                 let p = &self.packets[pid];
-                let latency = r.end.saturating_sub(p.sent);
+                let latency = r.arrival.end.saturating_sub(p.sent);
                 self.latency.record_time(latency);
                 if r.link != NO_LINK {
                     self.links.count(r.link, None);
-                    let us = latency.0.div_ceil(500) / 2; // nearest µs
-                    let us = us.min(u32::MAX as u64);
+                    let us = latency.as_micros_rounded().min(u32::MAX as u64);
                     self.links.latencies.push(((r.link as u64) << 32) | us);
                 }
                 sink.delivery(&crate::metrics::Delivery {
                     from: p.from as usize,
                     to,
                     sent_s: p.sent.as_secs_f64(),
-                    arrived_s: r.end.as_secs_f64(),
+                    arrived_s: r.arrival.end.as_secs_f64(),
                 });
-                self.store(r.end, to, pid);
+                self.store(r.arrival.end, to, pid);
                 Some(to)
             }
         };
@@ -425,7 +418,7 @@ impl World<'_> {
 
     /// Without a MAC receptions never interact: erasure, then the noise-only power budget.
     fn alone(&self, rx: usize) -> Result<(), Cause> {
-        let r = &self.receptions[rx];
+        let r = &self.receptions[rx].arrival;
         if r.erased {
             return Err(Cause::Channel);
         }

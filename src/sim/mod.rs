@@ -25,7 +25,7 @@ use rustc_hash::FxHashMap;
 use slab::Slab;
 
 use crate::acoustic::grid::Grid;
-use crate::acoustic::{Budget, End, Mac, Receiver};
+use crate::acoustic::{Budget, End, Receiver};
 use crate::control::{self, NeighbourView, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{
@@ -265,7 +265,7 @@ impl<'a> World<'a> {
             last_lambda2: None,
             graph_stats: GraphStats::default(),
             planning: sc.planner.as_ref().map(|ps| planning::Planning::new(sc, ps)),
-            observer: sc.observer.as_ref().and_then(|o| paper::Observer::new(sc, o)),
+            observer: sc.observer.as_ref().map(|o| paper::Observer::new(sc, o)),
             finite_time: sc.finite_time.as_ref().map(|_| paper::FiniteTime::new(sc)),
             control_cost: 0.0,
             control_effort: 0.0,
@@ -289,7 +289,7 @@ impl<'a> World<'a> {
             self.sched.schedule(at, Event::Beacon { agent: k as u32 });
         }
         if sc.network_only {
-            if !matches!(sc.channel.mac, Mac::None) {
+            if self.interacting() {
                 self.sched.schedule(SETTLE_PERIOD, Event::Settle);
             }
             return; // nodes hold position: no physics, no control
@@ -784,9 +784,7 @@ impl<'a> World<'a> {
 
     fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {
         let sc = self.sc;
-        if sc.network_only {
-            self.settle_all(now, sink); // what has arrived by now counts for AoI and the graph
-        }
+        self.settle_all(now, sink); // what has arrived by now counts for AoI and the graph
         let t = now.as_secs_f64();
         let period = SimTime::from_secs_f64(sc.sample_period_s);
         self.next_sample = now + period;

@@ -2,7 +2,7 @@
 //! and finite-time average consensus (Lemma 5), both fed by what beacons carry.
 
 use crate::control::V2;
-use crate::control::observer::{FixedTimeGains, SignPower, fixed_time_gains, implicit_step};
+use crate::control::observer::{FixedTimeGains, SignPower, implicit_step};
 use crate::scenario::{ObserverSpec, Scenario};
 use crate::topology;
 
@@ -25,22 +25,21 @@ pub struct Observer {
 }
 
 impl Observer {
-    pub fn new(sc: &Scenario, spec: &ObserverSpec) -> Option<Observer> {
-        let h = sc.design.pinned_laplacian();
-        let gains = fixed_time_gains(&h, 1.0, spec.leader_accel_bound_mps2, spec.beta, spec.gamma)?;
+    /// The observer of a loaded scenario (which found its gains).
+    pub fn new(sc: &Scenario, spec: &ObserverSpec) -> Observer {
         // Followers start knowing nothing of the leader: their own position, at rest.
         let estimate = sc
             .agents
             .iter()
             .map(|a| (V2::from(a.start), V2::zeros()))
             .collect();
-        Some(Observer {
-            gains,
+        Observer {
+            gains: spec.gains.clone(),
             estimate,
             tolerance: spec.tolerance_m,
             last_above: 0.0,
             error: f64::INFINITY,
-        })
+        }
     }
 
     /// One step of `h` seconds for follower k, given the (time-aligned) observer estimates

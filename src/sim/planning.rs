@@ -23,12 +23,7 @@ pub struct SharedPlan {
 
 /// The agents' goals: the leader's reference end, each follower's slot relative to it.
 pub fn goals(sc: &Scenario) -> Vec<[f64; 2]> {
-    // Long after the end of any path reference: where it holds.
-    let end = sc.leader.reference.at(1e12).pos;
-    sc.agents
-        .iter()
-        .map(|a| [end.x + a.offset[0], end.y + a.offset[1]])
-        .collect()
+    crate::scenario::goals(&sc.agents, &sc.leader.reference)
 }
 
 /// The planning job for a scenario's agents: open water around starts and goals.
@@ -40,12 +35,9 @@ pub fn job(sc: &Scenario, ps: &PlannerSpec) -> Job {
         .map(|a| a.start)
         .chain(goals.iter().copied())
         .collect();
-    let min = |i: usize| pts.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min) - ps.margin_m;
-    let max = |i: usize| pts.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max) + ps.margin_m;
-    let origin = [min(0).floor(), min(1).floor()];
-    let width = ((max(0) - origin[0]) / ps.cell_m).ceil() as usize + 1;
-    let height = ((max(1) - origin[1]) / ps.cell_m).ceil() as usize + 1;
-    let map = GridMap::open(width, height, ps.cell_m);
+    // The size was checked at load (scenario::MAX_PLAN_CELLS).
+    let (origin, size) = crate::planner::grid_around(&pts, ps.margin_m, ps.cell_m);
+    let map = GridMap::open(size[0] as usize, size[1] as usize, ps.cell_m);
     let cell_of = |p: [f64; 2]| cell_at(&map, origin, p);
     let tasks = sc
         .agents
