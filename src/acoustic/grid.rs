@@ -16,6 +16,8 @@ pub struct Grid {
     /// `start[c]..start[c + 1]` indexes `order` for cell c.
     start: Vec<u32>,
     order: Vec<u32>,
+    /// Position of `order[i]`, so that a scan of a cell reads contiguous memory.
+    filed: Vec<Vector2<f64>>,
     keys: Vec<u32>,
 }
 
@@ -79,22 +81,59 @@ impl Grid {
         }
         self.order.clear();
         self.order.resize(n, 0);
+        self.filed.clear();
+        self.filed.resize(n, Vector2::zeros());
         let mut fill = self.start.clone();
-        for (i, &c) in self.keys.iter().enumerate() {
-            self.order[fill[c as usize] as usize] = i as u32;
+        for ((i, &c), p) in self.keys.iter().enumerate().zip(positions) {
+            let slot = fill[c as usize] as usize;
+            self.order[slot] = i as u32;
+            self.filed[slot] = p;
             fill[c as usize] += 1;
+        }
+    }
+
+    /// Calls `f(a, b, d²)` once for every unordered pair of agents a < b in the same or
+    /// adjacent cells (the pairs [`Grid::near`] would pair up), with their squared distance:
+    /// each cell against itself and its four forward neighbours.
+    pub fn for_each_pair(&self, mut f: impl FnMut(u32, u32, f64)) {
+        let (w, h) = self.dims;
+        let range = |c: usize| self.start[c] as usize..self.start[c + 1] as usize;
+        for cy in 0..h {
+            for cx in 0..w {
+                let own = range(cy * w + cx);
+                for i in own.clone() {
+                    let (a, p) = (self.order[i], self.filed[i]);
+                    for j in i + 1..own.end {
+                        let b = self.order[j];
+                        f(a.min(b), a.max(b), (self.filed[j] - p).norm_squared());
+                    }
+                }
+                let forward = [
+                    (cx + 1, cy),
+                    (cx.wrapping_sub(1), cy + 1),
+                    (cx, cy + 1),
+                    (cx + 1, cy + 1),
+                ];
+                for (x, y) in forward {
+                    if x >= w || y >= h {
+                        continue;
+                    }
+                    let other = range(y * w + x);
+                    for i in own.clone() {
+                        let (a, p) = (self.order[i], self.filed[i]);
+                        for j in other.clone() {
+                            let b = self.order[j];
+                            f(a.min(b), a.max(b), (self.filed[j] - p).norm_squared());
+                        }
+                    }
+                }
+            }
         }
     }
 
     /// Agents in the 3 × 3 cells around `p`, in ascending id order (so scheduling order,
     /// and with it the results, do not depend on the grid).
     pub fn near(&self, p: &Vector2<f64>, out: &mut Vec<u32>) {
-        self.near_unordered(p, out);
-        out.sort_unstable();
-    }
-
-    /// Like [`Grid::near`], in no particular order (for order-free uses such as distances).
-    pub fn near_unordered(&self, p: &Vector2<f64>, out: &mut Vec<u32>) {
         out.clear();
         let (cx, cy) = self.key_of(p);
         let (w, h) = (self.dims.0 as i64, self.dims.1 as i64);
@@ -104,6 +143,7 @@ impl Grid {
                 out.extend_from_slice(&self.order[self.start[c] as usize..self.start[c + 1] as usize]);
             }
         }
+        out.sort_unstable();
     }
 }
 
@@ -128,6 +168,31 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn pairs_are_the_pairs_near_finds_each_once() {
+        let pts: Vec<Vector2<f64>> = (0..300)
+            .map(|i| Vector2::new((i * 37 % 500) as f64 * 0.7, (i * 91 % 400) as f64 * 0.9))
+            .collect();
+        for cell in [40.0, 7.0] {
+            let mut g = Grid::new(cell);
+            g.rebuild(pts.iter().copied());
+            let mut pairs = Vec::new();
+            g.for_each_pair(|a, b, d2| {
+                assert!(a < b);
+                assert_eq!(d2, (pts[a as usize] - pts[b as usize]).norm_squared());
+                pairs.push((a, b));
+            });
+            let mut expected = Vec::new();
+            let mut out = Vec::new();
+            for (a, p) in pts.iter().enumerate() {
+                g.near(p, &mut out);
+                expected.extend(out.iter().filter(|&&b| b as usize > a).map(|&b| (a as u32, b)));
+            }
+            pairs.sort_unstable();
+            assert_eq!(pairs, expected, "cell {cell}");
         }
     }
 }

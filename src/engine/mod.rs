@@ -83,6 +83,8 @@ pub struct Scheduler<E> {
     heap: BinaryHeap<Entry<E>>,
     seq: u64,
     now: SimTime,
+    /// Key of the event popped last.
+    key: u128,
     processed: u64,
 }
 
@@ -98,6 +100,7 @@ impl<E> Scheduler<E> {
             heap: BinaryHeap::with_capacity(capacity),
             seq: 0,
             now: SimTime::ZERO,
+            key: 0,
             processed: 0,
         }
     }
@@ -119,12 +122,28 @@ impl<E> Scheduler<E> {
     /// Schedules `event` at `time`. A time in the past is moved to `now`, so time never
     /// decreases (handlers only schedule forward; this keeps the invariant unconditional).
     pub fn schedule(&mut self, time: SimTime, event: E) {
-        let time = time.max(self.now);
-        self.heap.push(Entry {
-            key: ((time.0 as u128) << 64) | self.seq as u128,
-            event,
-        });
+        let key = self.reserve(time);
+        self.heap.push(Entry { key, event });
+    }
+
+    /// The `(time, seq)` key `schedule(time, ..)` would give, for an event the caller keeps
+    /// in a queue of its own: it runs before this queue's events of greater key once the
+    /// caller runs it on seeing them (see [`Scheduler::last_key`]) and counts it with
+    /// [`Scheduler::count_processed`].
+    pub fn reserve(&mut self, time: SimTime) -> u128 {
+        let key = ((time.max(self.now).0 as u128) << 64) | self.seq as u128;
         self.seq += 1;
+        key
+    }
+
+    /// The key of the event popped last.
+    pub fn last_key(&self) -> u128 {
+        self.key
+    }
+
+    /// Counts an event run from the caller's own queue.
+    pub fn count_processed(&mut self) {
+        self.processed += 1;
     }
 
     /// Schedules `event` `delay` after now.
@@ -136,6 +155,7 @@ impl<E> Scheduler<E> {
     pub fn pop(&mut self) -> Option<(SimTime, E)> {
         let entry = self.heap.pop()?;
         self.now = entry.time();
+        self.key = entry.key;
         self.processed += 1;
         Some((self.now, entry.event))
     }
@@ -183,5 +203,19 @@ mod tests {
         assert_eq!(s.pop(), Some((SimTime(10), 'a')));
         s.schedule(SimTime(5), 'b');
         assert_eq!(s.pop(), Some((SimTime(10), 'b')));
+    }
+
+    #[test]
+    fn a_reserved_key_orders_with_scheduled_events() {
+        let mut s = Scheduler::default();
+        s.schedule(SimTime(10), 'a');
+        let kept = s.reserve(SimTime(10)); // after 'a', before 'b' at the same time
+        s.schedule(SimTime(10), 'b');
+        assert_eq!(s.pop(), Some((SimTime(10), 'a')));
+        assert!(kept > s.last_key());
+        assert_eq!(s.pop(), Some((SimTime(10), 'b')));
+        assert!(kept < s.last_key());
+        s.count_processed();
+        assert_eq!(s.processed(), 3);
     }
 }

@@ -15,7 +15,8 @@ use crate::acoustic::{Arrival, Cause, End, Erasure, Loss, Mac, RxModel};
 use crate::engine::SimTime;
 use crate::metrics::{LinkRow, ReceptionRecord, Sink, Transmission};
 
-use super::{Event, V2, World};
+use super::{Carried, Event, V2, World};
+use std::rc::Rc;
 
 /// A broadcast in flight: what the sender knew when it sent.
 #[derive(Debug, Clone)]
@@ -28,9 +29,7 @@ pub(super) struct Packet {
     pub vel: V2,
     /// Receptions still to complete; the slab slot is freed at zero.
     pub pending: u32,
-    /// The sender's current plan (planning runs only).
-    pub plan: Option<super::planning::SharedPlan>,
-    pub extras: super::paper::Extras,
+    pub carried: Option<Rc<Carried>>,
 }
 
 /// One packet's arrival at one receiver.
@@ -160,6 +159,23 @@ impl World<'_> {
         (d2 + (a.depth_m - b.depth_m).powi(2)).sqrt()
     }
 
+    /// What k's beacon carries besides its estimate, if anything.
+    fn carried(&self, k: usize) -> Option<Rc<Carried>> {
+        let carried = Carried {
+            plan: self.planning.as_ref().map(|p| p.own[k].clone()),
+            extras: super::paper::Extras {
+                observed: self.observer.as_ref().filter(|_| k > 0).map(|o| o.estimate[k]),
+                consensus: self
+                    .finite_time
+                    .as_ref()
+                    .filter(|f| k > 0 && f.round > 0)
+                    .map(|f| f.value[k]),
+            },
+        };
+        let empty = carried.plan.is_none() && carried.extras == super::paper::Extras::default();
+        (!empty).then(|| Rc::new(carried))
+    }
+
     /// Propagation delay and received power from k to l, or `None` beyond reach. Nodes of
     /// network-only runs never move, so small ones keep every pair's values once computed.
     fn path(&mut self, k: usize, l: usize) -> Option<(SimTime, f64)> {
@@ -226,15 +242,7 @@ impl World<'_> {
             est: sender.est,
             vel: sender.vel,
             pending: 0,
-            plan: self.planning.as_ref().map(|p| p.own[k].clone()),
-            extras: super::paper::Extras {
-                observed: self.observer.as_ref().filter(|_| k > 0).map(|o| o.estimate[k]),
-                consensus: self
-                    .finite_time
-                    .as_ref()
-                    .filter(|f| k > 0 && f.round > 0)
-                    .map(|f| f.value[k]),
-            },
+            carried: self.carried(k),
         };
         let id = self.packets.insert(packet) as u32;
         let n = self.agents.len();
@@ -250,7 +258,6 @@ impl World<'_> {
         self.sent += n as u64 - 1;
         let visited = candidates.iter().filter(|&&l| l as usize != k).count();
         self.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
-        let events_per_reception = !interacting || !sc.network_only;
         let mut pending = 0;
         for &l in &candidates {
             if l as usize == k {
@@ -288,7 +295,12 @@ impl World<'_> {
             if interacting {
                 self.receivers[l].arrive(start, rx);
             }
-            if events_per_reception {
+            if !interacting {
+                // Ends come almost in sending order: look for the place from the back.
+                let key = self.sched.reserve(end);
+                let at = self.due.iter().rposition(|&(k, _)| k < key).map_or(0, |i| i + 1);
+                self.due.insert(at, (key, rx));
+            } else if !sc.network_only {
                 self.sched.schedule(end, Event::RxEnd { rx });
             }
         }
@@ -335,6 +347,19 @@ impl World<'_> {
             for k in 0..self.receivers.len() {
                 self.settle(k, now, sink);
             }
+        }
+    }
+
+    /// Completes the receptions waiting in `due` (runs without a MAC) whose end comes before
+    /// the event of key `before`, in the order their `RxEnd` events would have run: each
+    /// counts as one event, and nothing else runs between them.
+    pub(super) fn complete_due(&mut self, before: u128, sink: &mut impl Sink) {
+        while let Some(&(key, rx)) = self.due.front()
+            && key < before
+        {
+            self.due.pop_front();
+            self.sched.count_processed();
+            self.rx_end(SimTime((key >> 64) as u64), rx as usize, sink);
         }
     }
 

@@ -15,6 +15,8 @@ mod link;
 mod paper;
 pub mod planning;
 
+use std::collections::VecDeque;
+use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector2;
@@ -78,9 +80,26 @@ struct Heard {
     rel: V2,
     /// The policy's last decision about this neighbour (hysteresis keeps state in it).
     used: bool,
-    /// The neighbour's plan as last received (planning runs only).
-    plan: Option<planning::SharedPlan>,
-    extras: paper::Extras,
+    carried: Option<Rc<Carried>>,
+}
+
+/// What a beacon carries besides the sender's estimate, in the runs that need it: shared by
+/// the packet and everyone who hears it, so that a plain formation run's `Heard` holds one
+/// empty pointer (a small `Heard` keeps large swarms in cache).
+#[derive(Debug)]
+pub(super) struct Carried {
+    /// The sender's plan (planning runs only).
+    pub plan: Option<planning::SharedPlan>,
+    pub extras: paper::Extras,
+}
+
+impl Heard {
+    fn plan(&self) -> Option<&planning::SharedPlan> {
+        self.carried.as_ref().and_then(|c| c.plan.as_ref())
+    }
+    fn extras(&self) -> paper::Extras {
+        self.carried.as_ref().map(|c| c.extras).unwrap_or_default()
+    }
 }
 
 struct Agent {
@@ -147,6 +166,10 @@ pub struct World<'a> {
     /// Range culling, when the channel's reach is finite and the swarm is large.
     grid: Option<Grid>,
     candidates: Vec<u32>,
+    /// Without a MAC a reception's fate is known when it is sent: it waits here, as
+    /// (event key, reception) in key order, instead of in the event queue, and is completed
+    /// just before the first event after it (see [`World::complete_due`]).
+    due: VecDeque<(u128, u32)>,
     dt: SimTime,
     end: SimTime,
     next_sample: SimTime,
@@ -164,7 +187,6 @@ pub struct World<'a> {
     /// Pairs in contact now (sorted), and scratch for the next step.
     contacts: Vec<(u32, u32)>,
     touching: Vec<(u32, u32)>,
-    near: Vec<u32>,
     collisions: u64,
     safety_violations: u64,
     prev_edges: Vec<(usize, usize)>,
@@ -244,6 +266,7 @@ impl<'a> World<'a> {
             choice_heard: Vec::new(),
             grid,
             candidates: Vec::new(),
+            due: VecDeque::new(),
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
             end: SimTime::from_secs_f64(sc.duration_s),
             next_sample: SimTime::ZERO,
@@ -258,7 +281,6 @@ impl<'a> World<'a> {
             min_separation: f64::INFINITY,
             contacts: Vec::new(),
             touching: Vec::new(),
-            near: Vec::new(),
             collisions: 0,
             safety_violations: 0,
             prev_edges: Vec::new(),
@@ -329,8 +351,14 @@ impl<'a> World<'a> {
     /// no longer write; both are looked at every 4096 events. Sweeps use the flag for
     /// per-run time limits.
     pub fn run_until_stopped<S: Sink>(mut self, sink: &mut S, stop: Option<&AtomicBool>) -> Outcome {
+        // Looked at whenever the count of events passes a multiple of 4,096 (receptions
+        // completed outside the queue count too, so it may jump past one).
+        const LOOK_EVERY: u64 = 4096;
+        let mut next_look = LOOK_EVERY;
         while let Some((now, event)) = self.sched.pop() {
-            if self.sched.processed().is_multiple_of(4096) {
+            self.complete_due(self.sched.last_key(), sink);
+            if self.sched.processed() >= next_look {
+                next_look = (self.sched.processed() / LOOK_EVERY + 1) * LOOK_EVERY;
                 if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
                     self.failure = Some(format!(
                         "stopped at t = {} s: time limit exceeded",
@@ -417,7 +445,7 @@ impl<'a> World<'a> {
                 let a = age.as_secs_f64();
                 if h.from == 0 {
                     leader = Some((h.est + h.vel * a, h.vel));
-                } else if let Some((p, v)) = h.extras.observed {
+                } else if let Some((p, v)) = h.extras().observed {
                     nbrs.push((p + v * a, v));
                 }
             }
@@ -451,7 +479,7 @@ impl<'a> World<'a> {
                     if h.from == 0 || !sc.design.designed(k, h.from) {
                         continue;
                     }
-                    if let Some((step, xl)) = h.extras.consensus {
+                    if let Some((step, xl)) = h.extras().consensus {
                         ft.stale += (step + 1 != ft.round) as u64;
                         sum += x - xl;
                     }
@@ -479,7 +507,7 @@ impl<'a> World<'a> {
             let received: Vec<(usize, planning::SharedPlan)> = self.agents[k]
                 .heard
                 .iter()
-                .filter_map(|h| h.plan.clone().map(|p| (h.from, p)))
+                .filter_map(|h| h.plan().map(|p| (h.from, p.clone())))
                 .collect();
             pl.replan(k, now, self.agents[k].est, &received);
             for (step, (t_s, p)) in pl.plan_points(k).into_iter().enumerate() {
@@ -521,8 +549,7 @@ impl<'a> World<'a> {
             vel: p.vel,
             rel,
             used: false,
-            plan: p.plan.clone(),
-            extras: p.extras,
+            carried: p.carried.clone(),
         };
         match agent.heard.binary_search_by_key(&l, |h| h.from) {
             Ok(i) => {
@@ -751,22 +778,30 @@ impl<'a> World<'a> {
         let mut min_d2 = f64::INFINITY;
         let mut touching = std::mem::take(&mut self.touching);
         touching.clear();
-        let mut near = std::mem::take(&mut self.near);
-        for k in first..n {
-            let pk = self.agents[k].state.position();
-            match &self.grid {
-                Some(g) => g.near_unordered(&pk, &mut near),
-                None => {
-                    near.clear();
-                    near.extend(k as u32 + 1..n as u32);
-                }
+        // Squared distances: √ is monotone, so the minimum's root is the least distance.
+        let mut visit = |k: u32, l: u32, d2: f64| {
+            if (k as usize) < first {
+                return;
             }
-            // Squared distances: √ is monotone, so the minimum's root is the least distance.
-            for &l in near.iter().filter(|&&l| l as usize > k) {
-                let d2 = (self.agents[l as usize].state.position() - pk).norm_squared();
-                min_d2 = min_d2.min(d2);
-                if d2 < limit2 && d2.sqrt() < limit {
-                    touching.push((k as u32, l));
+            if d2 < min_d2 {
+                min_d2 = d2;
+            }
+            if d2 < limit2 && d2.sqrt() < limit {
+                touching.push((k, l));
+            }
+        };
+        match &self.grid {
+            Some(g) => g.for_each_pair(visit),
+            None => {
+                for k in first..n {
+                    let pk = self.agents[k].state.position();
+                    for l in k + 1..n {
+                        visit(
+                            k as u32,
+                            l as u32,
+                            (self.agents[l].state.position() - pk).norm_squared(),
+                        );
+                    }
                 }
             }
         }
@@ -779,7 +814,6 @@ impl<'a> World<'a> {
             .count() as u64;
         std::mem::swap(&mut self.contacts, &mut touching);
         self.touching = touching;
-        self.near = near;
     }
 
     fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {

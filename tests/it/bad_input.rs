@@ -267,9 +267,10 @@ fn a_sink_that_cannot_write_stops_the_run_instead_of_losing_its_output() {
         "{}",
         out.summary.error
     );
-    // It fails within the first 4,096 events, at the first look.
+    // It fails at the first look, once 4,096 events have run (a few more if deliveries
+    // completed outside the event queue carried the count past it).
     assert!(
-        out.summary.events <= 4096 && out.summary.events < full.events,
+        out.summary.events < 4096 + 64 && out.summary.events < full.events,
         "stopped early: {} of {}",
         out.summary.events,
         full.events

@@ -261,3 +261,18 @@ fn tdma_slots_that_fit_the_airtime_never_collide() {
     );
     assert!(s.pdr() > 0.99);
 }
+
+#[test]
+fn without_a_mac_deliveries_are_handed_over_in_arrival_order_and_all_counted() {
+    // They wait outside the event queue and are completed before the next event: in time
+    // order, interleaved with the physics ticks, every one an event of the summary's count.
+    let sc = scenario("policy-lossy.toml", &["duration_s=60"]);
+    let (s, sink) = run(&sc);
+    assert_conserved(&s);
+    let arrived: Vec<f64> = sink.deliveries.iter().map(|d| d.arrived_s).collect();
+    assert!(arrived.is_sorted(), "deliveries out of order");
+    assert_eq!(s.packets_delivered, sink.deliveries.len() as u64);
+    assert!(arrived.last().is_some_and(|&t| t <= 60.0));
+    let ticks = (60.0 / sc.physics_dt_s) as u64;
+    assert!(s.events > ticks + s.packets_delivered, "{} events", s.events);
+}
