@@ -12,11 +12,13 @@
 //!
 //! 1. `Event::Beacon { agent: l }` fires. Agent l's estimate η̂_l and velocity v_l go into a
 //!    packet in a slab; every other agent k within the channel's reach
-//!    ([`acoustic::Budget`]) is handed an arrival starting after distance / c, and an
-//!    `RxEnd { rx }` is scheduled one airtime later. With a MAC, k's
-//!    [`acoustic::Receiver`] resolves its arrivals in time order (lock, interference,
-//!    half-duplex) when it is settled.
-//! 2. At `RxEnd`, k measures the relative position η_lk (plus noise) and stores the data.
+//!    ([`acoustic::Budget`]) is handed an arrival starting after distance / c and ending
+//!    one airtime later. With a MAC, k's [`acoustic::Receiver`] resolves its arrivals in
+//!    time order (lock, interference, half-duplex) when it is settled, and an `RxEnd { rx }`
+//!    event acts on the outcome. Without one the outcome is already known: the reception
+//!    waits in a list ordered by the key its `RxEnd` would have had and is completed just
+//!    before the first event after it.
+//! 2. At its end, k measures the relative position η_lk (plus noise) and stores the data.
 //! 3. k's controller runs: it time-aligns every fresh neighbour's data by velocity × age,
 //!    asks the topology [`topology::Policy`] which neighbours it may use (a_kl), and evaluates
 //!    the formation law of Eq. 27 with the avoidance gradient of Eq. 26
