@@ -1,10 +1,13 @@
-//! Golden counts of the link layer: delivered receptions and losses by cause on the
-//! bench-uan scenarios, for a few seeds, so that no change of the link layer passes
-//! unnoticed. The values live in `tests/golden/bench-uan.csv`, and README's bench-uan
-//! paragraph is written from them (between its `begin:bench-uan` and `end:bench-uan`
-//! markers), so neither can go stale.
+//! Golden values, so that no change passes unnoticed:
+//! - the link layer's counts (delivered receptions and losses by cause) on the bench-uan
+//!   scenarios for a few seeds, in `tests/golden/bench-uan.csv`; README's bench-uan
+//!   paragraph is written from them (between its `begin:bench-uan` and `end:bench-uan`
+//!   markers), so neither can go stale;
+//! - the whole `summary.csv` row of every bundled run scenario (the two largest shortened),
+//!   in `tests/golden/summaries.csv`: refactors and optimisations must leave them
+//!   byte-identical.
 //!
-//! After an intended change, re-bless both on purpose and say why in the commit:
+//! After an intended change, re-bless on purpose and say why in the commit:
 //!
 //! ```sh
 //! SHOAL_BLESS=1 cargo test golden
@@ -121,4 +124,55 @@ fn golden_bench_uan_counts() {
         readme,
         "README's bench-uan paragraph is stale: `SHOAL_BLESS=1 cargo test golden` rewrites it"
     );
+}
+
+/// Bundled run scenarios too long for a test run their first seconds only.
+const SHORTENED: [(&str, f64); 2] = [("scale-1000.toml", 60.0), ("scale-10000.toml", 5.0)];
+
+/// `summary.csv` of every bundled run scenario (sweep files excluded), one row each.
+fn summaries() -> String {
+    let mut names: Vec<String> = std::fs::read_dir(repo().join("scenarios"))
+        .expect("scenarios/")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort();
+    let mut text = String::new();
+    for name in names {
+        let body = std::fs::read_to_string(repo().join("scenarios").join(&name)).expect("read");
+        if body.lines().any(|l| l.trim_start().starts_with("scenario =")) {
+            continue; // a sweep over another scenario
+        }
+        let cap = SHORTENED.iter().find(|(n, _)| *n == name).map(|(_, d)| format!("duration_s={d}"));
+        let (s, _) = run(&scenario(&name, &cap.iter().map(String::as_str).collect::<Vec<_>>()));
+        let csv = shoal::output::summary_csv(&s);
+        let (header, row) = csv.trim_end().split_once('\n').expect("header and row");
+        if text.is_empty() {
+            text = format!("{header}\n");
+        }
+        text += row;
+        text.push('\n');
+    }
+    text
+}
+
+/// Behaviour unchanged, proven: every bundled scenario's summary is pinned, so a refactor or
+/// an optimisation that moves any figure of any of them fails here until re-blessed.
+#[test]
+fn golden_summaries_of_every_bundled_scenario() {
+    let path = repo().join("tests/golden/summaries.csv");
+    let now = summaries();
+    if std::env::var_os("SHOAL_BLESS").is_some() {
+        std::fs::write(&path, &now).expect("write golden file");
+        return;
+    }
+    let pinned = std::fs::read_to_string(&path).expect("tests/golden/summaries.csv exists");
+    for (a, b) in now.lines().zip(pinned.lines()) {
+        assert_eq!(
+            a, b,
+            "a bundled scenario's summary moved: if the change is intended, re-bless with \
+             `SHOAL_BLESS=1 cargo test golden` and say why in the commit"
+        );
+    }
+    assert_eq!(now.lines().count(), pinned.lines().count(), "bundled scenarios added or removed");
 }
