@@ -36,15 +36,18 @@
 //! ```
 
 pub mod acoustic;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod control;
 pub mod engine;
 pub mod metrics;
 pub mod output;
 pub mod planner;
+#[cfg(feature = "cli")]
 pub mod plot;
 pub mod scenario;
 pub mod sim;
+#[cfg(feature = "cli")]
 pub mod sweep;
 pub mod topology;
 pub mod vehicle;
