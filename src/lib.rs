@@ -40,12 +40,14 @@ pub mod acoustic;
 pub mod cli;
 pub mod control;
 pub mod engine;
+pub mod error;
 pub mod metrics;
 pub mod output;
 pub mod planner;
 #[cfg(feature = "cli")]
 pub mod plot;
 pub mod scenario;
+pub mod seed;
 pub mod sim;
 #[cfg(feature = "cli")]
 pub mod sweep;

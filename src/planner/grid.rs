@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::scenario::{ConfigError, error_at};
+use crate::error::{ConfigError, error_at};
 
 /// A 4- or 8-connected occupancy grid; cell (x, y) is column x, row y, origin top left.
 #[derive(Debug, Clone, PartialEq)]

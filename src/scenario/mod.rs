@@ -473,7 +473,7 @@ fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>, LeaderSpec
     }
     let area = cfg.point("nodes.area_m", None, Range::positive(1e7))?;
     let depth = cfg.point("nodes.depth_m", Some([0.0, 0.0]), Range::closed(0.0, 11_000.0))?;
-    let mut rng = crate::sim::stream(seed, "placement", 0);
+    let mut rng = crate::seed::stream(seed, "placement", 0);
     let agents: Vec<AgentSpec> = (0..count)
         .map(|i| {
             let x = rng.random_range(0.0..area[0]);
@@ -648,7 +648,7 @@ fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<Age
     // space are neighbours in memory (agents are stored by id).
     lattice.truncate(n);
     lattice.sort_by_key(|&(i, j)| (j, i));
-    let mut rng = crate::sim::stream(seed, "swarm-placement", 0);
+    let mut rng = crate::seed::stream(seed, "swarm-placement", 0);
     Ok(lattice
         .into_iter()
         .enumerate()

@@ -11,25 +11,7 @@ use std::path::{Path, PathBuf};
 
 use toml_edit::{Document, Item, Value};
 
-/// A configuration error: where it is and what is allowed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ConfigError {
-    /// A problem at a position in a file, with the offending line quoted.
-    #[error("{file}:{line}:{column}: {message}\n{snippet}")]
-    At {
-        file: String,
-        line: usize,
-        column: usize,
-        message: String,
-        snippet: String,
-    },
-    /// A problem with a whole file (missing, unreadable) or with no position in it.
-    #[error("{file}: {message}")]
-    File { file: String, message: String },
-    /// A problem with a `--set key=value` override.
-    #[error("--set {expr}: {message}")]
-    Override { expr: String, message: String },
-}
+pub use crate::error::{ConfigError, error_at};
 
 /// One parsed TOML file, kept with its text so positions can be quoted.
 pub struct SourceFile {
@@ -64,29 +46,6 @@ impl SourceFile {
 
     fn error(&self, offset: usize, message: String) -> ConfigError {
         error_at(&self.path, &self.text, offset, message)
-    }
-}
-
-/// An error at byte `offset` of `text` (the file at `path`), with the line quoted.
-pub fn error_at(path: &Path, text: &str, offset: usize, message: String) -> ConfigError {
-    let offset = offset.min(text.len());
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
-    let column = before[line_start..].chars().count() + 1;
-    let line_text = text[line_start..].lines().next().unwrap_or("");
-    let gutter = format!("{line:>5} | ");
-    let snippet = format!(
-        "{gutter}{line_text}\n{}| {}^",
-        " ".repeat(gutter.len() - 2),
-        " ".repeat(column - 1)
-    );
-    ConfigError::At {
-        file: path.display().to_string(),
-        line,
-        column,
-        message,
-        snippet,
     }
 }
 

@@ -20,7 +20,7 @@ use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector2;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use rustc_hash::FxHashMap;
@@ -34,6 +34,7 @@ use crate::metrics::{
     AgentSample, FormationTracker, GraphStats, Histogram, Sink, Summary, TopologySample, quadratic_cost,
 };
 use crate::scenario::Scenario;
+use crate::seed::stream;
 use crate::topology::{self, Candidate, Policy, SwitchingPolicy};
 use crate::vehicle::{Actuation, State};
 
@@ -125,20 +126,6 @@ struct Streams {
 /// The result of a run.
 pub struct Outcome {
     pub summary: Summary,
-}
-
-/// Derives an independent stream per (purpose, entity) from the run seed (DESIGN §8), so
-/// changing one parameter does not reshuffle unrelated draws.
-pub fn stream(seed: u64, purpose: &str, entity: u64) -> ChaCha8Rng {
-    // FNV-1a of the purpose, then SplitMix64 finalisation of the combination.
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in purpose.bytes() {
-        h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-    }
-    let mut z = seed ^ h.rotate_left(17) ^ entity.wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    ChaCha8Rng::seed_from_u64(z ^ (z >> 31))
 }
 
 pub struct World<'a> {

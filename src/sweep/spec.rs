@@ -7,6 +7,7 @@ use sha2::{Digest, Sha256};
 use toml_edit::Value;
 
 use crate::scenario::{Config, ConfigError, Range, SourceFile};
+use crate::seed;
 
 /// One axis: one key, or several keys stepping together, and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -101,7 +102,7 @@ pub fn load(path: &Path) -> Result<SweepSpec, ConfigError> {
         file: scenario.display().to_string(),
         message: format!("cannot read the sweep's scenario: {e}"),
     })?;
-    let fingerprint = hex(&Sha256::digest(
+    let fingerprint = seed::hex(&Sha256::digest(
         format!("{sweep_text}\u{0}{base_text}").as_bytes(),
     ));
     Ok(SweepSpec {
@@ -189,10 +190,6 @@ fn number_text(x: f64) -> String {
     }
 }
 
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
 /// The value as it goes into a CSV column: strings unquoted.
 pub fn display_value(toml_text: &str) -> String {
     match toml_text.parse::<Value>() {
@@ -222,11 +219,9 @@ pub fn expand(spec: &SweepSpec) -> Vec<RunSpec> {
         let mut canon: Vec<String> = params.iter().map(|(k, v)| format!("{k}={v}")).collect();
         canon.sort();
         let canon = canon.join("\n");
-        let point_id = hex(&Sha256::digest(canon.as_bytes())[..6]);
+        let point_id = seed::point_id(&canon);
         for rep in 0..spec.replications {
-            let digest = Sha256::digest(format!("{}\n{canon}\nrep={rep}", spec.master_seed).as_bytes());
-            // 63 bits: seeds are TOML integers (i64) when a run is reproduced by hand.
-            let seed = u64::from_le_bytes(digest[..8].try_into().expect("8 bytes")) >> 1;
+            let seed = seed::run_seed(spec.master_seed, &canon, rep);
             runs.push(RunSpec {
                 index: runs.len(),
                 run_id: format!("{point_id}-{rep:04}"),

@@ -143,8 +143,14 @@ fn summaries() -> String {
         if body.lines().any(|l| l.trim_start().starts_with("scenario =")) {
             continue; // a sweep over another scenario
         }
-        let cap = SHORTENED.iter().find(|(n, _)| *n == name).map(|(_, d)| format!("duration_s={d}"));
-        let (s, _) = run(&scenario(&name, &cap.iter().map(String::as_str).collect::<Vec<_>>()));
+        let cap = SHORTENED
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, d)| format!("duration_s={d}"));
+        let (s, _) = run(&scenario(
+            &name,
+            &cap.iter().map(String::as_str).collect::<Vec<_>>(),
+        ));
         let csv = shoal::output::summary_csv(&s);
         let (header, row) = csv.trim_end().split_once('\n').expect("header and row");
         if text.is_empty() {
@@ -174,5 +180,9 @@ fn golden_summaries_of_every_bundled_scenario() {
              `SHOAL_BLESS=1 cargo test golden` and say why in the commit"
         );
     }
-    assert_eq!(now.lines().count(), pinned.lines().count(), "bundled scenarios added or removed");
+    assert_eq!(
+        now.lines().count(),
+        pinned.lines().count(),
+        "bundled scenarios added or removed"
+    );
 }

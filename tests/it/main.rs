@@ -1,6 +1,7 @@
 //! Integration tests, one binary (STYLE.md): the paper's scenarios end to end, the channel's
 //! invariants, and the command line's contract.
 
+mod architecture;
 mod bad_input;
 mod channel;
 mod cli;
