@@ -1,7 +1,6 @@
 //! The classic hold model: keep N events pending; pop the earliest, schedule one a random
 //! increment later. Runs a bare `BinaryHeap<Reverse<(u64, u64)>>` and shoal's `Scheduler` on
-//! the same workload, so the ratio is the engine's overhead (DESIGN §2 reference: a bare
-//! heap does about 14–21 M events/s at 1k–10k pending on these machines).
+//! the same workload, so the ratio is the engine's overhead (ARCHITECTURE.md §2).
 //!
 //! cargo bench --bench engine
 

@@ -2,7 +2,7 @@
 //!
 //! A discrete-event simulator for swarms of AUVs that coordinate over acoustic links.
 //!
-//! The pipeline (DESIGN §1): a scenario file is read and validated by [`scenario`] into a
+//! The pipeline (ARCHITECTURE.md §1): a scenario file is read and validated by [`scenario`] into a
 //! [`scenario::Scenario`]; [`sim::World`] turns it into agents and events on the
 //! [`engine::Scheduler`]; handlers emit records into a [`metrics::Sink`]; [`output`] writes
 //! those as CSV and a manifest. The core (`engine`, `vehicle`, `control`, `acoustic`,

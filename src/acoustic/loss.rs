@@ -1,4 +1,4 @@
-//! Packet-erasure models that need no power budget (DESIGN §5.2), and the counter-based
+//! Packet-erasure models that need no power budget (ARCHITECTURE.md §5.2), and the counter-based
 //! random draws that keep every link's losses independent of every other's.
 
 use serde::Serialize;

@@ -1,4 +1,4 @@
-//! The acoustic channel between agents (DESIGN §5): who can hear whom, when a packet
+//! The acoustic channel between agents (ARCHITECTURE.md §5): who can hear whom, when a packet
 //! arrives, and with what power; loss models, the receiver and the MAC. Files live in
 //! `channel-models/`.
 //!
@@ -43,7 +43,7 @@ pub enum RxModel {
     Ber { modulation: Modulation },
 }
 
-/// The power budget SNR = SL − TL(d, f) − NL(f) − 10·log10(B) (DESIGN §5.2).
+/// The power budget SNR = SL − TL(d, f) − NL(f) − 10·log10(B) (ARCHITECTURE.md §5.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Snr {
     pub source_level_db: f64,
@@ -256,7 +256,7 @@ pub struct Budget {
     pub airtime: SimTime,
     /// ln of the source level (linear), the spreading factor k, and Thorp absorption in
     /// nepers per metre: P(d) = exp(ln_sl − k ln d − absorption · d), the linear form of
-    /// SL − TL(d) (DESIGN §5.2). `None` without a power model.
+    /// SL − TL(d) (ARCHITECTURE.md §5.2). `None` without a power model.
     thorp: Option<(f64, f64, f64)>,
 }
 

@@ -1,4 +1,4 @@
-//! Underwater acoustic propagation (DESIGN §5): sound speed, absorption, transmission loss,
+//! Underwater acoustic propagation (ARCHITECTURE.md §5): sound speed, absorption, transmission loss,
 //! ambient noise, and bit and packet error rates.
 
 /// Mackenzie (1981), "Nine-term equation for sound speed in the oceans", JASA 70(3):807–812.
@@ -60,7 +60,7 @@ pub fn to_db(x: f64) -> f64 {
 pub enum Modulation {
     /// Coherent BPSK: ½ erfc(√(Eb/N0)).
     Bpsk,
-    /// Coherent orthogonal BFSK: ½ erfc(√(Eb/N0 / 2)) (DESIGN §5).
+    /// Coherent orthogonal BFSK: ½ erfc(√(Eb/N0 / 2)) (ARCHITECTURE.md §5).
     Bfsk,
 }
 
@@ -84,7 +84,7 @@ mod tests {
 
     #[test]
     fn thorp_check_values() {
-        // DESIGN §5: 1.187 / 6.105 / 17.47 dB/km at 10 / 25 / 50 kHz.
+        // ARCHITECTURE.md §5: 1.187 / 6.105 / 17.47 dB/km at 10 / 25 / 50 kHz.
         assert!(
             (thorp_db_per_km(10.0) - 1.187).abs() < 5e-4,
             "{}",
@@ -104,21 +104,21 @@ mod tests {
 
     #[test]
     fn noise_check_value() {
-        // DESIGN §5: 29.37 dB re µPa²/Hz at 25 kHz, wind 1 m/s, shipping 0.
+        // ARCHITECTURE.md §5: 29.37 dB re µPa²/Hz at 25 kHz, wind 1 m/s, shipping 0.
         let n = noise_psd_db(25.0, 1.0, 0.0);
         assert!((n - 29.37).abs() < 5e-3, "{n}");
     }
 
     #[test]
     fn transmission_loss_check_value() {
-        // DESIGN §5: TL(1 km, 25 kHz, k = 1.5) = 51.10 dB.
+        // ARCHITECTURE.md §5: TL(1 km, 25 kHz, k = 1.5) = 51.10 dB.
         let tl = transmission_loss_db(1000.0, 25.0, 1.5);
         assert!((tl - 51.10).abs() < 5e-3, "{tl}");
     }
 
     #[test]
     fn mackenzie_check_value() {
-        // DESIGN §5: 27 °C, 35 psu, 10 m → 1539.1 m/s.
+        // ARCHITECTURE.md §5: 27 °C, 35 psu, 10 m → 1539.1 m/s.
         let c = mackenzie(27.0, 35.0, 10.0);
         assert!((c - 1539.1).abs() < 0.05, "{c}");
     }

@@ -1,4 +1,4 @@
-//! One node's acoustic receiver and its MAC rules (DESIGN §5.3): half-duplex, collisions,
+//! One node's acoustic receiver and its MAC rules (ARCHITECTURE.md §5.3): half-duplex, collisions,
 //! and the threshold receiver of ns-3's default underwater PHY (UanPhyGen with
 //! UanPhyPerGenDefault): an idle receiver locks onto an arrival whose SINR at its start
 //! reaches the acquisition threshold; later arrivals are interference only; the locked packet

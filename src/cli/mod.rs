@@ -1,4 +1,4 @@
-//! The `shoal` command line (DESIGN §8). Maps errors to exit codes: 0 ok, 1 a run that
+//! The `shoal` command line (ARCHITECTURE.md §8). Maps errors to exit codes: 0 ok, 1 a run that
 //! failed (diverged) or could not write its output, 2 bad input.
 //!
 //! Owns argument parsing, printing and the choice of sinks; the simulation itself lives in

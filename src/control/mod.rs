@@ -1,4 +1,4 @@
-//! Estimator and formation controller (DESIGN §4, paper Eq. 16 and 24–27), and the leader's
+//! Estimator and formation controller (ARCHITECTURE.md §4, paper Eq. 16 and 24–27), and the leader's
 //! reference trajectory.
 //!
 //! Pure functions of what one agent knows: its own estimate and velocity, and the

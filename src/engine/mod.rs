@@ -1,4 +1,4 @@
-//! Discrete-event core: integer time and the future-event set (DESIGN §2).
+//! Discrete-event core: integer time and the future-event set (ARCHITECTURE.md §2).
 //!
 //! Owns simulated time and event ordering. It knows nothing about vehicles, packets or files:
 //! events are a type parameter, so the same scheduler serves the simulation and the benches.
@@ -174,7 +174,7 @@ mod tests {
     }
 
     proptest! {
-        // Invariants of DESIGN §2: time never decreases and equal times pop in FIFO order.
+        // Invariants of ARCHITECTURE.md §2: time never decreases and equal times pop in FIFO order.
         #[test]
         fn pops_in_time_then_fifo_order(times in proptest::collection::vec(0u64..20, 1..200)) {
             let mut s = Scheduler::default();

@@ -1,4 +1,4 @@
-//! What a run measures, and the records the core hands to sinks (DESIGN §8).
+//! What a run measures, and the records the core hands to sinks (ARCHITECTURE.md §8).
 //!
 //! Owns the accumulation of metrics during a run and the summary row at its end. Records go
 //! out through the [`Sink`] trait; this module never formats a file.

@@ -1,4 +1,4 @@
-//! Output sinks (DESIGN §8): CSV files and the run manifest.
+//! Output sinks (ARCHITECTURE.md §8): CSV files and the run manifest.
 //!
 //! Owns every file the simulator writes. Files are written under a temporary name and renamed
 //! into place when complete, so a reader never sees a partial file as a finished one.

@@ -1,4 +1,4 @@
-//! Distributed Path Consensus (paper Eq. 5–8, 29–33; DESIGN §7) and its baselines.
+//! Distributed Path Consensus (paper Eq. 5–8, 29–33; ARCHITECTURE.md §7) and its baselines.
 //!
 //! Iteration 0 plans every agent alone. Then, while any pairwise constraint is violated and
 //! the iteration cap is not reached: the weight w_kl of every still-violated pair grows by a

@@ -1,4 +1,4 @@
-//! Grid maps for the planner (DESIGN §7): open space of a given size, or a MovingAI `.map`
+//! Grid maps for the planner (ARCHITECTURE.md §7): open space of a given size, or a MovingAI `.map`
 //! file; and MovingAI `.scen` scenario files.
 
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! Path planning (DESIGN §7): grid maps, time-expanded A*, and Distributed Path Consensus
+//! Path planning (ARCHITECTURE.md §7): grid maps, time-expanded A*, and Distributed Path Consensus
 //! with its baselines. Pure computation on grids; files are read by the caller.
 
 pub mod dpc;

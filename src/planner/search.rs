@@ -1,4 +1,4 @@
-//! Time-expanded A* (paper §3, DESIGN §7): states (cell, t), edges (s, t) → (ŝ, t + 1) to a
+//! Time-expanded A* (paper §3, ARCHITECTURE.md §7): states (cell, t), edges (s, t) → (ŝ, t + 1) to a
 //! 4- or 8-neighbour or a wait, Euclidean (or unit) edge cost plus whatever the other agents'
 //! paths impose, and an admissible heuristic (constraint costs are never negative).
 

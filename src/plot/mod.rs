@@ -1,5 +1,5 @@
 //! `shoal plot`: figures from a run's or a sweep's output folder, written beside the data as
-//! SVG and PNG (DESIGN §8). Reads only the CSV files the run and sweep sinks wrote.
+//! SVG and PNG (ARCHITECTURE.md §8). Reads only the CSV files the run and sweep sinks wrote.
 
 mod chart;
 

@@ -1,4 +1,4 @@
-//! Scenario files (DESIGN §8): TOML, with included topology and channel files, validated into
+//! Scenario files (ARCHITECTURE.md §8): TOML, with included topology and channel files, validated into
 //! a unit-carrying [`Scenario`]. Nothing downstream validates again.
 //!
 //! Owns reading and checking configuration; it builds no world and runs nothing.
@@ -55,7 +55,7 @@ pub struct Estimator {
     pub noise_m: f64,
     /// Standard deviation of each axis of the initial position fix, m.
     pub initial_error_m: f64,
-    /// Extrapolate held data by velocity × age (DESIGN §4); false is the naive hold.
+    /// Extrapolate held data by velocity × age (ARCHITECTURE.md §4); false is the naive hold.
     pub time_align: bool,
 }
 
@@ -104,7 +104,7 @@ pub struct ObserverSpec {
     pub gains: crate::control::observer::FixedTimeGains,
 }
 
-/// Distributed Path Consensus inside the run (DESIGN §7): rounds on a schedule, plans sent
+/// Distributed Path Consensus inside the run (ARCHITECTURE.md §7): rounds on a schedule, plans sent
 /// in beacons, the controller tracking the agent's own plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlannerSpec {

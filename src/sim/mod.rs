@@ -1,4 +1,4 @@
-//! The simulation: a [`World`] of agents driven by the discrete-event core (DESIGN §1–2).
+//! The simulation: a [`World`] of agents driven by the discrete-event core (ARCHITECTURE.md §1–2).
 //!
 //! One event's path: a `Beacon` packs the sender's estimate and velocity into a packet in the
 //! slab and hands, to every agent within reach, an arrival that starts after distance / c and
@@ -60,7 +60,7 @@ pub enum Event {
     ControlTick {
         agent: u32,
     },
-    /// A DPC round: every agent replans (DESIGN §7).
+    /// A DPC round: every agent replans (ARCHITECTURE.md §7).
     PlanRound,
     /// A finite-time consensus round (Lemma 5): every follower takes one step.
     ConsensusRound,
@@ -987,7 +987,7 @@ pub fn run<S: Sink>(sc: &Scenario, sink: &mut S) -> Outcome {
     World::new(sc).run(sink)
 }
 
-/// Held data brought to `now` (DESIGN §4): l's estimate advanced by its velocity over the
+/// Held data brought to `now` (ARCHITECTURE.md §4): l's estimate advanced by its velocity over the
 /// data's age, the measured relative position by the relative velocity since arrival; or
 /// the naive hold.
 fn aligned(time_align: bool, h: &Heard, now: SimTime, age: SimTime, own_vel: V2) -> (V2, V2) {

@@ -1,4 +1,4 @@
-//! DPC inside the run (DESIGN §7): rounds on a schedule in which each agent replans from its
+//! DPC inside the run (ARCHITECTURE.md §7): rounds on a schedule in which each agent replans from its
 //! estimated position, best-responding to the latest plans it has *received*; plans travel in
 //! beacons, so a lost packet means a stale plan. The controller then tracks the agent's own
 //! plan.

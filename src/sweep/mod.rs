@@ -1,4 +1,4 @@
-//! Sweeps (DESIGN §8–10): many independent runs of one base scenario, in parallel on a tokio
+//! Sweeps (ARCHITECTURE.md §8–10): many independent runs of one base scenario, in parallel on a tokio
 //! runtime outside the simulation core, written so that a kill at any instant loses nothing
 //! and duplicates nothing.
 //!

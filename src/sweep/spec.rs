@@ -1,4 +1,4 @@
-//! Sweep files (DESIGN §8–9): a base scenario, axes over any scenario key, replications and a
+//! Sweep files (ARCHITECTURE.md §8–9): a base scenario, axes over any scenario key, replications and a
 //! master seed, expanded into runs whose ids and seeds depend only on their parameter values.
 
 use std::path::{Path, PathBuf};

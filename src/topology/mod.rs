@@ -1,4 +1,4 @@
-//! Communication graphs (DESIGN §6): the designed graph of a scenario, its Laplacian
+//! Communication graphs (ARCHITECTURE.md §6): the designed graph of a scenario, its Laplacian
 //! spectrum and gain bounds, the switching policies that decide a_kl(t), and the measures of
 //! the effective graph (edges, components, λ2).
 //!
@@ -193,7 +193,7 @@ pub fn components(n: usize, edges: &[(usize, usize)]) -> usize {
     roots.len()
 }
 
-/// Velocity-weight bounds for second-order consensus (Theorem 1, DESIGN §4), over the
+/// Velocity-weight bounds for second-order consensus (Theorem 1, ARCHITECTURE.md §4), over the
 /// nonzero eigenvalues λ of a Laplacian with spectrum `eigs` (real, so Im λ = 0 here).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GammaBounds {
@@ -238,7 +238,7 @@ pub use policy::{Candidate, Policy, SwitchingPolicy};
 mod tests {
     use super::*;
 
-    /// DESIGN §6: the paper's house graph, followers 1..5 (0–1, 1–2, 2–3, 3–4, 4–0, 0–3).
+    /// ARCHITECTURE.md §6: the paper's house graph, followers 1..5 (0–1, 1–2, 2–3, 3–4, 4–0, 0–3).
     fn house() -> Design {
         Design {
             agents: 6,
@@ -250,7 +250,7 @@ mod tests {
 
     #[test]
     fn house_graph_spectrum_is_exact() {
-        // DESIGN §6 and paper §5: {0, (5−√5)/2, (7−√5)/2, (5+√5)/2, (7+√5)/2}.
+        // ARCHITECTURE.md §6 and paper §5: {0, (5−√5)/2, (7−√5)/2, (5+√5)/2, (7+√5)/2}.
         let s5 = 5f64.sqrt();
         let want = [
             0.0,

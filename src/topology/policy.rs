@@ -1,4 +1,4 @@
-//! Topology-switching policies (DESIGN §6): how agent k decides a_kl(t), which neighbours'
+//! Topology-switching policies (ARCHITECTURE.md §6): how agent k decides a_kl(t), which neighbours'
 //! data it uses, from what it has heard. Data older than the policy's timeout is dropped
 //! before any policy sees it.
 

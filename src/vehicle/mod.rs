@@ -1,4 +1,4 @@
-//! Vehicle models (DESIGN §3, paper Eq. 2–3): the 3-DOF surge–sway–yaw hull integrated with
+//! Vehicle models (ARCHITECTURE.md §3, paper Eq. 2–3): the 3-DOF surge–sway–yaw hull integrated with
 //! RK4, the computed-force map from a commanded inertial acceleration, and a double integrator.
 //!
 //! Owns the physics of one vehicle. It knows nothing about other agents, packets or time
@@ -26,8 +26,7 @@ pub struct Hull {
 }
 
 impl Hull {
-    /// CyberShip II, a 1:70 supply-ship model (Skjetne, Fossen & Kokotović 2004, Table 1 as
-    /// quoted in DESIGN §3); thrust about 2 N per axis (Skjetne 2005, thesis §B).
+    /// CyberShip II, a 1:70 supply-ship model (Skjetne, Fossen & Kokotović 2004, Table 1); thrust about 2 N per axis (Skjetne 2005, thesis §B).
     pub const CYBERSHIP2: Hull = Hull {
         m11: 25.8,
         m22: 33.8,
@@ -87,7 +86,7 @@ impl Hull {
         )
     }
 
-    /// The body force that produces inertial acceleration `a` exactly (DESIGN §3), before
+    /// The body force that produces inertial acceleration `a` exactly (ARCHITECTURE.md §3), before
     /// saturation: F_u = m11((Rᵀa)_x + r v) − m22 v r + d_u u + d_uu u|u|, and likewise in sway.
     pub fn force_for_accel(&self, state: &State, a: &Vector2<f64>) -> Vector2<f64> {
         let (u, v, r) = (state.nu.x, state.nu.y, state.nu.z);
@@ -301,7 +300,7 @@ mod tests {
 
     #[test]
     fn bluerov2_preset_holds_1_5_mps_with_about_47_n() {
-        // DESIGN §3: ≈ 47 N holds 1.5 m/s.
+        // ARCHITECTURE.md §3: ≈ 47 N holds 1.5 m/s.
         let h = Hull::BLUEROV2;
         let drag = h.d_u * 1.5 + h.d_uu * 1.5 * 1.5;
         assert!((drag - 46.95).abs() < 0.01, "{drag}");

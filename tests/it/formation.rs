@@ -94,7 +94,7 @@ fn estimates_converge_to_a_common_offset() {
 
 #[test]
 fn naive_held_data_is_worse_than_time_aligned() {
-    // DESIGN §4: feeding held data into the continuous correction biases the estimates
+    // ARCHITECTURE.md §4: feeding held data into the continuous correction biases the estimates
     // while vehicles move; time alignment is the default for that reason.
     let aligned = run(&scenario("paper-formation.toml", &[])).0;
     let naive = run(&scenario("paper-formation.toml", &["estimator.time_align=false"])).0;

@@ -1,4 +1,4 @@
-//! Integration tests, one binary (STYLE.md): the paper's scenarios end to end, the channel's
+//! Integration tests, one binary: the paper's scenarios end to end, the channel's
 //! invariants, and the command line's contract.
 
 mod architecture;
