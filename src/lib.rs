@@ -36,6 +36,7 @@
 //! ```
 
 pub mod acoustic;
+pub mod app;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod control;

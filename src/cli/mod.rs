@@ -12,7 +12,6 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::output;
 use crate::scenario;
 
 #[derive(Parser)]
@@ -239,7 +238,7 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>) -> ExitCode
         Err(e) => return bad_input(e),
     };
     let dir = dir.unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
-    match output::run_to_dir(path, &sc, &dir, None) {
+    match crate::app::run_to_dir(path, &sc, &dir, None) {
         Ok(summary) => {
             for (k, v) in summary.columns() {
                 if !v.is_empty() {

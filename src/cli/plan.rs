@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::output::write_atomic;
+use crate::metrics::PlanPoint;
+use crate::output::{plan_csv, write_atomic};
 use crate::planner::{self, Connectivity, GridMap, Job, Moves, PlannerKind, Problem};
 use crate::scenario::{ConfigError, Scenario};
 
@@ -63,7 +64,7 @@ pub fn scenario_job(sc: &Scenario) -> Result<Job, ConfigError> {
         file: sc.name.clone(),
         message: "the scenario has no [planner] section".into(),
     })?;
-    Ok(crate::sim::planning::job(sc, ps))
+    Ok(crate::scenario::planning_job(sc, ps))
 }
 
 pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
@@ -75,22 +76,22 @@ pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
     let collisions: u32 = v.values().map(|x| x.collisions + x.too_close).sum();
     let comm: u32 = v.values().map(|x| x.comm).sum();
     let soc = planner::sum_of_costs(&job.map, &job.problem.moves, &plan.paths) * job.map.cell_m;
-    let mut csv = String::from("agent,step,t_s,x,y\n");
-    for (k, path) in plan.paths.iter().enumerate() {
+    // One plan, made at t = 0: the schema of a planning run's plan.csv.
+    let mut points = Vec::new();
+    for (agent, path) in plan.paths.iter().enumerate() {
         for (step, &c) in path.iter().enumerate() {
             let (x, y) = job.map.xy(c);
-            let (wx, wy) = (
-                job.origin[0] + x as f64 * job.map.cell_m,
-                job.origin[1] + y as f64 * job.map.cell_m,
-            );
-            csv += &format!(
-                "{k},{step},{},{},{}\n",
-                crate::metrics::num(step as f64 * job.step_s),
-                crate::metrics::num(wx),
-                crate::metrics::num(wy)
-            );
+            points.push(PlanPoint {
+                round_t_s: 0.0,
+                agent,
+                step,
+                t_s: step as f64 * job.step_s,
+                x_m: job.origin[0] + x as f64 * job.map.cell_m,
+                y_m: job.origin[1] + y as f64 * job.map.cell_m,
+            });
         }
     }
+    let csv = plan_csv(&points);
     write_atomic(out.join("plan.csv"), &csv)?;
     let solved = plan.solved && v.is_empty();
     let summary = format!(

@@ -6,10 +6,6 @@
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-
-use crate::scenario::Scenario;
-use crate::sim;
 
 use crate::metrics::{
     AgentSample, LinkRow, PlanPoint, ReceptionRecord, Sink, Summary, TopologySample, Transmission, num,
@@ -153,6 +149,28 @@ pub struct CsvSink {
 
 pub const PLAN_HEADER: &str = "round_t_s,agent,step,t_s,x_m,y_m";
 
+/// One `plan.csv` row, in [`PLAN_HEADER`]'s columns.
+fn plan_row<'r>(row: &'r mut Row, p: &PlanPoint) -> &'r mut Row {
+    row.fixed(p.round_t_s)
+        .int(p.agent)
+        .int(p.step)
+        .fixed(p.t_s)
+        .fixed(p.x_m)
+        .fixed(p.y_m)
+}
+
+/// `plan.csv` text of `points` (the schema a planning run's sink writes).
+pub fn plan_csv(points: &[PlanPoint]) -> String {
+    let mut out = format!("{PLAN_HEADER}\n").into_bytes();
+    let mut row = Row::default();
+    for p in points {
+        plan_row(&mut row, p)
+            .write_to(&mut out)
+            .expect("writing to memory");
+    }
+    String::from_utf8(out).expect("CSV is UTF-8")
+}
+
 impl CsvSink {
     pub fn create(dir: &Path) -> io::Result<CsvSink> {
         let mut timeseries = AtomicFile::create(dir.join("timeseries.csv"))?;
@@ -253,14 +271,7 @@ impl Sink for CsvSink {
         ) else {
             return;
         };
-        self.row
-            .fixed(p.round_t_s)
-            .int(p.agent)
-            .int(p.step)
-            .fixed(p.t_s)
-            .fixed(p.x_m)
-            .fixed(p.y_m);
-        let r = self.row.write_to(file);
+        let r = plan_row(&mut self.row, p).write_to(file);
         self.keep(r);
     }
 
@@ -361,6 +372,27 @@ pub fn summary_csv(summary: &Summary) -> String {
     format!("{}\n{}\n", header.join(","), row.join(","))
 }
 
+/// Splits one CSV line into fields (RFC 4180 quoting, no embedded newlines).
+pub fn split_csv(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            (c, _) => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
 /// Quotes a CSV field when it holds a comma, quote or newline (RFC 4180).
 pub fn csv_field(v: &str) -> String {
     if v.contains([',', '"', '\n']) {
@@ -411,54 +443,20 @@ pub fn now_unix() -> u64 {
         .unwrap_or(0)
 }
 
-/// Runs `sc` and writes every output file of a run into `dir`.
-pub fn run_to_dir(
-    path: &Path,
-    sc: &Scenario,
-    dir: &Path,
-    stop: Option<&AtomicBool>,
-) -> std::io::Result<crate::metrics::Summary> {
-    std::fs::create_dir_all(dir)?;
-    let started = now_unix();
-    let wall = std::time::Instant::now();
-    let mut sink = CsvSink::create(dir)?;
-    let outcome = sim::World::new(sc).run_until_stopped(&mut sink, stop);
-    sink.finish()?;
-    let s = outcome.summary;
-    write_atomic(dir.join("summary.csv"), &summary_csv(&s))?;
-    let manifest = serde_json::json!({
-        "tool": "shoal",
-        "version": env!("CARGO_PKG_VERSION"),
-        "git_commit": git_commit(),
-        "git_dirty": git_dirty(),
-        "scenario_file": path.display().to_string(),
-        "scenario": sc.name,
-        "config_sha256": sc.config_hash(),
-        "seed": sc.seed,
-        "seed_derivation": "the scenario's `seed` (or --seed); each purpose and entity draws from ChaCha8 seeded by SplitMix64(seed ^ FNV-1a(purpose) ^ entity)",
-        "command_line": std::env::args().collect::<Vec<_>>(),
-        "shard": null,
-        "started_at": iso8601(started),
-        "finished_at": iso8601(now_unix()),
-        "wall_s": wall.elapsed().as_secs_f64(),
-        "events": s.events,
-        "sim_s_per_wall_s": sc.duration_s / wall.elapsed().as_secs_f64().max(1e-9),
-        "status": s.status,
-        "error": s.error,
-        "outputs": if sc.planner.is_some() {
-            vec!["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "latency.csv", "plan.csv", "manifest.json"]
-        } else {
-            vec!["summary.csv", "timeseries.csv", "topology.csv", "links.csv", "latency.csv", "manifest.json"]
-        },
-    });
-    let text = serde_json::to_string_pretty(&manifest).expect("json values serialize") + "\n";
-    write_atomic(dir.join("manifest.json"), &text)?;
-    Ok(s)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn csv_lines_split_with_quotes_and_round_trip() {
+        assert_eq!(
+            split_csv("a,\"b,c\",\"d \"\"e\"\"\",,f"),
+            vec!["a", "b,c", "d \"e\"", "", "f"]
+        );
+        let fields = ["plain", "a,b", "say \"hi\"", ""];
+        let line: Vec<String> = fields.iter().map(|f| csv_field(f)).collect();
+        assert_eq!(split_csv(&line.join(",")), fields);
+    }
 
     #[test]
     fn iso8601_known_dates() {
@@ -500,4 +498,23 @@ mod tests {
         assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
         assert_eq!(csv_field("plain"), "plain");
     }
+}
+
+/// `manifest.json` text: what every manifest says (tool, version, commit, command line, start,
+/// end and wall time) together with the `specific` fields of a run or a sweep.
+pub fn manifest(specific: serde_json::Value, started_unix: u64, wall_s: f64) -> String {
+    let mut m = serde_json::json!({
+        "tool": "shoal",
+        "version": env!("CARGO_PKG_VERSION"),
+        "git_commit": git_commit(),
+        "git_dirty": git_dirty(),
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "started_at": iso8601(started_unix),
+        "finished_at": iso8601(now_unix()),
+        "wall_s": wall_s,
+    });
+    if let (Some(m), serde_json::Value::Object(extra)) = (m.as_object_mut(), specific) {
+        m.extend(extra);
+    }
+    serde_json::to_string_pretty(&m).expect("json values serialize") + "\n"
 }

@@ -36,6 +36,18 @@ impl GridMap {
         y * self.width + x
     }
 
+    /// The cell whose centre is nearest to `p`, for a map whose cell (0, 0) is centred on
+    /// `origin` (clamped to the map).
+    pub fn nearest_cell(&self, origin: [f64; 2], p: [f64; 2]) -> Cell {
+        let ix = ((p[0] - origin[0]) / self.cell_m)
+            .round()
+            .clamp(0.0, (self.width - 1) as f64) as usize;
+        let iy = ((p[1] - origin[1]) / self.cell_m)
+            .round()
+            .clamp(0.0, (self.height - 1) as f64) as usize;
+        self.cell(ix, iy)
+    }
+
     pub fn xy(&self, c: Cell) -> (usize, usize) {
         (c % self.width, c / self.width)
     }

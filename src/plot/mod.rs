@@ -18,8 +18,8 @@ impl Table {
     pub fn read(path: &Path) -> Result<Table, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let mut lines = text.lines();
-        let header = crate::sweep::split_csv(lines.next().unwrap_or(""));
-        let rows = lines.map(crate::sweep::split_csv).collect();
+        let header = crate::output::split_csv(lines.next().unwrap_or(""));
+        let rows = lines.map(crate::output::split_csv).collect();
         Ok(Table { header, rows })
     }
 

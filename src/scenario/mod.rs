@@ -14,7 +14,7 @@ pub use source::{Config, ConfigError, Range, SourceFile, error_at};
 
 use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
-use crate::planner::{Connectivity, PlannerKind};
+use crate::planner::{Connectivity, GridMap, Job, Moves, PlannerKind, Problem, Task};
 use crate::topology::{Design, Generator, Policy};
 use crate::vehicle::{Hull, Model};
 
@@ -558,6 +558,52 @@ pub fn goals(agents: &[AgentSpec], reference: &Reference) -> Vec<[f64; 2]> {
         .iter()
         .map(|a| [end.x + a.offset[0], end.y + a.offset[1]])
         .collect()
+}
+
+/// The planning job for a scenario's agents: open water around starts and goals.
+pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
+    let goals = goals(&sc.agents, &sc.leader.reference);
+    let pts: Vec<[f64; 2]> = sc
+        .agents
+        .iter()
+        .map(|a| a.start)
+        .chain(goals.iter().copied())
+        .collect();
+    // The size was checked at load (scenario::MAX_PLAN_CELLS).
+    let (origin, size) = crate::planner::grid_around(&pts, ps.margin_m, ps.cell_m);
+    let map = GridMap::open(size[0] as usize, size[1] as usize, ps.cell_m);
+    let cell_of = |p: [f64; 2]| map.nearest_cell(origin, p);
+    let tasks = sc
+        .agents
+        .iter()
+        .zip(&goals)
+        .map(|(a, g)| Task {
+            start: cell_of(a.start),
+            goal: cell_of(*g),
+        })
+        .collect();
+    let d = &sc.design;
+    let mut contact: Vec<(usize, usize)> = d.edge_list();
+    contact.extend(d.pinned.iter().map(|&k| (0, k)));
+    contact.sort_unstable();
+    Job {
+        problem: Problem {
+            tasks,
+            moves: Moves {
+                connectivity: ps.connectivity,
+                unit_cost: false,
+                wait_cost: ps.wait_cost,
+            },
+            pi_cells: ps.pi_m.map(|pi| pi / ps.cell_m),
+            contact,
+            r_safe_cells: ps.r_safe_m / ps.cell_m,
+            max_iterations: ps.max_iterations,
+            weight_step: ps.weight_step,
+        },
+        map,
+        origin,
+        step_s: ps.step_s(),
+    }
 }
 
 /// The planner's grid (`planner::grid_around` every start and goal, as the run builds it)

@@ -8,7 +8,7 @@ use std::rc::Rc;
 
 use crate::control::V2;
 use crate::engine::SimTime;
-use crate::planner::{self, Cell, GridMap, Job, Moves, PlannerKind, Problem, Searcher, Task};
+use crate::planner::{self, Cell, Job, PlannerKind, Problem, Searcher};
 use crate::scenario::{PlannerSpec, Scenario};
 
 /// A plan as sent: cells from `start` on, one per grid step.
@@ -19,68 +19,6 @@ pub struct SharedPlan {
     /// Where the agent was (its estimate) when it made the plan: step 0 is this point, not
     /// the centre of its cell, so a replan never jerks the reference sideways.
     pub from: V2,
-}
-
-/// The agents' goals: the leader's reference end, each follower's slot relative to it.
-pub fn goals(sc: &Scenario) -> Vec<[f64; 2]> {
-    crate::scenario::goals(&sc.agents, &sc.leader.reference)
-}
-
-/// The planning job for a scenario's agents: open water around starts and goals.
-pub fn job(sc: &Scenario, ps: &PlannerSpec) -> Job {
-    let goals = goals(sc);
-    let pts: Vec<[f64; 2]> = sc
-        .agents
-        .iter()
-        .map(|a| a.start)
-        .chain(goals.iter().copied())
-        .collect();
-    // The size was checked at load (scenario::MAX_PLAN_CELLS).
-    let (origin, size) = crate::planner::grid_around(&pts, ps.margin_m, ps.cell_m);
-    let map = GridMap::open(size[0] as usize, size[1] as usize, ps.cell_m);
-    let cell_of = |p: [f64; 2]| cell_at(&map, origin, p);
-    let tasks = sc
-        .agents
-        .iter()
-        .zip(&goals)
-        .map(|(a, g)| Task {
-            start: cell_of(a.start),
-            goal: cell_of(*g),
-        })
-        .collect();
-    let d = &sc.design;
-    let mut contact: Vec<(usize, usize)> = d.edge_list();
-    contact.extend(d.pinned.iter().map(|&k| (0, k)));
-    contact.sort_unstable();
-    Job {
-        problem: Problem {
-            tasks,
-            moves: Moves {
-                connectivity: ps.connectivity,
-                unit_cost: false,
-                wait_cost: ps.wait_cost,
-            },
-            pi_cells: ps.pi_m.map(|pi| pi / ps.cell_m),
-            contact,
-            r_safe_cells: ps.r_safe_m / ps.cell_m,
-            max_iterations: ps.max_iterations,
-            weight_step: ps.weight_step,
-        },
-        map,
-        origin,
-        step_s: ps.step_s(),
-    }
-}
-
-/// The cell whose centre is nearest to `p` (clamped to the grid).
-pub fn cell_at(map: &GridMap, origin: [f64; 2], p: [f64; 2]) -> Cell {
-    let ix = ((p[0] - origin[0]) / map.cell_m)
-        .round()
-        .clamp(0.0, (map.width - 1) as f64) as usize;
-    let iy = ((p[1] - origin[1]) / map.cell_m)
-        .round()
-        .clamp(0.0, (map.height - 1) as f64) as usize;
-    map.cell(ix, iy)
 }
 
 /// Planning state of a run.
@@ -99,7 +37,7 @@ pub struct Planning {
 
 impl Planning {
     pub fn new(sc: &Scenario, ps: &PlannerSpec) -> Planning {
-        let job = job(sc, ps);
+        let job = crate::scenario::planning_job(sc, ps);
         let n = sc.agents.len();
         let own = job
             .problem
@@ -112,7 +50,10 @@ impl Planning {
             })
             .collect();
         Planning {
-            goals: goals(sc).into_iter().map(V2::from).collect(),
+            goals: crate::scenario::goals(&sc.agents, &sc.leader.reference)
+                .into_iter()
+                .map(V2::from)
+                .collect(),
             horizon_steps: (ps.horizon_s / ps.step_s()).ceil().max(1.0) as usize,
             kind: ps.kind,
             job,
@@ -172,7 +113,7 @@ impl Planning {
     /// received (agent → plan). Round 0 and the independent planner plan alone.
     pub fn replan(&mut self, k: usize, now: SimTime, est: V2, received: &[(usize, SharedPlan)]) {
         let n = self.own.len();
-        let start = cell_at(&self.job.map, self.job.origin, [est.x, est.y]);
+        let start = self.job.map.nearest_cell(self.job.origin, [est.x, est.y]);
         let goal = self.job.problem.tasks[k].goal;
         let mut paths: Vec<Vec<Cell>> = vec![vec![start]; n];
         let mut weights = Vec::new();

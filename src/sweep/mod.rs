@@ -18,7 +18,7 @@ use std::time::Instant;
 pub use spec::{RunSpec, SweepSpec, expand, load};
 
 use crate::metrics::{NullSink, Summary};
-use crate::output::{self, csv_field, write_atomic};
+use crate::output::{self, csv_field, split_csv, write_atomic};
 use crate::scenario;
 use crate::sim;
 
@@ -165,7 +165,7 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, stop: &AtomicBool) -
             .summary)
     } else {
         let dir = out.join("runs").join(&run.run_id);
-        output::run_to_dir(&spec.scenario, &sc, &dir, Some(stop)).and_then(|s| {
+        crate::app::run_to_dir(&spec.scenario, &sc, &dir, Some(stop)).and_then(|s| {
             for f in spec::KEEPABLE {
                 if !spec.keep.iter().any(|k| k == f) {
                     std::fs::remove_file(dir.join(f))?;
@@ -186,27 +186,6 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, stop: &AtomicBool) -
             summary: None,
         },
     }
-}
-
-/// Splits one CSV line into fields (RFC 4180 quoting, no embedded newlines).
-pub fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            (c, _) => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
 }
 
 /// Reads the complete rows of a `runs.csv`: a last line without its newline (cut by a kill)
@@ -416,10 +395,6 @@ fn write_manifest(spec: &SweepSpec, opts: &Options, r: &Report, started: u64) ->
         .map(|a| serde_json::json!({"keys": a.keys, "values": a.values}))
         .collect();
     let m = serde_json::json!({
-        "tool": "shoal",
-        "version": env!("CARGO_PKG_VERSION"),
-        "git_commit": output::git_commit(),
-        "git_dirty": output::git_dirty(),
         "sweep": spec.name,
         "sweep_file": spec.path.display().to_string(),
         "scenario_file": spec.scenario.display().to_string(),
@@ -430,17 +405,13 @@ fn write_manifest(spec: &SweepSpec, opts: &Options, r: &Report, started: u64) ->
         "seed_derivation": "seed = (first 8 bytes, little-endian, of SHA-256(\"{master_seed}\\n{sorted key=value lines}\\nrep={rep}\")) >> 1; point_id = first 6 bytes of SHA-256(sorted key=value lines); run_id = {point_id}-{rep:04}",
         "shard": opts.shard.map(|s| serde_json::json!({"index": s.index, "count": s.count})),
         "jobs": opts.jobs,
-        "command_line": std::env::args().collect::<Vec<_>>(),
-        "started_at": output::iso8601(started),
-        "finished_at": output::iso8601(output::now_unix()),
-        "wall_s": r.wall_s,
         "runs_planned": r.planned,
         "runs_done": r.skipped + r.ran,
         "runs_failed_this_session": r.failed,
         "runs_per_s": r.ran as f64 / r.wall_s.max(1e-9),
         "complete": !r.interrupted,
     });
-    let text = serde_json::to_string_pretty(&m).expect("json serializes") + "\n";
+    let text = output::manifest(m, started, r.wall_s);
     write_atomic(opts.out.join("manifest.json"), &text)?;
     Ok(())
 }
@@ -503,14 +474,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn csv_lines_split_with_quotes() {
-        assert_eq!(
-            split_csv("a,\"b,c\",\"d \"\"e\"\"\",,f"),
-            vec!["a", "b,c", "d \"e\"", "", "f"]
-        );
-    }
 
     #[test]
     fn shards_partition_the_runs() {

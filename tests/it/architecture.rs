@@ -6,8 +6,9 @@ use std::path::Path;
 
 use crate::repo;
 
-/// Modules of the application, above the core (files, command line, sweeps, figures).
-const APPLICATION: [&str; 4] = ["output", "sweep", "plot", "cli"];
+/// Modules of the application, above the core (files, runs into folders, sweeps, figures,
+/// the command line).
+const APPLICATION: [&str; 5] = ["output", "app", "sweep", "plot", "cli"];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for e in std::fs::read_dir(dir).expect("readable source folder") {

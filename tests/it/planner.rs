@@ -77,7 +77,11 @@ fn plan_command_writes_plan_and_summary() {
         ("dpc", "20", "0", "0", "true")
     );
     let plan = read(&out.join("plan.csv"));
-    assert!(plan.starts_with("agent,step,t_s,x,y\n0,0,0,"));
+    assert!(
+        plan.starts_with("round_t_s,agent,step,t_s,x_m,y_m\n0.000000,0,0,0.000000,"),
+        "{}",
+        &plan[..80]
+    );
 }
 
 #[test]
@@ -123,7 +127,7 @@ fn the_planned_run_reaches_every_destination_without_collision() {
     assert_eq!(s.status, "ok", "{}", s.error);
     assert_eq!(s.collisions, 0);
     assert!(s.min_separation_m > sc.controller.avoidance.safe_m);
-    let goals = shoal::sim::planning::goals(&sc);
+    let goals = shoal::scenario::goals(&sc.agents, &sc.leader.reference);
     let last_t = sink.agents.last().unwrap().t_s;
     for a in sink.agents.iter().filter(|a| a.t_s == last_t) {
         let g = goals[a.agent];
