@@ -35,7 +35,7 @@ use crate::metrics::{
 };
 use crate::scenario::Scenario;
 use crate::seed::stream;
-use crate::topology::{self, Candidate, Policy, SwitchingPolicy};
+use crate::topology::{self, Candidate, SwitchingPolicy, Uses};
 use crate::vehicle::{Actuation, State};
 
 use link::{Links, Reception};
@@ -553,8 +553,8 @@ impl<'a> World<'a> {
         let sc = self.sc;
         let timeout = sc.policy.timeout();
         let own_vel = self.agents[k].vel;
-        // Fixed and range decide from freshness and the design alone: no ranking, no memory.
-        let simple = matches!(sc.policy, Policy::Fixed { .. } | Policy::Range { .. });
+        let memoryless = sc.policy.memoryless();
+        let simple = memoryless.is_some();
         let listens = k != 0 && self.planning.is_none();
         self.views.clear();
         self.view_from.clear();
@@ -567,8 +567,11 @@ impl<'a> World<'a> {
             }
             let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
             let used = listens
-                && simple
-                && (matches!(sc.policy, Policy::Range { .. }) || sc.design.designed(k, h.from));
+                && match memoryless {
+                    Some(Uses::All) => true,
+                    Some(Uses::Designed) => sc.design.designed(k, h.from),
+                    None => false,
+                };
             self.views.push(NeighbourView {
                 est,
                 vel: h.vel,
@@ -609,26 +612,24 @@ impl<'a> World<'a> {
         }
     }
 
-    /// Eq. 16's correction for follower k. The fixed and range policies decide a_kl from
-    /// freshness and the design alone, so their hot path sums the time-aligned terms in
-    /// place; policies with memory or ranking go through the full view.
+    /// Eq. 16's correction for follower k. A memoryless policy decides a_kl from freshness
+    /// and the design alone, so its hot path sums the time-aligned terms in place; policies
+    /// with memory or ranking go through the full view.
     fn estimator_correction(&mut self, now: SimTime, k: usize) -> V2 {
         let sc = self.sc;
-        let (fixed, range) = (
-            matches!(sc.policy, Policy::Fixed { .. }),
-            matches!(sc.policy, Policy::Range { .. }),
-        );
-        if !(fixed || range) || self.planning.is_some() {
+        let memoryless = sc.policy.memoryless().filter(|_| self.planning.is_none());
+        let Some(uses) = memoryless else {
             self.build_views(now, k);
             return control::estimator_correction(sc.estimator.gain, self.agents[k].est, &self.views);
-        }
+        };
+        let designed_only = uses == Uses::Designed;
         let timeout = sc.policy.timeout();
         let a = &self.agents[k];
         let own_vel = a.vel;
         let mut sum = V2::zeros();
         for h in &a.heard {
             let age = now.saturating_sub(h.sent);
-            if age > timeout || (fixed && !sc.design.designed(k, h.from)) {
+            if age > timeout || (designed_only && !sc.design.designed(k, h.from)) {
                 continue;
             }
             let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);

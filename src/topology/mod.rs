@@ -232,7 +232,7 @@ pub fn finite_time_residual(l: &DMatrix<f64>, steps: &[f64]) -> f64 {
 }
 
 mod policy;
-pub use policy::{Candidate, Policy, SwitchingPolicy};
+pub use policy::{Candidate, Policy, SwitchingPolicy, Uses};
 
 #[cfg(test)]
 mod tests {

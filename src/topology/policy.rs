@@ -22,12 +22,27 @@ pub struct Candidate {
     pub used: bool,
 }
 
+/// Which fresh neighbours a policy without memory or ranking uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Uses {
+    /// Those the designed graph has.
+    Designed,
+    /// Every one.
+    All,
+}
+
 /// A switching policy. To add one, implement this trait (or add a variant to [`Policy`]).
 pub trait SwitchingPolicy {
     /// Data older than this is dropped: the neighbour leaves the graph.
     fn timeout(&self) -> SimTime;
     /// Sets `used` on each fresh candidate of agent k.
     fn select(&self, candidates: &mut [Candidate]);
+    /// For a policy that decides from freshness and the design alone (no memory, no
+    /// ranking), which fresh neighbours it uses: the run then skips building candidates and
+    /// sums the estimator's terms in place. `None`: every decision goes through `select`.
+    fn memoryless(&self) -> Option<Uses> {
+        None
+    }
 }
 
 /// The bundled policies, chosen by `topology.policy`.
@@ -61,6 +76,14 @@ impl SwitchingPolicy for Policy {
             | Policy::Range { timeout_s }
             | Policy::Hysteresis { timeout_s, .. }
             | Policy::Knn { timeout_s, .. } => SimTime::from_secs_f64(timeout_s),
+        }
+    }
+
+    fn memoryless(&self) -> Option<Uses> {
+        match self {
+            Policy::Fixed { .. } => Some(Uses::Designed),
+            Policy::Range { .. } => Some(Uses::All),
+            Policy::Hysteresis { .. } | Policy::Knn { .. } => None,
         }
     }
 
