@@ -443,6 +443,25 @@ pub fn now_unix() -> u64 {
         .unwrap_or(0)
 }
 
+/// `manifest.json` text: what every manifest says (tool, version, commit, command line, start,
+/// end and wall time) together with the `specific` fields of a run or a sweep.
+pub fn manifest(specific: serde_json::Value, started_unix: u64, wall_s: f64) -> String {
+    let mut m = serde_json::json!({
+        "tool": "shoal",
+        "version": env!("CARGO_PKG_VERSION"),
+        "git_commit": git_commit(),
+        "git_dirty": git_dirty(),
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "started_at": iso8601(started_unix),
+        "finished_at": iso8601(now_unix()),
+        "wall_s": wall_s,
+    });
+    if let (Some(m), serde_json::Value::Object(extra)) = (m.as_object_mut(), specific) {
+        m.extend(extra);
+    }
+    serde_json::to_string_pretty(&m).expect("json values serialize") + "\n"
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -498,23 +517,4 @@ mod tests {
         assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
         assert_eq!(csv_field("plain"), "plain");
     }
-}
-
-/// `manifest.json` text: what every manifest says (tool, version, commit, command line, start,
-/// end and wall time) together with the `specific` fields of a run or a sweep.
-pub fn manifest(specific: serde_json::Value, started_unix: u64, wall_s: f64) -> String {
-    let mut m = serde_json::json!({
-        "tool": "shoal",
-        "version": env!("CARGO_PKG_VERSION"),
-        "git_commit": git_commit(),
-        "git_dirty": git_dirty(),
-        "command_line": std::env::args().collect::<Vec<_>>(),
-        "started_at": iso8601(started_unix),
-        "finished_at": iso8601(now_unix()),
-        "wall_s": wall_s,
-    });
-    if let (Some(m), serde_json::Value::Object(extra)) = (m.as_object_mut(), specific) {
-        m.extend(extra);
-    }
-    serde_json::to_string_pretty(&m).expect("json values serialize") + "\n"
 }

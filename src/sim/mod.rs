@@ -13,10 +13,12 @@
 
 mod link;
 mod paper;
+mod perception;
 pub mod planning;
+mod separation;
 
 use std::collections::VecDeque;
-use std::rc::Rc;
+
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector2;
@@ -28,17 +30,19 @@ use slab::Slab;
 
 use crate::acoustic::grid::Grid;
 use crate::acoustic::{Budget, End, Receiver};
-use crate::control::{self, NeighbourView, V2};
+use crate::control::{self, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{
     AgentSample, FormationTracker, GraphStats, Histogram, Sink, Summary, TopologySample, quadratic_cost,
 };
 use crate::scenario::Scenario;
 use crate::seed::stream;
-use crate::topology::{self, Candidate, SwitchingPolicy, Uses};
+use crate::topology::{self, SwitchingPolicy};
 use crate::vehicle::{Actuation, State};
 
 use link::{Links, Reception};
+use perception::{Carried, Heard, Perception};
+use separation::Separation;
 
 /// Event payloads: plain data, ids into the world's tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -67,40 +71,6 @@ pub enum Event {
     /// Record the state to the sink.
     Sample,
     End,
-}
-
-/// The latest data agent k holds about one neighbour.
-#[derive(Debug, Clone)]
-struct Heard {
-    from: usize,
-    sent: SimTime,
-    arrived: SimTime,
-    est: V2,
-    vel: V2,
-    /// η_lk measured at arrival.
-    rel: V2,
-    /// The policy's last decision about this neighbour (hysteresis keeps state in it).
-    used: bool,
-    carried: Option<Rc<Carried>>,
-}
-
-/// What a beacon carries besides the sender's estimate, in the runs that need it: shared by
-/// the packet and everyone who hears it, so that a plain formation run's `Heard` holds one
-/// empty pointer (a small `Heard` keeps large swarms in cache).
-#[derive(Debug)]
-pub(super) struct Carried {
-    /// The sender's plan (planning runs only).
-    pub plan: Option<planning::SharedPlan>,
-    pub extras: paper::Extras,
-}
-
-impl Heard {
-    fn plan(&self) -> Option<&planning::SharedPlan> {
-        self.carried.as_ref().and_then(|c| c.plan.as_ref())
-    }
-    fn extras(&self) -> paper::Extras {
-        self.carried.as_ref().map(|c| c.extras).unwrap_or_default()
-    }
 }
 
 struct Agent {
@@ -143,13 +113,7 @@ pub struct World<'a> {
     paths: Vec<(SimTime, f64)>,
     packets: Slab<link::Packet>,
     receptions: Slab<Reception>,
-    views: Vec<NeighbourView>,
-    /// Who each view is of.
-    view_from: Vec<usize>,
-    /// Scratch beside `views` for policies that rank or remember: the policy's view of each
-    /// neighbour, and its index in `heard`.
-    choice: Vec<Candidate>,
-    choice_heard: Vec<usize>,
+    perception: Perception,
     /// Range culling, when the channel's reach is finite and the swarm is large.
     grid: Option<Grid>,
     candidates: Vec<u32>,
@@ -170,11 +134,9 @@ pub struct World<'a> {
     latency: Histogram,
     aoi: Histogram,
     formation: FormationTracker,
-    min_separation: f64,
-    /// Pairs in contact now (sorted), and scratch for the next step.
-    contacts: Vec<(u32, u32)>,
-    touching: Vec<(u32, u32)>,
-    collisions: u64,
+    separation: Separation,
+    /// Scratch: every agent's position.
+    positions: Vec<V2>,
     safety_violations: u64,
     prev_edges: Vec<(usize, usize)>,
     /// The last connected graph whose λ2 was solved for, and that λ2.
@@ -247,10 +209,7 @@ impl<'a> World<'a> {
             agents,
             packets: Slab::new(),
             receptions: Slab::new(),
-            views: Vec::new(),
-            view_from: Vec::new(),
-            choice: Vec::new(),
-            choice_heard: Vec::new(),
+            perception: Perception::default(),
             grid,
             candidates: Vec::new(),
             due: VecDeque::new(),
@@ -265,10 +224,8 @@ impl<'a> World<'a> {
             latency: Histogram::default(),
             aoi: Histogram::default(),
             formation: FormationTracker::default(),
-            min_separation: f64::INFINITY,
-            contacts: Vec::new(),
-            touching: Vec::new(),
-            collisions: 0,
+            separation: Separation::new(sc.metrics.collision_distance_m),
+            positions: Vec::new(),
             safety_violations: 0,
             prev_edges: Vec::new(),
             last_lambda2: None,
@@ -547,69 +504,12 @@ impl<'a> World<'a> {
         }
     }
 
-    /// Fills `self.views` with k's fresh neighbour data, time-aligned unless configured naive,
-    /// and lets the switching policy decide which of them k uses (a_kl).
+    /// Fills the perception's views with k's fresh neighbour data (ARCHITECTURE.md §4).
     fn build_views(&mut self, now: SimTime, k: usize) {
-        let sc = self.sc;
-        let timeout = sc.policy.timeout();
-        let own_vel = self.agents[k].vel;
-        let memoryless = sc.policy.memoryless();
-        let simple = memoryless.is_some();
         let listens = k != 0 && self.planning.is_none();
-        self.views.clear();
-        self.view_from.clear();
-        self.choice.clear();
-        self.choice_heard.clear();
-        for (i, h) in self.agents[k].heard.iter().enumerate() {
-            let age = now.saturating_sub(h.sent);
-            if age > timeout {
-                continue; // stale data is dropped
-            }
-            let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
-            let used = listens
-                && match memoryless {
-                    Some(Uses::All) => true,
-                    Some(Uses::Designed) => sc.design.designed(k, h.from),
-                    None => false,
-                };
-            self.views.push(NeighbourView {
-                est,
-                vel: h.vel,
-                offset: sc.offset(h.from),
-                rel,
-                used,
-            });
-            self.view_from.push(h.from);
-            if !simple {
-                self.choice_heard.push(i);
-                self.choice.push(Candidate {
-                    from: h.from,
-                    age,
-                    distance_m: rel.norm(),
-                    designed: sc.design.designed(k, h.from),
-                    was_used: h.used,
-                    used: false,
-                });
-            }
-        }
-        if simple {
-            return;
-        }
-        // The leader anchors the formation and uses no one; followers ask the policy.
-        if listens {
-            sc.policy.select(&mut self.choice);
-        }
-        let heard = &mut self.agents[k].heard;
-        heard.iter_mut().for_each(|h| h.used = false);
-        for ((c, &i), v) in self
-            .choice
-            .iter()
-            .zip(&self.choice_heard)
-            .zip(self.views.iter_mut())
-        {
-            v.used = c.used;
-            heard[i].used = c.used;
-        }
+        let a = &mut self.agents[k];
+        self.perception
+            .build(self.sc, k, &mut a.heard, now, a.vel, listens);
     }
 
     /// Eq. 16's correction for follower k. A memoryless policy decides a_kl from freshness
@@ -617,25 +517,16 @@ impl<'a> World<'a> {
     /// with memory or ranking go through the full view.
     fn estimator_correction(&mut self, now: SimTime, k: usize) -> V2 {
         let sc = self.sc;
-        let memoryless = sc.policy.memoryless().filter(|_| self.planning.is_none());
-        let Some(uses) = memoryless else {
-            self.build_views(now, k);
-            return control::estimator_correction(sc.estimator.gain, self.agents[k].est, &self.views);
-        };
-        let designed_only = uses == Uses::Designed;
-        let timeout = sc.policy.timeout();
-        let a = &self.agents[k];
-        let own_vel = a.vel;
-        let mut sum = V2::zeros();
-        for h in &a.heard {
-            let age = now.saturating_sub(h.sent);
-            if age > timeout || (designed_only && !sc.design.designed(k, h.from)) {
-                continue;
+        match sc.policy.memoryless().filter(|_| self.planning.is_none()) {
+            Some(uses) => {
+                let a = &self.agents[k];
+                perception::correction_in_place(sc, k, uses, &a.heard, a.est, a.vel, now)
             }
-            let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
-            sum += (est - a.est) - rel;
+            None => {
+                self.build_views(now, k);
+                control::estimator_correction(sc.estimator.gain, self.agents[k].est, &self.perception.views)
+            }
         }
-        sum * sc.estimator.gain
     }
 
     /// Controller update for agent k; the resulting force is held until the next update.
@@ -684,7 +575,7 @@ impl<'a> World<'a> {
                 &r,
                 agent.est,
                 vel,
-                &self.views,
+                &self.perception.views,
             ),
             None => control::follower_accel(
                 &ctl.gains,
@@ -693,7 +584,7 @@ impl<'a> World<'a> {
                 agent.est,
                 vel,
                 sc.offset(k),
-                &self.views,
+                &self.perception.views,
             ),
         };
         self.safety_violations += cmd.safety_violation as u64;
@@ -754,54 +645,13 @@ impl<'a> World<'a> {
         a.est = r.pos;
     }
 
-    /// Pairwise true separations: minimum, and collisions counted when a pair first comes
-    /// closer than the collision distance. With the culling grid only pairs within the
-    /// channel's reach are visited (the minimum is exact whenever it is below the reach).
+    /// Separations after a physics step (the virtual leader takes no part).
     fn check_separation(&mut self) {
-        let n = self.agents.len();
         let first = if self.sc.leader.is_virtual { 1 } else { 0 };
-        let limit = self.sc.metrics.collision_distance_m;
-        // A little above limit², so that the exact test `d < limit` decides at the edge.
-        let limit2 = limit * limit * (1.0 + 1e-9);
-        let mut min_d2 = f64::INFINITY;
-        let mut touching = std::mem::take(&mut self.touching);
-        touching.clear();
-        // Squared distances: √ is monotone, so the minimum's root is the least distance.
-        let mut visit = |k: u32, l: u32, d2: f64| {
-            if (k as usize) < first {
-                return;
-            }
-            if d2 < min_d2 {
-                min_d2 = d2;
-            }
-            if d2 < limit2 && d2.sqrt() < limit {
-                touching.push((k, l));
-            }
-        };
-        match &self.grid {
-            Some(g) => g.for_each_pair(visit),
-            None => {
-                for k in first..n {
-                    let pk = self.agents[k].state.position();
-                    for l in k + 1..n {
-                        visit(
-                            k as u32,
-                            l as u32,
-                            (self.agents[l].state.position() - pk).norm_squared(),
-                        );
-                    }
-                }
-            }
-        }
-        self.min_separation = self.min_separation.min(min_d2.sqrt());
-        touching.sort_unstable();
-        // A collision is a pair entering contact.
-        self.collisions += touching
-            .iter()
-            .filter(|p| self.contacts.binary_search(p).is_err())
-            .count() as u64;
-        std::mem::swap(&mut self.contacts, &mut touching);
-        self.touching = touching;
+        self.positions.clear();
+        self.positions
+            .extend(self.agents.iter().map(|a| a.state.position()));
+        self.separation.check(self.grid.as_ref(), &self.positions, first);
     }
 
     fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {
@@ -864,9 +714,10 @@ impl<'a> World<'a> {
         for k in 0..n {
             self.build_views(now, k);
             directed.extend(
-                self.views
+                self.perception
+                    .views
                     .iter()
-                    .zip(&self.view_from)
+                    .zip(&self.perception.view_from)
                     .filter(|(v, _)| v.used)
                     .map(|(_, &l)| (k, l)),
             );
@@ -930,7 +781,11 @@ impl<'a> World<'a> {
             Some(e) => ("failed", e),
             None => ("ok", String::new()),
         };
-        let separation = if sc.network_only { nan } else { self.min_separation };
+        let separation = if sc.network_only {
+            nan
+        } else {
+            self.separation.min_m
+        };
         Outcome {
             summary: Summary {
                 scenario: sc.name.clone(),
@@ -972,7 +827,7 @@ impl<'a> World<'a> {
                 observer_error_final_m: self.observer.as_ref().map_or(nan, |o| o.error),
                 observer_settle_s: self.observer.as_ref().map_or(nan, |o| o.settle_s()),
                 observer_t0_s: self.observer.as_ref().map_or(nan, |o| o.gains.t0_s),
-                collisions: self.collisions,
+                collisions: self.separation.collisions,
                 safety_violations: self.safety_violations,
                 estimation_error_final_m: estimation_final,
                 leader_goal_error_m: goal_error,
@@ -986,21 +841,6 @@ impl<'a> World<'a> {
 /// Runs a scenario into a sink.
 pub fn run<S: Sink>(sc: &Scenario, sink: &mut S) -> Outcome {
     World::new(sc).run(sink)
-}
-
-/// Held data brought to `now` (ARCHITECTURE.md §4): l's estimate advanced by its velocity over the
-/// data's age, the measured relative position by the relative velocity since arrival; or
-/// the naive hold.
-fn aligned(time_align: bool, h: &Heard, now: SimTime, age: SimTime, own_vel: V2) -> (V2, V2) {
-    if time_align {
-        let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
-        (
-            h.est + h.vel * age.as_secs_f64(),
-            h.rel + (h.vel - own_vel) * since_arrival,
-        )
-    } else {
-        (h.est, h.rel)
-    }
 }
 
 fn gaussian2(rng: &mut ChaCha8Rng, sigma: f64) -> V2 {

@@ -1,0 +1,251 @@
+//! What an agent knows of its neighbours and what it makes of it (ARCHITECTURE.md §4): the
+//! latest packet of each, brought to now by time alignment; the views its controller reads;
+//! the switching policy's decision a_kl; and Eq. 16's correction.
+
+use std::rc::Rc;
+
+use crate::control::{NeighbourView, V2};
+use crate::engine::SimTime;
+use crate::scenario::Scenario;
+use crate::topology::{Candidate, SwitchingPolicy, Uses};
+
+use super::{paper, planning};
+
+/// The latest data agent k holds about one neighbour.
+#[derive(Debug, Clone)]
+pub(super) struct Heard {
+    pub from: usize,
+    pub sent: SimTime,
+    pub arrived: SimTime,
+    pub est: V2,
+    pub vel: V2,
+    /// η_lk measured at arrival.
+    pub rel: V2,
+    /// The policy's last decision about this neighbour (hysteresis keeps state in it).
+    pub used: bool,
+    pub carried: Option<Rc<Carried>>,
+}
+
+/// What a beacon carries besides the sender's estimate, in the runs that need it: shared by
+/// the packet and everyone who hears it, so that a plain formation run's `Heard` holds one
+/// empty pointer (a small `Heard` keeps large swarms in cache).
+#[derive(Debug)]
+pub(super) struct Carried {
+    /// The sender's plan (planning runs only).
+    pub plan: Option<planning::SharedPlan>,
+    pub extras: paper::Extras,
+}
+
+impl Heard {
+    pub fn plan(&self) -> Option<&planning::SharedPlan> {
+        self.carried.as_ref().and_then(|c| c.plan.as_ref())
+    }
+    pub fn extras(&self) -> paper::Extras {
+        self.carried.as_ref().map(|c| c.extras).unwrap_or_default()
+    }
+}
+
+/// Held data brought to `now`: l's estimate advanced by its velocity over the data's age,
+/// the measured relative position by the relative velocity since arrival; or the naive hold.
+pub(super) fn aligned(time_align: bool, h: &Heard, now: SimTime, age: SimTime, own_vel: V2) -> (V2, V2) {
+    if time_align {
+        let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
+        (
+            h.est + h.vel * age.as_secs_f64(),
+            h.rel + (h.vel - own_vel) * since_arrival,
+        )
+    } else {
+        (h.est, h.rel)
+    }
+}
+
+/// The views of one agent's fresh neighbours, rebuilt at each use (buffers kept).
+#[derive(Debug, Default)]
+pub(super) struct Perception {
+    pub views: Vec<NeighbourView>,
+    /// Who each view is of.
+    pub view_from: Vec<usize>,
+    /// Scratch beside `views` for policies that rank or remember: the policy's view of each
+    /// neighbour, and its index in `heard`.
+    choice: Vec<Candidate>,
+    choice_heard: Vec<usize>,
+}
+
+impl Perception {
+    /// Fills `views` with agent k's fresh neighbour data, time-aligned unless configured
+    /// naive, and lets the switching policy decide which of them k uses (a_kl) when k
+    /// `listens` (the leader and planned agents use no one).
+    pub fn build(
+        &mut self,
+        sc: &Scenario,
+        k: usize,
+        heard: &mut [Heard],
+        now: SimTime,
+        own_vel: V2,
+        listens: bool,
+    ) {
+        let timeout = sc.policy.timeout();
+        let memoryless = sc.policy.memoryless();
+        self.views.clear();
+        self.view_from.clear();
+        self.choice.clear();
+        self.choice_heard.clear();
+        for (i, h) in heard.iter().enumerate() {
+            let age = now.saturating_sub(h.sent);
+            if age > timeout {
+                continue; // stale data is dropped
+            }
+            let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
+            let used = listens
+                && match memoryless {
+                    Some(Uses::All) => true,
+                    Some(Uses::Designed) => sc.design.designed(k, h.from),
+                    None => false,
+                };
+            self.views.push(NeighbourView {
+                est,
+                vel: h.vel,
+                offset: sc.offset(h.from),
+                rel,
+                used,
+            });
+            self.view_from.push(h.from);
+            if memoryless.is_none() {
+                self.choice_heard.push(i);
+                self.choice.push(Candidate {
+                    from: h.from,
+                    age,
+                    distance_m: rel.norm(),
+                    designed: sc.design.designed(k, h.from),
+                    was_used: h.used,
+                    used: false,
+                });
+            }
+        }
+        if memoryless.is_some() {
+            return;
+        }
+        if listens {
+            sc.policy.select(&mut self.choice);
+        }
+        heard.iter_mut().for_each(|h| h.used = false);
+        for ((c, &i), v) in self
+            .choice
+            .iter()
+            .zip(&self.choice_heard)
+            .zip(self.views.iter_mut())
+        {
+            v.used = c.used;
+            heard[i].used = c.used;
+        }
+    }
+}
+
+/// Eq. 16's correction i0 Σ_l a_kl [(η̂_l − η̂_k) − η_lk] for agent k under a memoryless
+/// policy, summed in place over `heard` without building views.
+pub(super) fn correction_in_place(
+    sc: &Scenario,
+    k: usize,
+    uses: Uses,
+    heard: &[Heard],
+    own_est: V2,
+    own_vel: V2,
+    now: SimTime,
+) -> V2 {
+    let timeout = sc.policy.timeout();
+    let mut sum = V2::zeros();
+    for h in heard {
+        let age = now.saturating_sub(h.sent);
+        if age > timeout || (uses == Uses::Designed && !sc.design.designed(k, h.from)) {
+            continue;
+        }
+        let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
+        sum += (est - own_est) - rel;
+    }
+    sum * sc.estimator.gain
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control;
+
+    fn paper(policy: &str) -> Scenario {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-formation.toml");
+        crate::scenario::load(&path, &[format!("topology.policy=\"{policy}\"")]).expect("bundled scenario")
+    }
+
+    fn heard(from: usize, sent_s: f64, arrived_s: f64) -> Heard {
+        Heard {
+            from,
+            sent: SimTime::from_secs_f64(sent_s),
+            arrived: SimTime::from_secs_f64(arrived_s),
+            est: V2::new(from as f64, 1.0),
+            vel: V2::new(0.5, -0.25),
+            rel: V2::new(2.0, from as f64),
+            used: false,
+            carried: None,
+        }
+    }
+
+    #[test]
+    fn held_data_are_brought_to_now() {
+        let h = heard(2, 10.0, 10.5);
+        let own_vel = V2::new(0.1, 0.0);
+        let (now, age) = (SimTime::from_secs_f64(12.0), SimTime::from_secs_f64(2.0));
+        let (est, rel) = aligned(true, &h, now, age, own_vel);
+        // η̂_l + v_l·age and η_lk + (v_l − v_k)·(now − arrival).
+        assert_eq!(est, V2::new(2.0 + 0.5 * 2.0, 1.0 - 0.25 * 2.0));
+        assert_eq!(rel, V2::new(2.0 + 0.4 * 1.5, 2.0 - 0.25 * 1.5));
+        assert_eq!(aligned(false, &h, now, age, own_vel), (h.est, h.rel));
+    }
+
+    #[test]
+    fn the_in_place_correction_is_the_correction_over_the_views() {
+        // Agent 2 hears a designed neighbour, one outside the design, and a stale one.
+        for (policy, uses, used) in [("fixed", Uses::Designed, 1), ("range", Uses::All, 2)] {
+            let sc = paper(policy);
+            let k = 2;
+            let timeout_s = sc.policy.timeout().as_secs_f64();
+            let designed = (0..sc.agents.len())
+                .find(|&l| l != k && sc.design.designed(k, l))
+                .unwrap();
+            let other = (1..sc.agents.len())
+                .find(|&l| l != k && !sc.design.designed(k, l))
+                .unwrap();
+            let mut hs = vec![
+                heard(designed, 99.0, 99.2),
+                heard(other, 99.5, 99.6),
+                heard(0, 100.0 - timeout_s - 1.0, 98.0),
+            ];
+            hs.sort_by_key(|h| h.from);
+            let now = SimTime::from_secs_f64(100.0);
+            let (own_est, own_vel) = (V2::new(0.3, -0.2), V2::new(0.05, 0.0));
+            let mut p = Perception::default();
+            p.build(&sc, k, &mut hs, now, own_vel, true);
+            assert_eq!(p.views.len(), 2, "{policy}: the stale neighbour is dropped");
+            assert_eq!(p.views.iter().filter(|v| v.used).count(), used, "{policy}");
+            let via_views = control::estimator_correction(sc.estimator.gain, own_est, &p.views);
+            let in_place = correction_in_place(&sc, k, uses, &hs, own_est, own_vel, now);
+            assert!(
+                (via_views - in_place).norm() < 1e-12,
+                "{policy}: {via_views} vs {in_place}"
+            );
+            assert_eq!(sc.policy.memoryless(), Some(uses));
+        }
+    }
+
+    #[test]
+    fn a_ranking_policy_decides_through_select_and_remembers() {
+        let sc = paper("knn");
+        let mut hs: Vec<Heard> = (1..4).map(|l| heard(l, 9.9, 9.95)).collect();
+        let mut p = Perception::default();
+        p.build(&sc, 4, &mut hs, SimTime::from_secs_f64(10.0), V2::zeros(), true);
+        let chosen = hs.iter().filter(|h| h.used).count();
+        assert_eq!(chosen, p.views.iter().filter(|v| v.used).count());
+        assert!(chosen >= 1, "knn picks its nearest");
+        // A listener that does not listen (the leader) uses no one.
+        p.build(&sc, 0, &mut hs, SimTime::from_secs_f64(10.0), V2::zeros(), false);
+        assert!(p.views.iter().all(|v| !v.used));
+    }
+}

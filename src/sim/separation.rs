@@ -1,0 +1,110 @@
+//! True separations between vehicles after every physics step: the least distance of the
+//! run, and collisions, a collision being a pair that comes closer than the collision
+//! distance after being apart (a pair that stays in contact is one collision).
+
+use crate::acoustic::grid::Grid;
+use crate::control::V2;
+
+#[derive(Debug)]
+pub(super) struct Separation {
+    limit_m: f64,
+    /// The least distance seen so far (exact whenever it is below the culling grid's reach).
+    pub min_m: f64,
+    pub collisions: u64,
+    /// Pairs in contact now (sorted), and scratch for the next step.
+    contacts: Vec<(u32, u32)>,
+    touching: Vec<(u32, u32)>,
+}
+
+impl Separation {
+    pub fn new(collision_distance_m: f64) -> Separation {
+        Separation {
+            limit_m: collision_distance_m,
+            min_m: f64::INFINITY,
+            collisions: 0,
+            contacts: Vec::new(),
+            touching: Vec::new(),
+        }
+    }
+
+    /// Looks at every pair of agents `first..`, at `positions`: with a culling grid (filed
+    /// at these positions) only pairs in adjacent cells, otherwise all of them.
+    pub fn check(&mut self, grid: Option<&Grid>, positions: &[V2], first: usize) {
+        let limit = self.limit_m;
+        // A little above limit², so that the exact test `d < limit` decides at the edge.
+        let limit2 = limit * limit * (1.0 + 1e-9);
+        let mut min_d2 = f64::INFINITY;
+        let mut touching = std::mem::take(&mut self.touching);
+        touching.clear();
+        // Squared distances: √ is monotone, so the minimum's root is the least distance.
+        let mut visit = |k: u32, l: u32, d2: f64| {
+            if (k as usize) < first {
+                return;
+            }
+            if d2 < min_d2 {
+                min_d2 = d2;
+            }
+            if d2 < limit2 && d2.sqrt() < limit {
+                touching.push((k, l));
+            }
+        };
+        match grid {
+            Some(g) => g.for_each_pair(visit),
+            None => {
+                for (k, pk) in positions.iter().enumerate().skip(first) {
+                    for (l, pl) in positions.iter().enumerate().skip(k + 1) {
+                        visit(k as u32, l as u32, (pl - pk).norm_squared());
+                    }
+                }
+            }
+        }
+        self.min_m = self.min_m.min(min_d2.sqrt());
+        touching.sort_unstable();
+        self.collisions += touching
+            .iter()
+            .filter(|p| self.contacts.binary_search(p).is_err())
+            .count() as u64;
+        std::mem::swap(&mut self.contacts, &mut touching);
+        self.touching = touching;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pair_entering_contact_is_one_collision_until_it_parts() {
+        let mut s = Separation::new(1.0);
+        let at = |d: f64| [V2::new(0.0, 0.0), V2::new(d, 0.0), V2::new(50.0, 0.0)];
+        for (d, collisions) in [(3.0, 0), (0.9, 1), (0.5, 1), (2.0, 1), (0.99, 2)] {
+            s.check(None, &at(d), 0);
+            assert_eq!(s.collisions, collisions, "at {d} m");
+        }
+        assert_eq!(s.min_m, 0.5);
+        // Exactly the collision distance is not contact.
+        let mut edge = Separation::new(1.0);
+        edge.check(None, &at(1.0), 0);
+        assert_eq!((edge.collisions, edge.min_m), (0, 1.0));
+    }
+
+    #[test]
+    fn the_grid_finds_what_the_full_scan_finds() {
+        // Scattered over 40 m × 40 m by a linear congruential sequence: some pairs touch.
+        let mut x: u64 = 7;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 40.0
+        };
+        let pts: Vec<V2> = (0..400).map(|_| V2::new(next(), next())).collect();
+        let mut grid = Grid::new(5.0);
+        grid.rebuild(pts.iter().copied());
+        let (mut a, mut b) = (Separation::new(0.8), Separation::new(0.8));
+        a.check(Some(&grid), &pts, 1);
+        b.check(None, &pts, 1);
+        assert_eq!((a.collisions, a.min_m), (b.collisions, b.min_m));
+        assert!(a.collisions > 0);
+    }
+}
