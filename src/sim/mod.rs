@@ -11,6 +11,7 @@
 //!
 //! Owns the run loop and agent state. It does no I/O: records go to a [`Sink`].
 
+mod graph;
 mod link;
 mod paper;
 mod perception;
@@ -33,13 +34,14 @@ use crate::acoustic::{Budget, End, Receiver};
 use crate::control::{self, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{
-    AgentSample, FormationTracker, GraphStats, Histogram, Sink, Summary, TopologySample, quadratic_cost,
+    AgentSample, FormationTracker, Histogram, Sink, Summary, TopologySample, quadratic_cost,
 };
 use crate::scenario::Scenario;
 use crate::seed::stream;
-use crate::topology::{self, SwitchingPolicy};
+use crate::topology::SwitchingPolicy;
 use crate::vehicle::{Actuation, State};
 
+use graph::EffectiveGraph;
 use link::{Links, Reception};
 use perception::{Carried, Heard, Perception};
 use separation::Separation;
@@ -138,10 +140,7 @@ pub struct World<'a> {
     /// Scratch: every agent's position.
     positions: Vec<V2>,
     safety_violations: u64,
-    prev_edges: Vec<(usize, usize)>,
-    /// The last connected graph whose λ2 was solved for, and that λ2.
-    last_lambda2: Option<(Vec<(usize, usize)>, f64)>,
-    graph_stats: GraphStats,
+    graph: EffectiveGraph,
     planning: Option<planning::Planning>,
     observer: Option<paper::Observer>,
     finite_time: Option<paper::FiniteTime>,
@@ -227,9 +226,7 @@ impl<'a> World<'a> {
             separation: Separation::new(sc.metrics.collision_distance_m),
             positions: Vec::new(),
             safety_violations: 0,
-            prev_edges: Vec::new(),
-            last_lambda2: None,
-            graph_stats: GraphStats::default(),
+            graph: EffectiveGraph::default(),
             planning: sc.planner.as_ref().map(|ps| planning::Planning::new(sc, ps)),
             observer: sc.observer.as_ref().map(|o| paper::Observer::new(sc, o)),
             finite_time: sc.finite_time.as_ref().map(|_| paper::FiniteTime::new(sc)),
@@ -722,37 +719,7 @@ impl<'a> World<'a> {
                     .map(|(_, &l)| (k, l)),
             );
         }
-        let switches = symmetric_difference(&self.prev_edges, &directed);
-        let mut undirected: Vec<(usize, usize)> =
-            directed.iter().map(|&(k, l)| (k.min(l), k.max(l))).collect();
-        undirected.sort_unstable();
-        undirected.dedup();
-        self.prev_edges = directed;
-        let components = topology::components(n, &undirected);
-        // λ2 is 0 for a disconnected graph; a dense eigensolve beyond the configured size
-        // would dominate large runs, so it is left out (NaN) there.
-        let lambda2 = if components > 1 {
-            0.0
-        } else if n > self.sc.lambda2_max_agents {
-            f64::NAN
-        } else if let Some((edges, l2)) = &self.last_lambda2
-            && *edges == undirected
-        {
-            *l2 // the same graph as at the last sample: no new eigensolve
-        } else {
-            let l2 = topology::lambda2(n, &undirected);
-            self.last_lambda2 = Some((undirected.clone(), l2));
-            l2
-        };
-        let g = TopologySample {
-            t_s: now.as_secs_f64(),
-            edges: undirected.len(),
-            components,
-            lambda2,
-            switches,
-        };
-        self.graph_stats.record(&g);
-        g
+        self.graph.record(now, n, directed, self.sc.lambda2_max_agents)
     }
 
     fn finish(mut self, sink: &mut impl Sink) -> Outcome {
@@ -812,9 +779,9 @@ impl<'a> World<'a> {
                     self.formation
                         .settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m)
                 },
-                connected_fraction: self.graph_stats.connected_fraction(),
-                topology_switches: self.graph_stats.switches,
-                mean_lambda2: self.graph_stats.mean_lambda2(),
+                connected_fraction: self.graph.stats.connected_fraction(),
+                topology_switches: self.graph.stats.switches,
+                mean_lambda2: self.graph.stats.mean_lambda2(),
                 min_separation_m: separation,
                 control_cost: self.control_cost,
                 control_effort: self.control_effort,
@@ -850,30 +817,4 @@ fn gaussian2(rng: &mut ChaCha8Rng, sigma: f64) -> V2 {
     let x: f64 = rng.sample(StandardNormal);
     let y: f64 = rng.sample(StandardNormal);
     V2::new(x, y) * sigma
-}
-
-/// Size of the symmetric difference of two edge lists.
-fn symmetric_difference(a: &[(usize, usize)], b: &[(usize, usize)]) -> usize {
-    let mut a = a.to_vec();
-    let mut b = b.to_vec();
-    a.sort_unstable();
-    b.sort_unstable();
-    let (mut i, mut j, mut diff) = (0, 0, 0);
-    while i < a.len() && j < b.len() {
-        match a[i].cmp(&b[j]) {
-            std::cmp::Ordering::Less => {
-                diff += 1;
-                i += 1;
-            }
-            std::cmp::Ordering::Greater => {
-                diff += 1;
-                j += 1;
-            }
-            std::cmp::Ordering::Equal => {
-                i += 1;
-                j += 1;
-            }
-        }
-    }
-    diff + (a.len() - i) + (b.len() - j)
 }
