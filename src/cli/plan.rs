@@ -18,10 +18,8 @@ pub fn mapf_job(
     pi: Option<f64>,
 ) -> Result<Job, ConfigError> {
     let read = |p: &Path| {
-        std::fs::read_to_string(p).map_err(|e| ConfigError::File {
-            file: p.display().to_string(),
-            message: format!("cannot read: {e}"),
-        })
+        std::fs::read_to_string(p)
+            .map_err(|e| ConfigError::file(p.display().to_string(), format!("cannot read: {e}")))
     };
     let map = GridMap::parse_map(map_path, &read(map_path)?)?;
     let tasks = planner::parse_scen(scen_path, &read(scen_path)?, agents, &map)?;
@@ -60,10 +58,10 @@ pub fn mapf_job(
 /// The job for a scenario's agents: open water around their starts and slots, the
 /// scenario's planner settings, contact pairs from its designed graph.
 pub fn scenario_job(sc: &Scenario) -> Result<Job, ConfigError> {
-    let ps = sc.planner.as_ref().ok_or_else(|| ConfigError::File {
-        file: sc.name.clone(),
-        message: "the scenario has no [planner] section".into(),
-    })?;
+    let ps = sc
+        .planner
+        .as_ref()
+        .ok_or_else(|| ConfigError::file(sc.name.clone(), "the scenario has no [planner] section"))?;
     Ok(crate::scenario::planning_job(sc, ps))
 }
 

@@ -185,10 +185,10 @@ pub fn parse_scen(path: &Path, text: &str, k: usize, map: &GridMap) -> Result<Ve
         tasks.push(Task { start, goal });
     }
     if tasks.len() < k {
-        return Err(ConfigError::File {
-            file: path.display().to_string(),
-            message: format!("has {} agents, {k} asked for", tasks.len()),
-        });
+        return Err(ConfigError::file(
+            path.display().to_string(),
+            format!("has {} agents, {k} asked for", tasks.len()),
+        ));
     }
     Ok(tasks)
 }

@@ -10,7 +10,7 @@ use std::path::Path;
 use nalgebra::Vector2;
 use serde::Serialize;
 
-pub use source::{Config, ConfigError, Range, SourceFile, error_at};
+pub use source::{Config, ConfigError, ErrorKind, Location, Range, SourceFile, error_at};
 
 use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
@@ -379,7 +379,7 @@ fn read_planner(
     if !matches!(reference, Reference::Path { .. }) {
         return Err(cfg.error(
             "planner.kind",
-            "planning needs a `line` or `waypoints` leader reference: its end is the leader's goal".into(),
+            "planning needs a `line` or `waypoints` leader reference: its end is the leader's goal",
         ));
     }
     let kind = cfg.choice("planner.kind", None, &PlannerKind::NAMES)?;
@@ -466,10 +466,10 @@ fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>, LeaderSpec
     use rand::RngExt;
     let count = cfg.u64("nodes.count", None, MAX_AGENTS as u64)? as usize;
     if count < 2 {
-        return Err(ConfigError::File {
-            file: cfg.main_path().display().to_string(),
-            message: format!("`nodes.count` = {count}: a network needs at least 2 nodes"),
-        });
+        return Err(ConfigError::file(
+            cfg.main_path().display().to_string(),
+            format!("`nodes.count` = {count}: a network needs at least 2 nodes"),
+        ));
     }
     let area = cfg.point("nodes.area_m", None, Range::positive(1e7))?;
     let depth = cfg.point("nodes.depth_m", Some([0.0, 0.0]), Range::closed(0.0, 11_000.0))?;
@@ -724,13 +724,13 @@ fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<Age
 fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSpec>, ConfigError> {
     let n = cfg.table_count("followers")?;
     if n == 0 || n >= MAX_AGENTS {
-        return Err(ConfigError::File {
-            file: cfg.main_path().display().to_string(),
-            message: format!(
+        return Err(ConfigError::file(
+            cfg.main_path().display().to_string(),
+            format!(
                 "needs between 1 and {} [[followers]] tables, found {n}",
                 MAX_AGENTS - 1
             ),
-        });
+        ));
     }
     // A `slot` is where the follower should be when the leader's reference ends.
     let end = match reference {
@@ -747,13 +747,13 @@ fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSp
                 [s[0] - end[0], s[1] - end[1]]
             }
             _ => {
-                return Err(ConfigError::File {
-                    file: cfg.main_path().display().to_string(),
-                    message: format!(
+                return Err(ConfigError::file(
+                    cfg.main_path().display().to_string(),
+                    format!(
                         "follower {} needs `offset = [dx, dy]` (or `slot = [x, y]` with a line or waypoints reference)",
                         i + 1
                     ),
-                });
+                ));
             }
         };
         out.push(AgentSpec {
@@ -793,12 +793,10 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
             if cfg.has("topology.followers") {
                 let n = cfg.u64("topology.followers", None, MAX_AGENTS as u64)? as usize;
                 if n != followers {
-                    return Err(ConfigError::File {
-                        file: cfg.main_path().display().to_string(),
-                        message: format!(
-                            "topology `{name}` is for {n} followers but the scenario has {followers}"
-                        ),
-                    });
+                    return Err(ConfigError::file(
+                        cfg.main_path().display().to_string(),
+                        format!("topology `{name}` is for {n} followers but the scenario has {followers}"),
+                    ));
                 }
             }
             let mut e = cfg.pairs("topology.edges", followers)?;
@@ -819,12 +817,12 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
         "range" => Policy::Range { timeout_s },
         "hysteresis" => {
             if pi_on_m >= pi_off_m {
-                return Err(ConfigError::File {
-                    file: cfg.main_path().display().to_string(),
-                    message: format!(
+                return Err(ConfigError::file(
+                    cfg.main_path().display().to_string(),
+                    format!(
                         "hysteresis needs `topology.pi_on_m` < `topology.pi_off_m`, found {pi_on_m} ≥ {pi_off_m}"
                     ),
-                });
+                ));
             }
             Policy::Hysteresis {
                 timeout_s,
@@ -834,10 +832,10 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
         }
         "knn" => {
             if k == 0 {
-                return Err(ConfigError::File {
-                    file: cfg.main_path().display().to_string(),
-                    message: "knn needs `topology.k` ≥ 1".into(),
-                });
+                return Err(ConfigError::file(
+                    cfg.main_path().display().to_string(),
+                    "knn needs `topology.k` ≥ 1",
+                ));
             }
             Policy::Knn { timeout_s, k }
         }
@@ -1035,10 +1033,11 @@ fn controller_period(cfg: &mut Config) -> Result<f64, ConfigError> {
     if p > 0.0 && p < source::RESOLUTION_S {
         return Err(cfg.error(
             key,
-            format!(
-                "`{key}` = {p} is out of range (allowed: 0, or {} ≤ x ≤ 3600)",
-                source::RESOLUTION_S
-            ),
+            ErrorKind::OutOfRange {
+                key: key.to_string(),
+                value: p.to_string(),
+                allowed: format!("0, or {} ≤ x ≤ 3600", source::RESOLUTION_S),
+            },
         ));
     }
     Ok(p)

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use toml_edit::{Document, Item, Value};
 
-pub use crate::error::{ConfigError, error_at};
+pub use crate::error::{ConfigError, ErrorKind, Location, error_at};
 
 /// One parsed TOML file, kept with its text so positions can be quoted.
 pub struct SourceFile {
@@ -22,9 +22,13 @@ pub struct SourceFile {
 
 impl SourceFile {
     pub fn load(path: &Path) -> Result<SourceFile, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::File {
-            file: path.display().to_string(),
-            message: format!("cannot read: {e}"),
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            ConfigError::file(
+                path.display().to_string(),
+                ErrorKind::Unreadable {
+                    reason: e.to_string(),
+                },
+            )
         })?;
         Self::parse(path, text)
     }
@@ -38,14 +42,14 @@ impl SourceFile {
             }),
             Err(e) => {
                 let at = e.span().map(|s| s.start).unwrap_or(0);
-                let message = format!("invalid TOML: {}", e.message().trim());
-                Err(error_at(path, &text, at, message))
+                let reason = e.message().trim().to_string();
+                Err(error_at(path, &text, at, ErrorKind::InvalidToml { reason }))
             }
         }
     }
 
-    fn error(&self, offset: usize, message: String) -> ConfigError {
-        error_at(&self.path, &self.text, offset, message)
+    fn error(&self, offset: usize, kind: impl Into<ErrorKind>) -> ConfigError {
+        error_at(&self.path, &self.text, offset, kind)
     }
 }
 
@@ -114,14 +118,19 @@ struct Found<'a> {
 }
 
 impl Found<'_> {
-    fn error(&self, message: String) -> ConfigError {
+    fn error(&self, kind: impl Into<ErrorKind>) -> ConfigError {
         match self.from {
-            From::File(src) => src.error(self.item.span().map(|s| s.start).unwrap_or(0), message),
-            From::Set(expr) => ConfigError::Override {
-                expr: expr.to_string(),
-                message,
-            },
+            From::File(src) => src.error(self.item.span().map(|s| s.start).unwrap_or(0), kind),
+            From::Set(expr) => ConfigError::set(expr.to_string(), kind),
         }
+    }
+
+    fn wrong_type(&self, key: &str, expected: String) -> ConfigError {
+        self.error(ErrorKind::WrongType {
+            key: key.to_string(),
+            expected,
+            found: kind(self.item).to_string(),
+        })
     }
 }
 
@@ -139,10 +148,10 @@ impl Config {
         let mut parsed = Vec::new();
         for expr in overrides {
             let Some((key, raw)) = expr.split_once('=') else {
-                return Err(ConfigError::Override {
-                    expr: expr.clone(),
-                    message: "expected key=value, for example channel.range_m=80".into(),
-                });
+                return Err(ConfigError::set(
+                    expr.clone(),
+                    "expected key=value, for example channel.range_m=80",
+                ));
             };
             let raw = raw.trim();
             let value = raw
@@ -201,10 +210,11 @@ impl Config {
     }
 
     fn missing(&self, key: &str, what: &str) -> ConfigError {
-        ConfigError::File {
-            file: self.main.path.display().to_string(),
-            message: format!("missing required key `{key}` ({what})"),
-        }
+        let kind = ErrorKind::Missing {
+            key: key.to_string(),
+            expected: what.to_string(),
+        };
+        ConfigError::file(self.main.path.display().to_string(), kind)
     }
 
     pub fn has(&mut self, key: &str) -> bool {
@@ -217,14 +227,13 @@ impl Config {
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, &format!("a number, {range}")));
         };
-        let x = number(found.item).ok_or_else(|| {
-            found.error(format!(
-                "`{key}` must be a number ({range}), found {}",
-                kind(found.item)
-            ))
-        })?;
+        let x = number(found.item).ok_or_else(|| found.wrong_type(key, format!("a number ({range})")))?;
         if !range.contains(x) {
-            return Err(found.error(format!("`{key}` = {x} is out of range (allowed: {range})")));
+            return Err(found.error(ErrorKind::OutOfRange {
+                key: key.to_string(),
+                value: x.to_string(),
+                allowed: range.to_string(),
+            }));
         }
         Ok(x)
     }
@@ -241,13 +250,12 @@ impl Config {
         };
         match found.item.as_integer() {
             Some(i) if i >= min as i64 && i as u64 <= max => Ok(i as u64),
-            Some(i) => Err(found.error(format!(
-                "`{key}` = {i} is out of range (allowed: {min} ≤ x ≤ {max})"
-            ))),
-            None => Err(found.error(format!(
-                "`{key}` must be a whole number ({min} ≤ x ≤ {max}), found {}",
-                kind(found.item)
-            ))),
+            Some(i) => Err(found.error(ErrorKind::OutOfRange {
+                key: key.to_string(),
+                value: i.to_string(),
+                allowed: format!("{min} ≤ x ≤ {max}"),
+            })),
+            None => Err(found.wrong_type(key, format!("a whole number ({min} ≤ x ≤ {max})"))),
         }
     }
 
@@ -256,12 +264,10 @@ impl Config {
         let Some(found) = self.find(key) else {
             return Ok(default);
         };
-        found.item.as_bool().ok_or_else(|| {
-            found.error(format!(
-                "`{key}` must be true or false, found {}",
-                kind(found.item)
-            ))
-        })
+        found
+            .item
+            .as_bool()
+            .ok_or_else(|| found.wrong_type(key, "true or false".into()))
     }
 
     pub fn string(&mut self, key: &str, default: Option<&str>) -> Result<String, ConfigError> {
@@ -275,7 +281,7 @@ impl Config {
             .item
             .as_str()
             .map(str::to_string)
-            .ok_or_else(|| found.error(format!("`{key}` must be a string, found {}", kind(found.item))))
+            .ok_or_else(|| found.wrong_type(key, "a string".into()))
     }
 
     /// A string that must be one of `allowed`.
@@ -290,10 +296,11 @@ impl Config {
             return Ok(s);
         }
         let found = self.find(key).expect("a default is always allowed");
-        Err(found.error(format!(
-            "`{key}` = \"{s}\" is not allowed (allowed: {})",
-            allowed.join(", ")
-        )))
+        Err(found.error(ErrorKind::NotAllowed {
+            key: key.to_string(),
+            value: s,
+            allowed: allowed.iter().map(|a| a.to_string()).collect(),
+        }))
     }
 
     /// A 2-D point `[x, y]` with both coordinates in `range`.
@@ -440,13 +447,10 @@ impl Config {
     }
 
     /// An error about `key`, at its position when it is written somewhere.
-    pub fn error(&self, key: &str, message: String) -> ConfigError {
+    pub fn error(&self, key: &str, kind: impl Into<ErrorKind>) -> ConfigError {
         match self.find(key) {
-            Some(found) => found.error(message),
-            None => ConfigError::File {
-                file: self.main.path.display().to_string(),
-                message,
-            },
+            Some(found) => found.error(kind),
+            None => ConfigError::file(self.main.path.display().to_string(), kind),
         }
     }
 
@@ -469,10 +473,11 @@ impl Config {
     pub fn finish(&self) -> Result<(), ConfigError> {
         for (key, expr, _) in &self.overrides {
             if !self.used.contains(key) {
-                return Err(ConfigError::Override {
-                    expr: expr.clone(),
-                    message: format!("unknown key `{key}`{}", self.allowed_hint(parent(key))),
-                });
+                let kind = ErrorKind::UnknownKey {
+                    key: key.clone(),
+                    hint: self.allowed_hint(parent(key)),
+                };
+                return Err(ConfigError::set(expr.clone(), kind));
             }
         }
         self.check_unknown(&self.main, self.main.doc.as_item(), "")?;
@@ -532,10 +537,11 @@ impl Config {
             || (is_table && self.used.iter().any(|u| u.starts_with(&format!("{path}."))));
         if !known {
             let at = span.or_else(|| item.span()).map(|s| s.start).unwrap_or(0);
-            return Err(src.error(
-                at,
-                format!("unknown key `{path}`{}", self.allowed_hint(parent(path))),
-            ));
+            let kind = ErrorKind::UnknownKey {
+                key: path.to_string(),
+                hint: self.allowed_hint(parent(path)),
+            };
+            return Err(src.error(at, kind));
         }
         if is_table {
             self.check_unknown(src, item, path)?;

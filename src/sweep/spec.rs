@@ -98,9 +98,11 @@ pub fn load(path: &Path) -> Result<SweepSpec, ConfigError> {
         }
     }
     cfg.finish()?;
-    let base_text = std::fs::read_to_string(&scenario).map_err(|e| ConfigError::File {
-        file: scenario.display().to_string(),
-        message: format!("cannot read the sweep's scenario: {e}"),
+    let base_text = std::fs::read_to_string(&scenario).map_err(|e| {
+        ConfigError::file(
+            scenario.display().to_string(),
+            format!("cannot read the sweep's scenario: {e}"),
+        )
     })?;
     let fingerprint = seed::hex(&Sha256::digest(
         format!("{sweep_text}\u{0}{base_text}").as_bytes(),
@@ -156,7 +158,7 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
         let stop = cfg.f64(&at("stop"), None, Range::ANY)?;
         let step = cfg.f64(&at("step"), None, Range::positive(1e12))?;
         if keys.len() != 1 || stop < start {
-            return Err(cfg.error(&at("start"), "a range axis has one key and start ≤ stop".into()));
+            return Err(cfg.error(&at("start"), "a range axis has one key and start ≤ stop"));
         }
         let n = ((stop - start) / step + 1e-9).floor() as u64 + 1;
         if n > 100_000 {

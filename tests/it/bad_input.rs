@@ -2,15 +2,23 @@
 //! defect: each input used to panic, hang or be silently changed, and must now be refused at
 //! load with a message naming the key (and its line when a file writes it).
 
-use shoal::scenario::{self, ConfigError};
+use shoal::scenario::{self, ConfigError, ErrorKind, Location};
 
 use crate::repo;
 
-fn refused(scenario_file: &str, overrides: &[&str]) -> String {
+fn refused(scenario_file: &str, overrides: &[&str]) -> ConfigError {
     let set: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     match scenario::load(&repo().join("scenarios").join(scenario_file), &set) {
         Ok(_) => panic!("{scenario_file} with {overrides:?} was accepted"),
-        Err(e) => e.to_string(),
+        Err(e) => e,
+    }
+}
+
+/// The key and the allowed range of an out-of-range error: tests match the kind, not text.
+fn out_of_range(e: &ConfigError) -> (&str, &str) {
+    match e.kind() {
+        ErrorKind::OutOfRange { key, allowed, .. } => (key, allowed),
+        _ => panic!("not an out-of-range error: {e}"),
     }
 }
 
@@ -21,7 +29,8 @@ fn refused_text(text: &str) -> ConfigError {
 #[test]
 fn zero_followers_is_an_error_not_a_panic_in_the_pinned_laplacian() {
     let e = refused("scale-10.toml", &["swarm.followers=0"]);
-    assert!(e.contains("swarm.followers") && e.contains("1 ≤ x"), "{e}");
+    let (key, allowed) = out_of_range(&e);
+    assert!(key == "swarm.followers" && allowed.starts_with("1 ≤ x"), "{e}");
 }
 
 #[test]
@@ -51,21 +60,22 @@ fn periods_that_round_to_zero_nanoseconds_are_errors_not_hangs() {
             "paper-formation.toml",
             &[&format!("{key}=1e-12"), "beacon.jitter_s=0"],
         );
-        assert!(e.contains(key) && e.contains("0.000001 ≤ x"), "{key}: {e}");
+        assert_eq!(out_of_range(&e).0, key);
+        assert!(out_of_range(&e).1.contains("0.000001 ≤ x"), "{key}: {e}");
     }
     let e = refused("paper-dpc.toml", &["planner.round_period_s=1e-12"]);
-    assert!(e.contains("planner.round_period_s"), "{e}");
+    assert!(e.to_string().contains("planner.round_period_s"), "{e}");
     let e = refused(
         "paper-formation.toml",
         &["consensus.finite_time=true", "consensus.round_s=1e-12"],
     );
-    assert!(e.contains("consensus.round_s"), "{e}");
+    assert!(e.to_string().contains("consensus.round_s"), "{e}");
 }
 
 #[test]
 fn zero_counts_are_errors_not_silently_one() {
     let e = refused("paper-formation.toml", &["beacon.bits=0"]);
-    assert!(e.contains("beacon.bits") && e.contains("1 ≤ x"), "{e}");
+    assert_eq!(out_of_range(&e), ("beacon.bits", "1 ≤ x ≤ 1048576"));
     let e = refused(
         "paper-formation.toml",
         &[
@@ -73,7 +83,8 @@ fn zero_counts_are_errors_not_silently_one() {
             "channel.tdma_slots=0",
         ],
     );
-    assert!(e.contains("channel.tdma_slots") && e.contains("1 ≤ x"), "{e}");
+    assert_eq!(out_of_range(&e).0, "channel.tdma_slots");
+    assert!(out_of_range(&e).1.starts_with("1 ≤ x"), "{e}");
     let sweep = "name = \"s\"\nscenario = \"paper-formation.toml\"\nreplications = 0\nmaster_seed = 1\n\
                  [[axes]]\nkey = \"channel.p\"\nvalues = [0.1]\n";
     let dir = crate::tempdir("zero-replications");
@@ -85,7 +96,7 @@ fn zero_counts_are_errors_not_silently_one() {
     .unwrap();
     std::fs::write(dir.join("sweep.toml"), sweep).unwrap();
     let e = shoal::sweep::spec::load(&dir.join("sweep.toml")).expect_err("replications = 0 refused");
-    assert!(e.to_string().contains("replications"), "{e}");
+    assert_eq!(out_of_range(&e).0, "replications");
 }
 
 #[test]
@@ -94,24 +105,33 @@ fn a_singular_h_with_the_observer_is_an_error_not_a_silent_drop() {
         "paper-formation.toml",
         &["observer.enabled=true", "topology.pinned=[]"],
     );
-    assert!(e.contains("observer.enabled") && e.contains("H = L + B"), "{e}");
+    assert!(
+        e.to_string().contains("observer.enabled") && e.to_string().contains("H = L + B"),
+        "{e}"
+    );
 }
 
 #[test]
 fn cross_field_errors_name_the_line_of_each_key() {
     let text = std::fs::read_to_string(repo().join("scenarios/paper-formation.toml")).unwrap();
     let jitter = text.replace("jitter_s = 0.05", "jitter_s = 5.0");
-    match refused_text(&jitter) {
-        ConfigError::At { message, line, .. } => {
+    let e = refused_text(&jitter);
+    match *e.location() {
+        Location::At { line, .. } => {
             let period_line = jitter.lines().position(|l| l.starts_with("period_s")).unwrap() + 1;
-            assert!(message.contains(&format!("line {period_line}")), "{message}");
+            assert!(
+                e.kind().to_string().contains(&format!("line {period_line}")),
+                "{e}"
+            );
             assert_eq!(jitter.lines().nth(line - 1).unwrap(), "jitter_s = 5.0");
         }
-        other => panic!("no position: {other}"),
+        _ => panic!("no position: {e}"),
     }
     let e = refused("paper-formation.toml", &["controller.safe_distance_m=2"]);
     assert!(
-        e.contains(":77:") && e.contains("controller.safe_distance_m") && e.contains("--set"),
+        e.to_string().contains(":77:")
+            && e.to_string().contains("controller.safe_distance_m")
+            && e.to_string().contains("--set"),
         "{e}"
     );
 }
@@ -119,7 +139,10 @@ fn cross_field_errors_name_the_line_of_each_key() {
 #[test]
 fn a_planning_grid_too_large_to_allocate_is_an_error_not_a_panic() {
     let e = refused("paper-dpc.toml", &["planner.cell_m=1e-300"]);
-    assert!(e.contains("planner.cell_m") && e.contains("cells"), "{e}");
+    assert!(
+        e.to_string().contains("planner.cell_m") && e.to_string().contains("cells"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -135,7 +158,9 @@ fn a_reach_below_any_spacing_builds_its_grid() {
 fn two_agents_at_the_same_start_are_an_error_naming_both() {
     let e = refused("paper-formation.toml", &["followers.1.start=[45.0,27.0]"]);
     assert!(
-        e.contains("AUV1") && e.contains("AUV2") && e.contains("followers.1.start"),
+        e.to_string().contains("AUV1")
+            && e.to_string().contains("AUV2")
+            && e.to_string().contains("followers.1.start"),
         "{e}"
     );
 }
@@ -235,7 +260,9 @@ fn two_agents_with_the_same_slot_are_an_error_not_a_planner_fighting_forever() {
     let slots: Vec<&str> = text.lines().filter(|l| l.starts_with("slot")).collect();
     let e = refused_text(&text.replacen(slots[1], slots[0], 1)).to_string();
     assert!(
-        e.contains("have the same slot") && e.contains("AUV1") && e.contains("AUV2"),
+        e.to_string().contains("have the same slot")
+            && e.to_string().contains("AUV1")
+            && e.to_string().contains("AUV2"),
         "{e}"
     );
 }
