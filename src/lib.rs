@@ -32,7 +32,7 @@
 //! let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-formation.toml");
 //! let sc = scenario::load(&path, &["duration_s=20".to_string()]).unwrap();
 //! let summary = sim::run(&sc, &mut NullSink).summary;
-//! assert_eq!(summary.status, "ok");
+//! assert!(summary.status.is_ok());
 //! ```
 
 pub mod acoustic;

@@ -52,7 +52,7 @@ pub fn run_to_dir(
         "shard": null,
         "events": s.events,
         "sim_s_per_wall_s": sc.duration_s / wall_s.max(1e-9),
-        "status": s.status,
+        "status": s.status.as_str(),
         "error": s.error,
         "outputs": outputs,
     });

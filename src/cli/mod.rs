@@ -1,5 +1,6 @@
-//! The `shoal` command line (ARCHITECTURE.md §8). Maps errors to exit codes: 0 ok, 1 a run that
-//! failed (diverged) or could not write its output, 2 bad input.
+//! The `shoal` command line (ARCHITECTURE.md §8). Every command maps its outcome to an exit
+//! code through [`Exit`]: 0 ok, 1 a run failed (diverged, timed out, panicked) or an output
+//! could not be written, 2 bad input, 130 interrupted.
 //!
 //! Owns argument parsing, printing and the choice of sinks; the simulation itself lives in
 //! [`crate::sim`].
@@ -12,6 +13,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use crate::metrics::RunStatus;
 use crate::scenario;
 
 #[derive(Parser)]
@@ -131,12 +133,54 @@ enum Command {
     },
 }
 
+/// The one map from outcome to exit code, which every command follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exit {
+    /// Everything asked for was done (0).
+    Ok,
+    /// A run failed, or an output could not be written (1).
+    RunFailed,
+    /// A file, value or argument was refused (2).
+    BadInput,
+    /// Stopped by a signal; a sweep resumes with `--resume` (130, as a shell reports SIGINT).
+    Interrupted,
+}
+
+impl Exit {
+    pub const fn code(self) -> u8 {
+        match self {
+            Exit::Ok => 0,
+            Exit::RunFailed => 1,
+            Exit::BadInput => 2,
+            Exit::Interrupted => 130,
+        }
+    }
+}
+
+impl From<Exit> for ExitCode {
+    fn from(e: Exit) -> ExitCode {
+        ExitCode::from(e.code())
+    }
+}
+
+impl From<RunStatus> for Exit {
+    fn from(s: RunStatus) -> Exit {
+        match s {
+            RunStatus::Ok => Exit::Ok,
+            RunStatus::Invalid => Exit::BadInput,
+            RunStatus::Diverged | RunStatus::TimedOut | RunStatus::OutputFailed | RunStatus::Panicked => {
+                Exit::RunFailed
+            }
+        }
+    }
+}
+
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            return if e.use_stderr() { Exit::BadInput } else { Exit::Ok }.into();
         }
     };
     match cli.command {
@@ -198,27 +242,28 @@ pub fn main() -> ExitCode {
                 for f in files {
                     println!("wrote {}", f.display());
                 }
-                ExitCode::SUCCESS
+                Exit::Ok.into()
             }
             Err(e) => {
                 eprintln!("error: {e}");
-                ExitCode::from(2)
+                match e {
+                    crate::plot::PlotError::Input(_) => Exit::BadInput,
+                    crate::plot::PlotError::Output(_) => Exit::RunFailed,
+                }
+                .into()
             }
         },
         Command::Merge { dirs, out } => match crate::sweep::merge(&dirs, &out) {
             Ok(n) => {
                 println!("merged {n} runs into {}", out.display());
-                ExitCode::SUCCESS
+                Exit::Ok.into()
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
+            Err(e) => sweep_error(e),
         },
         Command::Check { scenario, set } => match scenario::load(&scenario, &set) {
             Ok(sc) => {
                 print!("{}", check::report(&sc));
-                ExitCode::SUCCESS
+                Exit::Ok.into()
             }
             Err(e) => bad_input(e),
         },
@@ -227,7 +272,7 @@ pub fn main() -> ExitCode {
 
 fn bad_input(e: scenario::ConfigError) -> ExitCode {
     eprintln!("error: {e}");
-    ExitCode::from(2)
+    Exit::BadInput.into()
 }
 
 /// Runs one scenario with overrides into `dir` (default `results/<name>/`) and prints its
@@ -246,16 +291,14 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>) -> ExitCode
                 }
             }
             println!("wrote {}", dir.display());
-            if summary.status == "ok" {
-                ExitCode::SUCCESS
-            } else {
-                eprintln!("error: run failed: {}", summary.error);
-                ExitCode::from(1)
+            if !summary.status.is_ok() {
+                eprintln!("error: run {}: {}", summary.status.as_str(), summary.error);
             }
+            Exit::from(summary.status).into()
         }
         Err(e) => {
             eprintln!("error: writing {}: {e}", dir.display());
-            ExitCode::from(1)
+            Exit::RunFailed.into()
         }
     }
 }
@@ -271,7 +314,7 @@ fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>) -> ExitCode {
             path.display(),
             path.display()
         );
-        return ExitCode::from(2);
+        return Exit::BadInput.into();
     };
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&spec.name).join("runs").join(id));
     run_scenario(&spec.scenario, run.overrides(&spec.set), Some(dir))
@@ -299,7 +342,7 @@ fn sweep_cmd(
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
-            return ExitCode::from(2);
+            return Exit::BadInput.into();
         }
     };
     let runs = sweep::expand(&spec);
@@ -321,7 +364,7 @@ fn sweep_cmd(
                 break; // the reader went away (`| head`)
             }
         }
-        return ExitCode::SUCCESS;
+        return Exit::Ok.into();
     }
     let default_out = PathBuf::from("results").join(&spec.name);
     let out = out.unwrap_or_else(|| match shard {
@@ -350,15 +393,31 @@ fn sweep_cmd(
             );
             if r.interrupted {
                 eprintln!("interrupted: finish with --resume");
-                ExitCode::from(130)
+                Exit::Interrupted.into()
+            } else if r.failed > 0 {
+                eprintln!("{} runs not ok: their status and error are in runs.csv", r.failed);
+                Exit::RunFailed.into()
             } else {
-                ExitCode::SUCCESS
+                Exit::Ok.into()
             }
         }
-        Err(sweep::SweepError::Config(e)) => bad_input(e),
-        Err(e) => {
+        Err(e) => sweep_error(e),
+    }
+}
+
+/// A sweep or merge that could not go on: its files or folders are refused (2), or writing
+/// failed (1).
+fn sweep_error(e: crate::sweep::SweepError) -> ExitCode {
+    use crate::sweep::SweepError;
+    match e {
+        SweepError::Config(e) => bad_input(e),
+        SweepError::Output { .. } => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            Exit::BadInput.into()
+        }
+        SweepError::Io(_) => {
+            eprintln!("error: {e}");
+            Exit::RunFailed.into()
         }
     }
 }
@@ -378,7 +437,7 @@ fn plan_cmd(
     use crate::planner::PlannerKind;
     let usage = |m: String| {
         eprintln!("error: {m}");
-        ExitCode::from(2)
+        Exit::BadInput.into()
     };
     if connectivity != 4 && connectivity != 8 {
         return usage(format!("--connectivity {connectivity}: allowed 4 or 8"));
@@ -426,10 +485,31 @@ fn plan_cmd(
     };
     let out = out.unwrap_or_else(|| plan::default_out(&name).join(kind.name()));
     match plan::run(&job, kind, &out) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => Exit::Ok.into(),
         Err(e) => {
             eprintln!("error: writing {}: {e}", out.display());
-            ExitCode::from(1)
+            Exit::RunFailed.into()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_statuses_map_to_their_exit_codes() {
+        let code = |s: RunStatus| Exit::from(s).code();
+        assert_eq!(code(RunStatus::Ok), 0);
+        for failed in [
+            RunStatus::Diverged,
+            RunStatus::TimedOut,
+            RunStatus::OutputFailed,
+            RunStatus::Panicked,
+        ] {
+            assert_eq!(code(failed), 1, "{}", failed.as_str());
+        }
+        assert_eq!(code(RunStatus::Invalid), 2);
+        assert_eq!(Exit::Interrupted.code(), 130);
     }
 }

@@ -196,9 +196,44 @@ pub struct Summary {
     pub safety_violations: u64,
     pub estimation_error_final_m: f64,
     pub leader_goal_error_m: f64,
-    /// `ok`, or `failed` with the reason in `error`.
-    pub status: &'static str,
+    /// How the run ended; the reason in `error` unless ok.
+    pub status: RunStatus,
     pub error: String,
+}
+
+/// How a run ended, written as `status` in `summary.csv` and `runs.csv`. The command line
+/// maps it to an exit code (`cli::Exit`): ok 0, invalid 2, every other 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RunStatus {
+    #[default]
+    Ok,
+    /// A vehicle's state or estimate became non-finite.
+    Diverged,
+    /// Stopped by the sweep's per-run time limit or an interrupt.
+    TimedOut,
+    /// An output file could not be written, so the run stopped.
+    OutputFailed,
+    /// The scenario (with a sweep point's values) was refused at load.
+    Invalid,
+    /// The run panicked: a bug in shoal (please report it); the sweep goes on.
+    Panicked,
+}
+
+impl RunStatus {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RunStatus::Ok => "ok",
+            RunStatus::Diverged => "diverged",
+            RunStatus::TimedOut => "timed_out",
+            RunStatus::OutputFailed => "output_failed",
+            RunStatus::Invalid => "invalid",
+            RunStatus::Panicked => "panicked",
+        }
+    }
+
+    pub fn is_ok(self) -> bool {
+        self == RunStatus::Ok
+    }
 }
 
 impl Summary {
@@ -252,7 +287,7 @@ impl Summary {
             ("safety_violations", self.safety_violations.to_string()),
             ("estimation_error_final_m", num(self.estimation_error_final_m)),
             ("leader_goal_error_m", num(self.leader_goal_error_m)),
-            ("status", self.status.to_string()),
+            ("status", self.status.as_str().to_string()),
             ("error", self.error.clone()),
         ]
     }

@@ -198,7 +198,11 @@ fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure) -> 
 }
 
 /// Writes `stem.svg` and `stem.png` into `dir`; returns both paths.
-pub fn save(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, String> {
+pub fn save(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::PlotError> {
+    write_files(f, dir, stem).map_err(super::PlotError::Output)
+}
+
+fn write_files(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, String> {
     register_font();
     let mut svg = String::new();
     draw_figure(SVGBackend::with_string(&mut svg, f.size).into_drawing_area(), f)?;

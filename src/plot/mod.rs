@@ -60,16 +60,44 @@ fn single(chart: Chart, size: (u32, u32)) -> Figure {
 }
 
 /// Plots whatever `dir` holds: a run (timeseries.csv) or a sweep (runs.csv).
-pub fn plot_dir(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, String> {
+/// Why figures could not be drawn: the data (exit code 2) or writing them (exit code 1).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlotError {
+    Input(String),
+    Output(String),
+}
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlotError::Input(m) | PlotError::Output(m) => f.write_str(m),
+        }
+    }
+}
+
+/// Errors in reading and checking the data.
+impl From<String> for PlotError {
+    fn from(m: String) -> PlotError {
+        PlotError::Input(m)
+    }
+}
+
+impl From<&str> for PlotError {
+    fn from(m: &str) -> PlotError {
+        PlotError::Input(m.to_string())
+    }
+}
+
+pub fn plot_dir(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     if dir.join("runs.csv").exists() {
         sweep_figures(dir, opts)
     } else if dir.join("timeseries.csv").exists() {
         run_figures(dir, opts)
     } else {
-        Err(format!(
+        Err(PlotError::Input(format!(
             "{}: neither a run (timeseries.csv) nor a sweep (runs.csv)",
             dir.display()
-        ))
+        )))
     }
 }
 
@@ -95,7 +123,7 @@ fn name(k: usize) -> String {
     }
 }
 
-fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, String> {
+fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     let ts = Table::read(&dir.join("timeseries.csv"))?;
     let agents = by_agent(&ts)?;
     let mut out = Vec::new();
@@ -281,7 +309,7 @@ const SWEEP_METRICS: [&str; 7] = [
     "connected_fraction",
 ];
 
-fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, String> {
+fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     let t = Table::read(&dir.join("runs.csv"))?;
     let (seed, status) = (
         t.col("seed").ok_or("runs.csv has no seed column")?,

@@ -34,7 +34,7 @@ use crate::acoustic::{Budget, End, Receiver};
 use crate::control::{self, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{
-    AgentSample, FormationTracker, Histogram, Sink, Summary, TopologySample, quadratic_cost,
+    AgentSample, FormationTracker, Histogram, RunStatus, Sink, Summary, TopologySample, quadratic_cost,
 };
 use crate::scenario::Scenario;
 use crate::seed::stream;
@@ -147,7 +147,7 @@ pub struct World<'a> {
     /// Eq. 14: J = ½ Σ_k ∫ (e_kᵀ Q e_k + T_kᵀ F T_k) dt, and ∫ Σ ‖T_k‖² dt alone.
     control_cost: f64,
     control_effort: f64,
-    failure: Option<String>,
+    failure: Option<(RunStatus, String)>,
 }
 
 /// How often network-only runs settle every receiver: once a simulated second keeps what is
@@ -301,16 +301,19 @@ impl<'a> World<'a> {
             if self.sched.processed() >= next_look {
                 next_look = (self.sched.processed() / LOOK_EVERY + 1) * LOOK_EVERY;
                 if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
-                    self.failure = Some(format!(
-                        "stopped at t = {} s: time limit exceeded",
-                        now.as_secs_f64()
+                    self.failure = Some((
+                        RunStatus::TimedOut,
+                        format!("stopped at t = {} s: time limit exceeded", now.as_secs_f64()),
                     ));
                     break;
                 }
                 if sink.failed() {
-                    self.failure = Some(format!(
-                        "stopped at t = {} s: an output file could not be written",
-                        now.as_secs_f64()
+                    self.failure = Some((
+                        RunStatus::OutputFailed,
+                        format!(
+                            "stopped at t = {} s: an output file could not be written",
+                            now.as_secs_f64()
+                        ),
                     ));
                     break;
                 }
@@ -609,11 +612,14 @@ impl<'a> World<'a> {
             // Eq. 16 integrated with the trapezoid rule for the dead-reckoning part.
             a.est += (v_before + a.vel) * (dt / 2.0) + correction * dt;
             if !a.state.is_finite() || !a.est.iter().all(|x| x.is_finite()) {
-                self.failure = Some(format!(
-                    "agent {} ({}) diverged: non-finite state at t = {} s",
-                    k,
-                    sc.agents[k].name,
-                    now.as_secs_f64()
+                self.failure = Some((
+                    RunStatus::Diverged,
+                    format!(
+                        "agent {} ({}) diverged: non-finite state at t = {} s",
+                        k,
+                        sc.agents[k].name,
+                        now.as_secs_f64()
+                    ),
                 ));
                 return;
             }
@@ -745,8 +751,8 @@ impl<'a> World<'a> {
         self.report_links(sink);
         sink.latency(&self.latency);
         let (status, error) = match self.failure {
-            Some(e) => ("failed", e),
-            None => ("ok", String::new()),
+            Some((status, e)) => (status, e),
+            None => (RunStatus::Ok, String::new()),
         };
         let separation = if sc.network_only {
             nan

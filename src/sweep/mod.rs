@@ -17,7 +17,7 @@ use std::time::Instant;
 
 pub use spec::{RunSpec, SweepSpec, expand, load};
 
-use crate::metrics::{NullSink, Summary};
+use crate::metrics::{NullSink, RunStatus, Summary};
 use crate::output::{self, csv_field, split_csv, write_atomic};
 use crate::scenario;
 use crate::sim;
@@ -118,7 +118,7 @@ pub fn header(spec: &SweepSpec) -> Vec<String> {
 /// One finished run: status, error and, unless the scenario was invalid, its summary.
 #[derive(Debug, Clone)]
 pub struct Finished {
-    pub status: String,
+    pub status: RunStatus,
     pub error: String,
     pub summary: Option<Summary>,
 }
@@ -132,7 +132,7 @@ pub fn row(run: &RunSpec, f: &Finished) -> String {
         run.seed.to_string(),
     ];
     v.extend(run.params.iter().map(|(_, val)| spec::display_value(val)));
-    v.push(f.status.clone());
+    v.push(f.status.as_str().to_string());
     // One line per row: multi-line messages (scenario errors quote their line) are folded.
     v.push(f.error.replace('\n', " | "));
     let metrics = metric_columns();
@@ -153,7 +153,7 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, stop: &AtomicBool) -
         Ok(sc) => sc,
         Err(e) => {
             return Finished {
-                status: "invalid".into(),
+                status: RunStatus::Invalid,
                 error: e.to_string(),
                 summary: None,
             };
@@ -176,12 +176,12 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, stop: &AtomicBool) -
     };
     match summary {
         Ok(s) => Finished {
-            status: s.status.to_string(),
+            status: s.status,
             error: s.error.clone(),
             summary: Some(s),
         },
         Err(e) => Finished {
-            status: "failed".into(),
+            status: RunStatus::OutputFailed,
             error: format!("writing the run's files: {e}"),
             summary: None,
         },
@@ -304,7 +304,7 @@ fn execute_all(
                 file.write_all(row(&run, &f).as_bytes())?;
                 file.sync_data()?;
                 ran += 1;
-                failed += (f.status != "ok") as usize;
+                failed += !f.status.is_ok() as usize;
                 bar.inc(1);
             }
             bar.finish_and_clear();
@@ -334,7 +334,7 @@ fn execute_all(
                     t.abort();
                 }
                 let f = f.unwrap_or_else(|e| Finished {
-                    status: "failed".into(),
+                    status: RunStatus::Panicked,
                     error: format!("the run panicked: {e}"),
                     summary: None,
                 });

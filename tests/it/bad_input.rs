@@ -2,6 +2,7 @@
 //! defect: each input used to panic, hang or be silently changed, and must now be refused at
 //! load with a message naming the key (and its line when a file writes it).
 
+use shoal::metrics::RunStatus;
 use shoal::scenario::{self, ConfigError, ErrorKind, Location};
 
 use crate::repo;
@@ -150,7 +151,7 @@ fn a_reach_below_any_spacing_builds_its_grid() {
     // A 1e-300 m range made the culling grid's cell count overflow.
     let sc = crate::scenario("scale-100.toml", &["channel.range_m=1e-300", "duration_s=2"]);
     let (s, _) = crate::run(&sc);
-    assert_eq!(s.status, "ok");
+    assert_eq!(s.status, RunStatus::Ok);
     assert_eq!(s.packets_delivered, 0);
 }
 
@@ -288,7 +289,7 @@ fn a_sink_that_cannot_write_stops_the_run_instead_of_losing_its_output() {
     let sc = crate::scenario("paper-formation.toml", &[]);
     let (full, _) = crate::run(&sc);
     let out = shoal::sim::World::new(&sc).run(&mut FailingSink::default());
-    assert_eq!(out.summary.status, "failed");
+    assert_eq!(out.summary.status, RunStatus::OutputFailed);
     assert!(
         out.summary.error.contains("could not be written"),
         "{}",

@@ -2,6 +2,7 @@
 //! exactly), loss statistics with real bounds, and the bundled network benchmarks.
 
 use proptest::prelude::*;
+use shoal::metrics::RunStatus;
 
 use shoal::metrics::Summary;
 
@@ -64,7 +65,7 @@ proptest! {
         let mac = if aloha { "aloha" } else { "none" };
         let sc = scenario_text(&stationary(&positions, &format!("loss = \"none\"\nmac = \"{mac}\"\nrange_m = {range_m}"), 20.0));
         let (s, sink) = run(&sc);
-        prop_assert_eq!(s.status, "ok");
+        prop_assert_eq!(s.status, RunStatus::Ok);
         assert_conserved(&s);
         let airtime = sc.channel.airtime(sc.beacon.bits).as_secs_f64();
         let c = sc.channel.sound_speed(0.0, 0.0);
@@ -165,7 +166,7 @@ fn bench_uan_200_reports_sent_delivered_and_losses_by_cause() {
     let sc = scenario("bench-uan-200.toml", &[]);
     assert!(sc.network_only && sc.agents.len() == 200);
     let (s, sink) = run(&sc);
-    assert_eq!(s.status, "ok");
+    assert_eq!(s.status, RunStatus::Ok);
     assert_conserved(&s);
     // 200 nodes × ~30 beacons × 199 receivers.
     assert!(s.packets_sent > 1_000_000);
@@ -215,7 +216,7 @@ fn paper_formation_still_runs_under_bernoulli_and_snr() {
             &[&format!("channel.file=../channel-models/{file}")],
         );
         let (s, _) = run(&sc);
-        assert_eq!(s.status, "ok", "{file}: {}", s.error);
+        assert_eq!(s.status, RunStatus::Ok, "{file}: {}", s.error);
         assert_conserved(&s);
         assert!(s.pdr() < 1.0, "{file} loses something");
     }

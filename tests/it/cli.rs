@@ -226,3 +226,58 @@ mod parser_never_panics {
         }
     }
 }
+
+/// One map from outcome to exit code for every command: 0 ok, 1 a run failed, 2 bad input
+/// (130, interrupted, is the sweep's, tested with the resume test's signal).
+#[test]
+fn every_command_follows_the_exit_code_map() {
+    let dir = tempdir("exit-map");
+    let code = |args: &[&str]| shoal(args).status.code();
+    let out = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    // run: a diverging run is written, with its status, and exits 1.
+    let diverged = out("diverged");
+    let args = [
+        "run",
+        "scenarios/paper-formation.toml",
+        "--set",
+        "estimator.gain=100",
+        "--set",
+        "physics.dt_s=1",
+        "--set",
+        "duration_s=20",
+        "--out",
+        &diverged,
+    ];
+    assert_eq!(code(&args), Some(1));
+    let summary = read(&dir.join("diverged/summary.csv"));
+    assert!(summary.contains(",diverged,agent "), "{summary}");
+    let ok = out("ok");
+    assert_eq!(
+        code(&[
+            "run",
+            "scenarios/paper-formation.toml",
+            "--set",
+            "duration_s=5",
+            "--out",
+            &ok
+        ]),
+        Some(0)
+    );
+    assert_eq!(
+        code(&["run", "scenarios/paper-formation.toml", "--set", "nope=1"]),
+        Some(2)
+    );
+    // plot: no data is bad input; a run's folder draws.
+    let empty = out("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    assert_eq!(code(&["plot", &empty]), Some(2));
+    assert_eq!(code(&["plot", &ok]), Some(0));
+    // merge: folders that are not shards of one sweep are bad input.
+    assert_eq!(code(&["merge", &empty, "--out", &out("merged")]), Some(2));
+    // plan: a missing map is bad input.
+    let missing = out("missing.map");
+    assert_eq!(
+        code(&["plan", "--map", &missing, "--scen", &missing, "--agents", "2"]),
+        Some(2)
+    );
+}

@@ -1,12 +1,13 @@
 //! The paper's experiments on the ideal channel (issue 2's acceptance criteria).
 
 use crate::{run, scenario};
+use shoal::metrics::RunStatus;
 
 #[test]
 fn paper_formation_reaches_its_slots_without_collision() {
     let sc = scenario("paper-formation.toml", &[]);
     let (s, _) = run(&sc);
-    assert_eq!(s.status, "ok", "{}", s.error);
+    assert_eq!(s.status, RunStatus::Ok, "{}", s.error);
     assert!(
         s.formation_error_final_m < 0.1,
         "formation error {}",
@@ -32,7 +33,7 @@ fn paper_formation_reaches_its_slots_without_collision() {
 fn paper_sinusoid_tracking_error_decays() {
     let sc = scenario("paper-sinusoid.toml", &[]);
     let (s, sink) = run(&sc);
-    assert_eq!(s.status, "ok", "{}", s.error);
+    assert_eq!(s.status, RunStatus::Ok, "{}", s.error);
     let mean_err = |from: f64, to: f64| {
         let e: Vec<f64> = sink
             .agents
@@ -59,7 +60,7 @@ fn estimates_converge_to_a_common_offset() {
         &["estimator.initial_error_m=2.0", "duration_s=200", "seed=7"],
     );
     let (s, sink) = run(&sc);
-    assert_eq!(s.status, "ok");
+    assert_eq!(s.status, RunStatus::Ok);
     let offsets_at = |t: f64| -> Vec<(f64, f64)> {
         sink.agents
             .iter()
@@ -108,7 +109,7 @@ fn the_scaling_scenarios_keep_neighbourhoods_bounded() {
         let sc = scenario(&format!("scale-{n}.toml"), &["duration_s=60"]);
         assert_eq!(sc.agents.len(), n);
         let (s, _) = run(&sc);
-        assert_eq!(s.status, "ok");
+        assert_eq!(s.status, RunStatus::Ok);
         let heard_per_agent_per_beacon = s.packets_delivered as f64 / (n as f64 * 60.0);
         assert!(heard_per_agent_per_beacon < 9.0, "{heard_per_agent_per_beacon}");
         assert_eq!(s.collisions, 0);

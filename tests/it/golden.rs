@@ -15,6 +15,7 @@
 //! ```
 
 use crate::{repo, run, scenario};
+use shoal::metrics::RunStatus;
 
 const SCENARIOS: [&str; 2] = ["bench-uan-50.toml", "bench-uan-200.toml"];
 const SEEDS: [u64; 3] = [1, 2, 3];
@@ -28,7 +29,7 @@ fn counts() -> String {
     for name in SCENARIOS {
         for seed in SEEDS {
             let (s, _) = run(&scenario(name, &[&format!("seed={seed}"), "output.links=false"]));
-            assert_eq!(s.status, "ok", "{name} seed {seed}: {}", s.error);
+            assert_eq!(s.status, RunStatus::Ok, "{name} seed {seed}: {}", s.error);
             text += &format!(
                 "{},{seed},{},{},{},{},{},{}\n",
                 s.scenario, s.packets_sent, s.packets_delivered, s.lost[0], s.lost[1], s.lost[2], s.lost[3]

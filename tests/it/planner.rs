@@ -1,5 +1,6 @@
 //! The planner on the MovingAI benchmark and on the paper's scenario, offline and in the run.
 
+use shoal::metrics::RunStatus;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -124,7 +125,7 @@ fn on_the_paper_scenario_dpc_removes_what_independent_planning_violates() {
 fn the_planned_run_reaches_every_destination_without_collision() {
     let sc = scenario("paper-dpc.toml", &[]);
     let (s, sink) = run(&sc);
-    assert_eq!(s.status, "ok", "{}", s.error);
+    assert_eq!(s.status, RunStatus::Ok, "{}", s.error);
     assert_eq!(s.collisions, 0);
     assert!(s.min_separation_m > sc.controller.avoidance.safe_m);
     let goals = shoal::scenario::goals(&sc.agents, &sc.leader.reference);

@@ -217,7 +217,24 @@ fn a_failing_run_is_recorded_and_the_rest_complete() {
         ),
     )
     .unwrap();
-    sweep(&file, &dir.join("o"), &[]);
+    // The sweep completes the other runs and says, by exit code 1, that one was not ok.
+    let out = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            dir.join("o").to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .expect("shoal runs");
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("1 runs not ok"));
     let text = read(&dir.join("o/runs.csv"));
     let statuses: Vec<&str> = text
         .lines()
@@ -253,4 +270,48 @@ fn a_failing_run_is_recorded_and_the_rest_complete() {
         row.contains(&format!(",{events},")),
         "same events: {row} vs {summary}"
     );
+}
+
+#[test]
+fn an_interrupted_sweep_exits_130_and_resumes() {
+    let dir = tempdir("sweep-int");
+    let file = sweep_file(&dir, "[0.0, 0.1, 0.2, 0.3, 0.4]", 20);
+    let out = dir.join("o");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+            "--quiet",
+        ])
+        .current_dir(repo())
+        .spawn()
+        .unwrap();
+    let runs = out.join("runs.csv");
+    for _ in 0..2000 {
+        if std::fs::read_to_string(&runs)
+            .map(|t| t.lines().count() > 3)
+            .unwrap_or(false)
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let code = child.wait().unwrap().code();
+    let done = read(&runs).lines().count() - 1;
+    assert!(
+        done < 200,
+        "the signal came after the sweep finished; nothing was tested"
+    );
+    assert_eq!(code, Some(130));
+    sweep(&file, &out, &["--jobs", "1", "--resume"]);
+    assert_eq!(read(&runs).lines().count(), 1 + 200);
 }

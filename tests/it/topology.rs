@@ -1,6 +1,7 @@
 //! Switching policies inside runs: the effective graph follows what agents hear.
 
 use crate::{run, scenario, scenario_text};
+use shoal::metrics::RunStatus;
 
 #[test]
 fn a_neighbour_silent_past_the_timeout_leaves_the_graph() {
@@ -37,7 +38,7 @@ sample_period_s = 0.5
 "#,
     );
     let (s, sink) = run(&sc);
-    assert_eq!(s.status, "ok");
+    assert_eq!(s.status, RunStatus::Ok);
     let last = sink
         .deliveries
         .iter()
@@ -72,7 +73,7 @@ fn every_policy_runs_the_lossy_scenario() {
             &[&format!("topology.policy={p}"), "duration_s=60"],
         );
         let (s, sink) = run(&sc);
-        assert_eq!(s.status, "ok", "{p}");
+        assert_eq!(s.status, RunStatus::Ok, "{p}");
         assert!(s.topology_switches > 0, "{p}: 30 % loss makes edges come and go");
         assert_eq!(
             s.topology_switches,
