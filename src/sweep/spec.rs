@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use sha2::{Digest, Sha256};
 use toml_edit::Value;
 
-use crate::scenario::{Config, ConfigError, Range, SourceFile};
+use crate::scenario::{Config, ConfigError, ErrorKind, Range, SourceFile};
 use crate::seed;
 
 /// One axis: one key, or several keys stepping together, and its values.
@@ -70,8 +70,21 @@ pub const KEEPABLE: [&str; 5] = [
 
 /// Reads and validates a sweep file.
 pub fn load(path: &Path) -> Result<SweepSpec, ConfigError> {
-    let src = SourceFile::load(path)?;
-    let sweep_text = std::fs::read_to_string(path).unwrap_or_default();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        ConfigError::file(
+            path.display().to_string(),
+            ErrorKind::Unreadable {
+                reason: e.to_string(),
+            },
+        )
+    })?;
+    load_text(path, &text)
+}
+
+/// Validates the text of a sweep file at `path` (its base scenario is read from disk,
+/// relative to it).
+pub fn load_text(path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError> {
+    let src = SourceFile::parse(path, sweep_text.to_string())?;
     let mut cfg = Config::new(src, &[])?;
     let name = cfg.string("name", None)?;
     let scenario = cfg.string("scenario", None)?;

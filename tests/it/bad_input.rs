@@ -304,3 +304,79 @@ fn a_sink_that_cannot_write_stops_the_run_instead_of_losing_its_output() {
         full.events
     );
 }
+
+/// The readers that take files from users, on stable Rust: seeded byte-level mutations
+/// (bytes changed, cut, doubled, TOML tokens inserted) of every bundled scenario and sweep
+/// file and of a small MovingAI map and scenario list (`fuzz/seeds/`). Each mutant is read
+/// or refused with an error, never a panic. `fuzz/` runs the same readers under libFuzzer
+/// (README: "Fuzzing").
+#[test]
+fn mutated_input_files_are_read_or_refused_never_a_panic() {
+    const TOKENS: [&str; 14] = [
+        "=", "[", "]", "[[", "]]", "\"", "\n", "1e309", "-", ".", "nan", "{", ",", "\t",
+    ];
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = move |n: usize| {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x % n.max(1) as u64) as usize
+    };
+    let mut mutate = |text: &str| -> String {
+        let mut b = text.as_bytes().to_vec();
+        for _ in 0..1 + next(3) {
+            let i = next(b.len());
+            match next(4) {
+                0 if i < b.len() => b[i] = next(256) as u8,
+                0 | 1 => {
+                    let j = (i + next(40)).min(b.len());
+                    b.drain(i..j);
+                }
+                2 => {
+                    let j = (i + next(40)).min(b.len());
+                    let copy = b[i..j].to_vec();
+                    b.splice(i..i, copy);
+                }
+                _ => {
+                    let t = TOKENS[next(TOKENS.len())].as_bytes();
+                    b.splice(i..i, t.iter().copied());
+                }
+            }
+        }
+        String::from_utf8_lossy(&b).into_owned()
+    };
+    let (mut read, mut refused) = (0, 0);
+    let mut tally = |ok: bool| if ok { read += 1 } else { refused += 1 };
+    for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        for _ in 0..150 {
+            let m = mutate(&text);
+            let ok = std::panic::catch_unwind(|| {
+                if text.contains("[[axes]]") {
+                    shoal::sweep::spec::load_text(&path, &m).is_ok()
+                } else {
+                    scenario::load_text(&path, &m, &[]).is_ok()
+                }
+            })
+            .unwrap_or_else(|_| panic!("{} mutated to\n{m}\npanicked", path.display()));
+            tally(ok);
+        }
+    }
+    let seeds = repo().join("fuzz/seeds");
+    let map_text = std::fs::read_to_string(seeds.join("tiny.map")).unwrap();
+    let scen_text = std::fs::read_to_string(seeds.join("tiny.scen")).unwrap();
+    for _ in 0..2000 {
+        let (m, s) = (mutate(&map_text), mutate(&scen_text));
+        let ok = std::panic::catch_unwind(|| {
+            let p = std::path::Path::new("m");
+            shoal::planner::GridMap::parse_map(p, &m)
+                .and_then(|map| shoal::planner::parse_scen(p, &s, 3, &map))
+                .is_ok()
+        })
+        .unwrap_or_else(|_| panic!("map\n{m}\nscen\n{s}\npanicked"));
+        tally(ok);
+    }
+    // The mutants exercise both sides: some still read, most are refused.
+    assert!(read > 100 && refused > 1000, "{read} read, {refused} refused");
+}
