@@ -96,16 +96,26 @@ fn spectral(w: &mut String, sc: &Scenario) {
     );
     let _ = writeln!(w, "H = L + B spectrum: {}", list(&h_spec));
     let gamma = sc.controller.gains.gamma;
-    let b = topology::gamma_bounds(&l_spec);
     let pass = |ok: bool| if ok { "pass" } else { "FAIL" };
-    let _ = writeln!(
-        w,
-        "gamma = {gamma}: exact bound gamma > {:.4} ({}); paper bound max sqrt(2/lambda) = {:.4} ({})",
-        b.exact,
-        pass(gamma > b.exact),
-        b.paper,
-        pass(gamma > b.paper)
-    );
+    // The paper states Theorem 1 for ẍ = −L x − γ L ẋ. The law as built (Eq. 27) scales the
+    // consensus term, γ's included, by kp and pins the leader, so it is the same system with
+    // kp·H in place of L: the bounds are those of kp·H's spectrum.
+    let kp = sc.controller.gains.kp;
+    let kp_h: Vec<f64> = h_spec.iter().map(|x| kp * x).collect();
+    for (what, spec) in [
+        ("the paper's statement (L, kp = 1)".to_string(), &l_spec),
+        (format!("the law as built (kp H, kp = {kp})"), &kp_h),
+    ] {
+        let b = topology::gamma_bounds(spec);
+        let _ = writeln!(
+            w,
+            "gamma = {gamma}, {what}: exact bound gamma > {:.4} ({}); paper bound max sqrt(2/lambda) = {:.4} ({})",
+            b.exact,
+            pass(gamma > b.exact),
+            b.paper,
+            pass(gamma > b.paper)
+        );
+    }
     // Worst-case data delay: one beacon period of holding, airtime, and propagation at range.
     let reach = sc.channel.reach_m().min(max_start_distance(sc));
     let tau = sc.beacon.period_s

@@ -5,7 +5,7 @@
 //! Owns argument parsing, printing and the choice of sinks; the simulation itself lives in
 //! [`crate::sim`].
 
-mod check;
+pub mod check;
 pub mod plan;
 
 use std::path::{Path, PathBuf};

@@ -104,7 +104,13 @@ fn check_prints_the_house_graph_spectrum_and_bounds() {
         "{text}"
     );
     assert!(text.contains("lambda2 = 1.3820"));
-    assert!(text.contains("paper bound max sqrt(2/lambda) = 1.2030 (pass)"));
+    assert!(text.contains(
+        "(L, kp = 1): exact bound gamma > 0.0000 (pass); paper bound max sqrt(2/lambda) = 1.2030 (pass)"
+    ));
+    // The law as built: kp H, whose smallest eigenvalue 0.160 gives √(2 / (0.3 · 0.160)).
+    let built = (2.0f64 / (0.3 * 0.16)).sqrt();
+    assert!((built - 6.455).abs() < 0.005, "{built}");
+    assert!(text.contains("(kp H, kp = 0.3): exact bound gamma > 0.0000 (pass); paper bound max sqrt(2/lambda) = 6.4558 (FAIL)"), "{text}");
     assert!(text.contains("estimator delay bound"));
 }
 

@@ -10,6 +10,7 @@ mod golden;
 mod paper_extras;
 mod planner;
 mod plot;
+mod readme;
 mod sweep;
 mod topology;
 
