@@ -20,6 +20,7 @@ fn dpc(c: &mut Criterion) {
             k,
             4,
             None,
+            shoal::planner::PiGraph::Chain,
         )
         .expect("benchmark files beside the checkout (../shared/data/mapf)");
         g.bench_function(format!("k{k}"), |b| {

@@ -94,9 +94,13 @@ enum Command {
         /// 4 (MAPF mode: unit moves and waits) or 8 (Euclidean costs).
         #[arg(long, default_value_t = 4)]
         connectivity: u8,
-        /// Communication constraint in cells between consecutive agents.
+        /// Communication constraint π in cells, for the pairs `--pi-graph` names.
         #[arg(long)]
         pi: Option<f64>,
+        /// Which pairs must stay within π: chain (agents k and k + 1) or connected (the whole
+        /// team's range graph stays connected) [default: chain].
+        #[arg(long, requires = "pi", value_parser = ["chain", "connected"])]
+        pi_graph: Option<String>,
         #[arg(long)]
         out: Option<PathBuf>,
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -220,9 +224,20 @@ pub fn main() -> ExitCode {
             planner,
             connectivity,
             pi,
+            pi_graph,
             out,
             set,
-        } => plan_cmd(scenario, map, scen, agents, planner, connectivity, pi, out, set),
+        } => plan_cmd(
+            scenario,
+            map,
+            scen,
+            agents,
+            planner,
+            connectivity,
+            (pi, pi_graph),
+            out,
+            set,
+        ),
         Command::Plot {
             dir,
             times,
@@ -430,11 +445,11 @@ fn plan_cmd(
     agents: Option<usize>,
     planner: Option<String>,
     connectivity: u8,
-    pi: Option<f64>,
+    (pi, pi_graph): (Option<f64>, Option<String>),
     out: Option<PathBuf>,
     set: Vec<String>,
 ) -> ExitCode {
-    use crate::planner::PlannerKind;
+    use crate::planner::{PiGraph, PlannerKind};
     let usage = |m: String| {
         eprintln!("error: {m}");
         Exit::BadInput.into()
@@ -467,7 +482,11 @@ fn plan_cmd(
             (job, kind, sc.name.clone())
         }
         (None, Some(map), Some(scen), Some(k)) => {
-            let job = match plan::mapf_job(&map, &scen, k, connectivity, pi) {
+            let graph = pi_graph
+                .as_deref()
+                .and_then(PiGraph::parse)
+                .unwrap_or(PiGraph::Chain);
+            let job = match plan::mapf_job(&map, &scen, k, connectivity, pi, graph) {
                 Ok(j) => j,
                 Err(e) => return bad_input(e),
             };
@@ -483,6 +502,22 @@ fn plan_cmd(
         }
         _ => return usage("give a SCENARIO, or --map, --scen and --agents".into()),
     };
+    // A pair that breaks π at its start or goal cannot be kept: refused before any search.
+    let broken = crate::planner::infeasible_pairs(&job.map, &job.problem);
+    if !broken.is_empty() {
+        let pi = job.problem.pi_cells.unwrap_or(0.0);
+        eprintln!(
+            "error: {} pairs are farther apart than pi = {pi} cells at their start or goal, so no plan keeps them in contact:",
+            broken.len()
+        );
+        for (k, l, ds, dg) in broken.iter().take(20) {
+            eprintln!("  agents {k} and {l}: {ds:.2} cells apart at the start, {dg:.2} at the goal");
+        }
+        if broken.len() > 20 {
+            eprintln!("  ... and {} more", broken.len() - 20);
+        }
+        return Exit::BadInput.into();
+    }
     let out = out.unwrap_or_else(|| plan::default_out(&name).join(kind.name()));
     match plan::run(&job, kind, &out) {
         Ok(()) => Exit::Ok.into(),

@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use crate::metrics::PlanPoint;
 use crate::output::{plan_csv, write_atomic};
-use crate::planner::{self, Connectivity, GridMap, Job, Moves, PlannerKind, Problem};
-use crate::scenario::{ConfigError, Scenario};
+use crate::planner::{self, Connectivity, GridMap, Job, Moves, PiGraph, PlannerKind, Problem};
+use crate::scenario::{ConfigError, ErrorKind, Scenario};
 
 /// The MovingAI job of `shoal plan --map --scen --agents`.
 pub fn mapf_job(
@@ -16,10 +16,17 @@ pub fn mapf_job(
     agents: usize,
     connectivity: u8,
     pi: Option<f64>,
+    pi_graph: PiGraph,
 ) -> Result<Job, ConfigError> {
     let read = |p: &Path| {
-        std::fs::read_to_string(p)
-            .map_err(|e| ConfigError::file(p.display().to_string(), format!("cannot read: {e}")))
+        std::fs::read_to_string(p).map_err(|e| {
+            ConfigError::file(
+                p.display().to_string(),
+                ErrorKind::Unreadable {
+                    reason: e.to_string(),
+                },
+            )
+        })
     };
     let map = GridMap::parse_map(map_path, &read(map_path)?)?;
     let tasks = planner::parse_scen(scen_path, &read(scen_path)?, agents, &map)?;
@@ -32,9 +39,9 @@ pub fn mapf_job(
             wait_cost: 1.0,
         }
     };
-    // With --pi, consecutive agents (k, k + 1) must stay in contact: the sparsest graph that
-    // keeps the whole team connected.
-    let contact = if pi.is_some() {
+    // A MovingAI instance has no designed graph: π binds consecutive agents (k, k + 1), the
+    // sparsest graph that keeps the team connected, or the whole team's range graph.
+    let contact = if pi.is_some() && pi_graph == PiGraph::Chain {
         (0..agents.saturating_sub(1)).map(|k| (k, k + 1)).collect()
     } else {
         vec![]
@@ -46,6 +53,7 @@ pub fn mapf_job(
             moves,
             pi_cells: pi,
             contact,
+            connected: pi_graph == PiGraph::Connected,
             r_safe_cells: 0.0,
             max_iterations: 200,
             weight_step: 1.0,

@@ -44,6 +44,32 @@ impl PlannerKind {
     }
 }
 
+/// Which pairs must stay within π (`--pi-graph`, `planner.pi_graph`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PiGraph {
+    /// Consecutive agents (k, k + 1): the sparsest graph that keeps the team connected.
+    Chain,
+    /// The scenario's designed graph and the pinned agents' links to the leader.
+    Designed,
+    /// The range graph of the whole team stays connected at every step (connected MAPF:
+    /// Tateo et al., AAAI 2018; Queffelec et al.), whichever pairs carry it.
+    Connected,
+}
+
+impl PiGraph {
+    pub const NAMES: [&'static str; 3] = ["chain", "designed", "connected"];
+
+    pub fn parse(s: &str) -> Option<PiGraph> {
+        match s {
+            "chain" => Some(PiGraph::Chain),
+            "designed" => Some(PiGraph::Designed),
+            "connected" => Some(PiGraph::Connected),
+            _ => None,
+        }
+    }
+}
+
 /// A planning problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
@@ -53,6 +79,9 @@ pub struct Problem {
     pub pi_cells: Option<f64>,
     /// Pairs (k, l), k < l, that must stay within π.
     pub contact: Vec<(usize, usize)>,
+    /// The range graph of the whole team (edges within π) must stay connected at every step
+    /// (connected MAPF); its spanning tree's edges longer than π are the violations.
+    pub connected: bool,
     /// Pairs closer than this (cells) violate safety; 0: only collisions count.
     pub r_safe_cells: f64,
     /// Extra time steps beyond the grid's size that a search may use.
@@ -129,6 +158,16 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
                 }
             }
         }
+        if let Some(pi) = p.pi_cells.filter(|_| p.connected) {
+            let cells: Vec<Cell> = paths.iter().map(|q| at(q, t)).collect();
+            for (k, l, d) in spanning_tree(map, &cells) {
+                if d > pi {
+                    let v = out.entry((k, l)).or_default();
+                    v.comm += 1;
+                    v.amount += d - pi;
+                }
+            }
+        }
         if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
             for k in 0..paths.len() {
                 for l in k + 1..paths.len() {
@@ -152,6 +191,72 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
     }
     out.retain(|_, v| v.any());
     out
+}
+
+/// The minimum spanning tree of `cells` under the distance between cell centres, as edges
+/// (k, l, d) with k < l (Prim, O(K²)): the team's range graph is connected exactly when no
+/// tree edge is longer than π.
+pub fn spanning_tree(map: &GridMap, cells: &[Cell]) -> Vec<(usize, usize, f64)> {
+    let n = cells.len();
+    let mut edges = Vec::with_capacity(n.saturating_sub(1));
+    if n < 2 {
+        return edges;
+    }
+    let mut in_tree = vec![false; n];
+    // Cheapest connection of each agent to the tree so far, and through whom.
+    let mut best: Vec<(f64, usize)> = vec![(f64::INFINITY, 0); n];
+    let mut last = 0;
+    in_tree[0] = true;
+    for _ in 1..n {
+        let mut next = None;
+        for j in 0..n {
+            if in_tree[j] {
+                continue;
+            }
+            let d = map.dist(cells[last], cells[j]);
+            if d < best[j].0 {
+                best[j] = (d, last);
+            }
+            if next.is_none_or(|m: usize| best[j].0 < best[m].0) {
+                next = Some(j);
+            }
+        }
+        let j = next.expect("an agent outside the tree");
+        in_tree[j] = true;
+        let (d, from) = best[j];
+        edges.push((from.min(j), from.max(j), d));
+        last = j;
+    }
+    edges
+}
+
+/// Pairs that break π already at their start or at their goal: no plan can keep them (or, for
+/// a connected team, the spanning-tree edges too long at the start or the goal), as
+/// (k, l, distance at the start, distance at the goal) in cells.
+pub fn infeasible_pairs(map: &GridMap, p: &Problem) -> Vec<(usize, usize, f64, f64)> {
+    let Some(pi) = p.pi_cells else {
+        return Vec::new();
+    };
+    let starts: Vec<Cell> = p.tasks.iter().map(|t| t.start).collect();
+    let goals: Vec<Cell> = p.tasks.iter().map(|t| t.goal).collect();
+    let mut pairs: Vec<(usize, usize)> = p.contact.clone();
+    if p.connected {
+        for cells in [&starts, &goals] {
+            pairs.extend(
+                spanning_tree(map, cells)
+                    .into_iter()
+                    .filter(|e| e.2 > pi)
+                    .map(|e| (e.0, e.1)),
+            );
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    pairs
+        .into_iter()
+        .map(|(k, l)| (k, l, map.dist(starts[k], starts[l]), map.dist(goals[k], goals[l])))
+        .filter(|&(_, _, ds, dg)| ds > pi || dg > pi)
+        .collect()
 }
 
 /// What the other agents impose on agent `me`: weighted penalties (DPC) or hard
@@ -193,6 +298,13 @@ impl<'a> Others<'a> {
             settle = settle.max(q.len() - 1);
         }
         let mut contact = vec![false; problem.tasks.len().max(paths.len())];
+        if problem.connected {
+            // A connected team: every pair DPC has weighed (a tree edge that was too long) is
+            // pulled back within π.
+            for &(l, w) in &weights {
+                contact[l] |= w > 0.0 && w.is_finite();
+            }
+        }
         for &(k, l) in &problem.contact {
             if k == me {
                 contact[l] = true;
@@ -437,6 +549,7 @@ mod tests {
             moves: Moves::MAPF,
             pi_cells: None,
             contact: vec![],
+            connected: false,
             r_safe_cells: 0.0,
             max_iterations: 100,
             weight_step: 1.0,
@@ -527,6 +640,64 @@ mod tests {
         let d = plan(&map, &p, PlannerKind::Dpc);
         assert!(d.solved, "{:?}", d.paths);
         assert_eq!(comm(&d.paths), 0);
+        assert!(violations(&map, &p, &d.paths).is_empty());
+    }
+
+    #[test]
+    fn the_spanning_tree_is_minimal_and_spans() {
+        let map = GridMap::open(20, 20, 1.0);
+        // Three close agents and one far away: the far one hangs on its nearest, agent 1
+        // (√85 away, closer than agent 2 at 10).
+        let cells = [map.cell(0, 0), map.cell(1, 0), map.cell(0, 2), map.cell(10, 2)];
+        let tree = spanning_tree(&map, &cells);
+        assert_eq!(tree, vec![(0, 1, 1.0), (0, 2, 2.0), (1, 3, 85f64.sqrt())]);
+    }
+
+    #[test]
+    fn pairs_beyond_pi_at_their_start_or_goal_are_found_before_planning() {
+        let map = GridMap::open(20, 5, 1.0);
+        let mut p = problem(vec![
+            task(&map, (0, 0), (0, 4)),
+            task(&map, (2, 0), (2, 4)),
+            task(&map, (9, 0), (3, 4)),
+        ]);
+        p.pi_cells = Some(3.0);
+        p.contact = vec![(0, 1), (1, 2)];
+        // Agent 2 starts 7 cells from agent 1: the pair (1, 2) cannot be kept.
+        assert_eq!(infeasible_pairs(&map, &p), vec![(1, 2, 7.0, 1.0)]);
+        // A connected team: the same bridge is the tree edge that is too long.
+        p.contact.clear();
+        p.connected = true;
+        assert_eq!(infeasible_pairs(&map, &p), vec![(1, 2, 7.0, 1.0)]);
+        p.pi_cells = Some(8.0);
+        assert!(infeasible_pairs(&map, &p).is_empty());
+    }
+
+    #[test]
+    fn a_connected_team_stays_connected_around_a_pillar() {
+        // The pillar case with three agents and no designated pairs: alone, the outer two
+        // split around the pillar and the team's range graph breaks; DPC keeps it connected.
+        let text = "type octile\nheight 7\nwidth 9\nmap\n.........\n.........\n...@@@...\n...@@@...\n...@@@...\n.........\n.........\n";
+        let map = GridMap::parse_map(std::path::Path::new("pillar"), text).unwrap();
+        let tasks = vec![
+            task(&map, (2, 6), (2, 0)),
+            task(&map, (4, 6), (4, 0)),
+            task(&map, (6, 6), (6, 0)),
+        ];
+        let mut p = problem(tasks);
+        p.moves = Moves {
+            connectivity: super::super::search::Connectivity::Eight,
+            unit_cost: false,
+            wait_cost: 0.5,
+        };
+        p.pi_cells = Some(2.5);
+        p.connected = true;
+        assert!(infeasible_pairs(&map, &p).is_empty());
+        let comm = |paths: &[Vec<Cell>]| violations(&map, &p, paths).values().map(|v| v.comm).sum::<u32>();
+        let ind = plan(&map, &p, PlannerKind::Independent);
+        assert!(comm(&ind.paths) > 0, "alone the team splits: {:?}", ind.paths);
+        let d = plan(&map, &p, PlannerKind::Dpc);
+        assert!(d.solved, "{:?}", d.paths);
         assert!(violations(&map, &p, &d.paths).is_empty());
     }
 }

@@ -5,7 +5,10 @@ pub mod dpc;
 pub mod grid;
 pub mod search;
 
-pub use dpc::{Plan, PlannerKind, Problem, makespan, plan, respond, sum_of_costs, violations};
+pub use dpc::{
+    PiGraph, Plan, PlannerKind, Problem, infeasible_pairs, makespan, plan, respond, spanning_tree,
+    sum_of_costs, violations,
+};
 pub use grid::{Cell, GridMap, Task, parse_scen};
 pub use search::Searcher;
 pub use search::{Connectivity, Moves};

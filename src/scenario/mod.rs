@@ -14,7 +14,7 @@ pub use source::{Config, ConfigError, ErrorKind, Location, Range, SourceFile, er
 
 use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
-use crate::planner::{Connectivity, GridMap, Job, Moves, PlannerKind, Problem, Task};
+use crate::planner::{Connectivity, GridMap, Job, Moves, PiGraph, PlannerKind, Problem, Task};
 use crate::topology::{Design, Generator, Policy};
 use crate::vehicle::{Hull, Model};
 
@@ -113,8 +113,9 @@ pub struct PlannerSpec {
     pub connectivity: Connectivity,
     /// Cost of a wait, in cells of travel.
     pub wait_cost: f64,
-    /// π_kl for the designed graph's pairs, m (None: no communication constraint).
+    /// π_kl, m (None: no communication constraint), for the pairs `pi_graph` names.
     pub pi_m: Option<f64>,
+    pub pi_graph: PiGraph,
     /// Pairs closer than this violate safety, m.
     pub r_safe_m: f64,
     pub max_iterations: usize,
@@ -215,7 +216,44 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
     }
     let scenario = read(&mut cfg)?;
     cfg.finish()?;
+    check_pi_feasible(&cfg, &scenario)?;
     Ok(scenario)
+}
+
+/// With a communication constraint, the pairs it binds must be within π at their starts and
+/// at their goals, or no plan can keep them: refused at `planner.pi_m`, naming the pairs.
+fn check_pi_feasible(cfg: &Config, sc: &Scenario) -> Result<(), ConfigError> {
+    let Some(ps) = sc.planner.as_ref().filter(|p| p.pi_m.is_some()) else {
+        return Ok(());
+    };
+    let job = planning_job(sc, ps);
+    let broken = crate::planner::infeasible_pairs(&job.map, &job.problem);
+    if broken.is_empty() {
+        return Ok(());
+    }
+    let pairs: Vec<String> = broken
+        .iter()
+        .take(10)
+        .map(|&(k, l, ds, dg)| {
+            format!(
+                "{} and {} ({:.1} m at the start, {:.1} m at the goal)",
+                sc.agents[k].name,
+                sc.agents[l].name,
+                ds * ps.cell_m,
+                dg * ps.cell_m
+            )
+        })
+        .collect();
+    Err(cfg.error(
+        "planner.pi_m",
+        format!(
+            "`planner.pi_m` = {} cannot be kept by {} pairs of the {:?} graph: {}",
+            ps.pi_m.unwrap_or(0.0),
+            broken.len(),
+            ps.pi_graph,
+            pairs.join("; ")
+        ),
+    ))
 }
 
 fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
@@ -405,6 +443,8 @@ fn read_planner(
         },
         wait_cost: cfg.f64("planner.wait_cost", Some(0.5), Range::closed(0.0, 100.0))?,
         pi_m,
+        pi_graph: PiGraph::parse(&cfg.choice("planner.pi_graph", Some("designed"), &PiGraph::NAMES)?)
+            .expect("validated choice"),
         r_safe_m: cfg.f64(
             "planner.r_safe_m",
             Some(ctl.avoidance.safe_m),
@@ -583,9 +623,16 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
         })
         .collect();
     let d = &sc.design;
-    let mut contact: Vec<(usize, usize)> = d.edge_list();
-    contact.extend(d.pinned.iter().map(|&k| (0, k)));
-    contact.sort_unstable();
+    let contact: Vec<(usize, usize)> = match ps.pi_graph {
+        PiGraph::Designed => {
+            let mut c = d.edge_list();
+            c.extend(d.pinned.iter().map(|&k| (0, k)));
+            c.sort_unstable();
+            c
+        }
+        PiGraph::Chain => (1..sc.agents.len()).map(|k| (k - 1, k)).collect(),
+        PiGraph::Connected => Vec::new(),
+    };
     Job {
         problem: Problem {
             tasks,
@@ -596,6 +643,7 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
             },
             pi_cells: ps.pi_m.map(|pi| pi / ps.cell_m),
             contact,
+            connected: ps.pi_graph == PiGraph::Connected,
             r_safe_cells: ps.r_safe_m / ps.cell_m,
             max_iterations: ps.max_iterations,
             weight_step: ps.weight_step,

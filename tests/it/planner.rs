@@ -22,7 +22,7 @@ fn dpc_plans_the_random_32_map_without_collisions() {
     let map = dir.join("random-32-32-10.map");
     let scen = dir.join("random-32-32-10-random-1.scen");
     for k in [20, 50, 100] {
-        let job = shoal::cli::plan::mapf_job(&map, &scen, k, 4, None).unwrap();
+        let job = shoal::cli::plan::mapf_job(&map, &scen, k, 4, None, planner::PiGraph::Chain).unwrap();
         let ind = planner::plan(&job.map, &job.problem, PlannerKind::Independent);
         let dpc = planner::plan(&job.map, &job.problem, PlannerKind::Dpc);
         assert!(
@@ -138,4 +138,48 @@ fn the_planned_run_reaches_every_destination_without_collision() {
             a.agent
         );
     }
+}
+
+#[test]
+fn a_pair_beyond_pi_at_its_start_is_exit_2_at_once_naming_it() {
+    let dir = tempdir("plan-pi");
+    std::fs::write(dir.join("open.map"), "type octile\nheight 3\nwidth 20\nmap\n....................\n....................\n....................\n").unwrap();
+    // Agents 0 and 1 start 2 cells apart, agent 2 starts 15 cells from agent 1.
+    std::fs::write(
+        dir.join("s.scen"),
+        "version 1\n0\topen.map\t20\t3\t0\t0\t0\t2\t2\n0\topen.map\t20\t3\t2\t0\t2\t2\t2\n0\topen.map\t20\t3\t17\t0\t3\t2\t14\n",
+    )
+    .unwrap();
+    for graph in ["chain", "connected"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .args(["plan", "--agents", "3", "--pi", "4", "--pi-graph", graph, "--map"])
+            .arg(dir.join("open.map"))
+            .arg("--scen")
+            .arg(dir.join("s.scen"))
+            .arg("--out")
+            .arg(dir.join("o"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{graph}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("agents 1 and 2: 15.00 cells apart at the start"),
+            "{graph}: {err}"
+        );
+        assert!(!dir.join("o/plan.csv").exists(), "nothing was planned");
+    }
+}
+
+#[test]
+fn a_scenario_whose_designed_pairs_cannot_keep_pi_is_refused_at_load() {
+    let e = shoal::scenario::load(
+        &repo().join("scenarios/paper-dpc.toml"),
+        &["planner.pi_m=1".into()],
+    )
+    .expect_err("π = 1 m is closer than the formation's spacing");
+    let text = e.to_string();
+    assert!(
+        text.contains("planner.pi_m") && text.contains("cannot be kept by"),
+        "{text}"
+    );
 }
