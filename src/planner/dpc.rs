@@ -457,6 +457,8 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     let k = p.tasks.len();
     let mut paths: Vec<Vec<Cell>> = p.tasks.iter().map(|t| alone(map, p, s, t)).collect();
     let mut weights: HashMap<(usize, usize), f64> = HashMap::new();
+    // Consecutive iterations each pair has collided.
+    let mut stalled: HashMap<(usize, usize), u32> = HashMap::new();
     let mut iterations = 0;
     loop {
         let v = violations(map, p, &paths);
@@ -487,12 +489,15 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
             involved[b] = true;
         }
         // Gauss–Seidel best responses (Eq. 33): each agent sees the others' latest paths.
+        let weights_of =
+            |i: usize, except: usize, weights: &HashMap<(usize, usize), f64>| -> Vec<(usize, f64)> {
+                (0..k)
+                    .filter(|&l| l != i && l != except)
+                    .map(|l| (l, weights.get(&(i.min(l), i.max(l))).copied().unwrap_or(0.0)))
+                    .collect()
+            };
         for i in (0..k).filter(|&i| involved[i]) {
-            let w: Vec<(usize, f64)> = (0..k)
-                .filter(|&l| l != i)
-                .map(|l| (l, weights.get(&(i.min(l), i.max(l))).copied().unwrap_or(0.0)))
-                .collect();
-            let c = Others::new(map, p, i, &paths, w);
+            let c = Others::new(map, p, i, &paths, weights_of(i, usize::MAX, &weights));
             let t = &p.tasks[i];
             if let Some(Planned { path, .. }) =
                 s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
@@ -500,7 +505,117 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
                 paths[i] = path;
             }
         }
+        // A pair that keeps colliding is often a deadlock no single best response can break
+        // (a head-on swap in a corridor: one must give way into a pocket while the other
+        // waits). After STALL iterations it is planned jointly, against everyone else.
+        for &(a, b) in &pairs {
+            let stuck = stalled.entry((a, b)).or_insert(0);
+            if v[&(a, b)].collisions == 0 {
+                *stuck = 0;
+                continue;
+            }
+            *stuck += 1;
+            if *stuck < STALL {
+                continue;
+            }
+            *stuck = 0;
+            let ca = Others::new(map, p, a, &paths, weights_of(a, b, &weights));
+            let cb = Others::new(map, p, b, &paths, weights_of(b, a, &weights));
+            let h = horizon(map, ca.settle.max(cb.settle));
+            let (ta, tb) = (&p.tasks[a], &p.tasks[b]);
+            if let Some((pa, pb)) = joint(map, &p.moves, (ta, &ca), (tb, &cb), h) {
+                paths[a] = pa;
+                paths[b] = pb;
+            }
+        }
     }
+}
+
+/// Iterations a pair may keep colliding before it is planned jointly.
+const STALL: u32 = 4;
+
+/// States a joint search of a pair may expand before it gives up.
+const JOINT_BUDGET: usize = 200_000;
+
+/// The cheapest pair of paths for two agents that never meet (no shared cell, no swap), each
+/// against its own constraints from the other agents: A* over (cell_a, cell_b, t) with the
+/// sum of the two single-agent heuristics. `None` beyond `horizon` or [`JOINT_BUDGET`].
+fn joint(
+    map: &GridMap,
+    moves: &Moves,
+    (ta, ca): (&Task, &Others),
+    (tb, cb): (&Task, &Others),
+    horizon: usize,
+) -> Option<(Vec<Cell>, Vec<Cell>)> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    type State = (Cell, Cell, usize);
+    let settle = ca.settle.max(cb.settle);
+    let h = |a: Cell, b: Cell| moves.heuristic(map, a, ta.goal) + moves.heuristic(map, b, tb.goal);
+    let mut best: HashMap<State, (f64, Option<State>)> = HashMap::new();
+    // Ordered by f, then deeper g first, then the state, so the search is deterministic.
+    let mut open: BinaryHeap<Reverse<(u64, Reverse<u64>, State)>> = BinaryHeap::new();
+    let key = |x: f64| x.to_bits(); // non-negative floats order as their bits
+    let start = (ta.start, tb.start, 0);
+    best.insert(start, (0.0, None));
+    open.push(Reverse((key(h(ta.start, tb.start)), Reverse(0), start)));
+    let mut expanded = 0;
+    while let Some(Reverse((_, Reverse(gbits), s))) = open.pop() {
+        let g = f64::from_bits(gbits);
+        if g > best[&s].0 {
+            continue;
+        }
+        let (a, b, t) = s;
+        if a == ta.goal && b == tb.goal && t >= settle {
+            let (mut pa, mut pb) = (Vec::new(), Vec::new());
+            let mut at = Some(s);
+            while let Some(x) = at {
+                pa.push(x.0);
+                pb.push(x.1);
+                at = best[&x].1;
+            }
+            pa.reverse();
+            pb.reverse();
+            return Some((pa, pb));
+        }
+        expanded += 1;
+        if t == horizon || expanded > JOINT_BUDGET {
+            if expanded > JOINT_BUDGET {
+                return None;
+            }
+            continue;
+        }
+        let (ax, ay) = map.xy(a);
+        let (bx, by) = map.xy(b);
+        for &(dxa, dya) in moves.offsets() {
+            let Some(na) = moves.neighbour(map, ax, ay, dxa, dya) else {
+                continue;
+            };
+            let cost_a = moves.edge_cost(map, a, na, ta.goal) + ca.cost(a, na, t);
+            if !cost_a.is_finite() {
+                continue;
+            }
+            for &(dxb, dyb) in moves.offsets() {
+                let Some(nb) = moves.neighbour(map, bx, by, dxb, dyb) else {
+                    continue;
+                };
+                if na == nb || (na == b && nb == a) {
+                    continue; // the pair meets: forbidden here
+                }
+                let cost_b = moves.edge_cost(map, b, nb, tb.goal) + cb.cost(b, nb, t);
+                if !cost_b.is_finite() {
+                    continue;
+                }
+                let ng = g + cost_a + cost_b;
+                let ns = (na, nb, t + 1);
+                if best.get(&ns).is_none_or(|x| ng < x.0) {
+                    best.insert(ns, (ng, Some(s)));
+                    open.push(Reverse((key(ng + h(na, nb)), Reverse(ng.to_bits()), ns)));
+                }
+            }
+        }
+    }
+    None
 }
 
 /// One agent's best response (Eq. 33) to the others' paths: `paths[l]` for every `l` in
@@ -699,5 +814,24 @@ mod tests {
         let d = plan(&map, &p, PlannerKind::Dpc);
         assert!(d.solved, "{:?}", d.paths);
         assert!(violations(&map, &p, &d.paths).is_empty());
+    }
+
+    #[test]
+    fn a_head_on_swap_in_a_corridor_with_a_pocket_is_solved() {
+        // A 1-wide corridor with one side pocket: whoever reaches the pocket must duck into
+        // it while the other passes. No single best response can do that alone, so the pair
+        // is planned jointly once it has collided for STALL iterations.
+        let text = "type octile\nheight 3\nwidth 7\nmap\n@@@.@@@\n.......\n@@@@@@@\n";
+        let map = GridMap::parse_map(std::path::Path::new("corridor"), text).unwrap();
+        let p = problem(vec![task(&map, (0, 1), (6, 1)), task(&map, (6, 1), (0, 1))]);
+        assert!(!violations(&map, &p, &plan(&map, &p, PlannerKind::Independent).paths).is_empty());
+        let d = plan(&map, &p, PlannerKind::Dpc);
+        assert!(d.solved, "{:?}", d.paths);
+        assert!(violations(&map, &p, &d.paths).is_empty());
+        // One of them waits in the pocket: the only cell off the corridor.
+        let pocket = map.cell(3, 0);
+        assert!(d.paths.iter().any(|q| q.contains(&pocket)), "{:?}", d.paths);
+        // Optimal: 8 steps for the one that ducks (6 + in and out), 7 for the one that waits.
+        assert_eq!(sum_of_costs(&map, &p.moves, &d.paths), 15.0);
     }
 }
