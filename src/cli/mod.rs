@@ -106,6 +106,23 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Write a MovingAI .scen file whose consecutive agents are within --pi cells of each
+    /// other at their starts and goals (seeded), for benchmarks where π binds and can be kept.
+    Scen {
+        /// The MovingAI .map file.
+        #[arg(long)]
+        map: PathBuf,
+        #[arg(long)]
+        agents: usize,
+        /// π in cells between consecutive agents' starts, and goals.
+        #[arg(long)]
+        pi: f64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The .scen file to write [default: print it].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Draw figures (SVG and PNG) of a run's or a sweep's output, beside the data.
     Plot {
         dir: PathBuf,
@@ -238,6 +255,13 @@ pub fn main() -> ExitCode {
             out,
             set,
         ),
+        Command::Scen {
+            map,
+            agents,
+            pi,
+            seed,
+            out,
+        } => scen_cmd(&map, agents, pi, seed, out.as_deref()),
         Command::Plot {
             dir,
             times,
@@ -281,6 +305,49 @@ pub fn main() -> ExitCode {
                 Exit::Ok.into()
             }
             Err(e) => bad_input(e),
+        },
+    }
+}
+
+fn scen_cmd(map_path: &Path, agents: usize, pi: f64, seed: u64, out: Option<&Path>) -> ExitCode {
+    if agents == 0 || !(pi.is_finite() && pi >= 1.0) {
+        eprintln!("error: --agents must be at least 1 and --pi at least 1 cell");
+        return Exit::BadInput.into();
+    }
+    let text = match std::fs::read_to_string(map_path) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: {}: cannot read: {e}", map_path.display());
+            return Exit::BadInput.into();
+        }
+    };
+    let map = match crate::planner::GridMap::parse_map(map_path, &text) {
+        Ok(m) => m,
+        Err(e) => return bad_input(e),
+    };
+    let tasks = match crate::planner::instances::generate(&map, agents, pi, seed) {
+        Ok(t) => t,
+        Err(m) => {
+            eprintln!("error: {}: {m}", map_path.display());
+            return Exit::BadInput.into();
+        }
+    };
+    let name = map_path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let scen = crate::planner::instances::scen_text(&name, &map, &tasks);
+    match out {
+        None => {
+            print!("{scen}");
+            Exit::Ok.into()
+        }
+        Some(path) => match crate::output::write_atomic(path.to_path_buf(), &scen) {
+            Ok(()) => Exit::Ok.into(),
+            Err(e) => {
+                eprintln!("error: writing {}: {e}", path.display());
+                Exit::RunFailed.into()
+            }
         },
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod dpc;
 pub mod grid;
+pub mod instances;
 pub mod search;
 
 pub use dpc::{

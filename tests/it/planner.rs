@@ -183,3 +183,19 @@ fn a_scenario_whose_designed_pairs_cannot_keep_pi_is_refused_at_load() {
         "{text}"
     );
 }
+
+#[test]
+fn the_bundled_pi_instances_are_what_the_generator_writes() {
+    for m in ["random-32-32-10", "room-32-32-4", "warehouse-10-20-10-2-1"] {
+        let dir = repo().join("mapf");
+        let map_path = dir.join(format!("{m}.map"));
+        let map = planner::GridMap::parse_map(&map_path, &read(&map_path)).unwrap();
+        let tasks = planner::instances::generate(&map, 100, 10.0, 1).unwrap();
+        let text = planner::instances::scen_text(&format!("{m}.map"), &map, &tasks);
+        assert_eq!(
+            text,
+            read(&dir.join(format!("{m}-pi10-1.scen"))),
+            "mapf/{m}-pi10-1.scen is stale: rewrite it with `shoal scen` (mapf/README.md)"
+        );
+    }
+}
