@@ -8,7 +8,8 @@ The instances are mapf/<map>-pi10-1.scen, written by `shoal scen --map mapf/<map
 goals. Every run is `shoal plan --map ... --scen ... --agents K --pi 10 --planner P` (MAPF
 mode: 4-connected, unit moves and waits; the chain k, k + 1 must stay within π), with a
 wall-clock limit per run; a run past it is reported as such. Runtime is the planner's own
-`runtime_s`, from one run, on the machine named in the README.
+`runtime_s`, from one run, on the machine named in the README. `tests/it/planner.rs` replans
+the quick rows (K ≤ 25) and fails if any column but the runtime moved.
 """
 
 import csv

@@ -314,17 +314,11 @@ fn scen_cmd(map_path: &Path, agents: usize, pi: f64, seed: u64, out: Option<&Pat
         eprintln!("error: --agents must be at least 1 and --pi at least 1 cell");
         return Exit::BadInput.into();
     }
-    let text = match std::fs::read_to_string(map_path) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: {}: cannot read: {e}", map_path.display());
-            return Exit::BadInput.into();
-        }
-    };
-    let map = match crate::planner::GridMap::parse_map(map_path, &text) {
-        Ok(m) => m,
-        Err(e) => return bad_input(e),
-    };
+    let map =
+        match scenario::read_text(map_path).and_then(|t| crate::planner::GridMap::parse_map(map_path, &t)) {
+            Ok(m) => m,
+            Err(e) => return bad_input(e),
+        };
     let tasks = match crate::planner::instances::generate(&map, agents, pi, seed) {
         Ok(t) => t,
         Err(m) => {

@@ -7,7 +7,7 @@ use std::time::Instant;
 use crate::metrics::PlanPoint;
 use crate::output::{plan_csv, write_atomic};
 use crate::planner::{self, Connectivity, GridMap, Job, Moves, PiGraph, PlannerKind, Problem};
-use crate::scenario::{ConfigError, ErrorKind, Scenario};
+use crate::scenario::{ConfigError, Scenario, read_text};
 
 /// The MovingAI job of `shoal plan --map --scen --agents`.
 pub fn mapf_job(
@@ -18,18 +18,8 @@ pub fn mapf_job(
     pi: Option<f64>,
     pi_graph: PiGraph,
 ) -> Result<Job, ConfigError> {
-    let read = |p: &Path| {
-        std::fs::read_to_string(p).map_err(|e| {
-            ConfigError::file(
-                p.display().to_string(),
-                ErrorKind::Unreadable {
-                    reason: e.to_string(),
-                },
-            )
-        })
-    };
-    let map = GridMap::parse_map(map_path, &read(map_path)?)?;
-    let tasks = planner::parse_scen(scen_path, &read(scen_path)?, agents, &map)?;
+    let map = GridMap::parse_map(map_path, &read_text(map_path)?)?;
+    let tasks = planner::parse_scen(scen_path, &read_text(scen_path)?, agents, &map)?;
     let moves = if connectivity == 4 {
         Moves::MAPF
     } else {

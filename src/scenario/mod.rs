@@ -10,7 +10,7 @@ use std::path::Path;
 use nalgebra::Vector2;
 use serde::Serialize;
 
-pub use source::{Config, ConfigError, ErrorKind, Location, Range, SourceFile, error_at};
+pub use source::{Config, ConfigError, ErrorKind, Location, Range, SourceFile, error_at, read_text};
 
 use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};

@@ -20,17 +20,17 @@ pub struct SourceFile {
     doc: Document<String>,
 }
 
+/// The text of an input file, or an `Unreadable` error naming it.
+pub fn read_text(path: &Path) -> Result<String, ConfigError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        let reason = e.to_string();
+        ConfigError::file(path.display().to_string(), ErrorKind::Unreadable { reason })
+    })
+}
+
 impl SourceFile {
     pub fn load(path: &Path) -> Result<SourceFile, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            ConfigError::file(
-                path.display().to_string(),
-                ErrorKind::Unreadable {
-                    reason: e.to_string(),
-                },
-            )
-        })?;
-        Self::parse(path, text)
+        Self::parse(path, read_text(path)?)
     }
 
     pub fn parse(path: &Path, text: String) -> Result<SourceFile, ConfigError> {

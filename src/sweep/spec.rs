@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use sha2::{Digest, Sha256};
 use toml_edit::Value;
 
-use crate::scenario::{Config, ConfigError, ErrorKind, Range, SourceFile};
+use crate::scenario::{Config, ConfigError, Range, SourceFile};
 use crate::seed;
 
 /// One axis: one key, or several keys stepping together, and its values.
@@ -70,15 +70,7 @@ pub const KEEPABLE: [&str; 5] = [
 
 /// Reads and validates a sweep file.
 pub fn load(path: &Path) -> Result<SweepSpec, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        ConfigError::file(
-            path.display().to_string(),
-            ErrorKind::Unreadable {
-                reason: e.to_string(),
-            },
-        )
-    })?;
-    load_text(path, &text)
+    load_text(path, &crate::scenario::read_text(path)?)
 }
 
 /// Validates the text of a sweep file at `path` (its base scenario is read from disk,

@@ -199,3 +199,60 @@ fn the_bundled_pi_instances_are_what_the_generator_writes() {
         );
     }
 }
+
+/// results/planner/runs.csv cannot go stale: its quick rows (K ≤ 25) are planned again and
+/// every column but the runtime must match (`python3 scripts/planner-bench.py` rewrites it).
+#[test]
+fn the_planner_table_matches_this_code_on_its_quick_rows() {
+    let table = read(&repo().join("results/planner/runs.csv"));
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let dir = tempdir("planner-table");
+    let mut checked = 0;
+    for line in lines {
+        let row: Vec<&str> = line.split(',').collect();
+        let (m, k, p) = (row[col("map")], row[col("agents")], row[col("planner")]);
+        if k.parse::<usize>().unwrap() > 25 {
+            continue;
+        }
+        let out = dir.join(format!("{m}-{k}-{p}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .current_dir(repo())
+            .args([
+                "plan",
+                "--map",
+                &format!("mapf/{m}.map"),
+                "--scen",
+                &format!("mapf/{m}-pi10-1.scen"),
+            ])
+            .args([
+                "--agents",
+                k,
+                "--pi",
+                "10",
+                "--planner",
+                p,
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let summary = read(&out.join("plan_summary.csv"));
+        let mut s = summary.lines();
+        let names: Vec<&str> = s.next().unwrap().split(',').collect();
+        let values: Vec<&str> = s.next().unwrap().split(',').collect();
+        for (name, v) in names.iter().zip(&values) {
+            if *name != "runtime_s" && *name != "planner" && *name != "agents" {
+                assert_eq!(
+                    *v,
+                    row[col(name)],
+                    "{m} K = {k} {p}: {name} moved; rerun scripts/planner-bench.py"
+                );
+            }
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 3 * 2 * 3);
+}

@@ -56,6 +56,35 @@ fn sweep(file: &Path, out: &Path, extra: &[&str]) {
     shoal(&args);
 }
 
+/// Starts `shoal sweep FILE --out OUT --jobs 1` and returns, with the sweep still running,
+/// once its runs.csv has more than `rows` lines (or after about four seconds).
+fn spawn_until_rows(file: &Path, out: &Path, rows: usize) -> std::process::Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+            "--quiet",
+        ])
+        .current_dir(repo())
+        .spawn()
+        .unwrap();
+    let runs = out.join("runs.csv");
+    for _ in 0..2000 {
+        if std::fs::read_to_string(&runs)
+            .map(|t| t.lines().count() > rows)
+            .unwrap_or(false)
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child
+}
+
 fn rows(path: &Path) -> Vec<String> {
     read(path).lines().map(str::to_string).collect()
 }
@@ -130,30 +159,9 @@ fn a_sweep_killed_part_way_resumes_to_exactly_one_row_per_run() {
     let file = sweep_file(&dir, "[0.0, 0.1, 0.2, 0.3, 0.4]", 6);
     sweep(&file, &dir.join("clean"), &["--jobs", "1"]);
     let out = dir.join("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--jobs",
-            "1",
-            "--quiet",
-        ])
-        .current_dir(repo())
-        .spawn()
-        .unwrap();
     // Kill it once some rows are written (or give up waiting and kill it anyway).
+    let mut child = spawn_until_rows(&file, &out, 5);
     let runs = out.join("runs.csv");
-    for _ in 0..2000 {
-        if std::fs::read_to_string(&runs)
-            .map(|t| t.lines().count() > 5)
-            .unwrap_or(false)
-        {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let partial = std::fs::read_to_string(&runs).unwrap_or_default().lines().count();
@@ -277,29 +285,8 @@ fn an_interrupted_sweep_exits_130_and_resumes() {
     let dir = tempdir("sweep-int");
     let file = sweep_file(&dir, "[0.0, 0.1, 0.2, 0.3, 0.4]", 20);
     let out = dir.join("o");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--jobs",
-            "1",
-            "--quiet",
-        ])
-        .current_dir(repo())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_until_rows(&file, &out, 3);
     let runs = out.join("runs.csv");
-    for _ in 0..2000 {
-        if std::fs::read_to_string(&runs)
-            .map(|t| t.lines().count() > 3)
-            .unwrap_or(false)
-        {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
     let sent = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
