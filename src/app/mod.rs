@@ -2,26 +2,25 @@
 //! manifest. The command line and the sweep runner both go through here.
 
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 
 use crate::metrics::Summary;
 use crate::output::{CsvSink, manifest, now_unix, summary_csv, write_atomic};
 use crate::scenario::Scenario;
 use crate::sim;
 
-/// Runs `sc` (read from `path`) and writes every output file of a run into `dir`; `stop`
-/// ends the run early, as failed, once set.
+/// Runs `sc` (read from `path`) and writes every output file of a run into `dir`, watched
+/// by `watch` if given (see `sim::World::run_until_stopped`).
 pub fn run_to_dir(
     path: &Path,
     sc: &Scenario,
     dir: &Path,
-    stop: Option<&AtomicBool>,
+    watch: Option<&sim::Watch>,
 ) -> std::io::Result<Summary> {
     std::fs::create_dir_all(dir)?;
     let started = now_unix();
     let wall = std::time::Instant::now();
     let mut sink = CsvSink::create(dir)?;
-    let outcome = sim::World::new(sc).run_until_stopped(&mut sink, stop);
+    let outcome = sim::World::new(sc).run_until_stopped(&mut sink, watch);
     sink.finish()?;
     let s = outcome.summary;
     write_atomic(dir.join("summary.csv"), &summary_csv(&s))?;

@@ -50,6 +50,9 @@ enum Command {
         /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// No progress bar (one is shown on a terminal once a run takes over two seconds).
+        #[arg(long)]
+        quiet: bool,
     },
     /// Run a sweep: every run's summary as a row of runs.csv, plus manifest.json.
     Sweep {
@@ -210,19 +213,21 @@ pub fn main() -> ExitCode {
             out,
             seed,
             mut set,
+            quiet,
             ..
         } => {
             if let Some(seed) = seed {
                 set.push(format!("seed={seed}"));
             }
-            run_scenario(&scenario, set, out)
+            run_scenario(&scenario, set, out, !quiet)
         }
         Command::Run {
             sweep: Some(sweep),
             only: Some(id),
             out,
+            quiet,
             ..
-        } => run_one_of_sweep(&sweep, &id, out),
+        } => run_one_of_sweep(&sweep, &id, out, !quiet),
         Command::Run { .. } => unreachable!("clap requires a scenario, or --sweep with --only"),
         Command::Sweep {
             sweep,
@@ -353,13 +358,19 @@ fn bad_input(e: scenario::ConfigError) -> ExitCode {
 
 /// Runs one scenario with overrides into `dir` (default `results/<name>/`) and prints its
 /// summary.
-fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>) -> ExitCode {
+fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: bool) -> ExitCode {
     let sc = match scenario::load(path, &set) {
         Ok(sc) => sc,
         Err(e) => return bad_input(e),
     };
     let dir = dir.unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
-    match crate::app::run_to_dir(path, &sc, &dir, None) {
+    let watch = crate::sim::Watch::default();
+    let done = std::thread::scope(|s| {
+        let run = s.spawn(|| crate::app::run_to_dir(path, &sc, &dir, Some(&watch)));
+        show_progress(&watch, sc.duration_s, progress, || run.is_finished());
+        run.join().expect("the run thread does not panic")
+    });
+    match done {
         Ok(summary) => {
             for (k, v) in summary.columns() {
                 if !v.is_empty() {
@@ -379,7 +390,7 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>) -> ExitCode
     }
 }
 
-fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>) -> ExitCode {
+fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>, progress: bool) -> ExitCode {
     let spec = match crate::sweep::load(path) {
         Ok(s) => s,
         Err(e) => return bad_input(e),
@@ -393,7 +404,43 @@ fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>) -> ExitCode {
         return Exit::BadInput.into();
     };
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&spec.name).join("runs").join(id));
-    run_scenario(&spec.scenario, run.overrides(&spec.set), Some(dir))
+    run_scenario(&spec.scenario, run.overrides(&spec.set), Some(dir), progress)
+}
+
+/// Until `finished()`, shows on a terminal (once two seconds have passed, unless `show` is
+/// false) how far the watched run has got: simulated time against `duration_s`, events per
+/// second and the time left.
+fn show_progress(watch: &crate::sim::Watch, duration_s: f64, show: bool, finished: impl Fn() -> bool) {
+    use std::io::IsTerminal;
+    use std::sync::atomic::Ordering;
+    use std::time::{Duration, Instant};
+    let started = Instant::now();
+    let mut bar: Option<indicatif::ProgressBar> = None;
+    while !finished() {
+        std::thread::sleep(Duration::from_millis(100));
+        if !show || !std::io::stderr().is_terminal() || started.elapsed() < Duration::from_secs(2) {
+            continue;
+        }
+        let bar = bar.get_or_insert_with(|| {
+            let b = indicatif::ProgressBar::new((duration_s * 1e3) as u64).with_elapsed(started.elapsed());
+            if let Ok(style) =
+                indicatif::ProgressStyle::with_template("{bar:40} {msg}, {elapsed} elapsed, ETA {eta}")
+            {
+                b.set_style(style);
+            }
+            b
+        });
+        let sim_s = watch.sim_time_ns.load(Ordering::Relaxed) as f64 / 1e9;
+        let events = watch.events.load(Ordering::Relaxed) as f64;
+        bar.set_position((sim_s * 1e3) as u64);
+        bar.set_message(format!(
+            "{sim_s:.0} of {duration_s} s simulated, {:.2} M events/s",
+            events / started.elapsed().as_secs_f64() / 1e6
+        ));
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
 }
 
 fn sweep_cmd(

@@ -3,6 +3,8 @@
 //! Owns every file the simulator writes. Files are written under a temporary name and renamed
 //! into place when complete, so a reader never sees a partial file as a finished one.
 
+pub mod tables;
+
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};

@@ -20,7 +20,7 @@ mod separation;
 
 use std::collections::VecDeque;
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use nalgebra::Vector2;
 use rand::RngExt;
@@ -148,6 +148,25 @@ pub struct World<'a> {
     control_cost: f64,
     control_effort: f64,
     failure: Option<(RunStatus, String)>,
+}
+
+/// A run's window to another thread (see [`World::run_until_stopped`]).
+#[derive(Debug, Default)]
+pub struct Watch {
+    /// Set to stop the run at its next look.
+    pub stop: AtomicBool,
+    /// Simulated time reached, ns, and events run, at the last look.
+    pub sim_time_ns: AtomicU64,
+    pub events: AtomicU64,
+}
+
+impl Watch {
+    /// A watch whose stop flag is already set (the run ends at its first look).
+    pub fn stopped() -> Watch {
+        let w = Watch::default();
+        w.stop.store(true, Ordering::Relaxed);
+        w
+    }
 }
 
 /// How often network-only runs settle every receiver: once a simulated second keeps what is
@@ -288,10 +307,11 @@ impl<'a> World<'a> {
         self.run_until_stopped(sink, None)
     }
 
-    /// Like [`World::run`], but gives up (as a failed run) once `stop` is set or the sink can
-    /// no longer write; both are looked at every 4096 events. Sweeps use the flag for
-    /// per-run time limits.
-    pub fn run_until_stopped<S: Sink>(mut self, sink: &mut S, stop: Option<&AtomicBool>) -> Outcome {
+    /// Like [`World::run`], watched from another thread: the run gives up (as timed out)
+    /// once `watch.stop` is set, or (as failed) once the sink can no longer write, and it
+    /// reports how far it has got; all every 4096 events. Sweeps use it for per-run time
+    /// limits, the command line and the Python package for progress.
+    pub fn run_until_stopped<S: Sink>(mut self, sink: &mut S, watch: Option<&Watch>) -> Outcome {
         // Looked at whenever the count of events passes a multiple of 4,096 (receptions
         // completed outside the queue count too, so it may jump past one).
         const LOOK_EVERY: u64 = 4096;
@@ -300,7 +320,11 @@ impl<'a> World<'a> {
             self.complete_due(self.sched.last_key(), sink);
             if self.sched.processed() >= next_look {
                 next_look = (self.sched.processed() / LOOK_EVERY + 1) * LOOK_EVERY;
-                if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                if let Some(w) = watch {
+                    w.sim_time_ns.store(now.0, Ordering::Relaxed);
+                    w.events.store(self.sched.processed(), Ordering::Relaxed);
+                }
+                if watch.is_some_and(|w| w.stop.load(Ordering::Relaxed)) {
                     self.failure = Some((
                         RunStatus::TimedOut,
                         format!("stopped at t = {} s: time limit exceeded", now.as_secs_f64()),

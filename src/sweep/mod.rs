@@ -148,7 +148,7 @@ pub fn row(run: &RunSpec, f: &Finished) -> String {
 }
 
 /// Runs one sweep run to completion on the calling thread.
-pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, stop: &AtomicBool) -> Finished {
+pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, watch: &sim::Watch) -> Finished {
     let sc = match scenario::load(&spec.scenario, &run.overrides(&spec.set)) {
         Ok(sc) => sc,
         Err(e) => {
@@ -161,11 +161,11 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, stop: &AtomicBool) -
     };
     let summary = if spec.keep.is_empty() {
         Ok(sim::World::new(&sc)
-            .run_until_stopped(&mut NullSink, Some(stop))
+            .run_until_stopped(&mut NullSink, Some(watch))
             .summary)
     } else {
         let dir = out.join("runs").join(&run.run_id);
-        crate::app::run_to_dir(&spec.scenario, &sc, &dir, Some(stop)).and_then(|s| {
+        crate::app::run_to_dir(&spec.scenario, &sc, &dir, Some(watch)).and_then(|s| {
             for f in spec::KEEPABLE {
                 if !spec.keep.iter().any(|k| k == f) {
                     std::fs::remove_file(dir.join(f))?;
@@ -320,16 +320,16 @@ fn execute_all(
             }
             let (spec, out, tx) = (spec.clone(), out.clone(), tx.clone());
             tasks.spawn(async move {
-                let stop = Arc::new(AtomicBool::new(false));
+                let watch = Arc::new(sim::Watch::default());
                 let timer = (spec.time_limit_s > 0.0).then(|| {
-                    let (stop, limit) = (stop.clone(), spec.time_limit_s);
+                    let (watch, limit) = (watch.clone(), spec.time_limit_s);
                     tokio::spawn(async move {
                         tokio::time::sleep(std::time::Duration::from_secs_f64(limit)).await;
-                        stop.store(true, Ordering::Relaxed);
+                        watch.stop.store(true, Ordering::Relaxed);
                     })
                 });
                 let r = run.clone();
-                let f = tokio::task::spawn_blocking(move || execute(&spec, &r, &out, &stop)).await;
+                let f = tokio::task::spawn_blocking(move || execute(&spec, &r, &out, &watch)).await;
                 if let Some(t) = timer {
                     t.abort();
                 }

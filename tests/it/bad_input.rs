@@ -209,7 +209,7 @@ fn every_key_of_every_bundled_scenario_survives_extreme_values() {
         "true",
         "[1.0, 2.0]",
     ];
-    let stop = std::sync::atomic::AtomicBool::new(true);
+    let stop = shoal::sim::Watch::stopped();
     let mut loaded = 0;
     let mut tried = 0;
     for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
