@@ -63,8 +63,16 @@ pub fn scenario_job(sc: &Scenario) -> Result<Job, ConfigError> {
     Ok(crate::scenario::planning_job(sc, ps))
 }
 
-pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(out)?;
+/// A plan and its `plan_summary.csv` columns.
+pub struct Solved {
+    /// One plan, made at t = 0, in the schema of a planning run's `plan.csv`.
+    pub points: Vec<PlanPoint>,
+    /// (column, value) in `plan_summary.csv`'s order.
+    pub summary: Vec<(&'static str, String)>,
+}
+
+/// Plans `job` with `kind` and measures the plan.
+pub fn solve(job: &Job, kind: PlannerKind) -> Solved {
     let t0 = Instant::now();
     let plan = planner::plan(&job.map, &job.problem, kind);
     let runtime = t0.elapsed().as_secs_f64();
@@ -72,7 +80,6 @@ pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
     let collisions: u32 = v.values().map(|x| x.collisions + x.too_close).sum();
     let comm: u32 = v.values().map(|x| x.comm).sum();
     let soc = planner::sum_of_costs(&job.map, &job.problem.moves, &plan.paths) * job.map.cell_m;
-    // One plan, made at t = 0: the schema of a planning run's plan.csv.
     let mut points = Vec::new();
     for (agent, path) in plan.paths.iter().enumerate() {
         for (step, &c) in path.iter().enumerate() {
@@ -87,21 +94,28 @@ pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
             });
         }
     }
-    let csv = plan_csv(&points);
-    write_atomic(out.join("plan.csv"), &csv)?;
     let solved = plan.solved && v.is_empty();
-    let summary = format!(
-        "planner,agents,sum_of_costs,makespan,iterations,collisions,comm_violations,runtime_s,solved\n{},{},{},{},{},{},{},{},{}\n",
-        kind.name(),
-        plan.paths.len(),
-        crate::metrics::num(soc),
-        planner::makespan(&plan.paths),
-        plan.iterations,
-        collisions,
-        comm,
-        runtime,
-        solved
-    );
+    let summary = vec![
+        ("planner", kind.name().to_string()),
+        ("agents", plan.paths.len().to_string()),
+        ("sum_of_costs", crate::metrics::num(soc)),
+        ("makespan", planner::makespan(&plan.paths).to_string()),
+        ("iterations", plan.iterations.to_string()),
+        ("collisions", collisions.to_string()),
+        ("comm_violations", comm.to_string()),
+        ("runtime_s", runtime.to_string()),
+        ("solved", solved.to_string()),
+    ];
+    Solved { points, summary }
+}
+
+/// Plans `job` and writes `plan.csv` and `plan_summary.csv` into `out`.
+pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(out)?;
+    let solved = solve(job, kind);
+    write_atomic(out.join("plan.csv"), &plan_csv(&solved.points))?;
+    let (names, values): (Vec<&str>, Vec<String>) = solved.summary.into_iter().unzip();
+    let summary = format!("{}\n{}\n", names.join(","), values.join(","));
     write_atomic(out.join("plan_summary.csv"), &summary)?;
     print!("{summary}");
     println!("wrote {}", out.display());

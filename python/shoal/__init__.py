@@ -1,0 +1,133 @@
+"""shoal from Python: run the simulator's scenarios, sweeps and plans and get pandas DataFrames.
+
+    import shoal
+    r = shoal.run("scenarios/paper-formation.toml")
+    r.summary["formation_error_final_m"]   # the value summary.csv holds
+    r.timeseries.plot(x="t_s", y="err_x_m")  # timeseries.csv's columns, units in their names
+
+Tables cross from Rust as column buffers (numpy.frombuffer), never row by row. Numbers are
+at full precision; the CLI's CSV files print 6 decimals.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping, Optional, Union
+
+import numpy as np
+import pandas as pd
+
+from . import _shoal
+from ._shoal import ConfigError, Scenario
+
+__all__ = ["ConfigError", "Scenario", "Result", "load", "run", "sweep", "plan"]
+
+_TABLES = ("timeseries", "topology", "links", "latency", "plan")
+
+
+def _sets(set: Optional[Mapping[str, object]]) -> list:
+    """`{"channel.range_m": 40}` as `--set` expressions (strings are quoted as TOML)."""
+    out = []
+    for key, value in (set or {}).items():
+        if isinstance(value, bool):
+            text = "true" if value else "false"
+        elif isinstance(value, str):
+            text = '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        else:
+            text = repr(value)
+        out.append(f"{key}={text}")
+    return out
+
+
+def _value(text: str):
+    """A summary value as a number where it is one."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _frame(columns) -> pd.DataFrame:
+    return pd.DataFrame({name: np.frombuffer(data, dtype="<" + kind) for name, kind, data in columns})
+
+
+@dataclass
+class Result:
+    """One run: `summary` (summary.csv's row as a dict) and its tables as DataFrames."""
+
+    summary: dict
+    timeseries: pd.DataFrame
+    topology: pd.DataFrame
+    links: pd.DataFrame
+    latency: pd.DataFrame
+    plan: pd.DataFrame = field(default_factory=pd.DataFrame)
+
+
+def load(path: Union[str, os.PathLike], set: Optional[Mapping[str, object]] = None) -> Scenario:
+    """A validated scenario; a refused file raises `shoal.ConfigError` (with `file`, `line`,
+    `column`, `key` and `allowed`), as the CLI exits 2."""
+    return _shoal.load(str(path), _sets(set))
+
+
+def run(
+    scenario: Union[Scenario, str, os.PathLike],
+    seed: Optional[int] = None,
+    set: Optional[Mapping[str, object]] = None,
+    out: Optional[Union[str, os.PathLike]] = None,
+    progress: bool = False,
+) -> Result:
+    """Runs a scenario (a `Scenario` or a path). Nothing is written unless `out` names a
+    folder, which then receives the files `shoal run --out` writes. The GIL is released while
+    it runs; Ctrl-C stops it (KeyboardInterrupt)."""
+    sets = dict(set or {})
+    if seed is not None:
+        sets["seed"] = int(seed)
+    if not isinstance(scenario, Scenario):
+        scenario = load(scenario, sets)
+    elif sets:
+        scenario = load(scenario.path, sets)
+    r = _shoal.run(scenario, None if out is None else str(out), progress)
+    summary = {k: _value(v) for k, v in r["summary"]}
+    summary["scenario"], summary["error"] = str(summary["scenario"]), str(summary["error"])
+    if out is None:
+        tables = {name: _frame(r["tables"][name]) for name in _TABLES}
+    else:
+        d = Path(out)
+        tables = {name: pd.read_csv(d / f"{name}.csv") for name in _TABLES if (d / f"{name}.csv").exists()}
+    return Result(summary=summary, **tables)
+
+
+def sweep(
+    path: Union[str, os.PathLike],
+    jobs: Optional[int] = None,
+    out: Optional[Union[str, os.PathLike]] = None,
+    resume: bool = False,
+) -> pd.DataFrame:
+    """Runs a sweep as `shoal sweep` does (same rows, ids and seeds) and returns runs.csv as
+    a DataFrame. Without `out` the sweep's files go to a temporary folder."""
+    if out is None:
+        with tempfile.TemporaryDirectory() as tmp:
+            _shoal.sweep(str(path), tmp, jobs, False)
+            return pd.read_csv(Path(tmp) / "runs.csv")
+    _shoal.sweep(str(path), str(out), jobs, resume)
+    return pd.read_csv(Path(out) / "runs.csv")
+
+
+def plan(
+    map: Union[str, os.PathLike],
+    scen: Union[str, os.PathLike],
+    agents: int,
+    planner: str = "dpc",
+    pi: Optional[float] = None,
+    pi_graph: str = "chain",
+    connectivity: int = 4,
+):
+    """Plans a MovingAI instance as `shoal plan --map --scen --agents` does: returns
+    (summary dict, plan DataFrame with plan.csv's columns)."""
+    summary, columns = _shoal.plan(str(map), str(scen), int(agents), planner, pi, pi_graph, int(connectivity))
+    return {k: _value(v) if v not in ("true", "false") else v == "true" for k, v in summary}, _frame(columns)

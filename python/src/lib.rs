@@ -1,0 +1,274 @@
+//! shoal's native module for Python: loading, runs, sweeps and plans, with tables handed
+//! over as column buffers (the Python half, `shoal/__init__.py`, makes them DataFrames).
+
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+use shoal::error::{ErrorKind, Location};
+use shoal::output::tables::{Column, Table, TableSink};
+
+pyo3::create_exception!(
+    _shoal,
+    ConfigError,
+    PyValueError,
+    "A file or value was refused; `file`, `line`, `column`, `key` and `allowed` say where and what (None where they do not apply)."
+);
+
+fn refused(py: Python<'_>, e: &shoal::error::ConfigError) -> PyErr {
+    let err = ConfigError::new_err(e.to_string());
+    let v = err.value(py);
+    let (file, line, column) = match e.location() {
+        Location::At { file, line, column, .. } => (Some(file.clone()), Some(*line), Some(*column)),
+        Location::File { file } => (Some(file.clone()), None, None),
+        Location::Override { .. } => (None, None, None),
+    };
+    let (key, allowed) = match e.kind() {
+        ErrorKind::OutOfRange { key, allowed, .. } => (Some(key.clone()), Some(allowed.clone())),
+        ErrorKind::NotAllowed { key, allowed, .. } => (Some(key.clone()), Some(allowed.join(", "))),
+        ErrorKind::Missing { key, expected } | ErrorKind::WrongType { key, expected, .. } => {
+            (Some(key.clone()), Some(expected.clone()))
+        }
+        ErrorKind::UnknownKey { key, .. } => (Some(key.clone()), None),
+        _ => (None, None),
+    };
+    for (name, value) in [("file", file), ("key", key), ("allowed", allowed)] {
+        let _ = v.setattr(name, value);
+    }
+    let _ = v.setattr("line", line);
+    let _ = v.setattr("column", column);
+    err
+}
+
+/// A validated scenario.
+#[pyclass(name = "Scenario", module = "shoal", frozen)]
+struct Scenario {
+    sc: shoal::scenario::Scenario,
+    path: PathBuf,
+}
+
+#[pymethods]
+impl Scenario {
+    #[getter]
+    fn name(&self) -> String {
+        self.sc.name.clone()
+    }
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.sc.seed
+    }
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.sc.duration_s
+    }
+    #[getter]
+    fn agents(&self) -> usize {
+        self.sc.agents.len()
+    }
+    #[getter]
+    fn path(&self) -> PathBuf {
+        self.path.clone()
+    }
+    /// What `shoal check` prints: agents, graph spectrum, gain and delay bounds.
+    fn check(&self) -> String {
+        shoal::cli::check::report(&self.sc)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "<shoal.Scenario {} ({} agents, {} s, seed {})>",
+            self.sc.name,
+            self.sc.agents.len(),
+            self.sc.duration_s,
+            self.sc.seed
+        )
+    }
+}
+
+/// Loads and validates a scenario; `set` holds `key=value` overrides, as `--set`.
+#[pyfunction]
+#[pyo3(signature = (path, set = Vec::new()))]
+fn load(py: Python<'_>, path: PathBuf, set: Vec<String>) -> PyResult<Scenario> {
+    match shoal::scenario::load(&path, &set) {
+        Ok(sc) => Ok(Scenario { sc, path }),
+        Err(e) => Err(refused(py, &e)),
+    }
+}
+
+/// A table as a list of (name, "f8" or "i8", little-endian bytes).
+fn columns<'py>(py: Python<'py>, t: &Table) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for (name, col) in &t.columns {
+        let (kind, bytes): (&str, Vec<u8>) = match col {
+            Column::F64(v) => ("f8", v.iter().flat_map(|x| x.to_le_bytes()).collect()),
+            Column::I64(v) => ("i8", v.iter().flat_map(|x| x.to_le_bytes()).collect()),
+        };
+        list.append((*name, kind, PyBytes::new(py, &bytes)))?;
+    }
+    Ok(list)
+}
+
+/// Runs `f` on another thread with the GIL released, looking every 50 ms for Ctrl-C (which
+/// sets `watch.stop` and raises KeyboardInterrupt once the run has stopped) and, with
+/// `progress`, printing how far the run has got.
+fn watched<T: Send>(
+    py: Python<'_>,
+    watch: &shoal::sim::Watch,
+    duration_s: f64,
+    progress: bool,
+    f: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    let started = Instant::now();
+    let mut interrupted = false;
+    let out = py.detach(|| {
+        std::thread::scope(|s| {
+            let run = s.spawn(f);
+            while !run.is_finished() {
+                std::thread::sleep(Duration::from_millis(50));
+                if !interrupted && Python::attach(|py| py.check_signals()).is_err() {
+                    interrupted = true;
+                    watch.stop.store(true, Ordering::Relaxed);
+                }
+                if progress && started.elapsed() > Duration::from_secs(1) {
+                    let t = watch.sim_time_ns.load(Ordering::Relaxed) as f64 / 1e9;
+                    let rate = watch.events.load(Ordering::Relaxed) as f64 / started.elapsed().as_secs_f64();
+                    eprint!("\r{t:.0} of {duration_s} s simulated, {:.2} M events/s   ", rate / 1e6);
+                }
+            }
+            run.join().expect("the run thread does not panic")
+        })
+    });
+    if progress && started.elapsed() > Duration::from_secs(1) {
+        eprintln!();
+    }
+    if interrupted {
+        return Err(PyKeyboardInterrupt::new_err("the run was stopped"));
+    }
+    Ok(out)
+}
+
+/// Runs a scenario. Without `out` nothing is written: the tables come back as columns;
+/// with `out` the run's files are written there (the Python side reads them).
+#[pyfunction]
+#[pyo3(signature = (scenario, out = None, progress = false))]
+fn run<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    out: Option<PathBuf>,
+    progress: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let sc = &scenario.sc;
+    let watch = shoal::sim::Watch::default();
+    let result = PyDict::new(py);
+    let summary = match &out {
+        Some(dir) => {
+            let done = watched(py, &watch, sc.duration_s, progress, || {
+                shoal::app::run_to_dir(&scenario.path, sc, dir, Some(&watch))
+            })?;
+            done.map_err(|e| PyOSError::new_err(format!("writing {}: {e}", dir.display())))?
+        }
+        None => {
+            let (summary, tables) = watched(py, &watch, sc.duration_s, progress, || {
+                let mut tables = TableSink::default();
+                let s = shoal::sim::World::new(sc).run_until_stopped(&mut tables, Some(&watch));
+                (s.summary, tables)
+            })?;
+            let t = PyDict::new(py);
+            for (name, table) in [
+                ("timeseries", &tables.timeseries),
+                ("topology", &tables.topology),
+                ("links", &tables.links),
+                ("latency", &tables.latency),
+                ("plan", &tables.plan),
+            ] {
+                t.set_item(name, columns(py, table)?)?;
+            }
+            result.set_item("tables", t)?;
+            summary
+        }
+    };
+    result.set_item("summary", summary.columns())?;
+    Ok(result)
+}
+
+/// Runs a sweep into `out` (as `shoal sweep`); returns (planned, skipped, ran, failed).
+#[pyfunction]
+#[pyo3(signature = (path, out, jobs = None, resume = false))]
+fn sweep(
+    py: Python<'_>,
+    path: PathBuf,
+    out: PathBuf,
+    jobs: Option<usize>,
+    resume: bool,
+) -> PyResult<(usize, usize, usize, usize)> {
+    let spec = shoal::sweep::load(&path).map_err(|e| refused(py, &e))?;
+    let opts = shoal::sweep::Options {
+        out,
+        jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
+        shard: None,
+        resume,
+        progress: false,
+    };
+    let r = py
+        .detach(|| shoal::sweep::run(&spec, &opts))
+        .map_err(|e| match e {
+            shoal::sweep::SweepError::Config(c) => Python::attach(|py| refused(py, &c)),
+            other => PyOSError::new_err(other.to_string()),
+        })?;
+    if r.interrupted {
+        return Err(PyKeyboardInterrupt::new_err("the sweep was interrupted: finish with resume=True"));
+    }
+    Ok((r.planned, r.skipped, r.ran, r.failed))
+}
+
+/// Plans a MovingAI instance: (summary pairs, plan columns).
+#[pyfunction]
+#[pyo3(signature = (map, scen, agents, planner = "dpc", pi = None, pi_graph = "chain", connectivity = 4))]
+#[allow(clippy::too_many_arguments)]
+fn plan<'py>(
+    py: Python<'py>,
+    map: PathBuf,
+    scen: PathBuf,
+    agents: usize,
+    planner: &str,
+    pi: Option<f64>,
+    pi_graph: &str,
+    connectivity: u8,
+) -> PyResult<(Vec<(&'static str, String)>, Bound<'py, PyList>)> {
+    use shoal::planner::{PiGraph, PlannerKind};
+    let kind = PlannerKind::parse(planner)
+        .ok_or_else(|| PyValueError::new_err(format!("planner {planner:?}: allowed {}", PlannerKind::NAMES.join(", "))))?;
+    let graph = PiGraph::parse(pi_graph)
+        .filter(|g| *g != PiGraph::Designed)
+        .ok_or_else(|| PyValueError::new_err(format!("pi_graph {pi_graph:?}: allowed chain, connected")))?;
+    if connectivity != 4 && connectivity != 8 {
+        return Err(PyValueError::new_err("connectivity: allowed 4 or 8"));
+    }
+    let job = shoal::cli::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph).map_err(|e| refused(py, &e))?;
+    let broken = shoal::planner::infeasible_pairs(&job.map, &job.problem);
+    if let Some((k, l, ds, dg)) = broken.first() {
+        return Err(PyValueError::new_err(format!(
+            "{} pairs are farther apart than pi at their start or goal, for example agents {k} and {l} ({ds:.2} and {dg:.2} cells)",
+            broken.len()
+        )));
+    }
+    let solved = py.detach(|| shoal::cli::plan::solve(&job, kind));
+    let mut sink = TableSink::default();
+    for p in &solved.points {
+        shoal::metrics::Sink::plan_point(&mut sink, p);
+    }
+    Ok((solved.summary, columns(py, &sink.plan)?))
+}
+
+#[pymodule]
+fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ConfigError", m.py().get_type::<ConfigError>())?;
+    m.add_class::<Scenario>()?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    Ok(())
+}
