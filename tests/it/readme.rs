@@ -32,11 +32,76 @@ fn check_block() -> String {
     format!("```\n{}\n```\n", lines.join("\n"))
 }
 
+/// Two significant digits, as a reader compares them.
+fn sig2(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (1 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.digits$}")
+}
+
+/// The paper formation's headline numbers, from a run: the slot error against the true
+/// leader (what `formation_error_*` measure) and the tracking error against the reference.
+fn paper_formation_block() -> String {
+    let sc = scenario("paper-formation.toml", &[]);
+    let (s, sink) = crate::run(&sc);
+    let at = |t: f64| sink.agents.iter().filter(move |a| (a.t_s - t).abs() < 1e-9);
+    let times = [25.0, 50.0, 100.0, 150.0, 200.0];
+    let slot: Vec<String> = times
+        .iter()
+        .map(|&t| {
+            let leader = at(t).find(|a| a.agent == 0).expect("the leader is sampled");
+            let worst = at(t)
+                .filter(|a| a.agent > 0)
+                .map(|a| {
+                    let o = sc.offset(a.agent);
+                    ((a.x_m - leader.x_m - o.x).powi(2) + (a.y_m - leader.y_m - o.y).powi(2)).sqrt()
+                })
+                .fold(0.0, f64::max);
+            sig2(worst)
+        })
+        .collect();
+    let tracking: Vec<String> = times
+        .iter()
+        .map(|&t| {
+            let worst = at(t)
+                .filter(|a| a.agent > 0)
+                .map(|a| (a.x_m - a.ref_x_m).hypot(a.y_m - a.ref_y_m))
+                .fold(0.0, f64::max);
+            sig2(worst)
+        })
+        .collect();
+    let t = times.map(|t| t.to_string()).join(" / ");
+    format!(
+        "| metric | value |\n|---|---|\n\
+         | formation (slot) error at the end ({} s) | {} m |\n\
+         | settle time (slot error < {} m) | {} s |\n\
+         | largest slot error, against the true leader, at {t} s | {} m |\n\
+         | largest tracking error, against the reference η_0d + δ_k, at {t} s | {} m |\n\
+         | closest approach | {} m (r = {} m), {} collisions |\n\
+         | estimation error at the end | {} m |\n\
+         | leader's distance from its destination | {} m |\n",
+        sc.duration_s,
+        sig2(s.formation_error_final_m),
+        sc.metrics.settle_threshold_m,
+        s.settle_time_s,
+        slot.join(" / "),
+        tracking.join(" / "),
+        sig2(s.min_separation_m),
+        sc.controller.avoidance.safe_m,
+        s.collisions,
+        sig2(s.estimation_error_final_m),
+        sig2(s.leader_goal_error_m),
+    )
+}
+
 #[test]
 fn readme_blocks_match_the_code() {
     let path = repo().join("README.md");
     let text = std::fs::read_to_string(&path).expect("README.md");
     let now = with_block(&text, "check", &check_block());
+    let now = with_block(&now, "paper-formation", &paper_formation_block());
     if std::env::var_os("SHOAL_BLESS").is_some() {
         std::fs::write(&path, &now).expect("write README");
         return;
