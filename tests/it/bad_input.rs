@@ -217,7 +217,7 @@ fn every_key_of_every_bundled_scenario_survives_extreme_values() {
         let text = std::fs::read_to_string(&path).unwrap();
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         // Sweep files are not scenarios; the two largest swarms have the keys of scale-10.
-        if text.contains("[[axes]]") || name == "scale-1000.toml" || name == "scale-10000.toml" {
+        if crate::is_sweep(&text) || name == "scale-1000.toml" || name == "scale-10000.toml" {
             continue;
         }
         for key in keys_of(&text) {
@@ -353,7 +353,7 @@ fn mutated_input_files_are_read_or_refused_never_a_panic() {
         for _ in 0..150 {
             let m = mutate(&text);
             let ok = std::panic::catch_unwind(|| {
-                if text.contains("[[axes]]") {
+                if crate::is_sweep(&text) {
                     shoal::sweep::spec::load_text(&path, &m).is_ok()
                 } else {
                     scenario::load_text(&path, &m, &[]).is_ok()

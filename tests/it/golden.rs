@@ -141,7 +141,7 @@ fn summaries() -> String {
     let mut text = String::new();
     for name in names {
         let body = std::fs::read_to_string(repo().join("scenarios").join(&name)).expect("read");
-        if body.lines().any(|l| l.trim_start().starts_with("scenario =")) {
+        if crate::is_sweep(&body) {
             continue; // a sweep over another scenario
         }
         let cap = SHORTENED

@@ -29,6 +29,11 @@ pub fn scenario(name: &str, overrides: &[&str]) -> Scenario {
     scenario::load(&repo().join("scenarios").join(name), &set).expect("bundled scenario is valid")
 }
 
+/// Whether a bundled file in `scenarios/` is a sweep (it names its base scenario).
+pub fn is_sweep(text: &str) -> bool {
+    text.lines().any(|l| l.trim_start().starts_with("scenario ="))
+}
+
 /// A scenario from text, as if it were a file in `scenarios/` (so includes resolve).
 pub fn scenario_text(text: &str) -> Scenario {
     scenario::load_text(&repo().join("scenarios/inline.toml"), text, &[]).expect("valid test scenario")

@@ -34,7 +34,7 @@ fn check_block() -> String {
 
 /// Two significant digits, as a reader compares them.
 fn sig2(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
+    if x == 0.0 || !x.is_finite() || (x.fract() == 0.0 && x.abs() >= 1.0) {
         return format!("{x}");
     }
     let digits = (1 - x.abs().log10().floor() as i32).max(0) as usize;
@@ -96,12 +96,90 @@ fn paper_formation_block() -> String {
     )
 }
 
+/// The mean and a 95 % bootstrap interval of `v` (2,000 resamples, a fixed generator, so
+/// the text is the same at every run).
+fn mean_interval(v: &[f64]) -> (f64, f64, f64) {
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % v.len() as u64) as usize
+    };
+    let mut means: Vec<f64> = (0..2000)
+        .map(|_| mean(&(0..v.len()).map(|_| v[next()]).collect::<Vec<_>>()))
+        .collect();
+    means.sort_by(f64::total_cmp);
+    (mean(v), means[50], means[1949])
+}
+
+/// The paper formation over the 30 seeds of `scenarios/paper-seeds.toml` (the runs
+/// `shoal sweep` makes of it, same seeds), beside seed 1.
+fn paper_seeds_block() -> String {
+    let spec = shoal::sweep::load(&repo().join("scenarios/paper-seeds.toml")).expect("bundled sweep");
+    let runs: Vec<shoal::metrics::Summary> = shoal::sweep::expand(&spec)
+        .iter()
+        .map(|r| {
+            let sc = shoal::scenario::load(&spec.scenario, &r.overrides(&spec.set)).expect("valid");
+            shoal::sim::run(&sc, &mut shoal::metrics::NullSink).summary
+        })
+        .collect();
+    let (one, _) = crate::run(&scenario("paper-formation.toml", &[]));
+    type Metric = (&'static str, &'static str, fn(&shoal::metrics::Summary) -> f64);
+    let metrics: [Metric; 5] = [
+        ("formation (slot) error at the end", "m", |s| {
+            s.formation_error_final_m
+        }),
+        ("settle time (slot error < 0.1 m)", "s", |s| s.settle_time_s),
+        ("closest approach", "m", |s| s.min_separation_m),
+        ("collisions", "", |s| s.collisions as f64),
+        ("estimation error at the end", "m", |s| s.estimation_error_final_m),
+    ];
+    let mut text = format!(
+        "| metric | seed 1 | mean [95 % interval] over {} seeds | median | min – max |\n|---|---|---|---|---|\n",
+        runs.len()
+    );
+    for (name, unit, f) in metrics {
+        let mut v: Vec<f64> = runs.iter().map(f).filter(|x| x.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
+        let never = runs.len() - v.len();
+        let (m, lo, hi) = mean_interval(&v);
+        let u = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        text += &format!(
+            "| {name}{} | {}{u} | {} [{}, {}]{u} | {}{u} | {} – {}{u} |\n",
+            if never > 0 {
+                format!(" ({never} runs never settle)")
+            } else {
+                String::new()
+            },
+            sig2(f(&one)),
+            sig2(m),
+            sig2(lo),
+            sig2(hi),
+            sig2(v[v.len() / 2]),
+            sig2(v[0]),
+            sig2(v[v.len() - 1]),
+        );
+    }
+    let with_contact = runs.iter().filter(|s| s.collisions > 0).count();
+    text + &format!(
+        "\n{with_contact} of the {} seeds bring two vehicles into contact.\n",
+        runs.len()
+    )
+}
+
 #[test]
 fn readme_blocks_match_the_code() {
     let path = repo().join("README.md");
     let text = std::fs::read_to_string(&path).expect("README.md");
     let now = with_block(&text, "check", &check_block());
     let now = with_block(&now, "paper-formation", &paper_formation_block());
+    let now = with_block(&now, "paper-seeds", &paper_seeds_block());
     if std::env::var_os("SHOAL_BLESS").is_some() {
         std::fs::write(&path, &now).expect("write README");
         return;
