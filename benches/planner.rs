@@ -10,7 +10,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use shoal::planner::{self, PlannerKind};
 
 fn dpc(c: &mut Criterion) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/mapf");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("mapf");
     let mut g = c.benchmark_group("dpc_random_32_32_10");
     g.sample_size(10);
     for k in [50usize, 100] {
@@ -22,7 +22,7 @@ fn dpc(c: &mut Criterion) {
             None,
             shoal::planner::PiGraph::Chain,
         )
-        .expect("benchmark files beside the checkout (../shared/data/mapf)");
+        .expect("the bundled MovingAI files (mapf/)");
         g.bench_function(format!("k{k}"), |b| {
             b.iter(|| black_box(planner::plan(&job.map, &job.problem, PlannerKind::Dpc).iterations))
         });

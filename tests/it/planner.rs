@@ -9,7 +9,7 @@ use shoal::planner::{self, PlannerKind};
 use crate::{read, repo, run, scenario, tempdir};
 
 fn mapf_dir() -> PathBuf {
-    repo().join("../shared/data/mapf")
+    repo().join("mapf")
 }
 
 #[test]

@@ -173,6 +173,40 @@ fn paper_seeds_block() -> String {
     )
 }
 
+/// MovingAI random-32-32-10, random-1, no communication constraint: each planner's plan.
+fn planner_block() -> String {
+    use shoal::planner::{self, PiGraph, PlannerKind};
+    let dir = repo().join("mapf");
+    let (map, scen) = (
+        dir.join("random-32-32-10.map"),
+        dir.join("random-32-32-10-random-1.scen"),
+    );
+    let mut text = String::from(
+        "| k | planner | sum of costs | makespan | iterations | collisions | solved |\n|---|---|---|---|---|---|---|\n",
+    );
+    for k in [20, 50, 100] {
+        let job = shoal::cli::plan::mapf_job(&map, &scen, k, 4, None, PiGraph::Chain).expect("bundled");
+        for kind in [
+            PlannerKind::Independent,
+            PlannerKind::Prioritized,
+            PlannerKind::Dpc,
+        ] {
+            let p = planner::plan(&job.map, &job.problem, kind);
+            let v = planner::violations(&job.map, &job.problem, &p.paths);
+            let collisions: u32 = v.values().map(|x| x.collisions).sum();
+            text += &format!(
+                "| {k} | {} | {} | {} | {} | {collisions} | {} |\n",
+                kind.name(),
+                planner::sum_of_costs(&job.map, &job.problem.moves, &p.paths),
+                planner::makespan(&p.paths),
+                p.iterations,
+                if p.solved && v.is_empty() { "yes" } else { "no" },
+            );
+        }
+    }
+    text
+}
+
 #[test]
 fn readme_blocks_match_the_code() {
     let path = repo().join("README.md");
@@ -180,6 +214,7 @@ fn readme_blocks_match_the_code() {
     let now = with_block(&text, "check", &check_block());
     let now = with_block(&now, "paper-formation", &paper_formation_block());
     let now = with_block(&now, "paper-seeds", &paper_seeds_block());
+    let now = with_block(&now, "planner-random", &planner_block());
     if std::env::var_os("SHOAL_BLESS").is_some() {
         std::fs::write(&path, &now).expect("write README");
         return;
