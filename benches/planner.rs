@@ -1,7 +1,10 @@
-//! DPC on the MovingAI benchmark random-32-32-10 (random-1 scenario, MAPF mode: 4-connected,
-//! unit costs, no communication constraint) for k = 50 and 100 agents.
+//! DPC in MAPF mode (4-connected, unit costs) on the bundled MovingAI files (mapf/):
+//! random-32-32-10 with its random-1 scenario and no communication constraint, k = 50 and
+//! 100; and with π = 10 binding (the chain k, k + 1) on the π-keeping instances of
+//! random-32-32-10 and warehouse-10-20-10-2-1 at k = 50 (room-32-32-4 at k = 50 takes over
+//! ten seconds a plan: results/planner/README.md has it).
 //!
-//! cargo bench --bench planner
+//! cargo bench --bench planner && python3 scripts/bench-readme.py
 
 use std::hint::black_box;
 use std::path::Path;
@@ -24,6 +27,23 @@ fn dpc(c: &mut Criterion) {
         )
         .expect("the bundled MovingAI files (mapf/)");
         g.bench_function(format!("k{k}"), |b| {
+            b.iter(|| black_box(planner::plan(&job.map, &job.problem, PlannerKind::Dpc).iterations))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("dpc_pi10");
+    g.sample_size(10);
+    for (m, k) in [("random-32-32-10", 50usize), ("warehouse-10-20-10-2-1", 50)] {
+        let job = shoal::cli::plan::mapf_job(
+            &dir.join(format!("{m}.map")),
+            &dir.join(format!("{m}-pi10-1.scen")),
+            k,
+            4,
+            Some(10.0),
+            shoal::planner::PiGraph::Chain,
+        )
+        .expect("the bundled MovingAI files (mapf/)");
+        g.bench_function(format!("{m}_k{k}"), |b| {
             b.iter(|| black_box(planner::plan(&job.map, &job.problem, PlannerKind::Dpc).iterations))
         });
     }

@@ -1,6 +1,9 @@
 """Writes README's benchmark block from criterion's estimates of the last bench run.
 
     cargo bench --bench uan --bench scale && python3 scripts/bench-readme.py
+    cargo bench --bench planner && python3 scripts/bench-readme.py planner
+
+The second form writes only the planner's block (`begin:bench-planner`).
 
 Reads $CARGO_TARGET_DIR (default target)/criterion/{uan,scale}/*/new/{estimates,benchmark}.json
 and rewrites the lines between `<!-- begin:bench` and `<!-- end:bench -->` in README.md with
@@ -49,7 +52,7 @@ def main():
             rows.append((group, name, mean, lo, hi, sim_s / mean, elements / mean / 1e6, unit))
     # Smallest swarm first within each group.
     rows.sort(key=lambda r: (r[0] != "uan", int(re.search(r"(?:nodes|scale)_(\d+)_", r[1]).group(1))))
-    if not rows:
+    if not rows and sys.argv[1:] != ["planner"]:
         sys.exit("no criterion estimates: run `cargo bench --bench uan --bench scale` first")
     rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=root).stdout.strip()
     out = [f"<!-- begin:bench (written by `python3 scripts/bench-readme.py` after `cargo bench --bench uan --bench scale`; commit {rev}, {machine()}) -->",
@@ -59,10 +62,28 @@ def main():
         out.append(f"| {group}/{name} | {span(mean, lo, hi)} | **{rt:,.0f}×** | {mps:.2f} M {unit}/s | `cargo bench --bench {group}` |")
     out.append("<!-- end:bench -->")
     readme = (root / "README.md").read_text()
-    a = readme.index("<!-- begin:bench ")
-    b = readme.index("<!-- end:bench -->") + len("<!-- end:bench -->")
-    (root / "README.md").write_text(readme[:a] + "\n".join(out) + readme[b:])
-    print("\n".join(out))
+    if sys.argv[1:] != ["planner"]:
+        a = readme.index("<!-- begin:bench ")
+        b = readme.index("<!-- end:bench -->") + len("<!-- end:bench -->")
+        readme = readme[:a] + "\n".join(out) + readme[b:]
+        print("\n".join(out))
+    # The planner's benches (`cargo bench --bench planner`), if they ran: time per plan.
+    plans = [f"<!-- begin:bench-planner (written by `python3 scripts/bench-readme.py` after `cargo bench --bench planner`; commit {rev}, {machine()}) -->",
+             "| bench | time per plan (95 % interval) | command |", "|---|---|---|"]
+    for group in ("dpc_random_32_32_10", "dpc_pi10"):
+        for bench in sorted((target / "criterion" / group).glob("*/new")):
+            est = json.load(open(bench / "estimates.json"))
+            fit = est.get("slope") or est["mean"]
+            name = json.load(open(bench / "benchmark.json"))["function_id"]
+            mean, ci = fit["point_estimate"] / 1e9, fit["confidence_interval"]
+            plans.append(f"| {group}/{name} | {span(mean, ci['lower_bound'] / 1e9, ci['upper_bound'] / 1e9)} | `cargo bench --bench planner` |")
+    plans.append("<!-- end:bench-planner -->")
+    if sys.argv[1:] == ["planner"]:
+        a = readme.index("<!-- begin:bench-planner")
+        b = readme.index("<!-- end:bench-planner -->") + len("<!-- end:bench-planner -->")
+        readme = readme[:a] + "\n".join(plans) + readme[b:]
+        print("\n".join(plans))
+    (root / "README.md").write_text(readme)
 
 
 if __name__ == "__main__":
