@@ -6,6 +6,10 @@
 //! each receiver resolves its arrivals in time order whenever it is settled: before it
 //! transmits, at every `RxEnd` (runs whose agents act on deliveries), and on the periodic
 //! `Settle` of network-only runs, which therefore have no event per reception at all.
+//! Without a MAC a reception's fate is known when it is sent: it waits in `World::due`,
+//! keyed as its `RxEnd` would be, and is completed just before the first later event.
+
+use std::rc::Rc;
 
 use rand::RngExt;
 use rustc_hash::FxHashMap;
@@ -16,7 +20,6 @@ use crate::engine::SimTime;
 use crate::metrics::{LinkRow, ReceptionRecord, Sink, Transmission};
 
 use super::{Carried, Event, V2, World};
-use std::rc::Rc;
 
 /// A broadcast in flight: what the sender knew when it sent.
 #[derive(Debug, Clone)]

@@ -19,7 +19,6 @@ pub mod planning;
 mod separation;
 
 use std::collections::VecDeque;
-
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use nalgebra::Vector2;
@@ -676,8 +675,10 @@ impl<'a> World<'a> {
     fn check_separation(&mut self) {
         let first = if self.sc.leader.is_virtual { 1 } else { 0 };
         self.positions.clear();
-        self.positions
-            .extend(self.agents.iter().map(|a| a.state.position()));
+        if self.grid.is_none() {
+            self.positions
+                .extend(self.agents.iter().map(|a| a.state.position()));
+        }
         self.separation.check(self.grid.as_ref(), &self.positions, first);
     }
 

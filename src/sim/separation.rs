@@ -27,8 +27,8 @@ impl Separation {
         }
     }
 
-    /// Looks at every pair of agents `first..`, at `positions`: with a culling grid (filed
-    /// at these positions) only pairs in adjacent cells, otherwise all of them.
+    /// Looks at every pair of agents `first..`: with a culling grid, the pairs in adjacent
+    /// cells at the positions filed in it; otherwise every pair at `positions`.
     pub fn check(&mut self, grid: Option<&Grid>, positions: &[V2], first: usize) {
         let limit = self.limit_m;
         // A little above limit², so that the exact test `d < limit` decides at the edge.
