@@ -7,7 +7,7 @@
 //! a collision (same cell, or a swap), closer than r_safe, or — for pairs that must stay in
 //! contact — farther apart than π_kl (Eq. 6, made soft by Eq. 30).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
 use super::search::{Constraints, Moves, Planned, Searcher, arrival};
@@ -126,11 +126,11 @@ fn at(path: &[Cell], t: usize) -> Cell {
 /// Every pair's violations, over the time until the last agent stops moving.
 pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(usize, usize), PairViolation> {
     let horizon = paths.iter().map(|q| q.len()).max().unwrap_or(1);
-    let mut out: HashMap<(usize, usize), PairViolation> = HashMap::new();
+    let mut out: HashMap<(usize, usize), PairViolation> = HashMap::default();
     let contact: std::collections::HashSet<(usize, usize)> = p.contact.iter().copied().collect();
     // Collisions through an occupancy table, so large swarms stay O(K·T).
     for t in 0..horizon {
-        let mut here: HashMap<Cell, Vec<usize>> = HashMap::new();
+        let mut here: HashMap<Cell, Vec<usize>> = HashMap::default();
         for (k, q) in paths.iter().enumerate() {
             here.entry(at(q, t)).or_default().push(k);
         }
@@ -145,7 +145,7 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
         }
         if t + 1 < horizon {
             // Swaps: k goes a → b while l goes b → a.
-            let mut moves: HashMap<(Cell, Cell), usize> = HashMap::new();
+            let mut moves: HashMap<(Cell, Cell), usize> = HashMap::default();
             for (k, q) in paths.iter().enumerate() {
                 let (a, b) = (at(q, t), at(q, t + 1));
                 if a != b {
@@ -265,13 +265,16 @@ struct Others<'a> {
     map: &'a GridMap,
     problem: &'a Problem,
     paths: &'a [Vec<Cell>],
-    /// The agents that count, with their weight w_me,l (∞ for hard constraints).
-    weights: Vec<(usize, f64)>,
     /// (cell, t) → agents there at t, for the agents that count.
     occupied: HashMap<(Cell, usize), Vec<usize>>,
     /// Agents resting at their final cell from a time on: cell → (agent, since).
     resting: HashMap<Cell, Vec<(usize, usize)>>,
     contact: Vec<bool>,
+    /// w_me,l by agent: ∞ for a hard constraint, 0 for an agent that does not count.
+    weight_of: Vec<f64>,
+    /// The agents whose distance can cost something (all with a safety radius, else the
+    /// contact pairs), with their weights, in `weights` order.
+    distance_terms: Vec<(usize, f64)>,
     settle: usize,
 }
 
@@ -283,8 +286,8 @@ impl<'a> Others<'a> {
         paths: &'a [Vec<Cell>],
         weights: Vec<(usize, f64)>,
     ) -> Self {
-        let mut occupied: HashMap<(Cell, usize), Vec<usize>> = HashMap::new();
-        let mut resting: HashMap<Cell, Vec<(usize, usize)>> = HashMap::new();
+        let mut occupied: HashMap<(Cell, usize), Vec<usize>> = HashMap::default();
+        let mut resting: HashMap<Cell, Vec<(usize, usize)>> = HashMap::default();
         let mut settle = 0;
         for &(l, _) in &weights {
             let q = &paths[l];
@@ -312,24 +315,30 @@ impl<'a> Others<'a> {
                 contact[k] = true;
             }
         }
+        let mut weight_of = vec![0.0; contact.len()];
+        for &(l, w) in &weights {
+            weight_of[l] = w;
+        }
+        let distance_terms = weights
+            .iter()
+            .copied()
+            .filter(|&(l, _)| problem.r_safe_cells > 0.0 || (problem.pi_cells.is_some() && contact[l]))
+            .collect();
         Others {
             map,
             problem,
             paths,
-            weights,
             occupied,
             resting,
             contact,
+            weight_of,
+            distance_terms,
             settle,
         }
     }
 
     fn weight(&self, l: usize) -> f64 {
-        self.weights
-            .iter()
-            .find(|(k, _)| *k == l)
-            .map(|x| x.1)
-            .unwrap_or(0.0)
+        self.weight_of[l]
     }
 
     /// Agents at `c` at time `t` (moving or resting).
@@ -366,7 +375,7 @@ impl Constraints for Others<'_> {
         }
         let p = self.problem;
         if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
-            for &(l, w) in &self.weights {
+            for &(l, w) in &self.distance_terms {
                 let d = self.map.dist(b, at(&self.paths[l], t + 1));
                 if d > 0.0 && d < p.r_safe_cells {
                     c += weighted(w, p.r_safe_cells - d);
@@ -401,7 +410,7 @@ pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
             paths: p.tasks.iter().map(|t| alone(map, p, &mut s, t)).collect(),
             iterations: 0,
             solved: true,
-            weights: HashMap::new(),
+            weights: HashMap::default(),
         },
         PlannerKind::Prioritized => {
             let mut paths: Vec<Vec<Cell>> = Vec::with_capacity(k);
@@ -432,7 +441,7 @@ pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
                 paths,
                 iterations: 0,
                 solved,
-                weights: HashMap::new(),
+                weights: HashMap::default(),
             }
         }
         PlannerKind::Dpc => dpc(map, p, &mut s),
@@ -456,9 +465,9 @@ fn alone(map: &GridMap, p: &Problem, s: &mut Searcher, t: &Task) -> Vec<Cell> {
 fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     let k = p.tasks.len();
     let mut paths: Vec<Vec<Cell>> = p.tasks.iter().map(|t| alone(map, p, s, t)).collect();
-    let mut weights: HashMap<(usize, usize), f64> = HashMap::new();
+    let mut weights: HashMap<(usize, usize), f64> = HashMap::default();
     // Consecutive iterations each pair has collided.
-    let mut stalled: HashMap<(usize, usize), u32> = HashMap::new();
+    let mut stalled: HashMap<(usize, usize), u32> = HashMap::default();
     let mut iterations = 0;
     loop {
         let v = violations(map, p, &paths);
@@ -552,7 +561,7 @@ fn joint(
     type State = (Cell, Cell, usize);
     let settle = ca.settle.max(cb.settle);
     let h = |a: Cell, b: Cell| moves.heuristic(map, a, ta.goal) + moves.heuristic(map, b, tb.goal);
-    let mut best: HashMap<State, (f64, Option<State>)> = HashMap::new();
+    let mut best: HashMap<State, (f64, Option<State>)> = HashMap::default();
     // Ordered by f, then deeper g first, then the state, so the search is deterministic.
     let mut open: BinaryHeap<Reverse<(u64, Reverse<u64>, State)>> = BinaryHeap::new();
     let key = |x: f64| x.to_bits(); // non-negative floats order as their bits

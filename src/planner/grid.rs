@@ -63,7 +63,10 @@ impl GridMap {
     /// Euclidean distance between cell centres, in cells.
     pub fn dist(&self, a: Cell, b: Cell) -> f64 {
         let ((ax, ay), (bx, by)) = (self.xy(a), self.xy(b));
-        (ax as f64 - bx as f64).hypot(ay as f64 - by as f64)
+        let (dx, dy) = (ax as f64 - bx as f64, ay as f64 - by as f64);
+        // dx² + dy² is an exact integer, so its root is correctly rounded (and `hypot`,
+        // which guards against overflow no grid needs, is several times slower).
+        (dx * dx + dy * dy).sqrt()
     }
 
     /// Parses a MovingAI map: `type`, `height H`, `width W`, `map`, then H rows of W
