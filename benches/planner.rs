@@ -1,8 +1,7 @@
 //! DPC in MAPF mode (4-connected, unit costs) on the bundled MovingAI files (mapf/):
 //! random-32-32-10 with its random-1 scenario and no communication constraint, k = 50 and
-//! 100; and with π = 10 binding (the chain k, k + 1) on the π-keeping instances of
-//! random-32-32-10 and warehouse-10-20-10-2-1 at k = 50 (room-32-32-4 at k = 50 takes over
-//! ten seconds a plan: results/planner/README.md has it).
+//! 100; and with π = 10 binding (the chain k, k + 1) on the π-keeping instances of the three
+//! bundled maps at k = 50.
 //!
 //! cargo bench --bench planner && python3 scripts/bench-readme.py
 
@@ -33,7 +32,11 @@ fn dpc(c: &mut Criterion) {
     g.finish();
     let mut g = c.benchmark_group("dpc_pi10");
     g.sample_size(10);
-    for (m, k) in [("random-32-32-10", 50usize), ("warehouse-10-20-10-2-1", 50)] {
+    for (m, k) in [
+        ("random-32-32-10", 50usize),
+        ("room-32-32-4", 50),
+        ("warehouse-10-20-10-2-1", 50),
+    ] {
         let job = shoal::cli::plan::mapf_job(
             &dir.join(format!("{m}.map")),
             &dir.join(format!("{m}-pi10-1.scen")),
