@@ -207,6 +207,38 @@ fn planner_block() -> String {
     text
 }
 
+/// The sinusoid experiment: how far the followers start and how well they track.
+fn sinusoid_block() -> String {
+    let sc = scenario("paper-sinusoid.toml", &[]);
+    let (s, sink) = crate::run(&sc);
+    let leader = sc.agents[0].start;
+    let farthest = sc.agents[1..]
+        .iter()
+        .map(|a| (a.start[0] - leader[0]).hypot(a.start[1] - leader[1]))
+        .fold(0.0, f64::max);
+    let mean_error = |from: f64| {
+        let e: Vec<f64> = sink
+            .agents
+            .iter()
+            .filter(|a| a.agent > 0 && a.t_s >= from && a.t_s <= 200.0)
+            .map(|a| (a.x_m - a.ref_x_m).hypot(a.y_m - a.ref_y_m))
+            .collect();
+        e.iter().sum::<f64>() / e.len() as f64
+    };
+    format!(
+        "`cargo run --release -- run scenarios/paper-sinusoid.toml` (double integrators, a virtual\n\
+         leader on y = 20 sin(2πt/120) advancing 1 m/s, followers starting at the paper's positions\n\
+         up to {:.0} m away): mean tracking error over 20–200 s is {:.2} m (the approach is\n\
+         still under way at 20–30 s), over 60–200 s {:.2} m; the formation error stays below {} m\n\
+         from {} s on.\n",
+        farthest,
+        mean_error(20.0),
+        mean_error(60.0),
+        sc.metrics.settle_threshold_m,
+        s.settle_time_s
+    )
+}
+
 #[test]
 fn readme_blocks_match_the_code() {
     let path = repo().join("README.md");
@@ -215,6 +247,7 @@ fn readme_blocks_match_the_code() {
     let now = with_block(&now, "paper-formation", &paper_formation_block());
     let now = with_block(&now, "paper-seeds", &paper_seeds_block());
     let now = with_block(&now, "planner-random", &planner_block());
+    let now = with_block(&now, "sinusoid", &sinusoid_block());
     if std::env::var_os("SHOAL_BLESS").is_some() {
         std::fs::write(&path, &now).expect("write README");
         return;
