@@ -265,8 +265,11 @@ struct Others<'a> {
     map: &'a GridMap,
     problem: &'a Problem,
     paths: &'a [Vec<Cell>],
-    /// (cell, t) → agents there at t, for the agents that count.
-    occupied: HashMap<(Cell, usize), Vec<usize>>,
+    /// (cell, t) → the first of the agents there at t (for the agents that count), as an
+    /// index into `occupants`: one table and one list, no allocation per key.
+    occupied: HashMap<(Cell, usize), u32>,
+    /// (agent, index of the next agent at the same (cell, t), or `u32::MAX`).
+    occupants: Vec<(u32, u32)>,
     /// Agents resting at their final cell from a time on: cell → (agent, since).
     resting: HashMap<Cell, Vec<(usize, usize)>>,
     contact: Vec<bool>,
@@ -286,14 +289,23 @@ impl<'a> Others<'a> {
         paths: &'a [Vec<Cell>],
         weights: Vec<(usize, f64)>,
     ) -> Self {
-        let mut occupied: HashMap<(Cell, usize), Vec<usize>> = HashMap::default();
+        let steps: usize = weights.iter().map(|&(l, _)| paths[l].len()).sum();
+        let mut occupied: HashMap<(Cell, usize), u32> = HashMap::default();
+        occupied.reserve(steps);
+        let mut occupants: Vec<(u32, u32)> = Vec::with_capacity(steps);
+        // Filed last agent first, each in front of its key's list, so that every list runs
+        // in `weights` order.
+        for &(l, _) in weights.iter().rev() {
+            for (t, &c) in paths[l].iter().enumerate() {
+                let head = occupied.entry((c, t)).or_insert(u32::MAX);
+                occupants.push((l as u32, *head));
+                *head = (occupants.len() - 1) as u32;
+            }
+        }
         let mut resting: HashMap<Cell, Vec<(usize, usize)>> = HashMap::default();
         let mut settle = 0;
         for &(l, _) in &weights {
             let q = &paths[l];
-            for (t, &c) in q.iter().enumerate() {
-                occupied.entry((c, t)).or_default().push(l);
-            }
             resting
                 .entry(*q.last().expect("non-empty"))
                 .or_default()
@@ -329,6 +341,7 @@ impl<'a> Others<'a> {
             problem,
             paths,
             occupied,
+            occupants,
             resting,
             contact,
             weight_of,
@@ -343,8 +356,11 @@ impl<'a> Others<'a> {
 
     /// Agents at `c` at time `t` (moving or resting).
     fn at(&self, c: Cell, t: usize, mut f: impl FnMut(usize)) {
-        if let Some(v) = self.occupied.get(&(c, t)) {
-            v.iter().for_each(|&l| f(l));
+        let mut i = self.occupied.get(&(c, t)).copied().unwrap_or(u32::MAX);
+        while i != u32::MAX {
+            let (l, next) = self.occupants[i as usize];
+            f(l as usize);
+            i = next;
         }
         if let Some(v) = self.resting.get(&c) {
             v.iter().filter(|(_, since)| t > *since).for_each(|&(l, _)| f(l));
