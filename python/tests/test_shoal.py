@@ -103,3 +103,16 @@ def test_plan_gives_the_cli_summary(tmp_path):
         if key != "runtime_s":
             assert str(summary[key]).lower() == text.lower(), key
     np.testing.assert_allclose(paths.to_numpy(float), pd.read_csv(tmp_path / "plan.csv").to_numpy(float))
+
+
+def test_ctrl_c_stops_a_long_run():
+    # scale-10000 runs for tens of seconds; a SIGINT after one second ends it at once.
+    import signal
+    import threading
+    import time
+
+    threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        shoal.run(ROOT / "scenarios/scale-10000.toml")
+    assert time.monotonic() - t0 < 10
