@@ -247,13 +247,6 @@ fn plan<'py>(
         return Err(PyValueError::new_err("connectivity: allowed 4 or 8"));
     }
     let job = shoal::cli::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph).map_err(|e| refused(py, &e))?;
-    let broken = shoal::planner::infeasible_pairs(&job.map, &job.problem);
-    if let Some((k, l, ds, dg)) = broken.first() {
-        return Err(PyValueError::new_err(format!(
-            "{} pairs are farther apart than pi at their start or goal, for example agents {k} and {l} ({ds:.2} and {dg:.2} cells)",
-            broken.len()
-        )));
-    }
     let solved = py.detach(|| shoal::cli::plan::solve(&job, kind));
     let mut sink = TableSink::default();
     for p in &solved.points {

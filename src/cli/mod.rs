@@ -610,22 +610,6 @@ fn plan_cmd(
         }
         _ => return usage("give a SCENARIO, or --map, --scen and --agents".into()),
     };
-    // A pair that breaks π at its start or goal cannot be kept: refused before any search.
-    let broken = crate::planner::infeasible_pairs(&job.map, &job.problem);
-    if !broken.is_empty() {
-        let pi = job.problem.pi_cells.unwrap_or(0.0);
-        eprintln!(
-            "error: {} pairs are farther apart than pi = {pi} cells at their start or goal, so no plan keeps them in contact:",
-            broken.len()
-        );
-        for (k, l, ds, dg) in broken.iter().take(20) {
-            eprintln!("  agents {k} and {l}: {ds:.2} cells apart at the start, {dg:.2} at the goal");
-        }
-        if broken.len() > 20 {
-            eprintln!("  ... and {} more", broken.len() - 20);
-        }
-        return Exit::BadInput.into();
-    }
     let out = out.unwrap_or_else(|| plan::default_out(&name).join(kind.name()));
     match plan::run(&job, kind, &out) {
         Ok(()) => Exit::Ok.into(),

@@ -9,7 +9,9 @@ use crate::output::{plan_csv, write_atomic};
 use crate::planner::{self, Connectivity, GridMap, Job, Moves, PiGraph, PlannerKind, Problem};
 use crate::scenario::{ConfigError, Scenario, read_text};
 
-/// The MovingAI job of `shoal plan --map --scen --agents`.
+/// The MovingAI job of `shoal plan --map --scen --agents`. An instance with a pair that
+/// breaks π already at its start or goal is refused (no plan can keep it), naming the pairs
+/// (scenarios get the same check at load).
 pub fn mapf_job(
     map_path: &Path,
     scen_path: &Path,
@@ -36,7 +38,7 @@ pub fn mapf_job(
     } else {
         vec![]
     };
-    Ok(Job {
+    let job = Job {
         map,
         problem: Problem {
             tasks,
@@ -50,7 +52,23 @@ pub fn mapf_job(
         },
         origin: [0.0, 0.0],
         step_s: 1.0,
-    })
+    };
+    let broken = planner::infeasible_pairs(&job.map, &job.problem);
+    if broken.is_empty() {
+        return Ok(job);
+    }
+    let mut message = format!(
+        "{} pairs are farther apart than pi = {} cells at their start or goal, so no plan keeps them in contact:",
+        broken.len(),
+        pi.unwrap_or(0.0)
+    );
+    for (k, l, ds, dg) in broken.iter().take(20) {
+        message += &format!("\n  agents {k} and {l}: {ds:.2} cells apart at the start, {dg:.2} at the goal");
+    }
+    if broken.len() > 20 {
+        message += &format!("\n  ... and {} more", broken.len() - 20);
+    }
+    Err(ConfigError::file(scen_path.display().to_string(), message))
 }
 
 /// The job for a scenario's agents: open water around their starts and slots, the

@@ -149,14 +149,6 @@ impl ConfigError {
     pub fn kind(&self) -> &ErrorKind {
         &self.0.kind
     }
-
-    /// The line of the error, when it has a position.
-    pub fn line(&self) -> Option<usize> {
-        match self.0.location {
-            Location::At { line, .. } => Some(line),
-            _ => None,
-        }
-    }
 }
 
 /// An error at byte `offset` of `text` (the file at `path`), with the line quoted.
@@ -199,7 +191,14 @@ mod tests {
                 allowed: "0 ≤ x ≤ 5".into(),
             },
         );
-        assert_eq!(e.line(), Some(2));
+        assert!(matches!(
+            e.location(),
+            Location::At {
+                line: 2,
+                column: 6,
+                ..
+            }
+        ));
         assert_eq!(
             e.to_string(),
             "s.toml:2:6: `bb` = -2 is out of range (allowed: 0 ≤ x ≤ 5)\n    2 | bb = -2\n      |      ^"

@@ -604,10 +604,10 @@ fn joint(
             return Some((pa, pb));
         }
         expanded += 1;
-        if t == horizon || expanded > JOINT_BUDGET {
-            if expanded > JOINT_BUDGET {
-                return None;
-            }
+        if expanded > JOINT_BUDGET {
+            return None;
+        }
+        if t == horizon {
             continue;
         }
         let (ax, ay) = map.xy(a);

@@ -41,11 +41,9 @@ fn defaults_are_validated_like_written_values() {
     let mut cfg = scenario::Config::new(file, &[]).unwrap();
     let e = cfg
         .indices("topology.pinned", Some(vec![1]), 0)
-        .expect_err("no follower 1");
-    assert!(
-        e.to_string().contains("topology.pinned") && e.to_string().contains("by default"),
-        "{e}"
-    );
+        .expect_err("no follower 1")
+        .to_string();
+    assert!(e.contains("topology.pinned") && e.contains("by default"), "{e}");
 }
 
 #[test]
@@ -105,11 +103,9 @@ fn a_singular_h_with_the_observer_is_an_error_not_a_silent_drop() {
     let e = refused(
         "paper-formation.toml",
         &["observer.enabled=true", "topology.pinned=[]"],
-    );
-    assert!(
-        e.to_string().contains("observer.enabled") && e.to_string().contains("H = L + B"),
-        "{e}"
-    );
+    )
+    .to_string();
+    assert!(e.contains("observer.enabled") && e.contains("H = L + B"), "{e}");
 }
 
 #[test]
@@ -128,22 +124,17 @@ fn cross_field_errors_name_the_line_of_each_key() {
         }
         _ => panic!("no position: {e}"),
     }
-    let e = refused("paper-formation.toml", &["controller.safe_distance_m=2"]);
+    let e = refused("paper-formation.toml", &["controller.safe_distance_m=2"]).to_string();
     assert!(
-        e.to_string().contains(":77:")
-            && e.to_string().contains("controller.safe_distance_m")
-            && e.to_string().contains("--set"),
+        e.contains(":77:") && e.contains("controller.safe_distance_m") && e.contains("--set"),
         "{e}"
     );
 }
 
 #[test]
 fn a_planning_grid_too_large_to_allocate_is_an_error_not_a_panic() {
-    let e = refused("paper-dpc.toml", &["planner.cell_m=1e-300"]);
-    assert!(
-        e.to_string().contains("planner.cell_m") && e.to_string().contains("cells"),
-        "{e}"
-    );
+    let e = refused("paper-dpc.toml", &["planner.cell_m=1e-300"]).to_string();
+    assert!(e.contains("planner.cell_m") && e.contains("cells"), "{e}");
 }
 
 #[test]
@@ -157,11 +148,9 @@ fn a_reach_below_any_spacing_builds_its_grid() {
 
 #[test]
 fn two_agents_at_the_same_start_are_an_error_naming_both() {
-    let e = refused("paper-formation.toml", &["followers.1.start=[45.0,27.0]"]);
+    let e = refused("paper-formation.toml", &["followers.1.start=[45.0,27.0]"]).to_string();
     assert!(
-        e.to_string().contains("AUV1")
-            && e.to_string().contains("AUV2")
-            && e.to_string().contains("followers.1.start"),
+        e.contains("AUV1") && e.contains("AUV2") && e.contains("followers.1.start"),
         "{e}"
     );
 }
@@ -261,9 +250,7 @@ fn two_agents_with_the_same_slot_are_an_error_not_a_planner_fighting_forever() {
     let slots: Vec<&str> = text.lines().filter(|l| l.starts_with("slot")).collect();
     let e = refused_text(&text.replacen(slots[1], slots[0], 1)).to_string();
     assert!(
-        e.to_string().contains("have the same slot")
-            && e.to_string().contains("AUV1")
-            && e.to_string().contains("AUV2"),
+        e.contains("have the same slot") && e.contains("AUV1") && e.contains("AUV2"),
         "{e}"
     );
 }
