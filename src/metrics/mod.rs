@@ -196,6 +196,9 @@ pub struct Summary {
     pub safety_violations: u64,
     pub estimation_error_final_m: f64,
     pub leader_goal_error_m: f64,
+    /// Time during which the true positions broke the planner's communication constraint
+    /// π (a bound pair farther apart, or a connected team's range graph split); NaN without π.
+    pub pi_broken_s: f64,
     /// How the run ended; the reason in `error` unless ok.
     pub status: RunStatus,
     pub error: String,
@@ -287,6 +290,7 @@ impl Summary {
             ("safety_violations", self.safety_violations.to_string()),
             ("estimation_error_final_m", num(self.estimation_error_final_m)),
             ("leader_goal_error_m", num(self.leader_goal_error_m)),
+            ("pi_broken_s", num(self.pi_broken_s)),
             ("status", self.status.as_str().to_string()),
             ("error", self.error.clone()),
         ]

@@ -52,6 +52,22 @@ impl GridMap {
         (c % self.width, c / self.width)
     }
 
+    /// The free cell nearest to `c` (by distance between centres, ties to the lower index):
+    /// `c` itself if free, `None` on a map with no free cell.
+    pub fn nearest_free(&self, c: Cell) -> Option<Cell> {
+        if self.free[c] {
+            return Some(c);
+        }
+        (0..self.cells())
+            .filter(|&f| self.free[f])
+            .min_by(|&a, &b| self.dist(c, a).total_cmp(&self.dist(c, b)).then(a.cmp(&b)))
+    }
+
+    /// Marks cell `c` as an obstacle.
+    pub fn block(&mut self, c: Cell) {
+        self.free[c] = false;
+    }
+
     pub fn is_free(&self, c: Cell) -> bool {
         self.free[c]
     }
@@ -199,6 +215,17 @@ pub fn parse_scen(path: &Path, text: &str, k: usize, map: &GridMap) -> Result<Ve
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_nearest_free_cell_of_a_blocked_one() {
+        let mut m = GridMap::open(5, 5, 1.0);
+        for c in [m.cell(2, 2), m.cell(2, 1), m.cell(3, 2), m.cell(2, 3)] {
+            m.block(c);
+        }
+        assert_eq!(m.nearest_free(m.cell(0, 0)), Some(m.cell(0, 0)));
+        // (1, 2) is the one free cell one step from (2, 2); the others are blocked.
+        assert_eq!(m.nearest_free(m.cell(2, 2)), Some(m.cell(1, 2)));
+    }
 
     #[test]
     fn parses_a_small_map_and_scenario() {

@@ -115,6 +115,9 @@ pub struct PlannerSpec {
     pub wait_cost: f64,
     /// π_kl, m (None: no communication constraint), for the pairs `pi_graph` names.
     pub pi_m: Option<f64>,
+    /// Plans keep the bound pairs within π − this margin, so that vehicles tracking them a
+    /// little off still keep π, m.
+    pub pi_margin_m: f64,
     pub pi_graph: PiGraph,
     /// Pairs closer than this violate safety, m.
     pub r_safe_m: f64,
@@ -128,6 +131,24 @@ pub struct PlannerSpec {
     pub horizon_s: f64,
     /// Open water around the agents' starts and goals, m.
     pub margin_m: f64,
+    /// Obstacles, as boxes [x0, y0, x1, y1] in metres: grid cells whose centre lies in one are
+    /// blocked (the vehicles themselves pass through them; the plans keep them out).
+    pub obstacles: Vec<[f64; 4]>,
+    /// A received plan older than this (since its beacon was sent) is no longer used.
+    pub plan_timeout_s: f64,
+    /// What a follower does once its plan has brought it to its goal.
+    pub on_arrival: OnArrival,
+}
+
+/// A planned follower's law once its plan has ended at its goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OnArrival {
+    /// Keep tracking the plan's last point.
+    Hold,
+    /// Hold the formation by Eq. 27 (and correct its estimate by Eq. 16) with its neighbours,
+    /// as the paper's controller does once the shape is reached.
+    Formation,
 }
 
 impl PlannerSpec {
@@ -216,8 +237,34 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
     }
     let scenario = read(&mut cfg)?;
     cfg.finish()?;
+    check_obstacles(&cfg, &scenario)?;
     check_pi_feasible(&cfg, &scenario)?;
     Ok(scenario)
+}
+
+/// No agent may start or end in an obstacle: refused at `planner.obstacles`, naming it.
+fn check_obstacles(cfg: &Config, sc: &Scenario) -> Result<(), ConfigError> {
+    let Some(ps) = sc.planner.as_ref().filter(|p| !p.obstacles.is_empty()) else {
+        return Ok(());
+    };
+    let job = planning_job(sc, ps);
+    for (k, t) in job.problem.tasks.iter().enumerate() {
+        for (what, c) in [("starts", t.start), ("ends", t.goal)] {
+            if !job.map.is_free(c) {
+                let (x, y) = job.map.xy(c);
+                return Err(cfg.error(
+                    "planner.obstacles",
+                    format!(
+                        "{} {what} inside an obstacle (its cell is centred on ({:.1}, {:.1}) m)",
+                        sc.agents[k].name,
+                        job.origin[0] + x as f64 * ps.cell_m,
+                        job.origin[1] + y as f64 * ps.cell_m
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// With a communication constraint, the pairs it binds must be within π at their starts and
@@ -247,8 +294,13 @@ fn check_pi_feasible(cfg: &Config, sc: &Scenario) -> Result<(), ConfigError> {
     Err(cfg.error(
         "planner.pi_m",
         format!(
-            "`planner.pi_m` = {} cannot be kept by {} pairs of the {:?} graph: {}",
+            "`planner.pi_m` = {}{} cannot be kept by {} pairs of the {:?} graph: {}",
             ps.pi_m.unwrap_or(0.0),
+            if ps.pi_margin_m > 0.0 {
+                format!(" less `planner.pi_margin_m` = {}", ps.pi_margin_m)
+            } else {
+                String::new()
+            },
             broken.len(),
             ps.pi_graph,
             pairs.join("; ")
@@ -433,6 +485,11 @@ fn read_planner(
     } else {
         None
     };
+    let pi_margin_m = cfg.f64(
+        "planner.pi_margin_m",
+        Some(0.0),
+        Range::closed(0.0, pi_m.map_or(0.0, |pi| pi * (1.0 - 1e-9))),
+    )?;
     Ok(Some(PlannerSpec {
         kind: PlannerKind::parse(&kind).expect("validated choice"),
         cell_m: cfg.f64("planner.cell_m", Some(1.0), Range::positive(1e4))?,
@@ -442,6 +499,7 @@ fn read_planner(
             Connectivity::Eight
         },
         wait_cost: cfg.f64("planner.wait_cost", Some(0.5), Range::closed(0.0, 100.0))?,
+        pi_margin_m,
         pi_m,
         pi_graph: PiGraph::parse(&cfg.choice("planner.pi_graph", Some("designed"), &PiGraph::NAMES)?)
             .expect("validated choice"),
@@ -456,6 +514,15 @@ fn read_planner(
         round_period_s: cfg.f64("planner.round_period_s", Some(5.0), Range::duration(1e6))?,
         horizon_s: cfg.f64("planner.horizon_s", Some(120.0), Range::positive(1e7))?,
         margin_m: cfg.f64("planner.margin_m", Some(10.0), Range::closed(0.0, 1e6))?,
+        obstacles: cfg.boxes("planner.obstacles", Range::closed(-1e6, 1e6))?,
+        plan_timeout_s: cfg.f64("planner.plan_timeout_s", Some(10.0), Range::duration(1e7))?,
+        on_arrival: match cfg
+            .choice("planner.on_arrival", Some("hold"), &["hold", "formation"])?
+            .as_str()
+        {
+            "formation" => OnArrival::Formation,
+            _ => OnArrival::Hold,
+        },
     }))
 }
 
@@ -611,7 +678,14 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
         .collect();
     // The size was checked at load (scenario::MAX_PLAN_CELLS).
     let (origin, size) = crate::planner::grid_around(&pts, ps.margin_m, ps.cell_m);
-    let map = GridMap::open(size[0] as usize, size[1] as usize, ps.cell_m);
+    let mut map = GridMap::open(size[0] as usize, size[1] as usize, ps.cell_m);
+    for c in 0..map.cells() {
+        let (x, y) = map.xy(c);
+        let centre = [origin[0] + x as f64 * ps.cell_m, origin[1] + y as f64 * ps.cell_m];
+        if ps.obstacles.iter().any(|b| inside(b, centre)) {
+            map.block(c);
+        }
+    }
     let cell_of = |p: [f64; 2]| map.nearest_cell(origin, p);
     let tasks = sc
         .agents
@@ -641,7 +715,7 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
                 unit_cost: false,
                 wait_cost: ps.wait_cost,
             },
-            pi_cells: ps.pi_m.map(|pi| pi / ps.cell_m),
+            pi_cells: ps.pi_m.map(|pi| (pi - ps.pi_margin_m) / ps.cell_m),
             contact,
             connected: ps.pi_graph == PiGraph::Connected,
             r_safe_cells: ps.r_safe_m / ps.cell_m,
@@ -652,6 +726,11 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
         origin,
         step_s: ps.step_s(),
     }
+}
+
+/// Whether `p` lies in the box [x0, y0, x1, y1] (edges included).
+fn inside(b: &[f64; 4], p: [f64; 2]) -> bool {
+    (b[0]..=b[2]).contains(&p[0]) && (b[1]..=b[3]).contains(&p[1])
 }
 
 /// The planner's grid (`planner::grid_around` every start and goal, as the run builds it)

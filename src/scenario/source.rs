@@ -342,6 +342,39 @@ impl Config {
             .collect()
     }
 
+    /// A list of axis-aligned boxes `[[x0, y0, x1, y1], ...]` with x0 < x1, y0 < y1 and every
+    /// coordinate in `range` (empty if absent).
+    pub fn boxes(&mut self, key: &str, range: Range) -> Result<Vec<[f64; 4]>, ConfigError> {
+        self.used.insert(key.to_string());
+        let Some(found) = self.find(key) else {
+            return Ok(Vec::new());
+        };
+        let shape = || format!("`{key}` must be a list of boxes [[x0, y0, x1, y1], ...]");
+        let arr = found.item.as_array().ok_or_else(|| found.error(shape()))?;
+        arr.iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let b = v
+                    .as_array()
+                    .filter(|a| a.len() == 4)
+                    .and_then(|a| a.iter().map(value_number).collect::<Option<Vec<f64>>>())
+                    .ok_or_else(|| found.error(shape()))?;
+                let bx = [b[0], b[1], b[2], b[3]];
+                if !bx.iter().all(|c| range.contains(*c)) {
+                    return Err(found.error(format!(
+                        "`{key}` box {i} = {bx:?} is out of range (allowed per coordinate: {range})"
+                    )));
+                }
+                if bx[0] >= bx[2] || bx[1] >= bx[3] {
+                    return Err(found.error(format!(
+                        "`{key}` box {i} = {bx:?} is empty: it needs x0 < x1 and y0 < y1"
+                    )));
+                }
+                Ok(bx)
+            })
+            .collect()
+    }
+
     /// A list of whole numbers each in `0..=max`.
     pub fn indices(
         &mut self,
@@ -606,7 +639,11 @@ fn lookup<'a>(root: &'a Item, key: &str) -> Option<&'a Item> {
 }
 
 fn number(item: &Item) -> Option<f64> {
-    match item.as_value()? {
+    value_number(item.as_value()?)
+}
+
+fn value_number(v: &Value) -> Option<f64> {
+    match v {
         Value::Float(f) => Some(*f.value()),
         Value::Integer(i) => Some(*i.value() as f64),
         _ => None,
@@ -615,12 +652,7 @@ fn number(item: &Item) -> Option<f64> {
 
 fn point_of(v: &Value) -> Option<[f64; 2]> {
     let a = v.as_array().filter(|a| a.len() == 2)?;
-    let n = |v: &Value| match v {
-        Value::Float(f) => Some(*f.value()),
-        Value::Integer(i) => Some(*i.value() as f64),
-        _ => None,
-    };
-    Some([n(a.get(0)?)?, n(a.get(1)?)?])
+    Some([value_number(a.get(0)?)?, value_number(a.get(1)?)?])
 }
 
 fn point(found: &Found<'_>, key: &str, range: Range) -> Result<[f64; 2], ConfigError> {

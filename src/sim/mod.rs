@@ -65,8 +65,12 @@ pub enum Event {
     ControlTick {
         agent: u32,
     },
-    /// A DPC round: every agent replans (ARCHITECTURE.md §7).
+    /// DPC's round 0: every agent plans alone (ARCHITECTURE.md §7).
     PlanRound,
+    /// Agent's turn in a DPC round: it replans against the plans it has received.
+    PlanTurn {
+        agent: u32,
+    },
     /// A finite-time consensus round (Lemma 5): every follower takes one step.
     ConsensusRound,
     /// Record the state to the sink.
@@ -146,6 +150,8 @@ pub struct World<'a> {
     /// Eq. 14: J = ½ Σ_k ∫ (e_kᵀ Q e_k + T_kᵀ F T_k) dt, and ∫ Σ ‖T_k‖² dt alone.
     control_cost: f64,
     control_effort: f64,
+    /// Time the planner's π was broken (NaN without π).
+    pi_broken_s: f64,
     failure: Option<(RunStatus, String)>,
 }
 
@@ -250,6 +256,7 @@ impl<'a> World<'a> {
             finite_time: sc.finite_time.as_ref().map(|_| paper::FiniteTime::new(sc)),
             control_cost: 0.0,
             control_effort: 0.0,
+            pi_broken_s: f64::NAN,
             failure: None,
         };
         w.schedule_start();
@@ -364,6 +371,11 @@ impl<'a> World<'a> {
                 }
                 Event::Sample => self.sample(now, sink),
                 Event::PlanRound => self.plan_round(now, sink),
+                Event::PlanTurn { agent } => {
+                    self.plan_turn(now, agent as usize, sink);
+                    let period = self.sc.planner.as_ref().map_or(1.0, |p| p.round_period_s);
+                    self.sched.schedule_in(SimTime::from_secs_f64(period), event);
+                }
                 Event::ConsensusRound => self.consensus_round(),
                 Event::End => {
                     self.settle_all(now, sink);
@@ -465,38 +477,47 @@ impl<'a> World<'a> {
         self.finite_time = Some(ft);
     }
 
-    /// Every agent replans from its estimate against the plans it has received.
+    /// Round 0: the team's plan, made together before launch. Then each agent takes its
+    /// turn in every round, agent k at k/n of the round period, so that (as in the paper's
+    /// Gauss–Seidel iteration) it answers plans its neighbours made since its own last turn,
+    /// not plans everyone replaces at the same instant.
     fn plan_round(&mut self, now: SimTime, sink: &mut impl Sink) {
+        let n = self.agents.len();
         let Some(mut pl) = self.planning.take() else {
             return;
         };
-        for k in 0..self.agents.len() {
-            let received: Vec<(usize, planning::SharedPlan)> = self.agents[k]
-                .heard
-                .iter()
-                .filter_map(|h| h.plan().map(|p| (h.from, p.clone())))
-                .collect();
-            pl.replan(k, now, self.agents[k].est, &received);
-            for (step, (t_s, p)) in pl.plan_points(k).into_iter().enumerate() {
-                sink.plan_point(&crate::metrics::PlanPoint {
-                    round_t_s: now.as_secs_f64(),
-                    agent: k,
-                    step,
-                    t_s,
-                    x_m: p.x,
-                    y_m: p.y,
-                });
-            }
+        let ests: Vec<V2> = self.agents.iter().map(|a| a.est).collect();
+        pl.plan_together(&ests);
+        for k in 0..n {
+            record_plan(&pl, k, now, sink);
         }
-        pl.finish_round();
         self.planning = Some(pl);
-        let period = self.sc.planner.as_ref().map(|p| p.round_period_s).unwrap_or(1.0);
-        self.sched
-            .schedule_in(SimTime::from_secs_f64(period), Event::PlanRound);
-        // Controllers pick up the new plans at once.
-        for k in 0..self.agents.len() {
+        for k in 0..n {
             self.control(now, k);
         }
+        let period = self.sc.planner.as_ref().map_or(1.0, |p| p.round_period_s);
+        for k in 0..n {
+            let at = now + SimTime::from_secs_f64(period * (1.0 + k as f64 / n as f64));
+            self.sched.schedule(at, Event::PlanTurn { agent: k as u32 });
+        }
+    }
+
+    /// Agent k replans from its estimate against the plans it has received, and its
+    /// controller picks up the new plan at once.
+    fn plan_turn(&mut self, now: SimTime, k: usize, sink: &mut impl Sink) {
+        let Some(mut pl) = self.planning.take() else {
+            return;
+        };
+        let received: Vec<(usize, planning::SharedPlan)> = self.agents[k]
+            .heard
+            .iter()
+            .filter(|h| now.saturating_sub(h.sent) <= pl.plan_timeout)
+            .filter_map(|h| h.plan().map(|p| (h.from, p.clone())))
+            .collect();
+        pl.replan(k, now, self.agents[k].est, &received);
+        record_plan(&pl, k, now, sink);
+        self.planning = Some(pl);
+        self.control(now, k);
     }
 
     /// Packet `pid` from `l` reached `k` intact at `now`: measure and store (the caller runs
@@ -529,10 +550,23 @@ impl<'a> World<'a> {
 
     /// Fills the perception's views with k's fresh neighbour data (ARCHITECTURE.md §4).
     fn build_views(&mut self, now: SimTime, k: usize) {
-        let listens = k != 0 && self.planning.is_none();
+        let listens = k != 0 && self.planning.as_ref().is_none_or(|pl| pl.in_formation(k));
         let a = &mut self.agents[k];
         self.perception
             .build(self.sc, k, &mut a.heard, now, a.vel, listens);
+        if let Some(pl) = self.planning.as_ref().filter(|pl| pl.in_formation(k)) {
+            // Eq. 27 after a plan with the neighbours that have arrived too, as their latest
+            // plans show: one still on its way would drag k out of its slot.
+            let heard = &self.agents[k].heard;
+            let p = &mut self.perception;
+            for (v, &l) in p.views.iter_mut().zip(&p.view_from).filter(|(v, _)| v.used) {
+                let plan = heard
+                    .binary_search_by_key(&l, |h| h.from)
+                    .ok()
+                    .and_then(|i| heard[i].plan());
+                v.used = plan.is_some_and(|plan| pl.arrived(l, plan, now));
+            }
+        }
     }
 
     /// Eq. 16's correction for follower k. A memoryless policy decides a_kl from freshness
@@ -558,13 +592,16 @@ impl<'a> World<'a> {
         if k == 0 && sc.leader.is_virtual {
             return;
         }
+        if let Some(pl) = &mut self.planning {
+            pl.note_arrival(k, now);
+        }
         self.build_views(now, k);
         let ctl = &sc.controller;
         let agent = &self.agents[k];
         let vel = agent.vel;
         // A reference to track, for the leader and for planned or observer-driven followers;
         // otherwise the consensus law of Eq. 27.
-        let reference = if let Some(pl) = &self.planning {
+        let reference = if let Some(pl) = self.planning.as_ref().filter(|pl| !pl.in_formation(k)) {
             let (pos, vel) = pl.reference(k, now);
             Some(control::RefPoint {
                 pos,
@@ -648,6 +685,7 @@ impl<'a> World<'a> {
             }
         }
         self.accumulate_cost(now);
+        self.check_pi();
         self.observe(now);
         self.rebuild_grid();
         self.check_separation();
@@ -658,6 +696,20 @@ impl<'a> World<'a> {
             self.sched.schedule(now, Event::End);
         } else {
             self.sched.schedule(now + self.dt, Event::PhysicsTick);
+        }
+    }
+
+    /// Adds the physics step to the time π is broken, if it is.
+    fn check_pi(&mut self) {
+        let Some(pl) = &self.planning else { return };
+        let positions: Vec<V2> = self.agents.iter().map(|a| a.state.position()).collect();
+        if let Some(broken) = pl.pi_broken(&positions) {
+            let dt = if broken { self.sc.physics_dt_s } else { 0.0 };
+            self.pi_broken_s = if self.pi_broken_s.is_nan() {
+                dt
+            } else {
+                self.pi_broken_s + dt
+            };
         }
     }
 
@@ -829,6 +881,7 @@ impl<'a> World<'a> {
                 safety_violations: self.safety_violations,
                 estimation_error_final_m: estimation_final,
                 leader_goal_error_m: goal_error,
+                pi_broken_s: self.pi_broken_s,
                 status,
                 error,
             },
@@ -839,6 +892,20 @@ impl<'a> World<'a> {
 /// Runs a scenario into a sink.
 pub fn run<S: Sink>(sc: &Scenario, sink: &mut S) -> Outcome {
     World::new(sc).run(sink)
+}
+
+/// Agent k's plan as made at `now`, into plan.csv.
+fn record_plan(pl: &planning::Planning, k: usize, now: SimTime, sink: &mut impl Sink) {
+    for (step, (t_s, p)) in pl.plan_points(k).into_iter().enumerate() {
+        sink.plan_point(&crate::metrics::PlanPoint {
+            round_t_s: now.as_secs_f64(),
+            agent: k,
+            step,
+            t_s,
+            x_m: p.x,
+            y_m: p.y,
+        });
+    }
 }
 
 fn gaussian2(rng: &mut ChaCha8Rng, sigma: f64) -> V2 {

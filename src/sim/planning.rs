@@ -9,7 +9,7 @@ use std::rc::Rc;
 use crate::control::V2;
 use crate::engine::SimTime;
 use crate::planner::{self, Cell, Job, PlannerKind, Problem, Searcher};
-use crate::scenario::{PlannerSpec, Scenario};
+use crate::scenario::{OnArrival, PlannerSpec, Scenario};
 
 /// A plan as sent: cells from `start` on, one per grid step.
 #[derive(Debug, Clone)]
@@ -32,7 +32,14 @@ pub struct Planning {
     pub own: Vec<SharedPlan>,
     /// Each agent's local pair weights w_kl, grown when its plan and l's latest violate.
     weights: Vec<HashMap<usize, f64>>,
-    pub rounds: usize,
+    /// Followers whose plan has brought them to their goal, with `on_arrival = "formation"`
+    /// (they then hold the formation by Eq. 27).
+    in_formation: Vec<bool>,
+    on_arrival: OnArrival,
+    /// Received plans older than this are not used.
+    pub plan_timeout: SimTime,
+    /// π in metres, if the run has a communication constraint.
+    pi_m: Option<f64>,
 }
 
 impl Planning {
@@ -60,8 +67,56 @@ impl Planning {
             searcher: Searcher::default(),
             own,
             weights: vec![HashMap::new(); n],
-            rounds: 0,
+            in_formation: vec![false; n],
+            on_arrival: ps.on_arrival,
+            plan_timeout: SimTime::from_secs_f64(ps.plan_timeout_s),
+            pi_m: ps.pi_m,
         }
+    }
+
+    /// Whether follower k has handed over from its plan to the formation law.
+    pub fn in_formation(&self, k: usize) -> bool {
+        self.in_formation[k]
+    }
+
+    /// With `on_arrival = "formation"`, follower k hands over (for good) once its plan has
+    /// ended at its goal by `now`.
+    pub fn note_arrival(&mut self, k: usize, now: SimTime) {
+        if k == 0 || self.on_arrival != OnArrival::Formation || self.in_formation[k] {
+            return;
+        }
+        self.in_formation[k] = self.arrived(k, &self.own[k], now);
+    }
+
+    /// Whether agent k's `plan` has ended at k's goal by `now`.
+    pub fn arrived(&self, k: usize, plan: &SharedPlan, now: SimTime) -> bool {
+        let ends = plan.start.as_secs_f64() + (plan.cells.len() - 1) as f64 * self.job.step_s;
+        plan.cells.last() == Some(&self.job.problem.tasks[k].goal) && now.as_secs_f64() >= ends
+    }
+
+    /// Whether the true `positions` break the communication constraint: a bound pair farther
+    /// apart than π, or (for a connected team) a range graph within π that falls apart.
+    /// `None` without a constraint.
+    pub fn pi_broken(&self, positions: &[V2]) -> Option<bool> {
+        let pi = self.pi_m?;
+        let far = |k: usize, l: usize| (positions[k] - positions[l]).norm() > pi;
+        if !self.job.problem.connected {
+            return Some(self.job.problem.contact.iter().any(|&(k, l)| far(k, l)));
+        }
+        // Connected: grow the component of agent 0 over links within π.
+        let n = positions.len();
+        let mut reached = vec![false; n];
+        let mut stack = vec![0];
+        reached[0] = true;
+        while let Some(k) = stack.pop() {
+            for (l, r) in reached.iter_mut().enumerate() {
+                if !*r && !far(k, l) {
+                    *r = true;
+                    stack.push(l);
+                }
+            }
+        }
+        Some(reached.contains(&false))
     }
 
     fn centre(&self, c: Cell) -> V2 {
@@ -73,11 +128,13 @@ impl Planning {
     }
 
     /// Where agent k's plan is `step` steps in: cell centres, except that step 0 is where the
-    /// plan was made from and the final cell of a plan ending at the goal is the exact goal.
+    /// plan was made from and a plan that ends at the goal is at the exact goal from the step
+    /// it reaches the goal's cell for good.
     fn point(&self, k: usize, plan: &SharedPlan, step: usize) -> V2 {
         let cells = &plan.cells;
         let i = step.min(cells.len() - 1);
-        if i == cells.len() - 1 && cells[i] == self.job.problem.tasks[k].goal {
+        let goal = self.job.problem.tasks[k].goal;
+        if cells[i..].iter().all(|&c| c == goal) {
             self.goals[k]
         } else if i == 0 {
             plan.from
@@ -111,13 +168,34 @@ impl Planning {
 
     /// One round for agent k at `now`, from its estimate `est`, given the plans it has
     /// received (agent → plan). Round 0 and the independent planner plan alone.
+    /// Round 0, before the agents set off: the plan of the whole team, made as the planner
+    /// makes it offline (DPC's iterations with every path known, as on deck before launch),
+    /// from the known starts; each agent's step 0 is its estimate `ests[k]`.
+    pub fn plan_together(&mut self, ests: &[V2]) {
+        let plan = planner::plan(&self.job.map, &self.job.problem, self.kind);
+        for (k, path) in plan.paths.into_iter().enumerate() {
+            self.own[k] = SharedPlan {
+                cells: Rc::from(path),
+                start: SimTime::ZERO,
+                from: ests[k],
+            };
+        }
+    }
+
+    /// A follower that has handed over to the formation law keeps its last plan, which shows
+    /// the others that it has arrived.
     pub fn replan(&mut self, k: usize, now: SimTime, est: V2, received: &[(usize, SharedPlan)]) {
+        if self.in_formation[k] {
+            return;
+        }
         let n = self.own.len();
-        let start = self.job.map.nearest_cell(self.job.origin, [est.x, est.y]);
+        // An agent pushed into an obstacle plans its way out from the nearest free cell.
+        let near = self.job.map.nearest_cell(self.job.origin, [est.x, est.y]);
+        let start = self.job.map.nearest_free(near).unwrap_or(near);
         let goal = self.job.problem.tasks[k].goal;
         let mut paths: Vec<Vec<Cell>> = vec![vec![start]; n];
         let mut weights = Vec::new();
-        if self.rounds > 0 && self.kind != PlannerKind::Independent {
+        if self.kind != PlannerKind::Independent {
             let mine = self.shifted(&self.own[k], now);
             paths[k] = mine;
             for (l, plan) in received {
@@ -163,10 +241,6 @@ impl Planning {
             paths,
             weights,
         )
-    }
-
-    pub fn finish_round(&mut self) {
-        self.rounds += 1;
     }
 
     /// World coordinates of every step of agent k's current plan, with absolute times.

@@ -367,3 +367,37 @@ fn mutated_input_files_are_read_or_refused_never_a_panic() {
     // The mutants exercise both sides: some still read, most are refused.
     assert!(read > 100 && refused > 1000, "{read} read, {refused} refused");
 }
+
+#[test]
+fn obstacles_that_are_empty_or_hold_an_agent_are_errors_naming_them() {
+    let e = refused(
+        "dpc-obstacles.toml",
+        &["planner.obstacles=[[30.0, 20.0, 30.0, 40.0]]"],
+    )
+    .to_string();
+    assert!(
+        e.contains("planner.obstacles") && e.contains("box 0") && e.contains("x0 < x1"),
+        "{e}"
+    );
+    let e = refused("dpc-obstacles.toml", &["planner.obstacles=[[30.0, 20.0, 34.0]]"]).to_string();
+    assert!(e.contains("[[x0, y0, x1, y1], ...]"), "{e}");
+    // A box over the leader's start (12, 30).
+    let e = refused(
+        "dpc-obstacles.toml",
+        &["planner.obstacles=[[10.0, 28.0, 14.0, 32.0]]"],
+    )
+    .to_string();
+    assert!(e.contains("Leader starts inside an obstacle"), "{e}");
+}
+
+#[test]
+fn a_margin_as_large_as_pi_is_out_of_range() {
+    let e = refused("dpc-obstacles.toml", &["planner.pi_margin_m=18.0"]);
+    assert_eq!(out_of_range(&e).0, "planner.pi_margin_m");
+    // A margin that leaves less than the start's spacing makes the constraint unkeepable.
+    let e = refused("dpc-obstacles.toml", &["planner.pi_margin_m=5.0"]).to_string();
+    assert!(
+        e.contains("less `planner.pi_margin_m` = 5") && e.contains("AUV3 and AUV4"),
+        "{e}"
+    );
+}

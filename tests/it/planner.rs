@@ -256,3 +256,65 @@ fn the_planner_table_matches_this_code_on_its_quick_rows() {
     }
     assert_eq!(checked, 3 * 2 * 3);
 }
+
+/// scenarios/dpc-obstacles.toml: the wall with two gaps splits independent plans beyond π;
+/// DPC keeps π in the plan and in the run, where the true positions are measured.
+#[test]
+fn through_the_wall_dpc_keeps_pi_where_independent_planning_breaks_it() {
+    let sc = scenario("dpc-obstacles.toml", &[]);
+    let job = shoal::cli::plan::scenario_job(&sc).unwrap();
+    let comm = |kind| {
+        let p = planner::plan(&job.map, &job.problem, kind);
+        let v = planner::violations(&job.map, &job.problem, &p.paths);
+        (
+            v.values().map(|x| x.comm).sum::<u32>(),
+            v.values().map(|x| x.collisions).sum::<u32>(),
+        )
+    };
+    assert!(
+        comm(PlannerKind::Independent).0 > 0,
+        "independent plans keep π: the wall does not bind"
+    );
+    assert_eq!(comm(PlannerKind::Dpc), (0, 0));
+    let (dpc, _) = run(&sc);
+    let (ind, _) = run(&scenario("dpc-obstacles.toml", &["planner.kind=\"independent\""]));
+    assert_eq!((dpc.status, ind.status), (RunStatus::Ok, RunStatus::Ok));
+    assert_eq!(dpc.pi_broken_s, 0.0);
+    assert!(
+        ind.pi_broken_s > 10.0,
+        "independent run broke π for {} s",
+        ind.pi_broken_s
+    );
+    assert_eq!(dpc.collisions, 0);
+    // On arrival the followers hold the formation by Eq. 27 with their arrived neighbours.
+    assert!(
+        dpc.formation_error_final_m < 0.05,
+        "{}",
+        dpc.formation_error_final_m
+    );
+    assert!(
+        dpc.connected_fraction > 0.0,
+        "in formation, the followers use their neighbours"
+    );
+    // A connected team (the range graph within π) is kept too, and measured as such.
+    let connected = |kind: &str| {
+        let set = [
+            "planner.pi_graph=\"connected\"".to_string(),
+            format!("planner.kind=\"{kind}\""),
+        ];
+        let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
+        run(&scenario("dpc-obstacles.toml", &set)).0.pi_broken_s
+    };
+    assert_eq!(connected("dpc"), 0.0);
+    assert!(connected("independent") > 10.0);
+    // Runs without a communication constraint do not measure it.
+    assert!(run(&scenario("paper-formation.toml", &[])).0.pi_broken_s.is_nan());
+}
+
+/// Plans expire: with a timeout shorter than the time a beacon takes to arrive, no agent
+/// ever uses another's plan, so the run plans as if alone and breaks π at the wall.
+#[test]
+fn expired_plans_are_not_used() {
+    let (s, _) = run(&scenario("dpc-obstacles.toml", &["planner.plan_timeout_s=0.001"]));
+    assert!(s.pi_broken_s > 10.0, "π broken for {} s", s.pi_broken_s);
+}

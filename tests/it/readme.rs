@@ -239,6 +239,74 @@ fn sinusoid_block() -> String {
     )
 }
 
+/// The paper's DPC experiment in the run: every agent at its Table 1 destination.
+fn paper_dpc_block() -> String {
+    let sc = scenario("paper-dpc.toml", &[]);
+    let (s, _) = crate::run(&sc);
+    format!(
+        "On the ideal channel `cargo run --release -- run scenarios/paper-dpc.toml` brings every\n\
+         agent to its Table 1 destination (the largest slot error at {} s is {} m, settled below\n\
+         {} m by {} s) with {} collisions and a closest approach of {} m.\n",
+        sc.duration_s,
+        sig2(s.formation_error_final_m),
+        sc.metrics.settle_threshold_m,
+        s.settle_time_s,
+        s.collisions,
+        sig2(s.min_separation_m),
+    )
+}
+
+/// scenarios/dpc-obstacles.toml: each planner's plan made before launch, and the run.
+pub fn dpc_obstacles_block() -> String {
+    use shoal::planner::{self, PlannerKind};
+    let base = scenario("dpc-obstacles.toml", &[]);
+    let pi = base.planner.as_ref().and_then(|p| p.pi_m).unwrap_or(f64::NAN);
+    let mut text = format!(
+        "| planner | plan: sum of costs | makespan (steps) | π violations (pair-steps) | collisions | run: π broken | collisions | closest approach | slot error at {} s | leader from its goal |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+        base.duration_s
+    );
+    let rows = [
+        ("independent", "independent", "formation"),
+        ("prioritized", "prioritized", "formation"),
+        ("dpc", "dpc", "formation"),
+        ("dpc, `on_arrival = \"hold\"`", "dpc", "hold"),
+    ];
+    for (label, kind, arrival) in rows {
+        let set = [
+            format!("planner.kind=\"{kind}\""),
+            format!("planner.on_arrival=\"{arrival}\""),
+        ];
+        let sc = scenario("dpc-obstacles.toml", &[set[0].as_str(), set[1].as_str()]);
+        let job = shoal::cli::plan::scenario_job(&sc).expect("a planner section");
+        let p = planner::plan(
+            &job.map,
+            &job.problem,
+            PlannerKind::parse(kind).expect("a planner"),
+        );
+        let v = planner::violations(&job.map, &job.problem, &p.paths);
+        let (s, _) = crate::run(&sc);
+        text += &format!(
+            "| {label} | {} m | {} | {} | {} | {} s | {} | {} m | {} m | {} m |\n",
+            sig2(planner::sum_of_costs(&job.map, &job.problem.moves, &p.paths) * job.map.cell_m),
+            planner::makespan(&p.paths),
+            v.values().map(|x| x.comm).sum::<u32>(),
+            v.values().map(|x| x.collisions + x.too_close).sum::<u32>(),
+            sig2(s.pi_broken_s),
+            s.collisions,
+            sig2(s.min_separation_m),
+            sig2(s.formation_error_final_m),
+            sig2(s.leader_goal_error_m),
+        );
+    }
+    text + &format!(
+        "\nπ = {pi} m on the designed graph's pairs (plans keep {} m); `cargo run --release -- plan\n\
+         scenarios/dpc-obstacles.toml --planner P` makes the plan, `run scenarios/dpc-obstacles.toml\n\
+         --set planner.kind='\"P\"'` the run (π broken: time the true positions broke π).\n",
+        pi - base.planner.as_ref().map_or(0.0, |p| p.pi_margin_m)
+    )
+}
+
 #[test]
 fn readme_blocks_match_the_code() {
     let path = repo().join("README.md");
@@ -248,12 +316,26 @@ fn readme_blocks_match_the_code() {
     let now = with_block(&now, "paper-seeds", &paper_seeds_block());
     let now = with_block(&now, "planner-random", &planner_block());
     let now = with_block(&now, "sinusoid", &sinusoid_block());
+    let now = with_block(&now, "paper-dpc", &paper_dpc_block());
+    let dpc = dpc_obstacles_block();
+    let now = with_block(&now, "dpc-obstacles", &dpc);
+    bless_or_compare(&path, &text, &now);
+    let path = repo().join("results/paper/REPRODUCTION.md");
+    let text = std::fs::read_to_string(&path).expect("REPRODUCTION.md");
+    let now = with_block(&text, "dpc-obstacles", &dpc);
+    bless_or_compare(&path, &text, &now);
+}
+
+/// Writes `now` over `path` when blessing; otherwise fails if it differs from `text`.
+fn bless_or_compare(path: &std::path::Path, text: &str, now: &str) {
     if std::env::var_os("SHOAL_BLESS").is_some() {
-        std::fs::write(&path, &now).expect("write README");
+        std::fs::write(path, now).expect("write the document");
         return;
     }
     assert_eq!(
-        now, text,
-        "a README block is stale: `SHOAL_BLESS=1 cargo test readme` rewrites it"
+        now,
+        text,
+        "a block in {} is stale: `SHOAL_BLESS=1 cargo test readme` rewrites it",
+        path.display()
     );
 }
