@@ -481,6 +481,7 @@ fn alone(map: &GridMap, p: &Problem, s: &mut Searcher, t: &Task) -> Vec<Cell> {
 fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     let k = p.tasks.len();
     let mut paths: Vec<Vec<Cell>> = p.tasks.iter().map(|t| alone(map, p, s, t)).collect();
+    let shortest: Vec<f64> = paths.iter().map(|q| p.moves.path_cost(map, q)).collect();
     let mut weights: HashMap<(usize, usize), f64> = HashMap::default();
     // Consecutive iterations each pair has collided.
     let mut stalled: HashMap<(usize, usize), u32> = HashMap::default();
@@ -488,6 +489,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     loop {
         let v = violations(map, p, &paths);
         if v.is_empty() {
+            improve(map, p, s, &mut paths, &shortest);
             return Plan {
                 paths,
                 iterations,
@@ -555,6 +557,52 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
         }
     }
 }
+
+/// Once DPC has removed every violation (and π binds no pair), each agent in turn, the
+/// longest detour from its `shortest` path first, replans with every other agent's path as a
+/// hard constraint and keeps the new path if it is cheaper. The plan stays free of
+/// violations (checked, or the pass is undone) and its sum of costs can only fall: the
+/// penalties that separated the agents leave detours that are no longer needed.
+fn improve(map: &GridMap, p: &Problem, s: &mut Searcher, paths: &mut [Vec<Cell>], shortest: &[f64]) {
+    if p.pi_cells.is_some() {
+        return;
+    }
+    let k = paths.len();
+    let before = paths.to_vec();
+    let mut cost: Vec<f64> = paths.iter().map(|q| p.moves.path_cost(map, q)).collect();
+    for _pass in 0..PASSES {
+        let mut order: Vec<usize> = (0..k).filter(|&i| cost[i] > shortest[i]).collect();
+        order.sort_by(|&a, &b| {
+            (cost[b] - shortest[b])
+                .total_cmp(&(cost[a] - shortest[a]))
+                .then(a.cmp(&b))
+        });
+        let mut changed = false;
+        for i in order {
+            let hard = (0..k).filter(|&l| l != i).map(|l| (l, f64::INFINITY)).collect();
+            let c = Others::new(map, p, i, paths, hard);
+            let t = &p.tasks[i];
+            if let Some(Planned { path, .. }) =
+                s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
+            {
+                let new = p.moves.path_cost(map, &path);
+                if new < cost[i] {
+                    cost[i] = new;
+                    paths[i] = path;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    if !violations(map, p, paths).is_empty() {
+        paths.clone_from_slice(&before);
+    }
+}
+
+const PASSES: usize = 3;
 
 /// Iterations a pair may keep colliding before it is planned jointly.
 const STALL: u32 = 4;
