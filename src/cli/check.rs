@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::scenario::Scenario;
-use crate::topology::{self, Policy, spectrum};
+use crate::topology::{self, SwitchingPolicy, spectrum};
 
 fn list(v: &[f64]) -> String {
     // Round-off leaves ±1e−16 where the spectrum has its zero; print it as 0.
@@ -170,11 +170,7 @@ fn spectral(w: &mut String, sc: &Scenario) {
             );
         }
     }
-    if let Some((radius, why)) = match sc.policy {
-        Policy::Range { .. } => Some((sc.channel.reach_m(), "channel reach")),
-        Policy::Hysteresis { pi_on_m, .. } => Some((pi_on_m.min(sc.channel.reach_m()), "pi_on")),
-        _ => None,
-    } {
+    if let Some((radius, why)) = sc.policy.initial_radius(sc.channel.reach_m()) {
         // The graph the initial geometry gives: agents closer than the radius hear and use
         // each other (the leader's edges count once, undirected).
         let n = sc.agents.len();

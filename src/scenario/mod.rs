@@ -15,7 +15,8 @@ pub use source::{Config, ConfigError, ErrorKind, Location, Range, SourceFile, er
 use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
 use crate::planner::{Connectivity, GridMap, Job, Moves, PiGraph, PlannerKind, Problem, Task};
-use crate::topology::{Design, Generator, Policy};
+use crate::topology::policy::{self, Policy};
+use crate::topology::{Design, Generator};
 use crate::vehicle::{Hull, Model};
 
 /// One agent's initial condition and place in the formation.
@@ -933,41 +934,20 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
         }
     };
     let pinned = cfg.indices("topology.pinned", Some(vec![1]), followers)?;
-    let policy_name = cfg.choice("topology.policy", Some("fixed"), &Policy::NAMES)?;
-    let timeout_s = cfg.f64("topology.timeout_s", Some(3.0), Range::positive(1e6))?;
+    let policy_name = cfg.choice("topology.policy", Some("fixed"), Policy::NAMES)?;
     // Every policy's parameters may sit beside the choice, so switching policies with
-    // --set topology.policy=... needs no other edit.
-    let pi_on_m = cfg.f64("topology.pi_on_m", Some(40.0), Range::positive(1e7))?;
-    let pi_off_m = cfg.f64("topology.pi_off_m", Some(50.0), Range::positive(1e7))?;
-    let k = cfg.u64("topology.k", Some(3), MAX_AGENTS as u64)? as usize;
-    let policy = match policy_name.as_str() {
-        "range" => Policy::Range { timeout_s },
-        "hysteresis" => {
-            if pi_on_m >= pi_off_m {
-                return Err(ConfigError::file(
-                    cfg.main_path().display().to_string(),
-                    format!(
-                        "hysteresis needs `topology.pi_on_m` < `topology.pi_off_m`, found {pi_on_m} ≥ {pi_off_m}"
-                    ),
-                ));
-            }
-            Policy::Hysteresis {
-                timeout_s,
-                pi_on_m,
-                pi_off_m,
-            }
-        }
-        "knn" => {
-            if k == 0 {
-                return Err(ConfigError::file(
-                    cfg.main_path().display().to_string(),
-                    "knn needs `topology.k` ≥ 1",
-                ));
-            }
-            Policy::Knn { timeout_s, k }
-        }
-        _ => Policy::Fixed { timeout_s },
-    };
+    // --set topology.policy=... needs no other edit; each is checked against its range.
+    let mut values = policy::Values::default();
+    for p in Policy::params() {
+        let key = format!("topology.{}", p.key);
+        let value = match p.kind {
+            policy::ParamKind::Positive { max } => cfg.f64(&key, Some(p.default), Range::positive(max))?,
+            policy::ParamKind::Count => cfg.u64(&key, Some(p.default as u64), MAX_AGENTS as u64)? as f64,
+        };
+        values.0.push((p.key, value));
+    }
+    let policy = Policy::build(&policy_name, &values)
+        .map_err(|e| cfg.error(&format!("topology.{}", e.key), e.message))?;
     Ok((
         name,
         Design {

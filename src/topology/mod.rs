@@ -231,7 +231,7 @@ pub fn finite_time_residual(l: &DMatrix<f64>, steps: &[f64]) -> f64 {
     (prod - avg).amax()
 }
 
-mod policy;
+pub mod policy;
 pub use policy::{Candidate, Policy, SwitchingPolicy, Uses};
 
 #[cfg(test)]
