@@ -67,6 +67,28 @@ pub struct Controller {
     pub avoidance_input: AvoidanceInput,
     /// Optional periodic update besides the update on every packet arrival (0 = none).
     pub period_s: f64,
+    /// How the law's output drives the vehicle (left out of the resolved configuration when
+    /// it is the default, so the configuration hashes of existing scenarios stay as they were).
+    #[serde(skip_serializing_if = "ControlInput::is_acceleration")]
+    pub input: ControlInput,
+}
+
+/// What the output of Eq. 27 (and of the tracking law) is taken to be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControlInput {
+    /// An inertial acceleration, produced exactly by the computed-force map (inverse
+    /// dynamics) before the thrusters' limit: shoal's default.
+    Acceleration,
+    /// An inertial force T_k in newtons, as the paper writes Eq. 27 (rotated into the body
+    /// frame and clipped to the thrusters' limit, with no model of the hull behind it).
+    Force,
+}
+
+impl ControlInput {
+    fn is_acceleration(&self) -> bool {
+        *self == ControlInput::Acceleration
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -1129,6 +1151,17 @@ fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigError> {
             AvoidanceInput::Estimate
         },
         period_s: controller_period(cfg)?,
+        input: match cfg
+            .choice(
+                "controller.input",
+                Some("acceleration"),
+                &["acceleration", "force"],
+            )?
+            .as_str()
+        {
+            "force" => ControlInput::Force,
+            _ => ControlInput::Acceleration,
+        },
     })
 }
 

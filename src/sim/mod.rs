@@ -35,7 +35,7 @@ use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{
     AgentSample, FormationTracker, Histogram, RunStatus, Sink, Summary, TopologySample, quadratic_cost,
 };
-use crate::scenario::Scenario;
+use crate::scenario::{ControlInput, Scenario};
 use crate::seed::stream;
 use crate::topology::SwitchingPolicy;
 use crate::vehicle::{Actuation, State};
@@ -648,7 +648,10 @@ impl<'a> World<'a> {
             ),
         };
         self.safety_violations += cmd.safety_violation as u64;
-        let act = sc.vehicle.actuation_for(&agent.state, &cmd.accel);
+        let act = match ctl.input {
+            ControlInput::Acceleration => sc.vehicle.actuation_for(&agent.state, &cmd.accel),
+            ControlInput::Force => sc.vehicle.actuation_for_force(&agent.state, &cmd.accel),
+        };
         self.agents[k].act = act;
     }
 

@@ -168,6 +168,22 @@ impl Model {
         }
     }
 
+    /// Maps a commanded inertial *force* (N) to the held actuation: for a hull, the body-frame
+    /// force Rᵀ(ψ)·f clipped per axis; a double integrator has unit mass, so force and
+    /// acceleration coincide.
+    pub fn actuation_for_force(&self, state: &State, f: &Vector2<f64>) -> Actuation {
+        match self {
+            Model::ThreeDof { hull, .. } => {
+                let b = rotate(-state.eta.z, f);
+                let lim = hull.max_force_n;
+                Actuation {
+                    input: Vector2::new(b.x.clamp(-lim, lim), b.y.clamp(-lim, lim)),
+                }
+            }
+            Model::DoubleIntegrator { .. } => self.actuation_for(state, f),
+        }
+    }
+
     /// Advances `state` by `dt` seconds with one classic RK4 step, the actuation held (ZOH).
     pub fn step(&self, state: &mut State, act: &Actuation, dt: f64) {
         self.step_from(state, state.velocity(), act, dt);
@@ -316,6 +332,28 @@ mod tests {
         }
         // p = a t²/2 at t = 1.
         assert!((s.position() - Vector2::new(0.5, -1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_commanded_force_is_rotated_into_the_body_frame_and_clipped() {
+        let m = Model::ThreeDof {
+            hull: Hull::BLUEROV2,
+            heading_hold: false,
+        };
+        // Heading 90°: an inertial force along +x is a force along −y (sway) in the body.
+        let s = State::at(Vector2::zeros(), std::f64::consts::FRAC_PI_2);
+        let a = m.actuation_for_force(&s, &Vector2::new(10.0, 0.0));
+        assert!(
+            (a.input - Vector2::new(0.0, -10.0)).norm() < 1e-12,
+            "{:?}",
+            a.input
+        );
+        let a = m.actuation_for_force(&s, &Vector2::new(0.0, 80.0));
+        assert!(
+            (a.input - Vector2::new(50.0, 0.0)).norm() < 1e-12,
+            "clipped to 50 N: {:?}",
+            a.input
+        );
     }
 
     #[test]

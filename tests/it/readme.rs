@@ -307,6 +307,49 @@ pub fn dpc_obstacles_block() -> String {
     )
 }
 
+/// Eq. 27's output as the acceleration shoal applies, and as the paper's force.
+fn force_form_block() -> String {
+    let m11 = shoal::vehicle::Hull::BLUEROV2.m11;
+    let scaled = [
+        format!("controller.kp={}", 0.3 * m11),
+        format!("controller.k_avoid={}", m11),
+        format!("leader.kp={}", 0.2 * m11),
+        format!("leader.kd={}", 0.8 * m11),
+    ];
+    let rows: [(&str, Vec<String>); 3] = [
+        (
+            "acceleration (shoal's default: computed force, clipped at 50 N)",
+            vec![],
+        ),
+        ("force, the same gains", vec!["controller.input=\"force\"".into()]),
+        (
+            "force, every gain × m11 = 17 kg",
+            std::iter::once("controller.input=\"force\"".to_string())
+                .chain(scaled)
+                .collect(),
+        ),
+    ];
+    let mut text = String::from(
+        "| Eq. 27's output applied as | slot error at 300 s | settle time (< 0.1 m) | closest approach | control effort ∫Σ‖T‖² dt |\n|---|---|---|---|---|\n",
+    );
+    for (label, set) in rows {
+        let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
+        let (s, _) = crate::run(&scenario("paper-formation.toml", &set));
+        text += &format!(
+            "| {label} | {} m | {} | {} m | {} N²·s |\n",
+            sig2(s.formation_error_final_m),
+            if s.settle_time_s.is_nan() {
+                "never".to_string()
+            } else {
+                format!("{} s", s.settle_time_s)
+            },
+            sig2(s.min_separation_m),
+            sig2(s.control_effort)
+        );
+    }
+    text
+}
+
 #[test]
 fn readme_blocks_match_the_code() {
     let path = repo().join("README.md");
@@ -323,6 +366,7 @@ fn readme_blocks_match_the_code() {
     let path = repo().join("results/paper/REPRODUCTION.md");
     let text = std::fs::read_to_string(&path).expect("REPRODUCTION.md");
     let now = with_block(&text, "dpc-obstacles", &dpc);
+    let now = with_block(&now, "force-form", &force_form_block());
     bless_or_compare(&path, &text, &now);
 }
 
