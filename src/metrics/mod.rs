@@ -196,6 +196,9 @@ pub struct Summary {
     pub safety_violations: u64,
     pub estimation_error_final_m: f64,
     pub leader_goal_error_m: f64,
+    /// The leader's largest true acceleration over a physics step, m/s² (Theorem 3 assumes
+    /// it stays below the observer's ū0); NaN in network-only runs.
+    pub leader_accel_max_mps2: f64,
     /// Time during which the true positions broke the planner's communication constraint
     /// π (a bound pair farther apart, or a connected team's range graph split); NaN without π.
     pub pi_broken_s: f64,
@@ -290,6 +293,7 @@ impl Summary {
             ("safety_violations", self.safety_violations.to_string()),
             ("estimation_error_final_m", num(self.estimation_error_final_m)),
             ("leader_goal_error_m", num(self.leader_goal_error_m)),
+            ("leader_accel_max_mps2", num(self.leader_accel_max_mps2)),
             ("pi_broken_s", num(self.pi_broken_s)),
             ("status", self.status.as_str().to_string()),
             ("error", self.error.clone()),

@@ -152,6 +152,8 @@ pub struct World<'a> {
     control_effort: f64,
     /// Time the planner's π was broken (NaN without π).
     pi_broken_s: f64,
+    /// The leader's largest acceleration over a physics step.
+    leader_accel_max: f64,
     failure: Option<(RunStatus, String)>,
 }
 
@@ -257,6 +259,7 @@ impl<'a> World<'a> {
             control_cost: 0.0,
             control_effort: 0.0,
             pi_broken_s: f64::NAN,
+            leader_accel_max: 0.0,
             failure: None,
         };
         w.schedule_start();
@@ -658,6 +661,7 @@ impl<'a> World<'a> {
     fn physics_tick(&mut self, now: SimTime) {
         let sc = self.sc;
         let dt = sc.physics_dt_s;
+        let leader_vel = self.agents[0].vel;
         for k in 0..self.agents.len() {
             if k == 0 && sc.leader.is_virtual {
                 self.place_virtual_leader(now);
@@ -687,6 +691,8 @@ impl<'a> World<'a> {
                 return;
             }
         }
+        let accel = (self.agents[0].vel - leader_vel).norm() / dt;
+        self.leader_accel_max = self.leader_accel_max.max(accel);
         self.accumulate_cost(now);
         self.check_pi();
         self.observe(now);
@@ -885,6 +891,11 @@ impl<'a> World<'a> {
                 estimation_error_final_m: estimation_final,
                 leader_goal_error_m: goal_error,
                 pi_broken_s: self.pi_broken_s,
+                leader_accel_max_mps2: if sc.network_only {
+                    nan
+                } else {
+                    self.leader_accel_max
+                },
                 status,
                 error,
             },

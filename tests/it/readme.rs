@@ -350,6 +350,36 @@ fn force_form_block() -> String {
     text
 }
 
+/// Theorem 3's premise on the paper formation with the observer on: the bound ū0 the gains
+/// assume against the leader's true peak acceleration, and the observer with a ū0 that holds.
+fn observer_premise_block() -> String {
+    let (s, _) = crate::run(&scenario("paper-formation.toml", &["observer.enabled=true"]));
+    let assumed = scenario("paper-formation.toml", &["observer.enabled=true"])
+        .observer
+        .expect("observer on")
+        .leader_accel_bound_mps2;
+    let peak = s.leader_accel_max_mps2;
+    // A bound that holds: the peak rounded up to a tenth.
+    let holds = (peak * 10.0).ceil() / 10.0;
+    let set = format!("observer.leader_accel_bound_mps2={holds}");
+    let (h, _) = crate::run(&scenario(
+        "paper-formation.toml",
+        &["observer.enabled=true", &set],
+    ));
+    format!(
+        "With the observer on, the gains assume ū0 = {assumed} m/s², but the leader's true acceleration\n\
+         peaks at {} m/s² (`leader_accel_max_mps2`), so Theorem 3's premise does not hold in this\n\
+         run and T0 = {} s is not a bound for it. With ū0 = {holds} m/s² (`--set\n\
+         observer.leader_accel_bound_mps2={holds}`) the premise holds, T0 = {} s, and the observer\n\
+         settles below 10⁻³ m at {} s ({} m at the end).\n",
+        sig2(peak),
+        s.observer_t0_s.round(),
+        h.observer_t0_s.round(),
+        h.observer_settle_s,
+        sig2(h.observer_error_final_m),
+    )
+}
+
 #[test]
 fn readme_blocks_match_the_code() {
     let path = repo().join("README.md");
@@ -367,6 +397,7 @@ fn readme_blocks_match_the_code() {
     let text = std::fs::read_to_string(&path).expect("REPRODUCTION.md");
     let now = with_block(&text, "dpc-obstacles", &dpc);
     let now = with_block(&now, "force-form", &force_form_block());
+    let now = with_block(&now, "observer-premise", &observer_premise_block());
     bless_or_compare(&path, &text, &now);
 }
 
