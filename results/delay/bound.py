@@ -1,0 +1,36 @@
+"""Writes the `bound` block of results/delay/README.md: `shoal check`'s estimator delay
+bound on H (i0·τ < π/(2 λmax), τ = beacon period + airtime + propagation) at each bitrate
+of scenarios/delay-bitrate.toml.   python3 results/delay/bound.py SHOAL_BIN [--check]
+"""
+
+import re
+import subprocess
+import sys
+
+BITRATES = [80, 150, 256, 500, 1000, 2400, 5400]
+
+
+def main(binary, check):
+    rows = "| bitrate, bps | τ, s | i0·τ | π/(2 λmax(H)) | `shoal check` |\n|---|---|---|---|---|\n"
+    for b in BITRATES:
+        out = subprocess.run(
+            [binary, "check", "scenarios/paper-formation.toml", "--set", f"channel.bitrate_bps={b}"],
+            capture_output=True, text=True, check=True,
+        ).stdout
+        line = next(l for l in out.splitlines() if l.startswith("estimator delay bound (H)"))
+        m = re.search(r"= ([\d.]+)\*([\d.]+) = ([\d.]+) < pi/\(2 lambda_max\) = ([\d.]+) \((\w+)\)", line)
+        _, tau, prod, limit, verdict = m.groups()
+        rows += f"| {b} | {tau} | {prod} | {limit} | {verdict.lower()} |\n"
+    path = "results/delay/README.md"
+    text = open(path).read()
+    start = text.index("-->", text.index("<!-- begin:bound")) + 3
+    stop = text.index("<!-- end:bound -->")
+    if check:
+        if text[start:stop] != "\n" + rows:
+            sys.exit(f"{path}: the bound block is stale; run bash results/experiments.sh")
+        return
+    open(path, "w").write(text[:start] + "\n" + rows + text[stop:])
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], "--check" in sys.argv[2:])

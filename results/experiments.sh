@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# The sweep experiments in results/ (issue 16 item 4, and DPC under loss): for each, the
+# sweep of scenarios/<sweep>.toml into results/<folder>/<name>/ (runs.csv and figures) and
+# its table in results/<folder>/README.md, between `begin:<name>` and `end:<name>`.
+#
+#   bash results/experiments.sh           regenerates them all (about a minute on 2 cores)
+#   bash results/experiments.sh --check   reruns every sweep into a temporary folder and
+#                                         fails if a runs.csv or a table differs (CI)
+#
+# Run from the repository root; the tables are written by results/sweep_table.py.
+set -euo pipefail
+check=false
+[ "${1:-}" = "--check" ] && check=true
+cargo build --quiet --release
+bin="${CARGO_TARGET_DIR:-target}/release/shoal"
+
+# experiment FOLDER SWEEP NAME PLOT-ARGS... -- TABLE-ARGS...
+experiment() {
+  local folder=$1 sweep=$2 name=$3
+  shift 3
+  local plot=()
+  while [ "$1" != "--" ]; do plot+=("$1"); shift; done
+  shift
+  local readme="results/$folder/README.md" kept="results/$folder/$name" out
+  if $check; then
+    out="$(mktemp -d)"
+    "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet >/dev/null
+    cmp "$out/runs.csv" "$kept/runs.csv"
+    python3 results/sweep_table.py "$out/runs.csv" "$readme" "$name" --check "$@"
+    rm -rf "$out"
+  else
+    rm -rf "$kept"
+    "$bin" sweep "scenarios/$sweep.toml" --out "$kept" --quiet
+    "$bin" plot "$kept" "${plot[@]}" >/dev/null
+    rm -f "$kept/manifest.json"   # wall-clock times: regenerate rather than commit
+    python3 results/sweep_table.py "$kept/runs.csv" "$readme" "$name" "$@"
+  fi
+}
+
+experiment dpc dpc-obstacles-loss loss \
+  --x channel.p --group planner.kind --metric pi_broken_s --metric collisions \
+  --metric min_separation_m --metric formation_error_final_m --metric leader_goal_error_m -- \
+  --by planner.kind,channel.p --metric "pi_broken_s=π broken, s" --metric collisions \
+  --metric "min_separation_m=closest approach, m" --metric "formation_error_final_m=slot error at the end, m" \
+  --off formation_error_final_m,leader_goal_error_m=1
+
+experiment delay delay-bitrate bitrate \
+  --x channel.bitrate_bps --metric formation_error_final_m --metric collisions \
+  --metric settle_time_s --metric latency_p50_s -- \
+  --by channel.bitrate_bps --metric "latency_p50_s=latency, s" \
+  --metric "formation_error_final_m=slot error at 300 s, m" --metric "settle_time_s=settle time, s" \
+  --metric collisions --metric "min_separation_m=closest approach, m"
+
+experiment delay delay-80bps remedies \
+  --x controller.kp --group beacon.bits --metric formation_error_final_m --metric collisions -- \
+  --by beacon.bits,controller.kp,controller.gamma --metric "formation_error_final_m=slot error at 600 s, m" \
+  --metric "settle_time_s=settle time, s" --metric collisions
+
+experiment estimator estimator-noise grid \
+  --x estimator.initial_error_m --group estimator.noise_m --metric formation_error_final_m \
+  --metric estimation_error_final_m --metric collisions --metric leader_goal_error_m -- \
+  --by estimator.noise_m,estimator.initial_error_m --metric "estimation_error_final_m=estimation error at 300 s, m" \
+  --metric "formation_error_final_m=slot error at 300 s, m" --metric "leader_goal_error_m=leader from its goal, m" \
+  --metric collisions
+
+experiment scale scale-sweep size \
+  --x swarm.followers --metric formation_error_final_m --metric formation_error_rms_m \
+  --metric settle_time_s --metric estimation_error_final_m -- \
+  --by swarm.followers --metric "formation_error_final_m=slot error at 600 s, m" \
+  --metric "formation_error_rms_m=RMS slot error, m" --metric "settle_time_s=settle time, s" \
+  --metric "estimation_error_final_m=estimation error at 600 s, m" --metric collisions
+
+experiment observer observer-loss loss \
+  --x channel.p --group observer.use_for_control --metric observer_error_final_m \
+  --metric observer_settle_s --metric formation_error_final_m --metric leader_accel_max_mps2 -- \
+  --by observer.use_for_control,channel.p --metric "observer_error_final_m=observer error at 300 s, m" \
+  --metric "observer_settle_s=observer settles (< 10⁻³ m), s" --metric "observer_t0_s=T0, s" \
+  --metric "leader_accel_max_mps2=leader's peak acceleration, m/s²" \
+  --metric "formation_error_final_m=slot error at 300 s, m" --metric collisions
+
+python3 results/delay/bound.py "$bin" $($check && echo --check)
+if $check; then echo "results/ experiments are current"; else echo "wrote the experiments in results/"; fi
