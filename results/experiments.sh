@@ -44,7 +44,8 @@ experiment dpc dpc-obstacles-loss loss \
   --metric "min_separation_m=closest approach, m" --metric "formation_error_final_m=slot error at the end, m" \
   --off formation_error_final_m,leader_goal_error_m=1
 
-experiment delay delay-bitrate bitrate \
+bound="$(python3 results/delay/bound.py "$bin" $($check && echo --check))"
+experiment delay delay-bitrate bitrate --mark-x "$bound=shoal check's delay bound" \
   --x channel.bitrate_bps --metric formation_error_final_m --metric collisions \
   --metric settle_time_s --metric latency_p50_s -- \
   --by channel.bitrate_bps --metric "latency_p50_s=latency, s" \
@@ -53,7 +54,7 @@ experiment delay delay-bitrate bitrate \
 
 experiment delay delay-80bps remedies \
   --x controller.kp --group beacon.bits --metric formation_error_final_m --metric collisions -- \
-  --by beacon.bits,controller.kp,controller.gamma --metric "formation_error_final_m=slot error at 600 s, m" \
+  --by beacon.bits,controller.kp --metric "formation_error_final_m=slot error at 600 s, m" \
   --metric "settle_time_s=settle time, s" --metric collisions
 
 experiment estimator estimator-noise grid \
@@ -78,5 +79,4 @@ experiment observer observer-loss loss \
   --metric "leader_accel_max_mps2=leader's peak acceleration, m/s²" \
   --metric "formation_error_final_m=slot error at 300 s, m" --metric collisions
 
-python3 results/delay/bound.py "$bin" $($check && echo --check)
 if $check; then echo "results/ experiments are current"; else echo "wrote the experiments in results/"; fi

@@ -1,6 +1,9 @@
 """Writes the `bound` block of results/delay/README.md: `shoal check`'s estimator delay
 bound on H (i0·τ < π/(2 λmax), τ = beacon period + airtime + propagation) at each bitrate
-of scenarios/delay-bitrate.toml.   python3 results/delay/bound.py SHOAL_BIN [--check]
+of scenarios/delay-bitrate.toml, and the bitrate at which it starts to hold, which it prints
+(results/experiments.sh marks it on the figures).
+
+    python3 results/delay/bound.py SHOAL_BIN [--check]
 """
 
 import re
@@ -12,6 +15,7 @@ BITRATES = [80, 150, 256, 500, 1000, 2400, 5400]
 
 def main(binary, check):
     rows = "| bitrate, bps | τ, s | i0·τ | π/(2 λmax(H)) | `shoal check` |\n|---|---|---|---|---|\n"
+    seen = []
     for b in BITRATES:
         out = subprocess.run(
             [binary, "check", "scenarios/paper-formation.toml", "--set", f"channel.bitrate_bps={b}"],
@@ -21,6 +25,15 @@ def main(binary, check):
         m = re.search(r"= ([\d.]+)\*([\d.]+) = ([\d.]+) < pi/\(2 lambda_max\) = ([\d.]+) \((\w+)\)", line)
         _, tau, prod, limit, verdict = m.groups()
         rows += f"| {b} | {tau} | {prod} | {limit} | {verdict.lower()} |\n"
+        seen.append((b, float(tau), float(prod) / float(tau), float(limit)))
+    # τ(b) = c + bits / b: two bitrates give c and the bits, and the bound holds above
+    # b* = bits / (limit / i0 − c).
+    (b1, t1, i0, limit), (b2, t2, _, _) = seen[0], seen[-1]
+    bits = (t1 - t2) / (1 / b1 - 1 / b2)
+    c = t1 - bits / b1
+    threshold = bits / (limit / i0 - c)
+    rows += f"\nThe bound holds above {threshold:.0f} bps (τ = {c:.3f} s + {bits:.0f} bits / bitrate).\n"
+    print(f"{threshold:.0f}")
     path = "results/delay/README.md"
     text = open(path).read()
     start = text.index("-->", text.index("<!-- begin:bound")) + 3

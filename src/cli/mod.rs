@@ -141,6 +141,9 @@ enum Command {
         /// Sweep: metrics to plot (repeatable) [default: formation error, settle time, pdr, ...].
         #[arg(long = "metric")]
         metrics: Vec<String>,
+        /// Sweep: a vertical line at this x, as VALUE or VALUE=LABEL (repeatable).
+        #[arg(long = "mark-x", value_parser = parse_mark)]
+        marks_x: Vec<(f64, String)>,
     },
     /// Join the runs.csv of shard directories of one sweep.
     Merge {
@@ -273,6 +276,7 @@ pub fn main() -> ExitCode {
             x,
             group,
             metrics,
+            marks_x,
         } => match crate::plot::plot_dir(
             &dir,
             &crate::plot::Options {
@@ -280,6 +284,7 @@ pub fn main() -> ExitCode {
                 x,
                 group,
                 metrics,
+                marks_x,
             },
         ) {
             Ok(files) => {
@@ -639,4 +644,18 @@ mod tests {
         assert_eq!(code(RunStatus::Invalid), 2);
         assert_eq!(Exit::Interrupted.code(), 130);
     }
+}
+
+/// `--mark-x VALUE[=LABEL]`.
+fn parse_mark(s: &str) -> Result<(f64, String), String> {
+    let (v, label) = s.split_once('=').unwrap_or((s, ""));
+    let x: f64 = v.trim().parse().map_err(|_| format!("`{v}` is not a number"))?;
+    Ok((
+        x,
+        if label.is_empty() {
+            v.trim().to_string()
+        } else {
+            label.to_string()
+        },
+    ))
 }

@@ -1,6 +1,8 @@
-//! A small figure model (charts of line, point, cross and bar series, laid out in a grid)
-//! rendered to SVG and to PNG with an embedded font, so text renders on machines without
-//! system fonts.
+//! A small figure model (charts of line, point, cross and bar series, laid out in a grid,
+//! and heatmaps) rendered to SVG, to PNG and to vector PDF, with an embedded font (in the PNG
+//! and, subset, in the PDF), so text renders on machines without system fonts. Colours are
+//! the Okabe–Ito palette (safe for the common colour-vision deficiencies), heatmaps use
+//! viridis, legends sit outside the data, and an axis may be logarithmic.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -33,8 +35,8 @@ pub struct Series {
     pub name: String,
     pub points: Vec<(f64, f64)>,
     pub kind: Kind,
-    /// Half-widths of error bars, one per point.
-    pub err: Option<Vec<f64>>,
+    /// Error bars as (low, high) values, one per point.
+    pub err: Option<Vec<(f64, f64)>>,
     /// Palette index (series of one agent share a colour).
     pub color: usize,
 }
@@ -59,6 +61,24 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Same scale on both axes (maps).
     pub equal: bool,
+    /// Logarithmic axes (positive values only; others are left out).
+    pub log_x: bool,
+    pub log_y: bool,
+    /// Vertical lines across the chart at these x values, with their labels.
+    pub marks_x: Vec<(f64, String)>,
+}
+
+/// A grid of coloured cells: `values[j][i]` at column `x[i]`, row `y[j]` (NaN: no data).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Heatmap {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub x: Vec<String>,
+    pub y: Vec<String>,
+    pub values: Vec<Vec<f64>>,
+    /// Colours on a log scale (for values spanning decades; positive values only).
+    pub log: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -69,19 +89,65 @@ pub struct Figure {
 }
 
 fn color(i: usize) -> RGBColor {
-    const P: [RGBColor; 10] = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-        RGBColor(127, 127, 127),
-        RGBColor(188, 189, 34),
-        RGBColor(23, 190, 207),
+    // Okabe & Ito (2008), "Color Universal Design": distinguishable with the common
+    // colour-vision deficiencies; blue, orange, bluish green, vermillion, reddish purple,
+    // sky blue, yellow, black.
+    const P: [RGBColor; 8] = [
+        RGBColor(0, 114, 178),
+        RGBColor(230, 159, 0),
+        RGBColor(0, 158, 115),
+        RGBColor(213, 94, 0),
+        RGBColor(204, 121, 167),
+        RGBColor(86, 180, 233),
+        RGBColor(240, 228, 66),
+        RGBColor(0, 0, 0),
     ];
     P[i % P.len()]
+}
+
+/// Viridis (van der Walt & Smith, matplotlib 2.0) at t in [0, 1], from 9 anchors.
+fn viridis(t: f64) -> RGBColor {
+    const V: [(u8, u8, u8); 9] = [
+        (68, 1, 84),
+        (71, 44, 122),
+        (59, 81, 139),
+        (44, 113, 142),
+        (33, 144, 141),
+        (39, 173, 129),
+        (92, 200, 99),
+        (170, 220, 50),
+        (253, 231, 37),
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * (V.len() - 1) as f64;
+    let i = (t.floor() as usize).min(V.len() - 2);
+    let f = t - i as f64;
+    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
+    RGBColor(
+        mix(V[i].0, V[i + 1].0),
+        mix(V[i].1, V[i + 1].1),
+        mix(V[i].2, V[i + 1].2),
+    )
+}
+
+/// A value on an axis: log10 of it on a logarithmic one (NaN if not positive).
+fn axis(v: f64, log: bool) -> f64 {
+    if !log {
+        v
+    } else if v > 0.0 {
+        v.log10()
+    } else {
+        f64::NAN
+    }
+}
+
+/// A tick label: the value itself, three significant digits.
+fn tick(v: f64, log: bool) -> String {
+    let v = if log { 10f64.powf(v) } else { v };
+    if v == 0.0 {
+        return "0".into();
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.digits$}")
 }
 
 fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -102,89 +168,258 @@ fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
 
 fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
-    let xs = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
-    let ys = c.series.iter().flat_map(|s| {
-        s.points.iter().enumerate().flat_map(move |(i, p)| {
-            let d = s.err.as_ref().map(|e| e[i]).unwrap_or(0.0);
-            [p.1 - d, p.1 + d]
+    // Points and bars on the axes' scales (log10 of the value on a logarithmic axis).
+    let series: Vec<(&Series, Vec<(f64, f64)>, Option<Vec<(f64, f64)>>)> = c
+        .series
+        .iter()
+        .map(|s| {
+            let pts = s
+                .points
+                .iter()
+                .map(|&(x, y)| (axis(x, c.log_x), axis(y, c.log_y)))
+                .collect();
+            let err = s.err.as_ref().map(|e| {
+                e.iter()
+                    .map(|&(lo, hi)| (axis(lo, c.log_y), axis(hi, c.log_y)))
+                    .collect()
+            });
+            (s, pts, err)
         })
+        .collect();
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let xs = series
+        .iter()
+        .flat_map(|(_, p, _)| p.iter().filter(|p| finite(p)).map(|p| p.0))
+        .chain(c.marks_x.iter().map(|m| axis(m.0, c.log_x)));
+    let ys = series.iter().flat_map(|(_, p, err)| {
+        p.iter()
+            .enumerate()
+            .filter(|(_, p)| finite(p))
+            .flat_map(move |(i, p)| {
+                let (lo, hi) = err.as_ref().map_or((p.1, p.1), |e| e[i]);
+                [p.1, lo, hi]
+            })
     });
     let (mut x0, mut x1) = range(xs);
     let (mut y0, mut y1) = range(ys);
     if c.series.iter().any(|s| matches!(s.kind, Kind::Bars(_))) {
         y0 = y0.min(0.0);
     }
+    // The legend goes beside the data, not over it.
+    let named: Vec<&Series> = c.series.iter().filter(|s| !s.name.is_empty()).collect();
+    let (plot, legend_area) = if !named.is_empty() && named.len() <= 12 {
+        let (w, _) = area.dim_in_pixel();
+        let (a, b) = area.split_horizontally(w.saturating_sub(190));
+        (a, Some(b))
+    } else {
+        (area.clone(), None)
+    };
     if c.equal {
-        let (w, h) = area.dim_in_pixel();
+        let (w, h) = plot.dim_in_pixel();
         let (sx, sy) = ((x1 - x0) / w.max(1) as f64, (y1 - y0) / h.max(1) as f64);
         let s = sx.max(sy);
         let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
         (x0, x1) = (cx - s * w as f64 / 2.0, cx + s * w as f64 / 2.0);
         (y0, y1) = (cy - s * h as f64 / 2.0, cy + s * h as f64 / 2.0);
     }
-    let mut chart = ChartBuilder::on(area)
+    let mut chart = ChartBuilder::on(&plot)
         .caption(&c.title, ("sans-serif", 18))
         .margin(8)
         .x_label_area_size(36)
         .y_label_area_size(56)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
+    let (lx, ly) = (c.log_x, c.log_y);
+    let x_desc = if lx {
+        format!("{} (log scale)", c.x_label)
+    } else {
+        c.x_label.clone()
+    };
+    let y_desc = if ly {
+        format!("{} (log scale)", c.y_label)
+    } else {
+        c.y_label.clone()
+    };
     chart
         .configure_mesh()
-        .x_desc(c.x_label.as_str())
-        .y_desc(c.y_label.as_str())
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&|v| tick(*v, lx))
+        .y_label_formatter(&|v| tick(*v, ly))
         .label_style(("sans-serif", 12))
         .draw()
         .map_err(e)?;
-    let legend = c.series.iter().filter(|s| !s.name.is_empty()).count();
-    for s in &c.series {
+    for (x, label) in &c.marks_x {
+        let x = axis(*x, lx);
+        let style = ShapeStyle::from(&BLACK.mix(0.6)).stroke_width(1);
+        chart
+            .draw_series(std::iter::once(PathElement::new(vec![(x, y0), (x, y1)], style)))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!(" {label}"),
+                (x, y1 - 0.04 * (y1 - y0)),
+                ("sans-serif", 12),
+            )))
+            .map_err(e)?;
+    }
+    for (s, pts, err) in &series {
         let col = color(s.color);
         let style = ShapeStyle::from(&col).stroke_width(2);
-        let ann = match s.kind {
+        let pts: Vec<(f64, f64)> = pts.iter().copied().filter(finite).collect();
+        match s.kind {
             Kind::Line => chart
-                .draw_series(LineSeries::new(s.points.iter().copied(), style))
-                .map_err(e)?,
+                .draw_series(LineSeries::new(pts.iter().copied(), style))
+                .map(|_| ()),
             Kind::Points => chart
-                .draw_series(s.points.iter().map(|p| Circle::new(*p, 4, col.filled())))
-                .map_err(e)?,
+                .draw_series(pts.iter().map(|p| Circle::new(*p, 4, col.filled())))
+                .map(|_| ()),
             Kind::Crosses => chart
-                .draw_series(s.points.iter().map(|p| Cross::new(*p, 5, style)))
-                .map_err(e)?,
+                .draw_series(pts.iter().map(|p| Cross::new(*p, 5, style)))
+                .map(|_| ()),
             Kind::Bars(w) => chart
-                .draw_series(s.points.iter().map(|p| {
+                .draw_series(pts.iter().map(|p| {
                     Rectangle::new(
                         [(p.0 - w / 2.0, 0.0), (p.0 + w / 2.0, p.1)],
                         col.mix(0.7).filled(),
                     )
                 }))
-                .map_err(e)?,
-        };
-        if !s.name.is_empty() && legend <= 12 {
-            ann.label(s.name.clone()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], ShapeStyle::from(&col).stroke_width(2))
-            });
+                .map(|_| ()),
         }
-        if let Some(errs) = &s.err {
+        .map_err(e)?;
+        if let Some(errs) = err {
             chart
                 .draw_series(
                     s.points
                         .iter()
+                        .map(|&(x, y)| (axis(x, lx), axis(y, ly)))
                         .zip(errs)
-                        .map(|(p, d)| ErrorBar::new_vertical(p.0, p.1 - d, p.1, p.1 + d, style, 6)),
+                        .filter(|(p, (lo, hi))| finite(p) && lo.is_finite() && hi.is_finite())
+                        .map(|(p, &(lo, hi))| ErrorBar::new_vertical(p.0, lo, p.1, hi, style, 6)),
                 )
                 .map_err(e)?;
         }
     }
-    if legend > 0 && legend <= 12 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()
+    if let Some(la) = legend_area {
+        for (i, s) in named.iter().enumerate() {
+            let y = 40 + 20 * i as i32;
+            let col = color(s.color);
+            la.draw(&PathElement::new(
+                vec![(6, y), (26, y)],
+                ShapeStyle::from(&col).stroke_width(3),
+            ))
             .map_err(e)?;
+            la.draw(&Text::new(s.name.clone(), (32, y - 7), ("sans-serif", 12)))
+                .map_err(e)?;
+        }
     }
     Ok(())
+}
+
+fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let (w, _) = root.dim_in_pixel();
+    let (area, bar) = root.split_horizontally(w.saturating_sub(110));
+    let scaled = |v: f64| axis(v, h.log);
+    let (lo, hi) = {
+        let vals: Vec<f64> = h
+            .values
+            .iter()
+            .flatten()
+            .map(|&v| scaled(v))
+            .filter(|v| v.is_finite())
+            .collect();
+        let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_finite() {
+            (lo, if hi > lo { hi } else { lo + 1.0 })
+        } else {
+            (0.0, 1.0)
+        }
+    };
+    let t = |v: f64| (scaled(v) - lo) / (hi - lo);
+    let (nx, ny) = (h.x.len(), h.y.len());
+    let mut chart = ChartBuilder::on(&area)
+        .caption(&h.title, ("sans-serif", 18))
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
+        .map_err(e)?;
+    let xl = |v: &f64| {
+        h.x.get(v.floor() as usize)
+            .filter(|_| v.fract() == 0.5)
+            .cloned()
+            .unwrap_or_default()
+    };
+    let yl = |v: &f64| {
+        h.y.get(v.floor() as usize)
+            .filter(|_| v.fract() == 0.5)
+            .cloned()
+            .unwrap_or_default()
+    };
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(2 * nx + 1)
+        .y_labels(2 * ny + 1)
+        .x_label_formatter(&xl)
+        .y_label_formatter(&yl)
+        .x_desc(h.x_label.as_str())
+        .y_desc(h.y_label.as_str())
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(e)?;
+    for (j, row) in h.values.iter().enumerate() {
+        for (i, &v) in row.iter().enumerate() {
+            let fill = if scaled(v).is_finite() {
+                viridis(t(v)).filled()
+            } else {
+                RGBColor(220, 220, 220).filled()
+            };
+            let (x, y) = (i as f64, j as f64);
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x, y), (x + 1.0, y + 1.0)],
+                    fill,
+                )))
+                .map_err(e)?;
+            let ink = if t(v) > 0.6 { BLACK } else { WHITE };
+            let label = if v.is_finite() {
+                tick(v, false)
+            } else {
+                "–".into()
+            };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label,
+                    (x + 0.08, y + 0.6),
+                    ("sans-serif", 11).into_font().color(&ink),
+                )))
+                .map_err(e)?;
+        }
+    }
+    // The colour bar: bottom to top from the smallest to the largest value.
+    let (_, bh) = bar.dim_in_pixel();
+    let (top, bottom) = (40i32, bh as i32 - 50);
+    let steps = 64;
+    for k in 0..steps {
+        let f = k as f64 / (steps - 1) as f64;
+        let y = bottom - ((bottom - top) as f64 * f) as i32;
+        bar.draw(&Rectangle::new([(10, y - 3), (30, y + 3)], viridis(f).filled()))
+            .map_err(e)?;
+    }
+    let value = |f: f64| tick(lo + f * (hi - lo), h.log);
+    bar.draw(&Text::new(value(1.0), (34, top - 6), ("sans-serif", 12)))
+        .map_err(e)?;
+    bar.draw(&Text::new(value(0.0), (34, bottom - 6), ("sans-serif", 12)))
+        .map_err(e)?;
+    if h.log {
+        bar.draw(&Text::new("(log scale)", (4, bottom + 14), ("sans-serif", 11)))
+            .map_err(e)?;
+    }
+    root.present().map_err(|e| e.to_string())
 }
 
 fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure) -> Result<(), String> {
@@ -197,23 +432,53 @@ fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure) -> 
     root.present().map_err(|e| e.to_string())
 }
 
-/// Writes `stem.svg` and `stem.png` into `dir`; returns both paths.
+/// Writes `stem.svg`, `stem.png` and `stem.pdf` into `dir`; returns the paths.
 pub fn save(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::PlotError> {
-    write_files(f, dir, stem).map_err(super::PlotError::Output)
+    write_files(
+        f.size,
+        dir,
+        stem,
+        |svg| draw_figure(svg, f),
+        |png| draw_figure(png, f),
+    )
+    .map_err(super::PlotError::Output)
 }
 
-fn write_files(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, String> {
+/// [`save`] for a heatmap.
+pub fn save_heatmap(
+    h: &Heatmap,
+    size: (u32, u32),
+    dir: &Path,
+    stem: &str,
+) -> Result<Vec<PathBuf>, super::PlotError> {
+    write_files(
+        size,
+        dir,
+        stem,
+        |svg| draw_heatmap(svg, h),
+        |png| draw_heatmap(png, h),
+    )
+    .map_err(super::PlotError::Output)
+}
+
+type Svg<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+type Png<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+fn write_files(
+    size: (u32, u32),
+    dir: &Path,
+    stem: &str,
+    svg_draw: impl FnOnce(Svg<'_>) -> Result<(), String>,
+    png_draw: impl FnOnce(Png<'_>) -> Result<(), String>,
+) -> Result<Vec<PathBuf>, String> {
     register_font();
     let mut svg = String::new();
-    draw_figure(SVGBackend::with_string(&mut svg, f.size).into_drawing_area(), f)?;
+    svg_draw(SVGBackend::with_string(&mut svg, size).into_drawing_area())?;
     let svg_path = dir.join(format!("{stem}.svg"));
     crate::output::write_atomic(svg_path.clone(), &svg).map_err(|e| e.to_string())?;
-    let (w, h) = f.size;
+    let (w, h) = size;
     let mut buf = vec![0u8; (w * h * 3) as usize];
-    draw_figure(
-        BitMapBackend::with_buffer(&mut buf, f.size).into_drawing_area(),
-        f,
-    )?;
+    png_draw(BitMapBackend::with_buffer(&mut buf, size).into_drawing_area())?;
     let png_path = dir.join(format!("{stem}.png"));
     let mut bytes = Vec::new();
     {
@@ -223,9 +488,131 @@ fn write_files(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, Strin
         let mut wr = enc.write_header().map_err(|e| e.to_string())?;
         wr.write_image_data(&buf).map_err(|e| e.to_string())?;
     }
-    let tmp = png_path.with_extension("png.tmp");
-    std::fs::write(&tmp, &bytes)
-        .and_then(|_| std::fs::rename(&tmp, &png_path))
-        .map_err(|e| e.to_string())?;
-    Ok(vec![svg_path, png_path])
+    let pdf_path = dir.join(format!("{stem}.pdf"));
+    let pdf = to_pdf(&svg)?;
+    for (path, bytes) in [(&png_path, &bytes), (&pdf_path, &pdf)] {
+        let tmp = path.with_extension("tmp");
+        std::fs::write(&tmp, bytes)
+            .and_then(|_| std::fs::rename(&tmp, path))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(vec![svg_path, png_path, pdf_path])
+}
+
+/// The SVG as a vector PDF (svg2pdf), its text set in the bundled font, embedded as a subset.
+fn to_pdf(svg: &str) -> Result<Vec<u8>, String> {
+    use svg2pdf::usvg;
+    let mut opt = usvg::Options::default();
+    let db = opt.fontdb_mut();
+    db.load_font_data(FONT.to_vec());
+    db.set_sans_serif_family("DejaVu Sans");
+    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| format!("SVG to PDF: {e}"))?;
+    let mut pdf = svg2pdf::to_pdf(
+        &tree,
+        svg2pdf::ConversionOptions::default(),
+        svg2pdf::PageOptions::default(),
+    )
+    .map_err(|e| format!("SVG to PDF: {e:?}"))?;
+    sort_resource_entries(&mut pdf);
+    Ok(pdf)
+}
+
+/// svg2pdf writes a page's resource dictionaries (`/XObject <<`, `/ExtGState <<`, ...) in
+/// hash-map order, which changes from run to run; their entries, one `/name N 0 R` per line,
+/// are sorted here so that the same figure gives the same bytes. Lines only move within
+/// their dictionary, so every object keeps its offset and the cross-reference table holds.
+fn sort_resource_entries(pdf: &mut [u8]) {
+    let entry = |l: &[u8]| {
+        let t = l.trim_ascii_start();
+        t.first() == Some(&b'/') && t.ends_with(b" 0 R") && t.iter().filter(|&&c| c == b' ').count() == 3
+    };
+    // (start, end) of every line, its newline left out.
+    let mut lines: Vec<(usize, usize)> = Vec::new();
+    let mut start = 0;
+    for (i, &c) in pdf.iter().enumerate() {
+        if c == b'\n' {
+            lines.push((start, i));
+            start = i + 1;
+        }
+    }
+    let (mut i, mut in_stream) = (0, false);
+    while i < lines.len() {
+        let line = &pdf[lines[i].0..lines[i].1];
+        if in_stream {
+            in_stream = line != b"endstream";
+        } else if line == b"stream" {
+            in_stream = true;
+        } else if line.ends_with(b"<<") {
+            let mut j = i + 1;
+            while j < lines.len() && entry(&pdf[lines[j].0..lines[j].1]) {
+                j += 1;
+            }
+            if j > i + 2 {
+                let (from, to) = (lines[i + 1].0, lines[j - 1].1);
+                let mut block: Vec<Vec<u8>> =
+                    lines[i + 1..j].iter().map(|&(a, b)| pdf[a..b].to_vec()).collect();
+                block.sort();
+                pdf[from..to].copy_from_slice(&block.join(&b'\n'));
+            }
+            i = j;
+            continue;
+        }
+        i += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_entries_are_sorted_in_place_and_streams_left_alone() {
+        let mut pdf = b"<<\n  /XObject <<\n    /xo9 12 0 R\n    /xo10 3 0 R\n  >>\n>>\nstream\n/b 2 0 R\n/a 1 0 R\nendstream\n".to_vec();
+        let len = pdf.len();
+        sort_resource_entries(&mut pdf);
+        assert_eq!(pdf.len(), len, "offsets of every object unchanged");
+        let text = String::from_utf8(pdf).unwrap();
+        assert!(text.contains("    /xo10 3 0 R\n    /xo9 12 0 R\n"), "{text}");
+        assert!(
+            text.contains("stream\n/b 2 0 R\n/a 1 0 R\nendstream"),
+            "stream bytes untouched: {text}"
+        );
+    }
+
+    #[test]
+    fn a_figure_is_a_pdf_with_its_font_embedded_and_the_same_bytes_each_time() {
+        let dir = std::env::temp_dir().join(format!("shoal-pdf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let chart = Chart {
+            title: "t".into(),
+            series: (0..3)
+                .map(|i| {
+                    Series::new(
+                        format!("s{i}"),
+                        vec![(1.0, 1.0 + i as f64), (100.0, 2.0)],
+                        Kind::Line,
+                        i,
+                    )
+                })
+                .collect(),
+            log_x: true,
+            ..Default::default()
+        };
+        let fig = Figure {
+            charts: vec![chart],
+            cols: 1,
+            size: (400, 300),
+        };
+        let read = || std::fs::read(dir.join("f.pdf")).unwrap();
+        save(&fig, &dir, "f").unwrap();
+        let first = read();
+        save(&fig, &dir, "f").unwrap();
+        assert_eq!(first, read());
+        assert!(first.starts_with(b"%PDF"));
+        assert!(
+            first.windows(9).any(|w| w == b"FontFile2"),
+            "the font is embedded"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

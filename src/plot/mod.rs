@@ -6,7 +6,7 @@ mod chart;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-pub use chart::{Chart, Figure, Kind, Series, save};
+pub use chart::{Chart, Figure, Heatmap, Kind, Series, save, save_heatmap};
 
 /// A CSV file as columns of text.
 pub struct Table {
@@ -48,6 +48,8 @@ pub struct Options {
     pub x: Option<String>,
     pub group: Option<String>,
     pub metrics: Vec<String>,
+    /// Sweep: vertical lines at these x values, with labels (a bound, a threshold).
+    pub marks_x: Vec<(f64, String)>,
 }
 
 /// A figure of one chart.
@@ -270,33 +272,39 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     Ok(out)
 }
 
-/// Two-sided 95 % Student t quantile for `df` degrees of freedom.
-pub fn t95(df: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
-        2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
-        2.045, 2.042,
-    ];
-    if df == 0 {
-        f64::NAN
-    } else {
-        T.get(df - 1).copied().unwrap_or(1.96)
+/// Median and quartiles (Tukey's hinges: medians of the lower and upper halves) of the
+/// finite values: an interval inside the data, so never below zero for a metric that
+/// cannot be, and honest for skewed metrics.
+pub fn median_quartiles(v: &[f64]) -> (f64, f64, f64) {
+    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
     }
+    v.sort_by(f64::total_cmp);
+    let median = |x: &[f64]| {
+        let n = x.len();
+        if n % 2 == 1 {
+            x[n / 2]
+        } else {
+            0.5 * (x[n / 2 - 1] + x[n / 2])
+        }
+    };
+    let n = v.len();
+    let (lower, upper) = (&v[..n.div_ceil(2)], &v[n / 2..]);
+    (median(&v), median(lower), median(upper))
 }
 
-/// Mean and 95 % confidence half-width of the finite values.
-pub fn mean_ci(v: &[f64]) -> (f64, f64) {
-    let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    let n = v.len();
-    if n == 0 {
-        return (f64::NAN, f64::NAN);
+/// Whether values span at least `decades` powers of ten and are all positive: then an axis
+/// is drawn on a log scale.
+fn spans_decades(v: impl Iterator<Item = f64>, decades: f64) -> bool {
+    let (mut lo, mut hi, mut any) = (f64::INFINITY, 0.0f64, false);
+    for x in v.filter(|x| x.is_finite()) {
+        if x <= 0.0 {
+            return false;
+        }
+        (lo, hi, any) = (lo.min(x), hi.max(x), true);
     }
-    let m = v.iter().sum::<f64>() / n as f64;
-    if n == 1 {
-        return (m, 0.0);
-    }
-    let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
-    (m, t95(n - 1) * sd / (n as f64).sqrt())
+    any && hi / lo >= 10f64.powf(decades)
 }
 
 const SWEEP_METRICS: [&str; 7] = [
@@ -355,17 +363,21 @@ fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> 
                 .push(v);
         }
         let mut c = Chart {
-            title: format!("{metric} (mean, 95 % CI)"),
+            title: format!("{metric} (median and quartiles over replications)"),
             x_label: x_key.clone(),
             y_label: metric.clone(),
+            marks_x: opts.marks_x.clone(),
             ..Default::default()
         };
         for (i, (g, by_x)) in data.iter().enumerate() {
-            let mut pts: Vec<(f64, f64, f64)> = by_x
+            let mut pts: Vec<(f64, f64, f64, f64)> = by_x
                 .iter()
                 .filter_map(|(x, v)| {
-                    let (m, h) = mean_ci(v);
-                    x.parse::<f64>().ok().filter(|_| m.is_finite()).map(|x| (x, m, h))
+                    let (m, lo, hi) = median_quartiles(v);
+                    x.parse::<f64>()
+                        .ok()
+                        .filter(|_| m.is_finite())
+                        .map(|x| (x, m, lo, hi))
                 })
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -374,9 +386,12 @@ fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> 
                 None => String::new(),
             };
             let mut s = Series::new(label, pts.iter().map(|p| (p.0, p.1)).collect(), Kind::Line, i);
-            s.err = Some(pts.iter().map(|p| p.2).collect());
+            s.err = Some(pts.iter().map(|p| (p.2, p.3)).collect());
             c.series.push(s);
         }
+        // Log axes where the data span decades (x: one and a half, y: three).
+        c.log_x = spans_decades(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), 1.5);
+        c.log_y = spans_decades(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), 3.0);
         out.extend(save(
             &Figure {
                 charts: vec![c],
@@ -386,8 +401,50 @@ fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> 
             dir,
             &format!("sweep_{metric}"),
         )?);
+        if let Some(g) = group_key.as_ref().filter(|_| swept.len() >= 2) {
+            out.extend(heatmap(&data, &x_key, g, metric, dir)?);
+        }
     }
     Ok(out)
+}
+
+/// A sweep over two keys as a grid: x against the group key, each cell the median of the
+/// metric over its replications.
+fn heatmap(
+    data: &BTreeMap<String, BTreeMap<String, Vec<f64>>>,
+    x_key: &str,
+    y_key: &str,
+    metric: &str,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let numeric = |a: &String, b: &String| match (a.parse::<f64>(), b.parse::<f64>()) {
+        (Ok(x), Ok(y)) => x.total_cmp(&y),
+        _ => a.cmp(b),
+    };
+    let mut xs: Vec<String> = data.values().flat_map(|m| m.keys().cloned()).collect();
+    xs.sort_by(numeric);
+    xs.dedup();
+    let mut ys: Vec<String> = data.keys().cloned().collect();
+    ys.sort_by(numeric);
+    let values: Vec<Vec<f64>> = ys
+        .iter()
+        .map(|y| {
+            xs.iter()
+                .map(|x| data[y].get(x).map_or(f64::NAN, |v| median_quartiles(v).0))
+                .collect()
+        })
+        .collect();
+    let log = spans_decades(values.iter().flatten().copied(), 3.0);
+    let h = Heatmap {
+        title: format!("{metric} (median over replications)"),
+        x_label: x_key.to_string(),
+        y_label: y_key.to_string(),
+        x: xs,
+        y: ys,
+        values,
+        log,
+    };
+    save_heatmap(&h, (900, 600), dir, &format!("heatmap_{metric}"))
 }
 
 #[cfg(test)]
@@ -395,11 +452,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn confidence_interval_of_a_small_sample() {
-        // 1, 2, 3: mean 2, sd 1, t(2) = 4.303 → half-width 4.303/√3 = 2.484.
-        let (m, h) = mean_ci(&[1.0, 2.0, 3.0, f64::NAN]);
-        assert_eq!(m, 2.0);
-        assert!((h - 2.4843).abs() < 1e-3, "{h}");
-        assert_eq!(mean_ci(&[5.0]), (5.0, 0.0));
+    fn median_and_quartiles_stay_inside_the_data() {
+        // 1..=7: median 4, hinges 2.5 and 5.5 (Tukey); NaN left out.
+        assert_eq!(
+            median_quartiles(&[7.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, f64::NAN]),
+            (4.0, 2.5, 5.5)
+        );
+        // A skewed non-negative sample: the interval stays above zero.
+        let (m, lo, hi) = median_quartiles(&[0.0, 0.0, 0.001, 0.002, 30.0]);
+        assert_eq!((m, lo, hi), (0.001, 0.0, 0.002));
+        assert_eq!(median_quartiles(&[5.0]), (5.0, 5.0, 5.0));
+        assert!(spans_decades([1.0, 1000.0].into_iter(), 3.0));
+        assert!(!spans_decades([0.0, 1000.0].into_iter(), 3.0));
     }
 }
