@@ -625,6 +625,20 @@ fn plan_cmd(
     }
 }
 
+/// `--mark-x VALUE[=LABEL]`.
+fn parse_mark(s: &str) -> Result<(f64, String), String> {
+    let (v, label) = s.split_once('=').unwrap_or((s, ""));
+    let x: f64 = v.trim().parse().map_err(|_| format!("`{v}` is not a number"))?;
+    Ok((
+        x,
+        if label.is_empty() {
+            v.trim().to_string()
+        } else {
+            label.to_string()
+        },
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -644,18 +658,4 @@ mod tests {
         assert_eq!(code(RunStatus::Invalid), 2);
         assert_eq!(Exit::Interrupted.code(), 130);
     }
-}
-
-/// `--mark-x VALUE[=LABEL]`.
-fn parse_mark(s: &str) -> Result<(f64, String), String> {
-    let (v, label) = s.split_once('=').unwrap_or((s, ""));
-    let x: f64 = v.trim().parse().map_err(|_| format!("`{v}` is not a number"))?;
-    Ok((
-        x,
-        if label.is_empty() {
-            v.trim().to_string()
-        } else {
-            label.to_string()
-        },
-    ))
 }

@@ -169,7 +169,8 @@ fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
 fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     // Points and bars on the axes' scales (log10 of the value on a logarithmic axis).
-    let series: Vec<(&Series, Vec<(f64, f64)>, Option<Vec<(f64, f64)>>)> = c
+    type Scaled<'s> = (&'s Series, Vec<(f64, f64)>, Option<Vec<(f64, f64)>>);
+    let series: Vec<Scaled<'_>> = c
         .series
         .iter()
         .map(|s| {
