@@ -2,8 +2,10 @@
 
     cargo bench --bench uan --bench scale && python3 scripts/bench-readme.py
     cargo bench --bench planner && python3 scripts/bench-readme.py planner
+    cargo bench --bench engine --bench scenario --bench sweep && python3 scripts/bench-readme.py other
 
-The second form writes only the planner's block (`begin:bench-planner`).
+The second form writes only the planner's block (`begin:bench-planner`), the third only the
+block of the engine, scenario and sweep benches (`begin:bench-other`).
 
 Reads $CARGO_TARGET_DIR (default target)/criterion/{uan,scale}/*/new/{estimates,benchmark}.json
 and rewrites the lines between `<!-- begin:bench` and `<!-- end:bench -->` in README.md with
@@ -52,7 +54,7 @@ def main():
             rows.append((group, name, mean, lo, hi, sim_s / mean, elements / mean / 1e6, unit))
     # Smallest swarm first within each group.
     rows.sort(key=lambda r: (r[0] != "uan", int(re.search(r"(?:nodes|scale)_(\d+)_", r[1]).group(1))))
-    if not rows and sys.argv[1:] != ["planner"]:
+    if not rows and sys.argv[1:] not in (["planner"], ["other"]):
         sys.exit("no criterion estimates: run `cargo bench --bench uan --bench scale` first")
     rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=root).stdout.strip()
     out = [f"<!-- begin:bench (written by `python3 scripts/bench-readme.py` after `cargo bench --bench uan --bench scale`; commit {rev}, {machine()}) -->",
@@ -62,7 +64,9 @@ def main():
         out.append(f"| {group}/{name} | {span(mean, lo, hi)} | **{rt:,.0f}×** | {mps:.2f} M {unit}/s | `cargo bench --bench {group}` |")
     out.append("<!-- end:bench -->")
     readme = (root / "README.md").read_text()
-    if sys.argv[1:] != ["planner"]:
+    if sys.argv[1:] == ["other"]:
+        readme = other(target, readme, rev)
+    elif sys.argv[1:] != ["planner"]:
         a = readme.index("<!-- begin:bench ")
         b = readme.index("<!-- end:bench -->") + len("<!-- end:bench -->")
         readme = readme[:a] + "\n".join(out) + readme[b:]
@@ -84,6 +88,42 @@ def main():
         readme = readme[:a] + "\n".join(plans) + readme[b:]
         print("\n".join(plans))
     (root / "README.md").write_text(readme)
+
+
+def estimate(bench):
+    """(mean, low, high) in seconds and the elements per iteration of one criterion bench."""
+    est = json.load(open(bench / "estimates.json"))
+    fit = est.get("slope") or est["mean"]
+    ci = fit["confidence_interval"]
+    meta = json.load(open(bench / "benchmark.json"))
+    elements = (meta.get("throughput") or {}).get("Elements", 0)
+    return fit["point_estimate"] / 1e9, ci["lower_bound"] / 1e9, ci["upper_bound"] / 1e9, elements
+
+
+def other(target, readme, rev):
+    """The engine's hold model (bare heap against shoal's scheduler), the paper formation and
+    the loss sweep at one and two jobs, each with its ratio where two are compared."""
+    out = [f"<!-- begin:bench-other (written by `python3 scripts/bench-readme.py other` after `cargo bench --bench engine --bench scenario --bench sweep`; commit {rev}, {machine()}) -->",
+           "| bench | time per iteration (95 % interval) | throughput | command |", "|---|---|---|---|"]
+    found = {}
+    for group, unit, bench_name in (("hold", "events", "engine"), ("scenario", "events", "scenario"), ("sweep", "runs", "sweep")):
+        for bench in sorted((target / "criterion" / group).glob("**/new")):
+            mean, lo, hi, n = estimate(bench)
+            name = "/".join(bench.relative_to(target / "criterion" / group).parts[:-1])
+            found[(group, name)] = mean
+            out.append(f"| {group}/{name} | {span(mean, lo, hi)} | {n / mean / 1e6:.2f} M {unit}/s | `cargo bench --bench {bench_name}` |")
+    for pending in ("1000", "10000"):
+        a, b = found.get(("hold", f"bare_heap/{pending}")), found.get(("hold", f"shoal_scheduler/{pending}"))
+        if a and b:
+            out.append(f"| hold, {pending} pending: shoal's scheduler against a bare `BinaryHeap` | **{a / b:.2f}×** the bare heap's speed | | `cargo bench --bench engine` |")
+    one, two = found.get(("sweep", "loss_sweep_jobs_1")), found.get(("sweep", "loss_sweep_jobs_2"))
+    if one and two:
+        out.append(f"| loss sweep, 2 jobs against 1 | **{one / two:.2f}×** | | `cargo bench --bench sweep` |")
+    out.append("<!-- end:bench-other -->")
+    print("\n".join(out))
+    a = readme.index("<!-- begin:bench-other")
+    b = readme.index("<!-- end:bench-other -->") + len("<!-- end:bench-other -->")
+    return readme[:a] + "\n".join(out) + readme[b:]
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ mod paper_extras;
 mod planner;
 mod plot;
 mod readme;
+mod reproduction;
 mod sweep;
 mod topology;
 

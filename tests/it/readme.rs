@@ -33,7 +33,7 @@ fn check_block() -> String {
 }
 
 /// Two significant digits, as a reader compares them.
-fn sig2(x: f64) -> String {
+pub fn sig2(x: f64) -> String {
     if x == 0.0 || !x.is_finite() || (x.fract() == 0.0 && x.abs() >= 1.0) {
         return format!("{x}");
     }
@@ -380,6 +380,52 @@ fn observer_premise_block() -> String {
     )
 }
 
+/// The slowest mode of the paper formation and what pinning more followers buys.
+fn pinning_block() -> String {
+    let sc = scenario("paper-formation.toml", &[]);
+    let h = shoal::topology::spectrum(&sc.design.pinned_laplacian());
+    let settle = |pinned: &str| {
+        crate::run(&scenario("paper-formation.toml", &[pinned]))
+            .0
+            .settle_time_s
+    };
+    format!(
+        "The slowest mode is set by λ_min(H) = {:.3} of H = L + B with one pinned follower: pinning\n\
+         AUV1 and AUV3 (`--set 'topology.pinned=[1,3]'`) settles at {} s, pinning all at {} s.\n",
+        h[0],
+        settle("topology.pinned=[1,3]"),
+        settle("topology.pinned=[1,2,3,4,5]"),
+    )
+}
+
+/// Deliveries per agent per second in the scaling series' golden summaries.
+fn scale_deliveries_block() -> String {
+    let text = std::fs::read_to_string(repo().join("tests/golden/summaries.csv")).expect("golden summaries");
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).expect("a summary column");
+    let (sc, agents, duration, delivered) = (
+        col("scenario"),
+        col("agents"),
+        col("duration_s"),
+        col("packets_delivered"),
+    );
+    let rows: Vec<String> = lines
+        .map(|l| l.split(',').collect::<Vec<&str>>())
+        .filter(|r| r[sc].starts_with("scale-"))
+        .map(|r| {
+            let n = |i: usize| r[i].parse::<f64>().expect("a number");
+            format!(
+                "{} {:.1} (over {} s)",
+                r[sc],
+                n(delivered) / n(agents) / n(duration),
+                r[duration]
+            )
+        })
+        .collect();
+    format!("{};\n", rows.join(", "))
+}
+
 #[test]
 fn readme_blocks_match_the_code() {
     let path = repo().join("README.md");
@@ -390,6 +436,8 @@ fn readme_blocks_match_the_code() {
     let now = with_block(&now, "planner-random", &planner_block());
     let now = with_block(&now, "sinusoid", &sinusoid_block());
     let now = with_block(&now, "paper-dpc", &paper_dpc_block());
+    let now = with_block(&now, "pinning", &pinning_block());
+    let now = with_block(&now, "scale-deliveries", &scale_deliveries_block());
     let dpc = dpc_obstacles_block();
     let now = with_block(&now, "dpc-obstacles", &dpc);
     bless_or_compare(&path, &text, &now);
@@ -402,7 +450,7 @@ fn readme_blocks_match_the_code() {
 }
 
 /// Writes `now` over `path` when blessing; otherwise fails if it differs from `text`.
-fn bless_or_compare(path: &std::path::Path, text: &str, now: &str) {
+pub fn bless_or_compare(path: &std::path::Path, text: &str, now: &str) {
     if std::env::var_os("SHOAL_BLESS").is_some() {
         std::fs::write(path, now).expect("write the document");
         return;
