@@ -201,7 +201,7 @@ impl World<'_> {
     }
 
     fn count_loss(&mut self, link: u32, cause: Cause) {
-        self.lost[cause.index()] += 1;
+        self.rec.lost[cause.index()] += 1;
         if link != NO_LINK {
             self.links.count(link, Some(cause));
         }
@@ -258,9 +258,9 @@ impl World<'_> {
             }
         }
         // Every other agent is one attempt; those the grid never visits are out of reach.
-        self.sent += n as u64 - 1;
+        self.rec.sent += n as u64 - 1;
         let visited = candidates.iter().filter(|&&l| l as usize != k).count();
-        self.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
+        self.rec.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
         let mut pending = 0;
         for &l in &candidates {
             if l as usize == k {
@@ -408,10 +408,10 @@ impl World<'_> {
                 None
             }
             Ok(()) => {
-                self.delivered += 1;
+                self.rec.delivered += 1;
                 let p = &self.packets[pid];
                 let latency = r.arrival.end.saturating_sub(p.sent);
-                self.latency.record_time(latency);
+                self.rec.latency.record_time(latency);
                 if r.link != NO_LINK {
                     self.links.count(r.link, None);
                     let us = latency.as_micros_rounded().min(u32::MAX as u64);

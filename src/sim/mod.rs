@@ -16,6 +16,7 @@ mod link;
 mod paper;
 mod perception;
 pub mod planning;
+mod recorder;
 mod separation;
 
 use std::collections::VecDeque;
@@ -32,18 +33,15 @@ use crate::acoustic::grid::Grid;
 use crate::acoustic::{Budget, End, Receiver};
 use crate::control::{self, V2};
 use crate::engine::{Scheduler, SimTime};
-use crate::metrics::{
-    AgentSample, FormationTracker, Histogram, RunStatus, Sink, Summary, TopologySample, quadratic_cost,
-};
+use crate::metrics::{AgentSample, RunStatus, Sink, Summary, TopologySample, quadratic_cost};
 use crate::scenario::{ControlInput, Scenario};
 use crate::seed::stream;
 use crate::topology::SwitchingPolicy;
 use crate::vehicle::{Actuation, State};
 
-use graph::EffectiveGraph;
 use link::{Links, Reception};
 use perception::{Carried, Heard, Perception};
-use separation::Separation;
+use recorder::Recorder;
 
 /// Event payloads: plain data, ids into the world's tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -129,31 +127,16 @@ pub struct World<'a> {
     dt: SimTime,
     end: SimTime,
     next_sample: SimTime,
-    // Metrics.
-    sent: u64,
-    delivered: u64,
-    lost: [u64; 4],
+    /// What the run measures as it goes.
+    rec: Recorder,
     links: Links,
     /// Gilbert–Elliott state per directed link (true: bad).
     erasure_state: FxHashMap<(u32, u32), bool>,
-    latency: Histogram,
-    aoi: Histogram,
-    formation: FormationTracker,
-    separation: Separation,
     /// Scratch: every agent's position.
     positions: Vec<V2>,
-    safety_violations: u64,
-    graph: EffectiveGraph,
     planning: Option<planning::Planning>,
     observer: Option<paper::Observer>,
     finite_time: Option<paper::FiniteTime>,
-    /// Eq. 14: J = ½ Σ_k ∫ (e_kᵀ Q e_k + T_kᵀ F T_k) dt, and ∫ Σ ‖T_k‖² dt alone.
-    control_cost: f64,
-    control_effort: f64,
-    /// Time the planner's π was broken (NaN without π).
-    pi_broken_s: f64,
-    /// The leader's largest acceleration over a physics step.
-    leader_accel_max: f64,
     failure: Option<(RunStatus, String)>,
 }
 
@@ -241,25 +224,13 @@ impl<'a> World<'a> {
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
             end: SimTime::from_secs_f64(sc.duration_s),
             next_sample: SimTime::ZERO,
-            sent: 0,
-            delivered: 0,
-            lost: [0; 4],
+            rec: Recorder::new(sc),
             links: Links::new(n, sc.links_output),
             erasure_state: Default::default(),
-            latency: Histogram::default(),
-            aoi: Histogram::default(),
-            formation: FormationTracker::default(),
-            separation: Separation::new(sc.metrics.collision_distance_m),
             positions: Vec::new(),
-            safety_violations: 0,
-            graph: EffectiveGraph::default(),
             planning: sc.planner.as_ref().map(|ps| planning::Planning::new(sc, ps)),
             observer: sc.observer.as_ref().map(|o| paper::Observer::new(sc, o)),
             finite_time: sc.finite_time.as_ref().map(|_| paper::FiniteTime::new(sc)),
-            control_cost: 0.0,
-            control_effort: 0.0,
-            pi_broken_s: f64::NAN,
-            leader_accel_max: 0.0,
             failure: None,
         };
         w.schedule_start();
@@ -403,8 +374,8 @@ impl<'a> World<'a> {
             let a = &self.agents[k];
             let e = r0 + sc.offset(k) - a.est;
             let t = a.act.input;
-            self.control_cost += quadratic_cost([e.x, e.y], [t.x, t.y], q, f) * dt;
-            self.control_effort += t.norm_squared() * dt;
+            self.rec.control_cost += quadratic_cost([e.x, e.y], [t.x, t.y], q, f) * dt;
+            self.rec.control_effort += t.norm_squared() * dt;
         }
     }
 
@@ -650,7 +621,7 @@ impl<'a> World<'a> {
                 &self.perception.views,
             ),
         };
-        self.safety_violations += cmd.safety_violation as u64;
+        self.rec.safety_violations += cmd.safety_violation as u64;
         let act = match ctl.input {
             ControlInput::Acceleration => sc.vehicle.actuation_for(&agent.state, &cmd.accel),
             ControlInput::Force => sc.vehicle.actuation_for_force(&agent.state, &cmd.accel),
@@ -692,7 +663,7 @@ impl<'a> World<'a> {
             }
         }
         let accel = (self.agents[0].vel - leader_vel).norm() / dt;
-        self.leader_accel_max = self.leader_accel_max.max(accel);
+        self.rec.leader_accel_max = self.rec.leader_accel_max.max(accel);
         self.accumulate_cost(now);
         self.check_pi();
         self.observe(now);
@@ -714,10 +685,10 @@ impl<'a> World<'a> {
         let positions: Vec<V2> = self.agents.iter().map(|a| a.state.position()).collect();
         if let Some(broken) = pl.pi_broken(&positions) {
             let dt = if broken { self.sc.physics_dt_s } else { 0.0 };
-            self.pi_broken_s = if self.pi_broken_s.is_nan() {
+            self.rec.pi_broken_s = if self.rec.pi_broken_s.is_nan() {
                 dt
             } else {
-                self.pi_broken_s + dt
+                self.rec.pi_broken_s + dt
             };
         }
     }
@@ -740,7 +711,9 @@ impl<'a> World<'a> {
             self.positions
                 .extend(self.agents.iter().map(|a| a.state.position()));
         }
-        self.separation.check(self.grid.as_ref(), &self.positions, first);
+        self.rec
+            .separation
+            .check(self.grid.as_ref(), &self.positions, first);
     }
 
     fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {
@@ -765,7 +738,7 @@ impl<'a> World<'a> {
         for (k, a) in self.agents.iter().enumerate() {
             // Age of information of every neighbour k has heard from.
             for h in &a.heard {
-                self.aoi.record_time(now.saturating_sub(h.sent));
+                self.rec.aoi.record_time(now.saturating_sub(h.sent));
             }
             if k >= sc.timeseries_agents {
                 continue;
@@ -790,7 +763,9 @@ impl<'a> World<'a> {
             let leader_pos = self.agents[0].state.position();
             let errors = (1..self.agents.len())
                 .map(|k| (self.agents[k].state.position() - leader_pos - sc.offset(k)).norm());
-            self.formation.record(t, errors, sc.metrics.settle_threshold_m);
+            self.rec
+                .formation
+                .record(t, errors, sc.metrics.settle_threshold_m);
         }
         let g = self.effective_graph(now);
         sink.topology_sample(&g);
@@ -811,7 +786,9 @@ impl<'a> World<'a> {
                     .map(|(_, &l)| (k, l)),
             );
         }
-        self.graph.record(now, n, directed, self.sc.lambda2_max_agents)
+        self.rec
+            .graph
+            .record(now, n, directed, self.sc.lambda2_max_agents)
     }
 
     fn finish(mut self, sink: &mut impl Sink) -> Outcome {
@@ -835,71 +812,35 @@ impl<'a> World<'a> {
         // Receptions still in flight at the end were neither delivered nor lost.
         let in_flight = self.in_flight();
         self.report_links(sink);
-        sink.latency(&self.latency);
+        sink.latency(&self.rec.latency);
         let (status, error) = match self.failure {
             Some((status, e)) => (status, e),
             None => (RunStatus::Ok, String::new()),
         };
-        let separation = if sc.network_only {
-            nan
-        } else {
-            self.separation.min_m
+        let mut summary = Summary {
+            scenario: sc.name.clone(),
+            seed: sc.seed,
+            duration_s: sc.duration_s,
+            agents: self.agents.len(),
+            events: self.sched.processed(),
+            formation_error_final_m: formation_final,
+            ftc_error_m: self
+                .finite_time
+                .as_ref()
+                .filter(|f| f.done())
+                .map_or(nan, |f| f.error()),
+            ftc_stale: self.finite_time.as_ref().map_or(0, |f| f.stale),
+            observer_error_final_m: self.observer.as_ref().map_or(nan, |o| o.error),
+            observer_settle_s: self.observer.as_ref().map_or(nan, |o| o.settle_s()),
+            observer_t0_s: self.observer.as_ref().map_or(nan, |o| o.gains.t0_s),
+            estimation_error_final_m: estimation_final,
+            leader_goal_error_m: goal_error,
+            status,
+            error,
+            ..Summary::default()
         };
-        Outcome {
-            summary: Summary {
-                scenario: sc.name.clone(),
-                seed: sc.seed,
-                duration_s: sc.duration_s,
-                agents: self.agents.len(),
-                events: self.sched.processed(),
-                packets_sent: self.sent - in_flight,
-                packets_delivered: self.delivered,
-                lost: self.lost,
-                latency_p50_s: self.latency.quantile_s(0.5),
-                latency_p99_s: self.latency.quantile_s(0.99),
-                aoi_p50_s: self.aoi.quantile_s(0.5),
-                aoi_p99_s: self.aoi.quantile_s(0.99),
-                formation_error_final_m: formation_final,
-                formation_error_rms_m: if sc.network_only {
-                    nan
-                } else {
-                    self.formation.rms()
-                },
-                settle_time_s: if sc.network_only {
-                    nan
-                } else {
-                    self.formation
-                        .settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m)
-                },
-                connected_fraction: self.graph.stats.connected_fraction(),
-                topology_switches: self.graph.stats.switches,
-                mean_lambda2: self.graph.stats.mean_lambda2(),
-                min_separation_m: separation,
-                control_cost: self.control_cost,
-                control_effort: self.control_effort,
-                ftc_error_m: self
-                    .finite_time
-                    .as_ref()
-                    .filter(|f| f.done())
-                    .map_or(nan, |f| f.error()),
-                ftc_stale: self.finite_time.as_ref().map_or(0, |f| f.stale),
-                observer_error_final_m: self.observer.as_ref().map_or(nan, |o| o.error),
-                observer_settle_s: self.observer.as_ref().map_or(nan, |o| o.settle_s()),
-                observer_t0_s: self.observer.as_ref().map_or(nan, |o| o.gains.t0_s),
-                collisions: self.separation.collisions,
-                safety_violations: self.safety_violations,
-                estimation_error_final_m: estimation_final,
-                leader_goal_error_m: goal_error,
-                pi_broken_s: self.pi_broken_s,
-                leader_accel_max_mps2: if sc.network_only {
-                    nan
-                } else {
-                    self.leader_accel_max
-                },
-                status,
-                error,
-            },
-        }
+        self.rec.fill(sc, in_flight, &mut summary);
+        Outcome { summary }
     }
 }
 
