@@ -111,7 +111,8 @@ def other(target, readme, rev):
             mean, lo, hi, n = estimate(bench)
             name = "/".join(bench.relative_to(target / "criterion" / group).parts[:-1])
             found[(group, name)] = mean
-            out.append(f"| {group}/{name} | {span(mean, lo, hi)} | {n / mean / 1e6:.2f} M {unit}/s | `cargo bench --bench {bench_name}` |")
+            rate = f"{n / mean:.1f} {unit}/s" if unit == "runs" else f"{n / mean / 1e6:.2f} M {unit}/s"
+            out.append(f"| {group}/{name} | {span(mean, lo, hi)} | {rate} | `cargo bench --bench {bench_name}` |")
     for pending in ("1000", "10000"):
         a, b = found.get(("hold", f"bare_heap/{pending}")), found.get(("hold", f"shoal_scheduler/{pending}"))
         if a and b:
