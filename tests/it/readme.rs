@@ -208,14 +208,20 @@ fn planner_block() -> String {
 }
 
 /// The sinusoid experiment: how far the followers start and how well they track.
-fn sinusoid_block() -> String {
+/// The sinusoid experiment's figures: the farthest start from the leader, the mean tracking
+/// error over 20–200 s and over 60–200 s, the settle threshold and time.
+pub struct Sinusoid {
+    pub farthest_m: f64,
+    pub mean_20_m: f64,
+    pub mean_60_m: f64,
+    pub threshold_m: f64,
+    pub settle_s: f64,
+}
+
+pub fn sinusoid() -> Sinusoid {
     let sc = scenario("paper-sinusoid.toml", &[]);
     let (s, sink) = crate::run(&sc);
     let leader = sc.agents[0].start;
-    let farthest = sc.agents[1..]
-        .iter()
-        .map(|a| (a.start[0] - leader[0]).hypot(a.start[1] - leader[1]))
-        .fold(0.0, f64::max);
     let mean_error = |from: f64| {
         let e: Vec<f64> = sink
             .agents
@@ -225,17 +231,28 @@ fn sinusoid_block() -> String {
             .collect();
         e.iter().sum::<f64>() / e.len() as f64
     };
+    Sinusoid {
+        farthest_m: sc.agents[1..]
+            .iter()
+            .map(|a| (a.start[0] - leader[0]).hypot(a.start[1] - leader[1]))
+            .fold(0.0, f64::max),
+        mean_20_m: mean_error(20.0),
+        mean_60_m: mean_error(60.0),
+        threshold_m: sc.metrics.settle_threshold_m,
+        settle_s: s.settle_time_s,
+    }
+}
+
+/// The sinusoid experiment: how far the followers start and how well they track.
+fn sinusoid_block() -> String {
+    let x = sinusoid();
     format!(
         "`cargo run --release -- run scenarios/paper-sinusoid.toml` (double integrators, a virtual\n\
          leader on y = 20 sin(2πt/120) advancing 1 m/s, followers starting at the paper's positions\n\
          up to {:.0} m away): mean tracking error over 20–200 s is {:.2} m (the approach is\n\
          still under way at 20–30 s), over 60–200 s {:.2} m; the formation error stays below {} m\n\
          from {} s on.\n",
-        farthest,
-        mean_error(20.0),
-        mean_error(60.0),
-        sc.metrics.settle_threshold_m,
-        s.settle_time_s
+        x.farthest_m, x.mean_20_m, x.mean_60_m, x.threshold_m, x.settle_s
     )
 }
 

@@ -4,7 +4,6 @@
 //! reproduction` rewrites them; say why in the commit). The DPC, force-form and observer
 //! premise blocks are written by `tests/it/readme.rs`, beside README's.
 
-use shoal::control::V2;
 use shoal::metrics::{AgentSample, Summary};
 use shoal::topology::{self, spectrum};
 
@@ -92,22 +91,7 @@ fn formation_block() -> String {
 
 /// The sinusoid experiment's row.
 fn sinusoid_block() -> String {
-    let sc = scenario("paper-sinusoid.toml", &[]);
-    let (s, sink) = run(&sc);
-    let leader = V2::from(sc.agents[0].start);
-    let farthest = sc.agents[1..]
-        .iter()
-        .map(|a| (V2::from(a.start) - leader).norm())
-        .fold(0.0, f64::max);
-    let mean_error = |from: f64| {
-        let e: Vec<f64> = sink
-            .agents
-            .iter()
-            .filter(|a| a.agent > 0 && a.t_s >= from && a.t_s <= 200.0)
-            .map(|a| (a.x_m - a.ref_x_m).hypot(a.y_m - a.ref_y_m))
-            .collect();
-        e.iter().sum::<f64>() / e.len() as f64
-    };
+    let x = crate::readme::sinusoid();
     format!(
         "| what | the paper | shoal (`paper-sinusoid.toml`, double integrators, a ≤ 5 m/s², virtual leader on y = 20 sin(2πt/120) at 1 m/s) |\n\
          |---|---|---|\n\
@@ -116,12 +100,12 @@ fn sinusoid_block() -> String {
          From up to {:.0} m away, arriving within 20 s needs over {:.0} m/s: no AUV does that, so the\n\
          experiment is reproduced with point masses; the paper gives neither the path nor the\n\
          formation, and shoal's are written in the scenario.\n",
-        mean_error(20.0),
-        mean_error(60.0),
-        sc.metrics.settle_threshold_m,
-        s.settle_time_s,
-        farthest,
-        (farthest / 20.0).floor(),
+        x.mean_20_m,
+        x.mean_60_m,
+        x.threshold_m,
+        x.settle_s,
+        x.farthest_m,
+        (x.farthest_m / 20.0).floor(),
     )
 }
 
