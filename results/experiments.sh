@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The sweep experiments in results/ (issue 16 item 4, and DPC under loss): for each, the
 # sweep of scenarios/<sweep>.toml into results/<folder>/<name>/ (runs.csv and figures) and
-# its table in results/<folder>/README.md, between `begin:<name>` and `end:<name>`.
+# its table in results/<folder>/README.md (or the file DOC names), between `begin:<name>`
+# and `end:<name>`; and the tables of single runs in results/channel and results/policies.
 #
 #   bash results/experiments.sh           regenerates them all (about a minute on 2 cores)
 #   bash results/experiments.sh --check   reruns every sweep into a temporary folder and
@@ -14,14 +15,15 @@ check=false
 cargo build --quiet --release
 bin="${CARGO_TARGET_DIR:-target}/release/shoal"
 
-# experiment FOLDER SWEEP NAME PLOT-ARGS... -- TABLE-ARGS...
+# [DOC=FILE] experiment FOLDER SWEEP NAME PLOT-ARGS... -- TABLE-ARGS...
+# (the table goes into results/FOLDER/DOC, README.md unless DOC says otherwise)
 experiment() {
   local folder=$1 sweep=$2 name=$3
   shift 3
   local plot=()
   while [ "$1" != "--" ]; do plot+=("$1"); shift; done
   shift
-  local readme="results/$folder/README.md" kept="results/$folder/$name" out
+  local readme="results/$folder/${DOC:-README.md}" kept="results/$folder/$name" out
   if $check; then
     out="$(mktemp -d)"
     "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet >/dev/null
@@ -43,6 +45,27 @@ experiment dpc dpc-obstacles-loss loss \
   --by planner.kind,channel.p --metric "pi_broken_s=π broken, s" --metric collisions \
   --metric "min_separation_m=closest approach, m" --metric "formation_error_final_m=slot error at the end, m" \
   --off formation_error_final_m,leader_goal_error_m=1
+
+DOC=FINDINGS.md experiment channel loss-sweep loss --x channel.p --group topology.policy -- \
+  --by channel.p,topology.policy --metric "formation_error_final_m=slot error at 300 s, m" \
+  --metric "collisions=contacts" --metric "settle_time_s=settle time, s" --metric connected_fraction
+
+DOC=FINDINGS.md experiment channel snr-spacing-sweep snr-spacing --x formation.scale --group topology.policy -- \
+  --by formation.scale,topology.policy --metric "formation_error_final_m=slot error at 400 s, m" --metric pdr
+
+for c in period:controller.period_s beacon:beacon.period_s thrust:vehicle.max_force_n avoid:controller.k_avoid; do
+  DOC=FINDINGS.md experiment channel "contact-${c%%:*}" "contact-${c%%:*}" --x "${c#*:}" --metric collisions -- \
+    --by "${c#*:}" --metric collisions --metric "min_separation_m=closest approach, m" --off collisions=0
+done
+
+# Tables of single runs (results/table.sh), one block each.
+for t in channel policies; do
+  if $check; then
+    bash "results/$t/table.sh" | python3 results/block.py "results/$t/README.md" runs --check
+  else
+    bash "results/$t/table.sh" | python3 results/block.py "results/$t/README.md" runs
+  fi
+done
 
 bound="$(python3 results/delay/bound.py "$bin" $($check && echo --check))"
 experiment delay delay-bitrate bitrate --mark-x "$bound=shoal check's delay bound" \
