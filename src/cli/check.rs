@@ -162,6 +162,16 @@ fn spectral(w: &mut String, sc: &Scenario) {
                 g.t_k[1],
                 g.t0_s
             );
+            // Theorem 3 assumes |u0| <= u0_bar: what the reference asks of the leader.
+            let steps = (sc.duration_s / sc.physics_dt_s).ceil() as usize;
+            let a_ref = (0..=steps)
+                .map(|i| sc.leader.reference.at(i as f64 * sc.physics_dt_s).acc.norm())
+                .fold(0.0, f64::max);
+            let _ = writeln!(
+                w,
+                "observer premise (Theorem 3, |u0| <= u0 = {u0} m/s^2): the leader's reference accelerates at most {a_ref:.4} m/s^2 ({}); the leader's tracking and avoidance add to it, so check `leader_accel_max_mps2` in a run's summary.csv",
+                pass(a_ref <= u0)
+            );
         }
         None => {
             let _ = writeln!(

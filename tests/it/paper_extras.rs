@@ -95,3 +95,32 @@ fn the_fixed_time_observer_settles_before_its_bound_on_the_ideal_channel() {
     .0;
     assert!(c.formation_error_final_m < 0.1 && c.collisions == 0);
 }
+
+/// Theorem 3's premise: `shoal check` states what the reference asks of the leader, and the
+/// run measures what the leader did; on the paper formation the two disagree.
+#[test]
+fn the_observer_premise_is_checked_against_the_reference_and_measured_in_the_run() {
+    let sc = crate::scenario("paper-formation.toml", &["observer.enabled=true"]);
+    let report = shoal::cli::check::report(&sc);
+    let line = report
+        .lines()
+        .find(|l| l.starts_with("observer premise"))
+        .expect("check states the premise");
+    // A straight line at constant speed asks for no acceleration.
+    assert!(line.contains("at most 0.0000 m/s^2 (pass)"), "{line}");
+    let (s, _) = crate::run(&sc);
+    let u0 = sc.observer.as_ref().unwrap().leader_accel_bound_mps2;
+    assert!(
+        s.leader_accel_max_mps2 > u0,
+        "the leader's avoidance breaks ū0: {}",
+        s.leader_accel_max_mps2
+    );
+    // The sinusoid's reference asks A·ω² = 20·(2π/120)² ≈ 0.055 m/s², below an ū0 of 0.1.
+    let sin = crate::scenario("paper-sinusoid.toml", &["observer.enabled=true"]);
+    let line = shoal::cli::check::report(&sin)
+        .lines()
+        .find(|l| l.starts_with("observer premise"))
+        .map(str::to_string)
+        .expect("check states the premise");
+    assert!(line.contains("at most 0.0548 m/s^2 (pass)"), "{line}");
+}
