@@ -15,11 +15,62 @@ use rand::RngExt;
 use rustc_hash::FxHashMap;
 
 use crate::acoustic::loss::{DRAW_PER, uniform};
-use crate::acoustic::{Arrival, Cause, End, Erasure, Loss, Mac, RxModel};
+use std::collections::VecDeque;
+
+use slab::Slab;
+
+use crate::acoustic::{Arrival, Budget, Cause, End, Erasure, Loss, Mac, Receiver, RxModel};
 use crate::engine::SimTime;
 use crate::metrics::{LinkRow, ReceptionRecord, Sink, Transmission};
+use crate::scenario::Scenario;
 
 use super::{Carried, Event, V2, World};
+
+/// The link layer's state in a run: packets in flight and their receptions, every agent's
+/// receiver timeline, the per-link counters and the channel's constants.
+pub(super) struct LinkLayer {
+    /// Each agent's acoustic receiver (used only with a MAC).
+    pub receivers: Vec<Receiver>,
+    /// The channel's constants for this run.
+    pub budget: Budget,
+    /// Scratch: receptions a receiver has just resolved.
+    pub ended: Vec<(u32, End)>,
+    /// (delay, power) of every pair k·n + l, for nodes that never move (empty otherwise).
+    pub paths: Vec<(SimTime, f64)>,
+    pub packets: Slab<Packet>,
+    pub receptions: Slab<Reception>,
+    /// Scratch: the agents a broadcast may reach.
+    pub candidates: Vec<u32>,
+    /// Without a MAC a reception's fate is known when it is sent: it waits here, as
+    /// (event key, reception) in key order, instead of in the event queue, and is completed
+    /// just before the first event after it (see [`World::complete_due`]).
+    pub due: VecDeque<(u128, u32)>,
+    pub links: Links,
+    /// Gilbert–Elliott state per directed link (true: bad).
+    pub erasure_state: FxHashMap<(u32, u32), bool>,
+}
+
+impl LinkLayer {
+    pub fn new(sc: &Scenario, budget: Budget) -> LinkLayer {
+        let n = sc.agents.len();
+        LinkLayer {
+            receivers: (0..n).map(|_| Receiver::default()).collect(),
+            budget,
+            ended: Vec::new(),
+            paths: if sc.network_only && n <= PATH_CACHE_MAX_AGENTS {
+                vec![(UNKNOWN_PATH, 0.0); n * n]
+            } else {
+                Vec::new()
+            },
+            packets: Slab::new(),
+            receptions: Slab::new(),
+            candidates: Vec::new(),
+            due: VecDeque::new(),
+            links: Links::new(n, sc.links_output),
+            erasure_state: Default::default(),
+        }
+    }
+}
 
 /// A broadcast in flight: what the sender knew when it sent.
 #[derive(Debug, Clone)]
@@ -183,18 +234,18 @@ impl World<'_> {
     /// network-only runs never move, so small ones keep every pair's values once computed.
     fn path(&mut self, k: usize, l: usize) -> Option<(SimTime, f64)> {
         let n = self.agents.len();
-        if let Some(&(delay, power)) = self.paths.get(k * n + l)
+        if let Some(&(delay, power)) = self.link.paths.get(k * n + l)
             && delay != UNKNOWN_PATH
         {
             return (power >= 0.0).then_some((delay, power));
         }
         let d = self.distance(k, l);
         let ch = &self.sc.channel;
-        let path = (d <= self.budget.reach_m).then(|| {
+        let path = (d <= self.link.budget.reach_m).then(|| {
             let delay = ch.propagation(d, self.agents[k].depth_m, self.agents[l].depth_m);
-            (delay, self.budget.rx_power(d))
+            (delay, self.link.budget.rx_power(d))
         });
-        if let Some(slot) = self.paths.get_mut(k * n + l) {
+        if let Some(slot) = self.link.paths.get_mut(k * n + l) {
             *slot = path.unwrap_or((SimTime::ZERO, -1.0));
         }
         path
@@ -203,7 +254,7 @@ impl World<'_> {
     fn count_loss(&mut self, link: u32, cause: Cause) {
         self.rec.lost[cause.index()] += 1;
         if link != NO_LINK {
-            self.links.count(link, Some(cause));
+            self.link.links.count(link, Some(cause));
         }
     }
 
@@ -216,13 +267,13 @@ impl World<'_> {
     pub(super) fn beacon(&mut self, now: SimTime, k: usize, sink: &mut impl Sink) {
         let sc = self.sc;
         let ch = &sc.channel;
-        let budget = self.budget;
+        let budget = self.link.budget;
         let interacting = self.interacting();
         if interacting {
             // Everything k heard up to now is decided before it goes deaf.
             self.settle(k, now, sink);
             if ch.half_duplex {
-                self.receivers[k].transmit(now + budget.airtime);
+                self.link.receivers[k].transmit(now + budget.airtime);
             }
         }
         let sender = &mut self.agents[k];
@@ -247,9 +298,9 @@ impl World<'_> {
             pending: 0,
             carried: self.carried(k),
         };
-        let id = self.packets.insert(packet) as u32;
+        let id = self.link.packets.insert(packet) as u32;
         let n = self.agents.len();
-        let mut candidates = std::mem::take(&mut self.candidates);
+        let mut candidates = std::mem::take(&mut self.link.candidates);
         match &self.grid {
             Some(g) => g.near(&self.agents[k].state.position(), &mut candidates),
             None => {
@@ -267,7 +318,7 @@ impl World<'_> {
                 continue;
             }
             let link = if sc.links_output {
-                self.links.row(k as u32, l)
+                self.link.links.row(k as u32, l)
             } else {
                 NO_LINK
             };
@@ -280,7 +331,7 @@ impl World<'_> {
             let start = now + delay;
             let end = start + budget.airtime;
             let erased = self.erased(k as u32, l as u32, seq);
-            let slot = self.receptions.vacant_entry();
+            let slot = self.link.receptions.vacant_entry();
             let rx = slot.key() as u32;
             slot.insert(Reception {
                 packet: id,
@@ -296,22 +347,27 @@ impl World<'_> {
                 outcome: None,
             });
             if interacting {
-                self.receivers[l].arrive(start, rx);
+                self.link.receivers[l].arrive(start, rx);
             }
             if !interacting {
                 // Ends come almost in sending order: look for the place from the back.
                 let key = self.sched.reserve(end);
-                let at = self.due.iter().rposition(|&(k, _)| k < key).map_or(0, |i| i + 1);
-                self.due.insert(at, (key, rx));
+                let at = self
+                    .link
+                    .due
+                    .iter()
+                    .rposition(|&(k, _)| k < key)
+                    .map_or(0, |i| i + 1);
+                self.link.due.insert(at, (key, rx));
             } else if !sc.network_only {
                 self.sched.schedule(end, Event::RxEnd { rx });
             }
         }
-        self.candidates = candidates;
+        self.link.candidates = candidates;
         if pending == 0 {
-            self.packets.remove(id as usize);
+            self.link.packets.remove(id as usize);
         } else {
-            self.packets[id as usize].pending = pending;
+            self.link.packets[id as usize].pending = pending;
         }
         let jitter = if sc.beacon.jitter_s > 0.0 {
             self.streams[k]
@@ -328,26 +384,26 @@ impl World<'_> {
     /// Resolves receiver `to`'s arrivals up to `now`. Receptions an agent acts on wait for
     /// their `RxEnd`; in network-only runs they are completed here.
     pub(super) fn settle(&mut self, to: usize, now: SimTime, sink: &mut impl Sink) {
-        let b = self.budget;
-        let mut ended = std::mem::take(&mut self.ended);
-        let receptions = &self.receptions;
+        let b = self.link.budget;
+        let mut ended = std::mem::take(&mut self.link.ended);
+        let receptions = &self.link.receptions;
         let arrival = |key: u32| receptions[key as usize].arrival;
-        self.receivers[to].advance(now, b.noise, &b.decoder, arrival, &mut ended);
+        self.link.receivers[to].advance(now, b.noise, &b.decoder, arrival, &mut ended);
         for (rx, end) in ended.drain(..) {
             let outcome = self.outcome(rx as usize, end);
             if self.sc.network_only {
                 self.complete(rx as usize, outcome, sink);
             } else {
-                self.receptions[rx as usize].outcome = Some(outcome);
+                self.link.receptions[rx as usize].outcome = Some(outcome);
             }
         }
-        self.ended = ended;
+        self.link.ended = ended;
     }
 
     /// Settles every receiver (network-only runs: before samples, periodically, at the end).
     pub(super) fn settle_all(&mut self, now: SimTime, sink: &mut impl Sink) {
         if self.interacting() && self.sc.network_only {
-            for k in 0..self.receivers.len() {
+            for k in 0..self.link.receivers.len() {
                 self.settle(k, now, sink);
             }
         }
@@ -357,10 +413,10 @@ impl World<'_> {
     /// the event of key `before`, in the order their `RxEnd` events would have run: each
     /// counts as one event, and nothing else runs between them.
     pub(super) fn complete_due(&mut self, before: u128, sink: &mut impl Sink) {
-        while let Some(&(key, rx)) = self.due.front()
+        while let Some(&(key, rx)) = self.link.due.front()
             && key < before
         {
-            self.due.pop_front();
+            self.link.due.pop_front();
             self.sched.count_processed();
             self.rx_end(SimTime((key >> 64) as u64), rx as usize, sink);
         }
@@ -370,9 +426,9 @@ impl World<'_> {
     /// act on it.
     pub(super) fn rx_end(&mut self, now: SimTime, rx: usize, sink: &mut impl Sink) {
         let outcome = if self.interacting() {
-            let to = self.receptions[rx].to as usize;
+            let to = self.link.receptions[rx].to as usize;
             self.settle(to, now, sink);
-            self.receptions[rx]
+            self.link.receptions[rx]
                 .outcome
                 .expect("a reception is decided by its end")
         } else {
@@ -388,11 +444,11 @@ impl World<'_> {
     /// Books a reception's outcome and frees it; on delivery the receiver stores the data,
     /// and its index is returned.
     fn complete(&mut self, rx: usize, outcome: Result<(), Cause>, sink: &mut impl Sink) -> Option<usize> {
-        let r = self.receptions.remove(rx);
+        let r = self.link.receptions.remove(rx);
         let pid = r.packet as usize;
         let to = r.to as usize;
         if self.sc.receptions_output {
-            let p = &self.packets[pid];
+            let p = &self.link.packets[pid];
             sink.reception(&ReceptionRecord {
                 from: p.from as usize,
                 to,
@@ -409,13 +465,13 @@ impl World<'_> {
             }
             Ok(()) => {
                 self.rec.delivered += 1;
-                let p = &self.packets[pid];
+                let p = &self.link.packets[pid];
                 let latency = r.arrival.end.saturating_sub(p.sent);
                 self.rec.latency.record_time(latency);
                 if r.link != NO_LINK {
-                    self.links.count(r.link, None);
+                    self.link.links.count(r.link, None);
                     let us = latency.as_micros_rounded().min(u32::MAX as u64);
-                    self.links.latencies.push(((r.link as u64) << 32) | us);
+                    self.link.links.latencies.push(((r.link as u64) << 32) | us);
                 }
                 sink.delivery(&crate::metrics::Delivery {
                     from: p.from as usize,
@@ -427,10 +483,10 @@ impl World<'_> {
                 Some(to)
             }
         };
-        let p = &mut self.packets[pid];
+        let p = &mut self.link.packets[pid];
         p.pending -= 1;
         if p.pending == 0 {
-            self.packets.remove(pid);
+            self.link.packets.remove(pid);
         }
         delivered
     }
@@ -446,14 +502,14 @@ impl World<'_> {
 
     /// Without a MAC receptions never interact: erasure, then the noise-only power budget.
     fn alone(&self, rx: usize) -> Result<(), Cause> {
-        let r = &self.receptions[rx].arrival;
+        let r = &self.link.receptions[rx].arrival;
         if r.erased {
             return Err(Cause::Channel);
         }
         match &self.sc.channel.loss {
             Loss::Erasure(_) => Ok(()),
             Loss::Snr(s) => {
-                let snr = r.power / self.budget.noise;
+                let snr = r.power / self.link.budget.noise;
                 match s.receiver {
                     RxModel::Threshold { decoding_db, .. } => {
                         if crate::acoustic::propagation::to_db(snr) >= decoding_db {
@@ -479,7 +535,7 @@ impl World<'_> {
         let bad = match e {
             Erasure::None => return false,
             Erasure::Bernoulli { .. } => &mut stateless,
-            Erasure::GilbertElliott { .. } => self.erasure_state.entry((from, to)).or_default(),
+            Erasure::GilbertElliott { .. } => self.link.erasure_state.entry((from, to)).or_default(),
         };
         e.erased(seed, from as u64, to as u64, seq, bad)
     }
@@ -487,8 +543,8 @@ impl World<'_> {
     /// BER receiver: success against PER at the lowest SINR; a failure that the noise-only
     /// SNR would have survived with the same draw is blamed on the interference.
     fn per_draw(&self, rx: usize, min_sinr: f64, snr: f64) -> Result<(), Cause> {
-        let r = &self.receptions[rx];
-        let p = &self.packets[r.packet as usize];
+        let r = &self.link.receptions[rx];
+        let p = &self.link.packets[r.packet as usize];
         let bits = self.sc.beacon.bits;
         let u = uniform(self.sc.seed, DRAW_PER, p.from as u64, r.to as u64, p.seq);
         let ch = &self.sc.channel;
@@ -505,12 +561,12 @@ impl World<'_> {
     /// links' `sent` (as `summary.csv` leaves them out of `packets_sent`) and counted in
     /// their own column. Returns how many there are.
     pub(super) fn in_flight(&mut self) -> u64 {
-        for (_, r) in &self.receptions {
+        for (_, r) in &self.link.receptions {
             if r.link != NO_LINK {
-                self.links.rows[r.link as usize].in_flight += 1;
+                self.link.links.rows[r.link as usize].in_flight += 1;
             }
         }
-        self.receptions.len() as u64
+        self.link.receptions.len() as u64
     }
 
     /// Sends every link's counters to the sink, in (from, to) order.
@@ -518,7 +574,7 @@ impl World<'_> {
         if !self.sc.links_output {
             return;
         }
-        let links = &mut self.links;
+        let links = &mut self.link.links;
         links.flush();
         links.latencies.sort_unstable();
         // Each row's latencies are one sorted run of `latencies`.

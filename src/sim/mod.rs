@@ -19,18 +19,14 @@ pub mod planning;
 mod recorder;
 mod separation;
 
-use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use nalgebra::Vector2;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use rustc_hash::FxHashMap;
-use slab::Slab;
 
 use crate::acoustic::grid::Grid;
-use crate::acoustic::{Budget, End, Receiver};
 use crate::control::{self, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{AgentSample, RunStatus, Sink, Summary, TopologySample, quadratic_cost};
@@ -39,7 +35,6 @@ use crate::seed::stream;
 use crate::topology::SwitchingPolicy;
 use crate::vehicle::{Actuation, State};
 
-use link::{Links, Reception};
 use perception::{Carried, Heard, Perception};
 use recorder::Recorder;
 
@@ -106,32 +101,16 @@ pub struct World<'a> {
     sched: Scheduler<Event>,
     agents: Vec<Agent>,
     streams: Vec<Streams>,
-    /// Each agent's acoustic receiver (used only with a MAC).
-    receivers: Vec<Receiver>,
-    /// The channel's constants for this run.
-    budget: Budget,
-    /// Scratch: receptions a receiver has just resolved.
-    ended: Vec<(u32, End)>,
-    /// (delay, power) of every pair k·n + l, for nodes that never move (empty otherwise).
-    paths: Vec<(SimTime, f64)>,
-    packets: Slab<link::Packet>,
-    receptions: Slab<Reception>,
     perception: Perception,
     /// Range culling, when the channel's reach is finite and the swarm is large.
     grid: Option<Grid>,
-    candidates: Vec<u32>,
-    /// Without a MAC a reception's fate is known when it is sent: it waits here, as
-    /// (event key, reception) in key order, instead of in the event queue, and is completed
-    /// just before the first event after it (see [`World::complete_due`]).
-    due: VecDeque<(u128, u32)>,
     dt: SimTime,
     end: SimTime,
     next_sample: SimTime,
+    /// Packets, receptions and receivers: the acoustic network inside the run.
+    link: link::LinkLayer,
     /// What the run measures as it goes.
     rec: Recorder,
-    links: Links,
-    /// Gilbert–Elliott state per directed link (true: bad).
-    erasure_state: FxHashMap<(u32, u32), bool>,
     /// Scratch: every agent's position.
     positions: Vec<V2>,
     planning: Option<planning::Planning>,
@@ -205,28 +184,15 @@ impl<'a> World<'a> {
         let mut w = World {
             sc,
             streams,
-            receivers: (0..n).map(|_| Receiver::default()).collect(),
-            budget,
-            ended: Vec::new(),
-            paths: if sc.network_only && n <= link::PATH_CACHE_MAX_AGENTS {
-                vec![(link::UNKNOWN_PATH, 0.0); n * n]
-            } else {
-                Vec::new()
-            },
             sched: Scheduler::with_capacity(4 * n + 16),
             agents,
-            packets: Slab::new(),
-            receptions: Slab::new(),
             perception: Perception::default(),
             grid,
-            candidates: Vec::new(),
-            due: VecDeque::new(),
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
             end: SimTime::from_secs_f64(sc.duration_s),
             next_sample: SimTime::ZERO,
+            link: link::LinkLayer::new(sc, budget),
             rec: Recorder::new(sc),
-            links: Links::new(n, sc.links_output),
-            erasure_state: Default::default(),
             positions: Vec::new(),
             planning: sc.planner.as_ref().map(|ps| planning::Planning::new(sc, ps)),
             observer: sc.observer.as_ref().map(|o| paper::Observer::new(sc, o)),
@@ -497,7 +463,7 @@ impl<'a> World<'a> {
     /// Packet `pid` from `l` reached `k` intact at `now`: measure and store (the caller runs
     /// k's controller).
     fn store(&mut self, now: SimTime, k: usize, pid: usize) {
-        let p = &self.packets[pid];
+        let p = &self.link.packets[pid];
         let l = p.from as usize;
         let noise = self.sc.estimator.noise_m;
         let true_rel = self.agents[l].state.position() - self.agents[k].state.position();
