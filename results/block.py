@@ -1,24 +1,37 @@
-"""Replaces the body of a marked block (`<!-- begin:NAME` … `<!-- end:NAME -->`) in a
-Markdown file with standard input, or with --check fails (exit 1) if the body differs.
+"""Marked blocks in Markdown files (`<!-- begin:NAME` … `<!-- end:NAME -->`): what the
+scripts under results/ write their tables into, and what their checks read back.
 
     bash results/channel/table.sh | python3 results/block.py results/channel/README.md runs [--check]
+
+replaces the block's body with standard input, or with --check fails (exit 1) if it differs.
 """
 
 import sys
 
 
-def main(path, name, check):
-    body = sys.stdin.read()
+def body(path, name):
+    """The block's body: the text between its two markers."""
+    text = open(path).read()
+    start = text.index("-->", text.index(f"<!-- begin:{name}")) + 3
+    return text[start:text.index(f"<!-- end:{name} -->")]
+
+
+def write(path, name, new_body):
+    """Replaces the block's body (a newline after the begin marker, then `new_body`)."""
     text = open(path).read()
     start = text.index("-->", text.index(f"<!-- begin:{name}")) + 3
     stop = text.index(f"<!-- end:{name} -->")
-    new = text[:start] + "\n" + body + text[stop:]
-    if check:
-        if new != text:
-            sys.exit(f"{path}: block {name} is stale; run bash results/experiments.sh")
-        return
-    open(path, "w").write(new)
+    open(path, "w").write(text[:start] + "\n" + new_body + text[stop:])
+
+
+def stale(path, name):
+    sys.exit(f"{path}: block {name} is stale; run bash results/experiments.sh")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2], "--check" in sys.argv[3:])
+    path, name, check = sys.argv[1], sys.argv[2], "--check" in sys.argv[3:]
+    new = sys.stdin.read()
+    if not check:
+        write(path, name, new)
+    elif body(path, name) != "\n" + new:
+        stale(path, name)

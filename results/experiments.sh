@@ -4,7 +4,7 @@
 # its table in results/<folder>/README.md (or the file DOC names), between `begin:<name>`
 # and `end:<name>`; and the tables of single runs in results/channel and results/policies.
 #
-#   bash results/experiments.sh           regenerates them all (about a minute on 2 cores)
+#   bash results/experiments.sh           regenerates them all
 #   bash results/experiments.sh --check   reruns every sweep into a temporary folder and
 #                                         fails if a runs.csv or a table differs (CI)
 #
@@ -60,11 +60,7 @@ done
 
 # Tables of single runs (results/table.sh), one block each.
 for t in channel policies; do
-  if $check; then
-    bash "results/$t/table.sh" | python3 results/block.py "results/$t/README.md" runs --check
-  else
-    bash "results/$t/table.sh" | python3 results/block.py "results/$t/README.md" runs
-  fi
+  bash "results/$t/table.sh" | python3 results/block.py "results/$t/README.md" runs $($check && echo --check)
 done
 
 bound="$(python3 results/delay/bound.py "$bin" $($check && echo --check))"

@@ -7,7 +7,8 @@ settle time that never came, are counted apart), with the commit and machine tha
         --metric COLUMN[=LABEL] ... [--off COLUMN,COLUMN=LIMIT] [--check]
 
 `--off` adds a column counting the runs in which any of those columns exceeds LIMIT.
-`--check` writes nothing and exits 1 if the block's table is not the one RUNS.csv gives.
+`--check` writes nothing and exits 1 if the block's table is not the one RUNS.csv gives
+(the blocks themselves are read and written by results/block.py).
 """
 
 import argparse
@@ -18,6 +19,8 @@ import statistics
 import subprocess
 import sys
 from collections import defaultdict
+
+import block
 
 
 def number(text):
@@ -86,20 +89,15 @@ def main():
         cols, limit = a.off.rsplit("=", 1)
         off = (cols.split(","), float(limit))
     rows = table(a.runs, a.by.split(","), metrics, off)
-    text = open(a.readme).read()
-    begin, end = f"<!-- begin:{a.name}", f"<!-- end:{a.name} -->"
-    start = text.index("-->", text.index(begin)) + 3
-    stop = text.index(end)
     if a.check:
-        if rows not in text[start:stop]:
-            sys.exit(f"{a.readme}: block {a.name} is not the table {a.runs} gives; rerun its make.sh")
+        if rows not in block.body(a.readme, a.name):
+            block.stale(a.readme, a.name)
         return
     git = lambda *args: subprocess.run(["git", *args], capture_output=True, text=True).stdout.strip()
     commit = git("rev-parse", "--short", "HEAD") or "unknown"
     if git("status", "--porcelain", "--untracked-files=no", "src", "scenarios"):
         commit += " with uncommitted changes to src/ or scenarios/"
-    made = f"\nMade at commit {commit} on {platform.machine()} ({platform.system()}).\n"
-    open(a.readme, "w").write(text[:start] + "\n" + rows + made + text[stop:])
+    block.write(a.readme, a.name, rows + f"\nMade at commit {commit} on {platform.machine()} ({platform.system()}).\n")
 
 
 if __name__ == "__main__":

@@ -41,16 +41,9 @@ def main():
     rows = []
     for group, unit in GROUPS.items():
         for bench in sorted((target / "criterion" / group).glob("*/new")):
-            est = json.load(open(bench / "estimates.json"))
-            meta = json.load(open(bench / "benchmark.json"))
-            # The figure criterion prints: the slope of linear sampling if it ran, else the mean.
-            fit = est.get("slope") or est["mean"]
-            mean = fit["point_estimate"] / 1e9
-            lo = fit["confidence_interval"]["lower_bound"] / 1e9
-            hi = fit["confidence_interval"]["upper_bound"] / 1e9
-            name = meta["function_id"]
+            mean, lo, hi, elements = estimate(bench)
+            name = json.load(open(bench / "benchmark.json"))["function_id"]
             sim_s = float(re.search(r"_(\d+(?:\.\d+)?)s$", name).group(1))
-            elements = (meta.get("throughput") or {}).get("Elements", 0)
             rows.append((group, name, mean, lo, hi, sim_s / mean, elements / mean / 1e6, unit))
     # Smallest swarm first within each group.
     rows.sort(key=lambda r: (r[0] != "uan", int(re.search(r"(?:nodes|scale)_(\d+)_", r[1]).group(1))))
@@ -76,11 +69,9 @@ def main():
              "| bench | time per plan (95 % interval) | command |", "|---|---|---|"]
     for group in ("dpc_random_32_32_10", "dpc_pi10"):
         for bench in sorted((target / "criterion" / group).glob("*/new")):
-            est = json.load(open(bench / "estimates.json"))
-            fit = est.get("slope") or est["mean"]
+            mean, lo, hi, _ = estimate(bench)
             name = json.load(open(bench / "benchmark.json"))["function_id"]
-            mean, ci = fit["point_estimate"] / 1e9, fit["confidence_interval"]
-            plans.append(f"| {group}/{name} | {span(mean, ci['lower_bound'] / 1e9, ci['upper_bound'] / 1e9)} | `cargo bench --bench planner` |")
+            plans.append(f"| {group}/{name} | {span(mean, lo, hi)} | `cargo bench --bench planner` |")
     plans.append("<!-- end:bench-planner -->")
     if sys.argv[1:] == ["planner"]:
         a = readme.index("<!-- begin:bench-planner")
@@ -91,7 +82,8 @@ def main():
 
 
 def estimate(bench):
-    """(mean, low, high) in seconds and the elements per iteration of one criterion bench."""
+    """(mean, low, high) in seconds and the elements per iteration of one criterion bench:
+    the figure criterion prints, the slope of linear sampling if it ran, else the mean."""
     est = json.load(open(bench / "estimates.json"))
     fit = est.get("slope") or est["mean"]
     ci = fit["confidence_interval"]

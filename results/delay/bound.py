@@ -6,9 +6,13 @@ of scenarios/delay-bitrate.toml, and the bitrate at which it starts to hold, whi
     python3 results/delay/bound.py SHOAL_BIN [--check]
 """
 
+import os
 import re
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+import block  # noqa: E402 (results/block.py)
 
 BITRATES = [80, 150, 256, 500, 1000, 2400, 5400]
 
@@ -35,14 +39,10 @@ def main(binary, check):
     rows += f"\nThe bound holds above {threshold:.0f} bps (τ = {c:.3f} s + {bits:.0f} bits / bitrate).\n"
     print(f"{threshold:.0f}")
     path = "results/delay/README.md"
-    text = open(path).read()
-    start = text.index("-->", text.index("<!-- begin:bound")) + 3
-    stop = text.index("<!-- end:bound -->")
-    if check:
-        if text[start:stop] != "\n" + rows:
-            sys.exit(f"{path}: the bound block is stale; run bash results/experiments.sh")
-        return
-    open(path, "w").write(text[:start] + "\n" + rows + text[stop:])
+    if not check:
+        block.write(path, "bound", rows)
+    elif block.body(path, "bound") != "\n" + rows:
+        block.stale(path, "bound")
 
 
 if __name__ == "__main__":

@@ -260,17 +260,21 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
     }
     let scenario = read(&mut cfg)?;
     cfg.finish()?;
-    check_obstacles(&cfg, &scenario)?;
-    check_pi_feasible(&cfg, &scenario)?;
+    // The planning job is built once for both checks, and only when one has work to do.
+    if let Some(ps) = scenario
+        .planner
+        .as_ref()
+        .filter(|p| !p.obstacles.is_empty() || p.pi_m.is_some())
+    {
+        let job = planning_job(&scenario, ps);
+        check_obstacles(&cfg, &scenario, ps, &job)?;
+        check_pi_feasible(&cfg, &scenario, ps, &job)?;
+    }
     Ok(scenario)
 }
 
 /// No agent may start or end in an obstacle: refused at `planner.obstacles`, naming it.
-fn check_obstacles(cfg: &Config, sc: &Scenario) -> Result<(), ConfigError> {
-    let Some(ps) = sc.planner.as_ref().filter(|p| !p.obstacles.is_empty()) else {
-        return Ok(());
-    };
-    let job = planning_job(sc, ps);
+fn check_obstacles(cfg: &Config, sc: &Scenario, ps: &PlannerSpec, job: &Job) -> Result<(), ConfigError> {
     for (k, t) in job.problem.tasks.iter().enumerate() {
         for (what, c) in [("starts", t.start), ("ends", t.goal)] {
             if !job.map.is_free(c) {
@@ -292,11 +296,10 @@ fn check_obstacles(cfg: &Config, sc: &Scenario) -> Result<(), ConfigError> {
 
 /// With a communication constraint, the pairs it binds must be within π at their starts and
 /// at their goals, or no plan can keep them: refused at `planner.pi_m`, naming the pairs.
-fn check_pi_feasible(cfg: &Config, sc: &Scenario) -> Result<(), ConfigError> {
-    let Some(ps) = sc.planner.as_ref().filter(|p| p.pi_m.is_some()) else {
+fn check_pi_feasible(cfg: &Config, sc: &Scenario, ps: &PlannerSpec, job: &Job) -> Result<(), ConfigError> {
+    if ps.pi_m.is_none() {
         return Ok(());
-    };
-    let job = planning_job(sc, ps);
+    }
     let broken = crate::planner::infeasible_pairs(&job.map, &job.problem);
     if broken.is_empty() {
         return Ok(());

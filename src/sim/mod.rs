@@ -311,11 +311,7 @@ impl<'a> World<'a> {
                 }
                 Event::Sample => self.sample(now, sink),
                 Event::PlanRound => self.plan_round(now, sink),
-                Event::PlanTurn { agent } => {
-                    self.plan_turn(now, agent as usize, sink);
-                    let period = self.sc.planner.as_ref().map_or(1.0, |p| p.round_period_s);
-                    self.sched.schedule_in(SimTime::from_secs_f64(period), event);
-                }
+                Event::PlanTurn { agent } => self.plan_turn(now, agent as usize, sink),
                 Event::ConsensusRound => self.consensus_round(),
                 Event::End => {
                     self.settle_all(now, sink);
@@ -431,11 +427,11 @@ impl<'a> World<'a> {
         for k in 0..n {
             record_plan(&pl, k, now, sink);
         }
+        let period = pl.round_period_s;
         self.planning = Some(pl);
         for k in 0..n {
             self.control(now, k);
         }
-        let period = self.sc.planner.as_ref().map_or(1.0, |p| p.round_period_s);
         for k in 0..n {
             let at = now + SimTime::from_secs_f64(period * (1.0 + k as f64 / n as f64));
             self.sched.schedule(at, Event::PlanTurn { agent: k as u32 });
@@ -443,7 +439,7 @@ impl<'a> World<'a> {
     }
 
     /// Agent k replans from its estimate against the plans it has received, and its
-    /// controller picks up the new plan at once.
+    /// controller picks up the new plan at once; its next turn is a round period later.
     fn plan_turn(&mut self, now: SimTime, k: usize, sink: &mut impl Sink) {
         let Some(mut pl) = self.planning.take() else {
             return;
@@ -456,8 +452,11 @@ impl<'a> World<'a> {
             .collect();
         pl.replan(k, now, self.agents[k].est, &received);
         record_plan(&pl, k, now, sink);
+        let period = SimTime::from_secs_f64(pl.round_period_s);
         self.planning = Some(pl);
         self.control(now, k);
+        self.sched
+            .schedule_in(period, Event::PlanTurn { agent: k as u32 });
     }
 
     /// Packet `pid` from `l` reached `k` intact at `now`: measure and store (the caller runs
@@ -647,15 +646,12 @@ impl<'a> World<'a> {
 
     /// Adds the physics step to the time π is broken, if it is.
     fn check_pi(&mut self) {
-        let Some(pl) = &self.planning else { return };
+        let Some(pl) = self.planning.as_ref().filter(|pl| pl.pi_m.is_some()) else {
+            return;
+        };
         let positions: Vec<V2> = self.agents.iter().map(|a| a.state.position()).collect();
-        if let Some(broken) = pl.pi_broken(&positions) {
-            let dt = if broken { self.sc.physics_dt_s } else { 0.0 };
-            self.rec.pi_broken_s = if self.rec.pi_broken_s.is_nan() {
-                dt
-            } else {
-                self.rec.pi_broken_s + dt
-            };
+        if pl.pi_broken(&positions) {
+            self.rec.pi_broken_s += self.sc.physics_dt_s;
         }
     }
 

@@ -38,8 +38,10 @@ pub struct Planning {
     on_arrival: OnArrival,
     /// Received plans older than this are not used.
     pub plan_timeout: SimTime,
+    /// Each agent takes a turn this often.
+    pub round_period_s: f64,
     /// π in metres, if the run has a communication constraint.
-    pi_m: Option<f64>,
+    pub pi_m: Option<f64>,
 }
 
 impl Planning {
@@ -70,6 +72,7 @@ impl Planning {
             in_formation: vec![false; n],
             on_arrival: ps.on_arrival,
             plan_timeout: SimTime::from_secs_f64(ps.plan_timeout_s),
+            round_period_s: ps.round_period_s,
             pi_m: ps.pi_m,
         }
     }
@@ -95,13 +98,13 @@ impl Planning {
     }
 
     /// Whether the true `positions` break the communication constraint: a bound pair farther
-    /// apart than π, or (for a connected team) a range graph within π that falls apart.
-    /// `None` without a constraint.
-    pub fn pi_broken(&self, positions: &[V2]) -> Option<bool> {
-        let pi = self.pi_m?;
+    /// apart than π, or (for a connected team) a range graph within π that falls apart;
+    /// never without a constraint.
+    pub fn pi_broken(&self, positions: &[V2]) -> bool {
+        let Some(pi) = self.pi_m else { return false };
         let far = |k: usize, l: usize| (positions[k] - positions[l]).norm() > pi;
         if !self.job.problem.connected {
-            return Some(self.job.problem.contact.iter().any(|&(k, l)| far(k, l)));
+            return self.job.problem.contact.iter().any(|&(k, l)| far(k, l));
         }
         // Connected: grow the component of agent 0 over links within π.
         let n = positions.len();
@@ -116,7 +119,7 @@ impl Planning {
                 }
             }
         }
-        Some(reached.contains(&false))
+        reached.contains(&false)
     }
 
     fn centre(&self, c: Cell) -> V2 {

@@ -44,7 +44,11 @@ impl Recorder {
             graph: EffectiveGraph::default(),
             control_cost: 0.0,
             control_effort: 0.0,
-            pi_broken_s: f64::NAN,
+            pi_broken_s: if sc.planner.as_ref().is_some_and(|p| p.pi_m.is_some()) {
+                0.0
+            } else {
+                f64::NAN
+            },
             leader_accel_max: 0.0,
         }
     }

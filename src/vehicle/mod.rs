@@ -96,6 +96,14 @@ impl Hull {
             self.m22 * (ab.y - r * u) + self.m11 * u * r + self.d_v * v + self.d_vv * v * v.abs(),
         )
     }
+
+    /// A body force clipped per axis to the thrusters' limit, as the held actuation.
+    fn clipped(&self, f: Vector2<f64>) -> Actuation {
+        let lim = self.max_force_n;
+        Actuation {
+            input: Vector2::new(f.x.clamp(-lim, lim), f.y.clamp(-lim, lim)),
+        }
+    }
 }
 
 /// Pose η = [x, y, ψ] (inertial) and velocity ν = [u, v, r] (body frame).
@@ -155,13 +163,7 @@ impl Model {
     /// Maps a commanded inertial acceleration to the held actuation, saturated.
     pub fn actuation_for(&self, state: &State, a: &Vector2<f64>) -> Actuation {
         match self {
-            Model::ThreeDof { hull, .. } => {
-                let f = hull.force_for_accel(state, a);
-                let lim = hull.max_force_n;
-                Actuation {
-                    input: Vector2::new(f.x.clamp(-lim, lim), f.y.clamp(-lim, lim)),
-                }
-            }
+            Model::ThreeDof { hull, .. } => hull.clipped(hull.force_for_accel(state, a)),
             Model::DoubleIntegrator { max_accel_mps2 } => Actuation {
                 input: clamp_norm(*a, *max_accel_mps2),
             },
@@ -173,13 +175,7 @@ impl Model {
     /// acceleration coincide.
     pub fn actuation_for_force(&self, state: &State, f: &Vector2<f64>) -> Actuation {
         match self {
-            Model::ThreeDof { hull, .. } => {
-                let b = rotate(-state.eta.z, f);
-                let lim = hull.max_force_n;
-                Actuation {
-                    input: Vector2::new(b.x.clamp(-lim, lim), b.y.clamp(-lim, lim)),
-                }
-            }
+            Model::ThreeDof { hull, .. } => hull.clipped(rotate(-state.eta.z, f)),
             Model::DoubleIntegrator { .. } => self.actuation_for(state, f),
         }
     }

@@ -40,7 +40,7 @@ fn counts() -> String {
 }
 
 /// 1234567 → "1,234,567".
-fn grouped(x: u64) -> String {
+pub fn grouped(x: u64) -> String {
     let s = x.to_string();
     let mut out = String::new();
     for (i, c) in s.chars().enumerate() {

@@ -7,6 +7,7 @@
 use shoal::metrics::{AgentSample, Summary};
 use shoal::topology::{self, spectrum};
 
+use crate::golden::grouped;
 use crate::readme::{bless_or_compare, sig2, with_block};
 use crate::{repo, run, scenario};
 
@@ -109,18 +110,9 @@ fn sinusoid_block() -> String {
     )
 }
 
-fn thousands(x: f64) -> String {
-    let s = format!("{:.0}", x);
-    let n = s.len();
-    s.chars()
-        .enumerate()
-        .flat_map(|(i, c)| {
-            (i > 0 && (n - i).is_multiple_of(3))
-                .then_some(',')
-                .into_iter()
-                .chain([c])
-        })
-        .collect()
+/// `x` rounded to a whole number, with thousands separated.
+fn grouped_f(x: f64) -> String {
+    grouped(x.round() as u64)
 }
 
 /// The remaining pieces' table: control cost, finite-time consensus, the observer.
@@ -149,10 +141,10 @@ fn pieces_block() -> String {
          | Control cost, Eq. 14: J = ½ Σ_k ∫ (e_kᵀQe_k + T_kᵀFT_k) dt, e_k = η_kd − η̂_k | J is the index the formation law is designed against; no value is reported | Q = F = I, BlueROV2 forces in N: J = {} and ∫Σ‖T‖² dt = {} N²·s on the ideal channel; under 30 % Bernoulli loss J = {} and effort {} ({:.1}× and {:.1}×: the energy price of the lossy channel) | `cargo run --release -- run scenarios/paper-formation.toml [--set channel.file=../channel-models/bernoulli.toml]` → `control_cost`, `control_effort` |\n\
          | Finite-time average consensus, Lemma 5 (Eq. 19–23): with α_i = 1/λ_(i+1) over the D distinct nonzero eigenvalues, ∏(I − α_i L) = (1/N)11ᵀ | exact average in D steps | house graph: D = {}, α = {}, max \\|∏(I − α_i L) − 11ᵀ/N\\| = {:.1e} (a unit test also checks a 6-node path to 10⁻⁹). Run over the network, one step per round of beacons: on the ideal channel the followers end {} m from the exact average of their positions; under 30 % loss {} neighbour values come from an older round and the followers end {} m from the average — the factorisation has no slack for a lost packet | `shoal check scenarios/paper-formation.toml`; `cargo run --release -- run scenarios/paper-formation.toml --set consensus.finite_time=true [--set channel.file=../channel-models/bernoulli.toml]` → `ftc_error_m`, `ftc_stale` |\n\
          | Fixed-time leader observer, Theorem 3 (Eq. 34–52): gains α_k of Eq. 48–49 make S = {{Σ\\|z\\| ≤ 1}} attractive in a time bounded by T0 = Σ t_k, independent of the initial error | settling within T0 | house graph with AUV1 pinned, γ = {}, β = ({}, {}), ū0 = {} m/s²: P = diag({}), p̄ = {:.3}, λ_min(Q) = {:.3}, α = ({:.2}, {:.2}), T0 = {:.0} s (t_1 = {:.0} s, t_2 = {:.0} s). Fed by 1 Hz beacons on the ideal channel, the followers' error on the leader's position falls below 10⁻³ m for good at {} s ({} m at {} s) — inside T0, though T0 here assumes a ū0 the leader breaks (see below). Used by the followers in place of Eq. 27 (track the observed leader plus the offset), the formation settles at {} s instead of {} s | `shoal check scenarios/paper-formation.toml`; `cargo run --release -- run scenarios/paper-formation.toml --set observer.enabled=true [--set observer.use_for_control=true]` → `observer_error_final_m`, `observer_settle_s`, `observer_t0_s` |\n",
-        thousands(ideal.control_cost),
-        thousands(ideal.control_effort),
-        thousands(loss.control_cost),
-        thousands(loss.control_effort),
+        grouped_f(ideal.control_cost),
+        grouped_f(ideal.control_effort),
+        grouped_f(loss.control_cost),
+        grouped_f(loss.control_effort),
         loss.control_cost / ideal.control_cost,
         loss.control_effort / ideal.control_effort,
         steps.len(),
