@@ -503,7 +503,7 @@ impl<'a> World<'a> {
                     .binary_search_by_key(&l, |h| h.from)
                     .ok()
                     .and_then(|i| heard[i].plan());
-                v.used = plan.is_some_and(|plan| pl.arrived(l, plan, now));
+                v.used = plan.is_some_and(|plan| pl.arrived(plan, now));
             }
         }
     }

@@ -19,6 +19,21 @@ pub struct SharedPlan {
     /// Where the agent was (its estimate) when it made the plan: step 0 is this point, not
     /// the centre of its cell, so a replan never jerks the reference sideways.
     pub from: V2,
+    /// The step from which the plan stays at its agent's goal (`cells.len()` if it ends
+    /// elsewhere).
+    at_goal_from: usize,
+}
+
+impl SharedPlan {
+    fn new(cells: Vec<Cell>, start: SimTime, from: V2, goal: Cell) -> SharedPlan {
+        let at_goal_from = cells.len() - cells.iter().rev().take_while(|&&c| c == goal).count();
+        SharedPlan {
+            cells: Rc::from(cells),
+            start,
+            from,
+            at_goal_from,
+        }
+    }
 }
 
 /// Planning state of a run.
@@ -52,11 +67,7 @@ impl Planning {
             .problem
             .tasks
             .iter()
-            .map(|t| SharedPlan {
-                cells: Rc::from(vec![t.start]),
-                start: SimTime::ZERO,
-                from: V2::zeros(),
-            })
+            .map(|t| SharedPlan::new(vec![t.start], SimTime::ZERO, V2::zeros(), t.goal))
             .collect();
         Planning {
             goals: crate::scenario::goals(&sc.agents, &sc.leader.reference)
@@ -88,13 +99,13 @@ impl Planning {
         if k == 0 || self.on_arrival != OnArrival::Formation || self.in_formation[k] {
             return;
         }
-        self.in_formation[k] = self.arrived(k, &self.own[k], now);
+        self.in_formation[k] = self.arrived(&self.own[k], now);
     }
 
-    /// Whether agent k's `plan` has ended at k's goal by `now`.
-    pub fn arrived(&self, k: usize, plan: &SharedPlan, now: SimTime) -> bool {
+    /// Whether `plan` has ended at its agent's goal by `now`.
+    pub fn arrived(&self, plan: &SharedPlan, now: SimTime) -> bool {
         let ends = plan.start.as_secs_f64() + (plan.cells.len() - 1) as f64 * self.job.step_s;
-        plan.cells.last() == Some(&self.job.problem.tasks[k].goal) && now.as_secs_f64() >= ends
+        plan.at_goal_from < plan.cells.len() && now.as_secs_f64() >= ends
     }
 
     /// Whether the true `positions` break the communication constraint: a bound pair farther
@@ -136,8 +147,7 @@ impl Planning {
     fn point(&self, k: usize, plan: &SharedPlan, step: usize) -> V2 {
         let cells = &plan.cells;
         let i = step.min(cells.len() - 1);
-        let goal = self.job.problem.tasks[k].goal;
-        if cells[i..].iter().all(|&c| c == goal) {
+        if i >= plan.at_goal_from {
             self.goals[k]
         } else if i == 0 {
             plan.from
@@ -177,11 +187,7 @@ impl Planning {
     pub fn plan_together(&mut self, ests: &[V2]) {
         let plan = planner::plan(&self.job.map, &self.job.problem, self.kind);
         for (k, path) in plan.paths.into_iter().enumerate() {
-            self.own[k] = SharedPlan {
-                cells: Rc::from(path),
-                start: SimTime::ZERO,
-                from: ests[k],
-            };
+            self.own[k] = SharedPlan::new(path, SimTime::ZERO, ests[k], self.job.problem.tasks[k].goal);
         }
     }
 
@@ -219,11 +225,7 @@ impl Planning {
             .respond(k, start, goal, &paths, weights)
             .or_else(|| self.respond(k, start, goal, &paths, Vec::new()))
             .unwrap_or_else(|| vec![start]);
-        self.own[k] = SharedPlan {
-            cells: Rc::from(path),
-            start: now,
-            from: est,
-        };
+        self.own[k] = SharedPlan::new(path, now, est, goal);
     }
 
     fn respond(
