@@ -215,17 +215,10 @@ impl World<'_> {
 
     /// What k's beacon carries besides its estimate, if anything.
     fn carried(&self, k: usize) -> Option<Rc<Carried>> {
-        let carried = Carried {
-            plan: self.planning.as_ref().map(|p| p.own[k].clone()),
-            extras: super::paper::Extras {
-                observed: self.observer.as_ref().filter(|_| k > 0).map(|o| o.estimate[k]),
-                consensus: self
-                    .finite_time
-                    .as_ref()
-                    .filter(|f| k > 0 && f.round > 0)
-                    .map(|f| f.value[k]),
-            },
-        };
+        let mut carried = Carried::default();
+        for f in &self.features {
+            f.carry(k, &mut carried);
+        }
         let empty = carried.plan.is_none() && carried.extras == super::paper::Extras::default();
         (!empty).then(|| Rc::new(carried))
     }

@@ -11,11 +11,12 @@
 //!
 //! Owns the run loop and agent state. It does no I/O: records go to a [`Sink`].
 
+mod feature;
 mod graph;
 mod link;
 mod paper;
 mod perception;
-pub mod planning;
+mod planning;
 mod recorder;
 mod separation;
 
@@ -113,9 +114,8 @@ pub struct World<'a> {
     rec: Recorder,
     /// Scratch: every agent's position.
     positions: Vec<V2>,
-    planning: Option<planning::Planning>,
-    observer: Option<paper::Observer>,
-    finite_time: Option<paper::FiniteTime>,
+    /// Observer, finite-time consensus, planning: whichever the scenario asks for.
+    features: Vec<Box<dyn feature::Feature>>,
     failure: Option<(RunStatus, String)>,
 }
 
@@ -194,9 +194,7 @@ impl<'a> World<'a> {
             link: link::LinkLayer::new(sc, budget),
             rec: Recorder::new(sc),
             positions: Vec::new(),
-            planning: sc.planner.as_ref().map(|ps| planning::Planning::new(sc, ps)),
-            observer: sc.observer.as_ref().map(|o| paper::Observer::new(sc, o)),
-            finite_time: sc.finite_time.as_ref().map(|_| paper::FiniteTime::new(sc)),
+            features: feature::features(sc),
             failure: None,
         };
         w.schedule_start();
@@ -223,12 +221,8 @@ impl<'a> World<'a> {
             return; // nodes hold position: no physics, no control
         }
         self.sched.schedule(self.dt, Event::PhysicsTick);
-        if self.planning.is_some() {
-            self.sched.schedule(SimTime::ZERO, Event::PlanRound);
-        }
-        if let Some(f) = &sc.finite_time {
-            self.sched
-                .schedule(SimTime::from_secs_f64(f.start_s), Event::ConsensusRound);
+        for f in &self.features {
+            f.start(sc, &mut self.sched);
         }
         if !sc.leader.is_virtual {
             self.sched
@@ -310,9 +304,9 @@ impl<'a> World<'a> {
                     self.sched.schedule_in(SimTime::from_secs_f64(period), event);
                 }
                 Event::Sample => self.sample(now, sink),
-                Event::PlanRound => self.plan_round(now, sink),
-                Event::PlanTurn { agent } => self.plan_turn(now, agent as usize, sink),
-                Event::ConsensusRound => self.consensus_round(),
+                Event::PlanRound | Event::PlanTurn { .. } | Event::ConsensusRound => {
+                    self.feature_event(now, Some(event), sink)
+                }
                 Event::End => {
                     self.settle_all(now, sink);
                     break;
@@ -341,122 +335,30 @@ impl<'a> World<'a> {
         }
     }
 
-    /// Theorem 3's observer: every follower steps on its neighbours' latest estimates.
-    fn observe(&mut self, now: SimTime) {
-        let Some(mut obs) = self.observer.take() else {
-            return;
+    /// Lets the features handle `event` (their own), or take their turn after a physics step
+    /// (`None`); then runs the controllers they ask for.
+    fn feature_event(&mut self, now: SimTime, event: Option<Event>, sink: &mut impl Sink) {
+        let mut features = std::mem::take(&mut self.features);
+        let mut cx = feature::Cx {
+            sc: self.sc,
+            now,
+            agents: &self.agents,
+            sched: &mut self.sched,
+            sink,
+            recontrol: Vec::new(),
         };
-        let sc = self.sc;
-        let timeout = sc.policy.timeout();
-        let mut nbrs = Vec::new();
-        for k in 1..self.agents.len() {
-            nbrs.clear();
-            let mut leader = None;
-            for h in &self.agents[k].heard {
-                let age = now.saturating_sub(h.sent);
-                if age > timeout || !sc.design.designed(k, h.from) {
-                    continue;
-                }
-                let a = age.as_secs_f64();
-                if h.from == 0 {
-                    leader = Some((h.est + h.vel * a, h.vel));
-                } else if let Some((p, v)) = h.extras().observed {
-                    nbrs.push((p + v * a, v));
-                }
+        for f in &mut features {
+            match event {
+                Some(e) if f.handle(e, &mut cx) => break,
+                Some(_) => {}
+                None => f.after_step(&mut cx),
             }
-            obs.step(k, &nbrs, leader, sc.physics_dt_s);
         }
-        obs.record(now.as_secs_f64(), self.agents[0].state.position());
-        self.observer = Some(obs);
-    }
-
-    /// One finite-time consensus round: round 0 takes the followers' estimates as values;
-    /// round i applies x ← x − α_i Σ_l (x − x_l) with the neighbours' latest received values.
-    fn consensus_round(&mut self) {
-        let Some(mut ft) = self.finite_time.take() else {
-            return;
-        };
-        let sc = self.sc;
-        let n = self.agents.len();
-        if ft.round == 0 {
-            for k in 1..n {
-                ft.value[k] = (0, self.agents[k].est);
-            }
-            ft.initial_mean = (1..n).map(|k| ft.value[k].1).sum::<V2>() / (n - 1) as f64;
-        } else {
-            let alpha = ft.steps[ft.round - 1];
-            let mut next = ft.value.clone();
-            #[allow(clippy::needless_range_loop)] // k indexes agents, values and heard alike
-            for k in 1..n {
-                let (_, x) = ft.value[k];
-                let mut sum = V2::zeros();
-                for h in &self.agents[k].heard {
-                    if h.from == 0 || !sc.design.designed(k, h.from) {
-                        continue;
-                    }
-                    if let Some((step, xl)) = h.extras().consensus {
-                        ft.stale += (step + 1 != ft.round) as u64;
-                        sum += x - xl;
-                    }
-                }
-                next[k] = (ft.round, x - sum * alpha);
-            }
-            ft.value = next;
-        }
-        ft.round += 1;
-        if !ft.done()
-            && let Some(f) = &sc.finite_time
-        {
-            self.sched
-                .schedule_in(SimTime::from_secs_f64(f.round_s), Event::ConsensusRound);
-        }
-        self.finite_time = Some(ft);
-    }
-
-    /// Round 0: the team's plan, made together before launch. Then each agent takes its
-    /// turn in every round, agent k at k/n of the round period, so that (as in the paper's
-    /// Gauss–Seidel iteration) it answers plans its neighbours made since its own last turn,
-    /// not plans everyone replaces at the same instant.
-    fn plan_round(&mut self, now: SimTime, sink: &mut impl Sink) {
-        let n = self.agents.len();
-        let Some(mut pl) = self.planning.take() else {
-            return;
-        };
-        let ests: Vec<V2> = self.agents.iter().map(|a| a.est).collect();
-        pl.plan_together(&ests);
-        for k in 0..n {
-            record_plan(&pl, k, now, sink);
-        }
-        let period = pl.round_period_s;
-        self.planning = Some(pl);
-        for k in 0..n {
+        let recontrol = cx.recontrol;
+        self.features = features;
+        for k in recontrol {
             self.control(now, k);
         }
-        for k in 0..n {
-            let at = now + SimTime::from_secs_f64(period * (1.0 + k as f64 / n as f64));
-            self.sched.schedule(at, Event::PlanTurn { agent: k as u32 });
-        }
-    }
-
-    /// Agent k replans from its estimate against the plans it has received, and its
-    /// controller picks up the new plan at once; its next turn is a round period later.
-    fn plan_turn(&mut self, now: SimTime, k: usize, sink: &mut impl Sink) {
-        let Some(mut pl) = self.planning.take() else {
-            return;
-        };
-        let received: Vec<(usize, planning::SharedPlan)> = self.agents[k]
-            .heard
-            .iter()
-            .filter(|h| now.saturating_sub(h.sent) <= pl.plan_timeout)
-            .filter_map(|h| h.plan().map(|p| (h.from, p.clone())))
-            .collect();
-        pl.replan(k, now, self.agents[k].est, &received);
-        record_plan(&pl, k, now, sink);
-        let period = SimTime::from_secs_f64(pl.round_period_s);
-        self.planning = Some(pl);
-        self.control(now, k);
-        self.sched
-            .schedule_in(period, Event::PlanTurn { agent: k as u32 });
     }
 
     /// Packet `pid` from `l` reached `k` intact at `now`: measure and store (the caller runs
@@ -489,22 +391,12 @@ impl<'a> World<'a> {
 
     /// Fills the perception's views with k's fresh neighbour data (ARCHITECTURE.md §4).
     fn build_views(&mut self, now: SimTime, k: usize) {
-        let listens = k != 0 && self.planning.as_ref().is_none_or(|pl| pl.in_formation(k));
+        let listens = k != 0 && self.features.iter().all(|f| f.listens(k));
         let a = &mut self.agents[k];
         self.perception
             .build(self.sc, k, &mut a.heard, now, a.vel, listens);
-        if let Some(pl) = self.planning.as_ref().filter(|pl| pl.in_formation(k)) {
-            // Eq. 27 after a plan with the neighbours that have arrived too, as their latest
-            // plans show: one still on its way would drag k out of its slot.
-            let heard = &self.agents[k].heard;
-            let p = &mut self.perception;
-            for (v, &l) in p.views.iter_mut().zip(&p.view_from).filter(|(v, _)| v.used) {
-                let plan = heard
-                    .binary_search_by_key(&l, |h| h.from)
-                    .ok()
-                    .and_then(|i| heard[i].plan());
-                v.used = plan.is_some_and(|plan| pl.arrived(plan, now));
-            }
+        for f in &self.features {
+            f.narrow(k, now, &self.agents[k].heard, &mut self.perception);
         }
     }
 
@@ -513,7 +405,11 @@ impl<'a> World<'a> {
     /// with memory or ranking go through the full view.
     fn estimator_correction(&mut self, now: SimTime, k: usize) -> V2 {
         let sc = self.sc;
-        match sc.policy.memoryless().filter(|_| self.planning.is_none()) {
+        match sc
+            .policy
+            .memoryless()
+            .filter(|_| !self.features.iter().any(|f| f.shapes_views()))
+        {
             Some(uses) => {
                 let a = &self.agents[k];
                 perception::correction_in_place(sc, k, uses, &a.heard, a.est, a.vel, now)
@@ -531,39 +427,20 @@ impl<'a> World<'a> {
         if k == 0 && sc.leader.is_virtual {
             return;
         }
-        if let Some(pl) = &mut self.planning {
-            pl.note_arrival(k, now);
+        for f in &mut self.features {
+            f.before_control(k, now);
         }
         self.build_views(now, k);
         let ctl = &sc.controller;
         let agent = &self.agents[k];
         let vel = agent.vel;
-        // A reference to track, for the leader and for planned or observer-driven followers;
-        // otherwise the consensus law of Eq. 27.
-        let reference = if let Some(pl) = self.planning.as_ref().filter(|pl| !pl.in_formation(k)) {
-            let (pos, vel) = pl.reference(k, now);
-            Some(control::RefPoint {
-                pos,
-                vel,
-                acc: V2::zeros(),
-            })
-        } else if let Some(obs) = self
-            .observer
-            .as_ref()
-            .filter(|_| k > 0 && sc.observer.as_ref().is_some_and(|o| o.use_for_control))
-        {
-            // Theorem 3's observed leader plus the offset, instead of Eq. 27.
-            let (p0, v0) = obs.estimate[k];
-            Some(control::RefPoint {
-                pos: p0 + sc.offset(k),
-                vel: v0,
-                acc: V2::zeros(),
-            })
-        } else if k == 0 {
-            Some(sc.leader.reference.at(now.as_secs_f64()))
-        } else {
-            None
-        };
+        // A reference to track, for the leader and for followers a feature steers; otherwise
+        // the consensus law of Eq. 27.
+        let reference = self
+            .features
+            .iter()
+            .find_map(|f| f.reference(sc, k, now))
+            .or_else(|| (k == 0).then(|| sc.leader.reference.at(now.as_secs_f64())));
         let cmd = match reference {
             // Avoidance stays on as the safety layer.
             Some(r) => control::track(
@@ -630,8 +507,7 @@ impl<'a> World<'a> {
         let accel = (self.agents[0].vel - leader_vel).norm() / dt;
         self.rec.leader_accel_max = self.rec.leader_accel_max.max(accel);
         self.accumulate_cost(now);
-        self.check_pi();
-        self.observe(now);
+        self.feature_event(now, None, &mut crate::metrics::NullSink); // a step records nothing
         self.rebuild_grid();
         self.check_separation();
         if now >= self.next_sample {
@@ -641,17 +517,6 @@ impl<'a> World<'a> {
             self.sched.schedule(now, Event::End);
         } else {
             self.sched.schedule(now + self.dt, Event::PhysicsTick);
-        }
-    }
-
-    /// Adds the physics step to the time π is broken, if it is.
-    fn check_pi(&mut self) {
-        let Some(pl) = self.planning.as_ref().filter(|pl| pl.pi_m.is_some()) else {
-            return;
-        };
-        let positions: Vec<V2> = self.agents.iter().map(|a| a.state.position()).collect();
-        if pl.pi_broken(&positions) {
-            self.rec.pi_broken_s += self.sc.physics_dt_s;
         }
     }
 
@@ -786,15 +651,6 @@ impl<'a> World<'a> {
             agents: self.agents.len(),
             events: self.sched.processed(),
             formation_error_final_m: formation_final,
-            ftc_error_m: self
-                .finite_time
-                .as_ref()
-                .filter(|f| f.done())
-                .map_or(nan, |f| f.error()),
-            ftc_stale: self.finite_time.as_ref().map_or(0, |f| f.stale),
-            observer_error_final_m: self.observer.as_ref().map_or(nan, |o| o.error),
-            observer_settle_s: self.observer.as_ref().map_or(nan, |o| o.settle_s()),
-            observer_t0_s: self.observer.as_ref().map_or(nan, |o| o.gains.t0_s),
             estimation_error_final_m: estimation_final,
             leader_goal_error_m: goal_error,
             status,
@@ -802,6 +658,10 @@ impl<'a> World<'a> {
             ..Summary::default()
         };
         self.rec.fill(sc, in_flight, &mut summary);
+        feature::absent(&mut summary);
+        for f in &self.features {
+            f.fill(&mut summary);
+        }
         Outcome { summary }
     }
 }
@@ -809,20 +669,6 @@ impl<'a> World<'a> {
 /// Runs a scenario into a sink.
 pub fn run<S: Sink>(sc: &Scenario, sink: &mut S) -> Outcome {
     World::new(sc).run(sink)
-}
-
-/// Agent k's plan as made at `now`, into plan.csv.
-fn record_plan(pl: &planning::Planning, k: usize, now: SimTime, sink: &mut impl Sink) {
-    for (step, (t_s, p)) in pl.plan_points(k).into_iter().enumerate() {
-        sink.plan_point(&crate::metrics::PlanPoint {
-            round_t_s: now.as_secs_f64(),
-            agent: k,
-            step,
-            t_s,
-            x_m: p.x,
-            y_m: p.y,
-        });
-    }
 }
 
 fn gaussian2(rng: &mut ChaCha8Rng, sigma: f64) -> V2 {

@@ -1,10 +1,17 @@
 //! The paper's remaining pieces inside a run: the fixed-time leader observer (Theorem 3)
-//! and finite-time average consensus (Lemma 5), both fed by what beacons carry.
+//! and finite-time average consensus (Lemma 5), both fed by what beacons carry; features
+//! of the run (`feature.rs`).
 
-use crate::control::V2;
 use crate::control::observer::{FixedTimeGains, SignPower, implicit_step};
+use crate::control::{RefPoint, V2};
+use crate::engine::{Scheduler, SimTime};
+use crate::metrics::Summary;
 use crate::scenario::{ObserverSpec, Scenario};
-use crate::topology;
+use crate::topology::{self, SwitchingPolicy};
+
+use super::Event;
+use super::feature::{Cx, Feature};
+use super::perception::Carried;
 
 /// What a beacon carries for these two features.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -22,6 +29,8 @@ pub struct Observer {
     tolerance: f64,
     last_above: f64,
     pub error: f64,
+    /// Followers track the observed leader plus their offset instead of Eq. 27.
+    use_for_control: bool,
 }
 
 impl Observer {
@@ -39,6 +48,7 @@ impl Observer {
             tolerance: spec.tolerance_m,
             last_above: 0.0,
             error: f64::INFINITY,
+            use_for_control: spec.use_for_control,
         }
     }
 
@@ -120,5 +130,115 @@ impl FiniteTime {
         (1..self.value.len())
             .map(|k| (self.value[k].1 - self.initial_mean).norm())
             .fold(0.0, f64::max)
+    }
+}
+
+impl Feature for Observer {
+    /// Every follower steps on its designed neighbours' latest estimates, time-aligned.
+    fn after_step(&mut self, cx: &mut Cx<'_>) {
+        let sc = cx.sc;
+        let timeout = sc.policy.timeout();
+        let mut nbrs = Vec::new();
+        for k in 1..cx.agents.len() {
+            nbrs.clear();
+            let mut leader = None;
+            for h in &cx.agents[k].heard {
+                let age = cx.now.saturating_sub(h.sent);
+                if age > timeout || !sc.design.designed(k, h.from) {
+                    continue;
+                }
+                let a = age.as_secs_f64();
+                if h.from == 0 {
+                    leader = Some((h.est + h.vel * a, h.vel));
+                } else if let Some((p, v)) = h.extras().observed {
+                    nbrs.push((p + v * a, v));
+                }
+            }
+            self.step(k, &nbrs, leader, sc.physics_dt_s);
+        }
+        self.record(cx.now.as_secs_f64(), cx.agents[0].state.position());
+    }
+
+    /// Theorem 3's observed leader plus the offset, instead of Eq. 27.
+    fn reference(&self, sc: &Scenario, k: usize, _now: SimTime) -> Option<RefPoint> {
+        (k > 0 && self.use_for_control).then(|| {
+            let (p0, v0) = self.estimate[k];
+            RefPoint {
+                pos: p0 + sc.offset(k),
+                vel: v0,
+                acc: V2::zeros(),
+            }
+        })
+    }
+
+    fn carry(&self, k: usize, c: &mut Carried) {
+        c.extras.observed = (k > 0).then(|| self.estimate[k]);
+    }
+
+    fn fill(&self, s: &mut Summary) {
+        s.observer_error_final_m = self.error;
+        s.observer_settle_s = self.settle_s();
+        s.observer_t0_s = self.gains.t0_s;
+    }
+}
+
+impl Feature for FiniteTime {
+    fn start(&self, sc: &Scenario, sched: &mut Scheduler<Event>) {
+        if let Some(f) = &sc.finite_time {
+            sched.schedule(SimTime::from_secs_f64(f.start_s), Event::ConsensusRound);
+        }
+    }
+
+    /// One round: round 0 takes the followers' estimates as values; round i applies
+    /// x ← x − α_i Σ_l (x − x_l) with the neighbours' latest received values.
+    fn handle(&mut self, event: Event, cx: &mut Cx<'_>) -> bool {
+        if event != Event::ConsensusRound {
+            return false;
+        }
+        let sc = cx.sc;
+        let n = cx.agents.len();
+        if self.round == 0 {
+            for k in 1..n {
+                self.value[k] = (0, cx.agents[k].est);
+            }
+            self.initial_mean = (1..n).map(|k| self.value[k].1).sum::<V2>() / (n - 1) as f64;
+        } else {
+            let alpha = self.steps[self.round - 1];
+            let mut next = self.value.clone();
+            for (k, slot) in next.iter_mut().enumerate().skip(1) {
+                let (_, x) = self.value[k];
+                let mut sum = V2::zeros();
+                for h in &cx.agents[k].heard {
+                    if h.from == 0 || !sc.design.designed(k, h.from) {
+                        continue;
+                    }
+                    if let Some((step, xl)) = h.extras().consensus {
+                        self.stale += (step + 1 != self.round) as u64;
+                        sum += x - xl;
+                    }
+                }
+                *slot = (self.round, x - sum * alpha);
+            }
+            self.value = next;
+        }
+        self.round += 1;
+        if !self.done()
+            && let Some(f) = &sc.finite_time
+        {
+            cx.sched
+                .schedule_in(SimTime::from_secs_f64(f.round_s), Event::ConsensusRound);
+        }
+        true
+    }
+
+    fn carry(&self, k: usize, c: &mut Carried) {
+        c.extras.consensus = (k > 0 && self.round > 0).then(|| self.value[k]);
+    }
+
+    fn fill(&self, s: &mut Summary) {
+        if self.done() {
+            s.ftc_error_m = self.error();
+        }
+        s.ftc_stale = self.stale;
     }
 }

@@ -29,7 +29,7 @@ pub(super) struct Heard {
 /// What a beacon carries besides the sender's estimate, in the runs that need it: shared by
 /// the packet and everyone who hears it, so that a plain formation run's `Heard` holds one
 /// empty pointer (a small `Heard` keeps large swarms in cache).
-#[derive(Debug)]
+#[derive(Debug, Default)]
 pub(super) struct Carried {
     /// The sender's plan (planning runs only).
     pub plan: Option<planning::SharedPlan>,

@@ -6,10 +6,15 @@
 use std::collections::HashMap;
 use std::rc::Rc;
 
-use crate::control::V2;
-use crate::engine::SimTime;
+use crate::control::{RefPoint, V2};
+use crate::engine::{Scheduler, SimTime};
+use crate::metrics::{PlanPoint, Sink, Summary};
 use crate::planner::{self, Cell, Job, PlannerKind, Problem, Searcher};
 use crate::scenario::{OnArrival, PlannerSpec, Scenario};
+
+use super::Event;
+use super::feature::{Cx, Feature};
+use super::perception::{Carried, Heard, Perception};
 
 /// A plan as sent: cells from `start` on, one per grid step.
 #[derive(Debug, Clone)]
@@ -44,7 +49,7 @@ pub struct Planning {
     horizon_steps: usize,
     searcher: Searcher,
     /// Each agent's own current plan.
-    pub own: Vec<SharedPlan>,
+    own: Vec<SharedPlan>,
     /// Each agent's local pair weights w_kl, grown when its plan and l's latest violate.
     weights: Vec<HashMap<usize, f64>>,
     /// Followers whose plan has brought them to their goal, with `on_arrival = "formation"`
@@ -52,11 +57,13 @@ pub struct Planning {
     in_formation: Vec<bool>,
     on_arrival: OnArrival,
     /// Received plans older than this are not used.
-    pub plan_timeout: SimTime,
+    plan_timeout: SimTime,
     /// Each agent takes a turn this often.
-    pub round_period_s: f64,
+    round_period_s: f64,
     /// π in metres, if the run has a communication constraint.
-    pub pi_m: Option<f64>,
+    pi_m: Option<f64>,
+    /// The time the true positions have broken π so far.
+    pi_broken_s: f64,
 }
 
 impl Planning {
@@ -85,17 +92,18 @@ impl Planning {
             plan_timeout: SimTime::from_secs_f64(ps.plan_timeout_s),
             round_period_s: ps.round_period_s,
             pi_m: ps.pi_m,
+            pi_broken_s: 0.0,
         }
     }
 
     /// Whether follower k has handed over from its plan to the formation law.
-    pub fn in_formation(&self, k: usize) -> bool {
+    fn in_formation(&self, k: usize) -> bool {
         self.in_formation[k]
     }
 
     /// With `on_arrival = "formation"`, follower k hands over (for good) once its plan has
     /// ended at its goal by `now`.
-    pub fn note_arrival(&mut self, k: usize, now: SimTime) {
+    fn note_arrival(&mut self, k: usize, now: SimTime) {
         if k == 0 || self.on_arrival != OnArrival::Formation || self.in_formation[k] {
             return;
         }
@@ -103,7 +111,7 @@ impl Planning {
     }
 
     /// Whether `plan` has ended at its agent's goal by `now`.
-    pub fn arrived(&self, plan: &SharedPlan, now: SimTime) -> bool {
+    fn arrived(&self, plan: &SharedPlan, now: SimTime) -> bool {
         let ends = plan.start.as_secs_f64() + (plan.cells.len() - 1) as f64 * self.job.step_s;
         plan.at_goal_from < plan.cells.len() && now.as_secs_f64() >= ends
     }
@@ -111,7 +119,7 @@ impl Planning {
     /// Whether the true `positions` break the communication constraint: a bound pair farther
     /// apart than π, or (for a connected team) a range graph within π that falls apart;
     /// never without a constraint.
-    pub fn pi_broken(&self, positions: &[V2]) -> bool {
+    fn pi_broken(&self, positions: &[V2]) -> bool {
         let Some(pi) = self.pi_m else { return false };
         let far = |k: usize, l: usize| (positions[k] - positions[l]).norm() > pi;
         if !self.job.problem.connected {
@@ -157,7 +165,7 @@ impl Planning {
     }
 
     /// Agent k's reference on its own plan at `now`: position and velocity.
-    pub fn reference(&self, k: usize, now: SimTime) -> (V2, V2) {
+    fn plan_reference(&self, k: usize, now: SimTime) -> (V2, V2) {
         let p = &self.own[k];
         let s = now.saturating_sub(p.start).as_secs_f64() / self.job.step_s;
         let i = s.floor() as usize;
@@ -184,7 +192,7 @@ impl Planning {
     /// Round 0, before the agents set off: the plan of the whole team, made as the planner
     /// makes it offline (DPC's iterations with every path known, as on deck before launch),
     /// from the known starts; each agent's step 0 is its estimate `ests[k]`.
-    pub fn plan_together(&mut self, ests: &[V2]) {
+    fn plan_together(&mut self, ests: &[V2]) {
         let plan = planner::plan(&self.job.map, &self.job.problem, self.kind);
         for (k, path) in plan.paths.into_iter().enumerate() {
             self.own[k] = SharedPlan::new(path, SimTime::ZERO, ests[k], self.job.problem.tasks[k].goal);
@@ -193,7 +201,7 @@ impl Planning {
 
     /// A follower that has handed over to the formation law keeps its last plan, which shows
     /// the others that it has arrived.
-    pub fn replan(&mut self, k: usize, now: SimTime, est: V2, received: &[(usize, SharedPlan)]) {
+    fn replan(&mut self, k: usize, now: SimTime, est: V2, received: &[(usize, SharedPlan)]) {
         if self.in_formation[k] {
             return;
         }
@@ -249,7 +257,7 @@ impl Planning {
     }
 
     /// World coordinates of every step of agent k's current plan, with absolute times.
-    pub fn plan_points(&self, k: usize) -> Vec<(f64, V2)> {
+    fn plan_points(&self, k: usize) -> Vec<(f64, V2)> {
         let p = &self.own[k];
         (0..p.cells.len())
             .map(|i| {
@@ -271,4 +279,132 @@ fn pair_violated(job: &Job, k: usize, l: usize, pk: &[Cell], pl: &[Cell]) -> boo
         ..job.problem.clone()
     };
     !planner::violations(&job.map, &pair, &[pk.to_vec(), pl.to_vec()]).is_empty()
+}
+
+impl Planning {
+    /// Agent k's plan as made at `now`, into plan.csv.
+    fn record(&self, k: usize, now: SimTime, sink: &mut dyn Sink) {
+        for (step, (t_s, p)) in self.plan_points(k).into_iter().enumerate() {
+            sink.plan_point(&PlanPoint {
+                round_t_s: now.as_secs_f64(),
+                agent: k,
+                step,
+                t_s,
+                x_m: p.x,
+                y_m: p.y,
+            });
+        }
+    }
+
+    /// Round 0: the team's plan, made together before launch. Then each agent takes its
+    /// turn in every round, agent k at k/n of the round period, so that (as in the paper's
+    /// Gauss–Seidel iteration) it answers plans its neighbours made since its own last turn,
+    /// not plans everyone replaces at the same instant.
+    fn round(&mut self, cx: &mut Cx<'_>) {
+        let n = cx.agents.len();
+        let ests: Vec<V2> = cx.agents.iter().map(|a| a.est).collect();
+        self.plan_together(&ests);
+        for k in 0..n {
+            self.record(k, cx.now, cx.sink);
+        }
+        cx.recontrol.extend(0..n);
+        for k in 0..n {
+            let at = cx.now + SimTime::from_secs_f64(self.round_period_s * (1.0 + k as f64 / n as f64));
+            cx.sched.schedule(at, Event::PlanTurn { agent: k as u32 });
+        }
+    }
+
+    /// Agent k replans from its estimate against the plans it has received, and its
+    /// controller picks up the new plan at once; its next turn is a round period later.
+    fn turn(&mut self, k: usize, cx: &mut Cx<'_>) {
+        let now = cx.now;
+        let received: Vec<(usize, SharedPlan)> = cx.agents[k]
+            .heard
+            .iter()
+            .filter(|h| now.saturating_sub(h.sent) <= self.plan_timeout)
+            .filter_map(|h| h.plan().map(|p| (h.from, p.clone())))
+            .collect();
+        self.replan(k, now, cx.agents[k].est, &received);
+        self.record(k, now, cx.sink);
+        cx.recontrol.push(k);
+        cx.sched.schedule_in(
+            SimTime::from_secs_f64(self.round_period_s),
+            Event::PlanTurn { agent: k as u32 },
+        );
+    }
+}
+
+impl Feature for Planning {
+    fn start(&self, _sc: &Scenario, sched: &mut Scheduler<Event>) {
+        sched.schedule(SimTime::ZERO, Event::PlanRound);
+    }
+
+    fn handle(&mut self, event: Event, cx: &mut Cx<'_>) -> bool {
+        match event {
+            Event::PlanRound => self.round(cx),
+            Event::PlanTurn { agent } => self.turn(agent as usize, cx),
+            _ => return false,
+        }
+        true
+    }
+
+    /// Adds the physics step to the time π is broken, if it is.
+    fn after_step(&mut self, cx: &mut Cx<'_>) {
+        if self.pi_m.is_none() {
+            return;
+        }
+        let positions: Vec<V2> = cx.agents.iter().map(|a| a.state.position()).collect();
+        if self.pi_broken(&positions) {
+            self.pi_broken_s += cx.sc.physics_dt_s;
+        }
+    }
+
+    fn before_control(&mut self, k: usize, now: SimTime) {
+        self.note_arrival(k, now);
+    }
+
+    fn shapes_views(&self) -> bool {
+        true
+    }
+
+    /// Agents on their way use no one; followers in formation use Eq. 27.
+    fn listens(&self, k: usize) -> bool {
+        self.in_formation(k)
+    }
+
+    /// Eq. 27 after a plan with the neighbours that have arrived too, as their latest plans
+    /// show: one still on its way would drag k out of its slot.
+    fn narrow(&self, k: usize, now: SimTime, heard: &[Heard], p: &mut Perception) {
+        if !self.in_formation(k) {
+            return;
+        }
+        for (v, &l) in p.views.iter_mut().zip(&p.view_from).filter(|(v, _)| v.used) {
+            let plan = heard
+                .binary_search_by_key(&l, |h| h.from)
+                .ok()
+                .and_then(|i| heard[i].plan());
+            v.used = plan.is_some_and(|plan| self.arrived(plan, now));
+        }
+    }
+
+    fn reference(&self, _sc: &Scenario, k: usize, now: SimTime) -> Option<RefPoint> {
+        (!self.in_formation(k)).then(|| {
+            let (pos, vel) = self.plan_reference(k, now);
+            RefPoint {
+                pos,
+                vel,
+                acc: V2::zeros(),
+            }
+        })
+    }
+
+    fn carry(&self, k: usize, c: &mut Carried) {
+        c.plan = Some(self.own[k].clone());
+    }
+
+    fn fill(&self, s: &mut Summary) {
+        if self.pi_m.is_some() {
+            s.pi_broken_s = self.pi_broken_s;
+        }
+    }
 }

@@ -24,8 +24,6 @@ pub(super) struct Recorder {
     /// Eq. 14: J = ½ Σ_k ∫ (e_kᵀ Q e_k + T_kᵀ F T_k) dt, and ∫ Σ ‖T_k‖² dt alone.
     pub control_cost: f64,
     pub control_effort: f64,
-    /// Time the planner's π was broken (NaN without π).
-    pub pi_broken_s: f64,
     /// The leader's largest acceleration over a physics step.
     pub leader_accel_max: f64,
 }
@@ -44,11 +42,6 @@ impl Recorder {
             graph: EffectiveGraph::default(),
             control_cost: 0.0,
             control_effort: 0.0,
-            pi_broken_s: if sc.planner.as_ref().is_some_and(|p| p.pi_m.is_some()) {
-                0.0
-            } else {
-                f64::NAN
-            },
             leader_accel_max: 0.0,
         }
     }
@@ -78,7 +71,6 @@ impl Recorder {
         s.control_effort = self.control_effort;
         s.collisions = self.separation.collisions;
         s.safety_violations = self.safety_violations;
-        s.pi_broken_s = self.pi_broken_s;
         s.leader_accel_max_mps2 = vehicles(self.leader_accel_max);
     }
 }
@@ -109,7 +101,6 @@ mod tests {
             (9, 6, [1, 1, 1, 0])
         );
         assert_eq!((s.min_separation_m, s.leader_accel_max_mps2), (2.5, 0.3));
-        assert!(s.pi_broken_s.is_nan(), "no π, no time broken");
         let network = bundled("bench-uan-50.toml");
         let mut s = Summary::default();
         Recorder::new(&network).fill(&network, 0, &mut s);
