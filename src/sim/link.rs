@@ -616,3 +616,71 @@ fn nearest_rank(sorted: &[u64], q: f64) -> f64 {
     let rank = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
     (sorted[rank - 1] & 0xffff_ffff) as f64 / 1e6
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_link_tables_book_the_same_outcomes() {
+        // 5 agents: the direct table (row to·n + from) and the hashed one (rows on first use).
+        let mut dense = Links::new(5, true);
+        let mut sparse = Links {
+            dense: None,
+            ..Links::default()
+        };
+        assert_eq!(dense.rows.len(), 25);
+        for t in [&mut dense, &mut sparse] {
+            let a = t.row(1, 3);
+            let b = t.row(4, 0);
+            assert_eq!(t.row(1, 3), a, "one row per link");
+            t.count(a, None);
+            t.count(a, Some(Cause::Collision));
+            t.count(b, Some(Cause::Range));
+            t.flush();
+            assert!(t.outcomes.is_empty());
+            let (ra, rb) = (t.rows[a as usize], t.rows[b as usize]);
+            assert_eq!((ra.from, ra.to, ra.delivered), (1, 3, 1));
+            assert_eq!(ra.lost[Cause::Collision.index()], 1);
+            assert_eq!((rb.from, rb.to, rb.lost[Cause::Range.index()]), (4, 0, 1));
+        }
+        assert_eq!(dense.row(1, 3), 3 * 5 + 1);
+        assert_eq!(sparse.rows.len(), 2);
+        // Without links.csv nothing is kept per link.
+        assert!(Links::new(5, false).rows.is_empty());
+    }
+
+    #[test]
+    fn a_links_latency_quantiles_are_nearest_rank() {
+        // Row 7's latencies 1, 2, 3, 4 ms: p50 is the 2nd, p99 the 4th (rank ⌈q·n⌉).
+        let tagged: Vec<u64> = [1000u64, 2000, 3000, 4000]
+            .iter()
+            .map(|us| (7 << 32) | us)
+            .collect();
+        assert_eq!(nearest_rank(&tagged, 0.5), 0.002);
+        assert_eq!(nearest_rank(&tagged, 0.99), 0.004);
+        assert!(nearest_rank(&[], 0.5).is_nan());
+    }
+
+    #[test]
+    fn fixed_nodes_keep_each_pairs_path_once_computed() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/bench-uan-50.toml");
+        let sc = crate::scenario::load(&path, &[]).expect("a bundled scenario");
+        let mut w = World::new(&sc);
+        let n = sc.agents.len();
+        assert_eq!(w.link.paths.len(), n * n, "network-only and small: a cache");
+        assert_eq!(w.link.paths[n + 2].0, UNKNOWN_PATH);
+        let first = w.path(1, 2);
+        let (delay, power) = first.expect("bench-uan's nodes are within reach");
+        // Delay = distance / c at the run's sound speed, power from the budget.
+        let d = w.distance(1, 2);
+        assert_eq!(
+            delay,
+            sc.channel
+                .propagation(d, w.agents[1].depth_m, w.agents[2].depth_m)
+        );
+        assert_eq!(power, w.link.budget.rx_power(d));
+        assert_eq!(w.link.paths[n + 2], (delay, power));
+        assert_eq!(w.path(1, 2), first);
+    }
+}
