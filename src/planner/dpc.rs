@@ -2,7 +2,7 @@
 //!
 //! Iteration 0 plans every agent alone. Then, while any pairwise constraint is violated and
 //! the iteration cap is not reached: the weight w_kl of every still-violated pair grows by a
-//! step, and every agent in a violated pair best-responds to the others' latest paths with the
+//! step (n steps in the n-th iteration in a row of a pair that breaks only a distance), and every agent in a violated pair best-responds to the others' latest paths with the
 //! cost c(P) + 2 Σ_l w_kl Σ_t max(0, violation_t) (Eq. 32–33). Constraints per pair and step:
 //! a collision (same cell, or a swap), closer than r_safe, or — for pairs that must stay in
 //! contact — farther apart than π_kl (Eq. 6, made soft by Eq. 30).
@@ -485,6 +485,8 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     let mut weights: HashMap<(usize, usize), f64> = HashMap::default();
     // Consecutive iterations each pair has collided.
     let mut stalled: HashMap<(usize, usize), u32> = HashMap::default();
+    // Consecutive iterations each pair has been violated.
+    let mut violated_for: HashMap<(usize, usize), u32> = HashMap::default();
     let mut iterations = 0;
     loop {
         let v = violations(map, p, &paths);
@@ -506,12 +508,15 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
             };
         }
         iterations += 1;
-        // Eq. 31: only still-violated pairs get heavier.
+        violated_for.retain(|pair, _| v.contains_key(pair));
+        // Eq. 31: only still-violated pairs get heavier (faster the longer they stay so).
         let mut involved = vec![false; k];
         let mut pairs: Vec<(usize, usize)> = v.keys().copied().collect();
         pairs.sort_unstable();
         for &(a, b) in &pairs {
-            *weights.entry((a, b)).or_insert(0.0) += p.weight_step;
+            let streak = violated_for.entry((a, b)).or_insert(0);
+            *streak += 1;
+            *weights.entry((a, b)).or_insert(0.0) += weight_step(p.weight_step, *streak, &v[&(a, b)]);
             involved[a] = true;
             involved[b] = true;
         }
@@ -555,6 +560,21 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
                 paths[b] = pb;
             }
         }
+    }
+}
+
+/// How much a pair's weight grows (Eq. 31) in the `streak`-th consecutive iteration it is
+/// violated. A pair that only breaks π or r_safe gets `step · streak`: where keeping π needs
+/// a detour that neither agent takes against the other's fixed path, a constant step lets the
+/// weight creep up for dozens of iterations (room-32-32-4, K = 50: one pair stayed violated
+/// from iteration 15 to 94), while the growing step reaches a needed weight w in about √(2w)
+/// of them; penalty methods grow their penalty parameter for the same reason. A colliding
+/// pair keeps the constant step: its deadlocks are broken by planning it jointly instead.
+fn weight_step(step: f64, streak: u32, v: &PairViolation) -> f64 {
+    if v.collisions > 0 {
+        step
+    } else {
+        step * streak as f64
     }
 }
 
@@ -742,6 +762,24 @@ mod tests {
             max_iterations: 100,
             weight_step: 1.0,
         }
+    }
+
+    #[test]
+    fn a_pair_that_stays_apart_gets_heavier_faster() {
+        let comm = PairViolation {
+            comm: 2,
+            amount: 2.36,
+            ..PairViolation::default()
+        };
+        let collision = PairViolation {
+            collisions: 1,
+            amount: 1.0,
+            ..PairViolation::default()
+        };
+        // After n iterations a π-only pair weighs step · n(n + 1)/2, a colliding one step · n.
+        let after = |v: &PairViolation, n: u32| (1..=n).map(|i| weight_step(0.5, i, v)).sum::<f64>();
+        assert_eq!(after(&comm, 10), 0.5 * 55.0);
+        assert_eq!(after(&collision, 10), 0.5 * 10.0);
     }
 
     #[test]
