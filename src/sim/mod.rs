@@ -34,7 +34,7 @@ use crate::metrics::{AgentSample, RunStatus, Sink, Summary, TopologySample, quad
 use crate::scenario::{ControlInput, Scenario};
 use crate::seed::stream;
 use crate::topology::SwitchingPolicy;
-use crate::vehicle::{Actuation, State};
+use crate::vehicle::{Actuation, Heading, State};
 
 use perception::{Carried, Heard, Perception};
 use recorder::Recorder;
@@ -74,8 +74,9 @@ pub enum Event {
 
 struct Agent {
     state: State,
-    /// The inertial velocity R(ψ)[u, v]ᵀ of `state`, kept beside it so that it is rotated
-    /// once per physics step, not at every use.
+    /// sin ψ and cos ψ of `state`, and its inertial velocity R(ψ)[u, v]ᵀ, kept beside it so
+    /// that they are computed once per physics step, not at every use.
+    heading: Heading,
     vel: V2,
     depth_m: f64,
     est: V2,
@@ -160,9 +161,11 @@ impl<'a> World<'a> {
                 } else {
                     gaussian2(&mut init, sc.estimator.initial_error_m)
                 };
+                let heading = Heading::of(spec.heading_rad);
                 Agent {
                     state: State::at(start, spec.heading_rad),
-                    vel: State::at(start, spec.heading_rad).velocity(),
+                    heading,
+                    vel: State::at(start, spec.heading_rad).velocity_at(heading),
                     depth_m: spec.depth_m,
                     est: start + fix_error,
                     act: Actuation::default(),
@@ -465,8 +468,10 @@ impl<'a> World<'a> {
         };
         self.rec.safety_violations += cmd.safety_violation as u64;
         let act = match ctl.input {
-            ControlInput::Acceleration => sc.vehicle.actuation_for(&agent.state, &cmd.accel),
-            ControlInput::Force => sc.vehicle.actuation_for_force(&agent.state, &cmd.accel),
+            ControlInput::Acceleration => sc.vehicle.actuation_at(&agent.state, agent.heading, &cmd.accel),
+            ControlInput::Force => sc
+                .vehicle
+                .actuation_for_force(&agent.state, agent.heading, &cmd.accel),
         };
         self.agents[k].act = act;
     }
@@ -488,7 +493,8 @@ impl<'a> World<'a> {
             let a = &mut self.agents[k];
             let v_before = a.vel;
             sc.vehicle.step_from(&mut a.state, v_before, &a.act, dt);
-            a.vel = a.state.velocity();
+            a.heading = Heading::of(a.state.eta.z);
+            a.vel = a.state.velocity_at(a.heading);
             // Eq. 16 integrated with the trapezoid rule for the dead-reckoning part.
             a.est += (v_before + a.vel) * (dt / 2.0) + correction * dt;
             if !a.state.is_finite() || !a.est.iter().all(|x| x.is_finite()) {
@@ -526,7 +532,8 @@ impl<'a> World<'a> {
         a.state = State::at(r.pos, 0.0);
         a.state.nu.x = r.vel.x;
         a.state.nu.y = r.vel.y;
-        a.vel = a.state.velocity();
+        a.heading = Heading::of(a.state.eta.z);
+        a.vel = a.state.velocity_at(a.heading);
         a.est = r.pos;
     }
 

@@ -88,9 +88,9 @@ impl Hull {
 
     /// The body force that produces inertial acceleration `a` exactly (ARCHITECTURE.md §3), before
     /// saturation: F_u = m11((Rᵀa)_x + r v) − m22 v r + d_u u + d_uu u|u|, and likewise in sway.
-    pub fn force_for_accel(&self, state: &State, a: &Vector2<f64>) -> Vector2<f64> {
+    pub fn force_for_accel(&self, state: &State, heading: Heading, a: &Vector2<f64>) -> Vector2<f64> {
         let (u, v, r) = (state.nu.x, state.nu.y, state.nu.z);
-        let ab = rotate(-state.eta.z, a);
+        let ab = heading.unrotate(a);
         Vector2::new(
             self.m11 * (ab.x + r * v) - self.m22 * v * r + self.d_u * u + self.d_uu * u * u.abs(),
             self.m22 * (ab.y - r * u) + self.m11 * u * r + self.d_v * v + self.d_vv * v * v.abs(),
@@ -127,7 +127,12 @@ impl State {
 
     /// Inertial velocity R(ψ)[u, v]ᵀ.
     pub fn velocity(&self) -> Vector2<f64> {
-        rotate(self.eta.z, &Vector2::new(self.nu.x, self.nu.y))
+        self.velocity_at(Heading::of(self.eta.z))
+    }
+
+    /// [`State::velocity`] with the rotation of ψ already at hand.
+    pub fn velocity_at(&self, heading: Heading) -> Vector2<f64> {
+        heading.rotate(&Vector2::new(self.nu.x, self.nu.y))
     }
 
     pub fn is_finite(&self) -> bool {
@@ -137,8 +142,32 @@ impl State {
 
 /// Rotation of a 2-D vector by angle `psi`.
 pub fn rotate(psi: f64, a: &Vector2<f64>) -> Vector2<f64> {
-    let (s, c) = psi.sin_cos();
-    Vector2::new(c * a.x - s * a.y, s * a.x + c * a.y)
+    Heading::of(psi).rotate(a)
+}
+
+/// sin ψ and cos ψ of a heading, computed once and shared by every rotation at it (a vehicle's
+/// pose holds between physics steps, so its controller updates need no trigonometry).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heading {
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl Heading {
+    pub fn of(psi: f64) -> Heading {
+        let (sin, cos) = psi.sin_cos();
+        Heading { sin, cos }
+    }
+
+    /// R(ψ)·a.
+    pub fn rotate(&self, a: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(self.cos * a.x - self.sin * a.y, self.sin * a.x + self.cos * a.y)
+    }
+
+    /// Rᵀ(ψ)·a, the inertial vector `a` in body axes (equal to a rotation by −ψ).
+    pub fn unrotate(&self, a: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(self.cos * a.x + self.sin * a.y, -self.sin * a.x + self.cos * a.y)
+    }
 }
 
 /// How a vehicle turns a commanded inertial acceleration into motion.
@@ -162,8 +191,13 @@ pub struct Actuation {
 impl Model {
     /// Maps a commanded inertial acceleration to the held actuation, saturated.
     pub fn actuation_for(&self, state: &State, a: &Vector2<f64>) -> Actuation {
+        self.actuation_at(state, Heading::of(state.eta.z), a)
+    }
+
+    /// [`Model::actuation_for`] with the state's heading already at hand.
+    pub fn actuation_at(&self, state: &State, heading: Heading, a: &Vector2<f64>) -> Actuation {
         match self {
-            Model::ThreeDof { hull, .. } => hull.clipped(hull.force_for_accel(state, a)),
+            Model::ThreeDof { hull, .. } => hull.clipped(hull.force_for_accel(state, heading, a)),
             Model::DoubleIntegrator { max_accel_mps2 } => Actuation {
                 input: clamp_norm(*a, *max_accel_mps2),
             },
@@ -173,10 +207,10 @@ impl Model {
     /// Maps a commanded inertial *force* (N) to the held actuation: for a hull, the body-frame
     /// force Rᵀ(ψ)·f clipped per axis; a double integrator has unit mass, so force and
     /// acceleration coincide.
-    pub fn actuation_for_force(&self, state: &State, f: &Vector2<f64>) -> Actuation {
+    pub fn actuation_for_force(&self, state: &State, heading: Heading, f: &Vector2<f64>) -> Actuation {
         match self {
-            Model::ThreeDof { hull, .. } => hull.clipped(rotate(-state.eta.z, f)),
-            Model::DoubleIntegrator { .. } => self.actuation_for(state, f),
+            Model::ThreeDof { hull, .. } => hull.clipped(heading.unrotate(f)),
+            Model::DoubleIntegrator { .. } => self.actuation_at(state, heading, f),
         }
     }
 
@@ -301,7 +335,7 @@ mod tests {
             nu: Vector3::new(0.3, -0.1, 0.05),
         };
         let a = Vector2::new(0.02, -0.01);
-        let f = hull.force_for_accel(&s, &a);
+        let f = hull.force_for_accel(&s, Heading::of(s.eta.z), &a);
         let nu_dot = hull.nu_dot(&s.nu, &Vector3::new(f.x, f.y, 0.0));
         // Inertial acceleration d/dt (R ν) = R (ν̇ + r × ν) in 2-D.
         let (u, v, r) = (s.nu.x, s.nu.y, s.nu.z);
@@ -338,13 +372,13 @@ mod tests {
         };
         // Heading 90°: an inertial force along +x is a force along −y (sway) in the body.
         let s = State::at(Vector2::zeros(), std::f64::consts::FRAC_PI_2);
-        let a = m.actuation_for_force(&s, &Vector2::new(10.0, 0.0));
+        let a = m.actuation_for_force(&s, Heading::of(s.eta.z), &Vector2::new(10.0, 0.0));
         assert!(
             (a.input - Vector2::new(0.0, -10.0)).norm() < 1e-12,
             "{:?}",
             a.input
         );
-        let a = m.actuation_for_force(&s, &Vector2::new(0.0, 80.0));
+        let a = m.actuation_for_force(&s, Heading::of(s.eta.z), &Vector2::new(0.0, 80.0));
         assert!(
             (a.input - Vector2::new(50.0, 0.0)).norm() < 1e-12,
             "clipped to 50 N: {:?}",
