@@ -161,11 +161,12 @@ impl<'a> World<'a> {
                 } else {
                     gaussian2(&mut init, sc.estimator.initial_error_m)
                 };
+                let state = State::at(start, spec.heading_rad);
                 let heading = Heading::of(spec.heading_rad);
                 Agent {
-                    state: State::at(start, spec.heading_rad),
+                    state,
                     heading,
-                    vel: State::at(start, spec.heading_rad).velocity_at(heading),
+                    vel: state.velocity_at(heading),
                     depth_m: spec.depth_m,
                     est: start + fix_error,
                     act: Actuation::default(),

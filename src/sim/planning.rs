@@ -268,20 +268,7 @@ impl Planning {
             })
             .collect()
     }
-}
 
-/// Whether the plans of k and l violate any of their pairwise constraints.
-fn pair_violated(job: &Job, k: usize, l: usize, pk: &[Cell], pl: &[Cell]) -> bool {
-    let contact = job.problem.contact.contains(&(k.min(l), k.max(l)));
-    let pair = Problem {
-        tasks: vec![job.problem.tasks[k], job.problem.tasks[l]],
-        contact: if contact { vec![(0, 1)] } else { vec![] },
-        ..job.problem.clone()
-    };
-    !planner::violations(&job.map, &pair, &[pk.to_vec(), pl.to_vec()]).is_empty()
-}
-
-impl Planning {
     /// Agent k's plan as made at `now`, into plan.csv.
     fn record(&self, k: usize, now: SimTime, sink: &mut dyn Sink) {
         for (step, (t_s, p)) in self.plan_points(k).into_iter().enumerate() {
@@ -407,4 +394,15 @@ impl Feature for Planning {
             s.pi_broken_s = self.pi_broken_s;
         }
     }
+}
+
+/// Whether the plans of k and l violate any of their pairwise constraints.
+fn pair_violated(job: &Job, k: usize, l: usize, pk: &[Cell], pl: &[Cell]) -> bool {
+    let contact = job.problem.contact.contains(&(k.min(l), k.max(l)));
+    let pair = Problem {
+        tasks: vec![job.problem.tasks[k], job.problem.tasks[l]],
+        contact: if contact { vec![(0, 1)] } else { vec![] },
+        ..job.problem.clone()
+    };
+    !planner::violations(&job.map, &pair, &[pk.to_vec(), pl.to_vec()]).is_empty()
 }
