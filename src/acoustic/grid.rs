@@ -131,16 +131,24 @@ impl Grid {
         }
     }
 
-    /// Agents in the 3 × 3 cells around `p`, in ascending id order (so scheduling order,
-    /// and with it the results, do not depend on the grid).
-    pub fn near(&self, p: &Vector2<f64>, out: &mut Vec<u32>) {
+    /// Agents in the 3 × 3 cells around `p` that are within `within` of it in (x, y) as
+    /// filed, in ascending id order (so scheduling order, and with it the results, do not
+    /// depend on the grid). The test keeps a relative margin of 10⁻⁹ in d², so a caller's
+    /// exact test of the distance still decides at the edge; `f64::INFINITY` keeps every
+    /// agent of the cells.
+    pub fn near(&self, p: &Vector2<f64>, within: f64, out: &mut Vec<u32>) {
         out.clear();
+        let limit2 = within * within * (1.0 + 1e-9);
         let (cx, cy) = self.key_of(p);
         let (w, h) = (self.dims.0 as i64, self.dims.1 as i64);
         for y in (cy - 1).max(0)..=(cy + 1).min(h - 1) {
             for x in (cx - 1).max(0)..=(cx + 1).min(w - 1) {
                 let c = (y * w + x) as usize;
-                out.extend_from_slice(&self.order[self.start[c] as usize..self.start[c + 1] as usize]);
+                let cell = self.start[c] as usize..self.start[c + 1] as usize;
+                out.extend(
+                    cell.filter(|&i| (self.filed[i] - p).norm_squared() <= limit2)
+                        .map(|i| self.order[i]),
+                );
             }
         }
         out.sort_unstable();
@@ -161,12 +169,22 @@ mod tests {
             g.rebuild(pts.iter().copied());
             let mut out = Vec::new();
             for p in &pts {
-                g.near(p, &mut out);
+                g.near(p, f64::INFINITY, &mut out);
                 for (j, q) in pts.iter().enumerate() {
                     if (q - p).norm() <= cell {
                         assert!(out.binary_search(&(j as u32)).is_ok(), "cell {cell}");
                     }
                 }
+                // Within a radius: exactly the agents that close (none lost at the edge).
+                let r = cell * 0.6;
+                let mut within = out.clone();
+                within.retain(|&j| (pts[j as usize] - p).norm() <= r);
+                g.near(p, r, &mut out);
+                assert!(within.iter().all(|j| out.binary_search(j).is_ok()), "cell {cell}");
+                assert!(
+                    out.iter()
+                        .all(|&j| (pts[j as usize] - p).norm() <= r * (1.0 + 1e-9))
+                );
             }
         }
     }
@@ -188,7 +206,7 @@ mod tests {
             let mut expected = Vec::new();
             let mut out = Vec::new();
             for (a, p) in pts.iter().enumerate() {
-                g.near(p, &mut out);
+                g.near(p, f64::INFINITY, &mut out);
                 expected.extend(out.iter().filter(|&&b| b as usize > a).map(|&b| (a as u32, b)));
             }
             pairs.sort_unstable();

@@ -295,7 +295,16 @@ impl World<'_> {
         let n = self.agents.len();
         let mut candidates = std::mem::take(&mut self.link.candidates);
         match &self.grid {
-            Some(g) => g.near(&self.agents[k].state.position(), &mut candidates),
+            // Without links.csv an agent beyond reach in (x, y) is only a range loss, counted
+            // below with those the grid never visits; with it, each such link books its own.
+            Some(g) => {
+                let within = if sc.links_output {
+                    f64::INFINITY
+                } else {
+                    budget.reach_m
+                };
+                g.near(&self.agents[k].state.position(), within, &mut candidates)
+            }
             None => {
                 candidates.clear();
                 candidates.extend(0..n as u32);
