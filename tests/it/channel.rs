@@ -245,6 +245,19 @@ fn range_culling_changes_nothing_but_the_work() {
     // Without culling links.csv lists every pair; with it, only pairs the grid visited.
     assert_eq!(sb.links.len(), 60 * 59);
     assert!(sa.links.len() < sb.links.len());
+    // Without links.csv the grid also drops what is beyond reach in (x, y) before any
+    // record is read: still the same counts and deliveries.
+    let no_links = scenario(
+        "bench-uan-50.toml",
+        &[&base[..], &["output.links=false"]].concat(),
+    );
+    let (c, sc) = run(&no_links);
+    assert_eq!(
+        (c.packets_sent, c.packets_delivered, c.lost),
+        (b.packets_sent, b.packets_delivered, b.lost)
+    );
+    assert_eq!(sc.deliveries, sb.deliveries);
+    assert!(sc.links.is_empty());
 }
 
 #[test]
