@@ -2,8 +2,9 @@
 //!
 //! Iteration 0 plans every agent alone. Then, while any pairwise constraint is violated and
 //! the iteration cap is not reached: the weight w_kl of every still-violated pair grows by a
-//! step (n steps in the n-th iteration in a row of a pair that breaks only a distance), and every agent in a violated pair best-responds to the others' latest paths with the
-//! cost c(P) + 2 Σ_l w_kl Σ_t max(0, violation_t) (Eq. 32–33). Constraints per pair and step:
+//! step (n steps in the n-th iteration in a row of a pair that breaks only a distance), and
+//! every agent in a violated pair best-responds to the others' latest paths with the cost
+//! c(P) + 2 Σ_l w_kl Σ_t max(0, violation_t) (Eq. 32–33). Constraints per pair and step:
 //! a collision (same cell, or a swap), closer than r_safe, or — for pairs that must stay in
 //! contact — farther apart than π_kl (Eq. 6, made soft by Eq. 30).
 
