@@ -300,6 +300,19 @@ mod tests {
     }
 
     #[test]
+    fn a_kept_heading_rotates_as_the_angle_does() {
+        // The heading an agent keeps between steps must give exactly what rotating by the
+        // angle gives (outputs stay byte-identical): Rᵀ(ψ) is the rotation by −ψ, bit for bit.
+        let a = Vector2::new(0.37, -1.9);
+        for psi in [0.0, 0.3, -1.2, 2.9, -3.1, 7.5, 1e-9] {
+            let h = Heading::of(psi);
+            assert_eq!(h.rotate(&a), rotate(psi, &a));
+            assert_eq!(h.unrotate(&a), rotate(-psi, &a), "ψ = {psi}");
+            assert!((h.unrotate(&h.rotate(&a)) - a).norm() < 1e-15, "Rᵀ R = I");
+        }
+    }
+
+    #[test]
     fn rk4_matches_linear_damping_solution() {
         // With only linear damping, zero yaw rate and constant surge force F:
         // u(t) = F/d_u + (u0 − F/d_u) e^{−d_u t / m11} (first-order ODE, exact solution).
