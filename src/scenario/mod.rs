@@ -244,6 +244,14 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ConfigError> 
 
 /// Like [`load`] for scenario text that is not on disk; includes resolve against `path`'s
 /// folder.
+/// A bundled scenario (`scenarios/<name>`) with `key=value` overrides, for unit tests.
+#[cfg(test)]
+pub(crate) fn bundled(name: &str, overrides: &[&str]) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name);
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    load(&path, &overrides).expect("a bundled scenario")
+}
+
 pub fn load_text(path: &Path, text: &str, overrides: &[String]) -> Result<Scenario, ConfigError> {
     load_source(SourceFile::parse(path, text.to_string())?, overrides)
 }

@@ -95,15 +95,8 @@ mod tests {
     use super::*;
     use crate::control::V2;
     use crate::metrics::NullSink;
+    use crate::scenario::bundled;
     use crate::sim::World;
-
-    fn bundled(name: &str, set: &[&str]) -> Scenario {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenarios")
-            .join(name);
-        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-        crate::scenario::load(&path, &set).expect("a bundled scenario")
-    }
 
     /// Runs `f` on a context over a fresh world's agents at `now_s`.
     fn with_cx<R>(sc: &Scenario, now_s: f64, f: impl FnOnce(&mut Cx<'_>) -> R) -> (R, Vec<usize>, usize) {

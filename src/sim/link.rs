@@ -673,8 +673,7 @@ mod tests {
 
     #[test]
     fn fixed_nodes_keep_each_pairs_path_once_computed() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/bench-uan-50.toml");
-        let sc = crate::scenario::load(&path, &[]).expect("a bundled scenario");
+        let sc = crate::scenario::bundled("bench-uan-50.toml", &[]);
         let mut w = World::new(&sc);
         let n = sc.agents.len();
         assert_eq!(w.link.paths.len(), n * n, "network-only and small: a cache");

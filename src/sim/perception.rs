@@ -171,8 +171,10 @@ mod tests {
     use crate::control;
 
     fn paper(policy: &str) -> Scenario {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-formation.toml");
-        crate::scenario::load(&path, &[format!("topology.policy=\"{policy}\"")]).expect("bundled scenario")
+        crate::scenario::bundled(
+            "paper-formation.toml",
+            &[&format!("topology.policy=\"{policy}\"")],
+        )
     }
 
     fn heard(from: usize, sent_s: f64, arrived_s: f64) -> Heard {

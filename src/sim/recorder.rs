@@ -79,16 +79,9 @@ impl Recorder {
 mod tests {
     use super::*;
 
-    fn bundled(name: &str) -> Scenario {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenarios")
-            .join(name);
-        crate::scenario::load(&path, &[]).expect("a bundled scenario")
-    }
-
     #[test]
     fn the_summary_reads_what_was_recorded_and_network_runs_have_no_vehicle_figures() {
-        let formation = bundled("paper-formation.toml");
+        let formation = crate::scenario::bundled("paper-formation.toml", &[]);
         let mut r = Recorder::new(&formation);
         (r.sent, r.delivered, r.lost) = (10, 6, [1, 1, 1, 0]);
         r.separation.min_m = 2.5;
@@ -101,7 +94,7 @@ mod tests {
             (9, 6, [1, 1, 1, 0])
         );
         assert_eq!((s.min_separation_m, s.leader_accel_max_mps2), (2.5, 0.3));
-        let network = bundled("bench-uan-50.toml");
+        let network = crate::scenario::bundled("bench-uan-50.toml", &[]);
         let mut s = Summary::default();
         Recorder::new(&network).fill(&network, 0, &mut s);
         assert!(s.min_separation_m.is_nan() && s.leader_accel_max_mps2.is_nan() && s.settle_time_s.is_nan());
