@@ -567,8 +567,8 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
 /// How much a pair's weight grows (Eq. 31) in the `streak`-th consecutive iteration it is
 /// violated. A pair that only breaks π or r_safe gets `step · streak`: where keeping π needs
 /// a detour that neither agent takes against the other's fixed path, a constant step lets the
-/// weight creep up for dozens of iterations (room-32-32-4, K = 50: one pair stayed violated
-/// from iteration 15 to 94), while the growing step reaches a needed weight w in about √(2w)
+/// weight creep up for dozens of iterations (room-32-32-4, K = 50, before this rule: one pair
+/// stayed violated from iteration 15 to 94), while the growing step reaches a needed weight w in about √(2w)
 /// of them; penalty methods grow their penalty parameter for the same reason. A colliding
 /// pair keeps the constant step: its deadlocks are broken by planning it jointly instead.
 fn weight_step(step: f64, streak: u32, v: &PairViolation) -> f64 {
