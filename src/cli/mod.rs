@@ -10,6 +10,7 @@ pub mod plan;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
@@ -370,9 +371,17 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: b
     };
     let dir = dir.unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
     let watch = crate::sim::Watch::default();
+    let (waiting, finished) = (std::thread::current(), AtomicBool::new(false));
     let done = std::thread::scope(|s| {
-        let run = s.spawn(|| crate::app::run_to_dir(path, &sc, &dir, Some(&watch)));
-        show_progress(&watch, sc.duration_s, progress, || run.is_finished());
+        let run = s.spawn(|| {
+            let done = crate::app::run_to_dir(path, &sc, &dir, Some(&watch));
+            finished.store(true, Ordering::Release);
+            waiting.unpark(); // the command ends when the run does, not at the next look
+            done
+        });
+        show_progress(&watch, sc.duration_s, progress, || {
+            finished.load(Ordering::Acquire)
+        });
         run.join().expect("the run thread does not panic")
     });
     match done {
@@ -417,13 +426,16 @@ fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>, progress: bool)
 /// second and the time left.
 fn show_progress(watch: &crate::sim::Watch, duration_s: f64, show: bool, finished: impl Fn() -> bool) {
     use std::io::IsTerminal;
-    use std::sync::atomic::Ordering;
     use std::time::{Duration, Instant};
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
     while !finished() {
-        std::thread::sleep(Duration::from_millis(100));
-        if !show || !std::io::stderr().is_terminal() || started.elapsed() < Duration::from_secs(2) {
+        std::thread::park_timeout(Duration::from_millis(100));
+        if finished()
+            || !show
+            || !std::io::stderr().is_terminal()
+            || started.elapsed() < Duration::from_secs(2)
+        {
             continue;
         }
         let bar = bar.get_or_insert_with(|| {

@@ -113,8 +113,9 @@ pub struct World<'a> {
     link: link::LinkLayer,
     /// What the run measures as it goes.
     rec: Recorder,
-    /// Scratch: every agent's position.
+    /// Scratch: every agent's position; every agent's Eq. 16 correction in a physics step.
     positions: Vec<V2>,
+    corrections: Vec<V2>,
     /// Observer, finite-time consensus, planning: whichever the scenario asks for.
     features: Vec<Box<dyn feature::Feature>>,
     failure: Option<(RunStatus, String)>,
@@ -142,6 +143,9 @@ impl Watch {
 /// How often network-only runs settle every receiver: once a simulated second keeps what is
 /// held in flight to about a second of arrivals beyond the propagation delays.
 const SETTLE_PERIOD: SimTime = SimTime(SimTime::NANOS_PER_SEC);
+
+/// Vehicles stepped side by side in a physics step (`Model::step_lanes`).
+const STEP_LANES: usize = 4;
 
 /// Swarms at least this large use the culling grid when the channel's reach is finite.
 const GRID_MIN_AGENTS: usize = 32;
@@ -198,6 +202,7 @@ impl<'a> World<'a> {
             link: link::LinkLayer::new(sc, budget),
             rec: Recorder::new(sc),
             positions: Vec::new(),
+            corrections: Vec::new(),
             features: feature::features(sc),
             failure: None,
         };
@@ -481,36 +486,46 @@ impl<'a> World<'a> {
         let sc = self.sc;
         let dt = sc.physics_dt_s;
         let leader_vel = self.agents[0].vel;
-        for k in 0..self.agents.len() {
-            if k == 0 && sc.leader.is_virtual {
-                self.place_virtual_leader(now);
-                continue;
-            }
-            let correction = if k == 0 {
+        let first = if sc.leader.is_virtual {
+            self.place_virtual_leader(now);
+            1
+        } else {
+            0
+        };
+        // Eq. 16's corrections first: each reads only its own agent's data.
+        let mut corrections = std::mem::take(&mut self.corrections);
+        corrections.clear();
+        corrections.extend((first..self.agents.len()).map(|k| {
+            if k == 0 {
                 V2::zeros() // the leader anchors the estimates: dead reckoning only
             } else {
                 self.estimator_correction(now, k)
+            }
+        }));
+        // Then the vehicles, STEP_LANES side by side; each step is committed in agent order,
+        // so a diverging run stops at the same agent as when they are stepped one by one.
+        let n = self.agents.len();
+        let mut k = first;
+        while k < n {
+            let done = if n - k >= STEP_LANES {
+                let mut s: [State; STEP_LANES] = std::array::from_fn(|i| self.agents[k + i].state);
+                let v = std::array::from_fn(|i| self.agents[k + i].vel);
+                let act = std::array::from_fn(|i| self.agents[k + i].act);
+                sc.vehicle.step_lanes(&mut s, v, act, dt);
+                self.commit_steps(now, k, &s, &corrections[k - first..])
+            } else {
+                let mut s = [self.agents[k].state];
+                sc.vehicle
+                    .step_lanes(&mut s, [self.agents[k].vel], [self.agents[k].act], dt);
+                self.commit_steps(now, k, &s, &corrections[k - first..])
             };
-            let a = &mut self.agents[k];
-            let v_before = a.vel;
-            sc.vehicle.step_from(&mut a.state, v_before, &a.act, dt);
-            a.heading = Heading::of(a.state.eta.z);
-            a.vel = a.state.velocity_at(a.heading);
-            // Eq. 16 integrated with the trapezoid rule for the dead-reckoning part.
-            a.est += (v_before + a.vel) * (dt / 2.0) + correction * dt;
-            if !a.state.is_finite() || !a.est.iter().all(|x| x.is_finite()) {
-                self.failure = Some((
-                    RunStatus::Diverged,
-                    format!(
-                        "agent {} ({}) diverged: non-finite state at t = {} s",
-                        k,
-                        sc.agents[k].name,
-                        now.as_secs_f64()
-                    ),
-                ));
+            if !done {
+                self.corrections = corrections;
                 return;
             }
+            k += if n - k >= STEP_LANES { STEP_LANES } else { 1 };
         }
+        self.corrections = corrections;
         let accel = (self.agents[0].vel - leader_vel).norm() / dt;
         self.rec.leader_accel_max = self.rec.leader_accel_max.max(accel);
         self.accumulate_cost(now);
@@ -525,6 +540,34 @@ impl<'a> World<'a> {
         } else {
             self.sched.schedule(now + self.dt, Event::PhysicsTick);
         }
+    }
+
+    /// Takes the stepped states of agents `k..`, and integrates their estimates (Eq. 16, the
+    /// dead-reckoning part by the trapezoid rule); false at the first non-finite agent.
+    fn commit_steps(&mut self, now: SimTime, k: usize, stepped: &[State], corrections: &[V2]) -> bool {
+        let sc = self.sc;
+        let dt = sc.physics_dt_s;
+        for (i, (s, correction)) in stepped.iter().zip(corrections).enumerate() {
+            let a = &mut self.agents[k + i];
+            let v_before = a.vel;
+            a.state = *s;
+            a.heading = Heading::of(a.state.eta.z);
+            a.vel = a.state.velocity_at(a.heading);
+            a.est += (v_before + a.vel) * (dt / 2.0) + correction * dt;
+            if !a.state.is_finite() || !a.est.iter().all(|x| x.is_finite()) {
+                self.failure = Some((
+                    RunStatus::Diverged,
+                    format!(
+                        "agent {} ({}) diverged: non-finite state at t = {} s",
+                        k + i,
+                        sc.agents[k + i].name,
+                        now.as_secs_f64()
+                    ),
+                ));
+                return false;
+            }
+        }
+        true
     }
 
     fn place_virtual_leader(&mut self, now: SimTime) {

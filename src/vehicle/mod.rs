@@ -222,16 +222,62 @@ impl Model {
     /// [`Model::step`] for a caller that already holds the state's inertial velocity
     /// (`vel` = `state.velocity()`), which saves its rotation in the first stage.
     pub fn step_from(&self, state: &mut State, vel: Vector2<f64>, act: &Actuation, dt: f64) {
-        let f = |s: &State| self.derivative(s, s.velocity(), act);
-        let k1 = self.derivative(state, vel, act);
-        let k2 = f(&state.add(&k1, dt / 2.0));
-        let k3 = f(&state.add(&k2, dt / 2.0));
-        let k4 = f(&state.add(&k3, dt));
-        state.eta += (k1.eta + 2.0 * k2.eta + 2.0 * k3.eta + k4.eta) * (dt / 6.0);
-        state.nu += (k1.nu + 2.0 * k2.nu + 2.0 * k3.nu + k4.nu) * (dt / 6.0);
+        let mut s = [*state];
+        self.step_lanes(&mut s, [vel], [*act], dt);
+        *state = s[0];
+    }
+
+    /// [`Model::step_from`] for `L` vehicles at once, each exactly as alone. A step is a chain
+    /// of dependent stages (divisions, sin and cos), so one vehicle's step leaves the core
+    /// idle between them; stepping vehicles side by side, stage by stage, fills those gaps.
+    #[inline]
+    pub fn step_lanes<const L: usize>(
+        &self,
+        state: &mut [State; L],
+        vel: [Vector2<f64>; L],
+        act: [Actuation; L],
+        dt: f64,
+    ) {
+        let mut k1 = [State::default(); L];
+        for i in 0..L {
+            k1[i] = self.derivative(&state[i], vel[i], &act[i]);
+        }
+        let k2 = self.stage(state, &k1, dt / 2.0, &act);
+        let k3 = self.stage(state, &k2, dt / 2.0, &act);
+        let k4 = self.stage(state, &k3, dt, &act);
+        for i in 0..L {
+            let s = &mut state[i];
+            s.eta += (k1[i].eta + 2.0 * k2[i].eta + 2.0 * k3[i].eta + k4[i].eta) * (dt / 6.0);
+            s.nu += (k1[i].nu + 2.0 * k2[i].nu + 2.0 * k3[i].nu + k4[i].nu) * (dt / 6.0);
+        }
+    }
+
+    /// One RK4 stage of [`Model::step_lanes`]: the derivatives at `state + h·k`.
+    #[inline(always)]
+    fn stage<const L: usize>(
+        &self,
+        state: &[State; L],
+        k: &[State; L],
+        h: f64,
+        act: &[Actuation; L],
+    ) -> [State; L] {
+        let mut y = [State::default(); L];
+        let mut heading = [Heading { sin: 0.0, cos: 0.0 }; L];
+        for i in 0..L {
+            y[i] = state[i].add(&k[i], h);
+        }
+        for i in 0..L {
+            heading[i] = Heading::of(y[i].eta.z);
+        }
+        let mut d = [State::default(); L];
+        for i in 0..L {
+            d[i] = self.derivative(&y[i], y[i].velocity_at(heading[i]), &act[i]);
+        }
+        d
     }
 
     /// (η̇, ν̇) as a `State`-shaped derivative; `vel` is `s.velocity()`.
+    #[inline(always)]
     fn derivative(&self, s: &State, vel: Vector2<f64>, act: &Actuation) -> State {
         match self {
             Model::ThreeDof { hull, heading_hold } => {
@@ -309,6 +355,43 @@ mod tests {
             assert_eq!(h.rotate(&a), rotate(psi, &a));
             assert_eq!(h.unrotate(&a), rotate(-psi, &a), "ψ = {psi}");
             assert!((h.unrotate(&h.rotate(&a)) - a).norm() < 1e-15, "Rᵀ R = I");
+        }
+    }
+
+    #[test]
+    fn vehicles_stepped_side_by_side_step_as_alone() {
+        // Physics steps vehicles in lanes; outputs stay byte-identical only if each lane is
+        // exactly the one-vehicle step.
+        for model in [
+            Model::ThreeDof {
+                hull: Hull::BLUEROV2,
+                heading_hold: false,
+            },
+            Model::ThreeDof {
+                hull: Hull::CYBERSHIP2,
+                heading_hold: true,
+            },
+            Model::DoubleIntegrator { max_accel_mps2: 1.0 },
+        ] {
+            let states: [State; 3] = std::array::from_fn(|i| State {
+                eta: Vector3::new(i as f64, -0.5, 0.3 + i as f64),
+                nu: Vector3::new(0.4, -0.1 * i as f64, 0.02),
+            });
+            let acts: [Actuation; 3] = std::array::from_fn(|i| Actuation {
+                input: Vector2::new(3.0 - i as f64, 1.5),
+            });
+            let mut lanes = states;
+            model.step_lanes(
+                &mut lanes,
+                std::array::from_fn(|i| states[i].velocity()),
+                acts,
+                0.1,
+            );
+            for i in 0..3 {
+                let mut alone = states[i];
+                model.step(&mut alone, &acts[i], 0.1);
+                assert_eq!(lanes[i], alone, "{model:?}, lane {i}");
+            }
         }
     }
 
