@@ -194,7 +194,7 @@ impl<'a> World<'a> {
             streams,
             sched: Scheduler::with_capacity(4 * n + 16),
             agents,
-            perception: Perception::default(),
+            perception: Perception::new(sc),
             grid,
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
             end: SimTime::from_secs_f64(sc.duration_s),
@@ -421,7 +421,8 @@ impl<'a> World<'a> {
         {
             Some(uses) => {
                 let a = &self.agents[k];
-                perception::correction_in_place(sc, k, uses, &a.heard, a.est, a.vel, now)
+                self.perception
+                    .correction_in_place(sc, k, uses, &a.heard, a.est, a.vel, now)
             }
             None => {
                 self.build_views(now, k);

@@ -60,8 +60,11 @@ pub(super) fn aligned(time_align: bool, h: &Heard, now: SimTime, age: SimTime, o
 }
 
 /// The views of one agent's fresh neighbours, rebuilt at each use (buffers kept).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(super) struct Perception {
+    /// The policy's timeout and memorylessness, read once: they are asked for at every view.
+    timeout: SimTime,
+    memoryless: Option<Uses>,
     pub views: Vec<NeighbourView>,
     /// Who each view is of.
     pub view_from: Vec<usize>,
@@ -72,6 +75,17 @@ pub(super) struct Perception {
 }
 
 impl Perception {
+    pub fn new(sc: &Scenario) -> Perception {
+        Perception {
+            timeout: sc.policy.timeout(),
+            memoryless: sc.policy.memoryless(),
+            views: Vec::new(),
+            view_from: Vec::new(),
+            choice: Vec::new(),
+            choice_heard: Vec::new(),
+        }
+    }
+
     /// Fills `views` with agent k's fresh neighbour data, time-aligned unless configured
     /// naive, and lets the switching policy decide which of them k uses (a_kl) when k
     /// `listens` (the leader and planned agents use no one).
@@ -84,8 +98,7 @@ impl Perception {
         own_vel: V2,
         listens: bool,
     ) {
-        let timeout = sc.policy.timeout();
-        let memoryless = sc.policy.memoryless();
+        let (timeout, memoryless) = (self.timeout, self.memoryless);
         self.views.clear();
         self.view_from.clear();
         self.choice.clear();
@@ -139,30 +152,30 @@ impl Perception {
             heard[i].used = c.used;
         }
     }
-}
 
-/// Eq. 16's correction i0 Σ_l a_kl [(η̂_l − η̂_k) − η_lk] for agent k under a memoryless
-/// policy, summed in place over `heard` without building views.
-pub(super) fn correction_in_place(
-    sc: &Scenario,
-    k: usize,
-    uses: Uses,
-    heard: &[Heard],
-    own_est: V2,
-    own_vel: V2,
-    now: SimTime,
-) -> V2 {
-    let timeout = sc.policy.timeout();
-    let mut sum = V2::zeros();
-    for h in heard {
-        let age = now.saturating_sub(h.sent);
-        if age > timeout || (uses == Uses::Designed && !sc.design.designed(k, h.from)) {
-            continue;
+    /// Eq. 16's correction i0 Σ_l a_kl [(η̂_l − η̂_k) − η_lk] for agent k under a memoryless
+    /// policy that `uses` these neighbours, summed in place over `heard` without building views.
+    pub fn correction_in_place(
+        &self,
+        sc: &Scenario,
+        k: usize,
+        uses: Uses,
+        heard: &[Heard],
+        own_est: V2,
+        own_vel: V2,
+        now: SimTime,
+    ) -> V2 {
+        let mut sum = V2::zeros();
+        for h in heard {
+            let age = now.saturating_sub(h.sent);
+            if age > self.timeout || (uses == Uses::Designed && !sc.design.designed(k, h.from)) {
+                continue;
+            }
+            let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
+            sum += (est - own_est) - rel;
         }
-        let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
-        sum += (est - own_est) - rel;
+        sum * sc.estimator.gain
     }
-    sum * sc.estimator.gain
 }
 
 #[cfg(test)]
@@ -223,12 +236,12 @@ mod tests {
             hs.sort_by_key(|h| h.from);
             let now = SimTime::from_secs_f64(100.0);
             let (own_est, own_vel) = (V2::new(0.3, -0.2), V2::new(0.05, 0.0));
-            let mut p = Perception::default();
+            let mut p = Perception::new(&sc);
             p.build(&sc, k, &mut hs, now, own_vel, true);
             assert_eq!(p.views.len(), 2, "{policy}: the stale neighbour is dropped");
             assert_eq!(p.views.iter().filter(|v| v.used).count(), used, "{policy}");
             let via_views = control::estimator_correction(sc.estimator.gain, own_est, &p.views);
-            let in_place = correction_in_place(&sc, k, uses, &hs, own_est, own_vel, now);
+            let in_place = p.correction_in_place(&sc, k, uses, &hs, own_est, own_vel, now);
             assert!(
                 (via_views - in_place).norm() < 1e-12,
                 "{policy}: {via_views} vs {in_place}"
@@ -241,7 +254,7 @@ mod tests {
     fn a_ranking_policy_decides_through_select_and_remembers() {
         let sc = paper("knn");
         let mut hs: Vec<Heard> = (1..4).map(|l| heard(l, 9.9, 9.95)).collect();
-        let mut p = Perception::default();
+        let mut p = Perception::new(&sc);
         p.build(&sc, 4, &mut hs, SimTime::from_secs_f64(10.0), V2::zeros(), true);
         let chosen = hs.iter().filter(|h| h.used).count();
         assert_eq!(chosen, p.views.iter().filter(|v| v.used).count());
