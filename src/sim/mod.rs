@@ -147,6 +147,9 @@ const SETTLE_PERIOD: SimTime = SimTime(SimTime::NANOS_PER_SEC);
 /// Vehicles stepped side by side in a physics step (`Model::step_lanes`).
 const STEP_LANES: usize = 4;
 
+/// Neighbours an agent's record has room for at the start: a lattice neighbourhood.
+const HEARD_CAPACITY: usize = 8;
+
 /// Swarms at least this large use the culling grid when the channel's reach is finite.
 const GRID_MIN_AGENTS: usize = 32;
 
@@ -174,7 +177,9 @@ impl<'a> World<'a> {
                     depth_m: spec.depth_m,
                     est: start + fix_error,
                     act: Actuation::default(),
-                    heard: Vec::new(),
+                    // Allocated here, in agent order, so that the records of agents near in
+                    // order lie near in memory (first deliveries come in no order).
+                    heard: Vec::with_capacity(HEARD_CAPACITY.min(n.saturating_sub(1))),
                     beacons_sent: 0,
                 }
             })
