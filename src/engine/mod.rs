@@ -45,6 +45,25 @@ impl std::ops::Add for SimTime {
     }
 }
 
+/// Asks the processor to bring `*value` into cache, without waiting for it: for data the
+/// run will touch a little later that is likely not in cache (the next event's agent, in
+/// swarms larger than the cache). A hint only: it never faults and changes no result.
+#[inline(always)]
+pub fn prefetch<T: ?Sized>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let p = (value as *const T).cast::<i8>();
+        for line in 0..std::mem::size_of_val(value).div_ceil(64) {
+            // SAFETY: a prefetch reads no memory in the language's sense and cannot fault;
+            // every address is within a live value.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64 * line)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
+}
+
 /// One pending event. Ordered by `(time, seq)` only, packed into one integer key (time in
 /// the high 64 bits) so a heap comparison is a single 128-bit compare; the payload never
 /// takes part.
@@ -149,6 +168,11 @@ impl<E> Scheduler<E> {
     /// Schedules `event` `delay` after now.
     pub fn schedule_in(&mut self, delay: SimTime, event: E) {
         self.schedule(self.now + delay, event);
+    }
+
+    /// The earliest event, left in place.
+    pub fn peek(&self) -> Option<&E> {
+        self.heap.peek().map(|e| &e.event)
     }
 
     /// Pops the earliest event and advances the clock to it.

@@ -20,11 +20,11 @@ use std::collections::VecDeque;
 use slab::Slab;
 
 use crate::acoustic::{Arrival, Budget, Cause, End, Erasure, Loss, Mac, Receiver, RxModel};
-use crate::engine::SimTime;
+use crate::engine::{SimTime, prefetch};
 use crate::metrics::{LinkRow, ReceptionRecord, Sink, Transmission};
 use crate::scenario::Scenario;
 
-use super::{Carried, Event, V2, World};
+use super::{Carried, Event, HEARD_CAPACITY, V2, World};
 
 /// The link layer's state in a run: packets in flight and their receptions, every agent's
 /// receiver timeline, the per-link counters and the channel's constants.
@@ -419,8 +419,29 @@ impl World<'_> {
             && key < before
         {
             self.link.due.pop_front();
+            self.prefetch_due();
             self.sched.count_processed();
             self.rx_end(SimTime((key >> 64) as u64), rx as usize, sink);
+        }
+    }
+
+    /// Brings into cache what the next receptions in `due` will touch: the receiver's record
+    /// two ahead, then its neighbour records and the sender's state one ahead (they are
+    /// found through the record). In swarms larger than the cache these are misses otherwise.
+    fn prefetch_due(&self) {
+        let receiver = |ahead: usize| {
+            let &(_, rx) = self.link.due.get(ahead)?;
+            self.link.receptions.get(rx as usize)
+        };
+        if let Some(r) = receiver(1) {
+            prefetch(&self.agents[r.to as usize]);
+        }
+        if let Some(r) = receiver(0) {
+            let heard = &self.agents[r.to as usize].heard;
+            prefetch(&heard[..heard.len().min(HEARD_CAPACITY)]);
+            if let Some(p) = self.link.packets.get(r.packet as usize) {
+                prefetch(&self.agents[p.from as usize].state);
+            }
         }
     }
 

@@ -29,7 +29,7 @@ use rand_distr::StandardNormal;
 
 use crate::acoustic::grid::Grid;
 use crate::control::{self, V2};
-use crate::engine::{Scheduler, SimTime};
+use crate::engine::{Scheduler, SimTime, prefetch};
 use crate::metrics::{AgentSample, RunStatus, Sink, Summary, TopologySample, quadratic_cost};
 use crate::scenario::{ControlInput, Scenario};
 use crate::seed::stream;
@@ -271,6 +271,11 @@ impl<'a> World<'a> {
         const LOOK_EVERY: u64 = 4096;
         let mut next_look = LOOK_EVERY;
         while let Some((now, event)) = self.sched.pop() {
+            if let Some(&Event::Beacon { agent }) = self.sched.peek() {
+                // The next beacon's sender is cold in a large swarm; this event's work hides the fetch.
+                prefetch(&self.agents[agent as usize]);
+                prefetch(&self.streams[agent as usize].beacon);
+            }
             self.complete_due(self.sched.last_key(), sink);
             if self.sched.processed() >= next_look {
                 next_look = (self.sched.processed() / LOOK_EVERY + 1) * LOOK_EVERY;
