@@ -38,13 +38,15 @@ pub(super) struct LinkLayer {
     /// (delay, power) of every pair k·n + l, for nodes that never move (empty otherwise).
     pub paths: Vec<(SimTime, f64)>,
     pub packets: Slab<Packet>,
+    /// Receptions waiting for their receiver to settle them (runs with a MAC).
     pub receptions: Slab<Reception>,
     /// Scratch: the agents a broadcast may reach.
     pub candidates: Vec<u32>,
     /// Without a MAC a reception's fate is known when it is sent: it waits here, as
     /// (event key, reception) in key order, instead of in the event queue, and is completed
-    /// just before the first event after it (see [`World::complete_due`]).
-    pub due: VecDeque<(u128, u32)>,
+    /// just before the first event after it (see [`World::complete_due`]). Held by value,
+    /// so that they are read in the order they were queued.
+    pub due: VecDeque<(u128, Reception)>,
     pub links: Links,
     /// Gilbert–Elliott state per directed link (true: bad).
     pub erasure_state: FxHashMap<(u32, u32), bool>,
@@ -333,25 +335,29 @@ impl World<'_> {
             let start = now + delay;
             let end = start + budget.airtime;
             let erased = self.erased(k as u32, l as u32, seq);
-            let slot = self.link.receptions.vacant_entry();
-            let rx = slot.key() as u32;
-            slot.insert(Reception {
+            let mut reception = Reception {
                 packet: id,
                 to: l as u32,
                 link,
                 arrival: Arrival {
-                    key: rx,
+                    key: u32::MAX, // its slab key, once it has one
                     start,
                     end,
                     power,
                     erased,
                 },
                 outcome: None,
-            });
+            };
             if interacting {
+                let slot = self.link.receptions.vacant_entry();
+                let rx = slot.key() as u32;
+                reception.arrival.key = rx;
+                slot.insert(reception);
                 self.link.receivers[l].arrive(start, rx);
-            }
-            if !interacting {
+                if !sc.network_only {
+                    self.sched.schedule(end, Event::RxEnd { rx });
+                }
+            } else {
                 // Ends come almost in sending order: look for the place from the back.
                 let key = self.sched.reserve(end);
                 let at = self
@@ -360,9 +366,7 @@ impl World<'_> {
                     .iter()
                     .rposition(|&(k, _)| k < key)
                     .map_or(0, |i| i + 1);
-                self.link.due.insert(at, (key, rx));
-            } else if !sc.network_only {
-                self.sched.schedule(end, Event::RxEnd { rx });
+                self.link.due.insert(at, (key, reception));
             }
         }
         self.link.candidates = candidates;
@@ -394,7 +398,8 @@ impl World<'_> {
         for (rx, end) in ended.drain(..) {
             let outcome = self.outcome(rx as usize, end);
             if self.sc.network_only {
-                self.complete(rx as usize, outcome, sink);
+                let r = self.link.receptions.remove(rx as usize);
+                self.complete(r, outcome, sink);
             } else {
                 self.link.receptions[rx as usize].outcome = Some(outcome);
             }
@@ -415,13 +420,12 @@ impl World<'_> {
     /// the event of key `before`, in the order their `RxEnd` events would have run: each
     /// counts as one event, and nothing else runs between them.
     pub(super) fn complete_due(&mut self, before: u128, sink: &mut impl Sink) {
-        while let Some(&(key, rx)) = self.link.due.front()
-            && key < before
-        {
-            self.link.due.pop_front();
+        while self.link.due.front().is_some_and(|&(key, _)| key < before) {
+            let (key, r) = self.link.due.pop_front().expect("looked at above");
             self.prefetch_due();
             self.sched.count_processed();
-            self.rx_end(SimTime((key >> 64) as u64), rx as usize, sink);
+            let outcome = self.alone(&r);
+            self.act_on(SimTime((key >> 64) as u64), r, outcome, sink);
         }
     }
 
@@ -429,10 +433,7 @@ impl World<'_> {
     /// two ahead, then its neighbour records and the sender's state one ahead (they are
     /// found through the record). In swarms larger than the cache these are misses otherwise.
     fn prefetch_due(&self) {
-        let receiver = |ahead: usize| {
-            let &(_, rx) = self.link.due.get(ahead)?;
-            self.link.receptions.get(rx as usize)
-        };
+        let receiver = |ahead: usize| self.link.due.get(ahead).map(|(_, r)| r);
         if let Some(r) = receiver(1) {
             prefetch(&self.agents[r.to as usize]);
         }
@@ -448,26 +449,25 @@ impl World<'_> {
     /// The last bit of reception `rx` has arrived: decide it (if its receiver has not) and
     /// act on it.
     pub(super) fn rx_end(&mut self, now: SimTime, rx: usize, sink: &mut impl Sink) {
-        let outcome = if self.interacting() {
-            let to = self.link.receptions[rx].to as usize;
-            self.settle(to, now, sink);
-            self.link.receptions[rx]
-                .outcome
-                .expect("a reception is decided by its end")
-        } else {
-            self.alone(rx)
-        };
-        if let Some(to) = self.complete(rx, outcome, sink)
+        let to = self.link.receptions[rx].to as usize;
+        self.settle(to, now, sink);
+        let r = self.link.receptions.remove(rx);
+        let outcome = r.outcome.expect("a reception is decided by its end");
+        self.act_on(now, r, outcome, sink);
+    }
+
+    /// Completes reception `r` at its end, and runs the receiver's controller on a delivery.
+    fn act_on(&mut self, now: SimTime, r: Reception, outcome: Result<(), Cause>, sink: &mut impl Sink) {
+        if let Some(to) = self.complete(r, outcome, sink)
             && !self.sc.network_only
         {
             self.control(now, to);
         }
     }
 
-    /// Books a reception's outcome and frees it; on delivery the receiver stores the data,
-    /// and its index is returned.
-    fn complete(&mut self, rx: usize, outcome: Result<(), Cause>, sink: &mut impl Sink) -> Option<usize> {
-        let r = self.link.receptions.remove(rx);
+    /// Books a reception's outcome and frees its packet's share; on delivery the receiver
+    /// stores the data, and its index is returned.
+    fn complete(&mut self, r: Reception, outcome: Result<(), Cause>, sink: &mut impl Sink) -> Option<usize> {
         let pid = r.packet as usize;
         let to = r.to as usize;
         if self.sc.receptions_output {
@@ -519,13 +519,13 @@ impl World<'_> {
         match end {
             End::Received => Ok(()),
             End::Lost(cause) => Err(cause),
-            End::Draw { min_sinr, snr } => self.per_draw(rx, min_sinr, snr),
+            End::Draw { min_sinr, snr } => self.per_draw(&self.link.receptions[rx], min_sinr, snr),
         }
     }
 
     /// Without a MAC receptions never interact: erasure, then the noise-only power budget.
-    fn alone(&self, rx: usize) -> Result<(), Cause> {
-        let r = &self.link.receptions[rx].arrival;
+    fn alone(&self, reception: &Reception) -> Result<(), Cause> {
+        let r = &reception.arrival;
         if r.erased {
             return Err(Cause::Channel);
         }
@@ -541,7 +541,7 @@ impl World<'_> {
                             Err(Cause::Channel)
                         }
                     }
-                    RxModel::Ber { .. } => self.per_draw(rx, snr, snr),
+                    RxModel::Ber { .. } => self.per_draw(reception, snr, snr),
                 }
             }
         }
@@ -565,8 +565,7 @@ impl World<'_> {
 
     /// BER receiver: success against PER at the lowest SINR; a failure that the noise-only
     /// SNR would have survived with the same draw is blamed on the interference.
-    fn per_draw(&self, rx: usize, min_sinr: f64, snr: f64) -> Result<(), Cause> {
-        let r = &self.link.receptions[rx];
+    fn per_draw(&self, r: &Reception, min_sinr: f64, snr: f64) -> Result<(), Cause> {
         let p = &self.link.packets[r.packet as usize];
         let bits = self.sc.beacon.bits;
         let u = uniform(self.sc.seed, DRAW_PER, p.from as u64, r.to as u64, p.seq);
@@ -584,12 +583,13 @@ impl World<'_> {
     /// links' `sent` (as `summary.csv` leaves them out of `packets_sent`) and counted in
     /// their own column. Returns how many there are.
     pub(super) fn in_flight(&mut self) -> u64 {
-        for (_, r) in &self.link.receptions {
+        let waiting = self.link.receptions.iter().map(|(_, r)| r);
+        for r in waiting.chain(self.link.due.iter().map(|(_, r)| r)) {
             if r.link != NO_LINK {
                 self.link.links.rows[r.link as usize].in_flight += 1;
             }
         }
-        self.link.receptions.len() as u64
+        (self.link.receptions.len() + self.link.due.len()) as u64
     }
 
     /// Sends every link's counters to the sink, in (from, to) order.

@@ -424,20 +424,13 @@ impl<'a> World<'a> {
     /// with memory or ranking go through the full view.
     fn estimator_correction(&mut self, now: SimTime, k: usize) -> V2 {
         let sc = self.sc;
-        match sc
-            .policy
-            .memoryless()
-            .filter(|_| !self.features.iter().any(|f| f.shapes_views()))
-        {
-            Some(uses) => {
-                let a = &self.agents[k];
-                self.perception
-                    .correction_in_place(sc, k, uses, &a.heard, a.est, a.vel, now)
-            }
-            None => {
-                self.build_views(now, k);
-                control::estimator_correction(sc.estimator.gain, self.agents[k].est, &self.perception.views)
-            }
+        if sc.policy.memoryless().is_some() && !self.features.iter().any(|f| f.shapes_views()) {
+            let a = &self.agents[k];
+            self.perception
+                .correction_in_place(sc, k, &a.heard, a.est, a.vel, now)
+        } else {
+            self.build_views(now, k);
+            control::estimator_correction(sc.estimator.gain, self.agents[k].est, &self.perception.views)
         }
     }
 

@@ -154,21 +154,21 @@ impl Perception {
     }
 
     /// Eq. 16's correction i0 Σ_l a_kl [(η̂_l − η̂_k) − η_lk] for agent k under a memoryless
-    /// policy that `uses` these neighbours, summed in place over `heard` without building views.
+    /// policy, summed in place over `heard` without building views.
     pub fn correction_in_place(
         &self,
         sc: &Scenario,
         k: usize,
-        uses: Uses,
         heard: &[Heard],
         own_est: V2,
         own_vel: V2,
         now: SimTime,
     ) -> V2 {
+        let designed_only = self.memoryless == Some(Uses::Designed);
         let mut sum = V2::zeros();
         for h in heard {
             let age = now.saturating_sub(h.sent);
-            if age > self.timeout || (uses == Uses::Designed && !sc.design.designed(k, h.from)) {
+            if age > self.timeout || (designed_only && !sc.design.designed(k, h.from)) {
                 continue;
             }
             let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
@@ -241,7 +241,7 @@ mod tests {
             assert_eq!(p.views.len(), 2, "{policy}: the stale neighbour is dropped");
             assert_eq!(p.views.iter().filter(|v| v.used).count(), used, "{policy}");
             let via_views = control::estimator_correction(sc.estimator.gain, own_est, &p.views);
-            let in_place = p.correction_in_place(&sc, k, uses, &hs, own_est, own_vel, now);
+            let in_place = p.correction_in_place(&sc, k, &hs, own_est, own_vel, now);
             assert!(
                 (via_views - in_place).norm() < 1e-12,
                 "{policy}: {via_views} vs {in_place}"
