@@ -42,6 +42,8 @@ pub(super) struct LinkLayer {
     pub receptions: Slab<Reception>,
     /// Scratch: the agents a broadcast may reach.
     pub candidates: Vec<u32>,
+    /// Every agent's depth, m (fixed for the run).
+    pub depths: Vec<f64>,
     /// Without a MAC a reception's fate is known when it is sent: it waits here, as
     /// (event key, reception) in key order, instead of in the event queue, and is completed
     /// just before the first event after it (see [`World::complete_due`]). Held by value,
@@ -67,6 +69,7 @@ impl LinkLayer {
             packets: Slab::new(),
             receptions: Slab::new(),
             candidates: Vec::new(),
+            depths: sc.agents.iter().map(|a| a.depth_m).collect(),
             due: VecDeque::new(),
             links: Links::new(n, sc.links_output),
             erasure_state: Default::default(),
@@ -210,9 +213,9 @@ impl Links {
 
 impl World<'_> {
     fn distance(&self, k: usize, l: usize) -> f64 {
-        let (a, b) = (&self.agents[k], &self.agents[l]);
-        let d2 = (a.state.position() - b.state.position()).norm_squared();
-        (d2 + (a.depth_m - b.depth_m).powi(2)).sqrt()
+        let (p, z) = (&self.positions, &self.link.depths);
+        let d2 = (p[k] - p[l]).norm_squared();
+        (d2 + (z[k] - z[l]).powi(2)).sqrt()
     }
 
     /// What k's beacon carries besides its estimate, if anything.
@@ -237,7 +240,7 @@ impl World<'_> {
         let d = self.distance(k, l);
         let ch = &self.sc.channel;
         let path = (d <= self.link.budget.reach_m).then(|| {
-            let delay = ch.propagation(d, self.agents[k].depth_m, self.agents[l].depth_m);
+            let delay = ch.propagation(d, self.link.depths[k], self.link.depths[l]);
             (delay, self.link.budget.rx_power(d))
         });
         if let Some(slot) = self.link.paths.get_mut(k * n + l) {
@@ -280,7 +283,7 @@ impl World<'_> {
                 agent: k,
                 x_m: sender.state.eta.x,
                 y_m: sender.state.eta.y,
-                depth_m: sender.depth_m,
+                depth_m: self.link.depths[k],
                 bits: ch.frame_bits(sc.beacon.bits),
             });
         }
@@ -305,7 +308,7 @@ impl World<'_> {
                 } else {
                     budget.reach_m
                 };
-                g.near(&self.agents[k].state.position(), within, &mut candidates)
+                g.near(&self.positions[k], within, &mut candidates)
             }
             None => {
                 candidates.clear();
@@ -705,8 +708,7 @@ mod tests {
         let d = w.distance(1, 2);
         assert_eq!(
             delay,
-            sc.channel
-                .propagation(d, w.agents[1].depth_m, w.agents[2].depth_m)
+            sc.channel.propagation(d, w.link.depths[1], w.link.depths[2])
         );
         assert_eq!(power, w.link.budget.rx_power(d));
         assert_eq!(w.link.paths[n + 2], (delay, power));

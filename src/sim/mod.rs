@@ -78,7 +78,6 @@ struct Agent {
     /// that they are computed once per physics step, not at every use.
     heading: Heading,
     vel: V2,
-    depth_m: f64,
     est: V2,
     act: Actuation,
     /// Sorted by `from`; bounded by the neighbourhood, not by N.
@@ -113,8 +112,10 @@ pub struct World<'a> {
     link: link::LinkLayer,
     /// What the run measures as it goes.
     rec: Recorder,
-    /// Scratch: every agent's position; every agent's Eq. 16 correction in a physics step.
+    /// Every agent's position as of the last physics step (or the start), side by side:
+    /// what a beacon's ranges and the separation check read.
     positions: Vec<V2>,
+    /// Scratch: every agent's Eq. 16 correction in a physics step.
     corrections: Vec<V2>,
     /// Observer, finite-time consensus, planning: whichever the scenario asks for.
     features: Vec<Box<dyn feature::Feature>>,
@@ -174,7 +175,6 @@ impl<'a> World<'a> {
                     state,
                     heading,
                     vel: state.velocity_at(heading),
-                    depth_m: spec.depth_m,
                     est: start + fix_error,
                     act: Actuation::default(),
                     // Allocated here, in agent order, so that the records of agents near in
@@ -220,7 +220,7 @@ impl<'a> World<'a> {
         if sc.leader.is_virtual {
             self.place_virtual_leader(SimTime::ZERO);
         }
-        self.rebuild_grid();
+        self.refresh_positions();
         self.sched.schedule(SimTime::ZERO, Event::Sample);
         let period = sc.beacon.period_s;
         for k in 0..self.agents.len() {
@@ -250,9 +250,12 @@ impl<'a> World<'a> {
         }
     }
 
-    fn rebuild_grid(&mut self) {
+    fn refresh_positions(&mut self) {
+        self.positions.clear();
+        self.positions
+            .extend(self.agents.iter().map(|a| a.state.position()));
         if let Some(g) = &mut self.grid {
-            g.rebuild(self.agents.iter().map(|a| a.state.position()));
+            g.rebuild(self.positions.iter().copied());
         }
     }
 
@@ -534,7 +537,7 @@ impl<'a> World<'a> {
         self.rec.leader_accel_max = self.rec.leader_accel_max.max(accel);
         self.accumulate_cost(now);
         self.feature_event(now, None, &mut crate::metrics::NullSink); // a step records nothing
-        self.rebuild_grid();
+        self.refresh_positions();
         self.check_separation();
         if now >= self.next_sample {
             self.sched.schedule(now, Event::Sample);
@@ -588,11 +591,6 @@ impl<'a> World<'a> {
     /// Separations after a physics step (the virtual leader takes no part).
     fn check_separation(&mut self) {
         let first = if self.sc.leader.is_virtual { 1 } else { 0 };
-        self.positions.clear();
-        if self.grid.is_none() {
-            self.positions
-                .extend(self.agents.iter().map(|a| a.state.position()));
-        }
         self.rec
             .separation
             .check(self.grid.as_ref(), &self.positions, first);
