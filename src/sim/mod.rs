@@ -514,23 +514,19 @@ impl<'a> World<'a> {
         let n = self.agents.len();
         let mut k = first;
         while k < n {
-            let done = if n - k >= STEP_LANES {
-                let mut s: [State; STEP_LANES] = std::array::from_fn(|i| self.agents[k + i].state);
-                let v = std::array::from_fn(|i| self.agents[k + i].vel);
-                let act = std::array::from_fn(|i| self.agents[k + i].act);
-                sc.vehicle.step_lanes(&mut s, v, act, dt);
-                self.commit_steps(now, k, &s, &corrections[k - first..])
+            let (done, stepped) = if n - k >= STEP_LANES {
+                (
+                    self.step_agents::<STEP_LANES>(now, k, &corrections[k - first..]),
+                    STEP_LANES,
+                )
             } else {
-                let mut s = [self.agents[k].state];
-                sc.vehicle
-                    .step_lanes(&mut s, [self.agents[k].vel], [self.agents[k].act], dt);
-                self.commit_steps(now, k, &s, &corrections[k - first..])
+                (self.step_agents::<1>(now, k, &corrections[k - first..]), 1)
             };
             if !done {
                 self.corrections = corrections;
                 return;
             }
-            k += if n - k >= STEP_LANES { STEP_LANES } else { 1 };
+            k += stepped;
         }
         self.corrections = corrections;
         let accel = (self.agents[0].vel - leader_vel).norm() / dt;
@@ -549,18 +545,24 @@ impl<'a> World<'a> {
         }
     }
 
-    /// Takes the stepped states of agents `k..`, and integrates their estimates (Eq. 16, the
-    /// dead-reckoning part by the trapezoid rule); false at the first non-finite agent.
-    fn commit_steps(&mut self, now: SimTime, k: usize, stepped: &[State], corrections: &[V2]) -> bool {
+    /// Steps agents `k..k + L` side by side and integrates their estimates (Eq. 16, the
+    /// dead-reckoning part by the trapezoid rule), committing them in agent order; false at
+    /// the first non-finite agent.
+    fn step_agents<const L: usize>(&mut self, now: SimTime, k: usize, corrections: &[V2]) -> bool {
         let sc = self.sc;
         let dt = sc.physics_dt_s;
-        for (i, (s, correction)) in stepped.iter().zip(corrections).enumerate() {
+        let mut stepped: [State; L] = std::array::from_fn(|i| self.agents[k + i].state);
+        let vel = std::array::from_fn(|i| self.agents[k + i].vel);
+        let act = std::array::from_fn(|i| self.agents[k + i].act);
+        sc.vehicle.step_lanes(&mut stepped, vel, act, dt);
+        let heading: [Heading; L] = std::array::from_fn(|i| Heading::of(stepped[i].eta.z));
+        for i in 0..L {
             let a = &mut self.agents[k + i];
             let v_before = a.vel;
-            a.state = *s;
-            a.heading = Heading::of(a.state.eta.z);
+            a.state = stepped[i];
+            a.heading = heading[i];
             a.vel = a.state.velocity_at(a.heading);
-            a.est += (v_before + a.vel) * (dt / 2.0) + correction * dt;
+            a.est += (v_before + a.vel) * (dt / 2.0) + corrections[i] * dt;
             if !a.state.is_finite() || !a.est.iter().all(|x| x.is_finite()) {
                 self.failure = Some((
                     RunStatus::Diverged,
