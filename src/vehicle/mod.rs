@@ -216,18 +216,13 @@ impl Model {
 
     /// Advances `state` by `dt` seconds with one classic RK4 step, the actuation held (ZOH).
     pub fn step(&self, state: &mut State, act: &Actuation, dt: f64) {
-        self.step_from(state, state.velocity(), act, dt);
-    }
-
-    /// [`Model::step`] for a caller that already holds the state's inertial velocity
-    /// (`vel` = `state.velocity()`), which saves its rotation in the first stage.
-    pub fn step_from(&self, state: &mut State, vel: Vector2<f64>, act: &Actuation, dt: f64) {
         let mut s = [*state];
-        self.step_lanes(&mut s, [vel], [*act], dt);
+        self.step_lanes(&mut s, [state.velocity()], [*act], dt);
         *state = s[0];
     }
 
-    /// [`Model::step_from`] for `L` vehicles at once, each exactly as alone. A step is a chain
+    /// [`Model::step`] for `L` vehicles at once, each exactly as alone; `vel` holds each
+    /// state's inertial velocity (`state.velocity()`, which callers keep). A step is a chain
     /// of dependent stages (divisions, sin and cos), so one vehicle's step leaves the core
     /// idle between them; stepping vehicles side by side, stage by stage, fills those gaps.
     #[inline]
