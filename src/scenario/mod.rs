@@ -242,8 +242,6 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ConfigError> 
     load_source(SourceFile::load(path)?, overrides)
 }
 
-/// Like [`load`] for scenario text that is not on disk; includes resolve against `path`'s
-/// folder.
 /// A bundled scenario (`scenarios/<name>`) with `key=value` overrides, for unit tests.
 #[cfg(test)]
 pub(crate) fn bundled(name: &str, overrides: &[&str]) -> Scenario {
@@ -252,6 +250,8 @@ pub(crate) fn bundled(name: &str, overrides: &[&str]) -> Scenario {
     load(&path, &overrides).expect("a bundled scenario")
 }
 
+/// Like [`load`] for scenario text that is not on disk; includes resolve against `path`'s
+/// folder.
 pub fn load_text(path: &Path, text: &str, overrides: &[String]) -> Result<Scenario, ConfigError> {
     load_source(SourceFile::parse(path, text.to_string())?, overrides)
 }

@@ -449,8 +449,8 @@ impl World<'_> {
         }
     }
 
-    /// The last bit of reception `rx` has arrived: decide it (if its receiver has not) and
-    /// act on it.
+    /// The last bit of reception `rx` has arrived (runs with a MAC): its receiver settles up
+    /// to now, which decides it, and it is acted on.
     pub(super) fn rx_end(&mut self, now: SimTime, rx: usize, sink: &mut impl Sink) {
         let to = self.link.receptions[rx].to as usize;
         self.settle(to, now, sink);

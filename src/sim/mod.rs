@@ -513,22 +513,20 @@ impl<'a> World<'a> {
         // so a diverging run stops at the same agent as when they are stepped one by one.
         let n = self.agents.len();
         let mut k = first;
-        while k < n {
-            let (done, stepped) = if n - k >= STEP_LANES {
-                (
-                    self.step_agents::<STEP_LANES>(now, k, &corrections[k - first..]),
-                    STEP_LANES,
-                )
+        while k < n && self.failure.is_none() {
+            let lanes = if n - k >= STEP_LANES { STEP_LANES } else { 1 };
+            let c = &corrections[k - first..];
+            if lanes == STEP_LANES {
+                self.step_agents::<STEP_LANES>(now, k, c);
             } else {
-                (self.step_agents::<1>(now, k, &corrections[k - first..]), 1)
-            };
-            if !done {
-                self.corrections = corrections;
-                return;
+                self.step_agents::<1>(now, k, c);
             }
-            k += stepped;
+            k += lanes;
         }
         self.corrections = corrections;
+        if self.failure.is_some() {
+            return;
+        }
         let accel = (self.agents[0].vel - leader_vel).norm() / dt;
         self.rec.leader_accel_max = self.rec.leader_accel_max.max(accel);
         self.accumulate_cost(now);
@@ -546,9 +544,9 @@ impl<'a> World<'a> {
     }
 
     /// Steps agents `k..k + L` side by side and integrates their estimates (Eq. 16, the
-    /// dead-reckoning part by the trapezoid rule), committing them in agent order; false at
-    /// the first non-finite agent.
-    fn step_agents<const L: usize>(&mut self, now: SimTime, k: usize, corrections: &[V2]) -> bool {
+    /// dead-reckoning part by the trapezoid rule), committing them in agent order up to the
+    /// first non-finite one, which records the failure.
+    fn step_agents<const L: usize>(&mut self, now: SimTime, k: usize, corrections: &[V2]) {
         let sc = self.sc;
         let dt = sc.physics_dt_s;
         let mut stepped: [State; L] = std::array::from_fn(|i| self.agents[k + i].state);
@@ -573,10 +571,9 @@ impl<'a> World<'a> {
                         now.as_secs_f64()
                     ),
                 ));
-                return false;
+                return;
             }
         }
-        true
     }
 
     fn place_virtual_leader(&mut self, now: SimTime) {

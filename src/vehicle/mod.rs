@@ -256,6 +256,7 @@ impl Model {
         h: f64,
         act: &[Actuation; L],
     ) -> [State; L] {
+        // Loop by loop, not lane by lane, so that the lanes' sin/cos calls run back to back.
         let mut y = [State::default(); L];
         let mut heading = [Heading { sin: 0.0, cos: 0.0 }; L];
         for i in 0..L {
