@@ -6,6 +6,8 @@
 
 use nalgebra::Vector2;
 
+use crate::engine::floor_to_i64;
+
 #[derive(Debug, Default)]
 pub struct Grid {
     /// Requested cell width (the reach); the actual one may be larger for sparse swarms.
@@ -32,8 +34,8 @@ impl Grid {
 
     fn key_of(&self, p: &Vector2<f64>) -> (i64, i64) {
         (
-            ((p.x - self.origin.0) / self.cell).floor() as i64,
-            ((p.y - self.origin.1) / self.cell).floor() as i64,
+            floor_to_i64((p.x - self.origin.0) / self.cell),
+            floor_to_i64((p.y - self.origin.1) / self.cell),
         )
     }
 

@@ -18,7 +18,7 @@ impl SimTime {
     /// (validated configs never pass those).
     pub fn from_secs_f64(s: f64) -> SimTime {
         if s.is_finite() && s > 0.0 {
-            SimTime((s * Self::NANOS_PER_SEC as f64).round() as u64)
+            SimTime(round_to_u64(s * Self::NANOS_PER_SEC as f64))
         } else {
             SimTime::ZERO
         }
@@ -43,6 +43,23 @@ impl std::ops::Add for SimTime {
     fn add(self, rhs: SimTime) -> SimTime {
         SimTime(self.0.saturating_add(rhs.0))
     }
+}
+
+/// `x.round() as u64` (half away from zero, saturating) for `x ≥ 0`, inline: x86-64's
+/// baseline instruction set has no rounding instruction, so `f64::round` is a library call,
+/// and this one runs at every reception's delay. Exact: below 2⁵³ both the truncation and
+/// `x − t` are exact; above it `x` is already an integer.
+#[inline]
+pub fn round_to_u64(x: f64) -> u64 {
+    let t = x as u64;
+    t.saturating_add((x - t as f64 >= 0.5) as u64)
+}
+
+/// `x.floor() as i64` (saturating), inline, for the same reason as [`round_to_u64`].
+#[inline]
+pub fn floor_to_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t.saturating_sub((t as f64 > x) as i64)
 }
 
 /// Asks the processor to bring `*value` into cache, without waiting for it: for data the
@@ -217,6 +234,34 @@ mod tests {
                 last = Some((t, i));
             }
             prop_assert_eq!(s.processed(), times.len() as u64);
+        }
+    }
+
+    #[test]
+    fn inline_rounding_is_the_library_rounding() {
+        let edges = [
+            0.0, 0.49999999999999994, 0.5, 1.5, 2.5, 4503599627370495.5, 9007199254740993.0,
+            1.8446744073709552e19, 1e30, f64::INFINITY,
+        ];
+        for x in edges {
+            assert_eq!(round_to_u64(x), x.round() as u64, "{x}");
+        }
+        for x in edges.iter().flat_map(|&x| [x, -x, x + 0.25, -x - 0.75]).chain([f64::NAN, -1e300]) {
+            assert_eq!(floor_to_i64(x), x.floor() as i64, "{x}");
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn inline_rounding_matches_on_any_float(bits in any::<u64>()) {
+            let x = f64::from_bits(bits);
+            if x >= 0.0 {
+                prop_assert_eq!(round_to_u64(x), x.round() as u64);
+            }
+            prop_assert_eq!(floor_to_i64(x), x.floor() as i64);
+            let y = (bits >> 11) as f64 / 1024.0; // seconds-sized values with fractions
+            prop_assert_eq!(round_to_u64(y), y.round() as u64);
+            prop_assert_eq!(floor_to_i64(-y), (-y).floor() as i64);
         }
     }
 
