@@ -240,13 +240,25 @@ mod tests {
     #[test]
     fn inline_rounding_is_the_library_rounding() {
         let edges = [
-            0.0, 0.49999999999999994, 0.5, 1.5, 2.5, 4503599627370495.5, 9007199254740993.0,
-            1.8446744073709552e19, 1e30, f64::INFINITY,
+            0.0,
+            0.49999999999999994,
+            0.5,
+            1.5,
+            2.5,
+            4503599627370495.5,
+            9007199254740993.0,
+            1.8446744073709552e19,
+            1e30,
+            f64::INFINITY,
         ];
         for x in edges {
             assert_eq!(round_to_u64(x), x.round() as u64, "{x}");
         }
-        for x in edges.iter().flat_map(|&x| [x, -x, x + 0.25, -x - 0.75]).chain([f64::NAN, -1e300]) {
+        for x in edges
+            .iter()
+            .flat_map(|&x| [x, -x, x + 0.25, -x - 0.75])
+            .chain([f64::NAN, -1e300])
+        {
             assert_eq!(floor_to_i64(x), x.floor() as i64, "{x}");
         }
     }

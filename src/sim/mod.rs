@@ -115,6 +115,8 @@ pub struct World<'a> {
     /// Every agent's position as of the last physics step (or the start), side by side:
     /// what a beacon's ranges and the separation check read.
     positions: Vec<V2>,
+    /// The separation check on a thread of its own, in swarms with a culling grid.
+    beside: Option<separation::Beside>,
     /// Scratch: every agent's Eq. 16 correction in a physics step.
     corrections: Vec<V2>,
     /// Observer, finite-time consensus, planning: whichever the scenario asks for.
@@ -188,6 +190,17 @@ impl<'a> World<'a> {
         let reach = budget.reach_m;
         let grid =
             (sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS).then(|| Grid::new(reach));
+        // The check beside needs a grid of its own; without one it is cheap in place.
+        let beside = (grid.is_some() && !sc.network_only)
+            .then(|| {
+                separation::Beside::start(
+                    sc.metrics.collision_distance_m,
+                    reach,
+                    n,
+                    sc.leader.is_virtual as usize,
+                )
+            })
+            .flatten();
         let streams = (0..n as u64)
             .map(|k| Streams {
                 beacon: stream(sc.seed, "beacon", k),
@@ -207,6 +220,7 @@ impl<'a> World<'a> {
             link: link::LinkLayer::new(sc, budget),
             rec: Recorder::new(sc),
             positions: Vec::new(),
+            beside,
             corrections: Vec::new(),
             features: feature::features(sc),
             failure: None,
@@ -589,10 +603,15 @@ impl<'a> World<'a> {
 
     /// Separations after a physics step (the virtual leader takes no part).
     fn check_separation(&mut self) {
-        let first = if self.sc.leader.is_virtual { 1 } else { 0 };
-        self.rec
-            .separation
-            .check(self.grid.as_ref(), &self.positions, first);
+        match &mut self.beside {
+            Some(b) => b.check(&self.positions),
+            None => {
+                let first = if self.sc.leader.is_virtual { 1 } else { 0 };
+                self.rec
+                    .separation
+                    .check(self.grid.as_ref(), &self.positions, first);
+            }
+        }
     }
 
     fn sample(&mut self, now: SimTime, sink: &mut impl Sink) {
@@ -672,6 +691,9 @@ impl<'a> World<'a> {
 
     fn finish(mut self, sink: &mut impl Sink) -> Outcome {
         let sc = self.sc;
+        if let Some(b) = self.beside.take() {
+            self.rec.separation = b.finish();
+        }
         let nan = f64::NAN;
         let leader_pos = self.agents[0].state.position();
         let (formation_final, estimation_final, goal_error) = if sc.network_only {

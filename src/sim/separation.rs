@@ -1,6 +1,14 @@
 //! True separations between vehicles after every physics step: the least distance of the
 //! run, and collisions, a collision being a pair that comes closer than the collision
 //! distance after being apart (a pair that stays in contact is one collision).
+//!
+//! In a large swarm the check is a pass over every pair of agents in adjacent grid cells
+//! after every physics step (a tenth of scale-1000's run time), and nothing in the run
+//! reads its result before the summary; so [`Beside`] runs it on a thread of its own, from
+//! a copy of the positions, step by step in order: the same pairs, the same figures.
+
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, sync_channel};
+use std::thread::JoinHandle;
 
 use crate::acoustic::grid::Grid;
 use crate::control::V2;
@@ -69,6 +77,95 @@ impl Separation {
     }
 }
 
+/// Steps handed over at a time (a wake-up of the thread costs more than a step's copy).
+const BATCH_STEPS: usize = 16;
+
+/// Batches the thread may lag behind the run before the run waits for it.
+const LAG_BATCHES: usize = 4;
+
+/// A [`Separation`] kept by a thread beside the run: every step's positions go to it, in
+/// batches, and it files them in a grid of its own, as the run does, and checks them.
+pub(super) struct Beside {
+    steps: Option<SyncSender<Vec<V2>>>,
+    /// The steps not handed over yet, one after the other.
+    batch: Vec<V2>,
+    batched: usize,
+    /// Batch buffers the thread is done with, to be filled again.
+    spent: Receiver<Vec<V2>>,
+    thread: JoinHandle<Separation>,
+}
+
+impl Beside {
+    /// Starts the thread for a check of `agents` agents from `first` on, with a culling grid
+    /// of cells `cell_m` wide; `None` if no thread can be started (the run then checks in
+    /// place).
+    pub fn start(collision_distance_m: f64, cell_m: f64, agents: usize, first: usize) -> Option<Beside> {
+        let (steps, incoming) = sync_channel::<Vec<V2>>(LAG_BATCHES);
+        let (give_back, spent) = sync_channel::<Vec<V2>>(LAG_BATCHES + 1);
+        let thread = std::thread::Builder::new()
+            .name("shoal-separation".into())
+            .spawn(move || {
+                let (mut sep, mut grid) = (Separation::new(collision_distance_m), Grid::new(cell_m));
+                for batch in incoming {
+                    for positions in batch.chunks_exact(agents) {
+                        grid.rebuild(positions.iter().copied());
+                        sep.check(Some(&grid), positions, first);
+                    }
+                    let _ = give_back.try_send(batch);
+                }
+                sep
+            })
+            .ok()?;
+        Some(Beside {
+            steps: Some(steps),
+            batch: Vec::with_capacity(BATCH_STEPS * agents),
+            batched: 0,
+            spent,
+            thread,
+        })
+    }
+
+    /// Takes the positions after a step.
+    pub fn check(&mut self, positions: &[V2]) {
+        self.batch.extend_from_slice(positions);
+        self.batched += 1;
+        if self.batched == BATCH_STEPS {
+            self.hand_over();
+        }
+    }
+
+    fn hand_over(&mut self) {
+        let next = match self.spent.try_recv() {
+            Ok(mut b) => {
+                b.clear();
+                b
+            }
+            Err(TryRecvError::Empty | TryRecvError::Disconnected) => {
+                Vec::with_capacity(self.batch.capacity())
+            }
+        };
+        let batch = std::mem::replace(&mut self.batch, next);
+        self.batched = 0;
+        if let Some(steps) = &self.steps {
+            // The thread stops taking batches only when this sender is dropped, or by a
+            // panic, which `finish` passes on.
+            let _ = steps.send(batch);
+        }
+    }
+
+    /// Waits for the checks of every step so far and returns the record.
+    pub fn finish(mut self) -> Separation {
+        if self.batched > 0 {
+            self.hand_over();
+        }
+        self.steps = None;
+        match self.thread.join() {
+            Ok(sep) => sep,
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,5 +203,18 @@ mod tests {
         b.check(None, &pts, 1);
         assert_eq!((a.collisions, a.min_m), (b.collisions, b.min_m));
         assert!(a.collisions > 0);
+        // And a thread beside, step after step, finds the same as a check in place.
+        let (mut here, mut beside) = (
+            Separation::new(0.8),
+            Beside::start(0.8, 5.0, pts.len(), 1).unwrap(),
+        );
+        for step in 0..(BATCH_STEPS + 3) {
+            let moved: Vec<V2> = pts.iter().map(|p| p * (1.0 - 0.02 * step as f64)).collect();
+            grid.rebuild(moved.iter().copied());
+            here.check(Some(&grid), &moved, 1);
+            beside.check(&moved);
+        }
+        let beside = beside.finish();
+        assert_eq!((beside.collisions, beside.min_m), (here.collisions, here.min_m));
     }
 }
