@@ -7,7 +7,7 @@
 //! reads its result before the summary; so [`Beside`] runs it on a thread of its own, from
 //! a copy of the positions, step by step in order: the same pairs, the same figures.
 
-use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, sync_channel};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
 use crate::acoustic::grid::Grid;
@@ -135,15 +135,13 @@ impl Beside {
     }
 
     fn hand_over(&mut self) {
-        let next = match self.spent.try_recv() {
-            Ok(mut b) => {
+        let next = self.spent.try_recv().map_or_else(
+            |_| Vec::with_capacity(self.batch.capacity()),
+            |mut b| {
                 b.clear();
                 b
-            }
-            Err(TryRecvError::Empty | TryRecvError::Disconnected) => {
-                Vec::with_capacity(self.batch.capacity())
-            }
-        };
+            },
+        );
         let batch = std::mem::replace(&mut self.batch, next);
         self.batched = 0;
         if let Some(steps) = &self.steps {
