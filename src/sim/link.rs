@@ -44,11 +44,11 @@ pub(super) struct LinkLayer {
     pub candidates: Vec<u32>,
     /// Every agent's depth, m (fixed for the run).
     pub depths: Vec<f64>,
-    /// Without a MAC a reception's fate is known when it is sent: it waits here, as
-    /// (event key, reception) in key order, instead of in the event queue, and is completed
-    /// just before the first event after it (see [`World::complete_due`]). Held by value,
-    /// so that they are read in the order they were queued.
-    pub due: VecDeque<(u128, Reception)>,
+    /// Without a MAC a reception's fate is known when it is sent: it waits here in key
+    /// order instead of in the event queue, and is completed just before the first event
+    /// after it (see [`World::complete_due`]). Held by value, so that they are read in the
+    /// order they were queued.
+    pub due: VecDeque<Due>,
     pub links: Links,
     /// Gilbert–Elliott state per directed link (true: bad).
     pub erasure_state: FxHashMap<(u32, u32), bool>,
@@ -102,6 +102,54 @@ pub(super) struct Reception {
     arrival: Arrival,
     /// Decided by the receiver, waiting for its `RxEnd` event to be acted on.
     outcome: Option<Result<(), Cause>>,
+}
+
+/// A reception of a run without a MAC, as it waits in `due`: its event key (whose time is
+/// its end) and what completing it reads; a slab key and a receiver's verdict it never has.
+/// 48 bytes against 64 for a key beside a [`Reception`]: every insert moves fewer bytes.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Due {
+    key: u128,
+    packet: u32,
+    to: u32,
+    link: u32,
+    erased: bool,
+    start: SimTime,
+    power: f64,
+}
+
+impl Due {
+    fn of(key: u128, r: &Reception) -> Due {
+        Due {
+            key,
+            packet: r.packet,
+            to: r.to,
+            link: r.link,
+            erased: r.arrival.erased,
+            start: r.arrival.start,
+            power: r.arrival.power,
+        }
+    }
+
+    fn end(&self) -> SimTime {
+        SimTime((self.key >> 64) as u64)
+    }
+
+    fn reception(&self) -> Reception {
+        Reception {
+            packet: self.packet,
+            to: self.to,
+            link: self.link,
+            arrival: Arrival {
+                key: u32::MAX,
+                start: self.start,
+                end: self.end(),
+                power: self.power,
+                erased: self.erased,
+            },
+            outcome: None,
+        }
+    }
 }
 
 const NO_LINK: u32 = u32::MAX;
@@ -367,9 +415,9 @@ impl World<'_> {
                     .link
                     .due
                     .iter()
-                    .rposition(|&(k, _)| k < key)
+                    .rposition(|d| d.key < key)
                     .map_or(0, |i| i + 1);
-                self.link.due.insert(at, (key, reception));
+                self.link.due.insert(at, Due::of(key, &reception));
             }
         }
         self.link.candidates = candidates;
@@ -423,20 +471,21 @@ impl World<'_> {
     /// the event of key `before`, in the order their `RxEnd` events would have run: each
     /// counts as one event, and nothing else runs between them.
     pub(super) fn complete_due(&mut self, before: u128, sink: &mut impl Sink) {
-        while self.link.due.front().is_some_and(|&(key, _)| key < before) {
-            let (key, r) = self.link.due.pop_front().expect("looked at above");
+        while self.link.due.front().is_some_and(|d| d.key < before) {
+            let d = self.link.due.pop_front().expect("looked at above");
             self.prefetch_due();
             self.sched.count_processed();
+            let r = d.reception();
             let outcome = self.alone(&r);
-            self.act_on(SimTime((key >> 64) as u64), r, outcome, sink);
+            self.act_on(d.end(), r, outcome, sink);
         }
     }
 
     /// Brings into cache what the next receptions in `due` will touch: the receiver's record
-    /// two ahead, then its neighbour records and the sender's state one ahead (they are
+    /// two ahead, then its neighbour records and the sender's position one ahead (they are
     /// found through the record). In swarms larger than the cache these are misses otherwise.
     fn prefetch_due(&self) {
-        let receiver = |ahead: usize| self.link.due.get(ahead).map(|(_, r)| r);
+        let receiver = |ahead: usize| self.link.due.get(ahead);
         if let Some(r) = receiver(1) {
             prefetch(&self.agents[r.to as usize]);
         }
@@ -444,7 +493,7 @@ impl World<'_> {
             let heard = &self.agents[r.to as usize].heard;
             prefetch(&heard[..heard.len().min(HEARD_CAPACITY)]);
             if let Some(p) = self.link.packets.get(r.packet as usize) {
-                prefetch(&self.agents[p.from as usize].state);
+                prefetch(&self.positions[p.from as usize]);
             }
         }
     }
@@ -586,10 +635,10 @@ impl World<'_> {
     /// links' `sent` (as `summary.csv` leaves them out of `packets_sent`) and counted in
     /// their own column. Returns how many there are.
     pub(super) fn in_flight(&mut self) -> u64 {
-        let waiting = self.link.receptions.iter().map(|(_, r)| r);
-        for r in waiting.chain(self.link.due.iter().map(|(_, r)| r)) {
-            if r.link != NO_LINK {
-                self.link.links.rows[r.link as usize].in_flight += 1;
+        let waiting = self.link.receptions.iter().map(|(_, r)| r.link);
+        for link in waiting.chain(self.link.due.iter().map(|d| d.link)) {
+            if link != NO_LINK {
+                self.link.links.rows[link as usize].in_flight += 1;
             }
         }
         (self.link.receptions.len() + self.link.due.len()) as u64
@@ -653,6 +702,38 @@ fn nearest_rank(sorted: &[u64], q: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_waiting_reception_is_smaller_than_a_key_beside_a_reception() {
+        // What `Due` is for: the bytes every insert into `due` moves.
+        assert_eq!(std::mem::size_of::<Due>(), 48);
+        assert_eq!(std::mem::size_of::<(u128, Reception)>(), 64);
+        let r = Reception {
+            packet: 3,
+            to: 7,
+            link: NO_LINK,
+            arrival: Arrival {
+                key: u32::MAX,
+                start: SimTime(5),
+                end: SimTime(9),
+                power: 0.25,
+                erased: true,
+            },
+            outcome: None,
+        };
+        let d = Due::of((9u128 << 64) | 42, &r);
+        let back = d.reception();
+        assert_eq!((back.packet, back.to, back.link), (3, 7, NO_LINK));
+        assert_eq!(
+            (
+                back.arrival.start,
+                back.arrival.end,
+                back.arrival.power,
+                back.arrival.erased
+            ),
+            (SimTime(5), SimTime(9), 0.25, true)
+        );
+    }
 
     #[test]
     fn both_link_tables_book_the_same_outcomes() {

@@ -113,7 +113,7 @@ pub struct World<'a> {
     /// What the run measures as it goes.
     rec: Recorder,
     /// Every agent's position as of the last physics step (or the start), side by side:
-    /// what a beacon's ranges and the separation check read.
+    /// what a beacon's ranges, a delivery's measurement and the separation check read.
     positions: Vec<V2>,
     /// The separation check on a thread of its own, in swarms with a culling grid.
     beside: Option<separation::Beside>,
@@ -403,7 +403,7 @@ impl<'a> World<'a> {
         let p = &self.link.packets[pid];
         let l = p.from as usize;
         let noise = self.sc.estimator.noise_m;
-        let true_rel = self.agents[l].state.position() - self.agents[k].state.position();
+        let true_rel = self.positions[l] - self.positions[k];
         let rel = true_rel + gaussian2(&mut self.streams[k].noise, noise);
         let agent = &mut self.agents[k];
         let heard = Heard {
