@@ -354,7 +354,7 @@ impl World<'_> {
                 let within = if sc.links_output {
                     f64::INFINITY
                 } else {
-                    budget.reach_m
+                    budget.reach_m + self.grid_drift_m
                 };
                 g.near(&self.positions[k], within, &mut candidates)
             }

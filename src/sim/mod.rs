@@ -105,6 +105,11 @@ pub struct World<'a> {
     perception: Perception,
     /// Range culling, when the channel's reach is finite and the swarm is large.
     grid: Option<Grid>,
+    /// Whether the grid is refiled lazily (else after every step); where each agent was
+    /// filed, and how far any agent has moved since, at most `REFILE_MARGIN` of the reach.
+    grid_lazy: bool,
+    grid_filed: Vec<V2>,
+    grid_drift_m: f64,
     dt: SimTime,
     end: SimTime,
     next_sample: SimTime,
@@ -153,6 +158,13 @@ const STEP_LANES: usize = 4;
 /// Neighbours an agent's record has room for at the start: a lattice neighbourhood.
 const HEARD_CAPACITY: usize = 8;
 
+/// How far, as a fraction of the reach, agents may move before the culling grid is refiled
+/// (when only beacons read it): a beacon then asks for everyone within reach plus the
+/// drift of the filed positions, and the exact distance decides as before. The cells are
+/// that much wider, and a hair more, so that rounding never puts a drifted neighbour two
+/// cells away.
+const REFILE_MARGIN: f64 = 0.125;
+
 /// Swarms at least this large use the culling grid when the channel's reach is finite.
 const GRID_MIN_AGENTS: usize = 32;
 
@@ -188,10 +200,9 @@ impl<'a> World<'a> {
             .collect();
         let budget = sc.channel.budget(sc.beacon.bits);
         let reach = budget.reach_m;
-        let grid =
-            (sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS).then(|| Grid::new(reach));
+        let culled = sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS;
         // The check beside needs a grid of its own; without one it is cheap in place.
-        let beside = (grid.is_some() && !sc.network_only)
+        let beside = (culled && !sc.network_only)
             .then(|| {
                 separation::Beside::start(
                     sc.metrics.collision_distance_m,
@@ -201,6 +212,16 @@ impl<'a> World<'a> {
                 )
             })
             .flatten();
+        // Refiled lazily when only beacons read it (links.csv books every agent a beacon's
+        // cells hold, and a separation check in place reads the cells).
+        let lazy = beside.is_some() && !sc.links_output;
+        let grid = culled.then(|| {
+            Grid::new(if lazy {
+                reach * (1.0 + REFILE_MARGIN + 1e-6)
+            } else {
+                reach
+            })
+        });
         let streams = (0..n as u64)
             .map(|k| Streams {
                 beacon: stream(sc.seed, "beacon", k),
@@ -214,6 +235,9 @@ impl<'a> World<'a> {
             agents,
             perception: Perception::new(sc),
             grid,
+            grid_lazy: lazy,
+            grid_filed: Vec::new(),
+            grid_drift_m: 0.0,
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
             end: SimTime::from_secs_f64(sc.duration_s),
             next_sample: SimTime::ZERO,
@@ -268,9 +292,21 @@ impl<'a> World<'a> {
         self.positions.clear();
         self.positions
             .extend(self.agents.iter().map(|a| a.state.position()));
-        if let Some(g) = &mut self.grid {
-            g.rebuild(self.positions.iter().copied());
+        let Some(g) = &mut self.grid else {
+            return;
+        };
+        if self.grid_lazy {
+            let drift = (self.positions.iter().zip(&self.grid_filed))
+                .map(|(p, f)| (p - f).norm())
+                .fold(0.0, f64::max);
+            if !self.grid_filed.is_empty() && drift <= REFILE_MARGIN * self.link.budget.reach_m {
+                self.grid_drift_m = drift;
+                return;
+            }
+            self.grid_filed.clone_from(&self.positions);
+            self.grid_drift_m = 0.0;
         }
+        g.rebuild(self.positions.iter().copied());
     }
 
     /// Runs to the end (or to the first numerical failure) and returns the summary.

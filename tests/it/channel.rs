@@ -261,6 +261,42 @@ fn range_culling_changes_nothing_but_the_work() {
 }
 
 #[test]
+fn a_moving_swarm_hears_the_same_whether_its_grid_is_refiled_lazily_or_at_every_step() {
+    // scale-100 closes up from a jittered lattice: without links.csv its grid is refiled only
+    // once someone has moved an eighth of the reach, and a beacon asks for the reach plus
+    // that drift; links.csv (which books what the cells hold) and no grid at all refile it
+    // every step or not at all. Every count, delivery and separation must agree.
+    let base = ["duration_s=120", "output.timeseries_agents=0"];
+    let runs: Vec<_> = [
+        vec!["output.links=false"],
+        vec!["output.links=true"],
+        vec!["output.links=false", "channel.culling=false"],
+    ]
+    .into_iter()
+    .map(|extra| run(&scenario("scale-100.toml", &[&base[..], &extra].concat())))
+    .collect();
+    let (lazy, lazy_sink) = &runs[0];
+    for (s, sink) in &runs[1..] {
+        assert_eq!(
+            (s.packets_sent, s.packets_delivered, s.lost, s.collisions),
+            (
+                lazy.packets_sent,
+                lazy.packets_delivered,
+                lazy.lost,
+                lazy.collisions
+            )
+        );
+        assert_eq!(s.min_separation_m.to_bits(), lazy.min_separation_m.to_bits());
+        assert_eq!(
+            s.formation_error_rms_m.to_bits(),
+            lazy.formation_error_rms_m.to_bits()
+        );
+        assert_eq!(sink.deliveries, lazy_sink.deliveries);
+    }
+    assert!(lazy.packets_delivered > 10_000, "{lazy:?}");
+}
+
+#[test]
 fn tdma_slots_that_fit_the_airtime_never_collide() {
     let sc = scenario(
         "paper-formation.toml",
