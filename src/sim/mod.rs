@@ -33,7 +33,6 @@ use crate::engine::{Scheduler, SimTime, prefetch};
 use crate::metrics::{AgentSample, RunStatus, Sink, Summary, TopologySample, quadratic_cost};
 use crate::scenario::{ControlInput, Scenario};
 use crate::seed::stream;
-use crate::topology::SwitchingPolicy;
 use crate::vehicle::{Actuation, Heading, State};
 
 use perception::{Carried, Heard, Perception};
@@ -477,7 +476,7 @@ impl<'a> World<'a> {
     /// with memory or ranking go through the full view.
     fn estimator_correction(&mut self, now: SimTime, k: usize) -> V2 {
         let sc = self.sc;
-        if sc.policy.memoryless().is_some() && !self.features.iter().any(|f| f.shapes_views()) {
+        if self.perception.memoryless() && !self.features.iter().any(|f| f.shapes_views()) {
             let a = &self.agents[k];
             self.perception
                 .correction_in_place(sc, k, &a.heard, a.est, a.vel, now)

@@ -65,6 +65,8 @@ pub(super) struct Perception {
     /// The policy's timeout and memorylessness, read once: they are asked for at every view.
     timeout: SimTime,
     memoryless: Option<Uses>,
+    /// Every agent's formation offset δ_l, side by side (a view reads its neighbour's).
+    offsets: Vec<V2>,
     pub views: Vec<NeighbourView>,
     /// Who each view is of.
     pub view_from: Vec<usize>,
@@ -79,6 +81,7 @@ impl Perception {
         Perception {
             timeout: sc.policy.timeout(),
             memoryless: sc.policy.memoryless(),
+            offsets: (0..sc.agents.len()).map(|l| sc.offset(l)).collect(),
             views: Vec::new(),
             view_from: Vec::new(),
             choice: Vec::new(),
@@ -118,7 +121,7 @@ impl Perception {
             self.views.push(NeighbourView {
                 est,
                 vel: h.vel,
-                offset: sc.offset(h.from),
+                offset: self.offsets[h.from],
                 rel,
                 used,
             });
@@ -151,6 +154,11 @@ impl Perception {
             v.used = c.used;
             heard[i].used = c.used;
         }
+    }
+
+    /// Whether the policy decides a_kl from freshness and the design alone.
+    pub fn memoryless(&self) -> bool {
+        self.memoryless.is_some()
     }
 
     /// Eq. 16's correction i0 Σ_l a_kl [(η̂_l − η̂_k) − η_lk] for agent k under a memoryless
