@@ -125,14 +125,72 @@ pub fn follower_accel(
     own_offset: V2,
     neighbours: &[NeighbourView],
 ) -> Command {
-    let mut consensus = V2::zeros();
-    for n in neighbours.iter().filter(|n| n.used) {
-        consensus += ((own_est - n.est) - (own_offset - n.offset)) + gains.gamma * (own_vel - n.vel);
+    let mut f = Follower::new(gains, avoid, input, own_est, own_vel, own_offset);
+    neighbours.iter().for_each(|n| f.hear(n));
+    f.command()
+}
+
+/// Eq. 27's two sums for one follower, a neighbour at a time (each in the neighbours'
+/// order), for callers that make the views as they go.
+#[derive(Debug, Clone, Copy)]
+pub struct Follower<'a> {
+    gains: &'a FormationGains,
+    avoid: &'a Avoidance,
+    input: AvoidanceInput,
+    est: V2,
+    vel: V2,
+    offset: V2,
+    consensus: V2,
+    repulse: V2,
+    violation: bool,
+}
+
+impl<'a> Follower<'a> {
+    pub fn new(
+        gains: &'a FormationGains,
+        avoid: &'a Avoidance,
+        input: AvoidanceInput,
+        est: V2,
+        vel: V2,
+        offset: V2,
+    ) -> Follower<'a> {
+        Follower {
+            gains,
+            avoid,
+            input,
+            est,
+            vel,
+            offset,
+            consensus: V2::zeros(),
+            repulse: V2::zeros(),
+            violation: false,
+        }
     }
-    let (repulse, violation) = avoidance_sum(avoid, input, own_est, neighbours);
-    Command {
-        accel: -gains.kp * consensus - gains.k_avoid * repulse,
-        safety_violation: violation,
+
+    #[inline]
+    pub fn hear(&mut self, n: &NeighbourView) {
+        if n.used {
+            self.consensus +=
+                ((self.est - n.est) - (self.offset - n.offset)) + self.gains.gamma * (self.vel - n.vel);
+        }
+        let (g, v) = self.avoid.gradient(avoidance_delta(self.input, self.est, n));
+        self.repulse += g;
+        self.violation |= v;
+    }
+
+    pub fn command(&self) -> Command {
+        Command {
+            accel: -self.gains.kp * self.consensus - self.gains.k_avoid * self.repulse,
+            safety_violation: self.violation,
+        }
+    }
+}
+
+/// Δ of Eq. 25 for neighbour `n`: from the estimates or from the measurement.
+fn avoidance_delta(input: AvoidanceInput, own_est: V2, n: &NeighbourView) -> V2 {
+    match input {
+        AvoidanceInput::Estimate => own_est - n.est,
+        AvoidanceInput::Measured => -n.rel,
     }
 }
 
@@ -146,11 +204,7 @@ pub fn avoidance_sum(
     let mut sum = V2::zeros();
     let mut violation = false;
     for n in neighbours {
-        let delta = match input {
-            AvoidanceInput::Estimate => own_est - n.est,
-            AvoidanceInput::Measured => -n.rel,
-        };
-        let (g, v) = avoid.gradient(delta);
+        let (g, v) = avoid.gradient(avoidance_delta(input, own_est, n));
         sum += g;
         violation |= v;
     }

@@ -492,11 +492,27 @@ impl<'a> World<'a> {
         if k == 0 && sc.leader.is_virtual {
             return;
         }
+        let ctl = &sc.controller;
+        if k != 0 && self.features.is_empty() && self.perception.memoryless() {
+            // A plain follower under a memoryless policy: Eq. 27 from its records as it reads
+            // them, without storing the views.
+            let agent = &self.agents[k];
+            let mut f = control::Follower::new(
+                &ctl.gains,
+                &ctl.avoidance,
+                ctl.avoidance_input,
+                agent.est,
+                agent.vel,
+                sc.offset(k),
+            );
+            self.perception
+                .hear_all(sc, k, &agent.heard, now, agent.vel, &mut f);
+            return self.actuate(k, f.command());
+        }
         for f in &mut self.features {
             f.before_control(k, now);
         }
         self.build_views(now, k);
-        let ctl = &sc.controller;
         let agent = &self.agents[k];
         let vel = agent.vel;
         // A reference to track, for the leader and for followers a feature steers; otherwise
@@ -528,6 +544,13 @@ impl<'a> World<'a> {
                 &self.perception.views,
             ),
         };
+        self.actuate(k, cmd);
+    }
+
+    /// Holds the force for k's command; the safety layer counts a clamped pair.
+    fn actuate(&mut self, k: usize, cmd: control::Command) {
+        let (sc, agent) = (self.sc, &self.agents[k]);
+        let ctl = &sc.controller;
         self.rec.safety_violations += cmd.safety_violation as u64;
         let act = match ctl.input {
             ControlInput::Acceleration => sc.vehicle.actuation_at(&agent.state, agent.heading, &cmd.accel),

@@ -4,7 +4,7 @@
 
 use std::rc::Rc;
 
-use crate::control::{NeighbourView, V2};
+use crate::control::{Follower, NeighbourView, V2};
 use crate::engine::SimTime;
 use crate::scenario::Scenario;
 use crate::topology::{Candidate, SwitchingPolicy, Uses};
@@ -101,37 +101,23 @@ impl Perception {
         own_vel: V2,
         listens: bool,
     ) {
-        let (timeout, memoryless) = (self.timeout, self.memoryless);
+        let memoryless = self.memoryless;
         self.views.clear();
         self.view_from.clear();
         self.choice.clear();
         self.choice_heard.clear();
         for (i, h) in heard.iter().enumerate() {
-            let age = now.saturating_sub(h.sent);
-            if age > timeout {
-                continue; // stale data is dropped
-            }
-            let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
-            let used = listens
-                && match memoryless {
-                    Some(Uses::All) => true,
-                    Some(Uses::Designed) => sc.design.designed(k, h.from),
-                    None => false,
-                };
-            self.views.push(NeighbourView {
-                est,
-                vel: h.vel,
-                offset: self.offsets[h.from],
-                rel,
-                used,
-            });
+            let Some((age, view)) = self.view(sc, k, h, now, own_vel, listens) else {
+                continue;
+            };
+            self.views.push(view);
             self.view_from.push(h.from);
             if memoryless.is_none() {
                 self.choice_heard.push(i);
                 self.choice.push(Candidate {
                     from: h.from,
                     age,
-                    distance_m: rel.norm(),
+                    distance_m: view.rel.norm(),
                     designed: sc.design.designed(k, h.from),
                     was_used: h.used,
                     used: false,
@@ -159,6 +145,58 @@ impl Perception {
     /// Whether the policy decides a_kl from freshness and the design alone.
     pub fn memoryless(&self) -> bool {
         self.memoryless.is_some()
+    }
+
+    /// k's view of neighbour record `h` and the data's age, or `None` once stale:
+    /// time-aligned unless configured naive, `used` as a memoryless policy decides for a
+    /// listening agent (false otherwise: a policy with memory decides in `build`).
+    #[inline(always)]
+    fn view(
+        &self,
+        sc: &Scenario,
+        k: usize,
+        h: &Heard,
+        now: SimTime,
+        own_vel: V2,
+        listens: bool,
+    ) -> Option<(SimTime, NeighbourView)> {
+        let age = now.saturating_sub(h.sent);
+        if age > self.timeout {
+            return None; // stale data is dropped
+        }
+        let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
+        let used = listens
+            && match self.memoryless {
+                Some(Uses::All) => true,
+                Some(Uses::Designed) => sc.design.designed(k, h.from),
+                None => false,
+            };
+        let view = NeighbourView {
+            est,
+            vel: h.vel,
+            offset: self.offsets[h.from],
+            rel,
+            used,
+        };
+        Some((age, view))
+    }
+
+    /// Follower k, listening under a memoryless policy, hears every fresh neighbour in
+    /// `heard`: the views `build` would make, handed to Eq. 27 as they are made.
+    pub fn hear_all(
+        &self,
+        sc: &Scenario,
+        k: usize,
+        heard: &[Heard],
+        now: SimTime,
+        own_vel: V2,
+        f: &mut Follower,
+    ) {
+        for h in heard {
+            if let Some((_, view)) = self.view(sc, k, h, now, own_vel, true) {
+                f.hear(&view);
+            }
+        }
     }
 
     /// Eq. 16's correction i0 Σ_l a_kl [(η̂_l − η̂_k) − η_lk] for agent k under a memoryless
@@ -255,6 +293,32 @@ mod tests {
                 "{policy}: {via_views} vs {in_place}"
             );
             assert_eq!(sc.policy.memoryless(), Some(uses));
+        }
+    }
+
+    #[test]
+    fn eq27_as_the_records_are_read_is_eq27_over_the_views() {
+        for policy in ["fixed", "range"] {
+            let sc = paper(policy);
+            let (k, now) = (2, SimTime::from_secs_f64(10.0));
+            let mut hs: Vec<Heard> = (0..sc.agents.len())
+                .filter(|&l| l != k)
+                .map(|l| heard(l, 9.0 + 0.1 * l as f64, 9.5))
+                .collect();
+            hs.push(heard(k + 1, 1.0, 1.5)); // stale: dropped by both
+            hs.sort_by_key(|h| h.from);
+            let (est, vel) = (V2::new(1.5, 0.5), V2::new(0.05, -0.02));
+            let ctl = &sc.controller;
+            let mut p = Perception::new(&sc);
+            p.build(&sc, k, &mut hs, now, vel, true);
+            let (g, a, input) = (&ctl.gains, &ctl.avoidance, ctl.avoidance_input);
+            let via_views = control::follower_accel(g, a, input, est, vel, sc.offset(k), &p.views);
+            let mut f = Follower::new(g, a, input, est, vel, sc.offset(k));
+            p.hear_all(&sc, k, &hs, now, vel, &mut f);
+            let as_read = f.command();
+            assert_eq!(as_read.accel, via_views.accel, "{policy}");
+            assert_eq!(as_read.safety_violation, via_views.safety_violation);
+            assert_ne!(as_read.accel, V2::zeros(), "{policy}: the test hears someone");
         }
     }
 
