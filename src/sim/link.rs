@@ -105,49 +105,53 @@ pub(super) struct Reception {
 }
 
 /// A reception of a run without a MAC, as it waits in `due`: its event key (whose time is
-/// its end) and what completing it reads; a slab key and a receiver's verdict it never has.
-/// 48 bytes against 64 for a key beside a [`Reception`]: every insert moves fewer bytes.
+/// its end) and its outcome, decided when it is sent (nothing can change it then); 32 bytes
+/// against 64 for a key beside a [`Reception`], so every insert moves half the bytes.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Due {
     key: u128,
     packet: u32,
     to: u32,
     link: u32,
-    erased: bool,
-    start: SimTime,
-    power: f64,
+    outcome: Result<(), Cause>,
 }
 
 impl Due {
-    fn of(key: u128, r: &Reception) -> Due {
-        Due {
-            key,
-            packet: r.packet,
-            to: r.to,
-            link: r.link,
-            erased: r.arrival.erased,
-            start: r.arrival.start,
-            power: r.arrival.power,
-        }
-    }
-
     fn end(&self) -> SimTime {
         SimTime((self.key >> 64) as u64)
     }
 
-    fn reception(&self) -> Reception {
-        Reception {
+    /// In the air from one airtime before its end (every frame of such a run is one airtime
+    /// long).
+    fn ended(&self, airtime: SimTime) -> Ended {
+        Ended {
             packet: self.packet,
             to: self.to,
             link: self.link,
-            arrival: Arrival {
-                key: u32::MAX,
-                start: self.start,
-                end: self.end(),
-                power: self.power,
-                erased: self.erased,
-            },
-            outcome: None,
+            start: self.end().saturating_sub(airtime),
+            end: self.end(),
+        }
+    }
+}
+
+/// A reception at its end, as completing it needs it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Ended {
+    packet: u32,
+    to: u32,
+    link: u32,
+    start: SimTime,
+    end: SimTime,
+}
+
+impl Reception {
+    fn ended(&self) -> Ended {
+        Ended {
+            packet: self.packet,
+            to: self.to,
+            link: self.link,
+            start: self.arrival.start,
+            end: self.arrival.end,
         }
     }
 }
@@ -417,7 +421,14 @@ impl World<'_> {
                     .iter()
                     .rposition(|d| d.key < key)
                     .map_or(0, |i| i + 1);
-                self.link.due.insert(at, Due::of(key, &reception));
+                let due = Due {
+                    key,
+                    packet: id,
+                    to: l as u32,
+                    link,
+                    outcome: self.alone(&reception),
+                };
+                self.link.due.insert(at, due);
             }
         }
         self.link.candidates = candidates;
@@ -450,7 +461,7 @@ impl World<'_> {
             let outcome = self.outcome(rx as usize, end);
             if self.sc.network_only {
                 let r = self.link.receptions.remove(rx as usize);
-                self.complete(r, outcome, sink);
+                self.complete(r.ended(), outcome, sink);
             } else {
                 self.link.receptions[rx as usize].outcome = Some(outcome);
             }
@@ -475,9 +486,7 @@ impl World<'_> {
             let d = self.link.due.pop_front().expect("looked at above");
             self.prefetch_due();
             self.sched.count_processed();
-            let r = d.reception();
-            let outcome = self.alone(&r);
-            self.act_on(d.end(), r, outcome, sink);
+            self.act_on(d.end(), d.ended(self.link.budget.airtime), d.outcome, sink);
         }
     }
 
@@ -505,11 +514,11 @@ impl World<'_> {
         self.settle(to, now, sink);
         let r = self.link.receptions.remove(rx);
         let outcome = r.outcome.expect("a reception is decided by its end");
-        self.act_on(now, r, outcome, sink);
+        self.act_on(now, r.ended(), outcome, sink);
     }
 
     /// Completes reception `r` at its end, and runs the receiver's controller on a delivery.
-    fn act_on(&mut self, now: SimTime, r: Reception, outcome: Result<(), Cause>, sink: &mut impl Sink) {
+    fn act_on(&mut self, now: SimTime, r: Ended, outcome: Result<(), Cause>, sink: &mut impl Sink) {
         if let Some(to) = self.complete(r, outcome, sink)
             && !self.sc.network_only
         {
@@ -519,7 +528,7 @@ impl World<'_> {
 
     /// Books a reception's outcome and frees its packet's share; on delivery the receiver
     /// stores the data, and its index is returned.
-    fn complete(&mut self, r: Reception, outcome: Result<(), Cause>, sink: &mut impl Sink) -> Option<usize> {
+    fn complete(&mut self, r: Ended, outcome: Result<(), Cause>, sink: &mut impl Sink) -> Option<usize> {
         let pid = r.packet as usize;
         let to = r.to as usize;
         if self.sc.receptions_output {
@@ -528,8 +537,8 @@ impl World<'_> {
                 from: p.from as usize,
                 to,
                 sent_s: p.sent.as_secs_f64(),
-                start_s: r.arrival.start.as_secs_f64(),
-                end_s: r.arrival.end.as_secs_f64(),
+                start_s: r.start.as_secs_f64(),
+                end_s: r.end.as_secs_f64(),
                 outcome: outcome.err(),
             });
         }
@@ -541,7 +550,7 @@ impl World<'_> {
             Ok(()) => {
                 self.rec.delivered += 1;
                 let p = &self.link.packets[pid];
-                let latency = r.arrival.end.saturating_sub(p.sent);
+                let latency = r.end.saturating_sub(p.sent);
                 self.rec.latency.record_time(latency);
                 if r.link != NO_LINK {
                     self.link.links.count(r.link, None);
@@ -552,9 +561,9 @@ impl World<'_> {
                     from: p.from as usize,
                     to,
                     sent_s: p.sent.as_secs_f64(),
-                    arrived_s: r.arrival.end.as_secs_f64(),
+                    arrived_s: r.end.as_secs_f64(),
                 });
-                self.store(r.arrival.end, to, pid);
+                self.store(r.end, to, pid);
                 Some(to)
             }
         };
@@ -704,35 +713,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_waiting_reception_is_smaller_than_a_key_beside_a_reception() {
+    fn a_waiting_reception_is_half_a_key_beside_a_reception() {
         // What `Due` is for: the bytes every insert into `due` moves.
-        assert_eq!(std::mem::size_of::<Due>(), 48);
+        assert_eq!(std::mem::size_of::<Due>(), 32);
         assert_eq!(std::mem::size_of::<(u128, Reception)>(), 64);
-        let r = Reception {
+        let d = Due {
+            key: (9u128 << 64) | 42,
             packet: 3,
             to: 7,
             link: NO_LINK,
-            arrival: Arrival {
-                key: u32::MAX,
-                start: SimTime(5),
-                end: SimTime(9),
-                power: 0.25,
-                erased: true,
-            },
-            outcome: None,
+            outcome: Err(Cause::Channel),
         };
-        let d = Due::of((9u128 << 64) | 42, &r);
-        let back = d.reception();
-        assert_eq!((back.packet, back.to, back.link), (3, 7, NO_LINK));
-        assert_eq!(
-            (
-                back.arrival.start,
-                back.arrival.end,
-                back.arrival.power,
-                back.arrival.erased
-            ),
-            (SimTime(5), SimTime(9), 0.25, true)
-        );
+        let e = d.ended(SimTime(4));
+        assert_eq!((e.packet, e.to, e.link), (3, 7, NO_LINK));
+        assert_eq!((e.start, e.end), (SimTime(5), SimTime(9)));
     }
 
     #[test]
