@@ -54,7 +54,9 @@ def main():
            "| bench | time per run (95 % interval) | real time | throughput | command |",
            "|---|---|---|---|---|"]
     for group, name, mean, lo, hi, rt, mps, unit in rows:
-        out.append(f"| {group}/{name} | {span(mean, lo, hi)} | **{rt:,.0f}×** | {mps:.2f} M {unit}/s | `cargo bench --bench {group}` |")
+        # One decimal below 100×, so that a figure just under a round target does not read as it.
+        rt_text = f"{rt:,.1f}" if rt < 100 else f"{rt:,.0f}"
+        out.append(f"| {group}/{name} | {span(mean, lo, hi)} | **{rt_text}×** | {mps:.2f} M {unit}/s | `cargo bench --bench {group}` |")
     out.append("<!-- end:bench -->")
     readme = (root / "README.md").read_text()
     if sys.argv[1:] == ["other"]:
