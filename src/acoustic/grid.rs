@@ -133,6 +133,17 @@ impl Grid {
         }
     }
 
+    /// How far any agent has moved from where it was filed: the largest
+    /// ‖positions[a] − filed(a)‖ (infinite before the first filing).
+    pub fn drift(&self, positions: &[Vector2<f64>]) -> f64 {
+        if self.order.len() != positions.len() {
+            return f64::INFINITY;
+        }
+        (self.order.iter().zip(&self.filed))
+            .map(|(&a, f)| (positions[a as usize] - f).norm())
+            .fold(0.0, f64::max)
+    }
+
     /// Agents in the 3 × 3 cells around `p` that are within `within` of it in (x, y) as
     /// filed, in ascending id order (so scheduling order, and with it the results, do not
     /// depend on the grid). The test keeps a relative margin of 10⁻⁹ in d², so a caller's
@@ -160,6 +171,21 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn drift_is_how_far_the_farthest_agent_moved_since_filing() {
+        let mut pts: Vec<Vector2<f64>> = (0..50)
+            .map(|i| Vector2::new(i as f64 * 3.0, (i % 7) as f64))
+            .collect();
+        let mut g = Grid::new(10.0);
+        assert_eq!(g.drift(&pts), f64::INFINITY, "never filed");
+        g.rebuild(pts.iter().copied());
+        assert_eq!(g.drift(&pts), 0.0);
+        pts[17].x += 3.0;
+        pts[4].y -= 4.0;
+        pts[30] += Vector2::new(3.0, 4.0);
+        assert_eq!(g.drift(&pts), 5.0);
+    }
 
     #[test]
     fn near_returns_every_agent_within_one_cell_width() {

@@ -104,10 +104,9 @@ pub struct World<'a> {
     perception: Perception,
     /// Range culling, when the channel's reach is finite and the swarm is large.
     grid: Option<Grid>,
-    /// Whether the grid is refiled lazily (else after every step); where each agent was
-    /// filed, and how far any agent has moved since, at most `REFILE_MARGIN` of the reach.
+    /// Whether the grid is refiled lazily (else after every step), and how far any agent
+    /// has moved since it was filed, at most `REFILE_MARGIN` of the reach.
     grid_lazy: bool,
-    grid_filed: Vec<V2>,
     grid_drift_m: f64,
     dt: SimTime,
     end: SimTime,
@@ -235,7 +234,6 @@ impl<'a> World<'a> {
             perception: Perception::new(sc),
             grid,
             grid_lazy: lazy,
-            grid_filed: Vec::new(),
             grid_drift_m: 0.0,
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
             end: SimTime::from_secs_f64(sc.duration_s),
@@ -295,14 +293,11 @@ impl<'a> World<'a> {
             return;
         };
         if self.grid_lazy {
-            let drift = (self.positions.iter().zip(&self.grid_filed))
-                .map(|(p, f)| (p - f).norm())
-                .fold(0.0, f64::max);
-            if !self.grid_filed.is_empty() && drift <= REFILE_MARGIN * self.link.budget.reach_m {
+            let drift = g.drift(&self.positions);
+            if drift <= REFILE_MARGIN * self.link.budget.reach_m {
                 self.grid_drift_m = drift;
                 return;
             }
-            self.grid_filed.clone_from(&self.positions);
             self.grid_drift_m = 0.0;
         }
         g.rebuild(self.positions.iter().copied());
