@@ -210,15 +210,13 @@ impl Perception {
         own_vel: V2,
         now: SimTime,
     ) -> V2 {
-        let designed_only = self.memoryless == Some(Uses::Designed);
         let mut sum = V2::zeros();
         for h in heard {
-            let age = now.saturating_sub(h.sent);
-            if age > self.timeout || (designed_only && !sc.design.designed(k, h.from)) {
-                continue;
+            if let Some((_, v)) = self.view(sc, k, h, now, own_vel, true)
+                && v.used
+            {
+                sum += (v.est - own_est) - v.rel;
             }
-            let (est, rel) = aligned(sc.estimator.time_align, h, now, age, own_vel);
-            sum += (est - own_est) - rel;
         }
         sum * sc.estimator.gain
     }
