@@ -491,8 +491,8 @@ impl World<'_> {
     }
 
     /// Brings into cache what the next receptions in `due` will touch: the receiver's record
-    /// two ahead, then its neighbour records and the sender's position one ahead (they are
-    /// found through the record). In swarms larger than the cache these are misses otherwise.
+    /// two ahead, then its neighbour records one ahead (found through the record). In swarms
+    /// larger than the cache these are misses otherwise.
     fn prefetch_due(&self) {
         let receiver = |ahead: usize| self.link.due.get(ahead);
         if let Some(r) = receiver(1) {
@@ -501,9 +501,6 @@ impl World<'_> {
         if let Some(r) = receiver(0) {
             let heard = &self.agents[r.to as usize].heard;
             prefetch(&heard[..heard.len().min(HEARD_CAPACITY)]);
-            if let Some(p) = self.link.packets.get(r.packet as usize) {
-                prefetch(&self.positions[p.from as usize]);
-            }
         }
     }
 
