@@ -28,6 +28,28 @@ impl SimTime {
         self.0 as f64 / Self::NANOS_PER_SEC as f64
     }
 
+    /// Two spans within one run in seconds, each equal to its `as_secs_f64`, at the cost of
+    /// one. A run's times stay below 2⁶³ ns (durations are validated up to 10⁷ s), where
+    /// i64 → f64 rounds as u64 → f64 does but is one instruction on x86-64's baseline, not a
+    /// dozen; and the pair shares one vector division.
+    #[inline]
+    pub fn spans_secs(a: SimTime, b: SimTime) -> (f64, f64) {
+        debug_assert!(a.0 <= i64::MAX as u64 && b.0 <= i64::MAX as u64);
+        let (a, b) = (a.0 as i64 as f64, b.0 as i64 as f64);
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        {
+            use std::arch::x86_64::{_mm_cvtsd_f64, _mm_div_pd, _mm_set_pd, _mm_set1_pd, _mm_unpackhi_pd};
+            // SAFETY: the build enables SSE2 (x86-64's baseline), and these touch no memory.
+            // IEEE division rounds each lane as the scalar division does.
+            unsafe {
+                let q = _mm_div_pd(_mm_set_pd(b, a), _mm_set1_pd(Self::NANOS_PER_SEC as f64));
+                (_mm_cvtsd_f64(q), _mm_cvtsd_f64(_mm_unpackhi_pd(q, q)))
+            }
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+        (a / Self::NANOS_PER_SEC as f64, b / Self::NANOS_PER_SEC as f64)
+    }
+
     /// Whole microseconds, rounded half up (as `(secs · 10⁶).round()` is, without floats).
     pub fn as_micros_rounded(self) -> u64 {
         (self.0 + 500) / 1000
@@ -274,6 +296,32 @@ mod tests {
             let y = (bits >> 11) as f64 / 1024.0; // seconds-sized values with fractions
             prop_assert_eq!(round_to_u64(y), y.round() as u64);
             prop_assert_eq!(floor_to_i64(-y), (-y).floor() as i64);
+        }
+
+        #[test]
+        fn paired_spans_are_each_as_secs(a in 0..=i64::MAX as u64, b in 0..=i64::MAX as u64) {
+            let (sa, sb) = SimTime::spans_secs(SimTime(a), SimTime(b));
+            prop_assert_eq!(sa.to_bits(), SimTime(a).as_secs_f64().to_bits());
+            prop_assert_eq!(sb.to_bits(), SimTime(b).as_secs_f64().to_bits());
+        }
+    }
+
+    #[test]
+    fn paired_spans_at_the_edges() {
+        let edges = [
+            0,
+            1,
+            999_999_999,
+            1_000_000_000,
+            (1 << 53) + 1,
+            10u64.pow(16),
+            i64::MAX as u64,
+        ];
+        for a in edges {
+            for b in edges {
+                let want = (SimTime(a).as_secs_f64(), SimTime(b).as_secs_f64());
+                assert_eq!(SimTime::spans_secs(SimTime(a), SimTime(b)), want, "{a} {b}");
+            }
         }
     }
 

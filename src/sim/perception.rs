@@ -49,11 +49,8 @@ impl Heard {
 /// the measured relative position by the relative velocity since arrival; or the naive hold.
 pub(super) fn aligned(time_align: bool, h: &Heard, now: SimTime, age: SimTime, own_vel: V2) -> (V2, V2) {
     if time_align {
-        let since_arrival = now.saturating_sub(h.arrived).as_secs_f64();
-        (
-            h.est + h.vel * age.as_secs_f64(),
-            h.rel + (h.vel - own_vel) * since_arrival,
-        )
+        let (age, since_arrival) = SimTime::spans_secs(age, now.saturating_sub(h.arrived));
+        (h.est + h.vel * age, h.rel + (h.vel - own_vel) * since_arrival)
     } else {
         (h.est, h.rel)
     }
