@@ -42,6 +42,8 @@ pub(super) struct LinkLayer {
     pub receptions: Slab<Reception>,
     /// Scratch: the agents a broadcast may reach.
     pub candidates: Vec<u32>,
+    /// Scratch beside `candidates`: each one's path from the sender, if within reach.
+    pub paths_out: Vec<Option<(SimTime, f64)>>,
     /// Every agent's depth, m (fixed for the run).
     pub depths: Vec<f64>,
     /// Without a MAC a reception's fate is known when it is sent: it waits here in key
@@ -69,6 +71,7 @@ impl LinkLayer {
             packets: Slab::new(),
             receptions: Slab::new(),
             candidates: Vec::new(),
+            paths_out: Vec::new(),
             depths: sc.agents.iter().map(|a| a.depth_m).collect(),
             due: VecDeque::new(),
             links: Links::new(n, sc.links_output),
@@ -371,8 +374,17 @@ impl World<'_> {
         self.rec.sent += n as u64 - 1;
         let visited = candidates.iter().filter(|&&l| l as usize != k).count();
         self.rec.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
+        // Every path first, in a loop of their own: their square roots and divisions do not
+        // wait on one another, nor on the filing of receptions below.
+        let mut paths = std::mem::take(&mut self.link.paths_out);
+        paths.clear();
+        paths.extend(
+            candidates
+                .iter()
+                .map(|&l| (l as usize != k).then(|| self.path(k, l as usize)).flatten()),
+        );
         let mut pending = 0;
-        for &l in &candidates {
+        for (&l, &path) in candidates.iter().zip(&paths) {
             if l as usize == k {
                 continue;
             }
@@ -382,7 +394,7 @@ impl World<'_> {
                 NO_LINK
             };
             let l = l as usize;
-            let Some((delay, power)) = self.path(k, l) else {
+            let Some((delay, power)) = path else {
                 self.count_loss(link, Cause::Range);
                 continue;
             };
@@ -432,6 +444,7 @@ impl World<'_> {
             }
         }
         self.link.candidates = candidates;
+        self.link.paths_out = paths;
         if pending == 0 {
             self.link.packets.remove(id as usize);
         } else {
