@@ -374,17 +374,18 @@ impl World<'_> {
         self.rec.sent += n as u64 - 1;
         let visited = candidates.iter().filter(|&&l| l as usize != k).count();
         self.rec.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
-        // Every path first, in a loop of their own: their square roots and divisions do not
-        // wait on one another, nor on the filing of receptions below.
+        // Without a MAC every path comes first, in a loop of its own: their square roots and
+        // divisions do not wait on one another, nor on the filing of receptions below (a
+        // measured gain there; with a MAC, where receptions cost more, it measured slower).
+        let up_front = !interacting;
         let mut paths = std::mem::take(&mut self.link.paths_out);
         paths.clear();
-        paths.extend(
-            candidates
-                .iter()
-                .map(|&l| (l as usize != k).then(|| self.path(k, l as usize)).flatten()),
-        );
+        if up_front {
+            let to = |&l: &u32| (l as usize != k).then(|| self.path(k, l as usize)).flatten();
+            paths.extend(candidates.iter().map(to));
+        }
         let mut pending = 0;
-        for (&l, &path) in candidates.iter().zip(&paths) {
+        for (i, &l) in candidates.iter().enumerate() {
             if l as usize == k {
                 continue;
             }
@@ -394,6 +395,7 @@ impl World<'_> {
                 NO_LINK
             };
             let l = l as usize;
+            let path = if up_front { paths[i] } else { self.path(k, l) };
             let Some((delay, power)) = path else {
                 self.count_loss(link, Cause::Range);
                 continue;
