@@ -43,7 +43,7 @@ pub(super) struct LinkLayer {
     /// Scratch: the agents a broadcast may reach.
     pub candidates: Vec<u32>,
     /// Scratch beside `candidates`: each one's path from the sender, if within reach.
-    pub paths_out: Vec<Option<(SimTime, f64)>>,
+    pub candidate_paths: Vec<Option<(SimTime, f64)>>,
     /// Every agent's depth, m (fixed for the run).
     pub depths: Vec<f64>,
     /// Without a MAC a reception's fate is known when it is sent: it waits here in key
@@ -71,7 +71,7 @@ impl LinkLayer {
             packets: Slab::new(),
             receptions: Slab::new(),
             candidates: Vec::new(),
-            paths_out: Vec::new(),
+            candidate_paths: Vec::new(),
             depths: sc.agents.iter().map(|a| a.depth_m).collect(),
             due: VecDeque::new(),
             links: Links::new(n, sc.links_output),
@@ -378,7 +378,7 @@ impl World<'_> {
         // divisions do not wait on one another, nor on the filing of receptions below (a
         // measured gain there; with a MAC, where receptions cost more, it measured slower).
         let up_front = !interacting;
-        let mut paths = std::mem::take(&mut self.link.paths_out);
+        let mut paths = std::mem::take(&mut self.link.candidate_paths);
         paths.clear();
         if up_front {
             let to = |&l: &u32| (l as usize != k).then(|| self.path(k, l as usize)).flatten();
@@ -446,7 +446,7 @@ impl World<'_> {
             }
         }
         self.link.candidates = candidates;
-        self.link.paths_out = paths;
+        self.link.candidate_paths = paths;
         if pending == 0 {
             self.link.packets.remove(id as usize);
         } else {
