@@ -581,14 +581,14 @@ impl<'a> World<'a> {
         let n = self.agents.len();
         let mut k = first;
         while k < n && self.failure.is_none() {
-            let lanes = if n - k >= STEP_LANES { STEP_LANES } else { 1 };
             let c = &corrections[k - first..];
-            if lanes == STEP_LANES {
+            if n - k >= STEP_LANES {
                 self.step_agents::<STEP_LANES>(now, k, c);
+                k += STEP_LANES;
             } else {
                 self.step_agents::<1>(now, k, c);
+                k += 1;
             }
-            k += lanes;
         }
         self.corrections = corrections;
         if self.failure.is_some() {
@@ -659,7 +659,7 @@ impl<'a> World<'a> {
         match &mut self.beside {
             Some(b) => b.check(&self.positions),
             None => {
-                let first = if self.sc.leader.is_virtual { 1 } else { 0 };
+                let first = self.sc.leader.is_virtual as usize;
                 self.rec
                     .separation
                     .check(self.grid.as_ref(), &self.positions, first);
