@@ -43,7 +43,8 @@ def main():
                         rows.append(dict(map=m, agents=k, planner=p, status=f"over {timeout:.0f} s"))
                         print(m, k, p, "timeout", flush=True)
                         continue
-                    if r.returncode != 0:
+                    # 1: a plan that is not solved (its summary says so); anything else failed.
+                    if r.returncode not in (0, 1):
                         sys.exit(f"{' '.join(cmd)} failed ({r.returncode}): {r.stderr}")
                     s = next(csv.DictReader(open(Path(out) / "plan_summary.csv")))
                     s.update(map=m, status="ok")

@@ -21,6 +21,13 @@ pub fn run_to_dir(
     let wall = std::time::Instant::now();
     let mut sink = CsvSink::create(dir)?;
     let outcome = sim::World::new(sc).run_until_stopped(&mut sink, watch);
+    if watch.is_some_and(|w| w.interrupted.load(std::sync::atomic::Ordering::Relaxed)) {
+        // Dropped uncommitted: the files written so far are removed, nothing is renamed in.
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::Interrupted,
+            "interrupted",
+        ));
+    }
     sink.finish()?;
     let s = outcome.summary;
     write_atomic(dir.join("summary.csv"), &summary_csv(&s))?;

@@ -7,6 +7,7 @@
 
 pub mod check;
 pub mod plan;
+mod signals;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -61,9 +62,9 @@ enum Command {
         /// Output directory [default: results/<sweep name>/, or .../shard-I-of-N/ for a shard].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Runs at once [default: the number of cores].
-        #[arg(long)]
-        jobs: Option<usize>,
+        /// Runs at once, at least 1 [default: the number of cores].
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
         /// Take only runs whose index modulo N is I [default: from SLURM_ARRAY_TASK_ID and
         /// SLURM_ARRAY_TASK_COUNT].
         #[arg(long, value_name = "I/N")]
@@ -90,16 +91,18 @@ enum Command {
         /// A MovingAI .scen file; its first K rows are the agents.
         #[arg(long)]
         scen: Option<PathBuf>,
-        #[arg(long)]
-        agents: Option<usize>,
+        /// How many of the .scen file's agents (at least 1).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        agents: Option<u32>,
         /// dpc, independent or prioritized [default: dpc, or the scenario's planner.kind].
         #[arg(long)]
         planner: Option<String>,
-        /// 4 (MAPF mode: unit moves and waits) or 8 (Euclidean costs).
-        #[arg(long, default_value_t = 4)]
-        connectivity: u8,
-        /// Communication constraint π in cells, for the pairs `--pi-graph` names.
-        #[arg(long)]
+        /// 4 (MAPF mode: unit moves and waits) or 8 (Euclidean costs) [default: 4; with a
+        /// scenario, planner.connectivity].
+        #[arg(long, value_parser = ["4", "8"])]
+        connectivity: Option<String>,
+        /// Communication constraint π in cells (finite, > 0), for the pairs `--pi-graph` names.
+        #[arg(long, value_parser = parse_pi)]
         pi: Option<f64>,
         /// Which pairs must stay within π: chain (agents k and k + 1) or connected (the whole
         /// team's range graph stays connected) [default: chain].
@@ -116,10 +119,10 @@ enum Command {
         /// The MovingAI .map file.
         #[arg(long)]
         map: PathBuf,
-        #[arg(long)]
-        agents: usize,
-        /// π in cells between consecutive agents' starts, and goals.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        agents: u32,
+        /// π in cells between consecutive agents' starts, and goals (at least 1).
+        #[arg(long, value_parser = parse_pi)]
         pi: f64,
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -211,7 +214,17 @@ pub fn main() -> ExitCode {
             return if e.use_stderr() { Exit::BadInput } else { Exit::Ok }.into();
         }
     };
-    match cli.command {
+    if matches!(
+        cli.command,
+        Command::Plan { .. } | Command::Plot { .. } | Command::Check { .. } | Command::Scen { .. }
+    ) {
+        signals::install(|| {});
+    }
+    signals::exit_code(dispatch(cli.command))
+}
+
+fn dispatch(command: Command) -> ExitCode {
+    match command {
         Command::Run {
             scenario: Some(scenario),
             out,
@@ -241,7 +254,7 @@ pub fn main() -> ExitCode {
             resume,
             list,
             quiet,
-        } => sweep_cmd(&sweep, out, jobs, shard, resume, list, quiet),
+        } => sweep_cmd(&sweep, out, jobs.map(|j| j as usize), shard, resume, list, quiet),
         Command::Plan {
             scenario,
             map,
@@ -257,7 +270,7 @@ pub fn main() -> ExitCode {
             scenario,
             map,
             scen,
-            agents,
+            agents.map(|k| k as usize),
             planner,
             connectivity,
             (pi, pi_graph),
@@ -270,7 +283,7 @@ pub fn main() -> ExitCode {
             pi,
             seed,
             out,
-        } => scen_cmd(&map, agents, pi, seed, out.as_deref()),
+        } => scen_cmd(&map, agents as usize, pi, seed, out.as_deref()),
         Command::Plot {
             dir,
             times,
@@ -321,10 +334,6 @@ pub fn main() -> ExitCode {
 }
 
 fn scen_cmd(map_path: &Path, agents: usize, pi: f64, seed: u64, out: Option<&Path>) -> ExitCode {
-    if agents == 0 || !(pi.is_finite() && pi >= 1.0) {
-        eprintln!("error: --agents must be at least 1 and --pi at least 1 cell");
-        return Exit::BadInput.into();
-    }
     let map =
         match scenario::read_text(map_path).and_then(|t| crate::planner::GridMap::parse_map(map_path, &t)) {
             Ok(m) => m,
@@ -370,11 +379,16 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: b
         Err(e) => return bad_input(e),
     };
     let dir = dir.unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
-    let watch = crate::sim::Watch::default();
+    let watch = std::sync::Arc::new(crate::sim::Watch::default());
+    let stop = watch.clone();
+    signals::install(move || {
+        stop.interrupted.store(true, Ordering::SeqCst);
+        stop.stop.store(true, Ordering::SeqCst);
+    });
     let (waiting, finished) = (std::thread::current(), AtomicBool::new(false));
     let done = std::thread::scope(|s| {
         let run = s.spawn(|| {
-            let done = crate::app::run_to_dir(path, &sc, &dir, Some(&watch));
+            let done = crate::app::run_to_dir(path, &sc, &dir, Some(&*watch));
             finished.store(true, Ordering::Release);
             waiting.unpark(); // the command ends when the run does, not at the next look
             done
@@ -397,6 +411,7 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: b
             }
             Exit::from(summary.status).into()
         }
+        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => Exit::Interrupted.into(),
         Err(e) => {
             eprintln!("error: writing {}: {e}", dir.display());
             Exit::RunFailed.into()
@@ -409,7 +424,7 @@ fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>, progress: bool)
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
-    let Some(run) = crate::sweep::expand(&spec).into_iter().find(|r| r.run_id == id) else {
+    let Some(run) = spec.runs().find(|r| r.run_id == id) else {
         eprintln!(
             "error: {}: no run {id} (list them with `shoal sweep {} --list`)",
             path.display(),
@@ -485,11 +500,10 @@ fn sweep_cmd(
             return Exit::BadInput.into();
         }
     };
-    let runs = sweep::expand(&spec);
     if list {
         use std::io::Write;
         let mut stdout = std::io::stdout().lock();
-        for r in runs.iter().filter(|r| shard.is_none_or(|s| s.owns(r))) {
+        for r in spec.runs().filter(|r| shard.is_none_or(|s| s.owns(r))) {
             let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
             if writeln!(
                 stdout,
@@ -569,7 +583,7 @@ fn plan_cmd(
     scen: Option<PathBuf>,
     agents: Option<usize>,
     planner: Option<String>,
-    connectivity: u8,
+    connectivity: Option<String>,
     (pi, pi_graph): (Option<f64>, Option<String>),
     out: Option<PathBuf>,
     set: Vec<String>,
@@ -579,9 +593,22 @@ fn plan_cmd(
         eprintln!("error: {m}");
         Exit::BadInput.into()
     };
-    if connectivity != 4 && connectivity != 8 {
-        return usage(format!("--connectivity {connectivity}: allowed 4 or 8"));
+    // A scenario's planner settings come from its keys; the MovingAI options do not apply.
+    if scenario.is_some() {
+        let given = [
+            (connectivity.is_some(), "--connectivity", "planner.connectivity=4"),
+            (pi.is_some(), "--pi", "planner.pi_m=METRES"),
+            (pi_graph.is_some(), "--pi-graph", "planner.pi_graph='\"chain\"'"),
+        ];
+        if let Some((_, option, key)) = given.iter().find(|g| g.0) {
+            return usage(format!(
+                "{option} applies to --map plans; with a scenario, set its key instead: --set {key}"
+            ));
+        }
     }
+    let connectivity: u8 = connectivity
+        .as_deref()
+        .map_or(4, |c| if c == "8" { 8 } else { 4 });
     let parse_kind = |s: &str| {
         PlannerKind::parse(s).ok_or(format!(
             "--planner {s}: allowed {}",
@@ -629,7 +656,13 @@ fn plan_cmd(
     };
     let out = out.unwrap_or_else(|| plan::default_out(&name).join(kind.name()));
     match plan::run(&job, kind, &out) {
-        Ok(()) => Exit::Ok.into(),
+        Ok(failures) if failures.is_empty() => Exit::Ok.into(),
+        Ok(failures) => {
+            for f in failures {
+                eprintln!("error: not solved: {f}");
+            }
+            Exit::RunFailed.into()
+        }
         Err(e) => {
             eprintln!("error: writing {}: {e}", out.display());
             Exit::RunFailed.into()
@@ -637,10 +670,25 @@ fn plan_cmd(
     }
 }
 
+/// `--pi CELLS`: a finite number of cells at least 1 (NaN or ∞ would mean no constraint).
+fn parse_pi(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 1.0 => Ok(x),
+        _ => Err(format!(
+            "`{s}` is not allowed (allowed: a number of cells, 1 ≤ x < ∞)"
+        )),
+    }
+}
+
 /// `--mark-x VALUE[=LABEL]`.
 fn parse_mark(s: &str) -> Result<(f64, String), String> {
     let (v, label) = s.split_once('=').unwrap_or((s, ""));
-    let x: f64 = v.trim().parse().map_err(|_| format!("`{v}` is not a number"))?;
+    let x: f64 = v
+        .trim()
+        .parse()
+        .ok()
+        .filter(|x: &f64| x.is_finite())
+        .ok_or_else(|| format!("`{v}` is not a finite number"))?;
     Ok((
         x,
         if label.is_empty() {

@@ -20,6 +20,18 @@ pub fn mapf_job(
     pi: Option<f64>,
     pi_graph: PiGraph,
 ) -> Result<Job, ConfigError> {
+    if agents == 0 {
+        return Err(ConfigError::file(
+            scen_path.display().to_string(),
+            "agents = 0: at least 1 is needed",
+        ));
+    }
+    if let Some(pi) = pi.filter(|p| !(p.is_finite() && *p >= 1.0)) {
+        return Err(ConfigError::file(
+            scen_path.display().to_string(),
+            format!("pi = {pi} is not allowed (allowed: a number of cells, 1 ≤ x < ∞)"),
+        ));
+    }
     let map = GridMap::parse_map(map_path, &read_text(map_path)?)?;
     let tasks = planner::parse_scen(scen_path, &read_text(scen_path)?, agents, &map)?;
     let moves = if connectivity == 4 {
@@ -87,6 +99,8 @@ pub struct Solved {
     pub points: Vec<PlanPoint>,
     /// (column, value) in `plan_summary.csv`'s order.
     pub summary: Vec<(&'static str, String)>,
+    /// Why the plan is not solved, one line per cause (empty when it is).
+    pub failures: Vec<String>,
 }
 
 /// Plans `job` with `kind` and measures the plan.
@@ -113,6 +127,34 @@ pub fn solve(job: &Job, kind: PlannerKind) -> Solved {
         }
     }
     let solved = plan.solved && v.is_empty();
+    let mut failures: Vec<String> = plan
+        .unreached
+        .iter()
+        .map(|&k| {
+            let t = &job.problem.tasks[k];
+            let at = |c| {
+                let (x, y) = job.map.xy(c);
+                format!("({x}, {y})")
+            };
+            let why = if job.problem.moves.reachable(&job.map, t.start, t.goal) {
+                "no path reaches it within the search horizon"
+            } else {
+                "it is walled in: no free path leads there from its start"
+            };
+            format!(
+                "agent {k} does not reach its goal {} from {}: {why}",
+                at(t.goal),
+                at(t.start)
+            )
+        })
+        .collect();
+    if collisions + comm > 0 {
+        failures.push(format!(
+            "{collisions} collision or safety violations and {comm} communication violations (pair-steps) remain"
+        ));
+    } else if !plan.solved && plan.unreached.is_empty() {
+        failures.push(format!("no plan found in {} iterations", plan.iterations));
+    }
     let summary = vec![
         ("planner", kind.name().to_string()),
         ("agents", plan.paths.len().to_string()),
@@ -124,11 +166,16 @@ pub fn solve(job: &Job, kind: PlannerKind) -> Solved {
         ("runtime_s", runtime.to_string()),
         ("solved", solved.to_string()),
     ];
-    Solved { points, summary }
+    Solved {
+        points,
+        summary,
+        failures,
+    }
 }
 
-/// Plans `job` and writes `plan.csv` and `plan_summary.csv` into `out`.
-pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
+/// Plans `job` and writes `plan.csv` and `plan_summary.csv` into `out`; returns why the
+/// plan is not solved (empty when it is).
+pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<Vec<String>> {
     std::fs::create_dir_all(out)?;
     let solved = solve(job, kind);
     write_atomic(out.join("plan.csv"), &plan_csv(&solved.points))?;
@@ -137,7 +184,7 @@ pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<()> {
     write_atomic(out.join("plan_summary.csv"), &summary)?;
     print!("{summary}");
     println!("wrote {}", out.display());
-    Ok(())
+    Ok(solved.failures)
 }
 
 /// Default output folder for a plan.

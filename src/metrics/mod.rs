@@ -226,6 +226,16 @@ pub enum RunStatus {
 }
 
 impl RunStatus {
+    /// Every status as `runs.csv` writes it.
+    pub const NAMES: [&'static str; 6] = [
+        "ok",
+        "diverged",
+        "timed_out",
+        "output_failed",
+        "invalid",
+        "panicked",
+    ];
+
     pub fn as_str(self) -> &'static str {
         match self {
             RunStatus::Ok => "ok",

@@ -20,11 +20,36 @@ pub const LINKS_HEADER: &str = "from,to,sent,delivered,lost_range,lost_channel,l
 pub const TRANSMISSIONS_HEADER: &str = "t_s,agent,x_m,y_m,depth_m,bits";
 pub const RECEPTIONS_HEADER: &str = "from,to,sent_s,start_s,end_s,outcome";
 
-/// A file being written under `NAME.tmp`, renamed to `NAME` by [`AtomicFile::commit`].
+/// A file being written under `NAME.tmp`, renamed to `NAME` by [`AtomicFile::commit`]. One
+/// dropped uncommitted (an error, an interrupted run) removes its temporary file.
 pub struct AtomicFile {
     path: PathBuf,
     tmp: PathBuf,
-    out: BufWriter<File>,
+    out: Option<BufWriter<File>>,
+}
+
+/// The temporary files being written, so that a signal can remove them before the process
+/// exits ([`remove_temporaries`]): a file is created and renamed with this lock held.
+static TEMPORARIES: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn forget(list: &mut Vec<PathBuf>, tmp: &Path) {
+    if let Some(i) = list.iter().position(|p| p == tmp) {
+        list.swap_remove(i);
+    }
+}
+
+/// Removes every temporary file still being written and returns the lock, which the caller
+/// holds until it exits, so that none is created or renamed into place afterwards.
+pub fn remove_temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    let mut list = temporaries();
+    for tmp in list.drain(..) {
+        let _ = std::fs::remove_file(tmp);
+    }
+    list
 }
 
 impl AtomicFile {
@@ -32,23 +57,48 @@ impl AtomicFile {
         let mut tmp = path.clone().into_os_string();
         tmp.push(".tmp");
         let tmp = PathBuf::from(tmp);
-        let out = BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
+        let mut list = temporaries();
+        let file = File::create(&tmp)?;
+        list.push(tmp.clone());
+        let out = Some(BufWriter::with_capacity(1 << 16, file));
         Ok(AtomicFile { path, tmp, out })
     }
 
     pub fn commit(mut self) -> io::Result<()> {
-        self.out.flush()?;
-        self.out.get_ref().sync_all()?;
-        std::fs::rename(&self.tmp, &self.path)
+        let out = self.out.as_mut().expect("an uncommitted file has its writer");
+        out.flush()?;
+        out.get_ref().sync_all()?;
+        let mut list = temporaries();
+        forget(&mut list, &self.tmp);
+        drop(self.out.take());
+        std::fs::rename(&self.tmp, &self.path).inspect_err(|_| {
+            let _ = std::fs::remove_file(&self.tmp);
+        })
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.out.take().is_some() {
+            let mut list = temporaries();
+            forget(&mut list, &self.tmp);
+            let _ = std::fs::remove_file(&self.tmp);
+        }
     }
 }
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.out.write(buf)
+        self.out
+            .as_mut()
+            .expect("an uncommitted file has its writer")
+            .write(buf)
     }
     fn flush(&mut self) -> io::Result<()> {
-        self.out.flush()
+        self.out
+            .as_mut()
+            .expect("an uncommitted file has its writer")
+            .flush()
     }
 }
 

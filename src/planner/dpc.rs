@@ -96,7 +96,11 @@ pub struct Problem {
 pub struct Plan {
     pub paths: Vec<Vec<Cell>>,
     pub iterations: usize,
+    /// Every agent ends at its goal and no pair is violated.
     pub solved: bool,
+    /// Agents whose path does not end at their goal (a goal walled in, or out of reach
+    /// within the search horizon): any one makes the plan unsolved.
+    pub unreached: Vec<usize>,
     /// Final pair weights (k < l), for inspection and tests.
     pub weights: HashMap<(usize, usize), f64>,
 }
@@ -418,8 +422,20 @@ fn horizon(map: &GridMap, others_settle: usize) -> usize {
     others_settle + 3 * (map.width + map.height)
 }
 
-/// Plans every agent with the chosen planner.
+/// Plans every agent with the chosen planner. A plan in which an agent does not end at its
+/// goal is never solved, whatever the pairs' violations.
 pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
+    let mut plan = plan_with(map, p, kind);
+    plan.unreached = (p.tasks.iter().zip(&plan.paths))
+        .enumerate()
+        .filter(|(_, (t, path))| path.last() != Some(&t.goal))
+        .map(|(i, _)| i)
+        .collect();
+    plan.solved &= plan.unreached.is_empty();
+    plan
+}
+
+fn plan_with(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
     let k = p.tasks.len();
     let mut s = Searcher::default();
     match kind {
@@ -427,6 +443,7 @@ pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
             paths: p.tasks.iter().map(|t| alone(map, p, &mut s, t)).collect(),
             iterations: 0,
             solved: true,
+            unreached: vec![],
             weights: HashMap::default(),
         },
         PlannerKind::Prioritized => {
@@ -458,6 +475,7 @@ pub fn plan(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
                 paths,
                 iterations: 0,
                 solved,
+                unreached: vec![],
                 weights: HashMap::default(),
             }
         }
@@ -497,6 +515,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
                 paths,
                 iterations,
                 solved: true,
+                unreached: vec![],
                 weights,
             };
         }
@@ -505,6 +524,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
                 paths,
                 iterations,
                 solved: false,
+                unreached: vec![],
                 weights,
             };
         }
@@ -781,6 +801,28 @@ mod tests {
         let after = |v: &PairViolation, n: u32| (1..=n).map(|i| weight_step(0.5, i, v)).sum::<f64>();
         assert_eq!(after(&comm, 10), 0.5 * 55.0);
         assert_eq!(after(&collision, 10), 0.5 * 10.0);
+    }
+
+    #[test]
+    fn a_walled_in_goal_makes_every_planner_unsolved() {
+        // Agent 1's goal (4, 4) is closed off by a wall around it; agent 0 is free.
+        let mut map = GridMap::open(6, 6, 1.0);
+        for (x, y) in [(3, 3), (4, 3), (5, 3), (3, 4), (3, 5)] {
+            map.block(map.cell(x, y));
+        }
+        let p = problem(vec![task(&map, (0, 0), (2, 0)), task(&map, (0, 5), (4, 4))]);
+        assert!(!Moves::MAPF.reachable(&map, p.tasks[1].start, p.tasks[1].goal));
+        assert!(Moves::MAPF.reachable(&map, p.tasks[0].start, p.tasks[0].goal));
+        for kind in [
+            PlannerKind::Dpc,
+            PlannerKind::Independent,
+            PlannerKind::Prioritized,
+        ] {
+            let got = plan(&map, &p, kind);
+            assert!(!got.solved, "{kind:?}");
+            assert_eq!(got.unreached, vec![1], "{kind:?}");
+            assert_eq!(got.paths[0].last(), Some(&p.tasks[0].goal), "{kind:?}");
+        }
     }
 
     #[test]

@@ -17,6 +17,9 @@ pub struct GridMap {
 
 pub type Cell = usize;
 
+/// The largest grid the planner takes (cells): scenarios' planning grids and MovingAI maps.
+pub const MAX_CELLS: usize = 1 << 24;
+
 impl GridMap {
     /// Free space with no obstacles.
     pub fn open(width: usize, height: usize, cell_m: f64) -> GridMap {
@@ -86,8 +89,9 @@ impl GridMap {
     }
 
     /// Parses a MovingAI map: `type`, `height H`, `width W`, `map`, then H rows of W
-    /// characters where `.` and `G` are free and everything else (`@`, `O`, `T`, `S`, `W`) is
-    /// blocked (Sturtevant 2012, "Benchmarks for grid-based pathfinding").
+    /// characters where `.` and `G` are free and `@`, `O`, `T`, `S`, `W` are blocked, as the
+    /// MAPF benchmarks take them (Sturtevant 2012, "Benchmarks for grid-based pathfinding");
+    /// any other character is refused at its line and column.
     pub fn parse_map(path: &Path, text: &str) -> Result<GridMap, ConfigError> {
         let mut lines = text.split_inclusive('\n');
         let mut offset = 0;
@@ -113,9 +117,10 @@ impl GridMap {
                 format!("expected `type octile`, found `{t}`"),
             ));
         }
-        let mut dims = [0usize; 2];
+        let (mut dims, mut dims_at) = ([0usize; 2], 0);
         for (i, key) in ["height", "width"].iter().enumerate() {
             let (at, l) = next(&format!("`{key} N`"))?;
+            dims_at = at;
             dims[i] = l
                 .strip_prefix(key)
                 .and_then(|v| v.trim().parse().ok())
@@ -130,11 +135,21 @@ impl GridMap {
                 })?;
         }
         let (height, width) = (dims[0], dims[1]);
+        if width * height > MAX_CELLS {
+            return Err(error_at(
+                path,
+                text,
+                dims_at,
+                format!(
+                    "a {width} × {height} map has more than {MAX_CELLS} cells, the most the planner takes"
+                ),
+            ));
+        }
         let (at, m) = next("`map`")?;
         if m.trim() != "map" {
             return Err(error_at(path, text, at, format!("expected `map`, found `{m}`")));
         }
-        let mut free = Vec::with_capacity(width * height);
+        let mut free = Vec::with_capacity((width * height).min(text.len()));
         for row in 0..height {
             let (at, l) = next(&format!("map row {} of {height}", row + 1))?;
             if l.chars().count() != width {
@@ -149,7 +164,24 @@ impl GridMap {
                     ),
                 ));
             }
-            free.extend(l.chars().map(|c| c == '.' || c == 'G'));
+            for (i, c) in l.char_indices() {
+                match c {
+                    '.' | 'G' => free.push(true),
+                    '@' | 'O' | 'T' | 'S' | 'W' => free.push(false),
+                    _ => {
+                        return Err(error_at(
+                            path,
+                            text,
+                            at + i,
+                            format!(
+                                "unknown terrain `{}` in map row {}: allowed `.` and `G` (free), `@`, `O`, `T`, `S` and `W` (blocked)",
+                                c.escape_default(),
+                                row + 1
+                            ),
+                        ));
+                    }
+                }
+            }
         }
         Ok(GridMap {
             width,
@@ -171,7 +203,9 @@ pub struct Task {
 /// bucket, map, width, height, start x, start y, goal x, goal y, optimal length; x is the
 /// column, y the row).
 pub fn parse_scen(path: &Path, text: &str, k: usize, map: &GridMap) -> Result<Vec<Task>, ConfigError> {
-    let mut tasks = Vec::with_capacity(k);
+    let mut tasks: Vec<Task> = Vec::with_capacity(k.min(4096));
+    // The line each start and goal cell was first taken on: two agents on one cell collide.
+    let mut taken: rustc_hash::FxHashMap<(bool, Cell), usize> = Default::default();
     let mut offset = 0;
     for (n, line) in text.split_inclusive('\n').enumerate() {
         let at = offset;
@@ -200,6 +234,31 @@ pub fn parse_scen(path: &Path, text: &str, k: usize, map: &GridMap) -> Result<Ve
         let (start, goal) = (map.cell(sx, sy), map.cell(gx, gy));
         if !map.is_free(start) || !map.is_free(goal) {
             return Err(bad("start or goal is on a blocked cell".into()));
+        }
+        for (i, what, want) in [(2, "width", map.width), (3, "height", map.height)] {
+            if f[i].trim().parse::<usize>().ok() != Some(want) {
+                return Err(bad(format!(
+                    "map {what} `{}` does not match the map's {want}",
+                    f[i]
+                )));
+            }
+        }
+        if !f[8]
+            .trim()
+            .parse::<f64>()
+            .is_ok_and(|v| v.is_finite() && v >= 0.0)
+        {
+            return Err(bad(format!(
+                "optimal length `{}` must be a finite number ≥ 0",
+                f[8]
+            )));
+        }
+        for (is_goal, c, what) in [(false, start, "start"), (true, goal, "goal")] {
+            if let Some(first) = taken.insert((is_goal, c), n + 1) {
+                return Err(bad(format!(
+                    "this agent's {what} cell is also the {what} of the agent on line {first}: two agents cannot share it"
+                )));
+            }
         }
         tasks.push(Task { start, goal });
     }
@@ -257,6 +316,16 @@ mod tests {
         assert!(
             e.to_string()
                 .contains("m.map:6:1: map row 2 has 2 cells, expected width 3"),
+            "{e}"
+        );
+        let e = GridMap::parse_map(
+            Path::new("m.map"),
+            "type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("m.map:6:2: unknown terrain `x` in map row 2"),
             "{e}"
         );
         let map = GridMap::open(3, 3, 1.0);

@@ -72,6 +72,28 @@ impl Moves {
         (map.is_free(next) && corner_ok).then_some(next)
     }
 
+    /// Whether any path of these moves leads from `from` to `to` on `map` (a flood fill
+    /// that ignores time and the other agents): false when `to` is walled in.
+    pub fn reachable(&self, map: &GridMap, from: Cell, to: Cell) -> bool {
+        let mut seen = vec![false; map.cells()];
+        let mut stack = vec![from];
+        seen[from] = true;
+        while let Some(c) = stack.pop() {
+            if c == to {
+                return true;
+            }
+            let (x, y) = map.xy(c);
+            for &(dx, dy) in &self.offsets()[1..] {
+                if let Some(n) = self.neighbour(map, x, y, dx, dy)
+                    && !std::mem::replace(&mut seen[n], true)
+                {
+                    stack.push(n);
+                }
+            }
+        }
+        false
+    }
+
     /// The search's own cost of one step from `a` to `b`: waiting at the goal is free.
     pub fn edge_cost(&self, map: &GridMap, a: Cell, b: Cell, goal: Cell) -> f64 {
         if a == b {

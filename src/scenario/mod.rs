@@ -5,7 +5,7 @@
 
 mod source;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::Vector2;
 use serde::Serialize;
@@ -262,8 +262,8 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
         let key = format!("{section}.file");
         if cfg.has(&key) {
             let rel = cfg.string(&key, None)?;
-            let file = SourceFile::load(&cfg.relative_path(&rel))?;
-            cfg.include(section, file);
+            let first = cfg.relative_path(&rel);
+            include_chain(&mut cfg, section, first)?;
         }
     }
     let scenario = read(&mut cfg)?;
@@ -279,6 +279,49 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
         check_pi_feasible(&cfg, &scenario, ps, &job)?;
     }
     Ok(scenario)
+}
+
+/// Includes `path` for `section` and, in turn, the file its own `file` key names (relative
+/// to it), to any depth: each later file is a lower-priority source than the one that names
+/// it. A file met twice is a cycle, refused at the `file` key that closes it, naming the chain.
+fn include_chain(cfg: &mut Config, section: &str, mut path: PathBuf) -> Result<(), ConfigError> {
+    let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let mut chain = vec![canonical(cfg.main_path())];
+    let mut named_at: Option<(SourceFile, usize)> = None;
+    loop {
+        let here = canonical(&path);
+        if let Some(i) = chain.iter().position(|c| *c == here) {
+            let names: Vec<String> = chain[i..]
+                .iter()
+                .chain(std::iter::once(&here))
+                .map(|p| p.display().to_string())
+                .collect();
+            let message = format!("`file` includes form a cycle: {}", names.join(" → "));
+            return Err(match named_at {
+                Some((file, at)) => file.error_at(at, message),
+                None => cfg.error(&format!("{section}.file"), message),
+            });
+        }
+        chain.push(here);
+        let file = SourceFile::load(&path)?;
+        let next = file.top_string("file")?;
+        match next {
+            Some((rel, at)) => {
+                let folder = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+                path = folder.join(rel);
+                if let Some((prev, _)) = named_at.replace((file, at)) {
+                    cfg.include(section, prev);
+                }
+            }
+            None => {
+                if let Some((prev, _)) = named_at.take() {
+                    cfg.include(section, prev);
+                }
+                cfg.include(section, file);
+                return Ok(());
+            }
+        }
+    }
 }
 
 /// No agent may start or end in an obstacle: refused at `planner.obstacles`, naming it.
@@ -796,7 +839,7 @@ fn check_planning_grid(
 }
 
 /// The largest planning grid a scenario may ask for (cells).
-pub const MAX_PLAN_CELLS: u64 = 1 << 24;
+pub const MAX_PLAN_CELLS: u64 = crate::planner::grid::MAX_CELLS as u64;
 
 /// Two agents at the same start (they collide at t = 0) or with the same slot (they fight
 /// over it): refused, naming both, at the later one's `followers.N.<field>` if a file writes

@@ -20,12 +20,38 @@ pub struct SourceFile {
     doc: Document<String>,
 }
 
-/// The text of an input file, or an `Unreadable` error naming it.
+/// The largest input file read (scenarios, sweeps, channel and topology files, MovingAI
+/// maps and scenario lists): 64 MiB, four times the text of the largest map the planner takes.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// The text of an input file, or an `Unreadable` error naming it: a file that is not a
+/// regular file (a device such as `/dev/zero`, a pipe, a folder) or is larger than
+/// [`MAX_INPUT_BYTES`] is refused before it is read.
 pub fn read_text(path: &Path) -> Result<String, ConfigError> {
-    std::fs::read_to_string(path).map_err(|e| {
-        let reason = e.to_string();
-        ConfigError::file(path.display().to_string(), ErrorKind::Unreadable { reason })
-    })
+    use std::io::Read;
+    let unreadable =
+        |reason: String| ConfigError::file(path.display().to_string(), ErrorKind::Unreadable { reason });
+    let meta = std::fs::metadata(path).map_err(|e| unreadable(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(unreadable("not a regular file".into()));
+    }
+    let too_large = || {
+        unreadable(format!(
+            "larger than the {} MiB an input file may have",
+            MAX_INPUT_BYTES >> 20
+        ))
+    };
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(too_large());
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_INPUT_BYTES + 1).read_to_string(&mut text))
+        .map_err(|e| unreadable(e.to_string()))?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(too_large());
+    }
+    Ok(text)
 }
 
 impl SourceFile {
@@ -50,6 +76,31 @@ impl SourceFile {
 
     fn error(&self, offset: usize, kind: impl Into<ErrorKind>) -> ConfigError {
         error_at(&self.path, &self.text, offset, kind)
+    }
+
+    /// The string at top-level `key` (an included file's own `file`), with an error at its
+    /// position for anything that is not a string.
+    pub fn top_string(&self, key: &str) -> Result<Option<(String, usize)>, ConfigError> {
+        let Some(item) = self.doc.get(key) else {
+            return Ok(None);
+        };
+        let at = item.span().map(|s| s.start).unwrap_or(0);
+        match item.as_str() {
+            Some(v) => Ok(Some((v.to_string(), at))),
+            None => Err(self.error(
+                at,
+                ErrorKind::WrongType {
+                    key: key.to_string(),
+                    expected: "a path (string)".into(),
+                    found: kind(item).to_string(),
+                },
+            )),
+        }
+    }
+
+    /// An error at byte `offset` of this file.
+    pub fn error_at(&self, offset: usize, kind: impl Into<ErrorKind>) -> ConfigError {
+        self.error(offset, kind)
     }
 }
 
@@ -233,6 +284,15 @@ impl Config {
                 key: key.to_string(),
                 value: x.to_string(),
                 allowed: range.to_string(),
+            }));
+        }
+        if key.ends_with("_s") && !whole_nanoseconds(x) {
+            return Err(found.error(ErrorKind::OutOfRange {
+                key: key.to_string(),
+                value: x.to_string(),
+                allowed: format!(
+                    "{range}, in whole nanoseconds (the clock's resolution; a time is never rounded)"
+                ),
             }));
         }
         Ok(x)
@@ -619,6 +679,14 @@ impl Config {
             format!("; allowed here: {}", names.join(", "))
         }
     }
+}
+
+/// Whether a time in seconds is a whole number of nanoseconds (to the precision of its f64
+/// product), so that the clock takes it as written: 4e-10 s, which would run as 0, and
+/// 1.0000000004 s are not.
+pub fn whole_nanoseconds(x: f64) -> bool {
+    let ns = x * 1e9;
+    (ns - ns.round()).abs() <= 1e-3 + ns.abs() * 1e-15 && (x == 0.0 || ns.round() != 0.0)
 }
 
 fn parent(path: &str) -> &str {

@@ -427,14 +427,15 @@ impl World<'_> {
                     self.sched.schedule(end, Event::RxEnd { rx });
                 }
             } else {
-                // Ends come almost in sending order: look for the place from the back.
+                // Ends come almost in sending order, so most go at the back; where many are in
+                // flight (an airtime of many beacon periods) the place is found by bisection.
                 let key = self.sched.reserve(end);
-                let at = self
-                    .link
-                    .due
-                    .iter()
-                    .rposition(|d| d.key < key)
-                    .map_or(0, |i| i + 1);
+                let due_q = &self.link.due;
+                let at = if due_q.back().is_none_or(|d| d.key < key) {
+                    due_q.len()
+                } else {
+                    due_q.partition_point(|d| d.key < key)
+                };
                 let due = Due {
                     key,
                     packet: id,

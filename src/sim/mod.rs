@@ -132,6 +132,8 @@ pub struct World<'a> {
 pub struct Watch {
     /// Set to stop the run at its next look.
     pub stop: AtomicBool,
+    /// Set with `stop` when a signal stopped the run (not its time limit).
+    pub interrupted: AtomicBool,
     /// Simulated time reached, ns, and events run, at the last look.
     pub sim_time_ns: AtomicU64,
     pub events: AtomicU64,
@@ -330,10 +332,15 @@ impl<'a> World<'a> {
                     w.sim_time_ns.store(now.0, Ordering::Relaxed);
                     w.events.store(self.sched.processed(), Ordering::Relaxed);
                 }
-                if watch.is_some_and(|w| w.stop.load(Ordering::Relaxed)) {
+                if let Some(w) = watch.filter(|w| w.stop.load(Ordering::Relaxed)) {
+                    let why = if w.interrupted.load(Ordering::Relaxed) {
+                        "interrupted"
+                    } else {
+                        "time limit exceeded"
+                    };
                     self.failure = Some((
                         RunStatus::TimedOut,
-                        format!("stopped at t = {} s: time limit exceeded", now.as_secs_f64()),
+                        format!("stopped at t = {} s: {why}", now.as_secs_f64()),
                     ));
                     break;
                 }

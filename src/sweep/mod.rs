@@ -7,7 +7,7 @@
 
 pub mod spec;
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::fs::OpenOptions;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -49,7 +49,11 @@ impl Shard {
     pub fn from_slurm() -> Option<Result<Shard, String>> {
         let id = std::env::var("SLURM_ARRAY_TASK_ID").ok()?;
         let count = std::env::var("SLURM_ARRAY_TASK_COUNT").ok()?;
-        Some(Shard::parse(&format!("{id}/{count}")))
+        Some(Shard::parse(&format!("{id}/{count}")).map_err(|_| {
+            format!(
+                "SLURM_ARRAY_TASK_ID={id} with SLURM_ARRAY_TASK_COUNT={count}: the shard needs whole numbers 0 ≤ ID < COUNT (an array submitted as --array=0-N-1; or give --shard I/N)"
+            )
+        }))
     }
 
     pub fn owns(&self, run: &RunSpec) -> bool {
@@ -189,29 +193,83 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, watch: &sim::Watch) 
 }
 
 /// Reads the complete rows of a `runs.csv`: a last line without its newline (cut by a kill)
-/// and rows of the wrong width are dropped; the first row of a run id wins.
-pub fn read_rows(path: &Path, want_header: &[String]) -> Result<BTreeMap<String, String>, SweepError> {
+/// and rows of the wrong width are dropped, as is every row `check` refuses (each reported
+/// on stderr with its line and why); of the rows left, the first of a run id wins.
+pub fn read_rows(
+    path: &Path,
+    want_header: &[String],
+    check: impl Fn(&[String]) -> Result<(), String>,
+) -> Result<BTreeMap<String, String>, SweepError> {
     let text = std::fs::read_to_string(path)?;
     let mut lines = text.split_inclusive('\n');
-    let header = lines.next().unwrap_or("");
-    if split_csv(header.trim_end_matches('\n')) != want_header {
+    let header = split_csv(lines.next().unwrap_or("").trim_end_matches('\n'));
+    if header != want_header {
+        let at = (0..header.len().max(want_header.len()))
+            .find(|&i| header.get(i) != want_header.get(i))
+            .unwrap_or(0);
         return Err(out_err(
             path,
-            "runs.csv was written by a different sweep (its header differs)",
+            format!(
+                "runs.csv's header differs from this sweep's at column {}: `{}`, expected `{}` (written by a different sweep, or damaged)",
+                at + 1,
+                header.get(at).map_or("", |s| s),
+                want_header.get(at).map_or("", |s| s)
+            ),
         ));
     }
     let mut rows = BTreeMap::new();
-    for line in lines {
+    for (n, line) in lines.enumerate() {
         let Some(body) = line.strip_suffix('\n') else {
             break; // torn last line
         };
         let fields = split_csv(body);
-        if fields.len() != want_header.len() {
-            continue;
+        let verdict = if fields.len() != want_header.len() {
+            Err(format!("{} fields, expected {}", fields.len(), want_header.len()))
+        } else {
+            check(&fields)
+        };
+        match verdict {
+            Ok(()) => {
+                rows.entry(fields[0].clone()).or_insert_with(|| line.to_string());
+            }
+            Err(why) => eprintln!("{}:{}: row dropped and run again: {why}", path.display(), n + 2),
         }
-        rows.entry(fields[0].clone()).or_insert_with(|| line.to_string());
     }
     Ok(rows)
+}
+
+/// Whether a `runs.csv` row is the one `plan` would write for its run id: the same point,
+/// replication, seed and swept values, a known status, and every metric a number (or
+/// empty where the run has no summary).
+fn verify_row(header: &[String], plan: &BTreeMap<&str, &RunSpec>, fields: &[String]) -> Result<(), String> {
+    let run = plan
+        .get(fields[0].as_str())
+        .ok_or_else(|| format!("run id `{}` is not in this sweep", fields[0]))?;
+    let mut want = vec![run.point_id.clone(), run.rep.to_string(), run.seed.to_string()];
+    want.extend(run.params.iter().map(|(_, v)| spec::display_value(v)));
+    for (i, w) in want.iter().enumerate() {
+        if fields[i + 1] != *w {
+            return Err(format!(
+                "`{}` is `{}`, the sweep plans `{w}`",
+                header[i + 1],
+                fields[i + 1]
+            ));
+        }
+    }
+    let status = 1 + want.len();
+    if !RunStatus::NAMES.contains(&fields[status].as_str()) {
+        return Err(format!(
+            "status `{}` is none of {}",
+            fields[status],
+            RunStatus::NAMES.join(", ")
+        ));
+    }
+    for (name, v) in header.iter().zip(fields).skip(status + 2) {
+        if !(v.is_empty() || v.parse::<f64>().is_ok()) {
+            return Err(format!("`{name}` = `{v}` is not a number"));
+        }
+    }
+    Ok(())
 }
 
 /// Writes `runs.csv` with its rows in run-id order (the canonical form).
@@ -234,7 +292,6 @@ pub fn run(spec: &SweepSpec, opts: &Options) -> Result<Report, SweepError> {
         .into_iter()
         .filter(|r| opts.shard.is_none_or(|s| s.owns(r)))
         .collect();
-    let planned_ids: BTreeSet<&str> = plan.iter().map(|r| r.run_id.as_str()).collect();
     let done = if runs_path.exists() {
         if !opts.resume {
             return Err(out_err(
@@ -242,8 +299,8 @@ pub fn run(spec: &SweepSpec, opts: &Options) -> Result<Report, SweepError> {
                 "exists: pass --resume to continue it, or choose another --out",
             ));
         }
-        let mut rows = read_rows(&runs_path, &header)?;
-        rows.retain(|id, _| planned_ids.contains(id.as_str()));
+        let by_id: BTreeMap<&str, &RunSpec> = plan.iter().map(|r| (r.run_id.as_str(), r)).collect();
+        let rows = read_rows(&runs_path, &header, |f| verify_row(&header, &by_id, f))?;
         write_sorted(&runs_path, &header, &rows)?; // drop torn and foreign rows before appending
         rows
     } else {
@@ -258,7 +315,7 @@ pub fn run(spec: &SweepSpec, opts: &Options) -> Result<Report, SweepError> {
     let skipped = plan.len() - todo.len();
     let (ran, failed, interrupted) = execute_all(spec, opts, &runs_path, todo)?;
     if !interrupted {
-        let rows = read_rows(&runs_path, &header)?;
+        let rows = read_rows(&runs_path, &header, |_| Ok(()))?;
         write_sorted(&runs_path, &header, &rows)?;
     }
     let report = Report {
@@ -444,7 +501,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, SweepError> {
         if header.get_or_insert_with(|| h.clone()) != &h {
             return Err(out_err(&rpath, "has a different header"));
         }
-        for (id, line) in read_rows(&rpath, &h)? {
+        for (id, line) in read_rows(&rpath, &h, |_| Ok(()))? {
             if rows.insert(id.clone(), line).is_some() {
                 return Err(out_err(&rpath, format!("run {id} is in more than one directory")));
             }

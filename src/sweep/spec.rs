@@ -103,16 +103,12 @@ pub fn load_text(path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError
         }
     }
     cfg.finish()?;
-    let base_text = std::fs::read_to_string(&scenario).map_err(|e| {
-        ConfigError::file(
-            scenario.display().to_string(),
-            format!("cannot read the sweep's scenario: {e}"),
-        )
-    })?;
+    let base_text = crate::scenario::read_text(&scenario)
+        .map_err(|e| cfg.error("scenario", format!("the sweep's scenario is refused: {e}")))?;
     let fingerprint = seed::hex(&Sha256::digest(
         format!("{sweep_text}\u{0}{base_text}").as_bytes(),
     ));
-    Ok(SweepSpec {
+    let spec = SweepSpec {
         path: path.to_path_buf(),
         name,
         scenario,
@@ -123,7 +119,84 @@ pub fn load_text(path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError
         keep,
         time_limit_s,
         fingerprint,
-    })
+    };
+    let runs = spec.run_count();
+    if runs > MAX_RUNS {
+        return Err(cfg.error(
+            "axes",
+            format!("the sweep plans {runs} runs (the product of its axes' lengths and replications); at most {MAX_RUNS} are allowed"),
+        ));
+    }
+    check_against_scenario(&mut cfg, &spec)?;
+    Ok(spec)
+}
+
+/// What every run would be refused for is refused at load, at the sweep file's line: the
+/// base scenario itself (not a scenario, unreadable, a key it does not know), a `set` entry
+/// (no `=`, an unknown key, a value it refuses: every run has it), and an axis key the
+/// scenario does not know for any of the axis' values (each tried with the other axes at
+/// their first value). A value that only some points refuse stays those points' `invalid`.
+fn check_against_scenario(cfg: &mut Config, spec: &SweepSpec) -> Result<(), ConfigError> {
+    use crate::error::{ErrorKind, Location};
+    let set_index = |e: &ConfigError| match e.location() {
+        Location::Override { expr } => spec.set.iter().position(|s| s == expr),
+        _ => None,
+    };
+    let firsts: Vec<String> = (spec.axes.iter())
+        .flat_map(|a| a.keys.iter().zip(&a.values[0]).map(|(k, v)| format!("{k}={v}")))
+        .collect();
+    let load = |extra: &[String]| {
+        let overrides: Vec<String> = spec.set.iter().chain(extra).cloned().collect();
+        crate::scenario::load(&spec.scenario, &overrides)
+    };
+    let in_scenario = |e: &ConfigError| match e.location() {
+        Location::At { file, .. } | Location::File { file } => *file == spec.scenario.display().to_string(),
+        Location::Override { .. } => false,
+    };
+    let whole_file = |e: &ConfigError| {
+        in_scenario(e)
+            && matches!(
+                e.kind(),
+                ErrorKind::UnknownKey { .. }
+                    | ErrorKind::InvalidToml { .. }
+                    | ErrorKind::Unreadable { .. }
+                    | ErrorKind::Missing { .. }
+            )
+    };
+    if let Err(e) = load(&[]) {
+        if set_index(&e).is_some() {
+            return Err(cfg.error("set", format!("a `set` entry is refused: {e}")));
+        }
+        // Refused with the axes' first values too: no point of the sweep could repair it.
+        if whole_file(&e) && load(&firsts).err().is_some_and(|e| whole_file(&e)) {
+            return Err(cfg.error("scenario", format!("the sweep's scenario is refused: {e}")));
+        }
+    }
+    for (i, axis) in spec.axes.iter().enumerate() {
+        for (j, key) in axis.keys.iter().enumerate() {
+            let unknown_every_time = axis.values.iter().take(16).all(|row| {
+                let mut extra = firsts.clone();
+                extra.push(format!("{key}={}", row[j]));
+                matches!(load(&extra), Err(e) if matches!(e.kind(), ErrorKind::UnknownKey { key: k, .. } if k == key))
+            });
+            if unknown_every_time {
+                let at = if axis.keys.len() == 1 && cfg.has(&format!("axes.{i}.key")) {
+                    format!("axes.{i}.key")
+                } else {
+                    format!("axes.{i}.keys")
+                };
+                let hint = match load(&[format!("{key}={}", axis.values[0][j])]) {
+                    Err(e) => match e.kind() {
+                        ErrorKind::UnknownKey { hint, .. } => hint.clone(),
+                        _ => String::new(),
+                    },
+                    Ok(_) => String::new(),
+                };
+                return Err(cfg.error(&at, format!("the scenario has no key `{key}`{hint}")));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
@@ -176,6 +249,24 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
     if values.is_empty() {
         return Err(cfg.error(&at("values"), format!("axis {} has no values", i + 1)));
     }
+    // Two equal values would be one point under one id: refused, naming both (a range's
+    // values are written to 1e-9, so a finer step collides here too).
+    let mut first = std::collections::HashMap::new();
+    for (j, row) in values.iter().enumerate() {
+        if let Some(prev) = first.insert(row, j) {
+            let what = if cfg.has(&at("values")) { "values" } else { "step" };
+            return Err(cfg.error(
+                &at(what),
+                format!(
+                    "axis {}: value {} ({}) and value {} are the same point; each value may appear once",
+                    i + 1,
+                    prev + 1,
+                    row.join(", "),
+                    j + 1
+                ),
+            ));
+        }
+    }
     Ok(Axis { keys, values })
 }
 
@@ -205,41 +296,60 @@ pub fn display_value(toml_text: &str) -> String {
     }
 }
 
-/// Expands the sweep into runs: the Cartesian product of the axes, times replications.
-/// A point's id hashes its (key, value) pairs; a run's seed hashes the master seed, those
-/// pairs and the replication; neither depends on the run's position.
-pub fn expand(spec: &SweepSpec) -> Vec<RunSpec> {
-    let mut points: Vec<Vec<(String, String)>> = vec![Vec::new()];
-    for axis in &spec.axes {
-        let mut next = Vec::with_capacity(points.len() * axis.values.len());
-        for p in &points {
-            for row in &axis.values {
-                let mut q = p.clone();
-                q.extend(axis.keys.iter().cloned().zip(row.iter().cloned()));
-                next.push(q);
-            }
-        }
-        points = next;
+/// The most runs a sweep may plan (the product of its axes' lengths and its replications),
+/// counted before any run is made.
+pub const MAX_RUNS: u128 = 1_000_000;
+
+impl SweepSpec {
+    /// How many runs the sweep plans: the product of its axes' lengths times replications,
+    /// in u128 so that no grid overflows it.
+    pub fn run_count(&self) -> u128 {
+        self.axes.iter().fold(self.replications as u128, |n, a| {
+            n.saturating_mul(a.values.len() as u128)
+        })
     }
-    let mut runs = Vec::new();
-    for params in points {
+
+    /// The run at position `index` (below [`SweepSpec::run_count`]): the points are the
+    /// Cartesian product of the axes, the last axis fastest, each repeated `replications`
+    /// times.
+    pub fn run(&self, index: usize) -> RunSpec {
+        let rep = index as u64 % self.replications;
+        let mut point = index as u64 / self.replications;
+        let mut rows = Vec::with_capacity(self.axes.len());
+        for axis in self.axes.iter().rev() {
+            let n = axis.values.len() as u64;
+            rows.push(&axis.values[(point % n) as usize]);
+            point /= n;
+        }
+        rows.reverse();
+        let params: Vec<(String, String)> = (self.axes.iter().zip(rows))
+            .flat_map(|(axis, row)| axis.keys.iter().cloned().zip(row.iter().cloned()))
+            .collect();
         let mut canon: Vec<String> = params.iter().map(|(k, v)| format!("{k}={v}")).collect();
         canon.sort();
         let canon = canon.join("\n");
         let point_id = seed::point_id(&canon);
-        for rep in 0..spec.replications {
-            let seed = seed::run_seed(spec.master_seed, &canon, rep);
-            runs.push(RunSpec {
-                index: runs.len(),
-                run_id: format!("{point_id}-{rep:04}"),
-                point_id: point_id.clone(),
-                rep,
-                seed,
-                params: params.clone(),
-            });
+        RunSpec {
+            index,
+            run_id: format!("{point_id}-{rep:04}"),
+            seed: seed::run_seed(self.master_seed, &canon, rep),
+            point_id,
+            rep,
+            params,
         }
     }
-    runs
+
+    /// Every run, in order, made one at a time (`--list` streams them).
+    pub fn runs(&self) -> impl Iterator<Item = RunSpec> + '_ {
+        (0..self.run_count() as usize).map(|i| self.run(i))
+    }
+}
+
+/// Expands the sweep into runs: the Cartesian product of the axes, times replications.
+/// A point's id hashes its (key, value) pairs; a run's seed hashes the master seed, those
+/// pairs and the replication; neither depends on the run's position.
+pub fn expand(spec: &SweepSpec) -> Vec<RunSpec> {
+    spec.runs().collect()
 }
 
 #[cfg(test)]

@@ -60,7 +60,11 @@ fn periods_that_round_to_zero_nanoseconds_are_errors_not_hangs() {
             &[&format!("{key}=1e-12"), "beacon.jitter_s=0"],
         );
         assert_eq!(out_of_range(&e).0, key);
-        assert!(out_of_range(&e).1.contains("0.000001 ≤ x"), "{key}: {e}");
+        let allowed = out_of_range(&e).1;
+        assert!(
+            allowed.contains("0.000001 ≤ x") || allowed.contains("whole nanoseconds"),
+            "{key}: {e}"
+        );
     }
     let e = refused("paper-dpc.toml", &["planner.round_period_s=1e-12"]);
     assert!(e.to_string().contains("planner.round_period_s"), "{e}");

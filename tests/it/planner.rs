@@ -238,7 +238,14 @@ fn the_planner_table_matches_this_code_on_its_quick_rows() {
             ])
             .output()
             .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // Exit 0 for a solved plan, 1 for one that is not (its summary is written all the same).
+        let solved = row[col("solved")] == "true";
+        assert_eq!(
+            o.status.code(),
+            Some(if solved { 0 } else { 1 }),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         let summary = read(&out.join("plan_summary.csv"));
         let mut s = summary.lines();
         let names: Vec<&str> = s.next().unwrap().split(',').collect();
