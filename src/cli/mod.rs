@@ -316,6 +316,9 @@ fn dispatch(command: Command) -> ExitCode {
                 .into()
             }
         },
+        Command::Merge { out, .. } if out.exists() && !out.is_dir() => {
+            refuse_non_folder(&out).expect("a non-folder")
+        }
         Command::Merge { dirs, out } => match crate::sweep::merge(&dirs, &out) {
             Ok(n) => {
                 println!("merged {n} runs into {}", out.display());
@@ -366,6 +369,17 @@ fn scen_cmd(map_path: &Path, agents: usize, pi: f64, seed: u64, out: Option<&Pat
     }
 }
 
+/// An output folder that exists as something else (a file) is bad input, said plainly.
+fn refuse_non_folder(dir: &Path) -> Option<ExitCode> {
+    (dir.exists() && !dir.is_dir()).then(|| {
+        eprintln!(
+            "error: --out {}: exists and is not a folder (give a folder, new or existing)",
+            dir.display()
+        );
+        Exit::BadInput.into()
+    })
+}
+
 fn bad_input(e: scenario::ConfigError) -> ExitCode {
     eprintln!("error: {e}");
     Exit::BadInput.into()
@@ -379,6 +393,9 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: b
         Err(e) => return bad_input(e),
     };
     let dir = dir.unwrap_or_else(|| PathBuf::from("results").join(&sc.name));
+    if let Some(code) = refuse_non_folder(&dir) {
+        return code;
+    }
     let watch = std::sync::Arc::new(crate::sim::Watch::default());
     let stop = watch.clone();
     signals::install(move || {
@@ -525,6 +542,9 @@ fn sweep_cmd(
         Some(s) => default_out.join(format!("shard-{}-of-{}", s.index, s.count)),
         None => default_out,
     });
+    if let Some(code) = refuse_non_folder(&out) {
+        return code;
+    }
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     let opts = sweep::Options {
         out: out.clone(),
@@ -655,6 +675,9 @@ fn plan_cmd(
         _ => return usage("give a SCENARIO, or --map, --scen and --agents".into()),
     };
     let out = out.unwrap_or_else(|| plan::default_out(&name).join(kind.name()));
+    if let Some(code) = refuse_non_folder(&out) {
+        return code;
+    }
     match plan::run(&job, kind, &out) {
         Ok(failures) if failures.is_empty() => Exit::Ok.into(),
         Ok(failures) => {

@@ -93,6 +93,17 @@ impl fmt::Display for ErrorKind {
     }
 }
 
+/// A number as a message quotes it: as written for everyday magnitudes, in scientific
+/// notation where Display would print hundreds of digits (1e308) or a run of zeros (1e-12).
+pub fn number_text(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
 impl From<String> for ErrorKind {
     fn from(message: String) -> ErrorKind {
         ErrorKind::Invalid { message }

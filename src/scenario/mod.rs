@@ -3,6 +3,7 @@
 //!
 //! Owns reading and checking configuration; it builds no world and runs nothing.
 
+pub mod budget;
 mod source;
 
 use std::path::{Path, PathBuf};
@@ -10,7 +11,9 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector2;
 use serde::Serialize;
 
-pub use source::{Config, ConfigError, ErrorKind, Location, Range, SourceFile, error_at, read_text};
+pub use source::{
+    Config, ConfigError, ErrorKind, Location, MAX_INPUT_BYTES, Range, SourceFile, error_at, read_text,
+};
 
 use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
@@ -267,7 +270,29 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
         }
     }
     let scenario = read(&mut cfg)?;
+    let max_events = cfg.f64(
+        "limits.max_events",
+        Some(budget::DEFAULT_MAX_EVENTS),
+        Range::positive(1e18),
+    )?;
+    let max_memory_gb = cfg.f64(
+        "limits.max_memory_gb",
+        Some(budget::DEFAULT_MAX_MEMORY_GB),
+        Range::positive(1e6),
+    )?;
     cfg.finish()?;
+    if scenario.duration_s < scenario.physics_dt_s {
+        return Err(cfg.error(
+            "duration_s",
+            format!(
+                "`duration_s` = {} is shorter than one physics step (`physics.dt_s` = {}, {}): a run lasts whole steps",
+                scenario.duration_s,
+                scenario.physics_dt_s,
+                cfg.place("physics.dt_s")
+            ),
+        ));
+    }
+    check_budget(&cfg, &scenario, max_events, max_memory_gb)?;
     // The planning job is built once for both checks, and only when one has work to do.
     if let Some(ps) = scenario
         .planner
@@ -322,6 +347,38 @@ fn include_chain(cfg: &mut Config, section: &str, mut path: PathBuf) -> Result<(
             }
         }
     }
+}
+
+/// A run whose estimated events or memory ([`budget::estimate`]) exceed the budget is refused
+/// before it starts, with the estimate and the key that raises the budget.
+fn check_budget(cfg: &Config, sc: &Scenario, max_events: f64, max_memory_gb: f64) -> Result<(), ConfigError> {
+    let e = budget::estimate(sc);
+    let what = format!(
+        "{} agents beaconing every {} s for {} s, each beacon heard by about {:.0}",
+        sc.agents.len(),
+        sc.beacon.period_s,
+        sc.duration_s,
+        e.neighbours
+    );
+    if e.events > max_events {
+        return Err(cfg.error(
+            "limits.max_events",
+            format!(
+                "the run would take about {:.2e} events ({what}), over the budget `limits.max_events` = {max_events:.2e}; raise it (--set limits.max_events=...) to run it anyway",
+                e.events
+            ),
+        ));
+    }
+    let gb = e.memory_bytes / 1e9;
+    if gb > max_memory_gb {
+        return Err(cfg.error(
+            "limits.max_memory_gb",
+            format!(
+                "the run would need about {gb:.1} GB of memory ({what}), over the budget `limits.max_memory_gb` = {max_memory_gb}; raise it (--set limits.max_memory_gb=...) to run it anyway"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// No agent may start or end in an obstacle: refused at `planner.obstacles`, naming it.
@@ -1229,7 +1286,7 @@ fn controller_period(cfg: &mut Config) -> Result<f64, ConfigError> {
             key,
             ErrorKind::OutOfRange {
                 key: key.to_string(),
-                value: p.to_string(),
+                value: crate::error::number_text(p),
                 allowed: format!("0, or {} ≤ x ≤ 3600", source::RESOLUTION_S),
             },
         ));

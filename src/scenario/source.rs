@@ -282,14 +282,14 @@ impl Config {
         if !range.contains(x) {
             return Err(found.error(ErrorKind::OutOfRange {
                 key: key.to_string(),
-                value: x.to_string(),
+                value: crate::error::number_text(x),
                 allowed: range.to_string(),
             }));
         }
         if key.ends_with("_s") && !whole_nanoseconds(x) {
             return Err(found.error(ErrorKind::OutOfRange {
                 key: key.to_string(),
-                value: x.to_string(),
+                value: crate::error::number_text(x),
                 allowed: format!(
                     "{range}, in whole nanoseconds (the clock's resolution; a time is never rounded)"
                 ),
@@ -566,6 +566,9 @@ impl Config {
     pub fn finish(&self) -> Result<(), ConfigError> {
         for (key, expr, _) in &self.overrides {
             if !self.used.contains(key) {
+                if let Some(kind) = self.no_such_entry(key) {
+                    return Err(ConfigError::set(expr.clone(), kind));
+                }
                 let kind = ErrorKind::UnknownKey {
                     key: key.clone(),
                     hint: self.allowed_hint(parent(key)),
@@ -640,6 +643,39 @@ impl Config {
             self.check_unknown(src, item, path)?;
         }
         Ok(())
+    }
+
+    /// For `followers.9.start` where only `followers.0` to `followers.4` exist: the index is
+    /// out of range (the key itself is known), with the entries there are.
+    fn no_such_entry(&self, key: &str) -> Option<ErrorKind> {
+        let parts: Vec<&str> = key.split('.').collect();
+        let i = parts
+            .iter()
+            .position(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))?;
+        let (table, rest) = (parts[..i].join("."), parts[i + 1..].join("."));
+        let count = (0..)
+            .take_while(|j| {
+                let entry = format!("{table}.{j}");
+                self.used
+                    .iter()
+                    .any(|u| u.starts_with(&format!("{entry}.")) || *u == entry)
+            })
+            .count();
+        let known_elsewhere =
+            rest.is_empty() || (0..count).any(|j| self.used.contains(&format!("{table}.{j}.{rest}")));
+        (known_elsewhere && parts[i].parse::<usize>().is_ok_and(|n| n >= count)).then(|| {
+            ErrorKind::OutOfRange {
+                key: key.to_string(),
+                value: parts[i].to_string(),
+                allowed: match count {
+                    0 => format!("no entry: the scenario has no `{table}`"),
+                    n => format!(
+                        "an index 0 ≤ x ≤ {}: the scenario has {n} `{table}` entries",
+                        n - 1
+                    ),
+                },
+            }
+        })
     }
 
     /// "; allowed here: a, b, c" from the keys read under `parent`.

@@ -5,6 +5,7 @@ mod architecture;
 mod bad_input;
 mod channel;
 mod cli;
+mod defects;
 mod formation;
 mod golden;
 mod paper_extras;
