@@ -203,6 +203,9 @@ fn sweep(
     jobs: Option<usize>,
     resume: bool,
 ) -> PyResult<(usize, usize, usize, usize)> {
+    if jobs == Some(0) {
+        return Err(PyValueError::new_err("jobs = 0: at least 1 is needed"));
+    }
     let spec = shoal::sweep::load(&path).map_err(|e| refused(py, &e))?;
     let opts = shoal::sweep::Options {
         out,

@@ -1008,8 +1008,8 @@ fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSp
                 [s[0] - end[0], s[1] - end[1]]
             }
             _ => {
-                return Err(ConfigError::file(
-                    cfg.main_path().display().to_string(),
+                return Err(cfg.error(
+                    &format!("followers.{i}"),
                     format!(
                         "follower {} needs `offset = [dx, dy]` (or `slot = [x, y]` with a line or waypoints reference)",
                         i + 1
@@ -1054,9 +1054,14 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
             if cfg.has("topology.followers") {
                 let n = cfg.u64("topology.followers", None, MAX_AGENTS as u64)? as usize;
                 if n != followers {
-                    return Err(ConfigError::file(
-                        cfg.main_path().display().to_string(),
-                        format!("topology `{name}` is for {n} followers but the scenario has {followers}"),
+                    let counted = if cfg.has("swarm.followers") {
+                        format!("`swarm.followers`, {}", cfg.place("swarm.followers"))
+                    } else {
+                        "its [[followers]] tables".to_string()
+                    };
+                    return Err(cfg.error(
+                        "topology.followers",
+                        format!("topology `{name}` is for {n} followers but the scenario has {followers} ({counted})"),
                     ));
                 }
             }

@@ -296,13 +296,9 @@ fn a_sink_that_cannot_write_stops_the_run_instead_of_losing_its_output() {
     );
 }
 
-/// The readers that take files from users, on stable Rust: seeded byte-level mutations
-/// (bytes changed, cut, doubled, TOML tokens inserted) of every bundled scenario and sweep
-/// file and of a small MovingAI map and scenario list (`fuzz/seeds/`). Each mutant is read
-/// or refused with an error, never a panic. `fuzz/` runs the same readers under libFuzzer
-/// (README: "Fuzzing").
-#[test]
-fn mutated_input_files_are_read_or_refused_never_a_panic() {
+/// Seeded byte-level mutations (bytes changed, cut, doubled, TOML tokens inserted): the
+/// same sequence on every run, so a failure reproduces.
+fn mutator() -> impl FnMut(&str) -> String {
     const TOKENS: [&str; 14] = [
         "=", "[", "]", "[[", "]]", "\"", "\n", "1e309", "-", ".", "nan", "{", ",", "\t",
     ];
@@ -313,7 +309,7 @@ fn mutated_input_files_are_read_or_refused_never_a_panic() {
         x ^= x << 17;
         (x % n.max(1) as u64) as usize
     };
-    let mut mutate = |text: &str| -> String {
+    move |text: &str| -> String {
         let mut b = text.as_bytes().to_vec();
         for _ in 0..1 + next(3) {
             let i = next(b.len());
@@ -335,7 +331,24 @@ fn mutated_input_files_are_read_or_refused_never_a_panic() {
             }
         }
         String::from_utf8_lossy(&b).into_owned()
-    };
+    }
+}
+
+/// The first 4,096 events of a scenario (a stopped watch ends the run at its first look):
+/// the whole run path, built and stepped, in a bounded time.
+fn run_briefly(sc: &scenario::Scenario) -> RunStatus {
+    let watch = shoal::sim::Watch::stopped();
+    let out = shoal::sim::World::new(sc).run_until_stopped(&mut shoal::metrics::NullSink, Some(&watch));
+    out.summary.status
+}
+
+/// The readers that take files from users, on stable Rust: mutations of every bundled
+/// scenario and sweep file and of a small MovingAI map and scenario list (`fuzz/seeds/`).
+/// Each mutant is read or refused with an error, never a panic. `fuzz/` runs the same
+/// readers under libFuzzer (README: "Fuzzing").
+#[test]
+fn mutated_input_files_are_read_or_refused_never_a_panic() {
+    let mut mutate = mutator();
     let (mut read, mut refused) = (0, 0);
     let mut tally = |ok: bool| if ok { read += 1 } else { refused += 1 };
     for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
@@ -370,6 +383,36 @@ fn mutated_input_files_are_read_or_refused_never_a_panic() {
     }
     // The mutants exercise both sides: some still read, most are refused.
     assert!(read > 100 && refused > 1000, "{read} read, {refused} refused");
+}
+
+/// The whole `run` path under mutation (the `run` fuzz target's stable twin, a fixed number
+/// of mutants from a fixed seed): scenario text in, or a sweep file and its first run, and
+/// every mutant that loads runs its first 4,096 events without a panic; the budget checked
+/// at load bounds what building it may cost.
+#[test]
+fn mutated_scenarios_and_sweeps_run_briefly_or_are_refused_never_a_panic() {
+    let mut mutate = mutator();
+    let mut ran = 0;
+    for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        for _ in 0..20 {
+            let m = mutate(&text);
+            let status = std::panic::catch_unwind(|| {
+                let sc = if crate::is_sweep(&text) {
+                    let spec = shoal::sweep::spec::load_text(&path, &m).ok()?;
+                    let first = spec.runs().next()?;
+                    scenario::load(&spec.scenario, &first.overrides(&spec.set)).ok()?
+                } else {
+                    scenario::load_text(&path, &m, &[]).ok()?
+                };
+                Some(run_briefly(&sc))
+            })
+            .unwrap_or_else(|_| panic!("{} mutated to\n{m}\npanicked", path.display()));
+            ran += status.is_some() as usize;
+        }
+    }
+    assert!(ran > 50, "only {ran} mutants loaded");
 }
 
 #[test]
