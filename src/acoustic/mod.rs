@@ -7,6 +7,7 @@
 
 pub mod grid;
 pub mod loss;
+pub mod ocean;
 pub mod propagation;
 pub mod receiver;
 

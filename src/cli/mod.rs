@@ -8,6 +8,7 @@
 pub mod check;
 pub mod plan;
 mod signals;
+pub mod tl;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -130,6 +131,27 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Transmission loss and arrivals through a channel file's ocean (`[ocean]`, traced with
+    /// rays): tl.csv, arrivals.csv, the TL field and TL against range.
+    Tl {
+        /// A channel file with an [ocean] table (channel-models/ocean-*.toml).
+        channel: PathBuf,
+        /// Source depth, m (inside the water).
+        #[arg(long)]
+        source_depth: f64,
+        /// Receiver depths, m, comma-separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        receiver_depths: Vec<f64>,
+        /// Horizontal ranges, m: START:STOP:N (N values, linear, both ends) or a list.
+        #[arg(long, value_parser = tl::parse_ranges)]
+        ranges: std::vec::Vec<f64>,
+        /// Frequency, Hz [default: the channel file's frequency_khz].
+        #[arg(long)]
+        frequency_hz: Option<f64>,
+        /// Output folder [default: results/tl/<channel file name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Draw figures (SVG and PNG) of a run's or a sweep's output, beside the data.
     Plot {
         dir: PathBuf,
@@ -216,7 +238,11 @@ pub fn main() -> ExitCode {
     };
     if matches!(
         cli.command,
-        Command::Plan { .. } | Command::Plot { .. } | Command::Check { .. } | Command::Scen { .. }
+        Command::Plan { .. }
+            | Command::Plot { .. }
+            | Command::Check { .. }
+            | Command::Scen { .. }
+            | Command::Tl { .. }
     ) {
         signals::install(|| {});
     }
@@ -284,6 +310,49 @@ fn dispatch(command: Command) -> ExitCode {
             seed,
             out,
         } => scen_cmd(&map, agents as usize, pi, seed, out.as_deref()),
+        Command::Tl {
+            channel,
+            source_depth,
+            receiver_depths,
+            ranges,
+            frequency_hz,
+            out,
+        } => {
+            if let Some(f) = frequency_hz.filter(|f| !(f.is_finite() && *f >= 10.0 && *f <= 1e6)) {
+                eprintln!("error: --frequency-hz {f}: allowed 10 ≤ f ≤ 1000000");
+                return Exit::BadInput.into();
+            }
+            let stem = channel
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let out = out.unwrap_or_else(|| PathBuf::from("results").join("tl").join(stem));
+            if let Some(code) = refuse_non_folder(&out) {
+                return code;
+            }
+            let req = tl::Request {
+                source_depth_m: source_depth,
+                receiver_depths_m: receiver_depths,
+                ranges_m: ranges,
+                frequency_hz,
+            };
+            match tl::run(&channel, &req, &out) {
+                Ok(files) => {
+                    for f in files {
+                        println!("wrote {}", f.display());
+                    }
+                    Exit::Ok.into()
+                }
+                Err(tl::TlError::Input(e)) => {
+                    eprintln!("error: {e}");
+                    Exit::BadInput.into()
+                }
+                Err(tl::TlError::Output(e)) => {
+                    eprintln!("error: {e}");
+                    Exit::RunFailed.into()
+                }
+            }
+        }
         Command::Plot {
             dir,
             times,

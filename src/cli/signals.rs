@@ -26,30 +26,15 @@ pub fn install(on_signal: impl FnOnce() + Send + 'static) {
         Err(_) => return, // no runtime, no handler: the default action (termination) stays
     };
     // The handlers are registered before the command starts, not when the thread gets to it.
-    #[cfg(unix)]
-    let signals = {
-        use tokio::signal::unix::{SignalKind, signal};
+    let mut signals = {
         let _guard = rt.enter();
-        match (signal(SignalKind::interrupt()), signal(SignalKind::terminate())) {
-            (Ok(int), Ok(term)) => (int, term),
-            _ => return,
+        match crate::sweep::StopSignals::register() {
+            Ok(s) => s,
+            Err(_) => return,
         }
     };
     std::thread::spawn(move || {
-        rt.block_on(async move {
-            #[cfg(unix)]
-            {
-                let (mut int, mut term) = signals;
-                tokio::select! {
-                    _ = int.recv() => {}
-                    _ = term.recv() => {}
-                }
-            }
-            #[cfg(not(unix))]
-            {
-                let _ = tokio::signal::ctrl_c().await;
-            }
-        });
+        rt.block_on(signals.recv());
         INTERRUPTED.store(true, Ordering::SeqCst);
         on_signal();
         std::thread::sleep(GRACE);

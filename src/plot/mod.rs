@@ -1,7 +1,7 @@
 //! `shoal plot`: figures from a run's or a sweep's output folder, written beside the data as
 //! SVG and PNG (ARCHITECTURE.md §8). Reads only the CSV files the run and sweep sinks wrote.
 
-mod chart;
+pub(crate) mod chart;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

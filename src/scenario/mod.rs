@@ -4,6 +4,7 @@
 //! Owns reading and checking configuration; it builds no world and runs nothing.
 
 pub mod budget;
+pub mod ocean;
 mod source;
 
 use std::path::{Path, PathBuf};
@@ -1100,6 +1101,14 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
 
 fn read_channel(cfg: &mut Config, agents: usize) -> Result<(String, Channel), ConfigError> {
     let name = cfg.string("channel.name", Some("inline"))?;
+    // An ocean traced with rays (`[ocean]`, acoustic::ocean) is what `shoal tl` reads; runs do
+    // not use it yet, and a run that silently fell back to straight lines would be wrong.
+    if cfg.choice("channel.propagation", Some("thorp"), &["thorp", "rays"])? == "rays" {
+        return Err(cfg.error(
+            "channel.propagation",
+            "`propagation = \"rays\"` is read by `shoal tl` (transmission loss and arrivals through the ocean); runs over it are not built yet: use the straight-line model (`thorp`) in a scenario",
+        ));
+    }
     let range_m = if cfg.has("channel.range_m") {
         Some(cfg.f64("channel.range_m", None, Range::positive(1e7))?)
     } else {

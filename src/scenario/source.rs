@@ -583,6 +583,15 @@ impl Config {
         Ok(())
     }
 
+    /// Fails on any key under the main file's table `table` that no read asked for (a file
+    /// read only in part, such as a channel file's `[ocean]` by `shoal tl`).
+    pub fn finish_table(&self, table: &str) -> Result<(), ConfigError> {
+        match lookup(self.main.doc.as_item(), table) {
+            Some(item) => self.check_unknown(&self.main, item, table),
+            None => Ok(()),
+        }
+    }
+
     fn check_unknown(&self, src: &SourceFile, item: &Item, prefix: &str) -> Result<(), ConfigError> {
         let join = |k: &str| {
             if prefix.is_empty() {

@@ -408,27 +408,49 @@ fn execute_all(
 
 /// SIGINT or SIGTERM: let the runs in flight finish, start no more.
 fn spawn_signal_watch(stopping: Arc<AtomicBool>, sem: Arc<tokio::sync::Semaphore>) {
+    let Ok(mut signals) = StopSignals::register() else {
+        return;
+    };
     tokio::spawn(async move {
-        #[cfg(unix)]
-        {
-            use tokio::signal::unix::{SignalKind, signal};
-            let (Ok(mut int), Ok(mut term)) =
-                (signal(SignalKind::interrupt()), signal(SignalKind::terminate()))
-            else {
-                return;
-            };
-            tokio::select! {
-                _ = int.recv() => {}
-                _ = term.recv() => {}
-            }
-        }
-        #[cfg(not(unix))]
-        {
-            let _ = tokio::signal::ctrl_c().await;
-        }
+        signals.recv().await;
         stopping.store(true, Ordering::SeqCst);
         sem.close();
     });
+}
+
+/// SIGINT and SIGTERM (Ctrl-C elsewhere), registered when made, so that one that comes
+/// before anyone waits is not lost; make it inside a tokio runtime.
+pub struct StopSignals {
+    #[cfg(unix)]
+    int: tokio::signal::unix::Signal,
+    #[cfg(unix)]
+    term: tokio::signal::unix::Signal,
+}
+
+impl StopSignals {
+    pub fn register() -> io::Result<StopSignals> {
+        #[cfg(unix)]
+        {
+            use tokio::signal::unix::{SignalKind, signal};
+            Ok(StopSignals {
+                int: signal(SignalKind::interrupt())?,
+                term: signal(SignalKind::terminate())?,
+            })
+        }
+        #[cfg(not(unix))]
+        Ok(StopSignals {})
+    }
+
+    /// Waits for the first of them.
+    pub async fn recv(&mut self) {
+        #[cfg(unix)]
+        tokio::select! {
+            _ = self.int.recv() => {}
+            _ = self.term.recv() => {}
+        }
+        #[cfg(not(unix))]
+        let _ = tokio::signal::ctrl_c().await;
+    }
 }
 
 fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {

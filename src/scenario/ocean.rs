@@ -1,0 +1,108 @@
+//! The `[ocean]` table of a channel file (issue 27), read and validated into an
+//! [`Ocean`] like every other table: line and column, and the allowed range, on refusal.
+
+use crate::acoustic::ocean::{Bottom, Ocean, Profile};
+use crate::acoustic::propagation::mackenzie;
+
+use super::{Config, ConfigError, Range};
+
+/// Spacing of the nodes of a profile given by a formula (`"munk"`), m: Munk's curvature is
+/// below 2e-6 s⁻¹/m, so linear segments of 10 m are within 0.03 m/s of it.
+const FORMULA_STEP_M: f64 = 10.0;
+
+/// Reads the ocean table at `table` (`ocean` in a channel file, `channel.ocean` in a
+/// scenario): `depth_m`, `sound_speed` as `[[depth, m/s], ...]`, `[[depth, °C, psu], ...]`
+/// (Mackenzie 1981) or `"munk"`, `surface = "vacuum"` and `bottom` (a fluid half-space
+/// `{ sound_speed_mps, density_kg_m3, attenuation_db_per_wavelength }`, or `"rigid"` or
+/// `"vacuum"`).
+pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
+    let key = |k: &str| format!("{table}.{k}");
+    let depth_m = cfg.f64(&key("depth_m"), None, Range::positive(11_000.0))?;
+    let ss = key("sound_speed");
+    let profile = if cfg.array(&ss).map(|a| a.is_some()).unwrap_or(false) {
+        let rows = cfg.array(&ss)?.unwrap_or_default();
+        let mut z = Vec::new();
+        let mut c = Vec::new();
+        for (i, row) in rows.iter().enumerate() {
+            let nums: Option<Vec<f64>> = row.as_array().map(|a| {
+                a.iter()
+                    .filter_map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+                    .collect()
+            });
+            let point = match nums.as_deref() {
+                Some(&[d, s]) if row.as_array().is_some_and(|a| a.len() == 2) => (d, s),
+                Some(&[d, t, s]) if row.as_array().is_some_and(|a| a.len() == 3) => {
+                    if !(-2.0..=40.0).contains(&t) || !(0.0..=45.0).contains(&s) {
+                        return Err(cfg.error(
+                            &ss,
+                            format!("row {}: {t} °C and {s} psu are outside Mackenzie's range (−2–40 °C, 0–45 psu)", i + 1),
+                        ));
+                    }
+                    (d, mackenzie(t, s, d))
+                }
+                _ => {
+                    return Err(cfg.error(
+                        &ss,
+                        format!("row {} must be [depth m, m/s] or [depth m, °C, psu]", i + 1),
+                    ));
+                }
+            };
+            let previous = z.last().copied().unwrap_or(-1.0);
+            if !(point.0 > previous && point.0 <= depth_m) || !(1300.0..=1800.0).contains(&point.1) {
+                return Err(cfg.error(
+                    &ss,
+                    format!(
+                        "row {}: depth {} and speed {} m/s: depths increase from 0 to `depth_m` = {depth_m}, speeds 1300–1800 m/s",
+                        i + 1,
+                        point.0,
+                        point.1
+                    ),
+                ));
+            }
+            z.push(point.0);
+            c.push(point.1);
+        }
+        if z.first() != Some(&0.0) || z.last() != Some(&depth_m) {
+            return Err(cfg.error(
+                &ss,
+                format!("the profile must start at depth 0 and end at `depth_m` = {depth_m}"),
+            ));
+        }
+        Profile { z, c }
+    } else {
+        match cfg.choice(&ss, None, &["munk"])?.as_str() {
+            _ => Profile::munk(depth_m, FORMULA_STEP_M),
+        }
+    };
+    cfg.choice(&key("surface"), Some("vacuum"), &["vacuum"])?;
+    let bk = key("bottom");
+    let bottom = if cfg.has(&format!("{bk}.sound_speed_mps")) || cfg.has(&format!("{bk}.density_kg_m3")) {
+        Bottom::Fluid {
+            sound_speed_mps: cfg.f64(
+                &format!("{bk}.sound_speed_mps"),
+                None,
+                Range::closed(100.0, 10_000.0),
+            )?,
+            density_kg_m3: cfg.f64(
+                &format!("{bk}.density_kg_m3"),
+                None,
+                Range::closed(100.0, 10_000.0),
+            )?,
+            attenuation_db_per_wavelength: cfg.f64(
+                &format!("{bk}.attenuation_db_per_wavelength"),
+                Some(0.0),
+                Range::closed(0.0, 50.0),
+            )?,
+        }
+    } else {
+        match cfg.choice(&bk, Some("rigid"), &["rigid", "vacuum"])?.as_str() {
+            "vacuum" => Bottom::Vacuum,
+            _ => Bottom::Rigid,
+        }
+    };
+    Ok(Ocean {
+        depth_m,
+        profile,
+        bottom,
+    })
+}

@@ -1,0 +1,139 @@
+//! `shoal tl` on the bundled oceans (issue 27): its files and columns, its refusals, and
+//! golden TL values in `tests/golden/tl.csv`, so that a change to the tracer that moves a
+//! number fails until re-blessed on purpose (`SHOAL_BLESS=1 cargo test ocean`).
+
+use std::process::Command;
+
+use crate::{read, repo, tempdir};
+
+const CASES: [(&str, &str, &str, &str); 3] = [
+    ("ocean-shallow-sand", "20", "10,50,90", "500,1000,2000,5000"),
+    ("ocean-munk", "1000", "200,1000,3000", "5000,20000,40000,60000"),
+    ("ocean-summer", "20", "10,50,150", "200,500,1000,3000"),
+];
+
+fn tl(channel: &str, zs: &str, depths: &str, ranges: &str, out: &std::path::Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .arg("tl")
+        .arg(repo().join("channel-models").join(format!("{channel}.toml")))
+        .args([
+            "--source-depth",
+            zs,
+            "--receiver-depths",
+            depths,
+            "--ranges",
+            ranges,
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn tl_writes_its_tables_and_figures_and_matches_the_golden_values() {
+    let dir = tempdir("tl");
+    let mut golden = String::from("channel,source_depth_m,receiver_depth_m,range_m,tl_db,first_arrival_s\n");
+    for (channel, zs, depths, ranges) in CASES {
+        let out = dir.join(channel);
+        let o = tl(channel, zs, depths, ranges, &out);
+        assert!(
+            o.status.success(),
+            "{channel}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        for f in [
+            "tl.csv",
+            "arrivals.csv",
+            "tl_field.png",
+            "tl_range.svg",
+            "tl_range.pdf",
+        ] {
+            assert!(out.join(f).exists(), "{channel}: {f}");
+        }
+        let table = read(&out.join("tl.csv"));
+        let mut lines = table.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "source_depth_m,receiver_depth_m,range_m,tl_db,first_arrival_s,strongest_arrival_s,arrivals"
+        );
+        for line in lines {
+            let f: Vec<&str> = line.split(',').collect();
+            golden += &format!("{channel},{},{},{},{},{}\n", f[0], f[1], f[2], f[3], f[4]);
+        }
+        let arrivals = read(&out.join("arrivals.csv"));
+        assert!(arrivals.starts_with(
+            "receiver_depth_m,range_m,delay_s,amplitude_db,phase_rad,launch_deg,arrival_deg,surface_bounces,bottom_bounces\n"
+        ));
+    }
+    let path = repo().join("tests/golden/tl.csv");
+    if std::env::var_os("SHOAL_BLESS").is_some() {
+        std::fs::write(&path, &golden).unwrap();
+    }
+    assert_eq!(
+        read(&path),
+        golden,
+        "TL through the bundled oceans moved: if intended, `SHOAL_BLESS=1 cargo test ocean` and say why in the commit"
+    );
+}
+
+#[test]
+fn tl_refuses_what_is_outside_the_water_or_malformed() {
+    let dir = tempdir("tl-bad");
+    for (zs, depths, ranges, want) in [
+        ("150", "10", "100,200", "--source-depth 150"),
+        ("20", "10,120", "100,200", "outside the water"),
+        ("20", "10", "5000:100:3", "--ranges"),
+        ("20", "10", "0,100", "--ranges"),
+    ] {
+        let o = tl("ocean-shallow-sand", zs, depths, ranges, &dir.join("o"));
+        assert_eq!(o.status.code(), Some(2), "{zs} {depths} {ranges}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(want),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    // An ocean table with a typo, and a profile that does not reach the seabed.
+    for (table, want) in [
+        (
+            "depth_m = 100.0\nsound_speed = \"munk\"\nbottm = \"rigid\"\n",
+            "unknown key `ocean.bottm`",
+        ),
+        (
+            "depth_m = 100.0\nsound_speed = [[0.0, 1500.0], [50.0, 1500.0]]\n",
+            "must start at depth 0 and end at `depth_m` = 100",
+        ),
+    ] {
+        let file = dir.join("c.toml");
+        std::fs::write(&file, format!("frequency_khz = 10.0\n[ocean]\n{table}")).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .arg("tl")
+            .arg(&file)
+            .args([
+                "--source-depth",
+                "20",
+                "--receiver-depths",
+                "10",
+                "--ranges",
+                "100,200",
+                "--out",
+            ])
+            .arg(dir.join("o"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(want),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    // A scenario on an ocean is refused, not run on straight lines.
+    let e = shoal::scenario::load(
+        &repo().join("scenarios/paper-formation.toml"),
+        &["channel.file=../channel-models/ocean-summer.toml".to_string()],
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("propagation"), "{e}");
+}
