@@ -262,6 +262,12 @@ pub struct Budget {
 }
 
 impl Budget {
+    /// Received power after a transmission loss of `tl_db`, linear: SL − TL.
+    pub fn rx_power_tl(&self, tl_db: f64) -> f64 {
+        const DB: f64 = std::f64::consts::LN_10 / 10.0;
+        self.thorp.map_or(1.0, |(ln_sl, _, _)| (ln_sl - tl_db * DB).exp())
+    }
+
     /// Received power at `distance_m`, linear; equals [`Snr::rx_power`] (to rounding).
     pub fn rx_power(&self, distance_m: f64) -> f64 {
         let Some((ln_sl, k, absorption)) = self.thorp else {

@@ -215,6 +215,9 @@ pub struct Scenario {
     pub policy: Policy,
     pub channel_name: String,
     pub channel: Channel,
+    /// The ocean the channel traces rays through (`channel.propagation = "rays"`), or none
+    /// for straight-line Thorp propagation.
+    pub ocean: Option<crate::acoustic::ocean::Ocean>,
     pub beacon: Beacon,
     pub estimator: Estimator,
     pub controller: Controller,
@@ -466,7 +469,20 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         read_formation(cfg, seed)?
     };
     let (topology_name, design, policy) = read_topology(cfg, agents.len())?;
-    let (channel_name, channel) = read_channel(cfg, agents.len())?;
+    let (channel_name, channel, ocean) = read_channel(cfg, agents.len())?;
+    if let Some(o) = &ocean
+        && let Some(a) = agents
+            .iter()
+            .find(|a| !(a.depth_m > 0.0 && a.depth_m < o.depth_m))
+    {
+        return Err(cfg.error(
+            "channel.ocean.depth_m",
+            format!(
+                "{} is at depth {} m: with `propagation = \"rays\"` every agent must be inside the water, 0 < depth < {} m (set the agents' `depth_m`)",
+                a.name, a.depth_m, o.depth_m
+            ),
+        ));
+    }
     let beacon = Beacon {
         period_s: cfg.f64("beacon.period_s", Some(1.0), Range::duration(3600.0))?,
         jitter_s: cfg.f64("beacon.jitter_s", Some(0.0), Range::closed(0.0, 3600.0))?,
@@ -583,6 +599,7 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         policy,
         channel_name,
         channel,
+        ocean,
         beacon,
         estimator,
         controller,
@@ -1099,16 +1116,34 @@ fn read_topology(cfg: &mut Config, agents: usize) -> Result<(String, Design, Pol
     ))
 }
 
-fn read_channel(cfg: &mut Config, agents: usize) -> Result<(String, Channel), ConfigError> {
+fn read_channel(
+    cfg: &mut Config,
+    agents: usize,
+) -> Result<(String, Channel, Option<crate::acoustic::ocean::Ocean>), ConfigError> {
     let name = cfg.string("channel.name", Some("inline"))?;
-    // An ocean traced with rays (`[ocean]`, acoustic::ocean) is what `shoal tl` reads; runs do
-    // not use it yet, and a run that silently fell back to straight lines would be wrong.
-    if cfg.choice("channel.propagation", Some("thorp"), &["thorp", "rays"])? == "rays" {
-        return Err(cfg.error(
-            "channel.propagation",
-            "`propagation = \"rays\"` is read by `shoal tl` (transmission loss and arrivals through the ocean); runs over it are not built yet: use the straight-line model (`thorp`) in a scenario",
-        ));
-    }
+    // Rays through an ocean (acoustic::ocean) give each link its loss and first-arrival
+    // delay; they need a power model to turn loss into reception.
+    let ocean = if cfg.choice("channel.propagation", Some("thorp"), &["thorp", "rays"])? == "rays" {
+        if cfg.choice(
+            "channel.loss",
+            Some("none"),
+            &["none", "bernoulli", "gilbert-elliott", "snr"],
+        )? != "snr"
+        {
+            return Err(cfg.error(
+                "channel.propagation",
+                "`propagation = \"rays\"` needs the power model `loss = \"snr\"` (the rays give the transmission loss)",
+            ));
+        }
+        Some(ocean::read(cfg, "channel.ocean")?)
+    } else {
+        // A channel file's ocean under `propagation = "thorp"` (the straight-line model on
+        // the same channel, for comparison) is still checked, and not used.
+        if cfg.has("channel.ocean.depth_m") {
+            ocean::read(cfg, "channel.ocean")?;
+        }
+        None
+    };
     let range_m = if cfg.has("channel.range_m") {
         Some(cfg.f64("channel.range_m", None, Range::positive(1e7))?)
     } else {
@@ -1243,7 +1278,7 @@ fn read_channel(cfg: &mut Config, agents: usize) -> Result<(String, Channel), Co
         )? as u32,
         culling: cfg.bool("channel.culling", true)?,
     };
-    Ok((name, channel))
+    Ok((name, channel, ocean))
 }
 
 fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigError> {

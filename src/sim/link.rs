@@ -33,6 +33,9 @@ pub(super) struct LinkLayer {
     pub receivers: Vec<Receiver>,
     /// The channel's constants for this run.
     pub budget: Budget,
+    /// The ocean's table when the channel traces rays (`propagation = "rays"`): each path's
+    /// TL and first-arrival delay come from it instead of straight-line Thorp.
+    pub ocean: Option<std::sync::Arc<crate::acoustic::ocean::table::Table>>,
     /// Scratch: receptions a receiver has just resolved.
     pub ended: Vec<(u32, End)>,
     /// (delay, power) of every pair k·n + l, for nodes that never move (empty otherwise).
@@ -57,9 +60,14 @@ pub(super) struct LinkLayer {
 }
 
 impl LinkLayer {
-    pub fn new(sc: &Scenario, budget: Budget) -> LinkLayer {
+    pub fn new(
+        sc: &Scenario,
+        budget: Budget,
+        ocean: Option<std::sync::Arc<crate::acoustic::ocean::table::Table>>,
+    ) -> LinkLayer {
         let n = sc.agents.len();
         LinkLayer {
+            ocean,
             receivers: (0..n).map(|_| Receiver::default()).collect(),
             budget,
             ended: Vec::new(),
@@ -294,10 +302,22 @@ impl World<'_> {
         }
         let d = self.distance(k, l);
         let ch = &self.sc.channel;
-        let path = (d <= self.link.budget.reach_m).then(|| {
-            let delay = ch.propagation(d, self.link.depths[k], self.link.depths[l]);
-            (delay, self.link.budget.rx_power(d))
-        });
+        let (zk, zl) = (self.link.depths[k], self.link.depths[l]);
+        let path = match &self.link.ocean {
+            None => (d <= self.link.budget.reach_m)
+                .then(|| (ch.propagation(d, zk, zl), self.link.budget.rx_power(d))),
+            // Through the ocean: the first arrival's delay and the arrivals' summed power at
+            // the horizontal range (no arrival at all: nothing is heard, as beyond reach).
+            Some(t) => (d <= self.link.budget.reach_m)
+                .then(|| t.path(zk, zl, (self.positions[k] - self.positions[l]).norm()))
+                .flatten()
+                .map(|p| {
+                    (
+                        SimTime::from_secs_f64(p.first_s),
+                        self.link.budget.rx_power_tl(p.tl_db),
+                    )
+                }),
+        };
         if let Some(slot) = self.link.paths.get_mut(k * n + l) {
             *slot = path.unwrap_or((SimTime::ZERO, -1.0));
         }

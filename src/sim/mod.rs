@@ -198,7 +198,16 @@ impl<'a> World<'a> {
                 }
             })
             .collect();
-        let budget = sc.channel.budget(sc.beacon.bits);
+        let mut budget = sc.channel.budget(sc.beacon.bits);
+        // Rays through the ocean: its table, and the reach it gives.
+        let ocean = match (&sc.ocean, &sc.channel.loss) {
+            (Some(o), crate::acoustic::Loss::Snr(snr)) => {
+                let (table, reach) = crate::acoustic::ocean::table::for_channel(o, snr, sc.channel.range_m);
+                budget.reach_m = reach;
+                Some(table)
+            }
+            _ => None,
+        };
         let reach = budget.reach_m;
         let culled = sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS;
         // The check beside needs a grid of its own; without one it is cheap in place.
@@ -240,7 +249,7 @@ impl<'a> World<'a> {
             dt: SimTime::from_secs_f64(sc.physics_dt_s),
             end: SimTime::from_secs_f64(sc.duration_s),
             next_sample: SimTime::ZERO,
-            link: link::LinkLayer::new(sc, budget),
+            link: link::LinkLayer::new(sc, budget, ocean),
             rec: Recorder::new(sc),
             positions: Vec::new(),
             beside,
@@ -441,6 +450,22 @@ impl<'a> World<'a> {
         let l = p.from as usize;
         let noise = self.sc.estimator.noise_m;
         let true_rel = self.positions[l] - self.positions[k];
+        // Through the ocean a modem ranges by the first arrival's travel time at the nominal
+        // sound speed, so refraction and bounces bias the measured distance.
+        let true_rel = if self.link.ocean.is_some() {
+            let (zk, zl) = (self.link.depths[k], self.link.depths[l]);
+            let travel = (now.0 - self.link.budget.airtime.0).saturating_sub(p.sent.0);
+            let range = self.sc.channel.sound_speed(zk, zl) * SimTime(travel).as_secs_f64();
+            let horizontal = (range * range - (zk - zl).powi(2)).max(0.0).sqrt();
+            let h = true_rel.norm();
+            if h > 0.0 {
+                true_rel * (horizontal / h)
+            } else {
+                true_rel
+            }
+        } else {
+            true_rel
+        };
         let rel = true_rel + gaussian2(&mut self.streams[k].noise, noise);
         let agent = &mut self.agents[k];
         let heard = Heard {

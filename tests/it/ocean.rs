@@ -129,11 +129,47 @@ fn tl_refuses_what_is_outside_the_water_or_malformed() {
             String::from_utf8_lossy(&o.stderr)
         );
     }
-    // A scenario on an ocean is refused, not run on straight lines.
+    // Rays need the power model.
     let e = shoal::scenario::load(
-        &repo().join("scenarios/paper-formation.toml"),
-        &["channel.file=../channel-models/ocean-summer.toml".to_string()],
+        &repo().join("scenarios/ocean-summer-swarm.toml"),
+        &["channel.loss=\"none\"".to_string()],
     )
     .unwrap_err();
-    assert!(e.to_string().contains("propagation"), "{e}");
+    assert!(e.to_string().contains("needs the power model"), "{e}");
+}
+
+/// A run through the summer ocean takes each link's loss and delay from the rays: it is
+/// deterministic, and differs from the straight-line model on the same nodes.
+#[test]
+fn a_run_through_the_ocean_uses_the_rays() {
+    let set = ["duration_s=120", "nodes.count=12"];
+    let rays = crate::scenario("ocean-summer-swarm.toml", &set);
+    assert!(rays.ocean.is_some());
+    let (a, _) = crate::run(&rays);
+    let (b, _) = crate::run(&rays);
+    assert_eq!(a.status, shoal::metrics::RunStatus::Ok, "{}", a.error);
+    assert_eq!((a.packets_delivered, a.lost), (b.packets_delivered, b.lost));
+    let thorp = crate::scenario(
+        "ocean-summer-swarm.toml",
+        &[set[0], set[1], "channel.propagation=\"thorp\""],
+    );
+    assert!(thorp.ocean.is_none());
+    let (t, _) = crate::run(&thorp);
+    assert_eq!(
+        a.packets_sent + a.lost[0],
+        t.packets_sent + t.lost[0],
+        "the same attempts"
+    );
+    assert_ne!(
+        (a.packets_delivered, a.latency_p50_s.to_bits()),
+        (t.packets_delivered, t.latency_p50_s.to_bits()),
+        "rays and straight lines give the same links"
+    );
+    // Every agent must be inside the water.
+    let e = shoal::scenario::load(
+        &repo().join("scenarios/ocean-summer-swarm.toml"),
+        &["nodes.depth_m=[150.0, 250.0]".to_string()],
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("inside the water"), "{e}");
 }

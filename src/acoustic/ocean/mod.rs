@@ -9,6 +9,7 @@
 pub mod boundary;
 pub mod profile;
 pub mod rays;
+pub mod table;
 
 use serde::Serialize;
 

@@ -17,6 +17,8 @@
 //! spread is floored at (λ² r)^(1/3), the width of an Airy caustic's main lobe, so the
 //! amplitude stays finite there.
 
+use std::f64::consts::{PI, TAU};
+
 use nalgebra::Complex;
 
 use super::Ocean;
@@ -61,11 +63,28 @@ impl Default for Fan {
 struct Sample {
     z: f64,
     theta: f64,
+    /// sin θ, cos θ and c(z) there (cos θ = ξ c by Snell's law).
+    sin: f64,
+    cos: f64,
+    c: f64,
     delay_s: f64,
     path_m: f64,
     surface: u32,
     bottom: u32,
-    reflection: Complex<f64>,
+    /// |R| and arg R of the product of the bounces' reflection coefficients so far.
+    refl_abs: f64,
+    refl_arg: f64,
+}
+
+/// An angle brought back into [−π, π) after adding one in [−π, π].
+fn wrap(x: f64) -> f64 {
+    if x >= PI {
+        x - TAU
+    } else if x < -PI {
+        x + TAU
+    } else {
+        x
+    }
 }
 
 /// (θb − θa) folded into s·sin(mid)·sinc and s·cos(mid)·sinc: sin(x)/x, 1 at 0.
@@ -74,14 +93,14 @@ fn sinc(x: f64) -> f64 {
 }
 
 /// ∫ ds / c along an arc from θa to θb of a layer with gradient g, over arc length s:
-/// (atanh sin θa − atanh sin θb) / g, and s / c at the middle when the arc is straight.
-fn arc_delay(theta_a: f64, theta_b: f64, s: f64, xi: f64) -> f64 {
+/// (atanh sin θa − atanh sin θb) / g, written with ξ s / (θa − θb) = 1 / g so that it holds
+/// as g → 0, where it is s / c at the middle; `gd_a` is atanh sin θa.
+fn arc_delay(theta_a: f64, gd_a: f64, theta_b: f64, sin_b: f64, s: f64, xi: f64) -> f64 {
     let d = theta_a - theta_b;
-    let mid = 0.5 * (theta_a + theta_b);
     if d.abs() < 1e-7 {
-        xi * s / mid.cos()
+        xi * s / (0.5 * (theta_a + theta_b)).cos()
     } else {
-        xi * s * (theta_a.sin().atanh() - theta_b.sin().atanh()) / d
+        xi * s * (gd_a - sin_b.atanh()) / d
     }
 }
 
@@ -94,7 +113,7 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
     let (mut r, mut z, mut theta) = (0.0f64, zs, theta0);
     let (mut delay, mut path) = (0.0f64, 0.0f64);
     let (mut surface, mut bottom) = (0u32, 0u32);
-    let mut refl = Complex::new(1.0, 0.0);
+    let (mut refl_abs, mut refl_arg) = (1.0f64, 0.0f64);
     let mut out = Vec::with_capacity(ranges.len());
     let mut layer = p.layer(zs);
     let r_max = ranges.last().copied().unwrap_or(0.0);
@@ -129,27 +148,38 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
         };
         let r_end = r + s * mid.cos() * sinc(0.5 * d);
         // Receiver ranges inside this arc.
+        let (sin_a, c_a) = (theta.sin(), p.c[layer] + g * (z - p.z[layer]));
+        let gd_a = sin_a.atanh();
         while out.len() < ranges.len() && ranges[out.len()] <= r_end {
             let dr = ranges[out.len()] - r;
-            let th = if g == 0.0 {
-                theta
+            let sin_th = if g == 0.0 {
+                sin_a
             } else {
-                (theta.sin() - xi * g * dr).clamp(-1.0, 1.0).asin()
+                (sin_a - xi * g * dr).clamp(-1.0, 1.0)
             };
+            let th = if g == 0.0 { theta } else { sin_th.asin() };
             let dd = theta - th;
             let m = 0.5 * (theta + th);
-            let ss = dr / (m.cos() * sinc(0.5 * dd));
+            let chord = sinc(0.5 * dd);
+            let (m_sin, m_cos) = m.sin_cos();
+            let ss = dr / (m_cos * chord);
+            let zz = z + ss * m_sin * chord;
+            let c = if g == 0.0 { c_a } else { c_a + g * (zz - z) };
             out.push(Sample {
-                z: z + ss * m.sin() * sinc(0.5 * dd),
+                z: zz,
                 theta: th,
-                delay_s: delay + arc_delay(theta, th, ss, xi),
+                sin: sin_th,
+                cos: xi * c,
+                c,
+                delay_s: delay + arc_delay(theta, gd_a, th, sin_th, ss, xi),
                 path_m: path + ss,
                 surface,
                 bottom,
-                reflection: refl,
+                refl_abs,
+                refl_arg,
             });
         }
-        delay += arc_delay(theta, theta_end, s, xi);
+        delay += arc_delay(theta, gd_a, theta_end, theta_end.sin(), s, xi);
         path += s;
         r = r_end;
         z = z_end;
@@ -164,7 +194,9 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
             } else {
                 z = depth;
                 bottom += 1;
-                refl *= ocean.bottom.reflection(theta.abs(), p.c[p.c.len() - 1]);
+                let r = ocean.bottom.reflection(theta.abs(), p.c[p.c.len() - 1]);
+                refl_abs *= r.norm();
+                refl_arg = wrap(refl_arg + r.arg());
                 theta = -theta;
             }
         } else if layer > 0 {
@@ -172,7 +204,7 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
         } else {
             z = 0.0;
             surface += 1;
-            refl = -refl; // a pressure-release surface
+            refl_arg = wrap(refl_arg + PI); // a pressure-release surface: R = −1
             theta = -theta;
         }
     }
@@ -190,67 +222,154 @@ pub fn arrivals(
     frequency_hz: f64,
     fan: Fan,
 ) -> Vec<Vec<Vec<Arrival>>> {
+    let mut out = vec![vec![Vec::new(); ranges.len()]; receiver_depths.len()];
+    arrivals_by_range(ocean, zs, receiver_depths, ranges, frequency_hz, fan, |k, at| {
+        for (di, a) in at.iter().enumerate() {
+            out[di][k] = a.clone();
+        }
+    });
+    out
+}
+
+/// The arrivals range by range: `at_range(k, arrivals)` is called for every range `k` in
+/// order, with the arrivals at each receiver depth there (buffers reused afterwards).
+pub fn arrivals_by_range(
+    ocean: &Ocean,
+    zs: f64,
+    receiver_depths: &[f64],
+    ranges: &[f64],
+    frequency_hz: f64,
+    fan: Fan,
+    mut at_range: impl FnMut(usize, &[Vec<Arrival>]),
+) {
     let n = fan.rays.max(2);
     let step = 2.0 * fan.max_deg.to_radians() / (n - 1) as f64;
     let launch: Vec<f64> = (0..n)
         .map(|i| -fan.max_deg.to_radians() + i as f64 * step)
         .collect();
-    let rays: Vec<Vec<Sample>> = launch.iter().map(|&t| trace(ocean, zs, t, ranges)).collect();
-    let cs = ocean.profile.speed(zs);
-    let alpha_db_per_m = thorp_db_per_km(frequency_hz / 1e3) / 1e3;
-    let mut out = vec![vec![Vec::new(); ranges.len()]; receiver_depths.len()];
-    for (di, &zr) in receiver_depths.iter().enumerate() {
-        let cr = ocean.profile.speed(zr);
-        let wavelength = cr / frequency_hz;
-        for (k, &range) in ranges.iter().enumerate() {
-            let floor = (wavelength * wavelength * range).cbrt();
-            for i in 0..n - 1 {
-                let (Some(a), Some(b)) = (rays[i].get(k), rays[i + 1].get(k)) else {
-                    continue;
-                };
-                // Rays with other bounces are other paths (other images of the source).
-                let same_branch = a.surface == b.surface && a.bottom == b.bottom;
-                if !same_branch || (zr - a.z) * (zr - b.z) > 0.0 || a.z == b.z {
-                    continue;
-                }
-                let w = (zr - a.z) / (b.z - a.z);
-                let lerp = |x: f64, y: f64| x + w * (y - x);
-                let theta0 = lerp(launch[i], launch[i + 1]);
-                let theta = lerp(a.theta, b.theta);
-                let dz_dtheta = (b.z - a.z) / step;
-                let spread = dz_dtheta.abs().max(floor);
-                let intensity = (cr / cs) * theta0.cos() / (range * spread * theta.cos());
-                let refl = if w < 0.5 { a.reflection } else { b.reflection };
-                let path = lerp(a.path_m, b.path_m);
-                let absorbed = 10f64.powf(-alpha_db_per_m * path / 10.0);
-                // Each bounce turns the tube over (∂z/∂θ₀ changes sign), and so does each
-                // caustic: a tube turned over more often than it bounced passed an odd
-                // number of caustics.
-                let flipped = (dz_dtheta < 0.0) != ((a.surface + a.bottom) % 2 == 1);
-                let caustic = if flipped {
-                    -std::f64::consts::FRAC_PI_2
-                } else {
-                    0.0
-                };
-                // At a fixed range the delay grows with depth as the vertical slowness
-                // sin θ / c, which varies about linearly across the tube: each ray's delay is
-                // carried to the receiver's depth by the trapezoid rule, then the two averaged.
-                let slowness = |x: &Sample| x.theta.sin() / ocean.profile.speed(x.z);
-                let s_r = lerp(slowness(a), slowness(b));
-                let carried = |x: &Sample| x.delay_s + (zr - x.z) * 0.5 * (slowness(x) + s_r);
-                out[di][k].push(Arrival {
-                    delay_s: lerp(carried(a), carried(b)),
-                    amplitude: (intensity * absorbed).sqrt() * refl.norm(),
-                    phase_rad: refl.arg() + caustic,
-                    launch_deg: theta0.to_degrees(),
-                    arrival_deg: theta.to_degrees(),
-                    surface_bounces: a.surface,
-                    bottom_bounces: a.bottom,
-                });
-            }
+    // Samples range-major, so that the pairs of one range lie together in memory; a ray that
+    // stopped early leaves NaN depths.
+    let missing = Sample {
+        z: f64::NAN,
+        theta: 0.0,
+        sin: 0.0,
+        cos: 1.0,
+        c: 1.0,
+        delay_s: 0.0,
+        path_m: 0.0,
+        surface: 0,
+        bottom: 0,
+        refl_abs: 0.0,
+        refl_arg: 0.0,
+    };
+    let mut by_range = vec![missing; n * ranges.len()];
+    for (i, &t) in launch.iter().enumerate() {
+        for (k, sample) in trace(ocean, zs, t, ranges).into_iter().enumerate() {
+            by_range[k * n + i] = sample;
         }
     }
-    out
+    let cs = ocean.profile.speed(zs);
+    let absorption_per_m = thorp_db_per_km(frequency_hz / 1e3) / 1e3 * std::f64::consts::LN_10 / 10.0;
+    // Receiver depths in order, so that each pair of rays finds the ones it brackets by
+    // bisection instead of visiting every receiver.
+    let mut order: Vec<usize> = (0..receiver_depths.len()).collect();
+    order.sort_by(|&a, &b| receiver_depths[a].total_cmp(&receiver_depths[b]));
+    let sorted: Vec<f64> = order.iter().map(|&i| receiver_depths[i]).collect();
+    let speeds: Vec<f64> = receiver_depths.iter().map(|&z| ocean.profile.speed(z)).collect();
+    let wavelength2: Vec<f64> = speeds.iter().map(|c| (c / frequency_hz).powi(2)).collect();
+    let mut floors = vec![0.0; receiver_depths.len()];
+    let mut at: Vec<Vec<Arrival>> = vec![Vec::new(); receiver_depths.len()];
+    for (k, &range) in ranges.iter().enumerate() {
+        for (f, l2) in floors.iter_mut().zip(&wavelength2) {
+            *f = (l2 * range).cbrt();
+        }
+        let row = &by_range[k * n..(k + 1) * n];
+        for (i, pair) in row.windows(2).enumerate() {
+            let (a, b) = (&pair[0], &pair[1]);
+            // Rays with other bounces are other paths (other images of the source).
+            if a.surface != b.surface || a.bottom != b.bottom || !(a.z != b.z) {
+                continue;
+            }
+            let (lo, hi) = (a.z.min(b.z), a.z.max(b.z));
+            let from = sorted.partition_point(|&z| z < lo);
+            for &di in order[from..].iter().take_while(|&&di| receiver_depths[di] <= hi) {
+                at[di].push(eigenray(
+                    a,
+                    b,
+                    (launch[i], launch[i + 1], step),
+                    receiver_depths[di],
+                    speeds[di],
+                    cs,
+                    range,
+                    floors[di],
+                    absorption_per_m,
+                ));
+            }
+        }
+        at_range(k, &at);
+        for a in &mut at {
+            a.clear();
+        }
+    }
+}
+
+/// The eigenray to depth `zr` at `range` that rays `a` and `b` (launched at `launch.0` and
+/// `launch.1`, `launch.2` apart) bracket.
+#[allow(clippy::too_many_arguments)]
+fn eigenray(
+    a: &Sample,
+    b: &Sample,
+    launch: (f64, f64, f64),
+    zr: f64,
+    cr: f64,
+    cs: f64,
+    range: f64,
+    floor: f64,
+    absorption_per_m: f64,
+) -> Arrival {
+    let w = (zr - a.z) / (b.z - a.z);
+    let lerp = |x: f64, y: f64| x + w * (y - x);
+    let theta0 = lerp(launch.0, launch.1);
+    let dz_dtheta = (b.z - a.z) / launch.2;
+    let spread = dz_dtheta.abs().max(floor);
+    // cos θ₀ = ξ c_s and cos θ_r = ξ c_r on the eigenray (ξ interpolated between the two).
+    let (cos0, cos_r) = (
+        lerp(a.cos / a.c, b.cos / b.c) * cs,
+        lerp(a.cos / a.c, b.cos / b.c) * cr,
+    );
+    let intensity = (cr / cs) * cos0 / (range * spread * cos_r);
+    let (refl_abs, refl_arg) = if w < 0.5 {
+        (a.refl_abs, a.refl_arg)
+    } else {
+        (b.refl_abs, b.refl_arg)
+    };
+    let absorbed = (-absorption_per_m * lerp(a.path_m, b.path_m)).exp();
+    // Each bounce turns the tube over (∂z/∂θ₀ changes sign), and so does each caustic: a
+    // tube turned over more often than it bounced passed an odd number of caustics.
+    let flipped = (dz_dtheta < 0.0) != ((a.surface + a.bottom) % 2 == 1);
+    let caustic = if flipped {
+        -std::f64::consts::FRAC_PI_2
+    } else {
+        0.0
+    };
+    // At a fixed range the delay grows with depth as the vertical slowness sin θ / c, which
+    // varies about linearly across the tube: each ray's delay is carried to the receiver's
+    // depth by the trapezoid rule, then the two averaged.
+    let (sa, sb) = (a.sin / a.c, b.sin / b.c);
+    let s_r = lerp(sa, sb);
+    let carried = |x: &Sample, sx: f64| x.delay_s + (zr - x.z) * 0.5 * (sx + s_r);
+    // arg R is kept in [−π, π) along the ray (see `trace`).
+    let phase = refl_arg + caustic;
+    let phase = if phase < -PI { phase + TAU } else { phase };
+    Arrival {
+        delay_s: lerp(carried(a, sa), carried(b, sb)),
+        amplitude: (intensity * absorbed).sqrt() * refl_abs,
+        phase_rad: phase,
+        launch_deg: theta0.to_degrees(),
+        arrival_deg: lerp(a.theta, b.theta).to_degrees(),
+        surface_bounces: a.surface,
+        bottom_bounces: a.bottom,
+    }
 }
 
 /// Incoherent transmission loss of a set of arrivals: −10 log10 Σ A², dB (∞ with none).

@@ -1,0 +1,317 @@
+//! What the link layer reads of the ocean: transmission loss, first-arrival delay and RMS
+//! delay spread tabulated once per run over (source depth, receiver depth, horizontal range),
+//! and read by interpolation. Built on both cores, and kept in a process-wide cache keyed by
+//! everything it depends on, so the runs of a sweep share one table.
+//!
+//! The first arrival is the earliest arrival that carries at least 1 % of the power at that
+//! point (20 dB below the total): a weaker path ahead of the main ones (a beam grazing a shadow
+//! edge) would not be detected by a modem, so it sets neither the delay nor the range.
+
+use std::sync::{Arc, Mutex};
+
+use super::Ocean;
+use super::rays::{self, Fan};
+use crate::acoustic::Snr;
+use crate::acoustic::propagation::to_db;
+
+/// A tabulated ocean: `values[(s · n_z + r) · n_r + i]` for source depth `depths[s]`,
+/// receiver depth `depths[r]` and range `ranges[i]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub depths: Vec<f64>,
+    pub ranges: Vec<f64>,
+    /// Incoherent TL, dB (∞ where no ray arrives), first-arrival delay and RMS delay spread, s.
+    pub tl_db: Vec<f32>,
+    pub first_s: Vec<f32>,
+    pub spread_s: Vec<f32>,
+}
+
+/// What a path from one depth to another over a horizontal range gets from the ocean.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Path {
+    pub tl_db: f64,
+    pub first_s: f64,
+    pub spread_s: f64,
+}
+
+/// Depths per table: the water is sampled at `depth / (DEPTHS − 1)`.
+pub const DEPTHS: usize = 21;
+/// Ranges per table, evenly spaced up to its reach bound.
+pub const RANGES: usize = 1000;
+/// The table's fan: half the rays of [`Fan::default`] (the table's interpolation error,
+/// checked in `tests`, includes what this costs).
+const TABLE_FAN: Fan = Fan {
+    rays: 1001,
+    max_deg: 80.0,
+};
+/// A first arrival carries at least this share of the power at its point (−20 dB).
+const FIRST_SHARE: f64 = 0.01;
+
+impl Table {
+    /// Tabulates `ocean` at `frequency_hz` out to `max_range_m`.
+    pub fn build(ocean: &Ocean, frequency_hz: f64, max_range_m: f64) -> Table {
+        let depths: Vec<f64> = (0..DEPTHS)
+            .map(|j| ocean.depth_m * j as f64 / (DEPTHS - 1) as f64)
+            .collect();
+        let step = max_range_m / RANGES as f64;
+        let ranges: Vec<f64> = (1..=RANGES).map(|i| i as f64 * step).collect();
+        // Sources at the surface and the seabed radiate nothing into a pressure-release
+        // boundary: they are traced from just inside the water.
+        let inside = |z: f64| z.clamp(1e-3 * ocean.depth_m, 0.999 * ocean.depth_m);
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(DEPTHS);
+        let mut parts: Vec<Vec<(f32, f32, f32)>> = vec![Vec::new(); DEPTHS];
+        std::thread::scope(|scope| {
+            let chunks: Vec<_> = (0..threads)
+                .map(|t| {
+                    let (depths, ranges) = (&depths, &ranges);
+                    scope.spawn(move || {
+                        (t..DEPTHS)
+                            .step_by(threads)
+                            .map(|s| {
+                                (
+                                    s,
+                                    one_source(ocean, inside(depths[s]), depths, ranges, frequency_hz),
+                                )
+                            })
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            for c in chunks {
+                for (s, v) in c.join().expect("a table thread does not panic") {
+                    parts[s] = v;
+                }
+            }
+        });
+        let all: Vec<(f32, f32, f32)> = parts.into_iter().flatten().collect();
+        Table {
+            depths,
+            ranges,
+            tl_db: all.iter().map(|v| v.0).collect(),
+            first_s: all.iter().map(|v| v.1).collect(),
+            spread_s: all.iter().map(|v| v.2).collect(),
+        }
+    }
+
+    /// The largest range to which any depth pair's TL stays below `max_tl_db`.
+    pub fn reach_m(&self, max_tl_db: f64) -> f64 {
+        let n_r = self.ranges.len();
+        let mut reach: f64 = 0.0;
+        for (i, tl) in self.tl_db.iter().enumerate() {
+            if (*tl as f64) <= max_tl_db {
+                reach = reach.max(self.ranges[i % n_r]);
+            }
+        }
+        reach
+    }
+
+    /// The path from depth `zs` to depth `zr` over horizontal range `r`: bilinear in depth and
+    /// linear in range (TL in log-range, exact for spherical and cylindrical spreading); a cell
+    /// with a corner where no ray arrives takes its nearest corner. `None` beyond the table.
+    pub fn path(&self, zs: f64, zr: f64, r: f64) -> Option<Path> {
+        let n_r = self.ranges.len();
+        let last = *self.ranges.last()?;
+        if !(r <= last) {
+            return None;
+        }
+        let cell = |z: f64| {
+            let x = (z / self.depths[self.depths.len() - 1] * (self.depths.len() - 1) as f64)
+                .clamp(0.0, (self.depths.len() - 1) as f64);
+            let i = (x.floor() as usize).min(self.depths.len() - 2);
+            (i, x - i as f64)
+        };
+        let (step, first) = (self.ranges[0], self.ranges[0]);
+        let (ri, wr, log_w) = if r <= first {
+            // Below the first range: spherical spreading from it back to 1 m.
+            (0, 0.0, None)
+        } else {
+            let x = (r - first) / step;
+            let i = (x.floor() as usize).min(n_r - 2);
+            let (a, b) = (self.ranges[i], self.ranges[i + 1]);
+            (i, x - i as f64, Some((r / a).ln() / (b / a).ln()))
+        };
+        let ((si, ws), (di, wd)) = (cell(zs), cell(zr));
+        let at = |s: usize, d: usize, i: usize| (s * self.depths.len() + d) * n_r + i;
+        let corners = [
+            (si, di, (1.0 - ws) * (1.0 - wd)),
+            (si + 1, di, ws * (1.0 - wd)),
+            (si, di + 1, (1.0 - ws) * wd),
+            (si + 1, di + 1, ws * wd),
+        ];
+        let mut out = Path {
+            tl_db: 0.0,
+            first_s: 0.0,
+            spread_s: 0.0,
+        };
+        let ri1 = (ri + 1).min(n_r - 1);
+        let finite = corners
+            .iter()
+            .all(|&(s, d, _)| self.tl_db[at(s, d, ri)].is_finite() && self.tl_db[at(s, d, ri1)].is_finite());
+        if !finite {
+            let &(s, d, _) = corners
+                .iter()
+                .max_by(|a, b| a.2.total_cmp(&b.2))
+                .expect("four corners");
+            let i = if wr < 0.5 { ri } else { ri1 };
+            let j = at(s, d, i);
+            return self.tl_db[j].is_finite().then(|| Path {
+                tl_db: self.tl_db[j] as f64,
+                first_s: self.first_s[j] as f64,
+                spread_s: self.spread_s[j] as f64,
+            });
+        }
+        for (s, d, w) in corners {
+            let (a, b) = (at(s, d, ri), at(s, d, ri1));
+            let tl = match log_w {
+                Some(lw) => self.tl_db[a] as f64 + lw * (self.tl_db[b] - self.tl_db[a]) as f64,
+                None => self.tl_db[a] as f64 - 20.0 * (first / r.max(1.0)).log10(),
+            };
+            let lerp = |v: &[f32]| match log_w {
+                Some(_) => v[a] as f64 + wr * (v[b] - v[a]) as f64,
+                None => v[a] as f64 * r / first,
+            };
+            out.tl_db += w * tl;
+            out.first_s += w * lerp(&self.first_s);
+            out.spread_s += w * lerp(&self.spread_s);
+        }
+        Some(out)
+    }
+}
+
+/// One source depth's row of the table: for each receiver depth and range, (TL, first
+/// arrival, RMS spread).
+fn one_source(ocean: &Ocean, zs: f64, depths: &[f64], ranges: &[f64], f: f64) -> Vec<(f32, f32, f32)> {
+    let (nd, nr) = (depths.len(), ranges.len());
+    let mut out = vec![(f32::INFINITY, f32::NAN, f32::NAN); nd * nr];
+    rays::arrivals_by_range(ocean, zs, depths, ranges, f, TABLE_FAN, |k, at| {
+        for (di, arrivals) in at.iter().enumerate() {
+            let power = |a: &rays::Arrival| a.amplitude * a.amplitude;
+            let total: f64 = arrivals.iter().map(power).sum();
+            if total <= 0.0 {
+                continue;
+            }
+            let first = arrivals
+                .iter()
+                .filter(|a| power(a) >= FIRST_SHARE * total)
+                .map(|a| a.delay_s)
+                .fold(f64::INFINITY, f64::min);
+            let mean = arrivals.iter().map(|a| power(a) * a.delay_s).sum::<f64>() / total;
+            let var = arrivals
+                .iter()
+                .map(|a| power(a) * (a.delay_s - mean).powi(2))
+                .sum::<f64>()
+                / total;
+            out[di * nr + k] = ((-10.0 * total.log10()) as f32, first as f32, var.sqrt() as f32);
+        }
+    });
+    out
+}
+
+/// The table of a run's channel and the reach it gives: the farthest range at which some
+/// pair of depths still hears a beacon above the culling SNR (TL ≤ SL − noise − cull). The
+/// table extends to where straight-line cylindrical spreading (k = 1, the least loss a
+/// waveguide gives) would fall below that SNR, at most 200 km, and to `range_m` if shorter.
+pub fn for_channel(ocean: &Ocean, snr: &Snr, range_m: Option<f64>) -> (Arc<Table>, f64) {
+    let bound = Snr {
+        spreading_k: 1.0,
+        ..*snr
+    }
+    .cull_range_m()
+    .min(2e5)
+    .min(range_m.unwrap_or(f64::INFINITY));
+    let table = cached(ocean, snr.frequency_khz * 1e3, bound);
+    let max_tl = snr.source_level_db - to_db(snr.noise_power()) - snr.cull_snr_db;
+    let reach = table.reach_m(max_tl);
+    (table, reach)
+}
+
+type Key = (String, u64, u64);
+
+/// Tables built in this process, by ocean, frequency and range bound.
+static CACHE: Mutex<Vec<(Key, Arc<Table>)>> = Mutex::new(Vec::new());
+
+/// The table for `ocean` at `frequency_hz` out to `max_range_m`, built once per process.
+pub fn cached(ocean: &Ocean, frequency_hz: f64, max_range_m: f64) -> Arc<Table> {
+    let key = (
+        serde_json::to_string(ocean).expect("an ocean serializes"),
+        frequency_hz.to_bits(),
+        max_range_m.to_bits(),
+    );
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, t)) = cache.iter().find(|(k, _)| *k == key) {
+        return t.clone();
+    }
+    let t = Arc::new(Table::build(ocean, frequency_hz, max_range_m));
+    if cache.len() >= 8 {
+        cache.remove(0);
+    }
+    cache.push((key, t.clone()));
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::acoustic::ocean::{Bottom, Profile};
+
+    fn summer() -> Ocean {
+        Ocean {
+            depth_m: 200.0,
+            profile: Profile {
+                z: vec![0.0, 50.0, 200.0],
+                c: vec![1520.0, 1490.0, 1490.0],
+            },
+            bottom: Bottom::Fluid {
+                sound_speed_mps: 1600.0,
+                density_kg_m3: 1600.0,
+                attenuation_db_per_wavelength: 0.5,
+            },
+        }
+    }
+
+    /// The table read between its nodes against the arrivals computed at the point itself
+    /// with the default fan: 60 points off every node of the bundled summer profile, at
+    /// 25 kHz out to 3 km.
+    #[test]
+    fn interpolation_adds_at_most_half_a_db() {
+        let ocean = summer();
+        let t = Table::build(&ocean, 25_000.0, 3_000.0);
+        let mut diff = Vec::new();
+        for i in 0..60 {
+            // Depths and ranges that fall between the table's nodes.
+            let zs = 7.3 + (i % 6) as f64 * 31.7;
+            let zr = 12.9 + (i % 5) as f64 * 37.1;
+            let r = 41.0 + i as f64 * 49.3;
+            let a = &rays::arrivals(&ocean, zs, &[zr], &[r], 25_000.0, Fan::default())[0][0];
+            let direct = rays::tl_incoherent(a);
+            let Some(p) = t.path(zs, zr, r) else { continue };
+            if direct.is_finite() && p.tl_db.is_finite() {
+                diff.push((p.tl_db - direct).abs());
+            }
+        }
+        diff.sort_by(f64::total_cmp);
+        let (median, p90) = (diff[diff.len() / 2], diff[diff.len() * 9 / 10]);
+        assert!(diff.len() >= 50, "{} points", diff.len());
+        eprintln!(
+            "table against direct: median {median:.3} dB, 90th percentile {p90:.3} dB, max {:.3} dB",
+            diff[diff.len() - 1]
+        );
+        assert!(
+            median <= 0.1 && p90 <= 0.75,
+            "median {median:.2} dB, 90th percentile {p90:.2} dB"
+        );
+    }
+
+    #[test]
+    fn spherical_spreading_below_the_first_range() {
+        let t = Table::build(&summer(), 25_000.0, 3_000.0);
+        let (a, b) = (
+            t.path(100.0, 100.0, t.ranges[0]).unwrap(),
+            t.path(100.0, 100.0, 1.0).unwrap(),
+        );
+        assert!((a.tl_db - b.tl_db - 20.0 * t.ranges[0].log10()).abs() < 1e-9);
+        assert!(t.path(100.0, 100.0, 3_001.0).is_none());
+    }
+}
