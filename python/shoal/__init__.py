@@ -23,7 +23,7 @@ import pandas as pd
 from . import _shoal
 from ._shoal import ConfigError, Scenario
 
-__all__ = ["ConfigError", "Scenario", "Result", "load", "run", "sweep", "plan"]
+__all__ = ["ConfigError", "Scenario", "Result", "load", "run", "sweep", "plan", "tl"]
 
 _TABLES = ("timeseries", "topology", "links", "latency", "plan")
 
@@ -131,3 +131,24 @@ def plan(
     (summary dict, plan DataFrame with plan.csv's columns)."""
     summary, columns = _shoal.plan(str(map), str(scen), int(agents), planner, pi, pi_graph, int(connectivity))
     return {k: _value(v) if v not in ("true", "false") else v == "true" for k, v in summary}, _frame(columns)
+
+
+def tl(
+    channel: Union[str, os.PathLike],
+    source_depth: float,
+    receiver_depths,
+    ranges,
+    frequency_hz: Optional[float] = None,
+    out: Optional[Union[str, os.PathLike]] = None,
+):
+    """Transmission loss and arrivals through a channel file's ocean, as `shoal tl` computes
+    them: returns (tl DataFrame, arrivals DataFrame) with tl.csv's and arrivals.csv's columns.
+    `ranges` is a list of metres or "START:STOP:N"; with `out` the CSV files and figures are
+    kept there."""
+    if not isinstance(ranges, str):
+        ranges = ",".join(repr(float(r)) for r in ranges)
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(out) if out is not None else Path(tmp)
+        _shoal.tl(str(channel), float(source_depth), [float(z) for z in receiver_depths], ranges, str(folder),
+                  frequency_hz)
+        return pd.read_csv(folder / "tl.csv"), pd.read_csv(folder / "arrivals.csv")

@@ -258,6 +258,33 @@ fn plan<'py>(
     Ok((solved.summary, columns(py, &sink.plan)?))
 }
 
+/// Transmission loss and arrivals through a channel file's ocean, written into `out` as
+/// `shoal tl` writes them (tl.csv, arrivals.csv and the figures).
+#[pyfunction]
+#[pyo3(signature = (channel, source_depth, receiver_depths, ranges, out, frequency_hz = None))]
+fn tl(
+    py: Python<'_>,
+    channel: PathBuf,
+    source_depth: f64,
+    receiver_depths: Vec<f64>,
+    ranges: &str,
+    out: PathBuf,
+    frequency_hz: Option<f64>,
+) -> PyResult<()> {
+    let ranges_m = shoal::cli::tl::parse_ranges(ranges).map_err(PyValueError::new_err)?;
+    let req = shoal::cli::tl::Request {
+        source_depth_m: source_depth,
+        receiver_depths_m: receiver_depths,
+        ranges_m,
+        frequency_hz,
+    };
+    py.detach(|| shoal::cli::tl::run(&channel, &req, &out)).map_err(|e| match e {
+        shoal::cli::tl::TlError::Input(m) => PyValueError::new_err(m),
+        shoal::cli::tl::TlError::Output(m) => PyOSError::new_err(m),
+    })?;
+    Ok(())
+}
+
 #[pymodule]
 fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ConfigError", m.py().get_type::<ConfigError>())?;
@@ -266,5 +293,6 @@ fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(tl, m)?)?;
     Ok(())
 }

@@ -105,6 +105,17 @@ def test_plan_gives_the_cli_summary(tmp_path):
     np.testing.assert_allclose(paths.to_numpy(float), pd.read_csv(tmp_path / "plan.csv").to_numpy(float))
 
 
+def test_tl_gives_the_cli_tables(tmp_path):
+    channel = ROOT / "channel-models" / "ocean-summer.toml"
+    cli("tl", str(channel), "--source-depth", "20", "--receiver-depths", "10,150", "--ranges", "200:2000:10",
+        "--out", str(tmp_path))
+    got_tl, got_arrivals = shoal.tl(channel, 20, [10, 150], "200:2000:10")
+    pd.testing.assert_frame_equal(got_tl, pd.read_csv(tmp_path / "tl.csv"))
+    pd.testing.assert_frame_equal(got_arrivals, pd.read_csv(tmp_path / "arrivals.csv"))
+    assert list(got_tl.columns) == ["source_depth_m", "receiver_depth_m", "range_m", "tl_db", "first_arrival_s",
+                                    "strongest_arrival_s", "arrivals"]
+
+
 def test_ctrl_c_stops_a_long_run():
     # scale-10000 runs for tens of seconds; a SIGINT after one second ends it at once.
     import signal
