@@ -327,7 +327,7 @@ fn include_chain(cfg: &mut Config, section: &str, mut path: PathBuf) -> Result<(
                 .collect();
             let message = format!("`file` includes form a cycle: {}", names.join(" → "));
             return Err(match named_at {
-                Some((file, at)) => file.error_at(at, message),
+                Some((file, at)) => file.error(at, message),
                 None => cfg.error(&format!("{section}.file"), message),
             });
         }

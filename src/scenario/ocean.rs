@@ -19,8 +19,9 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     let key = |k: &str| format!("{table}.{k}");
     let depth_m = cfg.f64(&key("depth_m"), None, Range::positive(11_000.0))?;
     let ss = key("sound_speed");
-    let profile = if cfg.array(&ss).map(|a| a.is_some()).unwrap_or(false) {
-        let rows = cfg.array(&ss)?.unwrap_or_default();
+    // A list of rows, or else the name of a formula (a string that is not a list).
+    let rows = cfg.array(&ss).ok().flatten();
+    let profile = if let Some(rows) = rows {
         let mut z = Vec::new();
         let mut c = Vec::new();
         for (i, row) in rows.iter().enumerate() {
@@ -70,9 +71,8 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
         }
         Profile { z, c }
     } else {
-        match cfg.choice(&ss, None, &["munk"])?.as_str() {
-            _ => Profile::munk(depth_m, FORMULA_STEP_M),
-        }
+        cfg.choice(&ss, None, &["munk"])?;
+        Profile::munk(depth_m, FORMULA_STEP_M)
     };
     cfg.choice(&key("surface"), Some("vacuum"), &["vacuum"])?;
     let bk = key("bottom");

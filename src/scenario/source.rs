@@ -74,7 +74,8 @@ impl SourceFile {
         }
     }
 
-    fn error(&self, offset: usize, kind: impl Into<ErrorKind>) -> ConfigError {
+    /// An error at byte `offset` of this file.
+    pub fn error(&self, offset: usize, kind: impl Into<ErrorKind>) -> ConfigError {
         error_at(&self.path, &self.text, offset, kind)
     }
 
@@ -96,11 +97,6 @@ impl SourceFile {
                 },
             )),
         }
-    }
-
-    /// An error at byte `offset` of this file.
-    pub fn error_at(&self, offset: usize, kind: impl Into<ErrorKind>) -> ConfigError {
-        self.error(offset, kind)
     }
 }
 

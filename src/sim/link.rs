@@ -59,6 +59,9 @@ pub(super) struct LinkLayer {
     pub erasure_state: FxHashMap<(u32, u32), bool>,
 }
 
+/// How far from the back of `due` a new reception's place is looked for before bisecting.
+const DUE_SCAN: usize = 16;
+
 impl LinkLayer {
     pub fn new(
         sc: &Scenario,
@@ -303,21 +306,21 @@ impl World<'_> {
         let d = self.distance(k, l);
         let ch = &self.sc.channel;
         let (zk, zl) = (self.link.depths[k], self.link.depths[l]);
-        let path = match &self.link.ocean {
-            None => (d <= self.link.budget.reach_m)
-                .then(|| (ch.propagation(d, zk, zl), self.link.budget.rx_power(d))),
-            // Through the ocean: the first arrival's delay and the arrivals' summed power at
-            // the horizontal range (no arrival at all: nothing is heard, as beyond reach).
-            Some(t) => (d <= self.link.budget.reach_m)
-                .then(|| t.path(zk, zl, (self.positions[k] - self.positions[l]).norm()))
-                .flatten()
-                .map(|p| {
-                    (
-                        SimTime::from_secs_f64(p.first_s),
-                        self.link.budget.rx_power_tl(p.tl_db),
-                    )
-                }),
-        };
+        let path = (d <= self.link.budget.reach_m)
+            .then(|| match &self.link.ocean {
+                None => Some((ch.propagation(d, zk, zl), self.link.budget.rx_power(d))),
+                // Through the ocean: the first arrival's delay and the arrivals' summed power
+                // at the horizontal range (no arrival at all: nothing is heard, as beyond reach).
+                Some(t) => t
+                    .path(zk, zl, (self.positions[k] - self.positions[l]).norm())
+                    .map(|p| {
+                        (
+                            SimTime::from_secs_f64(p.first_s),
+                            self.link.budget.rx_power_tl(p.tl_db),
+                        )
+                    }),
+            })
+            .flatten();
         if let Some(slot) = self.link.paths.get_mut(k * n + l) {
             *slot = path.unwrap_or((SimTime::ZERO, -1.0));
         }
@@ -447,14 +450,16 @@ impl World<'_> {
                     self.sched.schedule(end, Event::RxEnd { rx });
                 }
             } else {
-                // Ends come almost in sending order, so most go at the back; where many are in
-                // flight (an airtime of many beacon periods) the place is found by bisection.
+                // Ends come almost in sending order: the place is looked for from the back, a
+                // few entries deep (as before), and by bisection beyond, where many are in
+                // flight (an airtime of many beacon periods) and a scan would be quadratic.
                 let key = self.sched.reserve(end);
                 let due_q = &self.link.due;
-                let at = if due_q.back().is_none_or(|d| d.key < key) {
-                    due_q.len()
-                } else {
-                    due_q.partition_point(|d| d.key < key)
+                let near = due_q.iter().rev().take(DUE_SCAN).position(|d| d.key < key);
+                let at = match near {
+                    Some(i) => due_q.len() - i,
+                    None if due_q.len() <= DUE_SCAN => 0,
+                    None => due_q.partition_point(|d| d.key < key),
                 };
                 let due = Due {
                     key,

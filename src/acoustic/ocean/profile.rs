@@ -45,13 +45,6 @@ impl Profile {
     pub fn speed(&self, z: f64) -> f64 {
         self.at_in(self.layer(z), z).0
     }
-
-    /// The slowest and fastest speeds in the water.
-    pub fn extremes(&self) -> (f64, f64) {
-        let lo = self.c.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = self.c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        (lo, hi)
-    }
 }
 
 #[cfg(test)]

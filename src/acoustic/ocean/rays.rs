@@ -48,8 +48,9 @@ pub struct Fan {
 }
 
 impl Default for Fan {
-    /// 2001 rays over ±80°: TL changes by less than 0.2 dB (median) when the fan is doubled on
-    /// every bundled ocean (`tests::the_default_fan_has_converged`).
+    /// 2001 rays over ±80°: doubling the fan moves TL by less than 0.2 dB (median over three
+    /// receiver depths and 25 ranges in the shallow-sand ocean at 10 kHz,
+    /// `tests::the_default_fan_has_converged`).
     fn default() -> Fan {
         Fan {
             rays: 2001,

@@ -122,6 +122,7 @@ impl Table {
             let i = (x.floor() as usize).min(self.depths.len() - 2);
             (i, x - i as f64)
         };
+        // The ranges are step, 2·step, …: the first is the step.
         let (step, first) = (self.ranges[0], self.ranges[0]);
         let (ri, wr, log_w) = if r <= first {
             // Below the first range: spherical spreading from it back to 1 m.
@@ -273,9 +274,9 @@ mod tests {
 
     /// The table read between its nodes against the arrivals computed at the point itself
     /// with the default fan: 60 points off every node of the bundled summer profile, at
-    /// 25 kHz out to 3 km.
+    /// 25 kHz out to 3 km; median within 0.1 dB, 90th percentile within 0.75 dB.
     #[test]
-    fn interpolation_adds_at_most_half_a_db() {
+    fn interpolation_stays_close_to_the_point_itself() {
         let ocean = summer();
         let t = Table::build(&ocean, 25_000.0, 3_000.0);
         let mut diff = Vec::new();
