@@ -3,9 +3,11 @@
     cargo bench --bench uan --bench scale && python3 scripts/bench-readme.py
     cargo bench --bench planner && python3 scripts/bench-readme.py planner
     cargo bench --bench engine --bench scenario --bench sweep && python3 scripts/bench-readme.py other
+    cargo bench --bench ocean && python3 scripts/bench-readme.py ocean
 
 The second form writes only the planner's block (`begin:bench-planner`), the third only the
-block of the engine, scenario and sweep benches (`begin:bench-other`).
+block of the engine, scenario and sweep benches (`begin:bench-other`), the fourth only the
+ocean's (`begin:bench-ocean`).
 
 Reads $CARGO_TARGET_DIR (default target)/criterion/{uan,scale}/*/new/{estimates,benchmark}.json
 and rewrites the lines between `<!-- begin:bench` and `<!-- end:bench -->` in README.md with
@@ -47,7 +49,7 @@ def main():
             rows.append((group, name, mean, lo, hi, sim_s / mean, elements / mean / 1e6, unit))
     # Smallest swarm first within each group.
     rows.sort(key=lambda r: (r[0] != "uan", int(re.search(r"(?:nodes|scale)_(\d+)_", r[1]).group(1))))
-    if not rows and sys.argv[1:] not in (["planner"], ["other"]):
+    if not rows and sys.argv[1:] not in (["planner"], ["other"], ["ocean"]):
         sys.exit("no criterion estimates: run `cargo bench --bench uan --bench scale` first")
     rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=root).stdout.strip()
     out = [f"<!-- begin:bench (written by `python3 scripts/bench-readme.py` after `cargo bench --bench uan --bench scale`; commit {rev}, {machine()}) -->",
@@ -61,6 +63,8 @@ def main():
     readme = (root / "README.md").read_text()
     if sys.argv[1:] == ["other"]:
         readme = other(target, readme, rev)
+    elif sys.argv[1:] == ["ocean"]:
+        readme = ocean(target, readme, rev)
     elif sys.argv[1:] != ["planner"]:
         a = readme.index("<!-- begin:bench ")
         b = readme.index("<!-- end:bench -->") + len("<!-- end:bench -->")
@@ -118,6 +122,28 @@ def other(target, readme, rev):
     print("\n".join(out))
     a = readme.index("<!-- begin:bench-other")
     b = readme.index("<!-- end:bench-other -->") + len("<!-- end:bench-other -->")
+    return readme[:a] + "\n".join(out) + readme[b:]
+
+
+def ocean(target, readme, rev):
+    """The ocean's table, a lookup, and 1,000 nodes through the rays against straight lines
+    (the table built before), with the ratio issue 27 bounds at 1.5."""
+    out = [f"<!-- begin:bench-ocean (written by `python3 scripts/bench-readme.py ocean` after `cargo bench --bench ocean`; commit {rev}, {machine()}) -->",
+           "| bench | time per iteration (95 % interval) | command |", "|---|---|---|"]
+    found = {}
+    for bench in sorted((target / "criterion" / "ocean").glob("*/new")):
+        mean, lo, hi, _ = estimate(bench)
+        name = bench.parent.name
+        found[name] = mean
+        shown = f"{mean * 1e9:.0f} ns ({lo * 1e9:.0f}–{hi * 1e9:.0f})" if mean < 1e-6 else span(mean, lo, hi)
+        out.append(f"| ocean/{name} | {shown} | `cargo bench --bench ocean` |")
+    rays, thorp = found.get("rays_nodes_1000_60s"), found.get("thorp_nodes_1000_60s")
+    if rays and thorp:
+        out.append(f"| 1,000 nodes, rays against straight lines (table built) | **{rays / thorp:.2f}×** the straight-line time | `cargo bench --bench ocean` |")
+    out.append("<!-- end:bench-ocean -->")
+    print("\n".join(out))
+    a = readme.index("<!-- begin:bench-ocean")
+    b = readme.index("<!-- end:bench-ocean -->") + len("<!-- end:bench-ocean -->")
     return readme[:a] + "\n".join(out) + readme[b:]
 
 

@@ -45,6 +45,9 @@ pub struct Fan {
     pub rays: usize,
     /// Launch angles from −`max_deg` to +`max_deg` (grazing, from the horizontal).
     pub max_deg: f64,
+    /// A ray stops once its bounces have taken more than this from it (dB of power, 20 log10
+    /// of the product of |R|); ∞ traces every ray to the last range.
+    pub max_bounce_loss_db: f64,
 }
 
 impl Default for Fan {
@@ -55,6 +58,7 @@ impl Default for Fan {
         Fan {
             rays: 2001,
             max_deg: 80.0,
+            max_bounce_loss_db: f64::INFINITY,
         }
     }
 }
@@ -105,9 +109,16 @@ fn arc_delay(theta_a: f64, gd_a: f64, theta_b: f64, sin_b: f64, s: f64, xi: f64)
     }
 }
 
-/// Traces one ray launched at grazing angle `theta0` from depth `zs` and records where it
-/// crosses each of the increasing `ranges`.
-fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
+/// Traces one ray launched at grazing angle `theta0` from depth `zs` and hands `emit` where it
+/// crosses each of the increasing `ranges`, in order; returns how many it reached.
+fn trace(
+    ocean: &Ocean,
+    zs: f64,
+    theta0: f64,
+    ranges: &[f64],
+    min_refl: f64,
+    mut emit: impl FnMut(usize, Sample),
+) -> usize {
     let p = &ocean.profile;
     let depth = ocean.depth_m;
     let xi = theta0.cos() / p.speed(zs);
@@ -115,12 +126,12 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
     let (mut delay, mut path) = (0.0f64, 0.0f64);
     let (mut surface, mut bottom) = (0u32, 0u32);
     let (mut refl_abs, mut refl_arg) = (1.0f64, 0.0f64);
-    let mut out = Vec::with_capacity(ranges.len());
+    let mut reached = 0usize;
     let mut layer = p.layer(zs);
     let r_max = ranges.last().copied().unwrap_or(0.0);
     // A ray that can neither advance nor turn would loop: bounded by a generous count.
     let mut steps = 0usize;
-    while r <= r_max && out.len() < ranges.len() && steps < 10_000_000 {
+    while r <= r_max && reached < ranges.len() && steps < 10_000_000 {
         steps += 1;
         if theta == 0.0 {
             // Horizontal at a layer boundary: it bends towards the slower water.
@@ -151,8 +162,8 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
         // Receiver ranges inside this arc.
         let (sin_a, c_a) = (theta.sin(), p.c[layer] + g * (z - p.z[layer]));
         let gd_a = sin_a.atanh();
-        while out.len() < ranges.len() && ranges[out.len()] <= r_end {
-            let dr = ranges[out.len()] - r;
+        while reached < ranges.len() && ranges[reached] <= r_end {
+            let dr = ranges[reached] - r;
             let sin_th = if g == 0.0 {
                 sin_a
             } else {
@@ -166,19 +177,23 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
             let ss = dr / (m_cos * chord);
             let zz = z + ss * m_sin * chord;
             let c = if g == 0.0 { c_a } else { c_a + g * (zz - z) };
-            out.push(Sample {
-                z: zz,
-                theta: th,
-                sin: sin_th,
-                cos: xi * c,
-                c,
-                delay_s: delay + arc_delay(theta, gd_a, th, sin_th, ss, xi),
-                path_m: path + ss,
-                surface,
-                bottom,
-                refl_abs,
-                refl_arg,
-            });
+            emit(
+                reached,
+                Sample {
+                    z: zz,
+                    theta: th,
+                    sin: sin_th,
+                    cos: xi * c,
+                    c,
+                    delay_s: delay + arc_delay(theta, gd_a, th, sin_th, ss, xi),
+                    path_m: path + ss,
+                    surface,
+                    bottom,
+                    refl_abs,
+                    refl_arg,
+                },
+            );
+            reached += 1;
         }
         delay += arc_delay(theta, gd_a, theta_end, theta_end.sin(), s, xi);
         path += s;
@@ -199,6 +214,9 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
                 refl_abs *= r.norm();
                 refl_arg = wrap(refl_arg + r.arg());
                 theta = -theta;
+                if refl_abs < min_refl {
+                    break;
+                }
             }
         } else if layer > 0 {
             layer -= 1;
@@ -209,7 +227,7 @@ fn trace(ocean: &Ocean, zs: f64, theta0: f64, ranges: &[f64]) -> Vec<Sample> {
             theta = -theta;
         }
     }
-    out
+    reached
 }
 
 /// Every arrival at each receiver depth and range, for a source at `zs` and `frequency_hz`
@@ -263,55 +281,64 @@ pub fn arrivals_by_range(
         refl_abs: 0.0,
         refl_arg: 0.0,
     };
-    let mut by_range = vec![missing; n * ranges.len()];
-    for (i, &t) in launch.iter().enumerate() {
-        for (k, sample) in trace(ocean, zs, t, ranges).into_iter().enumerate() {
-            by_range[k * n + i] = sample;
+    SAMPLES.with_borrow_mut(|by_range| {
+        by_range.clear();
+        by_range.resize(n * ranges.len(), missing);
+        let min_refl = 10f64.powf(-fan.max_bounce_loss_db / 20.0);
+        for (i, &t) in launch.iter().enumerate() {
+            trace(ocean, zs, t, ranges, min_refl, |k, sample| by_range[k * n + i] = sample);
         }
-    }
-    let cs = ocean.profile.speed(zs);
-    let absorption_per_m = thorp_db_per_km(frequency_hz / 1e3) / 1e3 * std::f64::consts::LN_10 / 10.0;
-    // Receiver depths in order, so that each pair of rays finds the ones it brackets by
-    // bisection instead of visiting every receiver.
-    let mut order: Vec<usize> = (0..receiver_depths.len()).collect();
-    order.sort_by(|&a, &b| receiver_depths[a].total_cmp(&receiver_depths[b]));
-    let sorted: Vec<f64> = order.iter().map(|&i| receiver_depths[i]).collect();
-    let speeds: Vec<f64> = receiver_depths.iter().map(|&z| ocean.profile.speed(z)).collect();
-    let wavelength2: Vec<f64> = speeds.iter().map(|c| (c / frequency_hz).powi(2)).collect();
-    let mut floors = vec![0.0; receiver_depths.len()];
-    let mut at: Vec<Vec<Arrival>> = vec![Vec::new(); receiver_depths.len()];
-    for (k, &range) in ranges.iter().enumerate() {
-        for (f, l2) in floors.iter_mut().zip(&wavelength2) {
-            *f = (l2 * range).cbrt();
-        }
-        let row = &by_range[k * n..(k + 1) * n];
-        for (i, pair) in row.windows(2).enumerate() {
-            let (a, b) = (&pair[0], &pair[1]);
-            // Rays with other bounces are other paths (other images of the source).
-            if a.surface != b.surface || a.bottom != b.bottom || !(a.z != b.z) {
-                continue;
+        let cs = ocean.profile.speed(zs);
+        let absorption_per_m = thorp_db_per_km(frequency_hz / 1e3) / 1e3 * std::f64::consts::LN_10 / 10.0;
+        // Receiver depths in order, so that each pair of rays finds the ones it brackets by
+        // bisection instead of visiting every receiver.
+        let mut order: Vec<usize> = (0..receiver_depths.len()).collect();
+        order.sort_by(|&a, &b| receiver_depths[a].total_cmp(&receiver_depths[b]));
+        let sorted: Vec<f64> = order.iter().map(|&i| receiver_depths[i]).collect();
+        let speeds: Vec<f64> = receiver_depths.iter().map(|&z| ocean.profile.speed(z)).collect();
+        let wavelength2: Vec<f64> = speeds.iter().map(|c| (c / frequency_hz).powi(2)).collect();
+        let mut floors = vec![0.0; receiver_depths.len()];
+        let mut at: Vec<Vec<Arrival>> = vec![Vec::new(); receiver_depths.len()];
+        for (k, &range) in ranges.iter().enumerate() {
+            for (f, l2) in floors.iter_mut().zip(&wavelength2) {
+                *f = (l2 * range).cbrt();
             }
-            let (lo, hi) = (a.z.min(b.z), a.z.max(b.z));
-            let from = sorted.partition_point(|&z| z < lo);
-            for &di in order[from..].iter().take_while(|&&di| receiver_depths[di] <= hi) {
-                at[di].push(eigenray(
-                    a,
-                    b,
-                    (launch[i], launch[i + 1], step),
-                    receiver_depths[di],
-                    speeds[di],
-                    cs,
-                    range,
-                    floors[di],
-                    absorption_per_m,
-                ));
+            let row = &by_range[k * n..(k + 1) * n];
+            for (i, pair) in row.windows(2).enumerate() {
+                let (a, b) = (&pair[0], &pair[1]);
+                // Rays with other bounces are other paths (other images of the source).
+                if a.surface != b.surface || a.bottom != b.bottom || !(a.z != b.z) {
+                    continue;
+                }
+                let (lo, hi) = (a.z.min(b.z), a.z.max(b.z));
+                let from = sorted.partition_point(|&z| z < lo);
+                for &di in order[from..].iter().take_while(|&&di| receiver_depths[di] <= hi) {
+                    at[di].push(eigenray(
+                        a,
+                        b,
+                        (launch[i], launch[i + 1], step),
+                        receiver_depths[di],
+                        speeds[di],
+                        cs,
+                        range,
+                        floors[di],
+                        absorption_per_m,
+                    ));
+                }
+            }
+            at_range(k, &at);
+            for a in &mut at {
+                a.clear();
             }
         }
-        at_range(k, &at);
-        for a in &mut at {
-            a.clear();
-        }
-    }
+    })
+}
+
+thread_local! {
+    /// One thread's samples of a fan (rays × ranges), kept between sources: a table traces
+    /// several sources per thread, and a fresh buffer each time cost more in page faults than
+    /// the tracing itself.
+    static SAMPLES: std::cell::RefCell<Vec<Sample>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// The eigenray to depth `zr` at `range` that rays `a` and `b` (launched at `launch.0` and
@@ -467,10 +494,10 @@ mod tests {
         for theta0 in [-12.0f64, -3.0, 0.5, 7.0, 14.0] {
             let t0 = theta0.to_radians();
             let xi = t0.cos() / ocean.profile.speed(1000.0);
-            for s in trace(&ocean, 1000.0, t0, &ranges) {
+            trace(&ocean, 1000.0, t0, &ranges, 0.0, |_, s| {
                 let got = s.theta.cos() / ocean.profile.speed(s.z);
                 assert!((got - xi).abs() < 1e-12 * xi, "{theta0}°: {got} against {xi}");
-            }
+            });
         }
     }
 
