@@ -16,7 +16,8 @@ use shoal::metrics::NullSink;
 fn ocean(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let cfg = shoal::scenario::SourceFile::load(&root.join("channel-models/ocean-summer.toml")).unwrap();
-    let o = shoal::scenario::ocean::read(&mut shoal::scenario::Config::new(cfg, &[]).unwrap(), "ocean").unwrap();
+    let o =
+        shoal::scenario::ocean::read(&mut shoal::scenario::Config::new(cfg, &[]).unwrap(), "ocean").unwrap();
     let mut g = c.benchmark_group("ocean");
     g.sample_size(10);
     g.bench_function("table_summer_5km_200m_25khz", |b| {

@@ -25,6 +25,8 @@ fn splitmix(mut z: u64) -> u64 {
 pub const DRAW_LOSS: u64 = 1;
 pub const DRAW_STATE: u64 = 2;
 pub const DRAW_PER: u64 = 3;
+pub const DRAW_FADE_AMPLITUDE: u64 = 4;
+pub const DRAW_FADE_PHASE: u64 = 5;
 
 /// Erasure models applied to each arrival that reaches a receiver.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

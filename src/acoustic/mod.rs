@@ -5,6 +5,7 @@
 //! Owns link physics only: distances in, delays, powers and verdicts out. It never sees the
 //! scheduler, the agents' controllers or any file.
 
+pub mod fading;
 pub mod grid;
 pub mod loss;
 pub mod ocean;
@@ -13,6 +14,7 @@ pub mod receiver;
 
 use serde::Serialize;
 
+pub use fading::Fading;
 pub use loss::Erasure;
 pub use propagation::Modulation;
 pub use receiver::{Arrival, Cause, Decoder, End, Receiver};
@@ -59,8 +61,12 @@ pub struct Snr {
     pub capture: bool,
     /// Arrivals weaker than noise + this (dB) are neither received nor counted as
     /// interference: the range-culling cut-off (each such arrival would move SINR by
-    /// at most 10·log10(1 + 10^(x/10)) dB, 0.41 dB at −10 dB).
+    /// at most 10·log10(1 + 10^(x/10)) dB, 0.41 dB at −10 dB). Culling reads the mean power:
+    /// with fading, a culled arrival would need a gain of 18 dB or more to be decoded at the
+    /// default thresholds (probability e^(−63) under Rayleigh fading).
     pub cull_snr_db: f64,
+    /// Per packet and link, on top of the mean received power.
+    pub fading: Fading,
 }
 
 impl Snr {
@@ -419,6 +425,7 @@ mod tests {
             },
             capture: true,
             cull_snr_db: -10.0,
+            fading: Fading::None,
         };
         assert!((s.snr_db(1000.0) - 72.54).abs() < 0.01, "{}", s.snr_db(1000.0));
         let r = s.cull_range_m();

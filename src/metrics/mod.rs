@@ -63,6 +63,8 @@ pub struct ReceptionRecord {
     pub sent_s: f64,
     pub start_s: f64,
     pub end_s: f64,
+    /// RMS multipath delay spread of the arrivals (power-weighted), s: 0 on straight lines.
+    pub delay_spread_s: f64,
     /// `None`: delivered.
     pub outcome: Option<crate::acoustic::Cause>,
 }

@@ -18,7 +18,7 @@ pub const TIMESERIES_HEADER: &str =
 pub const TOPOLOGY_HEADER: &str = "t_s,edges,components,lambda2,switches";
 pub const LINKS_HEADER: &str = "from,to,sent,delivered,lost_range,lost_channel,lost_collision,lost_half_duplex,in_flight,latency_p50_s,latency_p99_s";
 pub const TRANSMISSIONS_HEADER: &str = "t_s,agent,x_m,y_m,depth_m,bits";
-pub const RECEPTIONS_HEADER: &str = "from,to,sent_s,start_s,end_s,outcome";
+pub const RECEPTIONS_HEADER: &str = "from,to,sent_s,start_s,end_s,outcome,delay_spread_s";
 
 /// A file being written under `NAME.tmp`, renamed to `NAME` by [`AtomicFile::commit`]. One
 /// dropped uncommitted (an error, an interrupted run) removes its temporary file.
@@ -362,12 +362,13 @@ impl Sink for CsvSink {
         };
         let r = writeln!(
             file,
-            "{},{},{},{},{},{outcome}",
+            "{},{},{},{},{},{outcome},{}",
             x.from,
             x.to,
             fixed9(x.sent_s),
             fixed9(x.start_s),
-            fixed9(x.end_s)
+            fixed9(x.end_s),
+            fixed9(x.delay_spread_s)
         );
         self.keep(r);
     }

@@ -16,7 +16,7 @@ pub use source::{
     Config, ConfigError, ErrorKind, Location, MAX_INPUT_BYTES, Range, SourceFile, error_at, read_text,
 };
 
-use crate::acoustic::{Channel, Erasure, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
+use crate::acoustic::{Channel, Erasure, Fading, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
 use crate::planner::{Connectivity, GridMap, Job, Moves, PiGraph, PlannerKind, Problem, Task};
 use crate::topology::policy::{self, Policy};
@@ -1222,6 +1222,16 @@ fn read_channel(
                 receiver,
                 capture: cfg.bool("channel.capture", true)?,
                 cull_snr_db: cfg.f64("channel.cull_snr_db", Some(-10.0), Range::closed(-100.0, 0.0))?,
+                fading: match cfg
+                    .choice("channel.fading", Some("none"), &["none", "rayleigh", "rician"])?
+                    .as_str()
+                {
+                    "rayleigh" => Fading::Rayleigh,
+                    "rician" => Fading::Rician {
+                        k: cfg.f64("channel.rician_k", None, Range::closed(0.0, 1000.0))?,
+                    },
+                    _ => Fading::None,
+                },
             })
         }
         _ => Loss::Erasure(Erasure::None),

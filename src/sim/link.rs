@@ -19,7 +19,7 @@ use std::collections::VecDeque;
 
 use slab::Slab;
 
-use crate::acoustic::{Arrival, Budget, Cause, End, Erasure, Loss, Mac, Receiver, RxModel};
+use crate::acoustic::{Arrival, Budget, Cause, End, Erasure, Fading, Loss, Mac, Receiver, RxModel};
 use crate::engine::{SimTime, prefetch};
 use crate::metrics::{LinkRow, ReceptionRecord, Sink, Transmission};
 use crate::scenario::Scenario;
@@ -57,6 +57,11 @@ pub(super) struct LinkLayer {
     pub links: Links,
     /// Gilbert–Elliott state per directed link (true: bad).
     pub erasure_state: FxHashMap<(u32, u32), bool>,
+    /// Fading of each packet's power (the `snr` model's; none otherwise).
+    pub fading: Fading,
+    /// RMS multipath delay spread of each reception in the air, by (packet << 32 | to): kept
+    /// only for `receptions.csv` through the ocean (straight lines have one path: 0).
+    pub spreads: FxHashMap<u64, f32>,
 }
 
 /// How far from the back of `due` a new reception's place is looked for before bisecting.
@@ -87,6 +92,11 @@ impl LinkLayer {
             due: VecDeque::new(),
             links: Links::new(n, sc.links_output),
             erasure_state: Default::default(),
+            fading: match sc.channel.loss {
+                Loss::Snr(s) => s.fading,
+                Loss::Erasure(_) => Fading::None,
+            },
+            spreads: Default::default(),
         }
     }
 }
@@ -327,6 +337,13 @@ impl World<'_> {
         path
     }
 
+    /// The RMS delay spread of the arrivals from k to l through the ocean's table, s.
+    fn spread(&self, t: &crate::acoustic::ocean::table::Table, k: usize, l: usize) -> f64 {
+        let r = (self.positions[k] - self.positions[l]).norm();
+        t.path(self.link.depths[k], self.link.depths[l], r)
+            .map_or(0.0, |p| p.spread_s)
+    }
+
     fn count_loss(&mut self, link: u32, cause: Cause) {
         self.rec.lost[cause.index()] += 1;
         if link != NO_LINK {
@@ -423,6 +440,15 @@ impl World<'_> {
                 self.count_loss(link, Cause::Range);
                 continue;
             };
+            let power = power * self.link.fading.gain(sc.seed, k as u64, l as u64, seq);
+            if sc.receptions_output
+                && let Some(t) = &self.link.ocean
+            {
+                let spread = self.spread(t, k, l);
+                self.link
+                    .spreads
+                    .insert(((id as u64) << 32) | l as u64, spread as f32);
+            }
             pending += 1;
             let start = now + delay;
             let end = start + budget.airtime;
@@ -571,12 +597,14 @@ impl World<'_> {
         let to = r.to as usize;
         if self.sc.receptions_output {
             let p = &self.link.packets[pid];
+            let spread = self.link.spreads.remove(&(((pid as u64) << 32) | to as u64));
             sink.reception(&ReceptionRecord {
                 from: p.from as usize,
                 to,
                 sent_s: p.sent.as_secs_f64(),
                 start_s: r.start.as_secs_f64(),
                 end_s: r.end.as_secs_f64(),
+                delay_spread_s: spread.map_or(0.0, f64::from),
                 outcome: outcome.err(),
             });
         }

@@ -173,3 +173,98 @@ fn a_run_through_the_ocean_uses_the_rays() {
     .unwrap_err();
     assert!(e.to_string().contains("inside the water"), "{e}");
 }
+
+/// `shoal run` of a short summer-ocean run with `receptions.csv`; returns its rows.
+fn receptions(dir: &std::path::Path, set: &[&str]) -> Vec<Vec<String>> {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_shoal"));
+    cmd.arg("run")
+        .arg(repo().join("scenarios/ocean-summer-swarm.toml"))
+        .args(["--out"])
+        .arg(dir);
+    for s in ["duration_s=60", "nodes.count=12", "output.receptions=true"]
+        .iter()
+        .chain(set)
+    {
+        cmd.args(["--set", s]);
+    }
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = read(&dir.join("receptions.csv"));
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "from,to,sent_s,start_s,end_s,outcome,delay_spread_s"
+    );
+    lines.map(|l| l.split(',').map(String::from).collect()).collect()
+}
+
+/// Every reception through the ocean records the RMS delay spread of its arrivals: multipath
+/// spreads them by up to tens of milliseconds in 200 m of water over 2 km; straight lines
+/// have one path, so 0.
+#[test]
+fn receptions_record_their_delay_spread() {
+    let dir = tempdir("spread");
+    let rays = receptions(&dir.join("rays"), &[]);
+    let spreads: Vec<f64> = rays.iter().map(|r| r[6].parse().unwrap()).collect();
+    assert!(spreads.len() > 100, "{} receptions", spreads.len());
+    assert!(spreads.iter().all(|&s| (0.0..0.2).contains(&s)), "{spreads:?}");
+    let positive = spreads.iter().filter(|&&s| s > 1e-4).count();
+    assert!(
+        positive * 2 > spreads.len(),
+        "{positive} of {} spread",
+        spreads.len()
+    );
+    let thorp = receptions(&dir.join("thorp"), &["channel.propagation=\"thorp\""]);
+    assert!(thorp.iter().all(|r| r[6] == "0.000000000"));
+}
+
+/// Fading draws a gain per packet and link: the same seed gives the same receptions; the same
+/// attempts are made, and Rayleigh fading loses some that the mean power delivers and
+/// delivers some that it loses; Rician fading with a large K is nearly none.
+#[test]
+fn fading_is_seeded_and_changes_the_outcomes() {
+    let dir = tempdir("fading");
+    let outcomes = |rows: Vec<Vec<String>>| -> std::collections::BTreeMap<String, bool> {
+        rows.into_iter()
+            .map(|r| (format!("{},{},{}", r[0], r[1], r[2]), r[5] == "delivered"))
+            .collect()
+    };
+    let plain = outcomes(receptions(&dir.join("none"), &[]));
+    let faded = outcomes(receptions(&dir.join("a"), &["channel.fading=\"rayleigh\""]));
+    assert_eq!(
+        faded,
+        outcomes(receptions(&dir.join("b"), &["channel.fading=\"rayleigh\""]))
+    );
+    assert_eq!(
+        plain.keys().collect::<Vec<_>>(),
+        faded.keys().collect::<Vec<_>>(),
+        "the same attempts"
+    );
+    let flips = |other: &std::collections::BTreeMap<String, bool>, to: bool| {
+        plain.iter().filter(|(k, d)| **d != to && other[*k] == to).count()
+    };
+    let (lost, saved) = (flips(&faded, false), flips(&faded, true));
+    assert!(lost > 0 && saved > 0, "{lost} lost, {saved} saved by fading");
+    let rician = outcomes(receptions(
+        &dir.join("k"),
+        &["channel.fading=\"rician\"", "channel.rician_k=1000"],
+    ));
+    let changed = flips(&rician, false) + flips(&rician, true);
+    assert!(
+        changed * 4 < lost + saved,
+        "K = 1000 is nearly no fading: {changed} changed against {} under Rayleigh",
+        lost + saved
+    );
+    for (set, want) in [
+        (&["channel.fading=\"rician\""][..], "channel.rician_k"),
+        (
+            &["channel.fading=\"rician\"", "channel.rician_k=-1"][..],
+            "channel.rician_k",
+        ),
+        (&["channel.fading=\"ricean\""][..], "channel.fading"),
+    ] {
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let e = shoal::scenario::load(&repo().join("scenarios/ocean-summer-swarm.toml"), &set).unwrap_err();
+        assert!(e.to_string().contains(want), "{e}");
+    }
+}

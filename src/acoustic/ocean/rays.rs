@@ -286,7 +286,9 @@ pub fn arrivals_by_range(
         by_range.resize(n * ranges.len(), missing);
         let min_refl = 10f64.powf(-fan.max_bounce_loss_db / 20.0);
         for (i, &t) in launch.iter().enumerate() {
-            trace(ocean, zs, t, ranges, min_refl, |k, sample| by_range[k * n + i] = sample);
+            trace(ocean, zs, t, ranges, min_refl, |k, sample| {
+                by_range[k * n + i] = sample
+            });
         }
         let cs = ocean.profile.speed(zs);
         let absorption_per_m = thorp_db_per_km(frequency_hz / 1e3) / 1e3 * std::f64::consts::LN_10 / 10.0;

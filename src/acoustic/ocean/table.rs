@@ -294,7 +294,8 @@ mod tests {
             let r = 41.0 + i as f64 * 9.87;
             let Some(p) = t.path(zs, zr, r) else { continue };
             for (fan, diff) in [(TABLE_FAN, &mut same), (Fan::default(), &mut default)] {
-                let point = rays::tl_incoherent(&rays::arrivals(&ocean, zs, &[zr], &[r], 25_000.0, fan)[0][0]);
+                let point =
+                    rays::tl_incoherent(&rays::arrivals(&ocean, zs, &[zr], &[r], 25_000.0, fan)[0][0]);
                 if point.is_finite() && p.tl_db.is_finite() {
                     diff.push((p.tl_db - point).abs());
                 }
