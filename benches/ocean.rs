@@ -21,9 +21,9 @@ fn ocean(c: &mut Criterion) {
     let mut g = c.benchmark_group("ocean");
     g.sample_size(10);
     g.bench_function("table_summer_5km_200m_25khz", |b| {
-        b.iter(|| black_box(Table::build(&o, 25_000.0, 5_000.0).tl_db.len()))
+        b.iter(|| black_box(Table::build(&o, 25_000.0, 5_000.0, 200.0).tl_db.len()))
     });
-    let t = Table::build(&o, 25_000.0, 5_000.0);
+    let t = Table::build(&o, 25_000.0, 5_000.0, 200.0);
     g.bench_function("path_lookup", |b| {
         b.iter(|| black_box(t.path(black_box(17.0), black_box(63.0), black_box(2345.0))))
     });

@@ -98,4 +98,24 @@ experiment observer observer-loss loss \
   --metric "leader_accel_max_mps2=leader's peak acceleration, m/s²" \
   --metric "formation_error_final_m=slot error at 300 s, m" --metric collisions
 
+# What the ocean does to the swarm (issue 27): each sweep's runs through the rays against the
+# same runs on straight lines, per ocean, by results/ocean/compare.py.
+for s in formation swarm; do
+  kept="results/ocean/$s"
+  if $check; then
+    out="$(mktemp -d)"
+    "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$out" --quiet >/dev/null
+    cmp "$out/runs.csv" "$kept/runs.csv"
+    python3 results/ocean/compare.py "$out/runs.csv" | python3 results/block.py results/ocean/README.md "$s" --check
+    rm -rf "$out"
+  else
+    rm -rf "$kept"
+    "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$kept" --quiet
+    "$bin" plot "$kept" --x channel.propagation --group channel.file --metric estimation_error_final_m \
+      --metric formation_error_final_m --metric pdr >/dev/null
+    rm -f "$kept/manifest.json"
+    python3 results/ocean/compare.py "$kept/runs.csv" | python3 results/block.py results/ocean/README.md "$s"
+  fi
+done
+
 if $check; then echo "results/ experiments are current"; else echo "wrote the experiments in results/"; fi

@@ -957,12 +957,22 @@ fn check_distinct(
 
 /// Large formations: `swarm.followers` followers on a square lattice of `spacing_m` around
 /// the leader (nearest lattice points first), each starting at its slot relative to the
-/// leader's start plus a uniform offset within ±`jitter_m` per axis.
+/// leader's start plus a uniform offset within ±`jitter_m` per axis, at a depth uniform in
+/// `depth_m = [shallowest, deepest]` (default 0).
 fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<AgentSpec>, ConfigError> {
     use rand::RngExt;
     let n = cfg.count("swarm.followers", None, 1, MAX_AGENTS as u64 - 1)? as usize;
     let spacing = cfg.f64("swarm.spacing_m", Some(10.0), Range::positive(1e5))?;
     let jitter = cfg.f64("swarm.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
+    let depth = cfg.point("swarm.depth_m", Some([0.0, 0.0]), Range::closed(0.0, 11_000.0))?;
+    if depth[1] < depth[0] {
+        return Err(cfg.error(
+            "swarm.depth_m",
+            format!("[{}, {}]: the shallowest depth comes first", depth[0], depth[1]),
+        ));
+    }
+    // Depths from a stream of their own, so that placements without them stay as they were.
+    let mut depths = crate::seed::stream(seed, "swarm-depth", 0);
     let m = ((n as f64 + 1.0).sqrt() / 2.0).ceil() as i64 + 1;
     let mut lattice: Vec<(i64, i64)> = (-m..=m)
         .flat_map(|i| (-m..=m).map(move |j| (i, j)))
@@ -993,7 +1003,11 @@ fn read_swarm(cfg: &mut Config, leader: &AgentSpec, seed: u64) -> Result<Vec<Age
                     leader.start[1] + offset[1] + d(),
                 ],
                 heading_rad: 0.0,
-                depth_m: 0.0,
+                depth_m: if depth[1] > depth[0] {
+                    depths.random_range(depth[0]..depth[1])
+                } else {
+                    depth[0]
+                },
                 offset,
             }
         })

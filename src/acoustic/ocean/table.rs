@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use super::Ocean;
 use super::rays::{self, Fan};
 use crate::acoustic::Snr;
-use crate::acoustic::propagation::to_db;
+use crate::acoustic::propagation::{thorp_db_per_km, to_db};
 
 /// A tabulated ocean: `values[(s · n_z + r) · n_r + i]` for source depth `depths[s]`,
 /// receiver depth `depths[r]` and range `ranges[i]`.
@@ -20,11 +20,21 @@ use crate::acoustic::propagation::to_db;
 pub struct Table {
     pub depths: Vec<f64>,
     pub ranges: Vec<f64>,
-    /// Incoherent TL, dB (∞ where no ray arrives), first-arrival delay and RMS delay spread, s.
+    /// Incoherent TL, dB (∞ where no ray arrives), first-arrival delay and RMS delay spread,
+    /// s. The delay is kept as its excess over the straight slant path at [`C_REF`], which
+    /// varies slowly where the delay itself does not (a path straight down at short range).
     pub tl_db: Vec<f32>,
-    pub first_s: Vec<f32>,
+    pub first_excess_s: Vec<f32>,
     pub spread_s: Vec<f32>,
+    /// The water's sound speed, and Thorp absorption at the table's frequency (dB/m), for the
+    /// paths steeper than the fan reaches (see [`Table::path`]).
+    pub profile: super::Profile,
+    pub absorption_db_per_m: f64,
 }
+
+/// Paths steeper than this (from the horizontal) are read as straight lines: the table's
+/// nodes around them may lie beyond the fan's ±80°, where no ray arrives.
+const STEEP_DEG: f64 = 75.0;
 
 /// What a path from one depth to another over a horizontal range gets from the ocean.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,7 +44,8 @@ pub struct Path {
     pub spread_s: f64,
 }
 
-/// Depths per table: the water is sampled at `depth / (DEPTHS − 1)`.
+/// Depths per table: the water from the surface down to the table's deepest depth is sampled
+/// at `deepest / (DEPTHS − 1)`.
 pub const DEPTHS: usize = 41;
 /// Ranges per table, evenly spaced up to its reach bound.
 pub const RANGES: usize = 500;
@@ -48,14 +59,24 @@ const TABLE_FAN: Fan = Fan {
     max_deg: 80.0,
     max_bounce_loss_db: 60.0,
 };
+/// The sound speed the first-arrival delays are referred to, m/s (any constant would do).
+pub const C_REF: f64 = 1500.0;
+
+/// The straight slant path between two depths over a horizontal range, in seconds at C_REF.
+fn slant_s(zs: f64, zr: f64, r: f64) -> f64 {
+    (r * r + (zs - zr).powi(2)).sqrt() / C_REF
+}
+
 /// A first arrival carries at least this share of the power at its point (−20 dB).
 const FIRST_SHARE: f64 = 0.01;
 
 impl Table {
-    /// Tabulates `ocean` at `frequency_hz` out to `max_range_m`.
-    pub fn build(ocean: &Ocean, frequency_hz: f64, max_range_m: f64) -> Table {
+    /// Tabulates `ocean` at `frequency_hz` out to `max_range_m`, for sources and receivers
+    /// from the surface down to `max_depth_m` (the rays go wherever the water takes them).
+    pub fn build(ocean: &Ocean, frequency_hz: f64, max_range_m: f64, max_depth_m: f64) -> Table {
+        let deepest = max_depth_m.min(ocean.depth_m);
         let depths: Vec<f64> = (0..DEPTHS)
-            .map(|j| ocean.depth_m * j as f64 / (DEPTHS - 1) as f64)
+            .map(|j| deepest * j as f64 / (DEPTHS - 1) as f64)
             .collect();
         let step = max_range_m / RANGES as f64;
         let ranges: Vec<f64> = (1..=RANGES).map(|i| i as f64 * step).collect();
@@ -90,12 +111,22 @@ impl Table {
             }
         });
         let all: Vec<(f32, f32, f32)> = parts.into_iter().flatten().collect();
+        let first_excess_s = all
+            .iter()
+            .enumerate()
+            .map(|(j, v)| {
+                let (s, d, i) = (j / (DEPTHS * RANGES), j / RANGES % DEPTHS, j % RANGES);
+                (v.1 as f64 - slant_s(depths[s], depths[d], ranges[i])) as f32
+            })
+            .collect();
         Table {
+            profile: ocean.profile.clone(),
+            absorption_db_per_m: thorp_db_per_km(frequency_hz / 1e3) / 1e3,
+            tl_db: all.iter().map(|v| v.0).collect(),
+            first_excess_s,
+            spread_s: all.iter().map(|v| v.2).collect(),
             depths,
             ranges,
-            tl_db: all.iter().map(|v| v.0).collect(),
-            first_s: all.iter().map(|v| v.1).collect(),
-            spread_s: all.iter().map(|v| v.2).collect(),
         }
     }
 
@@ -113,13 +144,40 @@ impl Table {
 
     /// The path from depth `zs` to depth `zr` over horizontal range `r`: bilinear in depth and
     /// linear in range (TL in log-range, exact for spherical and cylindrical spreading); a cell
-    /// with a corner where no ray arrives takes its nearest corner. `None` beyond the table.
+    /// with a corner where no ray arrives takes its nearest corner. A path steeper than
+    /// [`STEEP_DEG`], or steeper than 45° with no arrival in the table, is the straight one
+    /// (spherical spreading, absorption, the travel time at the water's mean slowness between
+    /// the two depths). `None` beyond the table.
     pub fn path(&self, zs: f64, zr: f64, r: f64) -> Option<Path> {
-        let n_r = self.ranges.len();
         let last = *self.ranges.last()?;
         if !(r <= last) {
             return None;
         }
+        let steep = (zs - zr).abs().atan2(r).to_degrees();
+        if steep > STEEP_DEG {
+            return Some(self.straight(zs, zr, r));
+        }
+        self.interpolated(zs, zr, r)
+            .or_else(|| (steep > 45.0).then(|| self.straight(zs, zr, r)))
+    }
+
+    /// The straight path between two depths: what the water gives a steep link.
+    fn straight(&self, zs: f64, zr: f64, r: f64) -> Path {
+        let slant = (r * r + (zs - zr).powi(2)).sqrt();
+        // ∫ dz / c between the depths by the midpoint rule, per metre of depth.
+        let slowness = (0..8)
+            .map(|i| 1.0 / self.profile.speed(zs + (zr - zs) * (i as f64 + 0.5) / 8.0))
+            .sum::<f64>()
+            / 8.0;
+        Path {
+            tl_db: 20.0 * slant.max(1.0).log10() + self.absorption_db_per_m * slant,
+            first_s: slant * slowness,
+            spread_s: 0.0,
+        }
+    }
+
+    fn interpolated(&self, zs: f64, zr: f64, r: f64) -> Option<Path> {
+        let n_r = self.ranges.len();
         let cell = |z: f64| {
             let x = (z / self.depths[self.depths.len() - 1] * (self.depths.len() - 1) as f64)
                 .clamp(0.0, (self.depths.len() - 1) as f64);
@@ -163,7 +221,7 @@ impl Table {
             let j = at(s, d, i);
             return self.tl_db[j].is_finite().then(|| Path {
                 tl_db: self.tl_db[j] as f64,
-                first_s: self.first_s[j] as f64,
+                first_s: slant_s(zs, zr, r) + self.first_excess_s[j] as f64,
                 spread_s: self.spread_s[j] as f64,
             });
         }
@@ -173,14 +231,17 @@ impl Table {
                 Some(lw) => self.tl_db[a] as f64 + lw * (self.tl_db[b] - self.tl_db[a]) as f64,
                 None => self.tl_db[a] as f64 - 20.0 * (first / r.max(1.0)).log10(),
             };
-            let lerp = |v: &[f32]| match log_w {
+            // Below the first range the excess delay stays as there, and the spread shrinks
+            // with the range.
+            let lerp = |v: &[f32], below: f64| match log_w {
                 Some(_) => v[a] as f64 + wr * (v[b] - v[a]) as f64,
-                None => v[a] as f64 * r / first,
+                None => v[a] as f64 * below,
             };
             out.tl_db += w * tl;
-            out.first_s += w * lerp(&self.first_s);
-            out.spread_s += w * lerp(&self.spread_s);
+            out.first_s += w * lerp(&self.first_excess_s, 1.0);
+            out.spread_s += w * lerp(&self.spread_s, r / first);
         }
+        out.first_s += slant_s(zs, zr, r);
         Some(out)
     }
 }
@@ -218,7 +279,12 @@ fn one_source(ocean: &Ocean, zs: f64, depths: &[f64], ranges: &[f64], f: f64) ->
 /// pair of depths still hears a beacon above the culling SNR (TL ≤ SL − noise − cull). The
 /// table extends to where straight-line cylindrical spreading (k = 1, the least loss a
 /// waveguide gives) would fall below that SNR, at most 200 km, and to `range_m` if shorter.
-pub fn for_channel(ocean: &Ocean, snr: &Snr, range_m: Option<f64>) -> (Arc<Table>, f64) {
+pub fn for_channel(
+    ocean: &Ocean,
+    snr: &Snr,
+    range_m: Option<f64>,
+    deepest_agent_m: f64,
+) -> (Arc<Table>, f64) {
     let bound = Snr {
         spreading_k: 1.0,
         ..*snr
@@ -226,29 +292,37 @@ pub fn for_channel(ocean: &Ocean, snr: &Snr, range_m: Option<f64>) -> (Arc<Table
     .cull_range_m()
     .min(2e5)
     .min(range_m.unwrap_or(f64::INFINITY));
-    let table = cached(ocean, snr.frequency_khz * 1e3, bound);
+    // Agents keep their depths: the table covers the water down to the deepest of them,
+    // rounded up to 50 m so that the runs of a sweep over placements share one table.
+    let max_depth =
+        ((deepest_agent_m / DEPTH_STEP_M).ceil() * DEPTH_STEP_M).clamp(DEPTH_STEP_M, ocean.depth_m);
+    let table = cached(ocean, snr.frequency_khz * 1e3, bound, max_depth);
     let max_tl = snr.source_level_db - to_db(snr.noise_power()) - snr.cull_snr_db;
     let reach = table.reach_m(max_tl);
     (table, reach)
 }
 
-type Key = (String, u64, u64);
+/// The step the deepest depth of a run's table is rounded up to.
+const DEPTH_STEP_M: f64 = 50.0;
+
+type Key = (String, u64, u64, u64);
 
 /// Tables built in this process, by ocean, frequency and range bound.
 static CACHE: Mutex<Vec<(Key, Arc<Table>)>> = Mutex::new(Vec::new());
 
-/// The table for `ocean` at `frequency_hz` out to `max_range_m`, built once per process.
-pub fn cached(ocean: &Ocean, frequency_hz: f64, max_range_m: f64) -> Arc<Table> {
+/// The table of [`Table::build`], built once per process.
+pub fn cached(ocean: &Ocean, frequency_hz: f64, max_range_m: f64, max_depth_m: f64) -> Arc<Table> {
     let key = (
         serde_json::to_string(ocean).expect("an ocean serializes"),
         frequency_hz.to_bits(),
         max_range_m.to_bits(),
+        max_depth_m.to_bits(),
     );
     let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
     if let Some((_, t)) = cache.iter().find(|(k, _)| *k == key) {
         return t.clone();
     }
-    let t = Arc::new(Table::build(ocean, frequency_hz, max_range_m));
+    let t = Arc::new(Table::build(ocean, frequency_hz, max_range_m, max_depth_m));
     if cache.len() >= 8 {
         cache.remove(0);
     }
@@ -285,7 +359,7 @@ mod tests {
     #[test]
     fn interpolation_stays_close_to_the_point_itself() {
         let ocean = summer();
-        let t = Table::build(&ocean, 25_000.0, 3_000.0);
+        let t = Table::build(&ocean, 25_000.0, 3_000.0, 200.0);
         let (mut same, mut default) = (Vec::new(), Vec::new());
         for i in 0..300 {
             // Depths and ranges that fall between the table's nodes.
@@ -313,9 +387,40 @@ mod tests {
         );
     }
 
+    /// In isovelocity water at the reference speed the first arrival is the straight path:
+    /// read between nodes, at short range between very different depths (steeper than the
+    /// fan), and below the first range, the table gives its travel time to within a
+    /// microsecond.
+    #[test]
+    fn first_arrivals_in_isovelocity_water_are_straight_paths() {
+        let ocean = Ocean {
+            depth_m: 100.0,
+            profile: Profile {
+                z: vec![0.0, 100.0],
+                c: vec![C_REF, C_REF],
+            },
+            bottom: Bottom::Rigid,
+        };
+        let t = Table::build(&ocean, 25_000.0, 3_000.0, 100.0);
+        for (zs, zr, r) in [
+            (20.0, 70.0, 3.0),
+            (21.3, 68.9, 0.5),
+            (33.0, 47.0, 41.7),
+            (12.0, 88.0, 1234.5),
+        ] {
+            let p = t.path(zs, zr, r).unwrap();
+            let want = slant_s(zs, zr, r);
+            assert!(
+                (p.first_s - want).abs() < 1e-6,
+                "{zs} → {zr} over {r} m: {} s against {want} s",
+                p.first_s
+            );
+        }
+    }
+
     #[test]
     fn spherical_spreading_below_the_first_range() {
-        let t = Table::build(&summer(), 25_000.0, 3_000.0);
+        let t = Table::build(&summer(), 25_000.0, 3_000.0, 200.0);
         let (a, b) = (
             t.path(100.0, 100.0, t.ranges[0]).unwrap(),
             t.path(100.0, 100.0, 1.0).unwrap(),
