@@ -118,11 +118,16 @@ def other(target, readme, rev):
     one, two = found.get(("sweep", "loss_sweep_jobs_1")), found.get(("sweep", "loss_sweep_jobs_2"))
     if one and two:
         out.append(f"| loss sweep, 2 jobs against 1 | **{one / two:.2f}×** | | `cargo bench --bench sweep` |")
-    out.append("<!-- end:bench-other -->")
-    print("\n".join(out))
-    a = readme.index("<!-- begin:bench-other")
-    b = readme.index("<!-- end:bench-other -->") + len("<!-- end:bench-other -->")
-    return readme[:a] + "\n".join(out) + readme[b:]
+    return replace_block(readme, "bench-other", out)
+
+
+def replace_block(readme, name, lines):
+    """README with block NAME (its markers included) replaced by `lines` and an end marker."""
+    lines = lines + [f"<!-- end:{name} -->"]
+    print("\n".join(lines))
+    a = readme.index(f"<!-- begin:{name}")
+    b = readme.index(f"<!-- end:{name} -->") + len(f"<!-- end:{name} -->")
+    return readme[:a] + "\n".join(lines) + readme[b:]
 
 
 def ocean(target, readme, rev):
@@ -140,11 +145,7 @@ def ocean(target, readme, rev):
     rays, thorp = found.get("rays_nodes_1000_60s"), found.get("thorp_nodes_1000_60s")
     if rays and thorp:
         out.append(f"| 1,000 nodes, rays against straight lines (table built) | **{rays / thorp:.2f}×** the straight-line time | `cargo bench --bench ocean` |")
-    out.append("<!-- end:bench-ocean -->")
-    print("\n".join(out))
-    a = readme.index("<!-- begin:bench-ocean")
-    b = readme.index("<!-- end:bench-ocean -->") + len("<!-- end:bench-ocean -->")
-    return readme[:a] + "\n".join(out) + readme[b:]
+    return replace_block(readme, "bench-ocean", out)
 
 
 if __name__ == "__main__":

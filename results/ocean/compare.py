@@ -15,6 +15,10 @@ import csv
 import math
 import statistics
 import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from sweep_table import fmt  # noqa: E402  (results/ is not a package)
 
 METRICS = [
     ("pdr", "delivery ratio"),
@@ -24,16 +28,6 @@ METRICS = [
     ("formation_error_rms_m", "RMS formation error, m"),
     ("collisions", "contacts"),
 ]
-
-
-def fmt(x):
-    """Three significant digits."""
-    if math.isnan(x):
-        return "–"
-    if x == 0 or (x == int(x) and abs(x) >= 100):
-        return f"{x:g}"
-    digits = max(0, 2 - int(math.floor(math.log10(abs(x)))))
-    return f"{x:.{digits}f}"
 
 
 def quartiles(xs):
