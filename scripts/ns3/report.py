@@ -1,7 +1,8 @@
-"""Writes results/ns3/README.md, and the table between README.md's ns3 markers, from the
-runs.csv of scripts/ns3/run.sh (python3, stdlib only; run from the repository root).
+"""Writes a report (results/ns3/README.md) from the runs.csv of scripts/ns3/run.sh, and with
+--readme the table between README.md's ns3 markers (otherwise it prints that table; python3,
+stdlib only; run from the repository root).
 
-usage: python3 scripts/ns3/report.py results/ns3/runs.csv results/ns3/README.md
+usage: python3 scripts/ns3/report.py RUNS.csv REPORT.md [--readme]
 """
 
 import csv
@@ -71,7 +72,7 @@ def readme_block(stats, seeds):
     return "\n".join(out)
 
 
-def main(runs_path, out_path):
+def main(runs_path, out_path, readme):
     rows = list(csv.DictReader(open(runs_path)))
     setups = OrderedDict()
     for r in rows:
@@ -82,7 +83,7 @@ def main(runs_path, out_path):
     w = []
     w.append("# shoal and ns-3's UAN module, side by side")
     w.append("")
-    w.append("<!-- Written by scripts/ns3/report.py from runs.csv; regenerate with `bash scripts/ns3/run.sh`. -->")
+    w.append("<!-- Written by scripts/ns3/report.py from runs.csv; regenerate with `bash scripts/ns3/run.sh --write`. -->")
     w.append("")
     w.append(f"Commit {commit()}; machine: {machine()}; ns-3 3.37 from Debian's `libns3-dev` packages; "
              f"{len(seeds)} seeds per setup ({seeds[0]}–{seeds[-1]}); every figure below is from one run of "
@@ -129,6 +130,9 @@ def main(runs_path, out_path):
                      f"({l['peak_mb'] / x['peak_mb'][1]:.2f}× ns-3's {x['peak_mb'][1]:.1f} MB).")
             w.append("")
     open(out_path, "w").write("\n".join(w))
+    if not readme:
+        print(readme_block(stats, seeds))
+        return
     text = open("README.md").read()
     a = text.index("<!-- begin:ns3 ")
     b = text.index("<!-- end:ns3 -->") + len("<!-- end:ns3 -->")
@@ -136,4 +140,4 @@ def main(runs_path, out_path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1], sys.argv[2], readme="--readme" in sys.argv[3:])

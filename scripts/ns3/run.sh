@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # shoal against ns-3's UAN module, side by side, on the same machine in one run.
 #
-#   bash scripts/ns3/run.sh            # every setup, 8 seeds (11–12 minutes on 2 cores)
-#   SEEDS=2 bash scripts/ns3/run.sh    # a quicker look
+#   bash scripts/ns3/run.sh --write          # every setup, 8 seeds: results/ns3 and README's block
+#   SEEDS=2 bash scripts/ns3/run.sh          # a quicker look, into a temporary folder
+#
+# Without --write nothing committed is touched: runs.csv and the report go to a temporary
+# folder (named at the end) and README's table is printed. A 2-seed look took 16 min 41 s on
+# two cores with other work running (issue 33's measurement); the time grows with SEEDS.
 #
 # Fetches Debian's ns-3 3.37 packages with `apt-get download` (no root, nothing installed
 # system-wide) and unpacks them under $SHOAL_NS3_DIR (default ~/.cache/shoal-ns3), builds
@@ -12,8 +16,15 @@
 #   2. shoal runs it again with `output.links=false` (receptions only, as ns-3 counts them)
 #      and ns-3 replays it, one after the other, each timed by /usr/bin/time (wall, peak RSS);
 #   3. at 1000 nodes, shoal also runs with links.csv on.
-# Writes results/ns3/runs.csv (every run) and results/ns3/README.md (scripts/ns3/report.py).
+# With --write: results/ns3/runs.csv (every run), results/ns3/README.md and README.md's
+# ns3 block (scripts/ns3/report.py).
 set -euo pipefail
+write=false
+case "${1:-}" in
+  --write) write=true ;;
+  "") ;;
+  *) echo "usage: [SEEDS=N] bash scripts/ns3/run.sh [--write]" >&2; exit 2 ;;
+esac
 cd "$(dirname "$0")/../.."
 root="$PWD"
 seeds="${SEEDS:-8}"
@@ -44,7 +55,12 @@ command -v /usr/bin/time >/dev/null || { echo "needs /usr/bin/time (Debian packa
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-out="results/ns3/runs.csv"
+if $write; then
+  dest="results/ns3"
+else
+  dest="$(mktemp -d)"
+fi
+out="$dest/runs.csv"
 echo "setup,nodes,duration_s,payload_bytes,seed,tool,delivered,wall_s,peak_kb" > "$work/runs.csv"
 
 # name | scenario | nodes | duration | payload bytes | extra shoal settings
@@ -90,5 +106,10 @@ for setup in "${setups[@]}"; do
 done
 
 mv "$work/runs.csv" "$out"
-python3 scripts/ns3/report.py "$out" results/ns3/README.md
-echo "wrote $out and results/ns3/README.md" >&2
+if $write; then
+  python3 scripts/ns3/report.py "$out" "$dest/README.md" --readme
+  echo "wrote $out, $dest/README.md and README.md's ns3 block" >&2
+else
+  python3 scripts/ns3/report.py "$out" "$dest/README.md"
+  echo "wrote $out and $dest/README.md (results/ns3 untouched: --write writes there)" >&2
+fi

@@ -33,7 +33,8 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run one scenario and write summary.csv, timeseries.csv, topology.csv, links.csv,
-    /// manifest.json.
+    /// latency.csv and manifest.json (and, when the scenario asks, transmissions.csv,
+    /// receptions.csv, plan.csv).
     Run {
         /// The scenario file (omit with --sweep).
         #[arg(required_unless_present = "sweep")]
@@ -59,6 +60,7 @@ enum Command {
     },
     /// Run a sweep: every run's summary as a row of runs.csv, plus manifest.json.
     Sweep {
+        /// The sweep file (a base `scenario`, `replications`, `[[axes]]`; scenarios/*-sweep.toml).
         sweep: PathBuf,
         /// Output directory [default: results/<sweep name>/, or .../shard-I-of-N/ for a shard].
         #[arg(long)]
@@ -109,8 +111,11 @@ enum Command {
         /// team's range graph stays connected) [default: chain].
         #[arg(long, requires = "pi", value_parser = ["chain", "connected"])]
         pi_graph: Option<String>,
+        /// Output directory [default: results/<map or scenario name>/plan/<planner>/].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Override a key of the scenario, e.g. --set planner.pi_m=30 (repeatable; with a
+        /// scenario only).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -120,11 +125,13 @@ enum Command {
         /// The MovingAI .map file.
         #[arg(long)]
         map: PathBuf,
+        /// How many agents to place (at least 1).
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
         agents: u32,
         /// π in cells between consecutive agents' starts, and goals (at least 1).
         #[arg(long, value_parser = parse_pi)]
         pi: f64,
+        /// Seed of the placement.
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// The .scen file to write [default: print it].
@@ -152,8 +159,9 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Draw figures (SVG and PNG) of a run's or a sweep's output, beside the data.
+    /// Draw figures (SVG, PNG and PDF) of a run's or a sweep's output, beside the data.
     Plot {
+        /// A run's output directory (summary.csv, timeseries.csv, ...) or a sweep's (runs.csv).
         dir: PathBuf,
         /// Snapshot times for a run, comma-separated [default: 0,25,50,75,100 and the end].
         #[arg(long, value_delimiter = ',')]
@@ -173,14 +181,18 @@ enum Command {
     },
     /// Join the runs.csv of shard directories of one sweep.
     Merge {
+        /// The shard directories (each with its runs.csv and manifest.json).
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
+        /// Directory for the merged runs.csv.
         #[arg(long)]
         out: PathBuf,
     },
     /// Validate a scenario and print its agents, graph spectrum and gain checks.
     Check {
+        /// The scenario file.
         scenario: PathBuf,
+        /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -809,5 +821,26 @@ mod tests {
         }
         assert_eq!(code(RunStatus::Invalid), 2);
         assert_eq!(Exit::Interrupted.code(), 130);
+    }
+
+    /// Every argument and option of every command says what it is in `--help`.
+    #[test]
+    fn every_argument_has_help() {
+        use clap::CommandFactory;
+        let cli = Cli::command();
+        let mut missing = Vec::new();
+        for sub in cli.get_subcommands() {
+            assert!(
+                sub.get_about().is_some(),
+                "`shoal {}` has no description",
+                sub.get_name()
+            );
+            for arg in sub.get_arguments() {
+                if arg.get_help().is_none() && !matches!(arg.get_id().as_str(), "help" | "version") {
+                    missing.push(format!("shoal {} {}", sub.get_name(), arg.get_id()));
+                }
+            }
+        }
+        assert!(missing.is_empty(), "arguments without help: {missing:?}");
     }
 }
