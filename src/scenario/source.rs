@@ -567,7 +567,7 @@ impl Config {
                 }
                 let kind = ErrorKind::UnknownKey {
                     key: key.clone(),
-                    hint: self.allowed_hint(parent(key)),
+                    hint: self.allowed_hint(key),
                 };
                 return Err(ConfigError::set(expr.clone(), kind));
             }
@@ -640,7 +640,7 @@ impl Config {
             let at = span.or_else(|| item.span()).map(|s| s.start).unwrap_or(0);
             let kind = ErrorKind::UnknownKey {
                 key: path.to_string(),
-                hint: self.allowed_hint(parent(path)),
+                hint: self.allowed_hint(path),
             };
             return Err(src.error(at, kind));
         }
@@ -683,8 +683,11 @@ impl Config {
         })
     }
 
-    /// "; allowed here: a, b, c" from the keys read under `parent`.
-    fn allowed_hint(&self, parent: &str) -> String {
+    /// " (did you mean `x.b`?); allowed here: a, b, c" from the keys read beside the unknown
+    /// `key`: the nearest one by edit distance (Damerau–Levenshtein, at most a third of the
+    /// name and at least 1), if any, and every one.
+    fn allowed_hint(&self, key: &str) -> String {
+        let parent = parent(key);
         let strip_index = |p: &str| -> String {
             p.split('.')
                 .map(|s| {
@@ -715,10 +718,23 @@ impl Config {
         names.sort();
         names.dedup();
         if names.is_empty() {
-            String::new()
-        } else {
-            format!("; allowed here: {}", names.join(", "))
+            return String::new();
         }
+        let typed = key.rsplit('.').next().unwrap_or(key);
+        let nearest = names
+            .iter()
+            .map(|n| (strsim::damerau_levenshtein(typed, n), n))
+            .filter(|(d, _)| *d <= (typed.chars().count() / 3).max(1))
+            .min();
+        let mean = nearest.map_or(String::new(), |(_, n)| {
+            let full = if parent.is_empty() {
+                n.clone()
+            } else {
+                format!("{parent}.{n}")
+            };
+            format!(" (did you mean `{full}`?)")
+        });
+        format!("{mean}; allowed here: {}", names.join(", "))
     }
 }
 

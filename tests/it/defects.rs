@@ -583,3 +583,36 @@ fn messages_name_what_is_wrong() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("SLURM_ARRAY_TASK_ID=5"), "{}", stderr(&o));
 }
+
+/// A mistyped key names the nearest known one, in a file and in an override.
+#[test]
+fn unknown_keys_suggest_the_nearest_known_one() {
+    let e = shoal::scenario::load(
+        &crate::repo().join("scenarios/paper-formation.toml"),
+        &["controller.kpp=1".to_string()],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("unknown key `controller.kpp` (did you mean `controller.kp`?)"),
+        "{e}"
+    );
+    let dir = crate::tempdir("did-you-mean");
+    let text = std::fs::read_to_string(crate::repo().join("scenarios/paper-formation.toml"))
+        .unwrap()
+        .replace("gamma = 4.0", "gama = 4.0")
+        .replace("\"../", &format!("\"{}/", crate::repo().display()));
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    let e = shoal::scenario::load(&dir.join("s.toml"), &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("(did you mean `controller.gamma`?)"), "{e}");
+    // Nothing near: no suggestion.
+    let e = shoal::scenario::load(
+        &crate::repo().join("scenarios/paper-formation.toml"),
+        &["controller.zzzzzz=1".to_string()],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(!e.contains("did you mean"), "{e}");
+}
