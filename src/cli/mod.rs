@@ -57,6 +57,9 @@ enum Command {
         /// No progress bar (one is shown on a terminal once a run takes over two seconds).
         #[arg(long)]
         quiet: bool,
+        /// Also draw the run's figures beside its files, as `shoal plot DIR` does.
+        #[arg(long)]
+        plot: bool,
     },
     /// Run a sweep: every run's summary as a row of runs.csv, plus manifest.json.
     Sweep {
@@ -269,12 +272,13 @@ fn dispatch(command: Command) -> ExitCode {
             seed,
             mut set,
             quiet,
+            plot,
             ..
         } => {
             if let Some(seed) = seed {
                 set.push(format!("seed={seed}"));
             }
-            run_scenario(&scenario, set, out, !quiet)
+            run_scenario(&scenario, set, out, !quiet, plot)
         }
         Command::Run {
             sweep: Some(sweep),
@@ -372,7 +376,7 @@ fn dispatch(command: Command) -> ExitCode {
             group,
             metrics,
             marks_x,
-        } => match crate::plot::plot_dir(
+        } => plot_cmd(
             &dir,
             &crate::plot::Options {
                 times,
@@ -381,22 +385,7 @@ fn dispatch(command: Command) -> ExitCode {
                 metrics,
                 marks_x,
             },
-        ) {
-            Ok(files) => {
-                for f in files {
-                    println!("wrote {}", f.display());
-                }
-                Exit::Ok.into()
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                match e {
-                    crate::plot::PlotError::Input(_) => Exit::BadInput,
-                    crate::plot::PlotError::Output(_) => Exit::RunFailed,
-                }
-                .into()
-            }
-        },
+        ),
         Command::Merge { out, .. } if out.exists() && !out.is_dir() => {
             refuse_non_folder(&out).expect("a non-folder")
         }
@@ -466,9 +455,29 @@ fn bad_input(e: scenario::ConfigError) -> ExitCode {
     Exit::BadInput.into()
 }
 
+/// Draws the figures of a run's or a sweep's directory and names each file.
+fn plot_cmd(dir: &Path, options: &crate::plot::Options) -> ExitCode {
+    match crate::plot::plot_dir(dir, options) {
+        Ok(files) => {
+            for f in files {
+                println!("wrote {}", f.display());
+            }
+            Exit::Ok.into()
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            match e {
+                crate::plot::PlotError::Input(_) => Exit::BadInput,
+                crate::plot::PlotError::Output(_) => Exit::RunFailed,
+            }
+            .into()
+        }
+    }
+}
+
 /// Runs one scenario with overrides into `dir` (default `results/<name>/`) and prints its
 /// summary.
-fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: bool) -> ExitCode {
+fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: bool, plot: bool) -> ExitCode {
     let sc = match scenario::load(path, &set) {
         Ok(sc) => sc,
         Err(e) => return bad_input(e),
@@ -506,6 +515,8 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: b
             println!("wrote {}", dir.display());
             if !summary.status.is_ok() {
                 eprintln!("error: run {}: {}", summary.status.as_str(), summary.error);
+            } else if plot {
+                return plot_cmd(&dir, &crate::plot::Options::default());
             }
             Exit::from(summary.status).into()
         }
@@ -531,7 +542,13 @@ fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>, progress: bool)
         return Exit::BadInput.into();
     };
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&spec.name).join("runs").join(id));
-    run_scenario(&spec.scenario, run.overrides(&spec.set), Some(dir), progress)
+    run_scenario(
+        &spec.scenario,
+        run.overrides(&spec.set),
+        Some(dir),
+        progress,
+        false,
+    )
 }
 
 /// Until `finished()`, shows on a terminal (once two seconds have passed, unless `show` is

@@ -287,3 +287,27 @@ fn every_command_follows_the_exit_code_map() {
         Some(2)
     );
 }
+
+/// README's first command: `run --plot` draws the run's figures beside its files.
+#[test]
+fn run_with_plot_draws_the_figures() {
+    let dir = tempdir("run-plot");
+    let out = dir.join("o");
+    let o = shoal(&[
+        "run",
+        "scenarios/paper-formation.toml",
+        "--plot",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "summary.csv",
+        "snapshots.png",
+        "trajectories.png",
+        "trajectories.svg",
+        "topology.pdf",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+}
