@@ -12,17 +12,24 @@ use shoal::error::{ErrorKind, Location};
 use shoal::output::tables::{Column, Table, TableSink};
 
 pyo3::create_exception!(
-    _shoal,
+    shoal,
     ConfigError,
     PyValueError,
     "A file or value was refused; `file`, `line`, `column`, `key` and `allowed` say where and what (None where they do not apply)."
 );
 
 fn refused(py: Python<'_>, e: &shoal::error::ConfigError) -> PyErr {
-    let err = ConfigError::new_err(e.to_string());
+    // An override came from Python's `set=`, not the command line's `--set`.
+    let message = match e.location() {
+        Location::Override { expr } => format!("set={{{expr}}}: {}", e.kind()),
+        _ => e.to_string(),
+    };
+    let err = ConfigError::new_err(message);
     let v = err.value(py);
     let (file, line, column) = match e.location() {
-        Location::At { file, line, column, .. } => (Some(file.clone()), Some(*line), Some(*column)),
+        Location::At {
+            file, line, column, ..
+        } => (Some(file.clone()), Some(*line), Some(*column)),
         Location::File { file } => (Some(file.clone()), None, None),
         Location::Override { .. } => (None, None, None),
     };
@@ -134,7 +141,10 @@ fn watched<T: Send>(
                 if progress && started.elapsed() > Duration::from_secs(1) {
                     let t = watch.sim_time_ns.load(Ordering::Relaxed) as f64 / 1e9;
                     let rate = watch.events.load(Ordering::Relaxed) as f64 / started.elapsed().as_secs_f64();
-                    eprint!("\r{t:.0} of {duration_s} s simulated, {:.2} M events/s   ", rate / 1e6);
+                    eprint!(
+                        "\r{t:.0} of {duration_s} s simulated, {:.2} M events/s   ",
+                        rate / 1e6
+                    );
                 }
             }
             run.join().expect("the run thread does not panic")
@@ -221,7 +231,9 @@ fn sweep(
             other => PyOSError::new_err(other.to_string()),
         })?;
     if r.interrupted {
-        return Err(PyKeyboardInterrupt::new_err("the sweep was interrupted: finish with resume=True"));
+        return Err(PyKeyboardInterrupt::new_err(
+            "the sweep was interrupted: finish with resume=True",
+        ));
     }
     Ok((r.planned, r.skipped, r.ran, r.failed))
 }
@@ -241,15 +253,20 @@ fn plan<'py>(
     connectivity: u8,
 ) -> PyResult<(Vec<(&'static str, String)>, Bound<'py, PyList>)> {
     use shoal::planner::{PiGraph, PlannerKind};
-    let kind = PlannerKind::parse(planner)
-        .ok_or_else(|| PyValueError::new_err(format!("planner {planner:?}: allowed {}", PlannerKind::NAMES.join(", "))))?;
+    let kind = PlannerKind::parse(planner).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "planner {planner:?}: allowed {}",
+            PlannerKind::NAMES.join(", ")
+        ))
+    })?;
     let graph = PiGraph::parse(pi_graph)
         .filter(|g| *g != PiGraph::Designed)
         .ok_or_else(|| PyValueError::new_err(format!("pi_graph {pi_graph:?}: allowed chain, connected")))?;
     if connectivity != 4 && connectivity != 8 {
         return Err(PyValueError::new_err("connectivity: allowed 4 or 8"));
     }
-    let job = shoal::cli::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph).map_err(|e| refused(py, &e))?;
+    let job = shoal::cli::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph)
+        .map_err(|e| refused(py, &e))?;
     let solved = py.detach(|| shoal::cli::plan::solve(&job, kind));
     let mut sink = TableSink::default();
     for p in &solved.points {
@@ -278,10 +295,11 @@ fn tl(
         ranges_m,
         frequency_hz,
     };
-    py.detach(|| shoal::cli::tl::run(&channel, &req, &out)).map_err(|e| match e {
-        shoal::cli::tl::TlError::Input(m) => PyValueError::new_err(m),
-        shoal::cli::tl::TlError::Output(m) => PyOSError::new_err(m),
-    })?;
+    py.detach(|| shoal::cli::tl::run(&channel, &req, &out))
+        .map_err(|e| match e {
+            shoal::cli::tl::TlError::Input(m) => PyValueError::new_err(m),
+            shoal::cli::tl::TlError::Output(m) => PyOSError::new_err(m),
+        })?;
     Ok(())
 }
 

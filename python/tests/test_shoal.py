@@ -73,6 +73,9 @@ def test_a_refused_value_raises_with_its_key_line_and_range(tmp_path):
     with pytest.raises(shoal.ConfigError) as e:
         shoal.load(ROOT / "scenarios/paper-formation.toml", set={"physics.dt_s": 2})
     assert e.value.key == "physics.dt_s" and "0.000001 ≤ x ≤ 1" in e.value.allowed
+    # Named as Python knows it, and pointing at Python's `set=`, not the CLI's `--set`.
+    assert type(e.value).__module__ == "shoal" and type(e.value).__name__ == "ConfigError"
+    assert str(e.value).startswith("set={physics.dt_s=2}:") and "--set" not in str(e.value), str(e.value)
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "b"\nduration_s = -5\n')
     with pytest.raises(shoal.ConfigError) as e:
