@@ -153,12 +153,13 @@ impl Table {
         if !(r <= last) {
             return None;
         }
-        let steep = (zs - zr).abs().atan2(r).to_degrees();
-        if steep > STEEP_DEG {
+        // Steeper than θ from the horizontal: |Δz| > r tan θ (no arctangent per lookup).
+        let dz = (zs - zr).abs();
+        if dz > r * STEEP_DEG.to_radians().tan() {
             return Some(self.straight(zs, zr, r));
         }
         self.interpolated(zs, zr, r)
-            .or_else(|| (steep > 45.0).then(|| self.straight(zs, zr, r)))
+            .or_else(|| (dz > r).then(|| self.straight(zs, zr, r)))
     }
 
     /// The straight path between two depths: what the water gives a steep link.
