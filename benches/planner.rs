@@ -16,7 +16,7 @@ fn dpc(c: &mut Criterion) {
     let mut g = c.benchmark_group("dpc_random_32_32_10");
     g.sample_size(10);
     for k in [50usize, 100] {
-        let job = shoal::cli::plan::mapf_job(
+        let job = shoal::app::plan::mapf_job(
             &dir.join("random-32-32-10.map"),
             &dir.join("random-32-32-10-random-1.scen"),
             k,
@@ -37,7 +37,7 @@ fn dpc(c: &mut Criterion) {
         ("room-32-32-4", 50),
         ("warehouse-10-20-10-2-1", 50),
     ] {
-        let job = shoal::cli::plan::mapf_job(
+        let job = shoal::app::plan::mapf_job(
             &dir.join(format!("{m}.map")),
             &dir.join(format!("{m}-pi10-1.scen")),
             k,

@@ -4,7 +4,7 @@ runs `shoal.sweep` hands back as a DataFrame.
 
     python examples/loss_sweep.py [--out DIR]   # writes DIR/loss_sweep.png and .svg
 
-Needs the package (README: "From Python") and matplotlib.
+Needs the package (docs/python.md) and matplotlib.
 """
 
 import argparse

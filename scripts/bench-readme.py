@@ -1,16 +1,17 @@
-"""Writes README's benchmark block from criterion's estimates of the last bench run.
+"""Writes the benchmark blocks of docs/ from criterion's estimates of the last bench run.
 
     cargo bench --bench uan --bench scale && python3 scripts/bench-readme.py
     cargo bench --bench planner && python3 scripts/bench-readme.py planner
     cargo bench --bench engine --bench scenario --bench sweep && python3 scripts/bench-readme.py other
     cargo bench --bench ocean && python3 scripts/bench-readme.py ocean
 
-The second form writes only the planner's block (`begin:bench-planner`), the third only the
-block of the engine, scenario and sweep benches (`begin:bench-other`), the fourth only the
-ocean's (`begin:bench-ocean`).
+The first form writes docs/performance.md's `bench` block, the second only the planner's
+block (`begin:bench-planner`, docs/planning.md), the third only the block of the engine,
+scenario and sweep benches (`begin:bench-other`, docs/performance.md), the fourth only the
+ocean's (`begin:bench-ocean`, docs/channel.md).
 
 Reads $CARGO_TARGET_DIR (default target)/criterion/{uan,scale}/*/new/{estimates,benchmark}.json
-and rewrites the lines between `<!-- begin:bench` and `<!-- end:bench -->` in README.md with
+and rewrites the lines between `<!-- begin:bench` and `<!-- end:bench -->` with
 the time per run criterion prints and its 95 % interval, simulated seconds per wall second (bench ids end
 in the simulated seconds) and throughput, with the commit and machine that made them.
 """
@@ -60,16 +61,12 @@ def main():
         rt_text = f"{rt:,.1f}" if rt < 100 else f"{rt:,.0f}"
         out.append(f"| {group}/{name} | {span(mean, lo, hi)} | **{rt_text}×** | {mps:.2f} M {unit}/s | `cargo bench --bench {group}` |")
     out.append("<!-- end:bench -->")
-    readme = (root / "README.md").read_text()
     if sys.argv[1:] == ["other"]:
-        readme = other(target, readme, rev)
+        write_block(root / "docs/performance.md", "bench-other", other(target, rev))
     elif sys.argv[1:] == ["ocean"]:
-        readme = ocean(target, readme, rev)
+        write_block(root / "docs/channel.md", "bench-ocean", ocean(target, rev))
     elif sys.argv[1:] != ["planner"]:
-        a = readme.index("<!-- begin:bench ")
-        b = readme.index("<!-- end:bench -->") + len("<!-- end:bench -->")
-        readme = readme[:a] + "\n".join(out) + readme[b:]
-        print("\n".join(out))
+        write_block(root / "docs/performance.md", "bench", out[:-1])
     # The planner's benches (`cargo bench --bench planner`), if they ran: time per plan.
     plans = [f"<!-- begin:bench-planner (written by `python3 scripts/bench-readme.py` after `cargo bench --bench planner`; commit {rev}, {machine()}) -->",
              "| bench | time per plan (95 % interval) | command |", "|---|---|---|"]
@@ -78,13 +75,8 @@ def main():
             mean, lo, hi, _ = estimate(bench)
             name = json.load(open(bench / "benchmark.json"))["function_id"]
             plans.append(f"| {group}/{name} | {span(mean, lo, hi)} | `cargo bench --bench planner` |")
-    plans.append("<!-- end:bench-planner -->")
     if sys.argv[1:] == ["planner"]:
-        a = readme.index("<!-- begin:bench-planner")
-        b = readme.index("<!-- end:bench-planner -->") + len("<!-- end:bench-planner -->")
-        readme = readme[:a] + "\n".join(plans) + readme[b:]
-        print("\n".join(plans))
-    (root / "README.md").write_text(readme)
+        write_block(root / "docs/planning.md", "bench-planner", plans)
 
 
 def estimate(bench):
@@ -98,7 +90,7 @@ def estimate(bench):
     return fit["point_estimate"] / 1e9, ci["lower_bound"] / 1e9, ci["upper_bound"] / 1e9, elements
 
 
-def other(target, readme, rev):
+def other(target, rev):
     """The engine's hold model (bare heap against shoal's scheduler), the paper formation and
     the loss sweep at one and two jobs, each with its ratio where two are compared."""
     out = [f"<!-- begin:bench-other (written by `python3 scripts/bench-readme.py other` after `cargo bench --bench engine --bench scenario --bench sweep`; commit {rev}, {machine()}) -->",
@@ -118,19 +110,20 @@ def other(target, readme, rev):
     one, two = found.get(("sweep", "loss_sweep_jobs_1")), found.get(("sweep", "loss_sweep_jobs_2"))
     if one and two:
         out.append(f"| loss sweep, 2 jobs against 1 | **{one / two:.2f}×** | | `cargo bench --bench sweep` |")
-    return replace_block(readme, "bench-other", out)
+    return out
 
 
-def replace_block(readme, name, lines):
-    """README with block NAME (its markers included) replaced by `lines` and an end marker."""
+def write_block(doc, name, lines):
+    """Replaces block NAME of `doc` (its markers included) with `lines` and an end marker."""
     lines = lines + [f"<!-- end:{name} -->"]
     print("\n".join(lines))
-    a = readme.index(f"<!-- begin:{name}")
-    b = readme.index(f"<!-- end:{name} -->") + len(f"<!-- end:{name} -->")
-    return readme[:a] + "\n".join(lines) + readme[b:]
+    text = doc.read_text()
+    a = text.index(f"<!-- begin:{name}")
+    b = text.index(f"<!-- end:{name} -->") + len(f"<!-- end:{name} -->")
+    doc.write_text(text[:a] + "\n".join(lines) + text[b:])
 
 
-def ocean(target, readme, rev):
+def ocean(target, rev):
     """The ocean's table, a lookup, and 1,000 nodes through the rays against straight lines
     (the table built before), with the ratio issue 27 bounds at 1.5."""
     out = [f"<!-- begin:bench-ocean (written by `python3 scripts/bench-readme.py ocean` after `cargo bench --bench ocean`; commit {rev}, {machine()}) -->",
@@ -145,7 +138,7 @@ def ocean(target, readme, rev):
     rays, thorp = found.get("rays_nodes_1000_60s"), found.get("thorp_nodes_1000_60s")
     if rays and thorp:
         out.append(f"| 1,000 nodes, rays against straight lines (table built) | **{rays / thorp:.2f}×** the straight-line time | `cargo bench --bench ocean` |")
-    return replace_block(readme, "bench-ocean", out)
+    return out
 
 
 if __name__ == "__main__":

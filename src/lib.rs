@@ -45,12 +45,12 @@ pub mod error;
 pub mod metrics;
 pub mod output;
 pub mod planner;
-#[cfg(feature = "cli")]
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod scenario;
 pub mod seed;
 pub mod sim;
-#[cfg(feature = "cli")]
+#[cfg(feature = "runner")]
 pub mod sweep;
 pub mod topology;
 pub mod vehicle;

@@ -81,7 +81,7 @@ impl Scenario {
     }
     /// What `shoal check` prints: agents, graph spectrum, gain and delay bounds.
     fn check(&self) -> String {
-        shoal::cli::check::report(&self.sc)
+        shoal::app::check::report(&self.sc)
     }
     fn __repr__(&self) -> String {
         format!(
@@ -265,9 +265,9 @@ fn plan<'py>(
     if connectivity != 4 && connectivity != 8 {
         return Err(PyValueError::new_err("connectivity: allowed 4 or 8"));
     }
-    let job = shoal::cli::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph)
+    let job = shoal::app::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph)
         .map_err(|e| refused(py, &e))?;
-    let solved = py.detach(|| shoal::cli::plan::solve(&job, kind));
+    let solved = py.detach(|| shoal::app::plan::solve(&job, kind));
     let mut sink = TableSink::default();
     for p in &solved.points {
         shoal::metrics::Sink::plan_point(&mut sink, p);
@@ -288,17 +288,17 @@ fn tl(
     out: PathBuf,
     frequency_hz: Option<f64>,
 ) -> PyResult<()> {
-    let ranges_m = shoal::cli::tl::parse_ranges(ranges).map_err(PyValueError::new_err)?;
-    let req = shoal::cli::tl::Request {
+    let ranges_m = shoal::app::tl::parse_ranges(ranges).map_err(PyValueError::new_err)?;
+    let req = shoal::app::tl::Request {
         source_depth_m: source_depth,
         receiver_depths_m: receiver_depths,
         ranges_m,
         frequency_hz,
     };
-    py.detach(|| shoal::cli::tl::run(&channel, &req, &out))
+    py.detach(|| shoal::app::tl::run(&channel, &req, &out))
         .map_err(|e| match e {
-            shoal::cli::tl::TlError::Input(m) => PyValueError::new_err(m),
-            shoal::cli::tl::TlError::Output(m) => PyOSError::new_err(m),
+            shoal::app::tl::TlError::Input(m) => PyValueError::new_err(m),
+            shoal::app::tl::TlError::Output(m) => PyOSError::new_err(m),
         })?;
     Ok(())
 }

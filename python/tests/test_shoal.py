@@ -1,6 +1,6 @@
 """The Python package against the command line: same numbers, same errors.
 
-Run from the repository root after installing the wheel (README: "From Python"):
+Run from the repository root after installing the wheel (docs/python.md):
     SHOAL_BIN=target/release/shoal python -m pytest python/tests
 """
 

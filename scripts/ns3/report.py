@@ -1,5 +1,5 @@
 """Writes a report (results/ns3/README.md) from the runs.csv of scripts/ns3/run.sh, and with
---readme the table between README.md's ns3 markers (otherwise it prints that table; python3,
+--readme the table between docs/cross-checks.md's ns3 markers (otherwise it prints that table; python3,
 stdlib only; run from the repository root).
 
 usage: python3 scripts/ns3/report.py RUNS.csv REPORT.md [--readme]
@@ -26,8 +26,8 @@ def commit():
     if os.environ.get("SHOAL_COMMIT"):
         return os.environ["SHOAL_COMMIT"]
     run = lambda *a: subprocess.run(["git", *a], capture_output=True, text=True).stdout.strip()
-    # The script's own outputs (runs.csv, this report, README's block) do not count.
-    dirty = run("status", "--porcelain", "--untracked-files=no", "--", ".", ":!results/ns3", ":!README.md")
+    # The script's own outputs (runs.csv, this report, docs/cross-checks.md's block) do not count.
+    dirty = run("status", "--porcelain", "--untracked-files=no", "--", ".", ":!results/ns3", ":!docs/cross-checks.md")
     return run("rev-parse", "--short", "HEAD") + (" (with uncommitted changes)" if dirty else "")
 
 
@@ -60,7 +60,7 @@ def summarise(rs):
 
 
 def readme_block(stats, seeds):
-    """The compact table README.md shows between its ns3 markers."""
+    """The compact table docs/cross-checks.md shows between its ns3 markers."""
     out = [f"<!-- begin:ns3 (written by scripts/ns3/report.py from results/ns3/runs.csv; commit {commit()}, {len(seeds)} seeds) -->",
            "| setup | delivered, shoal / ns-3 | identical runs | speed-up (median, min) | peak memory shoal / ns-3 |",
            "|---|---|---|---|---|"]
@@ -133,10 +133,10 @@ def main(runs_path, out_path, readme):
     if not readme:
         print(readme_block(stats, seeds))
         return
-    text = open("README.md").read()
+    text = open("docs/cross-checks.md").read()
     a = text.index("<!-- begin:ns3 ")
     b = text.index("<!-- end:ns3 -->") + len("<!-- end:ns3 -->")
-    open("README.md", "w").write(text[:a] + readme_block(stats, seeds) + text[b:])
+    open("docs/cross-checks.md", "w").write(text[:a] + readme_block(stats, seeds) + text[b:])
 
 
 if __name__ == "__main__":

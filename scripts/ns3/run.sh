@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # shoal against ns-3's UAN module, side by side, on the same machine in one run.
 #
-#   bash scripts/ns3/run.sh --write          # every setup, 8 seeds: results/ns3 and README's block
+#   bash scripts/ns3/run.sh --write          # every setup, 8 seeds: results/ns3 and docs/cross-checks.md's block
 #   SEEDS=2 bash scripts/ns3/run.sh          # a quicker look, into a temporary folder
 #
 # Without --write nothing committed is touched: runs.csv and the report go to a temporary
-# folder (named at the end) and README's table is printed. A 2-seed look took 16 min 41 s on
+# folder (named at the end) and docs/cross-checks.md's table is printed. A 2-seed look took 16 min 41 s on
 # two cores with other work running (issue 33's measurement); the time grows with SEEDS.
 #
 # Fetches Debian's ns-3 3.37 packages with `apt-get download` (no root, nothing installed
@@ -16,7 +16,7 @@
 #   2. shoal runs it again with `output.links=false` (receptions only, as ns-3 counts them)
 #      and ns-3 replays it, one after the other, each timed by /usr/bin/time (wall, peak RSS);
 #   3. at 1000 nodes, shoal also runs with links.csv on.
-# With --write: results/ns3/runs.csv (every run), results/ns3/README.md and README.md's
+# With --write: results/ns3/runs.csv (every run), results/ns3/README.md and docs/cross-checks.md's
 # ns3 block (scripts/ns3/report.py).
 set -euo pipefail
 write=false
@@ -32,7 +32,7 @@ ns3="${SHOAL_NS3_DIR:-$HOME/.cache/shoal-ns3}"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/shoal-target}"
 # The commit measured, named in the report (its outputs would make the tree look dirty later).
 SHOAL_COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
-git diff --quiet HEAD -- . ':!results/ns3' ':!README.md' 2>/dev/null || SHOAL_COMMIT+=" (with uncommitted changes)"
+git diff --quiet HEAD -- . ':!results/ns3' ':!docs/cross-checks.md' 2>/dev/null || SHOAL_COMMIT+=" (with uncommitted changes)"
 export SHOAL_COMMIT
 
 # --- ns-3 from Debian's packages, unpacked into a folder -----------------------------------
@@ -108,7 +108,7 @@ done
 mv "$work/runs.csv" "$out"
 if $write; then
   python3 scripts/ns3/report.py "$out" "$dest/README.md" --readme
-  echo "wrote $out, $dest/README.md and README.md's ns3 block" >&2
+  echo "wrote $out, $dest/README.md and docs/cross-checks.md's ns3 block" >&2
 else
   python3 scripts/ns3/report.py "$out" "$dest/README.md"
   echo "wrote $out and $dest/README.md (results/ns3 untouched: --write writes there)" >&2

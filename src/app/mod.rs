@@ -1,6 +1,11 @@
 //! The application's one way to run a scenario: into a folder of output files with its
 //! manifest. The command line and the sweep runner both go through here.
 
+pub mod check;
+pub mod plan;
+#[cfg(feature = "plot")]
+pub mod tl;
+
 use std::path::Path;
 
 use crate::metrics::Summary;

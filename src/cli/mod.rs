@@ -5,10 +5,9 @@
 //! Owns argument parsing, printing and the choice of sinks; the simulation itself lives in
 //! [`crate::sim`].
 
-pub mod check;
-pub mod plan;
 mod signals;
-pub mod tl;
+
+use crate::app::{check, plan, tl};
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -162,7 +161,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Draw figures (SVG, PNG and PDF) of a run's or a sweep's output, beside the data.
+    /// Draw figures (SVG and PNG; PDF too in a build with `--features pdf`) of a run's or a sweep's output, beside the data.
     Plot {
         /// A run's output directory (summary.csv, timeseries.csv, ...) or a sweep's (runs.csv).
         dir: PathBuf,
@@ -198,6 +197,13 @@ enum Command {
         /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+    },
+    /// Print the reference of scenario and sweep keys (docs/keys.md): each key's type, unit,
+    /// default, allowed values, the files that accept it and what it does.
+    Keys {
+        /// Only the keys that start with this, e.g. `channel.` or `planner.pi`; `sweep` gives a
+        /// sweep file's keys.
+        prefix: Option<String>,
     },
 }
 
@@ -403,7 +409,64 @@ fn dispatch(command: Command) -> ExitCode {
             }
             Err(e) => bad_input(e),
         },
+        Command::Keys { prefix } => keys_cmd(prefix.as_deref()),
     }
+}
+
+/// Every command with the first line of its help, for README's command list.
+pub fn commands() -> Vec<(String, String)> {
+    use clap::CommandFactory;
+    Cli::command()
+        .get_subcommands()
+        .map(|s| {
+            let about = s.get_about().map(|a| a.to_string()).unwrap_or_default();
+            (s.get_name().to_string(), about)
+        })
+        .collect()
+}
+
+/// The reference docs/keys.md (kept current by `tests/it/keys.rs`), whole or the lines of
+/// the keys that start with `prefix`.
+fn keys_cmd(prefix: Option<&str>) -> ExitCode {
+    const REFERENCE: &str = include_str!("../../docs/keys.md");
+    let body = &REFERENCE[REFERENCE.find("\n## ").map_or(0, |i| i + 1)..];
+    let Some(prefix) = prefix else {
+        print!("{body}");
+        return Exit::Ok.into();
+    };
+    let mut sweep = false;
+    let mut keys = Vec::new();
+    for line in body.lines() {
+        if let Some(heading) = line.strip_prefix("## ") {
+            sweep = heading == "Sweep files";
+        } else if let Some(rest) = line.strip_prefix("- `") {
+            let key = &rest[..rest.find('`').unwrap_or(0)];
+            let wanted = if prefix == "sweep" {
+                sweep
+            } else {
+                key.starts_with(prefix)
+            };
+            if wanted {
+                println!("{line}");
+            }
+            keys.push(key);
+        }
+    }
+    if keys.iter().any(|k| k.starts_with(prefix)) || prefix == "sweep" {
+        return Exit::Ok.into();
+    }
+    // The nearest table name or key, by edit distance.
+    let tables = keys
+        .iter()
+        .filter_map(|k| k.split_once(['.', '[']).map(|(t, _)| t));
+    let nearest = keys
+        .iter()
+        .copied()
+        .chain(tables)
+        .min_by_key(|k| strsim::damerau_levenshtein(prefix, k))
+        .map_or(String::new(), |k| format!(" (did you mean `{k}`?)"));
+    eprintln!("shoal keys: no key starts with `{prefix}`{nearest}; `shoal keys` lists them all");
+    Exit::BadInput.into()
 }
 
 fn scen_cmd(map_path: &Path, agents: usize, pi: f64, seed: u64, out: Option<&Path>) -> ExitCode {

@@ -489,18 +489,23 @@ fn write_files(
         let mut wr = enc.write_header().map_err(|e| e.to_string())?;
         wr.write_image_data(&buf).map_err(|e| e.to_string())?;
     }
-    let pdf_path = dir.join(format!("{stem}.pdf"));
-    let pdf = to_pdf(&svg)?;
-    for (path, bytes) in [(&png_path, &bytes), (&pdf_path, &pdf)] {
+    #[cfg_attr(not(feature = "pdf"), expect(unused_mut))]
+    let mut files = vec![(png_path, bytes)];
+    #[cfg(feature = "pdf")]
+    files.push((dir.join(format!("{stem}.pdf")), to_pdf(&svg)?));
+    for (path, bytes) in &files {
         let tmp = path.with_extension("tmp");
         std::fs::write(&tmp, bytes)
             .and_then(|_| std::fs::rename(&tmp, path))
             .map_err(|e| e.to_string())?;
     }
-    Ok(vec![svg_path, png_path, pdf_path])
+    Ok(std::iter::once(svg_path)
+        .chain(files.into_iter().map(|(p, _)| p))
+        .collect())
 }
 
-/// The SVG as a vector PDF (svg2pdf), its text set in the bundled font, embedded as a subset.
+/// The SVG as a vector PDF (svg2pdf, feature `pdf`), its text set in the bundled font, embedded as a subset.
+#[cfg(feature = "pdf")]
 fn to_pdf(svg: &str) -> Result<Vec<u8>, String> {
     use svg2pdf::usvg;
     let mut opt = usvg::Options::default();
@@ -522,6 +527,7 @@ fn to_pdf(svg: &str) -> Result<Vec<u8>, String> {
 /// hash-map order, which changes from run to run; their entries, one `/name N 0 R` per line,
 /// are sorted here so that the same figure gives the same bytes. Lines only move within
 /// their dictionary, so every object keeps its offset and the cross-reference table holds.
+#[cfg(feature = "pdf")]
 fn sort_resource_entries(pdf: &mut [u8]) {
     let entry = |l: &[u8]| {
         let t = l.trim_ascii_start();
@@ -562,7 +568,7 @@ fn sort_resource_entries(pdf: &mut [u8]) {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "pdf"))]
 mod tests {
     use super::*;
 

@@ -12,7 +12,7 @@
 use super::Scenario;
 
 /// The default budget: about an hour of events at the measured 3–5 M events/s of the scale
-/// benches (README, Performance), and 8 GiB of memory (a third of the machines the project
+/// benches (docs/performance.md), and 8 GiB of memory (a third of the machines the project
 /// runs on).
 pub const DEFAULT_MAX_EVENTS: f64 = 1e10;
 pub const DEFAULT_MAX_MEMORY_GB: f64 = 8.0;

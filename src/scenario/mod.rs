@@ -4,6 +4,7 @@
 //! Owns reading and checking configuration; it builds no world and runs nothing.
 
 pub mod budget;
+pub mod keys;
 pub mod ocean;
 mod source;
 
@@ -13,7 +14,8 @@ use nalgebra::Vector2;
 use serde::Serialize;
 
 pub use source::{
-    Config, ConfigError, ErrorKind, Location, MAX_INPUT_BYTES, Range, SourceFile, error_at, read_text,
+    Config, ConfigError, ErrorKind, KeyRead, Location, MAX_INPUT_BYTES, Range, SourceFile, error_at,
+    read_text,
 };
 
 use crate::acoustic::{Channel, Erasure, Fading, Loss, Mac, Modem, Modulation, RxModel, Snr, SoundSpeed};
@@ -264,16 +266,27 @@ pub fn load_text(path: &Path, text: &str, overrides: &[String]) -> Result<Scenar
 }
 
 fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, ConfigError> {
+    read_all(&mut Config::new(main, overrides)?)
+}
+
+/// The reads that loading the scenario `main` makes: every key it asks for, with its type,
+/// default and allowed values (the key reference, docs/keys.md, is made of these).
+pub fn key_reads(main: SourceFile, overrides: &[String]) -> Result<Vec<KeyRead>, ConfigError> {
     let mut cfg = Config::new(main, overrides)?;
+    read_all(&mut cfg)?;
+    Ok(cfg.reads().to_vec())
+}
+
+fn read_all(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     for section in ["topology", "channel"] {
         let key = format!("{section}.file");
         if cfg.has(&key) {
             let rel = cfg.string(&key, None)?;
             let first = cfg.relative_path(&rel);
-            include_chain(&mut cfg, section, first)?;
+            include_chain(cfg, section, first)?;
         }
     }
-    let scenario = read(&mut cfg)?;
+    let scenario = read(cfg)?;
     let max_events = cfg.f64(
         "limits.max_events",
         Some(budget::DEFAULT_MAX_EVENTS),
@@ -296,7 +309,7 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
             ),
         ));
     }
-    check_budget(&cfg, &scenario, max_events, max_memory_gb)?;
+    check_budget(cfg, &scenario, max_events, max_memory_gb)?;
     // The planning job is built once for both checks, and only when one has work to do.
     if let Some(ps) = scenario
         .planner
@@ -304,8 +317,8 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
         .filter(|p| !p.obstacles.is_empty() || p.pi_m.is_some())
     {
         let job = planning_job(&scenario, ps);
-        check_obstacles(&cfg, &scenario, ps, &job)?;
-        check_pi_feasible(&cfg, &scenario, ps, &job)?;
+        check_obstacles(cfg, &scenario, ps, &job)?;
+        check_pi_feasible(cfg, &scenario, ps, &job)?;
     }
     Ok(scenario)
 }

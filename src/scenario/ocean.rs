@@ -76,7 +76,8 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     };
     cfg.choice(&key("surface"), Some("vacuum"), &["vacuum"])?;
     let bk = key("bottom");
-    let bottom = if cfg.has(&format!("{bk}.sound_speed_mps")) || cfg.has(&format!("{bk}.density_kg_m3")) {
+    let bottom = if cfg.is_set(&format!("{bk}.sound_speed_mps")) || cfg.is_set(&format!("{bk}.density_kg_m3"))
+    {
         Bottom::Fluid {
             sound_speed_mps: cfg.f64(
                 &format!("{bk}.sound_speed_mps"),

@@ -187,6 +187,21 @@ pub struct Config {
     includes: Vec<(String, SourceFile)>,
     overrides: Vec<(String, String, Item)>,
     used: BTreeSet<String>,
+    /// Keys asked about with [`Config::has`]: optional, even where their read has no default.
+    probed: BTreeSet<String>,
+    reads: Vec<KeyRead>,
+}
+
+/// What one read asked of a key: its type, its default and its allowed values, as the
+/// reader states them. The key reference (docs/keys.md, `shoal keys`) is made of these.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyRead {
+    /// The dotted key, with an array of tables' index written `[]` (`followers[].start`).
+    pub key: String,
+    pub kind: &'static str,
+    /// As TOML would write it; `None` where the key is required.
+    pub default: Option<String>,
+    pub allowed: String,
 }
 
 impl Config {
@@ -211,7 +226,38 @@ impl Config {
             includes: Vec::new(),
             overrides: parsed,
             used: BTreeSet::new(),
+            probed: BTreeSet::new(),
+            reads: Vec::new(),
         })
+    }
+
+    /// Every read so far, in the order asked.
+    pub fn reads(&self) -> &[KeyRead] {
+        &self.reads
+    }
+
+    fn note(&mut self, key: &str, kind: &'static str, default: Option<String>, allowed: String) {
+        self.used.insert(key.to_string());
+        let optional = self.probed.contains(key).then(|| super::keys::UNSET.to_string());
+        let default = default.or(optional);
+        let key = key
+            .split('.')
+            .map(|s| {
+                if s.bytes().all(|b| b.is_ascii_digit()) {
+                    "[]"
+                } else {
+                    s
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(".")
+            .replace(".[]", "[]");
+        self.reads.push(KeyRead {
+            key,
+            kind,
+            default,
+            allowed,
+        });
     }
 
     pub fn main_path(&self) -> &Path {
@@ -264,13 +310,25 @@ impl Config {
         ConfigError::file(self.main.path.display().to_string(), kind)
     }
 
+    /// Whether `key` is written anywhere, without making it a known key (a switch between
+    /// two forms of one value, each of whose keys is read after).
+    pub fn is_set(&self, key: &str) -> bool {
+        self.find(key).is_some()
+    }
+
     pub fn has(&mut self, key: &str) -> bool {
         self.used.insert(key.to_string());
+        self.probed.insert(key.to_string());
         self.find(key).is_some()
     }
 
     pub fn f64(&mut self, key: &str, default: Option<f64>, range: Range) -> Result<f64, ConfigError> {
-        self.used.insert(key.to_string());
+        self.note(
+            key,
+            "number",
+            default.map(crate::error::number_text),
+            range.to_string(),
+        );
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, &format!("a number, {range}")));
         };
@@ -300,7 +358,8 @@ impl Config {
 
     /// A whole number in `min..=max` (a count that must not be zero has `min` 1).
     pub fn count(&mut self, key: &str, default: Option<u64>, min: u64, max: u64) -> Result<u64, ConfigError> {
-        self.used.insert(key.to_string());
+        let allowed = format!("{min} ≤ x ≤ {max}");
+        self.note(key, "integer", default.map(|d| d.to_string()), allowed);
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, "a whole number"));
         };
@@ -316,7 +375,7 @@ impl Config {
     }
 
     pub fn bool(&mut self, key: &str, default: bool) -> Result<bool, ConfigError> {
-        self.used.insert(key.to_string());
+        self.note(key, "boolean", Some(default.to_string()), "true, false".into());
         let Some(found) = self.find(key) else {
             return Ok(default);
         };
@@ -327,7 +386,7 @@ impl Config {
     }
 
     pub fn string(&mut self, key: &str, default: Option<&str>) -> Result<String, ConfigError> {
-        self.used.insert(key.to_string());
+        self.note(key, "string", default.map(|d| format!("{d:?}")), String::new());
         let Some(found) = self.find(key) else {
             return default
                 .map(str::to_string)
@@ -348,6 +407,10 @@ impl Config {
         allowed: &[&str],
     ) -> Result<String, ConfigError> {
         let s = self.string(key, default)?;
+        if let Some(read) = self.reads.last_mut() {
+            read.kind = "choice";
+            read.allowed = allowed.join(", ");
+        }
         if allowed.contains(&s.as_str()) {
             return Ok(s);
         }
@@ -366,7 +429,14 @@ impl Config {
         default: Option<[f64; 2]>,
         range: Range,
     ) -> Result<[f64; 2], ConfigError> {
-        self.used.insert(key.to_string());
+        let d = default.map(|[x, y]| {
+            format!(
+                "[{}, {}]",
+                crate::error::number_text(x),
+                crate::error::number_text(y)
+            )
+        });
+        self.note(key, "[x, y]", d, format!("each {range}"));
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, "a point [x, y]"));
         };
@@ -375,7 +445,12 @@ impl Config {
 
     /// A list of points `[[x, y], ...]` (at least `min_len`).
     pub fn points(&mut self, key: &str, min_len: usize, range: Range) -> Result<Vec<[f64; 2]>, ConfigError> {
-        self.used.insert(key.to_string());
+        self.note(
+            key,
+            "[[x, y], ...]",
+            None,
+            format!("at least {min_len}; each coordinate {range}"),
+        );
         let Some(found) = self.find(key) else {
             return Err(self.missing(key, "a list of points [[x, y], ...]"));
         };
@@ -401,7 +476,8 @@ impl Config {
     /// A list of axis-aligned boxes `[[x0, y0, x1, y1], ...]` with x0 < x1, y0 < y1 and every
     /// coordinate in `range` (empty if absent).
     pub fn boxes(&mut self, key: &str, range: Range) -> Result<Vec<[f64; 4]>, ConfigError> {
-        self.used.insert(key.to_string());
+        let allowed = format!("x0 < x1, y0 < y1; each {range}");
+        self.note(key, "[[x0, y0, x1, y1], ...]", Some("[]".into()), allowed);
         let Some(found) = self.find(key) else {
             return Ok(Vec::new());
         };
@@ -438,7 +514,8 @@ impl Config {
         default: Option<Vec<usize>>,
         max: usize,
     ) -> Result<Vec<usize>, ConfigError> {
-        self.used.insert(key.to_string());
+        let d = default.as_ref().map(|d| format!("{d:?}"));
+        self.note(key, "[k, ...]", d, "agent numbers 1 ≤ k ≤ the followers".into());
         let Some(found) = self.find(key) else {
             // A default is held to the same rule as a written value.
             let d = default.ok_or_else(|| self.missing(key, "a list of agent numbers"))?;
@@ -462,7 +539,12 @@ impl Config {
 
     /// A list of pairs `[[k, l], ...]` of whole numbers each in `1..=max`.
     pub fn pairs(&mut self, key: &str, max: usize) -> Result<Vec<(usize, usize)>, ConfigError> {
-        self.used.insert(key.to_string());
+        self.note(
+            key,
+            "[[k, l], ...]",
+            None,
+            "agent numbers 1 ≤ k, l ≤ the followers, k ≠ l".into(),
+        );
         let Some(found) = self.find(key) else {
             return Err(self.missing(key, "a list of edges [[k, l], ...]"));
         };
@@ -490,7 +572,7 @@ impl Config {
 
     /// The elements of the array at `key`, as TOML values (`None` if absent).
     pub fn array(&mut self, key: &str) -> Result<Option<Vec<Value>>, ConfigError> {
-        self.used.insert(key.to_string());
+        self.note(key, "array", Some(super::keys::UNSET.into()), String::new());
         let Some(found) = self.find(key) else {
             return Ok(None);
         };
@@ -502,7 +584,12 @@ impl Config {
 
     /// A list of strings (empty if absent).
     pub fn strings(&mut self, key: &str) -> Result<Vec<String>, ConfigError> {
-        let Some(values) = self.array(key)? else {
+        let values = self.array(key)?;
+        if let Some(read) = self.reads.last_mut() {
+            read.kind = "[string, ...]";
+            read.default = Some("[]".into());
+        }
+        let Some(values) = values else {
             return Ok(Vec::new());
         };
         let found = self.find(key).expect("just read");
@@ -545,7 +632,7 @@ impl Config {
 
     /// Number of tables in the array of tables `key` (`[[key]]`), 0 if absent.
     pub fn table_count(&mut self, key: &str) -> Result<usize, ConfigError> {
-        self.used.insert(key.to_string());
+        self.note(key, "[[table]]", Some(super::keys::UNSET.into()), String::new());
         match self.find(key) {
             None => Ok(0),
             Some(found) => match found.item {

@@ -77,7 +77,17 @@ pub fn load(path: &Path) -> Result<SweepSpec, ConfigError> {
 /// relative to it).
 pub fn load_text(path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError> {
     let src = SourceFile::parse(path, sweep_text.to_string())?;
-    let mut cfg = Config::new(src, &[])?;
+    read(&mut Config::new(src, &[])?, path, sweep_text)
+}
+
+/// The reads that loading the sweep file `text` at `path` makes (for the key reference).
+pub fn key_reads(path: &Path, text: &str) -> Result<Vec<crate::scenario::KeyRead>, ConfigError> {
+    let mut cfg = Config::new(SourceFile::parse(path, text.to_string())?, &[])?;
+    read(&mut cfg, path, text)?;
+    Ok(cfg.reads().to_vec())
+}
+
+fn read(cfg: &mut Config, path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError> {
     let name = cfg.string("name", None)?;
     let scenario = cfg.string("scenario", None)?;
     let scenario = cfg.relative_path(&scenario);
@@ -94,7 +104,7 @@ pub fn load_text(path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError
     let time_limit_s = cfg.f64("time_limit_s", Some(0.0), Range::closed(0.0, 1e7))?;
     let mut axes = Vec::new();
     for i in 0..cfg.table_count("axes")? {
-        axes.push(read_axis(&mut cfg, i)?);
+        axes.push(read_axis(cfg, i)?);
     }
     let mut seen = std::collections::BTreeSet::new();
     for key in axes.iter().flat_map(|a| &a.keys) {
@@ -127,7 +137,7 @@ pub fn load_text(path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError
             format!("the sweep plans {runs} runs (the product of its axes' lengths and replications); at most {MAX_RUNS} are allowed"),
         ));
     }
-    check_against_scenario(&mut cfg, &spec)?;
+    check_against_scenario(cfg, &spec)?;
     Ok(spec)
 }
 

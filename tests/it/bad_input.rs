@@ -345,7 +345,7 @@ fn run_briefly(sc: &scenario::Scenario) -> RunStatus {
 /// The readers that take files from users, on stable Rust: mutations of every bundled
 /// scenario and sweep file and of a small MovingAI map and scenario list (`fuzz/seeds/`).
 /// Each mutant is read or refused with an error, never a panic. `fuzz/` runs the same
-/// readers under libFuzzer (README: "Fuzzing").
+/// readers under libFuzzer (docs/outputs.md, "Fuzzing").
 #[test]
 fn mutated_input_files_are_read_or_refused_never_a_panic() {
     let mut mutate = mutator();

@@ -308,6 +308,7 @@ fn run_with_plot_draws_the_figures() {
         "trajectories.svg",
         "topology.pdf",
     ] {
-        assert!(out.join(f).exists(), "{f}");
+        let wanted = !f.ends_with(".pdf") || cfg!(feature = "pdf");
+        assert_eq!(out.join(f).exists(), wanted, "{f} (PDF with feature pdf)");
     }
 }

@@ -1,6 +1,6 @@
 //! Golden values, so that no change passes unnoticed:
 //! - the link layer's counts (delivered receptions and losses by cause) on the bench-uan
-//!   scenarios for a few seeds, in `tests/golden/bench-uan.csv`; README's bench-uan
+//!   scenarios for a few seeds, in `tests/golden/bench-uan.csv`; docs/cross-checks.md's bench-uan
 //!   paragraph is written from them (between its `begin:bench-uan` and `end:bench-uan`
 //!   markers), so neither can go stale;
 //! - the whole `summary.csv` row of every bundled run scenario (the two largest shortened),
@@ -11,7 +11,7 @@
 //!
 //! ```sh
 //! SHOAL_BLESS=1 cargo test golden
-//! git diff tests/golden/ README.md
+//! git diff tests/golden/ docs/cross-checks.md
 //! ```
 
 use crate::{repo, run, scenario};
@@ -52,7 +52,7 @@ pub fn grouped(x: u64) -> String {
     out
 }
 
-/// README's bench-uan paragraph, from the seed-1 rows of the golden counts and the pure
+/// docs/cross-checks.md's bench-uan paragraph, from the seed-1 rows of the golden counts and the pure
 /// ALOHA offered load of each scenario.
 fn readme_block(golden: &str) -> String {
     let mut text = format!(
@@ -98,20 +98,26 @@ fn readme_block(golden: &str) -> String {
 }
 
 fn replace_block(readme: &str, block: &str) -> String {
-    let a = readme.find(BEGIN).expect("README has a begin:bench-uan marker");
-    let b = readme.find(END).expect("README has an end:bench-uan marker") + END.len();
+    let a = readme
+        .find(BEGIN)
+        .expect("docs/cross-checks.md has a begin:bench-uan marker");
+    let b = readme
+        .find(END)
+        .expect("docs/cross-checks.md has an end:bench-uan marker")
+        + END.len();
     format!("{}{block}{}", &readme[..a], &readme[b..])
 }
 
 #[test]
 fn golden_bench_uan_counts() {
     let path = repo().join("tests/golden/bench-uan.csv");
-    let readme_path = repo().join("README.md");
+    let readme_path = repo().join("docs/cross-checks.md");
     let now = counts();
-    let readme = std::fs::read_to_string(&readme_path).expect("README.md");
+    let readme = std::fs::read_to_string(&readme_path).expect("docs/cross-checks.md");
     if std::env::var_os("SHOAL_BLESS").is_some() {
         std::fs::write(&path, &now).expect("write golden file");
-        std::fs::write(&readme_path, replace_block(&readme, &readme_block(&now))).expect("write README");
+        std::fs::write(&readme_path, replace_block(&readme, &readme_block(&now)))
+            .expect("write docs/cross-checks.md");
         return;
     }
     let pinned = std::fs::read_to_string(&path).expect("tests/golden/bench-uan.csv exists");
@@ -123,7 +129,7 @@ fn golden_bench_uan_counts() {
     assert_eq!(
         replace_block(&readme, &readme_block(&pinned)),
         readme,
-        "README's bench-uan paragraph is stale: `SHOAL_BLESS=1 cargo test golden` rewrites it"
+        "docs/cross-checks.md's bench-uan paragraph is stale: `SHOAL_BLESS=1 cargo test --release golden` rewrites it"
     );
 }
 

@@ -8,6 +8,7 @@ mod cli;
 mod defects;
 mod formation;
 mod golden;
+mod keys;
 mod ocean;
 mod paper_extras;
 mod planner;

@@ -49,7 +49,12 @@ fn tl_writes_its_tables_and_figures_and_matches_the_golden_values() {
             "tl_range.svg",
             "tl_range.pdf",
         ] {
-            assert!(out.join(f).exists(), "{channel}: {f}");
+            let wanted = !f.ends_with(".pdf") || cfg!(feature = "pdf");
+            assert_eq!(
+                out.join(f).exists(),
+                wanted,
+                "{channel}: {f} (PDF with feature pdf)"
+            );
         }
         let table = read(&out.join("tl.csv"));
         let mut lines = table.lines();

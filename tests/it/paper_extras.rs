@@ -101,7 +101,7 @@ fn the_fixed_time_observer_settles_before_its_bound_on_the_ideal_channel() {
 #[test]
 fn the_observer_premise_is_checked_against_the_reference_and_measured_in_the_run() {
     let sc = crate::scenario("paper-formation.toml", &["observer.enabled=true"]);
-    let report = shoal::cli::check::report(&sc);
+    let report = shoal::app::check::report(&sc);
     let line = report
         .lines()
         .find(|l| l.starts_with("observer premise"))
@@ -117,7 +117,7 @@ fn the_observer_premise_is_checked_against_the_reference_and_measured_in_the_run
     );
     // The sinusoid's reference asks A·ω² = 20·(2π/120)² ≈ 0.055 m/s², below an ū0 of 0.1.
     let sin = crate::scenario("paper-sinusoid.toml", &["observer.enabled=true"]);
-    let line = shoal::cli::check::report(&sin)
+    let line = shoal::app::check::report(&sin)
         .lines()
         .find(|l| l.starts_with("observer premise"))
         .map(str::to_string)

@@ -1,4 +1,4 @@
-//! README blocks written from this code's output, so that none can go stale: each sits
+//! Blocks of README.md and docs/ written from this code's output, so that none can go stale: each sits
 //! between `<!-- begin:NAME ... -->` and `<!-- end:NAME -->` and is compared with what the
 //! code prints now. After an intended change, `SHOAL_BLESS=1 cargo test readme` rewrites
 //! them (say why in the commit). Blocks from slow runs are written by the scripts named in
@@ -12,15 +12,27 @@ pub fn with_block(text: &str, name: &str, body: &str) -> String {
     let end = format!("<!-- end:{name} -->");
     let a = text
         .find(&begin)
-        .unwrap_or_else(|| panic!("README has no {begin}"));
+        .unwrap_or_else(|| panic!("no {begin} in the document"));
     let a = a + text[a..].find("-->").expect("marker closes") + 3;
-    let b = text.find(&end).unwrap_or_else(|| panic!("README has no {end}"));
+    let b = text
+        .find(&end)
+        .unwrap_or_else(|| panic!("no {end} in the document"));
     format!("{}\n{body}{}", &text[..a], &text[b..])
+}
+
+/// README's command list: every command of `shoal --help` with its description, so that
+/// README names every command and no other.
+fn commands_block() -> String {
+    let rows: Vec<String> = shoal::cli::commands()
+        .into_iter()
+        .map(|(name, about)| format!("| `shoal {name}` | {about} |"))
+        .collect();
+    format!("| command | what it does |\n|---|---|\n{}\n", rows.join("\n"))
 }
 
 /// `shoal check` on the paper's formation: the spectra and the γ bounds.
 fn check_block() -> String {
-    let report = shoal::cli::check::report(&scenario("paper-formation.toml", &[]));
+    let report = shoal::app::check::report(&scenario("paper-formation.toml", &[]));
     let lines: Vec<&str> = report
         .lines()
         .filter(|l| {
@@ -185,7 +197,7 @@ fn planner_block() -> String {
         "| k | planner | sum of costs | makespan | iterations | collisions | solved |\n|---|---|---|---|---|---|---|\n",
     );
     for k in [20, 50, 100] {
-        let job = shoal::cli::plan::mapf_job(&map, &scen, k, 4, None, PiGraph::Chain).expect("bundled");
+        let job = shoal::app::plan::mapf_job(&map, &scen, k, 4, None, PiGraph::Chain).expect("bundled");
         for kind in [
             PlannerKind::Independent,
             PlannerKind::Prioritized,
@@ -295,7 +307,7 @@ pub fn dpc_obstacles_block() -> String {
             format!("planner.on_arrival=\"{arrival}\""),
         ];
         let sc = scenario("dpc-obstacles.toml", &[set[0].as_str(), set[1].as_str()]);
-        let job = shoal::cli::plan::scenario_job(&sc).expect("a planner section");
+        let job = shoal::app::plan::scenario_job(&sc).expect("a planner section");
         let p = planner::plan(
             &job.map,
             &job.problem,
@@ -445,19 +457,40 @@ fn scale_deliveries_block() -> String {
 
 #[test]
 fn readme_blocks_match_the_code() {
-    let path = repo().join("README.md");
-    let text = std::fs::read_to_string(&path).expect("README.md");
-    let now = with_block(&text, "check", &check_block());
-    let now = with_block(&now, "paper-formation", &paper_formation_block());
-    let now = with_block(&now, "paper-seeds", &paper_seeds_block());
-    let now = with_block(&now, "planner-random", &planner_block());
-    let now = with_block(&now, "sinusoid", &sinusoid_block());
-    let now = with_block(&now, "paper-dpc", &paper_dpc_block());
-    let now = with_block(&now, "pinning", &pinning_block());
-    let now = with_block(&now, "scale-deliveries", &scale_deliveries_block());
     let dpc = dpc_obstacles_block();
-    let now = with_block(&now, "dpc-obstacles", &dpc);
-    bless_or_compare(&path, &text, &now);
+    let docs: [(&str, Vec<(&str, String)>); 5] = [
+        ("README.md", vec![("commands", commands_block())]),
+        ("docs/outputs.md", vec![("check", check_block())]),
+        (
+            "docs/paper.md",
+            vec![
+                ("paper-formation", paper_formation_block()),
+                ("paper-seeds", paper_seeds_block()),
+                ("sinusoid", sinusoid_block()),
+                ("pinning", pinning_block()),
+            ],
+        ),
+        (
+            "docs/planning.md",
+            vec![
+                ("planner-random", planner_block()),
+                ("paper-dpc", paper_dpc_block()),
+                ("dpc-obstacles", dpc.clone()),
+            ],
+        ),
+        (
+            "docs/performance.md",
+            vec![("scale-deliveries", scale_deliveries_block())],
+        ),
+    ];
+    for (doc, blocks) in docs {
+        let path = repo().join(doc);
+        let text = std::fs::read_to_string(&path).expect(doc);
+        let now = blocks
+            .iter()
+            .fold(text.clone(), |t, (name, body)| with_block(&t, name, body));
+        bless_or_compare(&path, &text, &now);
+    }
     let path = repo().join("results/paper/REPRODUCTION.md");
     let text = std::fs::read_to_string(&path).expect("REPRODUCTION.md");
     let now = with_block(&text, "dpc-obstacles", &dpc);
@@ -472,10 +505,24 @@ pub fn bless_or_compare(path: &std::path::Path, text: &str, now: &str) {
         std::fs::write(path, now).expect("write the document");
         return;
     }
+    // The first differing line, not the whole document.
+    if let Some((n, (a, b))) = now
+        .lines()
+        .zip(text.lines())
+        .enumerate()
+        .find(|(_, (a, b))| a != b)
+    {
+        panic!(
+            "{} is stale at line {}: `SHOAL_BLESS=1 cargo test --release` rewrites it\n  now: {a}\n  was: {b}",
+            path.display(),
+            n + 1
+        );
+    }
     assert_eq!(
-        now,
-        text,
-        "a block in {} is stale: `SHOAL_BLESS=1 cargo test readme` rewrites it",
+        now.lines().count(),
+        text.lines().count(),
+        "{} is stale (lines added or removed at its end): `SHOAL_BLESS=1 cargo test --release` rewrites it",
         path.display()
     );
+    assert_eq!(now, text, "{} is stale (line endings)", path.display());
 }

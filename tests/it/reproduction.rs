@@ -66,7 +66,7 @@ fn formation_block() -> String {
         "| what | the paper | shoal (`paper-formation.toml`, BlueROV2, ideal channel, 1 Hz beacons) |\n\
          |---|---|---|\n\
          | Laplacian spectrum of the follower graph | {{0, 1.382, 2.382, 3.618, 4.618}} | {} (`shoal check`; exactly (5∓√5)/2, (7∓√5)/2 for the house graph) |\n\
-         | formation reached | \"at 100 s\" (Fig. 5) | largest tracking error {} m at 100 s; the slot error settles below {} m at {} s (README's paper-formation table has 25–200 s); `formation/snapshots.png` |\n\
+         | formation reached | \"at 100 s\" (Fig. 5) | largest tracking error {} m at 100 s; the slot error settles below {} m at {} s (docs/paper.md's paper-formation table has 25–200 s); `formation/snapshots.png` |\n\
          | positions at 25 / 50 / 75 / 100 s (Table 2) | leader (30, 23) / (25, 36) / (28, 29) / (26, 32); AUV1 (37, 25) / (22, 33) / (29, 32) / (27, 34) | leader {}; AUV1 {} |\n\
          | tracking errors settle | \"after about 40 s\" (Table 3, Figs. 7–8) | every follower's error is below {} m per axis from 40 s on and below {} m from 100 s on (`formation/tracking_error_x.png`, `_y.png`) |\n\
          | tracking error at 0 s (Table 3), x / y | Leader 21 / 7, AUV1 20 / 28, AUV2 −19 / 27.7, AUV3 −19 / 27.7, AUV4 −20 / 15, AUV5 6 / −12 | {} |\n\
@@ -182,7 +182,7 @@ fn choices_block() -> String {
     let sc = scenario("paper-formation.toml", &[]);
     let h = spectrum(&sc.design.pinned_laplacian());
     let l = spectrum(&sc.design.follower_laplacian());
-    let report = shoal::cli::check::report(&sc);
+    let report = shoal::app::check::report(&sc);
     let delay = report
         .lines()
         .find(|l| l.starts_with("estimator delay bound (L)"))

@@ -1,0 +1,751 @@
+//! The reference of every key a scenario, channel model, topology or sweep file accepts
+//! (docs/keys.md, `shoal keys`). A key's type, default and allowed values are what its read
+//! states ([`KeyRead`]), collected by loading the bundled files; what it does is [`ABOUT`].
+//! `tests/it/keys.rs` writes docs/keys.md from them and fails when it is stale.
+
+use std::collections::BTreeMap;
+
+use super::KeyRead;
+
+/// Which kind of file a read came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum FileKind {
+    Scenario,
+    Sweep,
+}
+
+/// One key of the reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyDoc {
+    pub key: String,
+    pub kind: String,
+    pub unit: &'static str,
+    /// `None`: required (where it is read at all).
+    pub default: Option<String>,
+    pub allowed: String,
+    pub files: Vec<&'static str>,
+    pub about: &'static str,
+}
+
+/// The unit a key's name ends in (the project's naming rule: `_s`, `_m`, `_mps`, …).
+pub fn unit(key: &str) -> &'static str {
+    const SUFFIXES: [(&str, &str); 16] = [
+        ("_db_per_wavelength", "dB/λ"),
+        ("_mps2", "m/s²"),
+        ("_mps", "m/s"),
+        ("_kg_m3", "kg/m³"),
+        ("_khz", "kHz"),
+        ("_hz", "Hz"),
+        ("_db", "dB"),
+        ("_rad", "rad"),
+        ("_psu", "psu"),
+        ("_memory_gb", "GiB"),
+        ("_c", "°C"),
+        ("_s", "s"),
+        ("_m", "m"),
+        ("_bps", "bit/s"),
+        ("_w", "W"),
+        ("_force_n", "N"),
+    ];
+    SUFFIXES
+        .iter()
+        .find(|(s, _)| key.ends_with(s))
+        .map_or("", |(_, u)| u)
+}
+
+/// Every key with the reads that asked for it, merged: kinds joined by "or", and a default
+/// or allowed set that differs between reads given as "depends".
+pub fn collect(reads: impl IntoIterator<Item = (FileKind, KeyRead)>) -> Vec<KeyDoc> {
+    let mut by_key: BTreeMap<(FileKind, String), Vec<KeyRead>> = BTreeMap::new();
+    for (file, r) in reads {
+        by_key.entry((file, r.key.clone())).or_default().push(r);
+    }
+    by_key
+        .into_iter()
+        .map(|((file, key), reads)| {
+            let mut kinds: Vec<&str> = reads.iter().map(|r| r.kind).collect();
+            kinds.sort();
+            kinds.dedup();
+            let one = |f: fn(&KeyRead) -> Option<String>| {
+                let first = f(&reads[0]);
+                if reads.iter().all(|r| f(r) == first) {
+                    first
+                } else {
+                    Some("depends".to_string())
+                }
+            };
+            let files = match file {
+                FileKind::Sweep => vec!["sweep"],
+                FileKind::Scenario if key.starts_with("channel.") && key != "channel.file" => {
+                    vec!["scenario", "channel model"]
+                }
+                FileKind::Scenario if key.starts_with("topology.") && key != "topology.file" => {
+                    vec!["scenario", "topology"]
+                }
+                FileKind::Scenario => vec!["scenario"],
+            };
+            let lookup = if file == FileKind::Sweep {
+                format!("sweep:{key}")
+            } else {
+                key.clone()
+            };
+            let about = about(&lookup).unwrap_or("");
+            // A default that derives from other keys is stated in words in `about`.
+            let default = if about.contains("(default: ") {
+                Some("depends".to_string())
+            } else {
+                one(|r| r.default.clone())
+            };
+            KeyDoc {
+                unit: unit(&key),
+                kind: kinds.join(" or "),
+                default,
+                allowed: one(|r| Some(r.allowed.clone())).unwrap_or_default(),
+                files,
+                about,
+                key,
+            }
+        })
+        .collect()
+}
+
+/// What `key` does (sweep keys are looked up as `sweep:KEY`).
+pub fn about(key: &str) -> Option<&'static str> {
+    ABOUT.iter().find(|(k, _)| *k == key).map(|(_, a)| *a)
+}
+
+/// The heading a key is listed under: top-level keys first, then each table (an array of
+/// tables with its entries' keys), then the sweep file's keys.
+fn section(d: &KeyDoc) -> (u8, String) {
+    if d.files == ["sweep"] {
+        return (2, "Sweep files".into());
+    }
+    match d.key.split_once(['.', '[']) {
+        Some((table, _)) if d.key.contains("[]") => (1, format!("`[[{table}]]`")),
+        Some((table, _)) => (1, format!("`[{table}]`")),
+        None if d.kind == "[[table]]" => (1, format!("`[[{}]]`", d.key)),
+        None => (0, "Top level".into()),
+    }
+}
+
+/// The reference as Markdown, one line per key under a heading per table: what docs/keys.md
+/// holds below its header and what `shoal keys` prints.
+pub fn markdown(docs: &[KeyDoc]) -> String {
+    let mut sorted: Vec<&KeyDoc> = docs.iter().collect();
+    sorted.sort_by_key(|d| (section(d), d.key.clone()));
+    let mut out = String::new();
+    let mut current = None;
+    for d in sorted {
+        let here = section(d);
+        if current.as_ref() != Some(&here) {
+            out.push_str(&format!("\n## {}\n\n", here.1));
+            current = Some(here);
+        }
+        out.push_str(&line(d));
+        out.push('\n');
+    }
+    out
+}
+
+fn line(d: &KeyDoc) -> String {
+    let mut facts = vec![d.kind.clone()];
+    if !d.unit.is_empty() {
+        facts.push(d.unit.to_string());
+    }
+    facts.push(match d.default.as_deref() {
+        None => "required".to_string(),
+        Some(UNSET) => "optional".to_string(),
+        Some("depends") => "default: see text".to_string(),
+        Some(v) => format!("default `{v}`"),
+    });
+    match d.allowed.as_str() {
+        "" => {}
+        _ if d.kind == "boolean" => {}
+        "depends" => facts.push("allowed: see text".into()),
+        a => facts.push(a.to_string()),
+    }
+    facts.push(format!("in: {}", d.files.join(", ")));
+    format!("- `{}` ({}): {}", d.key, facts.join("; "), d.about)
+}
+
+/// The default of a key that may be left out and has no default value.
+pub const UNSET: &str = "unset";
+
+/// What each key does, in a sentence or two. A key read by the code but missing here, or
+/// listed here but read nowhere, fails `tests/it/keys.rs`.
+pub const ABOUT: &[(&str, &str)] = &[
+    // Top level
+    (
+        "name",
+        "The scenario's name: written into the manifest and the default output folder.",
+    ),
+    (
+        "seed",
+        "The run's seed: every random draw (loss, noise, jitter, placement) comes from it; same scenario and seed, byte-identical outputs.",
+    ),
+    (
+        "duration_s",
+        "Simulated time the run lasts (whole physics steps).",
+    ),
+    // [physics]
+    (
+        "physics.dt_s",
+        "Step of the RK4 integration of every hull and of the estimator (Eq. 16).",
+    ),
+    // [output]
+    (
+        "output.sample_period_s",
+        "Interval between rows of timeseries.csv and topology.csv.",
+    ),
+    (
+        "output.timeseries_agents",
+        "Write timeseries.csv rows for the first this many agents only (large swarms).",
+    ),
+    (
+        "output.links",
+        "Write links.csv (every link's deliveries and losses).",
+    ),
+    (
+        "output.transmissions",
+        "Write transmissions.csv (one row per packet sent).",
+    ),
+    (
+        "output.receptions",
+        "Write receptions.csv (one row per arrival at a receiver, with its SNR, outcome and delay spread).",
+    ),
+    (
+        "output.lambda2_max_agents",
+        "Compute the algebraic connectivity λ₂ in topology.csv only up to this many agents (its cost grows as n³).",
+    ),
+    // [vehicle]
+    (
+        "vehicle.model",
+        "Hull of every vehicle: a 3-DOF model (BlueROV2, CyberShip II, REMUS 100; parameters in src/vehicle) or a double integrator.",
+    ),
+    (
+        "vehicle.max_force_n",
+        "Thrust saturation of a 3-DOF hull (default: the model's own).",
+    ),
+    (
+        "vehicle.max_accel_mps2",
+        "Acceleration saturation of the double integrator.",
+    ),
+    (
+        "vehicle.heading_hold",
+        "A 3-DOF hull holds its heading instead of turning toward its commanded force.",
+    ),
+    // [leader]
+    ("leader.name", "The leader's name in the outputs."),
+    ("leader.start", "The leader's start position (x, y)."),
+    ("leader.heading_rad", "The leader's initial heading."),
+    (
+        "leader.depth_m",
+        "The leader's depth (constant; used by the ocean's rays).",
+    ),
+    (
+        "leader.reference",
+        "The leader's reference: a straight `line` to `destination`, `waypoints`, or a `sinusoid` (`velocity`, `amplitude_m`, `period_s`).",
+    ),
+    (
+        "leader.destination",
+        "End of the leader's line (with `reference = \"line\"`): the formation's goal.",
+    ),
+    (
+        "leader.waypoints",
+        "Points after the start the leader visits in order (with `reference = \"waypoints\"`).",
+    ),
+    (
+        "leader.speed_mps",
+        "The leader's cruise speed along a line or waypoints.",
+    ),
+    (
+        "leader.velocity",
+        "Mean velocity of the sinusoid reference (with `reference = \"sinusoid\"`).",
+    ),
+    (
+        "leader.amplitude_m",
+        "Amplitude of the sinusoid reference, across its velocity.",
+    ),
+    ("leader.period_s", "Period of the sinusoid reference."),
+    (
+        "leader.kp",
+        "Position gain of the leader's tracking of its reference.",
+    ),
+    (
+        "leader.kd",
+        "Velocity gain of the leader's tracking of its reference.",
+    ),
+    (
+        "leader.control_period_s",
+        "Interval between the leader's control updates.",
+    ),
+    (
+        "leader.virtual",
+        "The leader is a reference point only: no hull, no collisions.",
+    ),
+    // [[followers]]
+    (
+        "followers",
+        "One table per follower, in order: AUV1 is the first.",
+    ),
+    (
+        "followers[].name",
+        "The follower's name in the outputs (default: AUV1, AUV2, … by position).",
+    ),
+    ("followers[].start", "The follower's start position (x, y)."),
+    (
+        "followers[].slot",
+        "Where the follower should be when the leader's reference ends (its offset is slot − destination).",
+    ),
+    (
+        "followers[].offset",
+        "The follower's formation offset from the leader, d_k of Eq. 24 (instead of `slot`).",
+    ),
+    ("followers[].heading_rad", "The follower's initial heading."),
+    (
+        "followers[].depth_m",
+        "The follower's depth (constant; used by the ocean's rays).",
+    ),
+    // [swarm]
+    (
+        "swarm.followers",
+        "Instead of [[followers]]: this many followers on a square lattice around the leader, nearest first.",
+    ),
+    (
+        "swarm.spacing_m",
+        "Spacing of the swarm's lattice (start positions and formation offsets).",
+    ),
+    (
+        "swarm.jitter_m",
+        "Uniform random displacement of each swarm start, up to this much in x and y (stream `swarm-jitter`).",
+    ),
+    (
+        "swarm.depth_m",
+        "Depths of the swarm's agents, uniform in [low, high] (stream `swarm-depth`).",
+    ),
+    // [nodes]
+    (
+        "nodes.count",
+        "A network-only run: this many static nodes, no vehicles or control (the ns-3 comparison's workloads).",
+    ),
+    (
+        "nodes.area_m",
+        "Width and height of the rectangle the nodes are placed in, uniformly.",
+    ),
+    ("nodes.depth_m", "Depths of the nodes, uniform in [low, high]."),
+    // [formation]
+    ("formation.scale", "Multiplies every follower's formation offset."),
+    // [topology]
+    (
+        "topology.file",
+        "A topology file (topologies/) whose keys sit under [topology]; the scenario's own keys take precedence.",
+    ),
+    ("topology.name", "The topology's name in the manifest."),
+    (
+        "topology.generator",
+        "The designed follower graph: `explicit` (`edges`), or a generated `ring`, `star`, `line` or `complete` graph (default: `explicit` when `edges` is given, else `complete`).",
+    ),
+    (
+        "topology.followers",
+        "How many followers the topology file is written for; a scenario with another count is refused.",
+    ),
+    (
+        "topology.edges",
+        "The designed graph's undirected edges between followers, by number (with `generator = \"explicit\"`).",
+    ),
+    (
+        "topology.pinned",
+        "Followers that hear the leader directly (b_k = 1 in H = L + B).",
+    ),
+    (
+        "topology.policy",
+        "How the graph switches: `fixed` (designed edges, while data is fresh), `range` (any pair in reach), `hysteresis` (on within `pi_on_m`, off beyond `pi_off_m`) or `knn` (the `k` nearest).",
+    ),
+    (
+        "topology.timeout_s",
+        "A neighbour's data older than this is not used (every policy).",
+    ),
+    (
+        "topology.pi_on_m",
+        "Hysteresis policy: a link switches on within this distance (π_kl).",
+    ),
+    (
+        "topology.pi_off_m",
+        "Hysteresis policy: a link switches off beyond this distance.",
+    ),
+    (
+        "topology.k",
+        "k-nearest policy: how many nearest neighbours each follower uses.",
+    ),
+    // [channel]
+    (
+        "channel.file",
+        "A channel model file (channel-models/) whose keys sit under [channel]; the scenario's own keys take precedence.",
+    ),
+    ("channel.name", "The channel's name in the manifest."),
+    (
+        "channel.propagation",
+        "`thorp`: straight paths with spherical/practical spreading and Thorp absorption; `rays`: Gaussian-beam rays through `[channel.ocean]` (needs `loss = \"snr\"`).",
+    ),
+    (
+        "channel.range_m",
+        "Hard reach: no arrival beyond this distance (none: the power model decides).",
+    ),
+    (
+        "channel.modem",
+        "A modem preset whose bitrate, band, source level and modulation become the defaults of those keys.",
+    ),
+    (
+        "channel.loss",
+        "What loses packets: `none`, `bernoulli` (`p`), `gilbert-elliott` (two-state Markov chain per link) or `snr` (the power model: source level, spreading, absorption, noise).",
+    ),
+    ("channel.p", "Bernoulli loss: probability that a packet is lost."),
+    (
+        "channel.p_gb",
+        "Gilbert–Elliott: probability of going from the good to the bad state at a packet.",
+    ),
+    (
+        "channel.p_bg",
+        "Gilbert–Elliott: probability of going from the bad to the good state at a packet.",
+    ),
+    (
+        "channel.loss_good",
+        "Gilbert–Elliott: loss probability in the good state.",
+    ),
+    (
+        "channel.loss_bad",
+        "Gilbert–Elliott: loss probability in the bad state.",
+    ),
+    (
+        "channel.receiver",
+        "SNR loss: `threshold` (acquisition and decoding thresholds, as ns-3's UAN threshold PHY) or `ber` (packet error from the modulation's bit error rate).",
+    ),
+    (
+        "channel.acquisition_db",
+        "Threshold receiver: SNR a packet needs to be acquired.",
+    ),
+    (
+        "channel.decoding_db",
+        "Threshold receiver: SINR a packet needs throughout to be decoded.",
+    ),
+    (
+        "channel.modulation",
+        "BER receiver: the modulation whose bit error rate applies (default: the modem's, else BFSK).",
+    ),
+    (
+        "channel.source_level_db",
+        "Source level, dB re 1 µPa at 1 m (default: the modem's).",
+    ),
+    (
+        "channel.frequency_khz",
+        "Carrier frequency: absorption and noise are taken there (default: the modem's).",
+    ),
+    (
+        "channel.bandwidth_khz",
+        "Receiver bandwidth the noise is integrated over (default: the modem's).",
+    ),
+    (
+        "channel.spreading_k",
+        "Spreading exponent k of 10·k·log₁₀ r: 1 cylindrical, 1.5 practical, 2 spherical (Thorp propagation).",
+    ),
+    (
+        "channel.wind_mps",
+        "Wind speed of the ambient noise model (Wenz curves as in Stojanovic 2007).",
+    ),
+    (
+        "channel.shipping",
+        "Shipping activity of the ambient noise model, 0 to 1.",
+    ),
+    (
+        "channel.capture",
+        "A packet being received survives a later, weaker one (capture); off: any overlap above the threshold destroys both.",
+    ),
+    (
+        "channel.cull_snr_db",
+        "Arrivals below this SNR are not simulated at all (they could neither be received nor interfere measurably).",
+    ),
+    (
+        "channel.culling",
+        "Skip pairs beyond the largest distance at which an arrival could matter (cull_snr_db); off: every pair is simulated.",
+    ),
+    (
+        "channel.fading",
+        "Small-scale fading of each arrival's power: `none`, `rayleigh`, or `rician` (`rician_k`).",
+    ),
+    (
+        "channel.rician_k",
+        "Rician K factor: power of the steady path over the scattered ones.",
+    ),
+    (
+        "channel.mac",
+        "Medium access: `none` (no framing, no half-duplex), `aloha` (send at once) or `tdma` (each agent its slot).",
+    ),
+    ("channel.tdma_slot_s", "TDMA: length of one slot."),
+    (
+        "channel.tdma_slots",
+        "TDMA: slots in a frame (default: the number of agents).",
+    ),
+    (
+        "channel.half_duplex",
+        "A modem cannot receive while it sends (default: true with a MAC).",
+    ),
+    (
+        "channel.sound_speed",
+        "Sound speed of straight paths: `constant` (`sound_speed_mps`) or Mackenzie (1981) at the path's mean depth (`temperature_c`, `salinity_psu`).",
+    ),
+    (
+        "channel.sound_speed_mps",
+        "The constant sound speed: a delay is distance / c.",
+    ),
+    (
+        "channel.temperature_c",
+        "Water temperature for the Mackenzie sound speed.",
+    ),
+    ("channel.salinity_psu", "Salinity for the Mackenzie sound speed."),
+    (
+        "channel.bitrate_bps",
+        "Bit rate of every modem: a packet's airtime is its bits / bitrate (default: the modem's, else 1000).",
+    ),
+    (
+        "channel.preamble_s",
+        "Airtime added to every packet before its bits.",
+    ),
+    (
+        "channel.mac_header_bits",
+        "Bits added to every packet by the MAC (default: 24, ns-3's UanHeaderCommon, with a MAC; 0 without).",
+    ),
+    // [channel.ocean]
+    (
+        "channel.ocean.depth_m",
+        "Water depth: the seabed is flat at this depth.",
+    ),
+    (
+        "channel.ocean.sound_speed",
+        "The sound-speed profile, required (default: none): `[[depth m, m/s], ...]`, `[[depth m, °C, psu], ...]` (Mackenzie 1981), or `\"munk\"` (the canonical Munk profile); from depth 0 to `depth_m`.",
+    ),
+    (
+        "channel.ocean.surface",
+        "The sea surface: a pressure-release (`vacuum`) boundary.",
+    ),
+    (
+        "channel.ocean.bottom",
+        "A seabed without fluid parameters: `rigid` or `vacuum`.",
+    ),
+    (
+        "channel.ocean.bottom.sound_speed_mps",
+        "Fluid seabed: its sound speed (Rayleigh reflection coefficient).",
+    ),
+    ("channel.ocean.bottom.density_kg_m3", "Fluid seabed: its density."),
+    (
+        "channel.ocean.bottom.attenuation_db_per_wavelength",
+        "Fluid seabed: its attenuation.",
+    ),
+    // [beacon]
+    (
+        "beacon.period_s",
+        "Interval between an agent's beacons (its estimate and velocity).",
+    ),
+    (
+        "beacon.jitter_s",
+        "Each interval is shortened by a uniform random amount up to this (below the period).",
+    ),
+    ("beacon.bits", "Size of a beacon's payload."),
+    // [estimator]
+    (
+        "estimator.gain",
+        "The estimator's gain i0 of Eq. 16 (`shoal check` gives its stability bound).",
+    ),
+    (
+        "estimator.noise_m",
+        "Standard deviation of the noise on each relative position measurement, per axis.",
+    ),
+    (
+        "estimator.initial_error_m",
+        "Every agent's initial estimate is off by this much, in a random direction.",
+    ),
+    (
+        "estimator.time_align",
+        "Move a neighbour's data forward by its velocity × its age before use.",
+    ),
+    // [controller]
+    ("controller.kp", "Formation gain of Eq. 27 on the position error."),
+    (
+        "controller.gamma",
+        "Formation gain γ of Eq. 27 on the velocity error.",
+    ),
+    (
+        "controller.k_avoid",
+        "Gain of the collision-avoidance potential (Eq. 26).",
+    ),
+    (
+        "controller.detection_radius_m",
+        "R of Eq. 25: the avoidance potential acts within this distance (above `safe_distance_m`).",
+    ),
+    (
+        "controller.safe_distance_m",
+        "r of Eq. 25: the distance at which the potential becomes infinite.",
+    ),
+    (
+        "controller.avoidance_input",
+        "Distances the avoidance uses: the `estimate`s or the `measured` relative positions.",
+    ),
+    (
+        "controller.input",
+        "The controller's output: an `acceleration` command mapped to thrust, or a `force` (the paper's Eq. 27 as a force).",
+    ),
+    (
+        "controller.period_s",
+        "0: control runs when a message arrives; otherwise also every this many seconds.",
+    ),
+    // [consensus]
+    (
+        "consensus.finite_time",
+        "Run the finite-time consensus of the paper's §4 on the followers' estimates.",
+    ),
+    ("consensus.start_s", "When the finite-time consensus starts."),
+    (
+        "consensus.round_s",
+        "Interval between its rounds (default: two beacon periods).",
+    ),
+    // [observer]
+    (
+        "observer.enabled",
+        "Run the fixed-time leader observer (Theorem 3).",
+    ),
+    ("observer.gamma", "Exponent γ of the fixed-time observer."),
+    ("observer.beta", "Gains β₁, β₂ of the fixed-time observer."),
+    (
+        "observer.leader_accel_bound_mps2",
+        "Bound on the leader's acceleration the observer's gains are made for.",
+    ),
+    (
+        "observer.tolerance_m",
+        "The observer has converged once its error stays below this (summary's convergence time).",
+    ),
+    (
+        "observer.use_for_control",
+        "Followers control toward the observer's leader estimate instead of the received one.",
+    ),
+    // [metrics]
+    (
+        "metrics.settle_threshold_m",
+        "The formation has settled once every slot error stays below this.",
+    ),
+    (
+        "metrics.collision_distance_m",
+        "Two agents closer than this count as a contact.",
+    ),
+    (
+        "metrics.cost_q",
+        "Weights (x, y) of the position error in the control cost J.",
+    ),
+    (
+        "metrics.cost_f",
+        "Weights (x, y) of the control effort in the control cost J.",
+    ),
+    // [planner]
+    (
+        "planner.kind",
+        "Plan the followers' paths: Distributed Path Consensus (`dpc`), `independent` A*, or `prioritized` planning.",
+    ),
+    ("planner.cell_m", "Side of a cell of the planning grid."),
+    (
+        "planner.connectivity",
+        "Moves on the grid: 4 (axis) or 8 (with diagonals).",
+    ),
+    ("planner.wait_cost", "Cost of waiting one step in place."),
+    (
+        "planner.pi_m",
+        "Communication constraint π: planned pairs stay within this distance (Eq. 31).",
+    ),
+    (
+        "planner.pi_margin_m",
+        "Plans keep pairs within π minus this, so that following a plan keeps π (below `pi_m`).",
+    ),
+    (
+        "planner.pi_graph",
+        "The pairs π binds: a `chain` of followers, the `designed` graph, or `connected` (a spanning tree of it).",
+    ),
+    (
+        "planner.r_safe_m",
+        "Planned agents stay at least this far apart (default: `controller.safe_distance_m`).",
+    ),
+    (
+        "planner.max_iterations",
+        "DPC: rounds of penalty updates before it falls back to joint planning.",
+    ),
+    (
+        "planner.weight_step",
+        "DPC: increase of a violated constraint's penalty weight per round (Eq. 33).",
+    ),
+    (
+        "planner.speed_mps",
+        "Speed a plan assumes: one grid step per cell / speed seconds.",
+    ),
+    (
+        "planner.round_period_s",
+        "Interval between planning rounds during a run.",
+    ),
+    ("planner.horizon_s", "How far ahead a round plans."),
+    (
+        "planner.margin_m",
+        "The grid extends this far beyond the start and goal positions.",
+    ),
+    ("planner.obstacles", "Axis-aligned boxes no plan enters."),
+    (
+        "planner.plan_timeout_s",
+        "Wall-clock limit of one planning round; a round over it is recorded as failed.",
+    ),
+    (
+        "planner.on_arrival",
+        "At its goal a follower `hold`s its cell or returns to `formation` control.",
+    ),
+    // [limits]
+    (
+        "limits.max_events",
+        "A run whose estimated events exceed this is refused before it starts.",
+    ),
+    (
+        "limits.max_memory_gb",
+        "A run whose estimated memory exceeds this is refused before it starts.",
+    ),
+    // sweep files
+    ("sweep:name", "The sweep's name: its output folder and manifest."),
+    ("sweep:scenario", "The base scenario, relative to the sweep file."),
+    (
+        "sweep:replications",
+        "Runs per point of the grid, each with its own seed.",
+    ),
+    (
+        "sweep:master_seed",
+        "Seed from which every run's seed is derived.",
+    ),
+    ("sweep:set", "`key=value` overrides applied to every run."),
+    (
+        "sweep:keep",
+        "Output files each run keeps in its folder (summary.csv, timeseries.csv, topology.csv, links.csv, manifest.json); the sweep's runs.csv always has every run.",
+    ),
+    (
+        "sweep:time_limit_s",
+        "Wall-clock limit of one run (0: none); a run over it is recorded as failed with its reason.",
+    ),
+    (
+        "sweep:axes",
+        "One table per swept dimension; the runs are the product of the axes.",
+    ),
+    ("sweep:axes[].key", "The scenario key this axis sets."),
+    (
+        "sweep:axes[].keys",
+        "Several keys stepping together (`values` is then a list of lists).",
+    ),
+    ("sweep:axes[].values", "The axis' values, in order."),
+    (
+        "sweep:axes[].start",
+        "First value of a numeric range (with `stop`, `step`).",
+    ),
+    (
+        "sweep:axes[].stop",
+        "Last value of a numeric range (included when a whole number of steps away).",
+    ),
+    ("sweep:axes[].step", "Step of a numeric range."),
+];
