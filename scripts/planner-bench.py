@@ -1,7 +1,7 @@
 """Writes results/planner/{runs.csv,README.md}: DPC, independent A* and prioritized planning on
 bundled MovingAI maps (mapf/) with a communication constraint that binds and can be kept.
 
-    cargo build --release && python3 scripts/planner-bench.py [--timeout S]
+    cargo build --profile dist && python3 scripts/planner-bench.py [--timeout S]
 
 The instances are mapf/<map>-pi10-1.scen, written by `shoal scen --map mapf/<map>.map
 --agents 100 --pi 10 --seed 1`: consecutive agents within π = 10 cells at their starts and
@@ -29,7 +29,7 @@ def main():
     timeout = float(sys.argv[sys.argv.index("--timeout") + 1]) if "--timeout" in sys.argv else 120.0
     root = Path(__file__).resolve().parent.parent
     target = Path(os.environ.get("CARGO_TARGET_DIR", root / "target"))
-    shoal = target / "release" / "shoal"
+    shoal = target / "dist" / "shoal"
     rows = []
     for m in MAPS:
         for k in AGENTS:
@@ -65,7 +65,7 @@ def main():
     lines = [
         "# Planning where the communication constraint binds",
         "",
-        "Written by `python3 scripts/planner-bench.py` (after `cargo build --release`) at commit "
+        "Written by `python3 scripts/planner-bench.py` (after `cargo build --profile dist`) at commit "
         f"{commit}, on {os.cpu_count()} cores ({model}); runtimes are one run each. The raw rows are "
         "[runs.csv](runs.csv).",
         "",

@@ -49,8 +49,9 @@ if [ ! -x "$replay" ] || [ scripts/ns3/uan-replay.cc -nt "$replay" ]; then
 fi
 export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 
-cargo build --release --quiet
-shoal="$CARGO_TARGET_DIR/release/shoal"
+# The dist profile (whole-program LTO), as a release of shoal would be built to be timed.
+cargo build --profile dist --quiet
+shoal="$CARGO_TARGET_DIR/dist/shoal"
 command -v /usr/bin/time >/dev/null || { echo "needs /usr/bin/time (Debian package time)" >&2; exit 1; }
 
 work="$(mktemp -d)"

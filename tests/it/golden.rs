@@ -10,7 +10,7 @@
 //! After an intended change, re-bless on purpose and say why in the commit:
 //!
 //! ```sh
-//! SHOAL_BLESS=1 cargo test golden
+//! SHOAL_BLESS=1 cargo test --release golden
 //! git diff tests/golden/ docs/cross-checks.md
 //! ```
 
@@ -56,7 +56,7 @@ pub fn grouped(x: u64) -> String {
 /// ALOHA offered load of each scenario.
 fn readme_block(golden: &str) -> String {
     let mut text = format!(
-        "{BEGIN} (written by `SHOAL_BLESS=1 cargo test golden` from tests/golden/bench-uan.csv) -->\n"
+        "{BEGIN} (written by `SHOAL_BLESS=1 cargo test --release golden` from tests/golden/bench-uan.csv) -->\n"
     );
     for name in SCENARIOS.iter().rev() {
         let sc = scenario(name, &[]);
@@ -124,7 +124,7 @@ fn golden_bench_uan_counts() {
     assert_eq!(
         now, pinned,
         "bench-uan counts moved: if the change is intended, re-bless with \
-         `SHOAL_BLESS=1 cargo test golden` and say why in the commit"
+         `SHOAL_BLESS=1 cargo test --release golden` and say why in the commit"
     );
     assert_eq!(
         replace_block(&readme, &readme_block(&pinned)),
@@ -184,7 +184,7 @@ fn golden_summaries_of_every_bundled_scenario() {
         assert_eq!(
             a, b,
             "a bundled scenario's summary moved: if the change is intended, re-bless with \
-             `SHOAL_BLESS=1 cargo test golden` and say why in the commit"
+             `SHOAL_BLESS=1 cargo test --release golden` and say why in the commit"
         );
     }
     assert_eq!(

@@ -1,6 +1,6 @@
 //! docs/keys.md, the reference of every key, from the reads the code makes while loading
 //! every bundled scenario, channel model, topology and sweep (and the switches that open
-//! the keys behind them). `SHOAL_BLESS=1 cargo test keys` rewrites it.
+//! the keys behind them). `SHOAL_BLESS=1 cargo test --release keys` rewrites it.
 
 use shoal::scenario::keys::{self, FileKind};
 use shoal::scenario::{self, KeyRead, SourceFile};

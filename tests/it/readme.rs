@@ -1,6 +1,6 @@
 //! Blocks of README.md and docs/ written from this code's output, so that none can go stale: each sits
 //! between `<!-- begin:NAME ... -->` and `<!-- end:NAME -->` and is compared with what the
-//! code prints now. After an intended change, `SHOAL_BLESS=1 cargo test readme` rewrites
+//! code prints now. After an intended change, `SHOAL_BLESS=1 cargo test --release readme` rewrites
 //! them (say why in the commit). Blocks from slow runs are written by the scripts named in
 //! their markers instead.
 
