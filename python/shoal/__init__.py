@@ -107,15 +107,55 @@ def sweep(
     jobs: Optional[int] = None,
     out: Optional[Union[str, os.PathLike]] = None,
     resume: bool = False,
+    client=None,
+    shards: Optional[int] = None,
 ) -> pd.DataFrame:
     """Runs a sweep as `shoal sweep` does (same rows, ids and seeds) and returns runs.csv as
-    a DataFrame. Without `out` the sweep's files go to a temporary folder."""
-    if out is None:
-        with tempfile.TemporaryDirectory() as tmp:
-            _shoal.sweep(str(path), tmp, jobs, False)
-            return pd.read_csv(Path(tmp) / "runs.csv")
-    _shoal.sweep(str(path), str(out), jobs, resume)
+    a DataFrame. Without `out` the sweep's files go to a temporary folder.
+
+    With a `dask.distributed` client the sweep is split into `shards` (default: one per
+    worker) as `shoal sweep --shard I/N` splits it, one task per shard with `jobs` runs in
+    parallel on its worker; the shards come back to this process and are merged as `shoal
+    merge` merges them, so runs.csv is the same as without a client. The workers need shoal
+    installed and the sweep's files at the same path; they need no shared output folder
+    (each returns its shard's files). `resume` applies without a client only."""
+    if client is None:
+        if shards is not None:
+            raise ValueError("shards= splits a sweep over a Dask client: give client= too")
+        if out is None:
+            with tempfile.TemporaryDirectory() as tmp:
+                _shoal.sweep(str(path), tmp, jobs, False)
+                return pd.read_csv(Path(tmp) / "runs.csv")
+        _shoal.sweep(str(path), str(out), jobs, resume)
+        return pd.read_csv(Path(out) / "runs.csv")
+    if resume:
+        raise ValueError("resume=True resumes a sweep run without a client (its folder holds the runs)")
+    n = shards if shards is not None else len(client.scheduler_info()["workers"])
+    if not isinstance(n, int) or n < 1:
+        raise ValueError(f"shards={shards!r}: a whole number of at least 1 is needed")
+    path = os.path.abspath(path)
+    futures = [client.submit(_sweep_shard, path, i, n, jobs, pure=False) for i in range(n)]
+    with tempfile.TemporaryDirectory() as tmp:
+        dirs = []
+        for i, files in enumerate(client.gather(futures)):
+            d = Path(tmp) / f"shard-{i}-of-{n}"
+            d.mkdir()
+            for name, text in files.items():
+                (d / name).write_text(text)
+            dirs.append(str(d))
+        if out is None:
+            _shoal.merge(dirs, str(Path(tmp) / "merged"))
+            return pd.read_csv(Path(tmp) / "merged" / "runs.csv")
+        _shoal.merge(dirs, str(out))
     return pd.read_csv(Path(out) / "runs.csv")
+
+
+def _sweep_shard(path: str, index: int, count: int, jobs: Optional[int]) -> dict:
+    """On a worker: shard `index` of `count` of the sweep, as the text of its runs.csv and
+    manifest.json (what `merge` reads)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        _shoal.sweep(path, tmp, jobs, False, (index, count))
+        return {name: (Path(tmp) / name).read_text() for name in ("runs.csv", "manifest.json")}
 
 
 def plan(

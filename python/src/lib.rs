@@ -203,24 +203,29 @@ fn run<'py>(
     Ok(result)
 }
 
-/// Runs a sweep into `out` (as `shoal sweep`); returns (planned, skipped, ran, failed).
+/// Runs a sweep, or shard (I, N) of it, into `out` (as `shoal sweep [--shard I/N]`); returns
+/// (planned, skipped, ran, failed).
 #[pyfunction]
-#[pyo3(signature = (path, out, jobs = None, resume = false))]
+#[pyo3(signature = (path, out, jobs = None, resume = false, shard = None))]
 fn sweep(
     py: Python<'_>,
     path: PathBuf,
     out: PathBuf,
     jobs: Option<usize>,
     resume: bool,
+    shard: Option<(usize, usize)>,
 ) -> PyResult<(usize, usize, usize, usize)> {
     if jobs == Some(0) {
         return Err(PyValueError::new_err("jobs = 0: at least 1 is needed"));
     }
+    let shard = shard
+        .map(|(i, n)| shoal::sweep::Shard::parse(&format!("{i}/{n}")).map_err(PyValueError::new_err))
+        .transpose()?;
     let spec = shoal::sweep::load(&path).map_err(|e| refused(py, &e))?;
     let opts = shoal::sweep::Options {
         out,
         jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
-        shard: None,
+        shard,
         resume,
         progress: false,
     };
@@ -236,6 +241,12 @@ fn sweep(
         ));
     }
     Ok((r.planned, r.skipped, r.ran, r.failed))
+}
+
+/// Joins the shard folders `dirs` of one sweep into `out` (as `shoal merge`); returns the rows.
+#[pyfunction]
+fn merge(dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<usize> {
+    shoal::sweep::merge(&dirs, &out).map_err(|e| PyOSError::new_err(e.to_string()))
 }
 
 /// Plans a MovingAI instance: (summary pairs, plan columns).
@@ -310,6 +321,7 @@ fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(tl, m)?)?;
     Ok(())
