@@ -12,7 +12,10 @@
 set -euo pipefail
 check=false
 [ "${1:-}" = "--check" ] && check=true
-cargo build --quiet --release
+# Figures with PDFs too (feature pdf) when writing; a check compares tables only. The
+# scripts this one calls build the same binary (SHOAL_FEATURES).
+$check || export SHOAL_FEATURES=pdf
+cargo build --quiet --release ${SHOAL_FEATURES:+--features "$SHOAL_FEATURES"}
 bin="${CARGO_TARGET_DIR:-target}/release/shoal"
 
 # [DOC=FILE] experiment FOLDER SWEEP NAME PLOT-ARGS... -- TABLE-ARGS...

@@ -9,7 +9,7 @@
 set -euo pipefail
 scenario="$1"
 columns="$2"
-cargo build --quiet --release
+cargo build --quiet --release ${SHOAL_FEATURES:+--features "$SHOAL_FEATURES"}
 bin="${CARGO_TARGET_DIR:-target}/release/shoal"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT

@@ -8,7 +8,7 @@
 #
 #   SHOAL_BIN=target/release/shoal bash scripts/slurm-ci.sh
 #   ... bash scripts/slurm-ci.sh --write   # also times the 400-run loss sweep as arrays of
-#                                          # 1 and 2 tasks into docs/sweeps.md's slurm block
+#                                          # 1 and 2 tasks into docs/clusters.md's slurm block
 set -euo pipefail
 cd "$(dirname "$0")/.."
 write=false
@@ -135,7 +135,7 @@ for n in 1 2; do
 done
 cmp "$work/scale-1/merged/runs.csv" "$work/scale-2/merged/runs.csv"
 model="$(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
-python3 - "$root/docs/sweeps.md" "${times[@]}" "$(git -C "$root" rev-parse --short HEAD)" "$(nproc) cores, $model" <<'EOF'
+python3 - "$root/docs/clusters.md" "${times[@]}" "$(git -C "$root" rev-parse --short HEAD)" "$(nproc) cores, $model" <<'EOF'
 import sys
 path, one, two, rev, machine = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4], sys.argv[5]
 block = "\n".join([

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs a shoal sweep as a Slurm job array: task I of N takes every run whose index modulo N
 # is I and writes its own directory, OUT/shard-I-of-N. Merge the shards when every task is
-# done (docs/sweeps.md, "On a Slurm cluster").
+# done (docs/clusters.md).
 #
 #   sbatch --array=0-7 scripts/slurm-sweep.sh scenarios/loss-sweep.toml results/loss-sweep
 #   shoal merge results/loss-sweep/shard-*-of-8 --out results/loss-sweep/merged

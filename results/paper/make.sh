@@ -4,7 +4,8 @@
 # Each run's large or wall-clock files (time series, manifest) are not kept; rerunning the
 # scenario with the same seed recreates them byte for byte.
 set -euo pipefail
-cargo build --quiet --release
+# With PDF figures too (feature pdf), as a paper takes them.
+cargo build --quiet --release --features pdf
 bin="${CARGO_TARGET_DIR:-target}/release/shoal"
 for s in formation sinusoid; do
   dir="results/paper/$s"

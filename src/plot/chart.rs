@@ -88,7 +88,13 @@ pub struct Figure {
     pub size: (u32, u32),
 }
 
+/// The palette index of grey: a legend entry that explains a marker, not a series.
+pub const GREY: usize = usize::MAX;
+
 fn color(i: usize) -> RGBColor {
+    if i == GREY {
+        return RGBColor(110, 110, 110);
+    }
     // Okabe & Ito (2008), "Color Universal Design": distinguishable with the common
     // colour-vision deficiencies; blue, orange, bluish green, vermillion, reddish purple,
     // sky blue, yellow, black.
@@ -150,6 +156,103 @@ fn tick(v: f64, log: bool) -> String {
     format!("{v:.digits$}")
 }
 
+/// Where an axis from `lo` to `hi` gets at most `max` ticks: every multiple of the smallest
+/// step of 1, 2 or 5 × 10ⁿ that keeps to `max` (on a logarithmic axis, where `lo` and `hi`
+/// are log10 values, whole decades only). Returns the ticks and their step.
+pub fn ticks(lo: f64, hi: f64, max: usize, log: bool) -> (Vec<f64>, f64) {
+    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() || max < 2 {
+        return (Vec::new(), 1.0);
+    }
+    let span = |s: f64| ((lo / s - 1e-9).ceil() as i64, (hi / s + 1e-9).floor() as i64);
+    let mut mag = 10f64.powf(((hi - lo) / max as f64).log10().floor() - 1.0);
+    if log {
+        mag = mag.max(1.0);
+    }
+    loop {
+        for m in [1.0, 2.0, 5.0] {
+            let step = m * mag;
+            let (first, last) = span(step);
+            if last - first < max as i64 {
+                return ((first..=last).map(|k| k as f64 * step).collect(), step);
+            }
+        }
+        mag *= 10.0;
+    }
+}
+
+/// A tick's label with exactly the decimals its step needs (integers for whole steps); beyond
+/// 10⁵ or below 10⁻³ in scientific notation, and on a logarithmic axis (`v` the log10
+/// value) as the decade's value.
+pub fn tick_label(v: f64, step: f64, log: bool) -> String {
+    if log {
+        let k = v.round() as i32;
+        return match k {
+            -3..=4 => plain(10f64.powi(k), 10f64.powi(k.min(0))),
+            _ => format!("10{}", superscript(k)),
+        };
+    }
+    if v.abs() < step * 1e-6 {
+        return "0".into();
+    }
+    if v.abs() >= 1e5 || v.abs() < 1e-3 {
+        let e = v.abs().log10().floor() as i32;
+        return format!(
+            "{}×10{}",
+            plain(v / 10f64.powi(e), step / 10f64.powi(e)),
+            superscript(e)
+        );
+    }
+    plain(v, step)
+}
+
+fn plain(v: f64, step: f64) -> String {
+    let decimals = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+fn superscript(k: i32) -> String {
+    k.to_string()
+        .chars()
+        .map(|c| match c {
+            '-' => '⁻',
+            d => ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'][d.to_digit(10).unwrap_or(0) as usize],
+        })
+        .collect()
+}
+
+/// plotters' f64 axis with the ticks given: labels and major grid lines there, no minor ones.
+struct Ticked {
+    coord: plotters::coord::types::RangedCoordf64,
+    ticks: Vec<f64>,
+}
+
+impl Ticked {
+    fn new(lo: f64, hi: f64, ticks: Vec<f64>) -> Ticked {
+        Ticked {
+            coord: (lo..hi).into(),
+            ticks,
+        }
+    }
+}
+
+impl Ranged for Ticked {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        self.coord.map(v, limit)
+    }
+    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+    fn range(&self) -> std::ops::Range<f64> {
+        self.coord.range()
+    }
+}
+
 fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in vals.filter(|v| v.is_finite()) {
@@ -166,7 +269,38 @@ fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> Result<(), String> {
+/// The series a legend lists: those with a name.
+fn legend_entries(c: &Chart) -> Vec<&Series> {
+    c.series.iter().filter(|s| !s.name.is_empty()).collect()
+}
+
+/// A legend, one entry a row from the top of `la`, each drawn as its series is (a line, a
+/// dot or a cross), so that markers are explained where the series are.
+fn draw_legend<DB: DrawingBackend>(la: &DrawingArea<DB, Shift>, named: &[&Series]) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    for (i, s) in named.iter().enumerate() {
+        let y = 40 + 20 * i as i32;
+        let col = color(s.color);
+        let style = ShapeStyle::from(&col).stroke_width(2);
+        match s.kind {
+            Kind::Points => la.draw(&Circle::new((16, y), 4, col.filled())),
+            Kind::Crosses => la.draw(&Cross::new((16, y), 5, style)),
+            Kind::Line | Kind::Bars(_) => {
+                la.draw(&PathElement::new(vec![(6, y), (26, y)], style.stroke_width(3)))
+            }
+        }
+        .map_err(e)?;
+        la.draw(&Text::new(s.name.clone(), (32, y - 7), ("sans-serif", 12)))
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+fn draw_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    c: &Chart,
+    legend: bool,
+) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     // Points and bars on the axes' scales (log10 of the value on a logarithmic axis).
     type Scaled<'s> = (&'s Series, Vec<(f64, f64)>, Option<Vec<(f64, f64)>>);
@@ -207,8 +341,8 @@ fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> R
         y0 = y0.min(0.0);
     }
     // The legend goes beside the data, not over it.
-    let named: Vec<&Series> = c.series.iter().filter(|s| !s.name.is_empty()).collect();
-    let (plot, legend_area) = if !named.is_empty() && named.len() <= 12 {
+    let named = legend_entries(c);
+    let (plot, legend_area) = if legend && !named.is_empty() && named.len() <= 12 {
         let (w, _) = area.dim_in_pixel();
         let (a, b) = area.split_horizontally(w.saturating_sub(190));
         (a, Some(b))
@@ -223,14 +357,18 @@ fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> R
         (x0, x1) = (cx - s * w as f64 / 2.0, cx + s * w as f64 / 2.0);
         (y0, y1) = (cy - s * h as f64 / 2.0, cy + s * h as f64 / 2.0);
     }
+    let (lx, ly) = (c.log_x, c.log_y);
+    // One x label per 70 px and one y label per 45 px at most, so that none run together.
+    let (pw, ph) = plot.dim_in_pixel();
+    let (xt, xstep) = ticks(x0, x1, (pw as usize / 70).max(3), lx);
+    let (yt, ystep) = ticks(y0, y1, (ph as usize / 45).max(2), ly);
     let mut chart = ChartBuilder::on(&plot)
         .caption(&c.title, ("sans-serif", 18))
         .margin(8)
         .x_label_area_size(36)
         .y_label_area_size(56)
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .build_cartesian_2d(Ticked::new(x0, x1, xt), Ticked::new(y0, y1, yt))
         .map_err(e)?;
-    let (lx, ly) = (c.log_x, c.log_y);
     let x_desc = if lx {
         format!("{} (log scale)", c.x_label)
     } else {
@@ -245,8 +383,11 @@ fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> R
         .configure_mesh()
         .x_desc(x_desc)
         .y_desc(y_desc)
-        .x_label_formatter(&|v| tick(*v, lx))
-        .y_label_formatter(&|v| tick(*v, ly))
+        .x_label_formatter(&|v| tick_label(*v, xstep, lx))
+        .y_label_formatter(&|v| tick_label(*v, ystep, ly))
+        // A light major grid only: no minor lines competing with the data.
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(TRANSPARENT)
         .label_style(("sans-serif", 12))
         .draw()
         .map_err(e)?;
@@ -302,17 +443,7 @@ fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> R
         }
     }
     if let Some(la) = legend_area {
-        for (i, s) in named.iter().enumerate() {
-            let y = 40 + 20 * i as i32;
-            let col = color(s.color);
-            la.draw(&PathElement::new(
-                vec![(6, y), (26, y)],
-                ShapeStyle::from(&col).stroke_width(3),
-            ))
-            .map_err(e)?;
-            la.draw(&Text::new(s.name.clone(), (32, y - 7), ("sans-serif", 12)))
-                .map_err(e)?;
-        }
+        draw_legend(&la, &named)?;
     }
     Ok(())
 }
@@ -411,11 +542,19 @@ fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -
         bar.draw(&Rectangle::new([(10, y - 3), (30, y + 3)], viridis(f).filled()))
             .map_err(e)?;
     }
-    let value = |f: f64| tick(lo + f * (hi - lo), h.log);
-    bar.draw(&Text::new(value(1.0), (34, top - 6), ("sans-serif", 12)))
+    // Ticks along the bar at round values, as on an axis.
+    let (bar_ticks, step) = ticks(lo, hi, ((bottom - top) as usize / 45).max(2), h.log);
+    for v in bar_ticks {
+        let y = bottom - ((bottom - top) as f64 * (v - lo) / (hi - lo)) as i32;
+        bar.draw(&PathElement::new(vec![(30, y), (34, y)], BLACK.stroke_width(1)))
+            .map_err(e)?;
+        bar.draw(&Text::new(
+            tick_label(v, step, h.log),
+            (36, y - 6),
+            ("sans-serif", 12),
+        ))
         .map_err(e)?;
-    bar.draw(&Text::new(value(0.0), (34, bottom - 6), ("sans-serif", 12)))
-        .map_err(e)?;
+    }
     if h.log {
         bar.draw(&Text::new("(log scale)", (4, bottom + 14), ("sans-serif", 11)))
             .map_err(e)?;
@@ -425,10 +564,30 @@ fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -
 
 fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
+    // Panels that list the same series share one legend, at the figure's right.
+    let key = |c: &Chart| {
+        legend_entries(c)
+            .iter()
+            .map(|s| (s.name.clone(), s.color, format!("{:?}", s.kind)))
+            .collect::<Vec<_>>()
+    };
+    let shared = f.charts.len() > 1
+        && !key(&f.charts[0]).is_empty()
+        && f.charts.iter().all(|c| key(c) == key(&f.charts[0]));
+    let (grid, legend) = if shared {
+        let (w, _) = root.dim_in_pixel();
+        let (a, b) = root.split_horizontally(w.saturating_sub(170));
+        (a, Some(b))
+    } else {
+        (root.clone(), None)
+    };
     let rows = f.charts.len().div_ceil(f.cols.max(1));
-    let areas = root.split_evenly((rows, f.cols.max(1)));
+    let areas = grid.split_evenly((rows, f.cols.max(1)));
     for (area, c) in areas.iter().zip(&f.charts) {
-        draw_chart(area, c)?;
+        draw_chart(area, c, !shared)?;
+    }
+    if let Some(la) = legend {
+        draw_legend(&la, &legend_entries(&f.charts[0]))?;
     }
     root.present().map_err(|e| e.to_string())
 }
@@ -621,5 +780,60 @@ mod tests {
             "the font is embedded"
         );
         let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[cfg(test)]
+mod tick_tests {
+    use super::{tick_label, ticks};
+
+    fn labels(lo: f64, hi: f64, max: usize, log: bool) -> Vec<String> {
+        let (t, step) = ticks(lo, hi, max, log);
+        t.iter().map(|v| tick_label(*v, step, log)).collect()
+    }
+
+    #[test]
+    fn steps_are_one_two_or_five_times_a_power_of_ten() {
+        for (lo, hi, max) in [
+            (0.0, 7.3, 8),
+            (22.0, 29.5, 5),
+            (0.0, 0.35, 5),
+            (-3.0, 1e4, 6),
+            (1.0, 1.07, 4),
+        ] {
+            let (t, step) = ticks(lo, hi, max, false);
+            let m = step / 10f64.powf(step.log10().floor());
+            assert!(
+                [1.0, 2.0, 5.0].iter().any(|x| (m - x).abs() < 1e-9),
+                "{lo}..{hi}: step {step}"
+            );
+            assert!(t.len() <= max && t.len() >= 2, "{lo}..{hi}: {t:?}");
+            assert!(t.iter().all(|v| *v >= lo - 1e-9 && *v <= hi + 1e-9));
+        }
+    }
+
+    /// The labels the issue found ("1.00, 2.00 …" for an edge count, "5.0010.015.0…") come
+    /// out with the decimals their step needs.
+    #[test]
+    fn labels_carry_exactly_the_decimals_of_their_step() {
+        assert_eq!(
+            labels(-0.35, 7.35, 8, false),
+            ["0", "1", "2", "3", "4", "5", "6", "7"]
+        );
+        assert_eq!(labels(21.6, 29.4, 5, false), ["22", "24", "26", "28"]);
+        assert_eq!(labels(0.0, 0.35, 5, false), ["0", "0.1", "0.2", "0.3"]);
+        assert_eq!(labels(0.0, 300.0, 4, false), ["0", "100", "200", "300"]);
+        assert_eq!(labels(1.0, 1.07, 4, false), ["1.00", "1.02", "1.04", "1.06"]);
+        assert_eq!(labels(0.0, 4e5, 3, false), ["0", "2×10⁵", "4×10⁵"]);
+        assert_eq!(labels(0.0, 0.0004, 3, false), ["0", "2×10⁻⁴", "4×10⁻⁴"]);
+    }
+
+    #[test]
+    fn a_log_axis_is_labelled_at_decades() {
+        assert_eq!(
+            labels(-2.2, 3.1, 8, true),
+            ["0.01", "0.1", "1", "10", "100", "1000"]
+        );
+        assert_eq!(labels(-6.5, 0.5, 4, true), ["10⁻⁶", "10⁻⁴", "0.01", "1"]);
     }
 }

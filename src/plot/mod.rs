@@ -53,6 +53,14 @@ pub struct Options {
 }
 
 /// A figure of one chart.
+/// Legend entries (no data, in grey) that say what a dot and a cross mark.
+fn marker_key(dot: &str, cross: &str) -> [Series; 2] {
+    [
+        Series::new(dot, Vec::new(), Kind::Points, chart::GREY),
+        Series::new(cross, Vec::new(), Kind::Crosses, chart::GREY),
+    ]
+}
+
 fn single(chart: Chart, size: (u32, u32)) -> Figure {
     Figure {
         charts: vec![chart],
@@ -150,6 +158,7 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
         traj.series
             .push(Series::new("", vec![(l[1], l[2])], Kind::Crosses, k));
     }
+    traj.series.extend(marker_key("start", "end"));
     out.extend(save(&single(traj, (900, 800)), dir, "trajectories")?);
     // Formation snapshots (Figs. 3–5): positions (●) and desired positions (✕).
     let end = agents
@@ -184,6 +193,7 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
             c.series
                 .push(Series::new("", vec![(r[5], r[6])], Kind::Crosses, k));
         }
+        c.series.extend(marker_key("position", "desired position"));
         snaps.push(c);
     }
     let cols = times.len().clamp(1, 3);
