@@ -11,12 +11,7 @@
 # machine. Needs python3 with venv for the Python rows.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-write=false
-case "${1:-}" in
-  --write) write=true ;;
-  "") ;;
-  *) echo "usage: bash scripts/cold-build.sh [--write]" >&2; exit 2 ;;
-esac
+. scripts/write-flag.sh "$@"
 root="$PWD"
 rev="$(git rev-parse --short HEAD)"
 git diff --quiet HEAD 2>/dev/null || rev+=" (with uncommitted changes, not in the clone)"

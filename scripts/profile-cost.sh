@@ -8,12 +8,7 @@
 #   bash scripts/profile-cost.sh --write    # and writes it there
 set -euo pipefail
 cd "$(dirname "$0")/.."
-write=false
-case "${1:-}" in
-  --write) write=true ;;
-  "") ;;
-  *) echo "usage: bash scripts/profile-cost.sh [--write]" >&2; exit 2 ;;
-esac
+. scripts/write-flag.sh "$@"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
 rev="$(git rev-parse --short HEAD)"
 git diff --quiet HEAD -- src benches Cargo.toml 2>/dev/null || rev+=" (with uncommitted changes)"

@@ -11,12 +11,7 @@
 #                                          # 1 and 2 tasks into docs/clusters.md's slurm block
 set -euo pipefail
 cd "$(dirname "$0")/.."
-write=false
-case "${1:-}" in
-  --write) write=true ;;
-  "") ;;
-  *) echo "usage: bash scripts/slurm-ci.sh [--write]" >&2; exit 2 ;;
-esac
+. scripts/write-flag.sh "$@"
 root="$PWD"
 bin="$(realpath "${SHOAL_BIN:-${CARGO_TARGET_DIR:-target}/release/shoal}")"
 [ -x "$bin" ] || { echo "no shoal binary at $bin: cargo build --release first" >&2; exit 1; }

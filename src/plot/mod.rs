@@ -53,6 +53,32 @@ pub struct Options {
 }
 
 /// A figure of one chart.
+/// A metric or key as an axis label with its unit, from the name's suffix (the same rule
+/// as the key reference): `settle_time_s` → "settle_time_s (s)", `channel.p` as it is.
+fn with_unit(name: &str) -> String {
+    match crate::scenario::keys::unit(name) {
+        "" => name.to_string(),
+        u => format!("{name} ({u})"),
+    }
+}
+
+/// A metric's name in a title: words, its unit in brackets (`formation error final (m)`).
+fn readable(metric: &str) -> String {
+    let unit = crate::scenario::keys::unit(metric);
+    let words = if unit.is_empty() {
+        metric.to_string()
+    } else {
+        let cut = metric.rfind('_').unwrap_or(metric.len());
+        metric[..cut].to_string()
+    };
+    let words = words.replace('_', " ");
+    if unit.is_empty() {
+        words
+    } else {
+        format!("{words} ({unit})")
+    }
+}
+
 /// Legend entries (no data, in grey) that say what a dot and a cross mark.
 fn marker_key(dot: &str, cross: &str) -> [Series; 2] {
     [
@@ -373,9 +399,9 @@ fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> 
                 .push(v);
         }
         let mut c = Chart {
-            title: format!("{metric} (median and quartiles over replications)"),
-            x_label: x_key.clone(),
-            y_label: metric.clone(),
+            title: format!("{} (median and quartiles over replications)", readable(metric)),
+            x_label: with_unit(&x_key),
+            y_label: with_unit(metric),
             marks_x: opts.marks_x.clone(),
             ..Default::default()
         };
@@ -446,9 +472,9 @@ fn heatmap(
         .collect();
     let log = spans_decades(values.iter().flatten().copied(), 3.0);
     let h = Heatmap {
-        title: format!("{metric} (median over replications)"),
-        x_label: x_key.to_string(),
-        y_label: y_key.to_string(),
+        title: format!("{} (median over replications)", readable(metric)),
+        x_label: with_unit(x_key),
+        y_label: with_unit(y_key),
         x: xs,
         y: ys,
         values,

@@ -162,6 +162,9 @@ fn plot_of_a_sweep_writes_metric_figures() {
         }
     }
     assert!(read(&out.join("sweep_pdr.svg")).contains("topology.policy = knn"));
+    // Axes named with their unit.
+    let svg = read(&out.join("sweep_formation_error_final_m.svg"));
+    assert!(svg.contains("formation_error_final_m (m)") && svg.contains("formation error final (m)"));
 }
 
 #[test]
