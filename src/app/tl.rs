@@ -187,6 +187,7 @@ pub fn run(channel: &Path, req: &Request, out: &Path) -> Result<Vec<PathBuf>, Tl
         ),
         x_label: "range (m)".into(),
         y_label: "depth (m)".into(),
+        value_label: "TL (dB)".into(),
         x: req.ranges_m.iter().map(|r| format!("{r:.0}")).collect(),
         y: field.iter().map(|z| format!("{z:.0}")).collect(),
         values: (0..FIELD_DEPTHS)

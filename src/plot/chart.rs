@@ -79,6 +79,8 @@ pub struct Heatmap {
     pub values: Vec<Vec<f64>>,
     /// Colours on a log scale (for values spanning decades; positive values only).
     pub log: bool,
+    /// What the colours stand for, with its unit, along the colour bar.
+    pub value_label: String,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -559,6 +561,13 @@ fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -
         bar.draw(&Text::new("(log scale)", (4, bottom + 14), ("sans-serif", 11)))
             .map_err(e)?;
     }
+    let along = ("sans-serif", 12).into_font().transform(FontTransform::Rotate270);
+    bar.draw(&Text::new(
+        h.value_label.clone(),
+        (92, (top + bottom) / 2 + 40),
+        along,
+    ))
+    .map_err(e)?;
     root.present().map_err(|e| e.to_string())
 }
 

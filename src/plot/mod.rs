@@ -479,6 +479,7 @@ fn heatmap(
         y: ys,
         values,
         log,
+        value_label: with_unit(metric),
     };
     save_heatmap(&h, (900, 600), dir, &format!("heatmap_{metric}"))
 }
