@@ -749,3 +749,27 @@ pub const ABOUT: &[(&str, &str)] = &[
     ),
     ("sweep:axes[].step", "Step of a numeric range."),
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::unit;
+
+    #[test]
+    fn a_unit_comes_from_the_name_s_suffix() {
+        let cases = [
+            ("duration_s", "s"),
+            ("channel.range_m", "m"),
+            ("leader_accel_max_mps2", "m/s²"),
+            ("leader.speed_mps", "m/s"),
+            ("channel.frequency_khz", "kHz"),
+            ("channel.p_gb", ""),
+            ("limits.max_memory_gb", "GiB"),
+            ("vehicle.max_force_n", "N"),
+            ("r_radps", ""),
+            ("pdr", ""),
+        ];
+        for (key, want) in cases {
+            assert_eq!(unit(key), want, "{key}");
+        }
+    }
+}
