@@ -160,7 +160,6 @@ fn line(d: &KeyDoc) -> String {
     });
     match d.allowed.as_str() {
         "" => {}
-        _ if d.kind == "boolean" => {}
         "depends" => facts.push("allowed: see text".into()),
         a => facts.push(a.to_string()),
     }

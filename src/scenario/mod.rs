@@ -273,6 +273,7 @@ fn load_source(main: SourceFile, overrides: &[String]) -> Result<Scenario, Confi
 /// default and allowed values (the key reference, docs/keys.md, is made of these).
 pub fn key_reads(main: SourceFile, overrides: &[String]) -> Result<Vec<KeyRead>, ConfigError> {
     let mut cfg = Config::new(main, overrides)?;
+    cfg.record_reads();
     read_all(&mut cfg)?;
     Ok(cfg.reads().to_vec())
 }

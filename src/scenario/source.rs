@@ -189,7 +189,8 @@ pub struct Config {
     used: BTreeSet<String>,
     /// Keys asked about with [`Config::has`]: optional, even where their read has no default.
     probed: BTreeSet<String>,
-    reads: Vec<KeyRead>,
+    /// Every read, when asked for ([`Config::record_reads`]); a run's load records nothing.
+    reads: Option<Vec<KeyRead>>,
 }
 
 /// What one read asked of a key: its type, its default and its allowed values, as the
@@ -227,37 +228,44 @@ impl Config {
             overrides: parsed,
             used: BTreeSet::new(),
             probed: BTreeSet::new(),
-            reads: Vec::new(),
+            reads: None,
         })
     }
 
-    /// Every read so far, in the order asked.
-    pub fn reads(&self) -> &[KeyRead] {
-        &self.reads
+    /// Records every read from now on (for the key reference; see [`Config::reads`]).
+    pub fn record_reads(&mut self) {
+        self.reads = Some(Vec::new());
     }
 
-    fn note(&mut self, key: &str, kind: &'static str, default: Option<String>, allowed: String) {
+    /// Every read recorded so far, in the order asked.
+    pub fn reads(&self) -> &[KeyRead] {
+        self.reads.as_deref().unwrap_or_default()
+    }
+
+    /// Marks `key` as known and, when recording, what its read states (built only then).
+    fn note(
+        &mut self,
+        key: &str,
+        kind: &'static str,
+        default: impl FnOnce() -> Option<String>,
+        allowed: impl FnOnce() -> String,
+    ) {
         self.used.insert(key.to_string());
+        let Some(reads) = self.reads.as_mut() else {
+            return;
+        };
         let optional = self.probed.contains(key).then(|| super::keys::UNSET.to_string());
-        let default = default.or(optional);
-        let key = key
-            .split('.')
-            .map(|s| {
-                if s.bytes().all(|b| b.is_ascii_digit()) {
-                    "[]"
-                } else {
-                    s
-                }
-            })
-            .collect::<Vec<_>>()
-            .join(".")
-            .replace(".[]", "[]");
-        self.reads.push(KeyRead {
-            key,
+        reads.push(KeyRead {
+            key: indices_as(key, "[]").replace(".[]", "[]"),
             kind,
-            default,
-            allowed,
+            default: default().or(optional),
+            allowed: allowed(),
         });
+    }
+
+    /// The last read recorded, for a reader that refines what it states.
+    fn last_read(&mut self) -> Option<&mut KeyRead> {
+        self.reads.as_mut().and_then(|r| r.last_mut())
     }
 
     pub fn main_path(&self) -> &Path {
@@ -318,7 +326,9 @@ impl Config {
 
     pub fn has(&mut self, key: &str) -> bool {
         self.used.insert(key.to_string());
-        self.probed.insert(key.to_string());
+        if self.reads.is_some() {
+            self.probed.insert(key.to_string());
+        }
         self.find(key).is_some()
     }
 
@@ -326,8 +336,8 @@ impl Config {
         self.note(
             key,
             "number",
-            default.map(crate::error::number_text),
-            range.to_string(),
+            || default.map(crate::error::number_text),
+            || range.to_string(),
         );
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, &format!("a number, {range}")));
@@ -358,8 +368,12 @@ impl Config {
 
     /// A whole number in `min..=max` (a count that must not be zero has `min` 1).
     pub fn count(&mut self, key: &str, default: Option<u64>, min: u64, max: u64) -> Result<u64, ConfigError> {
-        let allowed = format!("{min} ≤ x ≤ {max}");
-        self.note(key, "integer", default.map(|d| d.to_string()), allowed);
+        self.note(
+            key,
+            "integer",
+            || default.map(|d| d.to_string()),
+            || format!("{min} ≤ x ≤ {max}"),
+        );
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, "a whole number"));
         };
@@ -375,7 +389,7 @@ impl Config {
     }
 
     pub fn bool(&mut self, key: &str, default: bool) -> Result<bool, ConfigError> {
-        self.note(key, "boolean", Some(default.to_string()), "true, false".into());
+        self.note(key, "boolean", || Some(default.to_string()), String::new);
         let Some(found) = self.find(key) else {
             return Ok(default);
         };
@@ -386,7 +400,7 @@ impl Config {
     }
 
     pub fn string(&mut self, key: &str, default: Option<&str>) -> Result<String, ConfigError> {
-        self.note(key, "string", default.map(|d| format!("{d:?}")), String::new());
+        self.note(key, "string", || default.map(|d| format!("{d:?}")), String::new);
         let Some(found) = self.find(key) else {
             return default
                 .map(str::to_string)
@@ -407,7 +421,7 @@ impl Config {
         allowed: &[&str],
     ) -> Result<String, ConfigError> {
         let s = self.string(key, default)?;
-        if let Some(read) = self.reads.last_mut() {
+        if let Some(read) = self.last_read() {
             read.kind = "choice";
             read.allowed = allowed.join(", ");
         }
@@ -429,14 +443,13 @@ impl Config {
         default: Option<[f64; 2]>,
         range: Range,
     ) -> Result<[f64; 2], ConfigError> {
-        let d = default.map(|[x, y]| {
-            format!(
-                "[{}, {}]",
-                crate::error::number_text(x),
-                crate::error::number_text(y)
-            )
-        });
-        self.note(key, "[x, y]", d, format!("each {range}"));
+        let text = crate::error::number_text;
+        self.note(
+            key,
+            "[x, y]",
+            || default.map(|[x, y]| format!("[{}, {}]", text(x), text(y))),
+            || format!("each {range}"),
+        );
         let Some(found) = self.find(key) else {
             return default.ok_or_else(|| self.missing(key, "a point [x, y]"));
         };
@@ -448,8 +461,8 @@ impl Config {
         self.note(
             key,
             "[[x, y], ...]",
-            None,
-            format!("at least {min_len}; each coordinate {range}"),
+            || None,
+            || format!("at least {min_len}; each coordinate {range}"),
         );
         let Some(found) = self.find(key) else {
             return Err(self.missing(key, "a list of points [[x, y], ...]"));
@@ -476,8 +489,12 @@ impl Config {
     /// A list of axis-aligned boxes `[[x0, y0, x1, y1], ...]` with x0 < x1, y0 < y1 and every
     /// coordinate in `range` (empty if absent).
     pub fn boxes(&mut self, key: &str, range: Range) -> Result<Vec<[f64; 4]>, ConfigError> {
-        let allowed = format!("x0 < x1, y0 < y1; each {range}");
-        self.note(key, "[[x0, y0, x1, y1], ...]", Some("[]".into()), allowed);
+        self.note(
+            key,
+            "[[x0, y0, x1, y1], ...]",
+            || Some("[]".into()),
+            || format!("x0 < x1, y0 < y1; each {range}"),
+        );
         let Some(found) = self.find(key) else {
             return Ok(Vec::new());
         };
@@ -514,8 +531,12 @@ impl Config {
         default: Option<Vec<usize>>,
         max: usize,
     ) -> Result<Vec<usize>, ConfigError> {
-        let d = default.as_ref().map(|d| format!("{d:?}"));
-        self.note(key, "[k, ...]", d, "agent numbers 1 ≤ k ≤ the followers".into());
+        self.note(
+            key,
+            "[k, ...]",
+            || default.as_ref().map(|d| format!("{d:?}")),
+            || "agent numbers 1 ≤ k ≤ the followers".into(),
+        );
         let Some(found) = self.find(key) else {
             // A default is held to the same rule as a written value.
             let d = default.ok_or_else(|| self.missing(key, "a list of agent numbers"))?;
@@ -542,8 +563,8 @@ impl Config {
         self.note(
             key,
             "[[k, l], ...]",
-            None,
-            "agent numbers 1 ≤ k, l ≤ the followers, k ≠ l".into(),
+            || None,
+            || "agent numbers 1 ≤ k, l ≤ the followers, k ≠ l".into(),
         );
         let Some(found) = self.find(key) else {
             return Err(self.missing(key, "a list of edges [[k, l], ...]"));
@@ -572,7 +593,7 @@ impl Config {
 
     /// The elements of the array at `key`, as TOML values (`None` if absent).
     pub fn array(&mut self, key: &str) -> Result<Option<Vec<Value>>, ConfigError> {
-        self.note(key, "array", Some(super::keys::UNSET.into()), String::new());
+        self.note(key, "array", || Some(super::keys::UNSET.into()), String::new);
         let Some(found) = self.find(key) else {
             return Ok(None);
         };
@@ -585,7 +606,7 @@ impl Config {
     /// A list of strings (empty if absent).
     pub fn strings(&mut self, key: &str) -> Result<Vec<String>, ConfigError> {
         let values = self.array(key)?;
-        if let Some(read) = self.reads.last_mut() {
+        if let Some(read) = self.last_read() {
             read.kind = "[string, ...]";
             read.default = Some("[]".into());
         }
@@ -632,7 +653,7 @@ impl Config {
 
     /// Number of tables in the array of tables `key` (`[[key]]`), 0 if absent.
     pub fn table_count(&mut self, key: &str) -> Result<usize, ConfigError> {
-        self.note(key, "[[table]]", Some(super::keys::UNSET.into()), String::new());
+        self.note(key, "[[table]]", || Some(super::keys::UNSET.into()), String::new);
         match self.find(key) {
             None => Ok(0),
             Some(found) => match found.item {
@@ -775,18 +796,7 @@ impl Config {
     /// name and at least 1), if any, and every one.
     fn allowed_hint(&self, key: &str) -> String {
         let parent = parent(key);
-        let strip_index = |p: &str| -> String {
-            p.split('.')
-                .map(|s| {
-                    if s.chars().all(|c| c.is_ascii_digit()) {
-                        "#"
-                    } else {
-                        s
-                    }
-                })
-                .collect::<Vec<_>>()
-                .join(".")
-        };
+        let strip_index = |p: &str| indices_as(p, "#");
         let want = strip_index(parent);
         let mut names: Vec<String> = self
             .used
@@ -831,6 +841,20 @@ impl Config {
 pub fn whole_nanoseconds(x: f64) -> bool {
     let ns = x * 1e9;
     (ns - ns.round()).abs() <= 1e-3 + ns.abs() * 1e-15 && (x == 0.0 || ns.round() != 0.0)
+}
+
+/// `path` with every index of an array of tables (`followers.2.start`) written `mark`.
+fn indices_as(path: &str, mark: &str) -> String {
+    path.split('.')
+        .map(|s| {
+            if s.bytes().all(|b| b.is_ascii_digit()) {
+                mark
+            } else {
+                s
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(".")
 }
 
 fn parent(path: &str) -> &str {

@@ -83,6 +83,7 @@ pub fn load_text(path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError
 /// The reads that loading the sweep file `text` at `path` makes (for the key reference).
 pub fn key_reads(path: &Path, text: &str) -> Result<Vec<crate::scenario::KeyRead>, ConfigError> {
     let mut cfg = Config::new(SourceFile::parse(path, text.to_string())?, &[])?;
+    cfg.record_reads();
     read(&mut cfg, path, text)?;
     Ok(cfg.reads().to_vec())
 }
