@@ -4,6 +4,8 @@ scripts under results/ write their tables into, and what their checks read back.
     bash results/channel/table.sh | python3 results/block.py results/channel/README.md runs [--check]
 
 replaces the block's body with standard input, or with --check fails (exit 1) if it differs.
+With --whole, standard input is the whole block, its markers included (a begin marker that
+names the commit and machine it was measured on, as the timing scripts write).
 """
 
 import sys
@@ -24,6 +26,14 @@ def write(path, name, new_body):
     open(path, "w").write(text[:start] + "\n" + new_body + text[stop:])
 
 
+def write_whole(path, name, block):
+    """Replaces block NAME, its markers included, with `block`, which brings its own."""
+    text = open(path).read()
+    start = text.index(f"<!-- begin:{name}")
+    stop = text.index(f"<!-- end:{name} -->") + len(f"<!-- end:{name} -->")
+    open(path, "w").write(text[:start] + block.rstrip("\n") + text[stop:])
+
+
 def stale(path, name):
     sys.exit(f"{path}: block {name} is stale; run bash results/experiments.sh")
 
@@ -31,7 +41,9 @@ def stale(path, name):
 if __name__ == "__main__":
     path, name, check = sys.argv[1], sys.argv[2], "--check" in sys.argv[3:]
     new = sys.stdin.read()
-    if not check:
+    if "--whole" in sys.argv[3:]:
+        write_whole(path, name, new)
+    elif not check:
         write(path, name, new)
     elif body(path, name) != "\n" + new:
         stale(path, name)

@@ -71,13 +71,6 @@ EOF
 )"
 echo "$block"
 if $write; then
-  python3 - "$root/README.md" "$block" <<'EOF'
-import sys
-path, block = sys.argv[1], sys.argv[2]
-text = open(path).read()
-a = text.index("<!-- begin:cold")
-b = text.index("<!-- end:cold -->") + len("<!-- end:cold -->")
-open(path, "w").write(text[:a] + block + text[b:])
-EOF
+  echo "$block" | python3 "$root/results/block.py" "$root/README.md" cold --whole
   echo "wrote README.md's cold block" >&2
 fi

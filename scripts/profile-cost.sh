@@ -15,9 +15,9 @@ git diff --quiet HEAD -- src benches Cargo.toml 2>/dev/null || rev+=" (with unco
 cargo bench -q --bench scale -- --save-baseline lto >/dev/null
 cargo bench -q --bench scale --profile release -- --save-baseline release >/dev/null
 model="$(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
-python3 - "$CARGO_TARGET_DIR/criterion/scale" "$rev" "$(nproc) cores, $model" "$write" <<'EOF'
+block="$(python3 - "$CARGO_TARGET_DIR/criterion/scale" "$rev" "$(nproc) cores, $model" <<'EOF'
 import json, pathlib, sys
-root, rev, machine, write = pathlib.Path(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4] == "true"
+root, rev, machine = pathlib.Path(sys.argv[1]), sys.argv[2], sys.argv[3]
 def mean(bench, baseline):
     est = json.load(open(bench / baseline / "estimates.json"))
     return (est.get("slope") or est["mean"])["point_estimate"] / 1e9
@@ -29,13 +29,11 @@ for b in benches:
     lto, rel = mean(b, "lto"), mean(b, "release")
     lines.append(f"| scale/{b.name} | {lto:.3f} s | {rel:.3f} s | **{rel / lto:.2f}×** |")
 lines.append("<!-- end:profiles -->")
-block = "\n".join(lines)
-print(block)
-if write:
-    doc = pathlib.Path("docs/performance.md")
-    text = doc.read_text()
-    a = text.index("<!-- begin:profiles")
-    b = text.index("<!-- end:profiles -->") + len("<!-- end:profiles -->")
-    doc.write_text(text[:a] + block + text[b:])
-    print("wrote docs/performance.md's profiles block", file=sys.stderr)
+print("\n".join(lines))
 EOF
+)"
+echo "$block"
+if $write; then
+  echo "$block" | python3 results/block.py docs/performance.md profiles --whole
+  echo "wrote docs/performance.md's profiles block" >&2
+fi

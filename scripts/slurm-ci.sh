@@ -120,29 +120,31 @@ echo "Slurm: a 2-task array (one task cancelled and resubmitted), merged, equals
 
 $write || exit 0
 # Scaling: scenarios/loss-sweep.toml (400 runs) as an array of 1 task and of 2, one CPU a
-# task, from submission to the merged runs.csv.
+# task, from submission to the merged runs.csv; five times each, alternating.
 times=()
-for n in 1 2; do
-  t0=$(date +%s.%N)
-  wait_job "$(submit --array=0-$((n - 1)) "$root/scripts/slurm-sweep.sh" "$root/scenarios/loss-sweep.toml" "$work/scale-$n")"
-  shoal merge "$work/scale-$n"/shard-*-of-$n --out "$work/scale-$n/merged" >/dev/null
-  times+=("$(python3 -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$t0" "$(date +%s.%N)")")
+for rep in 1 2 3 4 5; do
+  for n in 1 2; do
+    rm -rf "$work/scale-$n"
+    t0=$(date +%s.%N)
+    wait_job "$(submit --array=0-$((n - 1)) "$root/scripts/slurm-sweep.sh" "$root/scenarios/loss-sweep.toml" "$work/scale-$n")"
+    shoal merge "$work/scale-$n"/shard-*-of-$n --out "$work/scale-$n/merged" >/dev/null
+    times+=("$n:$(python3 -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$t0" "$(date +%s.%N)")")
+  done
 done
 cmp "$work/scale-1/merged/runs.csv" "$work/scale-2/merged/runs.csv"
 model="$(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)"
-python3 - "$root/docs/clusters.md" "${times[@]}" "$(git -C "$root" rev-parse --short HEAD)" "$(nproc) cores, $model" <<'EOF'
-import sys
-path, one, two, rev, machine = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4], sys.argv[5]
-block = "\n".join([
+python3 - "$(git -C "$root" rev-parse --short HEAD)" "$(nproc) cores, $model" "${times[@]}" <<'EOF' \
+  | tee /dev/stderr | python3 "$root/results/block.py" "$root/docs/clusters.md" slurm --whole
+import statistics, sys
+rev, machine = sys.argv[1], sys.argv[2]
+t = {n: sorted(float(s.split(":")[1]) for s in sys.argv[3:] if s.startswith(f"{n}:")) for n in (1, 2)}
+ratios = sorted(a / b for a, b in zip(t[1], t[2]))
+row = lambda n: f"{statistics.median(t[n]):.1f} s ({t[n][0]:.1f}–{t[n][-1]:.1f})"
+print("\n".join([
     f"<!-- begin:slurm (written by `bash scripts/slurm-ci.sh --write`; commit {rev}, {machine}) -->",
-    "| array | wall time, submission to merged runs.csv | speed-up |",
+    "| array | wall time, submission to merged runs.csv: median of 5 (range) | speed-up, median (range) |",
     "|---|---|---|",
-    f"| 1 task (`--array=0`, 1 CPU) | {one:.1f} s | 1.00× |",
-    f"| 2 tasks (`--array=0-1`, 1 CPU each) | {two:.1f} s | **{one / two:.2f}×** |",
-    "<!-- end:slurm -->"])
-print(block)
-text = open(path).read()
-a = text.index("<!-- begin:slurm")
-b = text.index("<!-- end:slurm -->") + len("<!-- end:slurm -->")
-open(path, "w").write(text[:a] + block + text[b:])
+    f"| 1 task (`--array=0`, 1 CPU) | {row(1)} | 1 |",
+    f"| 2 tasks (`--array=0-1`, 1 CPU each) | {row(2)} | **{statistics.median(ratios):.2f}×** ({ratios[0]:.2f}–{ratios[-1]:.2f}) |",
+    "<!-- end:slurm -->"]))
 EOF
