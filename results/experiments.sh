@@ -7,11 +7,14 @@
 #   bash results/experiments.sh           regenerates them all
 #   bash results/experiments.sh --check   reruns every sweep into a temporary folder and
 #                                         fails if a runs.csv or a table differs (CI)
+#   bash results/experiments.sh --plots   redraws the figures from the runs.csv kept (after a
+#                                         change to `shoal plot` alone)
 #
 # Run from the repository root; the tables are written by results/sweep_table.py.
 set -euo pipefail
-check=false
+check=false plots=false
 [ "${1:-}" = "--check" ] && check=true
+[ "${1:-}" = "--plots" ] && plots=true
 # Figures with PDFs too (feature pdf) when writing; a check compares tables only. The
 # scripts this one calls build the same binary (SHOAL_FEATURES).
 $check || export SHOAL_FEATURES=pdf
@@ -27,7 +30,9 @@ experiment() {
   while [ "$1" != "--" ]; do plot+=("$1"); shift; done
   shift
   local readme="results/$folder/${DOC:-README.md}" kept="results/$folder/$name" out
-  if $check; then
+  if $plots; then
+    "$bin" plot "$kept" "${plot[@]}" >/dev/null
+  elif $check; then
     out="$(mktemp -d)"
     "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet >/dev/null
     cmp "$out/runs.csv" "$kept/runs.csv"
@@ -62,11 +67,11 @@ for c in period:controller.period_s beacon:beacon.period_s thrust:vehicle.max_fo
 done
 
 # Tables of single runs (results/table.sh), one block each.
-for t in channel policies; do
+$plots || for t in channel policies; do
   bash "results/$t/table.sh" | python3 results/block.py "results/$t/README.md" runs $($check && echo --check)
 done
 
-bound="$(python3 results/delay/bound.py "$bin" $($check && echo --check))"
+bound="$(python3 results/delay/bound.py "$bin" $($check || $plots && echo --check))"
 experiment delay delay-bitrate bitrate --mark-x "$bound=shoal check's delay bound" \
   --x channel.bitrate_bps --metric formation_error_final_m --metric collisions \
   --metric settle_time_s --metric latency_p50_s -- \
@@ -105,7 +110,11 @@ experiment observer observer-loss loss \
 # same runs on straight lines, per ocean, by results/ocean/compare.py.
 for s in formation swarm; do
   kept="results/ocean/$s"
-  if $check; then
+  ocean_plot=(--x channel.propagation --group channel.file --metric estimation_error_final_m
+    --metric formation_error_final_m --metric pdr)
+  if $plots; then
+    "$bin" plot "$kept" "${ocean_plot[@]}" >/dev/null
+  elif $check; then
     out="$(mktemp -d)"
     "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$out" --quiet >/dev/null
     cmp "$out/runs.csv" "$kept/runs.csv"
@@ -114,11 +123,12 @@ for s in formation swarm; do
   else
     rm -rf "$kept"
     "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$kept" --quiet
-    "$bin" plot "$kept" --x channel.propagation --group channel.file --metric estimation_error_final_m \
-      --metric formation_error_final_m --metric pdr >/dev/null
+    "$bin" plot "$kept" "${ocean_plot[@]}" >/dev/null
     rm -f "$kept/manifest.json"
     python3 results/ocean/compare.py "$kept/runs.csv" | python3 results/block.py results/ocean/README.md "$s"
   fi
 done
 
-if $check; then echo "results/ experiments are current"; else echo "wrote the experiments in results/"; fi
+if $check; then echo "results/ experiments are current"
+elif $plots; then echo "redrew the figures in results/"
+else echo "wrote the experiments in results/"; fi

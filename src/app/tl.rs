@@ -176,7 +176,8 @@ pub fn run(channel: &Path, req: &Request, out: &Path) -> Result<Vec<PathBuf>, Tl
             ..Chart::default()
         }],
         cols: 1,
-        size: (900, 560),
+        aspect: 0.62,
+        width_in: chart::COLUMN_IN,
     };
     files.extend(chart::save(&figure, out, "tl_range").map_err(|e| TlError::Output(e.to_string()))?);
     let heat = Heatmap {
@@ -189,18 +190,18 @@ pub fn run(channel: &Path, req: &Request, out: &Path) -> Result<Vec<PathBuf>, Tl
         y_label: "depth (m)".into(),
         value_label: "TL (dB)".into(),
         x: req.ranges_m.iter().map(|r| format!("{r:.0}")).collect(),
-        y: field.iter().map(|z| format!("{z:.0}")).collect(),
+        // Rows from the bottom of the figure up: deepest first, so depth grows downwards.
+        y: field.iter().rev().map(|z| format!("{z:.0}")).collect(),
         values: (0..FIELD_DEPTHS)
+            .rev()
             .map(|j| {
                 let row = &all[req.receiver_depths_m.len() + j];
                 row.iter().map(|a| ocean::tl_incoherent(a).min(160.0)).collect()
             })
             .collect(),
         log: false,
+        width_in: chart::COLUMN_IN,
     };
-    files.extend(
-        chart::save_heatmap(&heat, (1000, 600), out, "tl_field")
-            .map_err(|e| TlError::Output(e.to_string()))?,
-    );
+    files.extend(chart::save_heatmap(&heat, out, "tl_field").map_err(|e| TlError::Output(e.to_string()))?);
     Ok(files)
 }

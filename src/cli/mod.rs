@@ -180,6 +180,9 @@ enum Command {
         /// Sweep: a vertical line at this x, as VALUE or VALUE=LABEL (repeatable).
         #[arg(long = "mark-x", value_parser = parse_mark)]
         marks_x: Vec<(f64, String)>,
+        /// Figure width: column (3.5 in), page (7 in) or INCHES (2 to 20); text is 8-9 pt at that width.
+        #[arg(long, value_name = "column|page|INCHES", default_value = "column", value_parser = crate::plot::parse_width)]
+        width: f64,
     },
     /// Join the runs.csv of shard directories of one sweep.
     Merge {
@@ -382,9 +385,11 @@ fn dispatch(command: Command) -> ExitCode {
             group,
             metrics,
             marks_x,
+            width,
         } => plot_cmd(
             &dir,
             &crate::plot::Options {
+                width_in: width,
                 times,
                 x,
                 group,

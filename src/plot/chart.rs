@@ -1,24 +1,80 @@
 //! A small figure model (charts of line, point, cross and bar series, laid out in a grid,
-//! and heatmaps) rendered to SVG, to PNG and to vector PDF, with an embedded font (in the PNG
-//! and, subset, in the PDF), so text renders on machines without system fonts. Colours are
-//! the Okabe–Ito palette (safe for the common colour-vision deficiencies), heatmaps use
-//! viridis, legends sit outside the data, and an axis may be logarithmic.
+//! and heatmaps) laid out in points for a paper's column or page and drawn to SVG, PNG and
+//! PDF (files.rs). Colours are the Okabe–Ito palette (safe for the common colour-vision
+//! deficiencies), heatmaps use viridis, one legend sits below the panels, and an axis may
+//! be logarithmic.
 
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// DejaVu Sans (Bitstream Vera licence, see assets/fonts/DejaVuSans-LICENSE.txt).
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-static REGISTER: Once = Once::new();
+use super::files::write_files;
+use super::ticks::{Ticked, significant, tick_label, ticks};
 
-fn register_font() {
-    REGISTER.call_once(|| {
-        // The font is bundled and valid; a failure would only lose text in PNGs.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
+/// A journal's column and page widths, in inches.
+pub const COLUMN_IN: f64 = 3.5;
+pub const PAGE_IN: f64 = 7.0;
+
+/// Type sizes in points (1/72 in): placed at its width, a figure shows 8–9 pt text.
+const TITLE_PT: f64 = 9.0;
+const TEXT_PT: f64 = 8.0;
+/// Space around a panel's plot, and a legend row's height, in points.
+const MARGIN_PT: f64 = 4.0;
+const ROW_PT: f64 = 11.0;
+/// The x axis' band below a plot: tick labels, then the axis' name.
+const X_BAND_PT: f64 = 2.0 * TEXT_PT + 10.0;
+
+/// A title broken into lines that fit `width` points, at spaces.
+fn title_lines(title: &str, width: f64) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in title.split_whitespace() {
+        match lines.last_mut() {
+            Some(l) if text_pt(&format!("{l} {word}"), TITLE_PT) <= width - 2.0 * MARGIN_PT => {
+                l.push(' ');
+                l.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
+/// The band a title takes above its plot, in points (none for no title).
+fn title_band(title: &str, width: f64) -> f64 {
+    match title_lines(title, width).len() {
+        0 => 0.0,
+        n => n as f64 * (TITLE_PT + 2.0) + 4.0,
+    }
+}
+
+/// A text's width in points, for layout: DejaVu Sans's glyphs average about 0.6 em (digits
+/// 0.636 em).
+fn text_pt(s: &str, size: f64) -> f64 {
+    0.62 * size * s.chars().count() as f64
+}
+
+/// Points to pixels: 4/3 in the SVG (CSS's 96 px per inch), 300/72 in the PNG (300 dpi).
+#[derive(Debug, Clone, Copy)]
+pub struct Ink(f64);
+
+impl Ink {
+    pub const SVG: Ink = Ink(96.0 / 72.0);
+    pub const PNG: Ink = Ink(300.0 / 72.0);
+
+    pub fn px(self, pt: f64) -> i32 {
+        (pt * self.0).round() as i32
+    }
+
+    /// Text of `pt` points (plotters sets a font of size s at s / 1.24 pixels).
+    fn font(self, pt: f64) -> FontDesc<'static> {
+        ("sans-serif", pt * self.0 * 1.24).into_font()
+    }
+
+    fn stroke(self, pt: f64) -> u32 {
+        self.px(pt).max(1) as u32
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,6 +122,8 @@ pub struct Chart {
     pub log_y: bool,
     /// Vertical lines across the chart at these x values, with their labels.
     pub marks_x: Vec<(f64, String)>,
+    /// What the legend's entries are values of (a swept key), written before them.
+    pub legend_title: String,
 }
 
 /// A grid of coloured cells: `values[j][i]` at column `x[i]`, row `y[j]` (NaN: no data).
@@ -81,13 +139,17 @@ pub struct Heatmap {
     pub log: bool,
     /// What the colours stand for, with its unit, along the colour bar.
     pub value_label: String,
+    pub width_in: f64,
 }
 
+/// Charts in a grid of `cols` columns, `width_in` inches wide; one legend for all.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
     pub charts: Vec<Chart>,
     pub cols: usize,
-    pub size: (u32, u32),
+    /// A panel's height over its width (maps, `Chart::equal`, are sized to their data).
+    pub aspect: f64,
+    pub width_in: f64,
 }
 
 /// The palette index of grey: a legend entry that explains a marker, not a series.
@@ -148,113 +210,6 @@ fn axis(v: f64, log: bool) -> f64 {
     }
 }
 
-/// A tick label: the value itself, three significant digits.
-fn tick(v: f64, log: bool) -> String {
-    let v = if log { 10f64.powf(v) } else { v };
-    if v == 0.0 {
-        return "0".into();
-    }
-    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
-    format!("{v:.digits$}")
-}
-
-/// Where an axis from `lo` to `hi` gets at most `max` ticks: every multiple of the smallest
-/// step of 1, 2 or 5 × 10ⁿ that keeps to `max` (on a logarithmic axis, where `lo` and `hi`
-/// are log10 values, whole decades only). Returns the ticks and their step.
-pub fn ticks(lo: f64, hi: f64, max: usize, log: bool) -> (Vec<f64>, f64) {
-    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() || max < 2 {
-        return (Vec::new(), 1.0);
-    }
-    let span = |s: f64| ((lo / s - 1e-9).ceil() as i64, (hi / s + 1e-9).floor() as i64);
-    let mut mag = 10f64.powf(((hi - lo) / max as f64).log10().floor() - 1.0);
-    if log {
-        mag = mag.max(1.0);
-    }
-    loop {
-        for m in [1.0, 2.0, 5.0] {
-            let step = m * mag;
-            let (first, last) = span(step);
-            if last - first < max as i64 {
-                return ((first..=last).map(|k| k as f64 * step).collect(), step);
-            }
-        }
-        mag *= 10.0;
-    }
-}
-
-/// A tick's label with exactly the decimals its step needs (integers for whole steps); beyond
-/// 10⁵ or below 10⁻³ in scientific notation, and on a logarithmic axis (`v` the log10
-/// value) as the decade's value.
-pub fn tick_label(v: f64, step: f64, log: bool) -> String {
-    if log {
-        let k = v.round() as i32;
-        return match k {
-            -3..=4 => plain(10f64.powi(k), 10f64.powi(k.min(0))),
-            _ => format!("10{}", superscript(k)),
-        };
-    }
-    if v.abs() < step * 1e-6 {
-        return "0".into();
-    }
-    if v.abs() >= 1e5 || v.abs() < 1e-3 {
-        let e = v.abs().log10().floor() as i32;
-        return format!(
-            "{}×10{}",
-            plain(v / 10f64.powi(e), step / 10f64.powi(e)),
-            superscript(e)
-        );
-    }
-    plain(v, step)
-}
-
-fn plain(v: f64, step: f64) -> String {
-    let decimals = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
-    format!("{v:.decimals$}")
-}
-
-fn superscript(k: i32) -> String {
-    k.to_string()
-        .chars()
-        .map(|c| match c {
-            '-' => '⁻',
-            d => ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'][d.to_digit(10).unwrap_or(0) as usize],
-        })
-        .collect()
-}
-
-/// plotters' f64 axis with the ticks given: labels and major grid lines there, no minor ones.
-struct Ticked {
-    coord: plotters::coord::types::RangedCoordf64,
-    ticks: Vec<f64>,
-}
-
-impl Ticked {
-    fn new(lo: f64, hi: f64, ticks: Vec<f64>) -> Ticked {
-        Ticked {
-            coord: (lo..hi).into(),
-            ticks,
-        }
-    }
-}
-
-impl Ranged for Ticked {
-    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
-    type ValueType = f64;
-    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
-        self.coord.map(v, limit)
-    }
-    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, hint: H) -> Vec<f64> {
-        if hint.weight().allow_light_points() {
-            Vec::new()
-        } else {
-            self.ticks.clone()
-        }
-    }
-    fn range(&self) -> std::ops::Range<f64> {
-        self.coord.range()
-    }
-}
-
 fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in vals.filter(|v| v.is_finite()) {
@@ -271,131 +226,335 @@ fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// The series a legend lists: those with a name.
-fn legend_entries(c: &Chart) -> Vec<&Series> {
-    c.series.iter().filter(|s| !s.name.is_empty()).collect()
+/// A series' points and error bars on the chart's axes (log10 of a value on a log axis).
+struct Scaled<'s> {
+    series: &'s Series,
+    points: Vec<(f64, f64)>,
+    err: Option<Vec<(f64, f64)>>,
 }
 
-/// A legend, one entry a row from the top of `la`, each drawn as its series is (a line, a
-/// dot or a cross), so that markers are explained where the series are.
-fn draw_legend<DB: DrawingBackend>(la: &DrawingArea<DB, Shift>, named: &[&Series]) -> Result<(), String> {
+fn finite(p: &(f64, f64)) -> bool {
+    p.0.is_finite() && p.1.is_finite()
+}
+
+fn scaled(c: &Chart) -> Vec<Scaled<'_>> {
+    c.series
+        .iter()
+        .map(|s| Scaled {
+            series: s,
+            points: s
+                .points
+                .iter()
+                .map(|&(x, y)| (axis(x, c.log_x), axis(y, c.log_y)))
+                .collect(),
+            err: s.err.as_ref().map(|e| {
+                e.iter()
+                    .map(|&(lo, hi)| (axis(lo, c.log_y), axis(hi, c.log_y)))
+                    .collect()
+            }),
+        })
+        .collect()
+}
+
+/// Where a chart's data go in its panel: the axes' ranges (on their scales), ticks and steps,
+/// and, in points, the y axis' band and the plot's size.
+#[derive(Debug, Clone)]
+struct Frame {
+    x: (f64, f64),
+    y: (f64, f64),
+    x_ticks: (Vec<f64>, f64),
+    y_ticks: (Vec<f64>, f64),
+    y_band: f64,
+    plot: (f64, f64),
+    /// The data's own extent, for sizing a map's panel.
+    data: (f64, f64),
+}
+
+fn labels(t: &(Vec<f64>, f64), log: bool) -> Vec<String> {
+    t.0.iter().map(|v| tick_label(*v, t.1, log)).collect()
+}
+
+/// The y axis' band: its widest tick label, the tick marks, and its name turned on its side.
+fn y_band(t: &(Vec<f64>, f64), log: bool) -> f64 {
+    let widest = labels(t, log)
+        .iter()
+        .map(|l| text_pt(l, TEXT_PT))
+        .fold(0.0, f64::max);
+    widest + TEXT_PT + 12.0
+}
+
+/// As many x ticks as fit side by side with a space between their labels.
+fn x_ticks(lo: f64, hi: f64, width: f64, log: bool) -> (Vec<f64>, f64) {
+    let mut max = ((width / 22.0) as usize).max(2);
+    loop {
+        let t = ticks(lo, hi, max, log);
+        let need: f64 = labels(&t, log).iter().map(|l| text_pt(l, TEXT_PT) + 8.0).sum();
+        if need <= width || max <= 2 {
+            return t;
+        }
+        max -= 1;
+    }
+}
+
+/// Lays `c` out in a panel of `panel` points with a y axis band at least `band` wide (so
+/// that a figure's panels line up); a map's ranges are widened to one scale on both axes.
+fn frame(c: &Chart, panel: (f64, f64), band: f64) -> Frame {
+    let data = scaled(c);
+    let xs = data
+        .iter()
+        .flat_map(|s| s.points.iter().filter(|p| finite(p)).map(|p| p.0))
+        .chain(c.marks_x.iter().map(|m| axis(m.0, c.log_x)));
+    let ys = data.iter().flat_map(|s| {
+        s.points
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| finite(p))
+            .flat_map(|(i, p)| {
+                let (lo, hi) = s.err.as_ref().map_or((p.1, p.1), |e| e[i]);
+                [p.1, lo, hi]
+            })
+    });
+    let x = range(xs);
+    let mut y = range(ys);
+    if c.series.iter().any(|s| matches!(s.kind, Kind::Bars(_))) {
+        y.0 = y.0.min(0.0);
+    }
+    let title = title_band(&c.title, panel.0);
+    let plot_h = (panel.1 - title - 2.0 * MARGIN_PT - X_BAND_PT).max(10.0);
+    let y_max = ((plot_h / 15.0) as usize).max(2);
+    let mut f = Frame {
+        x,
+        y,
+        x_ticks: (Vec::new(), 1.0),
+        y_ticks: ticks(y.0, y.1, y_max, c.log_y),
+        y_band: 0.0,
+        plot: (0.0, plot_h),
+        data: (x.1 - x.0, y.1 - y.0),
+    };
+    // Twice: a map's widened y range may need a wider band for its labels.
+    for _ in 0..2 {
+        f.y_band = y_band(&f.y_ticks, c.log_y).max(band);
+        f.plot.0 = (panel.0 - 2.0 * MARGIN_PT - f.y_band).max(10.0);
+        if c.equal {
+            let s = ((x.1 - x.0) / f.plot.0).max((y.1 - y.0) / f.plot.1);
+            let (cx, cy) = (0.5 * (x.0 + x.1), 0.5 * (y.0 + y.1));
+            f.x = (cx - s * f.plot.0 / 2.0, cx + s * f.plot.0 / 2.0);
+            f.y = (cy - s * f.plot.1 / 2.0, cy + s * f.plot.1 / 2.0);
+            f.y_ticks = ticks(f.y.0, f.y.1, y_max, c.log_y);
+        }
+    }
+    f.x_ticks = x_ticks(f.x.0, f.x.1, f.plot.0, c.log_x);
+    f
+}
+
+/// The entries of a figure's one legend: every named series of its panels, once each.
+fn legend_entries(charts: &[Chart]) -> Vec<&Series> {
+    let mut out: Vec<&Series> = Vec::new();
+    for s in charts.iter().flat_map(|c| &c.series) {
+        if !s.name.is_empty()
+            && !out
+                .iter()
+                .any(|o| o.name == s.name && o.color == s.color && o.kind == s.kind)
+        {
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// The first panel's legend title stands for the figure's.
+fn legend_title(f: &Figure) -> &str {
+    f.charts.first().map_or("", |c| c.legend_title.as_str())
+}
+
+/// Where legend entries go, in rows across `width` points after the title: each entry's
+/// offset from the legend's top left, and the legend's height.
+fn legend_rows(title: &str, named: &[&Series], width: f64) -> (Vec<(f64, f64)>, f64) {
+    let lead = if title.is_empty() {
+        0.0
+    } else {
+        text_pt(title, TEXT_PT) + 8.0
+    };
+    let (mut x, mut y) = (MARGIN_PT + lead, 0.0);
+    let mut at = Vec::new();
+    for s in named {
+        let w = 16.0 + text_pt(&s.name, TEXT_PT) + 10.0;
+        if x > MARGIN_PT && x + w > width - MARGIN_PT {
+            (x, y) = (MARGIN_PT, y + ROW_PT);
+        }
+        at.push((x, y));
+        x += w;
+    }
+    let height = if named.is_empty() {
+        0.0
+    } else {
+        y + ROW_PT + MARGIN_PT
+    };
+    (at, height)
+}
+
+/// A figure's panel size and its total size, in points. Maps' panels take the height
+/// the tallest map's data need (0.4 to 1.3 times the plot's width).
+struct Layout {
+    panel: (f64, f64),
+    size: (f64, f64),
+    /// The widest y axis band of the panels, which all take.
+    band: f64,
+}
+
+fn layout(f: &Figure) -> Layout {
+    let width = f.width_in * 72.0;
+    let cols = f.cols.max(1);
+    let rows = f.charts.len().div_ceil(cols).max(1);
+    let pw = width / cols as f64;
+    let title = f
+        .charts
+        .iter()
+        .map(|c| title_band(&c.title, pw))
+        .fold(0.0, f64::max);
+    // The aspect is the plot's with its axes; a title above it adds its own height.
+    let mut panel = (pw, pw * f.aspect + title);
+    if f.charts.iter().any(|c| c.equal) {
+        // A square panel first, then the height whose plot fits the data at its width.
+        let plot_h = f
+            .charts
+            .iter()
+            .map(|c| {
+                let t = frame(c, (pw, pw), 0.0);
+                let w = t.plot.0;
+                (w * t.data.1 / t.data.0).clamp(0.4 * w, 1.3 * w)
+            })
+            .fold(0.0, f64::max);
+        panel.1 = plot_h + title + 2.0 * MARGIN_PT + X_BAND_PT;
+    }
+    let band = f
+        .charts
+        .iter()
+        .map(|c| frame(c, panel, 0.0).y_band)
+        .fold(0.0, f64::max);
+    let (_, legend) = legend_rows(legend_title(f), &legend_entries(&f.charts), width);
+    Layout {
+        panel,
+        size: (width, panel.1 * rows as f64 + legend),
+        band,
+    }
+}
+
+/// A legend: each entry drawn as its series is (a line, a dot or a cross), then its name.
+fn draw_legend<DB: DrawingBackend>(
+    la: &DrawingArea<DB, Shift>,
+    title: &str,
+    named: &[&Series],
+    ink: Ink,
+) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
-    for (i, s) in named.iter().enumerate() {
-        let y = 40 + 20 * i as i32;
+    let (w, _) = la.dim_in_pixel();
+    let (at, _) = legend_rows(title, named, w as f64 / ink.0);
+    let text = ink
+        .font(TEXT_PT)
+        .into_text_style(la)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    if !title.is_empty() && !named.is_empty() {
+        la.draw(&Text::new(
+            format!("{title}:"),
+            (ink.px(MARGIN_PT), ink.px(ROW_PT / 2.0)),
+            text.clone(),
+        ))
+        .map_err(e)?;
+    }
+    for (s, (x, y)) in named.iter().zip(at) {
+        let (x, y) = (x, y + ROW_PT / 2.0);
         let col = color(s.color);
-        let style = ShapeStyle::from(&col).stroke_width(2);
+        let style = ShapeStyle::from(&col).stroke_width(ink.stroke(1.2));
+        let mid = (ink.px(x + 6.0), ink.px(y));
         match s.kind {
-            Kind::Points => la.draw(&Circle::new((16, y), 4, col.filled())),
-            Kind::Crosses => la.draw(&Cross::new((16, y), 5, style)),
-            Kind::Line | Kind::Bars(_) => {
-                la.draw(&PathElement::new(vec![(6, y), (26, y)], style.stroke_width(3)))
-            }
+            Kind::Points => la.draw(&Circle::new(mid, ink.px(2.2), col.filled())),
+            Kind::Crosses => la.draw(&Cross::new(mid, ink.px(2.8), style)),
+            Kind::Line | Kind::Bars(_) => la.draw(&PathElement::new(
+                vec![(ink.px(x), ink.px(y)), (ink.px(x + 12.0), ink.px(y))],
+                style,
+            )),
         }
         .map_err(e)?;
-        la.draw(&Text::new(s.name.clone(), (32, y - 7), ("sans-serif", 12)))
-            .map_err(e)?;
+        la.draw(&Text::new(
+            s.name.clone(),
+            (ink.px(x + 16.0), ink.px(y)),
+            text.clone(),
+        ))
+        .map_err(e)?;
     }
     Ok(())
+}
+
+/// A panel's title, centred in its band; returns the rest of the panel.
+fn titled<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    ink: Ink,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let (w, _) = area.dim_in_pixel();
+    let width = w as f64 / ink.0;
+    if title.is_empty() {
+        return Ok(area.clone());
+    }
+    let (band, rest) = area.split_vertically(ink.px(title_band(title, width)));
+    let style = ink
+        .font(TITLE_PT)
+        .into_text_style(&band)
+        .pos(Pos::new(HPos::Center, VPos::Top));
+    for (i, line) in title_lines(title, width).into_iter().enumerate() {
+        let y = 4.0 + i as f64 * (TITLE_PT + 2.0);
+        band.draw(&Text::new(line, (w as i32 / 2, ink.px(y)), style.clone()))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(rest)
 }
 
 fn draw_chart<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: &Chart,
-    legend: bool,
+    f: &Frame,
+    ink: Ink,
 ) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
-    // Points and bars on the axes' scales (log10 of the value on a logarithmic axis).
-    type Scaled<'s> = (&'s Series, Vec<(f64, f64)>, Option<Vec<(f64, f64)>>);
-    let series: Vec<Scaled<'_>> = c
-        .series
-        .iter()
-        .map(|s| {
-            let pts = s
-                .points
-                .iter()
-                .map(|&(x, y)| (axis(x, c.log_x), axis(y, c.log_y)))
-                .collect();
-            let err = s.err.as_ref().map(|e| {
-                e.iter()
-                    .map(|&(lo, hi)| (axis(lo, c.log_y), axis(hi, c.log_y)))
-                    .collect()
-            });
-            (s, pts, err)
-        })
-        .collect();
-    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    let xs = series
-        .iter()
-        .flat_map(|(_, p, _)| p.iter().filter(|p| finite(p)).map(|p| p.0))
-        .chain(c.marks_x.iter().map(|m| axis(m.0, c.log_x)));
-    let ys = series.iter().flat_map(|(_, p, err)| {
-        p.iter()
-            .enumerate()
-            .filter(|(_, p)| finite(p))
-            .flat_map(move |(i, p)| {
-                let (lo, hi) = err.as_ref().map_or((p.1, p.1), |e| e[i]);
-                [p.1, lo, hi]
-            })
-    });
-    let (mut x0, mut x1) = range(xs);
-    let (mut y0, mut y1) = range(ys);
-    if c.series.iter().any(|s| matches!(s.kind, Kind::Bars(_))) {
-        y0 = y0.min(0.0);
-    }
-    // The legend goes beside the data, not over it.
-    let named = legend_entries(c);
-    let (plot, legend_area) = if legend && !named.is_empty() && named.len() <= 12 {
-        let (w, _) = area.dim_in_pixel();
-        let (a, b) = area.split_horizontally(w.saturating_sub(190));
-        (a, Some(b))
-    } else {
-        (area.clone(), None)
-    };
-    if c.equal {
-        let (w, h) = plot.dim_in_pixel();
-        let (sx, sy) = ((x1 - x0) / w.max(1) as f64, (y1 - y0) / h.max(1) as f64);
-        let s = sx.max(sy);
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-        (x0, x1) = (cx - s * w as f64 / 2.0, cx + s * w as f64 / 2.0);
-        (y0, y1) = (cy - s * h as f64 / 2.0, cy + s * h as f64 / 2.0);
-    }
+    let plot = titled(area, &c.title, ink)?;
     let (lx, ly) = (c.log_x, c.log_y);
-    // One x label per 70 px and one y label per 45 px at most, so that none run together.
-    let (pw, ph) = plot.dim_in_pixel();
-    let (xt, xstep) = ticks(x0, x1, (pw as usize / 70).max(3), lx);
-    let (yt, ystep) = ticks(y0, y1, (ph as usize / 45).max(2), ly);
     let mut chart = ChartBuilder::on(&plot)
-        .caption(&c.title, ("sans-serif", 18))
-        .margin(8)
-        .x_label_area_size(36)
-        .y_label_area_size(56)
-        .build_cartesian_2d(Ticked::new(x0, x1, xt), Ticked::new(y0, y1, yt))
+        .margin(ink.px(MARGIN_PT))
+        .x_label_area_size(ink.px(X_BAND_PT))
+        .y_label_area_size(ink.px(f.y_band))
+        .build_cartesian_2d(
+            Ticked::new(f.x.0, f.x.1, f.x_ticks.0.clone()),
+            Ticked::new(f.y.0, f.y.1, f.y_ticks.0.clone()),
+        )
         .map_err(e)?;
-    let x_desc = if lx {
-        format!("{} (log scale)", c.x_label)
-    } else {
-        c.x_label.clone()
+    let desc = |label: &str, log: bool| {
+        if log {
+            format!("{label} (log scale)")
+        } else {
+            label.to_string()
+        }
     };
-    let y_desc = if ly {
-        format!("{} (log scale)", c.y_label)
-    } else {
-        c.y_label.clone()
-    };
+    let (xstep, ystep) = (f.x_ticks.1, f.y_ticks.1);
     chart
         .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
+        .x_desc(desc(&c.x_label, lx))
+        .y_desc(desc(&c.y_label, ly))
         .x_label_formatter(&|v| tick_label(*v, xstep, lx))
         .y_label_formatter(&|v| tick_label(*v, ystep, ly))
         // A light major grid only: no minor lines competing with the data.
-        .bold_line_style(BLACK.mix(0.12))
+        .bold_line_style(BLACK.mix(0.12).stroke_width(ink.stroke(0.5)))
         .light_line_style(TRANSPARENT)
-        .label_style(("sans-serif", 12))
+        .axis_style(BLACK.stroke_width(ink.stroke(0.6)))
+        .set_all_tick_mark_size(ink.px(2.5))
+        .label_style(ink.font(TEXT_PT))
+        .axis_desc_style(ink.font(TEXT_PT))
         .draw()
         .map_err(e)?;
+    let (y0, y1) = f.y;
     for (x, label) in &c.marks_x {
         let x = axis(*x, lx);
-        let style = ShapeStyle::from(&BLACK.mix(0.6)).stroke_width(1);
+        let style = ShapeStyle::from(&BLACK.mix(0.6)).stroke_width(ink.stroke(0.6));
         chart
             .draw_series(std::iter::once(PathElement::new(vec![(x, y0), (x, y1)], style)))
             .map_err(e)?;
@@ -403,23 +562,23 @@ fn draw_chart<DB: DrawingBackend>(
             .draw_series(std::iter::once(Text::new(
                 format!(" {label}"),
                 (x, y1 - 0.04 * (y1 - y0)),
-                ("sans-serif", 12),
+                ink.font(TEXT_PT),
             )))
             .map_err(e)?;
     }
-    for (s, pts, err) in &series {
-        let col = color(s.color);
-        let style = ShapeStyle::from(&col).stroke_width(2);
-        let pts: Vec<(f64, f64)> = pts.iter().copied().filter(finite).collect();
-        match s.kind {
+    for s in scaled(c) {
+        let col = color(s.series.color);
+        let style = ShapeStyle::from(&col).stroke_width(ink.stroke(1.2));
+        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
+        match s.series.kind {
             Kind::Line => chart
                 .draw_series(LineSeries::new(pts.iter().copied(), style))
                 .map(|_| ()),
             Kind::Points => chart
-                .draw_series(pts.iter().map(|p| Circle::new(*p, 4, col.filled())))
+                .draw_series(pts.iter().map(|p| Circle::new(*p, ink.px(2.2), col.filled())))
                 .map(|_| ()),
             Kind::Crosses => chart
-                .draw_series(pts.iter().map(|p| Cross::new(*p, 5, style)))
+                .draw_series(pts.iter().map(|p| Cross::new(*p, ink.px(2.8), style)))
                 .map(|_| ()),
             Kind::Bars(w) => chart
                 .draw_series(pts.iter().map(|p| {
@@ -431,30 +590,79 @@ fn draw_chart<DB: DrawingBackend>(
                 .map(|_| ()),
         }
         .map_err(e)?;
-        if let Some(errs) = err {
+        if let Some(errs) = &s.err {
             chart
                 .draw_series(
                     s.points
                         .iter()
-                        .map(|&(x, y)| (axis(x, lx), axis(y, ly)))
                         .zip(errs)
                         .filter(|(p, (lo, hi))| finite(p) && lo.is_finite() && hi.is_finite())
-                        .map(|(p, &(lo, hi))| ErrorBar::new_vertical(p.0, lo, p.1, hi, style, 6)),
+                        .map(|(p, &(lo, hi))| {
+                            ErrorBar::new_vertical(p.0, lo, p.1, hi, style, ink.px(3.0) as u32)
+                        }),
                 )
                 .map_err(e)?;
         }
     }
-    if let Some(la) = legend_area {
-        draw_legend(&la, &named)?;
-    }
     Ok(())
 }
 
-fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -> Result<(), String> {
+fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure, ink: Ink) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let l = layout(f);
+    let cols = f.cols.max(1);
+    let rows = f.charts.len().div_ceil(cols).max(1);
+    let (grid, legend) = root.split_vertically(ink.px(l.panel.1 * rows as f64));
+    let areas = grid.split_evenly((rows, cols));
+    for (area, c) in areas.iter().zip(&f.charts) {
+        draw_chart(area, c, &frame(c, l.panel, l.band), ink)?;
+    }
+    draw_legend(&legend, legend_title(f), &legend_entries(&f.charts), ink)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// `label` cut to `room` points, its end replaced by an ellipsis where it is longer.
+fn fit(label: &str, room: f64) -> String {
+    if text_pt(label, TEXT_PT) <= room {
+        return label.to_string();
+    }
+    let keep = ((room / text_pt("x", TEXT_PT)) as usize).saturating_sub(1);
+    label.chars().take(keep).chain(std::iter::once('…')).collect()
+}
+
+/// Labels of a heatmap's columns or rows, every `k`-th one where they would run together.
+fn thinned(labels: &[String], room_each: f64, size: impl Fn(&str) -> f64) -> Vec<String> {
+    let need = labels.iter().map(|l| size(l)).fold(0.0, f64::max);
+    let k = (need / room_each.max(1e-9)).ceil().max(1.0) as usize;
+    labels
+        .iter()
+        .enumerate()
+        .map(|(i, l)| if i % k == 0 { l.clone() } else { String::new() })
+        .collect()
+}
+
+/// A heatmap's plot with its axes: height over width.
+const HEATMAP_ASPECT: f64 = 0.75;
+
+/// A heatmap's size in points.
+fn heatmap_size(h: &Heatmap) -> (f64, f64) {
+    let width = h.width_in * 72.0;
+    (width, width * HEATMAP_ASPECT + title_band(&h.title, width))
+}
+
+/// The height of a heatmap's plot and of its colour bar.
+fn heatmap_plot_height(h: &Heatmap) -> f64 {
+    let (width, height) = heatmap_size(h);
+    height - title_band(&h.title, width) - 2.0 * MARGIN_PT - X_BAND_PT
+}
+
+fn draw_heatmap<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    h: &Heatmap,
+    ink: Ink,
+) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
-    let (w, _) = root.dim_in_pixel();
-    let (area, bar) = root.split_horizontally(w.saturating_sub(110));
     let scaled = |v: f64| axis(v, h.log);
     let (lo, hi) = {
         let vals: Vec<f64> = h
@@ -473,38 +681,71 @@ fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -
         }
     };
     let t = |v: f64| (scaled(v) - lo) / (hi - lo);
+    // The colour bar's ticks decide its band's width: bar, ticks, labels, then its name.
+    let width = h.width_in * 72.0;
+    let bar_len = heatmap_plot_height(h);
+    let bar_ticks = ticks(lo, hi, ((bar_len / 20.0) as usize).max(2), h.log);
+    let bar_labels = labels(&bar_ticks, h.log);
+    let widest = bar_labels.iter().map(|l| text_pt(l, TEXT_PT)).fold(0.0, f64::max);
+    let bar_band = 8.0 + 3.0 + widest + 6.0 + TEXT_PT + MARGIN_PT;
+    let (w, _) = root.dim_in_pixel();
+    let body = titled(&root, &h.title, ink)?;
+    let (area, bar) = body.split_horizontally(w as i32 - ink.px(bar_band));
     let (nx, ny) = (h.x.len(), h.y.len());
+    // Row labels take at most 40 % of the width; longer ones are cut short (…).
+    let row_room = 0.4 * width;
+    let rows: Vec<String> = h.y.iter().map(|l| fit(l, row_room)).collect();
+    let y_widest = rows.iter().map(|l| text_pt(l, TEXT_PT)).fold(0.0, f64::max);
+    let y_band_pt = y_widest + TEXT_PT + 12.0;
+    let plot_w = width - bar_band - 2.0 * MARGIN_PT - y_band_pt;
+    let plot_h = bar_len;
+    let (cell_w, cell_h) = (plot_w / nx.max(1) as f64, plot_h / ny.max(1) as f64);
+    let xs = thinned(&h.x, cell_w, |l| text_pt(l, TEXT_PT) + 6.0);
+    let ys = thinned(&rows, cell_h, |_| TEXT_PT + 2.0);
+    // Ticks at the labelled cells' centres only.
+    let centres = |labels: &[String]| {
+        (0..labels.len())
+            .filter(|&i| !labels[i].is_empty())
+            .map(|i| i as f64 + 0.5)
+            .collect()
+    };
     let mut chart = ChartBuilder::on(&area)
-        .caption(&h.title, ("sans-serif", 18))
-        .margin(8)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
+        .margin(ink.px(MARGIN_PT))
+        .x_label_area_size(ink.px(X_BAND_PT))
+        .y_label_area_size(ink.px(y_band_pt))
+        .build_cartesian_2d(
+            Ticked::new(0.0, nx as f64, centres(&xs)),
+            Ticked::new(0.0, ny as f64, centres(&ys)),
+        )
         .map_err(e)?;
-    let xl = |v: &f64| {
-        h.x.get(v.floor() as usize)
-            .filter(|_| v.fract() == 0.5)
-            .cloned()
-            .unwrap_or_default()
-    };
-    let yl = |v: &f64| {
-        h.y.get(v.floor() as usize)
-            .filter(|_| v.fract() == 0.5)
-            .cloned()
-            .unwrap_or_default()
-    };
+    let at = |labels: &[String], v: f64| labels.get(v.floor() as usize).cloned().unwrap_or_default();
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_labels(2 * nx + 1)
-        .y_labels(2 * ny + 1)
-        .x_label_formatter(&xl)
-        .y_label_formatter(&yl)
+        .x_label_formatter(&|v| at(&xs, *v))
+        .y_label_formatter(&|v| at(&ys, *v))
         .x_desc(h.x_label.as_str())
         .y_desc(h.y_label.as_str())
-        .label_style(("sans-serif", 12))
+        .axis_style(BLACK.stroke_width(ink.stroke(0.6)))
+        .set_all_tick_mark_size(ink.px(2.5))
+        .label_style(ink.font(TEXT_PT))
+        .axis_desc_style(ink.font(TEXT_PT))
         .draw()
         .map_err(e)?;
+    // Each cell's value, where every value fits its cell (the colour bar says it otherwise).
+    let cell_label = |v: f64| {
+        if v.is_finite() {
+            significant(v)
+        } else {
+            "–".into()
+        }
+    };
+    let fits = h
+        .values
+        .iter()
+        .flatten()
+        .all(|&v| text_pt(&cell_label(v), TEXT_PT) + 2.0 <= cell_w)
+        && TEXT_PT + 2.0 <= cell_h;
     for (j, row) in h.values.iter().enumerate() {
         for (i, &v) in row.iter().enumerate() {
             let fill = if scaled(v).is_finite() {
@@ -519,330 +760,91 @@ fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap) -
                     fill,
                 )))
                 .map_err(e)?;
-            let ink = if t(v) > 0.6 { BLACK } else { WHITE };
-            let label = if v.is_finite() {
-                tick(v, false)
-            } else {
-                "–".into()
-            };
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    label,
-                    (x + 0.08, y + 0.6),
-                    ("sans-serif", 11).into_font().color(&ink),
-                )))
-                .map_err(e)?;
+            if fits {
+                let ink_colour = if t(v) > 0.6 { BLACK } else { WHITE };
+                let style = ink
+                    .font(TEXT_PT)
+                    .color(&ink_colour)
+                    .pos(Pos::new(HPos::Center, VPos::Center));
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        cell_label(v),
+                        (x + 0.5, y + 0.5),
+                        style,
+                    )))
+                    .map_err(e)?;
+            }
         }
     }
-    // The colour bar: bottom to top from the smallest to the largest value.
-    let (_, bh) = bar.dim_in_pixel();
-    let (top, bottom) = (40i32, bh as i32 - 50);
+    // The colour bar, bottom to top from the smallest value to the largest, level with the plot.
+    let top = MARGIN_PT;
+    let bottom = top + bar_len;
     let steps = 64;
     for k in 0..steps {
-        let f = k as f64 / (steps - 1) as f64;
-        let y = bottom - ((bottom - top) as f64 * f) as i32;
-        bar.draw(&Rectangle::new([(10, y - 3), (30, y + 3)], viridis(f).filled()))
-            .map_err(e)?;
-    }
-    // Ticks along the bar at round values, as on an axis.
-    let (bar_ticks, step) = ticks(lo, hi, ((bottom - top) as usize / 45).max(2), h.log);
-    for v in bar_ticks {
-        let y = bottom - ((bottom - top) as f64 * (v - lo) / (hi - lo)) as i32;
-        bar.draw(&PathElement::new(vec![(30, y), (34, y)], BLACK.stroke_width(1)))
-            .map_err(e)?;
-        bar.draw(&Text::new(
-            tick_label(v, step, h.log),
-            (36, y - 6),
-            ("sans-serif", 12),
+        let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+        let y = |f: f64| ink.px(bottom - bar_len * f);
+        bar.draw(&Rectangle::new(
+            [(0, y(b)), (ink.px(8.0), y(a))],
+            viridis((a + b) / 2.0).filled(),
         ))
         .map_err(e)?;
     }
-    if h.log {
-        bar.draw(&Text::new("(log scale)", (4, bottom + 14), ("sans-serif", 11)))
+    let label_style = ink
+        .font(TEXT_PT)
+        .into_text_style(&bar)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (v, label) in bar_ticks.0.iter().zip(bar_labels) {
+        let y = ink.px(bottom - bar_len * (v - lo) / (hi - lo));
+        bar.draw(&PathElement::new(
+            vec![(ink.px(8.0), y), (ink.px(11.0), y)],
+            BLACK.stroke_width(ink.stroke(0.6)),
+        ))
+        .map_err(e)?;
+        bar.draw(&Text::new(label, (ink.px(12.0), y), label_style.clone()))
             .map_err(e)?;
     }
-    let along = ("sans-serif", 12).into_font().transform(FontTransform::Rotate270);
+    let name = if h.log {
+        format!("{} (log scale)", h.value_label)
+    } else {
+        h.value_label.clone()
+    };
+    let along = ink
+        .font(TEXT_PT)
+        .transform(FontTransform::Rotate270)
+        .into_text_style(&bar)
+        .pos(Pos::new(HPos::Center, VPos::Top));
     bar.draw(&Text::new(
-        h.value_label.clone(),
-        (92, (top + bottom) / 2 + 40),
+        name,
+        (
+            ink.px(bar_band - MARGIN_PT - TEXT_PT),
+            ink.px((top + bottom) / 2.0),
+        ),
         along,
     ))
     .map_err(e)?;
     root.present().map_err(|e| e.to_string())
 }
 
-fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    // Panels that list the same series share one legend, at the figure's right.
-    let key = |c: &Chart| {
-        legend_entries(c)
-            .iter()
-            .map(|s| (s.name.clone(), s.color, format!("{:?}", s.kind)))
-            .collect::<Vec<_>>()
-    };
-    let shared = f.charts.len() > 1
-        && !key(&f.charts[0]).is_empty()
-        && f.charts.iter().all(|c| key(c) == key(&f.charts[0]));
-    let (grid, legend) = if shared {
-        let (w, _) = root.dim_in_pixel();
-        let (a, b) = root.split_horizontally(w.saturating_sub(170));
-        (a, Some(b))
-    } else {
-        (root.clone(), None)
-    };
-    let rows = f.charts.len().div_ceil(f.cols.max(1));
-    let areas = grid.split_evenly((rows, f.cols.max(1)));
-    for (area, c) in areas.iter().zip(&f.charts) {
-        draw_chart(area, c, !shared)?;
-    }
-    if let Some(la) = legend {
-        draw_legend(&la, &legend_entries(&f.charts[0]))?;
-    }
-    root.present().map_err(|e| e.to_string())
-}
-
-/// Writes `stem.svg`, `stem.png` and `stem.pdf` into `dir`; returns the paths.
+/// Writes `stem.svg`, `stem.png` and (feature `pdf`) `stem.pdf` into `dir`; returns the paths.
 pub fn save(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::PlotError> {
     write_files(
-        f.size,
+        layout(f).size,
         dir,
         stem,
-        |svg| draw_figure(svg, f),
-        |png| draw_figure(png, f),
+        |svg, ink| draw_figure(svg, f, ink),
+        |png, ink| draw_figure(png, f, ink),
     )
     .map_err(super::PlotError::Output)
 }
 
 /// [`save`] for a heatmap.
-pub fn save_heatmap(
-    h: &Heatmap,
-    size: (u32, u32),
-    dir: &Path,
-    stem: &str,
-) -> Result<Vec<PathBuf>, super::PlotError> {
+pub fn save_heatmap(h: &Heatmap, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::PlotError> {
     write_files(
-        size,
+        heatmap_size(h),
         dir,
         stem,
-        |svg| draw_heatmap(svg, h),
-        |png| draw_heatmap(png, h),
+        |svg, ink| draw_heatmap(svg, h, ink),
+        |png, ink| draw_heatmap(png, h, ink),
     )
     .map_err(super::PlotError::Output)
-}
-
-type Svg<'a> = DrawingArea<SVGBackend<'a>, Shift>;
-type Png<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-
-fn write_files(
-    size: (u32, u32),
-    dir: &Path,
-    stem: &str,
-    svg_draw: impl FnOnce(Svg<'_>) -> Result<(), String>,
-    png_draw: impl FnOnce(Png<'_>) -> Result<(), String>,
-) -> Result<Vec<PathBuf>, String> {
-    register_font();
-    let mut svg = String::new();
-    svg_draw(SVGBackend::with_string(&mut svg, size).into_drawing_area())?;
-    let svg_path = dir.join(format!("{stem}.svg"));
-    crate::output::write_atomic(svg_path.clone(), &svg).map_err(|e| e.to_string())?;
-    let (w, h) = size;
-    let mut buf = vec![0u8; (w * h * 3) as usize];
-    png_draw(BitMapBackend::with_buffer(&mut buf, size).into_drawing_area())?;
-    let png_path = dir.join(format!("{stem}.png"));
-    let mut bytes = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut bytes, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(&buf).map_err(|e| e.to_string())?;
-    }
-    #[cfg_attr(not(feature = "pdf"), expect(unused_mut))]
-    let mut files = vec![(png_path, bytes)];
-    #[cfg(feature = "pdf")]
-    files.push((dir.join(format!("{stem}.pdf")), to_pdf(&svg)?));
-    for (path, bytes) in &files {
-        let tmp = path.with_extension("tmp");
-        std::fs::write(&tmp, bytes)
-            .and_then(|_| std::fs::rename(&tmp, path))
-            .map_err(|e| e.to_string())?;
-    }
-    Ok(std::iter::once(svg_path)
-        .chain(files.into_iter().map(|(p, _)| p))
-        .collect())
-}
-
-/// The SVG as a vector PDF (svg2pdf, feature `pdf`), its text set in the bundled font, embedded as a subset.
-#[cfg(feature = "pdf")]
-fn to_pdf(svg: &str) -> Result<Vec<u8>, String> {
-    use svg2pdf::usvg;
-    let mut opt = usvg::Options::default();
-    let db = opt.fontdb_mut();
-    db.load_font_data(FONT.to_vec());
-    db.set_sans_serif_family("DejaVu Sans");
-    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| format!("SVG to PDF: {e}"))?;
-    let mut pdf = svg2pdf::to_pdf(
-        &tree,
-        svg2pdf::ConversionOptions::default(),
-        svg2pdf::PageOptions::default(),
-    )
-    .map_err(|e| format!("SVG to PDF: {e:?}"))?;
-    sort_resource_entries(&mut pdf);
-    Ok(pdf)
-}
-
-/// svg2pdf writes a page's resource dictionaries (`/XObject <<`, `/ExtGState <<`, ...) in
-/// hash-map order, which changes from run to run; their entries, one `/name N 0 R` per line,
-/// are sorted here so that the same figure gives the same bytes. Lines only move within
-/// their dictionary, so every object keeps its offset and the cross-reference table holds.
-#[cfg(feature = "pdf")]
-fn sort_resource_entries(pdf: &mut [u8]) {
-    let entry = |l: &[u8]| {
-        let t = l.trim_ascii_start();
-        t.first() == Some(&b'/') && t.ends_with(b" 0 R") && t.iter().filter(|&&c| c == b' ').count() == 3
-    };
-    // (start, end) of every line, its newline left out.
-    let mut lines: Vec<(usize, usize)> = Vec::new();
-    let mut start = 0;
-    for (i, &c) in pdf.iter().enumerate() {
-        if c == b'\n' {
-            lines.push((start, i));
-            start = i + 1;
-        }
-    }
-    let (mut i, mut in_stream) = (0, false);
-    while i < lines.len() {
-        let line = &pdf[lines[i].0..lines[i].1];
-        if in_stream {
-            in_stream = line != b"endstream";
-        } else if line == b"stream" {
-            in_stream = true;
-        } else if line.ends_with(b"<<") {
-            let mut j = i + 1;
-            while j < lines.len() && entry(&pdf[lines[j].0..lines[j].1]) {
-                j += 1;
-            }
-            if j > i + 2 {
-                let (from, to) = (lines[i + 1].0, lines[j - 1].1);
-                let mut block: Vec<Vec<u8>> =
-                    lines[i + 1..j].iter().map(|&(a, b)| pdf[a..b].to_vec()).collect();
-                block.sort();
-                pdf[from..to].copy_from_slice(&block.join(&b'\n'));
-            }
-            i = j;
-            continue;
-        }
-        i += 1;
-    }
-}
-
-#[cfg(all(test, feature = "pdf"))]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn resource_entries_are_sorted_in_place_and_streams_left_alone() {
-        let mut pdf = b"<<\n  /XObject <<\n    /xo9 12 0 R\n    /xo10 3 0 R\n  >>\n>>\nstream\n/b 2 0 R\n/a 1 0 R\nendstream\n".to_vec();
-        let len = pdf.len();
-        sort_resource_entries(&mut pdf);
-        assert_eq!(pdf.len(), len, "offsets of every object unchanged");
-        let text = String::from_utf8(pdf).unwrap();
-        assert!(text.contains("    /xo10 3 0 R\n    /xo9 12 0 R\n"), "{text}");
-        assert!(
-            text.contains("stream\n/b 2 0 R\n/a 1 0 R\nendstream"),
-            "stream bytes untouched: {text}"
-        );
-    }
-
-    #[test]
-    fn a_figure_is_a_pdf_with_its_font_embedded_and_the_same_bytes_each_time() {
-        let dir = std::env::temp_dir().join(format!("shoal-pdf-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let chart = Chart {
-            title: "t".into(),
-            series: (0..3)
-                .map(|i| {
-                    Series::new(
-                        format!("s{i}"),
-                        vec![(1.0, 1.0 + i as f64), (100.0, 2.0)],
-                        Kind::Line,
-                        i,
-                    )
-                })
-                .collect(),
-            log_x: true,
-            ..Default::default()
-        };
-        let fig = Figure {
-            charts: vec![chart],
-            cols: 1,
-            size: (400, 300),
-        };
-        let read = || std::fs::read(dir.join("f.pdf")).unwrap();
-        save(&fig, &dir, "f").unwrap();
-        let first = read();
-        save(&fig, &dir, "f").unwrap();
-        assert_eq!(first, read());
-        assert!(first.starts_with(b"%PDF"));
-        assert!(
-            first.windows(9).any(|w| w == b"FontFile2"),
-            "the font is embedded"
-        );
-        let _ = std::fs::remove_dir_all(&dir);
-    }
-}
-
-#[cfg(test)]
-mod tick_tests {
-    use super::{tick_label, ticks};
-
-    fn labels(lo: f64, hi: f64, max: usize, log: bool) -> Vec<String> {
-        let (t, step) = ticks(lo, hi, max, log);
-        t.iter().map(|v| tick_label(*v, step, log)).collect()
-    }
-
-    #[test]
-    fn steps_are_one_two_or_five_times_a_power_of_ten() {
-        for (lo, hi, max) in [
-            (0.0, 7.3, 8),
-            (22.0, 29.5, 5),
-            (0.0, 0.35, 5),
-            (-3.0, 1e4, 6),
-            (1.0, 1.07, 4),
-        ] {
-            let (t, step) = ticks(lo, hi, max, false);
-            let m = step / 10f64.powf(step.log10().floor());
-            assert!(
-                [1.0, 2.0, 5.0].iter().any(|x| (m - x).abs() < 1e-9),
-                "{lo}..{hi}: step {step}"
-            );
-            assert!(t.len() <= max && t.len() >= 2, "{lo}..{hi}: {t:?}");
-            assert!(t.iter().all(|v| *v >= lo - 1e-9 && *v <= hi + 1e-9));
-        }
-    }
-
-    /// The labels the issue found ("1.00, 2.00 …" for an edge count, "5.0010.015.0…") come
-    /// out with the decimals their step needs.
-    #[test]
-    fn labels_carry_exactly_the_decimals_of_their_step() {
-        assert_eq!(
-            labels(-0.35, 7.35, 8, false),
-            ["0", "1", "2", "3", "4", "5", "6", "7"]
-        );
-        assert_eq!(labels(21.6, 29.4, 5, false), ["22", "24", "26", "28"]);
-        assert_eq!(labels(0.0, 0.35, 5, false), ["0", "0.1", "0.2", "0.3"]);
-        assert_eq!(labels(0.0, 300.0, 4, false), ["0", "100", "200", "300"]);
-        assert_eq!(labels(1.0, 1.07, 4, false), ["1.00", "1.02", "1.04", "1.06"]);
-        assert_eq!(labels(0.0, 4e5, 3, false), ["0", "2×10⁵", "4×10⁵"]);
-        assert_eq!(labels(0.0, 0.0004, 3, false), ["0", "2×10⁻⁴", "4×10⁻⁴"]);
-    }
-
-    #[test]
-    fn a_log_axis_is_labelled_at_decades() {
-        assert_eq!(
-            labels(-2.2, 3.1, 8, true),
-            ["0.01", "0.1", "1", "10", "100", "1000"]
-        );
-        assert_eq!(labels(-6.5, 0.5, 4, true), ["10⁻⁶", "10⁻⁴", "0.01", "1"]);
-    }
 }

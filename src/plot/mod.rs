@@ -2,11 +2,13 @@
 //! SVG and PNG (ARCHITECTURE.md §8). Reads only the CSV files the run and sweep sinks wrote.
 
 pub(crate) mod chart;
+mod files;
+pub mod ticks;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-pub use chart::{Chart, Figure, Heatmap, Kind, Series, save, save_heatmap};
+pub use chart::{COLUMN_IN, Chart, Figure, Heatmap, Kind, PAGE_IN, Series, save, save_heatmap};
 
 /// A CSV file as columns of text.
 pub struct Table {
@@ -39,8 +41,10 @@ impl Table {
 }
 
 /// Options of `shoal plot`.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Options {
+    /// Figure width in inches: a journal's column (3.5, the default) or page (7).
+    pub width_in: f64,
     /// Snapshot times for a run (default: 0, 25, 50, 75, 100 s and the end).
     pub times: Vec<f64>,
     /// Sweep: the swept key on the x axis (default: the first), one line per value of
@@ -52,11 +56,67 @@ pub struct Options {
     pub marks_x: Vec<(f64, String)>,
 }
 
-/// A figure of one chart.
-/// A metric or key as an axis label with its unit, from the name's suffix (the same rule
-/// as the key reference): `settle_time_s` → "settle_time_s (s)", `channel.p` as it is.
+impl Default for Options {
+    fn default() -> Options {
+        Options {
+            width_in: COLUMN_IN,
+            times: Vec::new(),
+            x: None,
+            group: None,
+            metrics: Vec::new(),
+            marks_x: Vec::new(),
+        }
+    }
+}
+
+/// `--width`: `column` (3.5 in), `page` (7 in) or a width in inches, 2 to 20.
+pub fn parse_width(s: &str) -> Result<f64, String> {
+    match s {
+        "column" => Ok(COLUMN_IN),
+        "page" => Ok(PAGE_IN),
+        _ => match s.parse::<f64>() {
+            Ok(w) if (2.0..=20.0).contains(&w) => Ok(w),
+            Ok(w) => Err(format!("{w} in is outside 2 to 20 inches")),
+            Err(_) => Err(format!(
+                "`{s}` is not column, page or a width in inches (2 to 20)"
+            )),
+        },
+    }
+}
+
+/// What a metric or key is measured in: its name's suffix (the key reference's rule), or,
+/// for the outputs without one, what they count or compare.
+fn unit_of(name: &str) -> &'static str {
+    const COUNTS: [&str; 12] = [
+        "agents",
+        "events",
+        "packets_sent",
+        "packets_delivered",
+        "lost_range",
+        "lost_channel",
+        "lost_collision",
+        "lost_half_duplex",
+        "topology_switches",
+        "collisions",
+        "ftc_stale",
+        "safety_violations",
+    ];
+    match (crate::scenario::keys::unit(name), name) {
+        ("", "pdr" | "connected_fraction") => "fraction",
+        ("", "channel.p") => "probability",
+        ("", "mean_lambda2" | "formation.scale") => "dimensionless",
+        // Eq. 14 weighs tracking error (m) and thrust (N) by Q and F: no one unit.
+        ("", "control_cost") => "weighted, Eq. 14",
+        ("", "control_effort") => "N²·s",
+        ("", n) if COUNTS.contains(&n) => "count",
+        (u, _) => u,
+    }
+}
+
+/// A metric or key as an axis label with its unit: `settle_time_s` → "settle_time_s (s)",
+/// `pdr` → "pdr (fraction)"; a key with no known unit as it is.
 fn with_unit(name: &str) -> String {
-    match crate::scenario::keys::unit(name) {
+    match unit_of(name) {
         "" => name.to_string(),
         u => format!("{name} ({u})"),
     }
@@ -64,18 +124,23 @@ fn with_unit(name: &str) -> String {
 
 /// A metric's name in a title: words, its unit in brackets (`formation error final (m)`).
 fn readable(metric: &str) -> String {
-    let unit = crate::scenario::keys::unit(metric);
-    let words = if unit.is_empty() {
-        metric.to_string()
-    } else {
-        let cut = metric.rfind('_').unwrap_or(metric.len());
-        metric[..cut].to_string()
-    };
-    let words = words.replace('_', " ");
-    if unit.is_empty() {
-        words
-    } else {
-        format!("{words} ({unit})")
+    let words = match crate::scenario::keys::unit(metric) {
+        "" => metric,
+        _ => &metric[..metric.rfind('_').unwrap_or(metric.len())],
+    }
+    .replace('_', " ");
+    match unit_of(metric) {
+        "" => words,
+        u => format!("{words} ({u})"),
+    }
+}
+
+/// A swept value as a label: a file by its name without folder or extension
+/// (`../channel-models/ocean-summer.toml` → `ocean-summer`), anything else as it is.
+fn short(value: &str) -> String {
+    match Path::new(value).file_stem() {
+        Some(stem) if value.ends_with(".toml") || value.contains('/') => stem.to_string_lossy().into_owned(),
+        _ => value.to_string(),
     }
 }
 
@@ -87,13 +152,18 @@ fn marker_key(dot: &str, cross: &str) -> [Series; 2] {
     ]
 }
 
-fn single(chart: Chart, size: (u32, u32)) -> Figure {
+/// A figure of one chart, `aspect` as high as it is wide.
+fn single(chart: Chart, aspect: f64, width_in: f64) -> Figure {
     Figure {
         charts: vec![chart],
         cols: 1,
-        size,
+        aspect,
+        width_in,
     }
 }
+
+/// A line chart's height over its width (the golden ratio's inverse, as in many journals).
+const LINE_ASPECT: f64 = 0.62;
 
 /// Plots whatever `dir` holds: a run (timeseries.csv) or a sweep (runs.csv).
 /// Why figures could not be drawn: the data (exit code 2) or writing them (exit code 1).
@@ -185,7 +255,7 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
             .push(Series::new("", vec![(l[1], l[2])], Kind::Crosses, k));
     }
     traj.series.extend(marker_key("start", "end"));
-    out.extend(save(&single(traj, (900, 800)), dir, "trajectories")?);
+    out.extend(save(&single(traj, 1.0, opts.width_in), dir, "trajectories")?);
     // Formation snapshots (Figs. 3–5): positions (●) and desired positions (✕).
     let end = agents
         .values()
@@ -222,13 +292,16 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
         c.series.extend(marker_key("position", "desired position"));
         snaps.push(c);
     }
-    let cols = times.len().clamp(1, 3);
-    let rows = times.len().div_ceil(cols) as u32;
+    // Two panels a row in a column, three on a page: each at least 1.7 in wide.
+    let cols = ((opts.width_in / 1.7) as usize)
+        .clamp(1, 3)
+        .min(times.len().max(1));
     out.extend(save(
         &Figure {
             charts: snaps,
             cols,
-            size: (450 * cols as u32, 400 * rows.max(1)),
+            aspect: 1.0,
+            width_in: opts.width_in,
         },
         dir,
         "snapshots",
@@ -249,19 +322,22 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
                 k,
             ));
         }
-        out.extend(save(&single(c, (900, 500)), dir, stem)?);
+        out.extend(save(&single(c, LINE_ASPECT, opts.width_in), dir, stem)?);
     }
     // The effective graph: edges and λ2 against time.
     if dir.join("topology.csv").exists() {
         let tp = Table::read(&dir.join("topology.csv"))?;
         let t = tp.numbers("t_s")?;
         let mut charts = Vec::new();
-        for (col, label) in [("edges", "edges in use"), ("lambda2", "λ2")] {
+        for (col, what, unit) in [
+            ("edges", "edges in use", "count"),
+            ("lambda2", "λ2", "dimensionless"),
+        ] {
             let v = tp.numbers(col)?;
             charts.push(Chart {
-                title: format!("Effective graph: {label}"),
+                title: format!("Effective graph: {what}"),
                 x_label: "t (s)".into(),
-                y_label: label.into(),
+                y_label: format!("{what} ({unit})"),
                 series: vec![Series::new("", t.iter().copied().zip(v).collect(), Kind::Line, 0)],
                 ..Default::default()
             });
@@ -270,7 +346,8 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
             &Figure {
                 charts,
                 cols: 1,
-                size: (900, 700),
+                aspect: 0.45,
+                width_in: opts.width_in,
             },
             dir,
             "topology",
@@ -298,11 +375,11 @@ fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
             let c = Chart {
                 title: "Delivery latency".into(),
                 x_label: "latency (s)".into(),
-                y_label: "packets".into(),
+                y_label: "packets (count)".into(),
                 series: vec![Series::new("", pts, Kind::Bars(w * 0.9), 0)],
                 ..Default::default()
             };
-            out.extend(save(&single(c, (800, 500)), dir, "latency")?);
+            out.extend(save(&single(c, LINE_ASPECT, opts.width_in), dir, "latency")?);
         }
     }
     Ok(out)
@@ -403,6 +480,7 @@ fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> 
             x_label: with_unit(&x_key),
             y_label: with_unit(metric),
             marks_x: opts.marks_x.clone(),
+            legend_title: group_key.as_deref().map(with_unit).unwrap_or_default(),
             ..Default::default()
         };
         for (i, (g, by_x)) in data.iter().enumerate() {
@@ -417,9 +495,10 @@ fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> 
                 })
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let label = match &group_key {
-                Some(k) => format!("{k} = {g}"),
-                None => String::new(),
+            let label = if group_key.is_some() {
+                short(g)
+            } else {
+                String::new()
             };
             let mut s = Series::new(label, pts.iter().map(|p| (p.0, p.1)).collect(), Kind::Line, i);
             s.err = Some(pts.iter().map(|p| (p.2, p.3)).collect());
@@ -429,16 +508,12 @@ fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> 
         c.log_x = spans_decades(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), 1.5);
         c.log_y = spans_decades(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), 3.0);
         out.extend(save(
-            &Figure {
-                charts: vec![c],
-                cols: 1,
-                size: (900, 600),
-            },
+            &single(c, LINE_ASPECT, opts.width_in),
             dir,
             &format!("sweep_{metric}"),
         )?);
         if let Some(g) = group_key.as_ref().filter(|_| swept.len() >= 2) {
-            out.extend(heatmap(&data, &x_key, g, metric, dir)?);
+            out.extend(heatmap(&data, &x_key, g, metric, opts.width_in, dir)?);
         }
     }
     Ok(out)
@@ -451,6 +526,7 @@ fn heatmap(
     x_key: &str,
     y_key: &str,
     metric: &str,
+    width_in: f64,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, PlotError> {
     let numeric = |a: &String, b: &String| match (a.parse::<f64>(), b.parse::<f64>()) {
@@ -475,13 +551,14 @@ fn heatmap(
         title: format!("{} (median over replications)", readable(metric)),
         x_label: with_unit(x_key),
         y_label: with_unit(y_key),
-        x: xs,
-        y: ys,
+        x: xs.iter().map(|v| short(v)).collect(),
+        y: ys.iter().map(|v| short(v)).collect(),
         values,
         log,
         value_label: with_unit(metric),
+        width_in,
     };
-    save_heatmap(&h, (900, 600), dir, &format!("heatmap_{metric}"))
+    save_heatmap(&h, dir, &format!("heatmap_{metric}"))
 }
 
 #[cfg(test)]
