@@ -19,6 +19,8 @@ check=false plots=false
 # scripts this one calls build the same binary (SHOAL_FEATURES).
 $check || export SHOAL_FEATURES=pdf
 cargo build --quiet --release ${SHOAL_FEATURES:+--features "$SHOAL_FEATURES"}
+# The tables' statistics need SciPy (results/stats.py; versions in results/requirements.txt).
+py="${PYTHON:-python3}"
 bin="${CARGO_TARGET_DIR:-target}/release/shoal"
 
 # [DOC=FILE] experiment FOLDER SWEEP NAME PLOT-ARGS... -- TABLE-ARGS...
@@ -36,14 +38,14 @@ experiment() {
     out="$(mktemp -d)"
     "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet >/dev/null
     cmp "$out/runs.csv" "$kept/runs.csv"
-    python3 results/sweep_table.py "$out/runs.csv" "$readme" "$name" --check "$@"
+    "$py" results/sweep_table.py "$out/runs.csv" "$readme" "$name" --check "$@"
     rm -rf "$out"
   else
     rm -rf "$kept"
     "$bin" sweep "scenarios/$sweep.toml" --out "$kept" --quiet
     "$bin" plot "$kept" "${plot[@]}" >/dev/null
     rm -f "$kept/manifest.json"   # wall-clock times: regenerate rather than commit
-    python3 results/sweep_table.py "$kept/runs.csv" "$readme" "$name" "$@"
+    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" "$@"
   fi
 }
 
@@ -56,22 +58,26 @@ experiment dpc dpc-obstacles-loss loss \
 
 DOC=FINDINGS.md experiment channel loss-sweep loss --x channel.p --group topology.policy -- \
   --by channel.p,topology.policy --metric "formation_error_final_m=slot error at 300 s, m" \
-  --metric "collisions=contacts" --metric "settle_time_s=settle time, s" --metric connected_fraction
+  --metric "collisions=contacts" --metric "settle_time_s=settle time, s" --metric connected_fraction \
+  --off "collisions=0=runs with a contact" --compare topology.policy=fixed --test formation_error_final_m
 
 DOC=FINDINGS.md experiment channel snr-spacing-sweep snr-spacing --x formation.scale --group topology.policy -- \
   --by formation.scale,topology.policy --metric "formation_error_final_m=slot error at 400 s, m" --metric pdr
 
-for c in period:controller.period_s beacon:beacon.period_s thrust:vehicle.max_force_n avoid:controller.k_avoid; do
-  DOC=FINDINGS.md experiment channel "contact-${c%%:*}" "contact-${c%%:*}" --x "${c#*:}" --metric collisions -- \
-    --by "${c#*:}" --metric collisions --metric "min_separation_m=closest approach, m" --off collisions=0
+# Each against the scenario as bundled (its value: the third field).
+for c in period:controller.period_s:0.0 beacon:beacon.period_s:1.0 thrust:vehicle.max_force_n:50.0 avoid:controller.k_avoid:1.0; do
+  IFS=: read -r name key base <<<"$c"
+  DOC=FINDINGS.md experiment channel "contact-$name" "contact-$name" --x "$key" --metric collisions -- \
+    --by "$key" --metric collisions --metric "min_separation_m=closest approach, m" \
+    --off "collisions=0=runs with a contact" --compare "$key=$base" --test min_separation_m
 done
 
-# Tables of single runs (results/table.sh), one block each.
+# Tables of single scenarios over 30 seeds a row (results/runs_table.py).
 $plots || for t in channel policies; do
-  bash "results/$t/table.sh" | python3 results/block.py "results/$t/README.md" runs $($check && echo --check)
+  PYTHON="$py" bash "results/$t/table.sh" $($check && echo --check)
 done
 
-bound="$(python3 results/delay/bound.py "$bin" $($check || $plots && echo --check))"
+bound="$("$py" results/delay/bound.py "$bin" $($check || $plots && echo --check))"
 experiment delay delay-bitrate bitrate --mark-x "$bound=shoal check's delay bound" \
   --x channel.bitrate_bps --metric formation_error_final_m --metric collisions \
   --metric settle_time_s --metric latency_p50_s -- \
@@ -118,14 +124,14 @@ for s in formation swarm; do
     out="$(mktemp -d)"
     "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$out" --quiet >/dev/null
     cmp "$out/runs.csv" "$kept/runs.csv"
-    python3 results/ocean/compare.py "$out/runs.csv" | python3 results/block.py results/ocean/README.md "$s" --check
+    "$py" results/ocean/compare.py "$out/runs.csv" | "$py" results/block.py results/ocean/README.md "$s" --check
     rm -rf "$out"
   else
     rm -rf "$kept"
     "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$kept" --quiet
     "$bin" plot "$kept" "${ocean_plot[@]}" >/dev/null
     rm -f "$kept/manifest.json"
-    python3 results/ocean/compare.py "$kept/runs.csv" | python3 results/block.py results/ocean/README.md "$s"
+    "$py" results/ocean/compare.py "$kept/runs.csv" | "$py" results/block.py results/ocean/README.md "$s"
   fi
 done
 

@@ -1,26 +1,31 @@
 """Writes a table of a sweep's runs.csv into a README block, between `<!-- begin:NAME` and
 `<!-- end:NAME -->`: one row per value (or pair of values) of the `--by` keys, each metric
-as median [min – max] over the replications (the metrics are skewed; NaN values, such as a
-settle time that never came, are counted apart), with the commit and machine that made it.
+as median [interquartile range] over the replications (the metrics are skewed; NaN values,
+such as a settle time that never came, are counted apart), with the commit and machine that
+made it. With `--compare KEY=BASELINE` every other value of KEY is tested against BASELINE
+at the same values of the other `--by` keys (results/stats.py): the difference of medians of
+each `--test` metric with its bootstrap 95 % interval and p, and, with `--off`, the runs
+with an event (Fisher's exact test, or exact McNemar for runs that share seeds); p values are
+Holm-corrected within the table, and the block ends with what the tests say, in words.
 
     python3 results/sweep_table.py RUNS.csv README.md NAME --by KEY[,KEY] \\
-        --metric COLUMN[=LABEL] ... [--off COLUMN,COLUMN=LIMIT] [--check]
+        --metric COLUMN[=LABEL] ... [--off COLUMN,COLUMN=LIMIT[=LABEL]] \\
+        [--compare KEY=BASELINE --test COLUMN ...] [--check]
 
 `--off` adds a column counting the runs in which any of those columns exceeds LIMIT.
-`--check` writes nothing and exits 1 if the block's table is not the one RUNS.csv gives
-(the blocks themselves are read and written by results/block.py).
+`--check` writes nothing and exits 1 if the block is not the one RUNS.csv gives (the blocks
+themselves are read and written by results/block.py).
 """
 
 import argparse
 import csv
 import math
 import platform
-import statistics
 import subprocess
-import sys
 from collections import defaultdict
 
 import block
+import stats
 
 
 def number(text):
@@ -40,64 +45,192 @@ def fmt(x):
     return f"{x:.{digits}f}"
 
 
+def fmt_p(p):
+    """`0.125`, `< 0.001`."""
+    if math.isnan(p):
+        return "–"
+    return "< 0.001" if p < 0.001 else f"{p:.3f}"
+
+
+def p_text(t):
+    """A test's p and its Holm-adjusted p (the one a verdict rests on)."""
+    return f"p {fmt_p(t.p) if t.p < 0.001 else '= ' + fmt_p(t.p)}, Holm {fmt_p(t.p_holm)}"
+
+
 def sort_key(values):
     return tuple((0, number(v), "") if not math.isnan(number(v)) else (1, 0.0, v) for v in values)
 
 
-def table(runs_path, by, metrics, off):
-    rows = [r for r in csv.DictReader(open(runs_path)) if r["status"] == "ok"]
+def cell(v):
+    """median [q1 – q3] of the finite values, and how many are NaN."""
+    med, q1, q3 = stats.summary(v)
+    nan = sum(1 for x in v if math.isnan(x))
+    text = f"{fmt(med)} [{fmt(q1)} – {fmt(q3)}]" if not math.isnan(med) else "–"
+    return text + (f" ({nan} none)" if nan else "")
+
+
+def by_seed(rs, column):
+    return {r["seed"]: number(r[column]) for r in rs}
+
+
+class Test:
+    """One comparison of a row against its baseline row: what, its effect and raw p."""
+
+    def __init__(self, row, label, effect, p):
+        self.row, self.label, self.effect, self.p, self.p_holm = row, label, effect, p, math.nan
+
+
+def compare(rs, base, metrics, tests, off, row):
+    """Tests of runs `rs` against baseline runs `base`: paired by seed when they share seeds."""
+    paired = sorted(r["seed"] for r in rs) == sorted(r["seed"] for r in base)
+    seeds = sorted(r["seed"] for r in rs)
+    out = []
+    for col in tests:
+        label = dict(metrics).get(col, col)
+        if paired:
+            a, b = by_seed(rs, col), by_seed(base, col)
+            x, y = [a[s] for s in seeds], [b[s] for s in seeds]
+        else:
+            x, y = [number(r[col]) for r in rs], [number(r[col]) for r in base]
+        d, (lo, hi), p = stats.compare(x, y, paired)
+        out.append(Test(row, label, f"Δ {fmt(d)} [{fmt(lo)}, {fmt(hi)}]", p))
+    if off:
+        cols, limit, label = off
+        event = lambda r: any(number(r[c]) > limit for c in cols)  # noqa: E731
+        if paired:
+            a = {r["seed"]: event(r) for r in rs}
+            b = {r["seed"]: event(r) for r in base}
+            x, y = [a[s] for s in seeds], [b[s] for s in seeds]
+        else:
+            x, y = [event(r) for r in rs], [event(r) for r in base]
+        out.append(Test(row, label, f"{sum(x)}/{len(x)} against {sum(y)}/{len(y)}", stats.compare_events(x, y, paired)))
+    return out, paired
+
+
+def table(rows, by, metrics, off, comparison, tests, order=None):
+    """The table of runs (dicts of runs.csv's columns) and, with a comparison, its tests; rows
+    in `order` (values of the `by` keys) where given, else sorted by them."""
+    rows = [r for r in rows if r["status"] == "ok"]
     groups = defaultdict(list)
     for r in rows:
         groups[tuple(r[k] for k in by)].append(r)
+    keys = [k for k in order if k in groups] if order else sorted(groups, key=sort_key)
     head = "| " + " | ".join(by) + " | runs | "
-    head += " | ".join(f"{label} (median [min – max])" for _, label in metrics)
+    head += " | ".join(f"{label} (median [IQR])" for _, label in metrics)
     if off:
-        head += f" | runs with {' or '.join(off[0])} > {off[1]:g}"
-    head += " |\n|" + "---|" * (len(by) + 1 + len(metrics) + (1 if off else 0)) + "\n"
+        head += f" | {off[2]}"
+    ncols = len(by) + 1 + len(metrics) + (1 if off else 0)
+    all_tests, row_tests, pairing = [], {}, set()
+    if comparison:
+        key, baseline = comparison
+        ki = by.index(key)
+        for k in keys:
+            if k[ki] == baseline:
+                continue
+            base = tuple(baseline if i == ki else v for i, v in enumerate(k))
+            if base not in groups:
+                continue
+            found, paired = compare(groups[k], groups[base], metrics, tests, off, k)
+            pairing.add(paired)
+            row_tests[k] = found
+            all_tests += found
+        for t, p in zip(all_tests, stats.holm([t.p for t in all_tests])):
+            t.p_holm = p
+        against = baseline if key == "overrides" else f"{key} = {baseline}"
+        head += f" | against {against}: effect [95 % CI], p"
+        ncols += 1
+    head += " |\n|" + "---|" * ncols + "\n"
     body = ""
-    for key in sorted(groups, key=sort_key):
-        rs = groups[key]
-        cells = []
-        for col, _ in metrics:
-            v = [number(r[col]) for r in rs]
-            finite = sorted(x for x in v if not math.isnan(x))
-            nan = len(v) - len(finite)
-            cell = f"{fmt(statistics.median(finite))} [{fmt(finite[0])} – {fmt(finite[-1])}]" if finite else "–"
-            if nan:
-                cell += f" ({nan} none)"
-            cells.append(cell)
+    for k in keys:
+        rs = groups[k]
+        cells = [cell([number(r[col]) for r in rs]) for col, _ in metrics]
         if off:
-            cols, limit = off
+            cols, limit, _ = off
             cells.append(str(sum(1 for r in rs if any(number(r[c]) > limit for c in cols))))
-        body += "| " + " | ".join(key) + f" | {len(rs)} | " + " | ".join(cells) + " |\n"
+        if comparison:
+            cells.append(
+                "; ".join(f"{t.label}: {t.effect}, {p_text(t)}" for t in row_tests.get(k, []))
+                or "(baseline)"
+            )
+        body += "| " + " | ".join(k) + f" | {len(rs)} | " + " | ".join(cells) + " |\n"
+    if comparison:
+        body += "\n" + verdict(by, comparison, all_tests, pairing)
     return head + body
+
+
+def verdict(by, comparison, tests, pairing):
+    """What the tests say, in words: the differences that hold after Holm's correction."""
+    key, baseline = comparison
+    how = {
+        frozenset([True]): "runs paired by seed: Wilcoxon signed-rank, exact McNemar for events",
+        frozenset([False]): "independent runs: Mann–Whitney U, Fisher's exact test for events",
+    }.get(frozenset(pairing), "Wilcoxon or McNemar where runs share seeds, else Mann–Whitney or Fisher")
+    held = [t for t in tests if stats.significant(t.p_holm)]
+    where = lambda t: ", ".join(v if k == "overrides" else f"{k} = {v}" for k, v in zip(by, t.row))  # noqa: E731
+    against = baseline if key == "overrides" else f"{key} = {baseline}"
+    text = (
+        f"Tests against {against} ({how}; the effect is the difference of medians with its "
+        f"bootstrap 95 % interval; {len(tests)} p values, Holm-corrected within the table, "
+        f"α = {stats.ALPHA}): "
+    )
+    if not held:
+        return text + "no significant difference.\n"
+    lines = [f"- {where(t)}: {t.label} {t.effect}, {p_text(t)}" for t in held]
+    rest = len(tests) - len(held)
+    return (
+        text
+        + f"{len(held)} hold{'s' if len(held) == 1 else ''}:\n\n"
+        + "\n".join(lines)
+        + (f"\n\nThe other {rest}: no significant difference.\n" if rest else "\n")
+    )
+
+
+def arguments(ap):
+    """The table's options, shared with results/runs_table.py."""
+    ap.add_argument("readme")
+    ap.add_argument("name")
+    ap.add_argument("--metric", action="append", default=[])
+    ap.add_argument("--off")
+    ap.add_argument("--test", action="append", default=[])
+    ap.add_argument("--check", action="store_true")
+
+
+def options(a):
+    """(metrics, off) from parsed arguments: [(column, label)], (columns, limit, label)."""
+    metrics = [tuple(m.split("=", 1)) if "=" in m else (m, m) for m in a.metric]
+    off = None
+    if a.off:
+        cols, rest = a.off.split("=", 1)
+        limit, _, label = rest.partition("=")
+        cols = cols.split(",")
+        off = (cols, float(limit), label or f"runs with {' or '.join(cols)} > {float(limit):g}")
+    return metrics, off
+
+
+def write(readme, name, text, check):
+    """Writes the block, stamped with the commit and machine; with check, fails if stale."""
+    if check:
+        if text not in block.body(readme, name):
+            block.stale(readme, name)
+        return
+    git = lambda *args: subprocess.run(["git", *args], capture_output=True, text=True).stdout.strip()  # noqa: E731
+    commit = git("rev-parse", "--short", "HEAD") or "unknown"
+    if git("status", "--porcelain", "--untracked-files=no", "src", "scenarios"):
+        commit += " with uncommitted changes to src/ or scenarios/"
+    block.write(readme, name, text + f"\nMade at commit {commit} on {platform.machine()} ({platform.system()}).\n")
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("runs")
-    ap.add_argument("readme")
-    ap.add_argument("name")
+    arguments(ap)
     ap.add_argument("--by", required=True)
-    ap.add_argument("--metric", action="append", default=[])
-    ap.add_argument("--off")
-    ap.add_argument("--check", action="store_true")
+    ap.add_argument("--compare")
     a = ap.parse_args()
-    metrics = [tuple(m.split("=", 1)) if "=" in m else (m, m) for m in a.metric]
-    off = None
-    if a.off:
-        cols, limit = a.off.rsplit("=", 1)
-        off = (cols.split(","), float(limit))
-    rows = table(a.runs, a.by.split(","), metrics, off)
-    if a.check:
-        if rows not in block.body(a.readme, a.name):
-            block.stale(a.readme, a.name)
-        return
-    git = lambda *args: subprocess.run(["git", *args], capture_output=True, text=True).stdout.strip()
-    commit = git("rev-parse", "--short", "HEAD") or "unknown"
-    if git("status", "--porcelain", "--untracked-files=no", "src", "scenarios"):
-        commit += " with uncommitted changes to src/ or scenarios/"
-    block.write(a.readme, a.name, rows + f"\nMade at commit {commit} on {platform.machine()} ({platform.system()}).\n")
+    metrics, off = options(a)
+    comparison = tuple(a.compare.split("=", 1)) if a.compare else None
+    text = table(list(csv.DictReader(open(a.runs))), a.by.split(","), metrics, off, comparison, a.test)
+    write(a.readme, a.name, text, a.check)
 
 
 if __name__ == "__main__":

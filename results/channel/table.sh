@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
-# Regenerates the table in results/channel/README.md (run from the repository root).
+# Writes the table in results/channel/README.md (run from the repository root; --check: fail
+# if it is stale): the paper formation under each bundled channel model, 30 seeds a row,
+# each row tested against the ideal channel (results/runs_table.py).
 set -euo pipefail
-bash results/table.sh scenarios/paper-formation.toml \
-  "pdr formation_error_final_m settle_time_s min_separation_m collisions lost_channel lost_collision lost_half_duplex" <<'ROWS'
+cargo build --quiet --release ${SHOAL_FEATURES:+--features "$SHOAL_FEATURES"}
+"${PYTHON:-python3}" results/runs_table.py --bin "${CARGO_TARGET_DIR:-target}/release/shoal" \
+  scenarios/paper-formation.toml results/channel/README.md runs "$@" \
+  --metric pdr --metric "formation_error_final_m=slot error at 300 s, m" \
+  --metric "settle_time_s=settle time, s" --metric "min_separation_m=closest approach, m" \
+  --metric lost_channel --metric lost_collision --metric lost_half_duplex \
+  --off "collisions=0=runs with a contact" --test formation_error_final_m --test min_separation_m <<'ROWS'
 channel.file=../channel-models/ideal.toml
 channel.file=../channel-models/bernoulli.toml
 channel.file=../channel-models/bernoulli.toml controller.period_s=0.1

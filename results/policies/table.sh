@@ -1,21 +1,17 @@
 #!/usr/bin/env bash
-# Regenerates the tables in results/policies/README.md (run from the repository root).
+# Writes the two tables in results/policies/README.md (run from the repository root;
+# --check: fail if stale): each policy under 30 % loss, 30 seeds a row, tested against
+# `fixed` (results/runs_table.py); the controller on packet arrival (block runs), then also
+# re-evaluated at 10 Hz (block runs-periodic).
 set -euo pipefail
-cols="formation_error_final_m settle_time_s topology_switches connected_fraction mean_lambda2 min_separation_m collisions"
-echo "Controller on packet arrival only (as bundled):"
-echo
-bash results/table.sh scenarios/policy-lossy.toml "$cols" <<'ROWS'
-topology.policy=fixed
-topology.policy=range
-topology.policy=hysteresis
-topology.policy=knn
-ROWS
-echo
-echo "Controller also re-evaluated at 10 Hz on time-aligned held data (controller.period_s=0.1):"
-echo
-bash results/table.sh scenarios/policy-lossy.toml "$cols" <<'ROWS'
-topology.policy=fixed controller.period_s=0.1
-topology.policy=range controller.period_s=0.1
-topology.policy=hysteresis controller.period_s=0.1
-topology.policy=knn controller.period_s=0.1
-ROWS
+cargo build --quiet --release ${SHOAL_FEATURES:+--features "$SHOAL_FEATURES"}
+table() {
+  "${PYTHON:-python3}" results/runs_table.py --bin "${CARGO_TARGET_DIR:-target}/release/shoal" \
+    scenarios/policy-lossy.toml results/policies/README.md "$@" \
+    --metric "formation_error_final_m=slot error at 300 s, m" --metric "settle_time_s=settle time, s" \
+    --metric topology_switches --metric connected_fraction --metric mean_lambda2 \
+    --metric "min_separation_m=closest approach, m" \
+    --off "collisions=0=runs with a contact" --test formation_error_final_m --test min_separation_m
+}
+printf '%s\n' topology.policy={fixed,range,hysteresis,knn} | table runs "$@"
+printf '%s controller.period_s=0.1\n' topology.policy={fixed,range,hysteresis,knn} | table runs-periodic "$@"

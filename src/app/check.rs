@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::scenario::Scenario;
-use crate::topology::{self, SwitchingPolicy, spectrum};
+use crate::topology::{self, Candidate, SwitchingPolicy, spectrum};
 
 fn list(v: &[f64]) -> String {
     // Round-off leaves ±1e−16 where the spectrum has its zero; print it as 0.
@@ -95,27 +95,36 @@ fn spectral(w: &mut String, sc: &Scenario) {
         }
     );
     let _ = writeln!(w, "H = L + B spectrum: {}", list(&h_spec));
-    let gamma = sc.controller.gains.gamma;
-    let pass = |ok: bool| if ok { "pass" } else { "FAIL" };
-    // The paper states Theorem 1 for ẍ = −L x − γ L ẋ. The law as built (Eq. 27) scales the
-    // consensus term, γ's included, by kp and pins the leader, so it is the same system with
-    // kp·H in place of L: the bounds are those of kp·H's spectrum.
+    // Theorem 1 is stated for ẍ = −L x − γ L ẋ. The law as built (Eq. 27) scales the
+    // consensus term, γ's included, by kp and pins the leader: the same system with kp·H in
+    // place of L, on the designed graph and on the one the policy builds at the start.
     let kp = sc.controller.gains.kp;
-    let kp_h: Vec<f64> = h_spec.iter().map(|x| kp * x).collect();
-    for (what, spec) in [
-        ("the paper's statement (L, kp = 1)".to_string(), &l_spec),
-        (format!("the law as built (kp H, kp = {kp})"), &kp_h),
-    ] {
-        let b = topology::gamma_bounds(spec);
-        let _ = writeln!(
-            w,
-            "gamma = {gamma}, {what}: exact bound gamma > {:.4} ({}); paper bound max sqrt(2/lambda) = {:.4} ({})",
-            b.exact,
-            pass(gamma > b.exact),
-            b.paper,
-            pass(gamma > b.paper)
-        );
-    }
+    let kp_h = d.pinned_laplacian() * kp;
+    theorem_1(
+        w,
+        sc,
+        "L (the paper's statement, designed graph)",
+        &d.follower_laplacian(),
+        1,
+    );
+    theorem_1(
+        w,
+        sc,
+        &format!("kp H (the law as built, designed graph, kp = {kp})"),
+        &kp_h,
+        0,
+    );
+    let (built, links, one_way) = built_at_start(sc);
+    theorem_1(
+        w,
+        sc,
+        &format!(
+            "kp H (the graph {} builds at the start: {links} links, {one_way} of them one way)",
+            sc.policy.name()
+        ),
+        &(built * kp),
+        0,
+    );
     // Worst-case data delay: one beacon period of holding, airtime, and propagation at range.
     let reach = sc.channel.reach_m().min(max_start_distance(sc));
     let tau = sc.beacon.period_s
@@ -187,12 +196,7 @@ fn spectral(w: &mut String, sc: &Scenario) {
         let mut edges = Vec::new();
         for a in 0..n {
             for b in a + 1..n {
-                let (p, q) = (&sc.agents[a], &sc.agents[b]);
-                let d = ((p.start[0] - q.start[0]).powi(2)
-                    + (p.start[1] - q.start[1]).powi(2)
-                    + (p.depth_m - q.depth_m).powi(2))
-                .sqrt();
-                if d <= radius {
+                if start_distance(sc, a, b) <= radius {
                     edges.push((a, b));
                 }
             }
@@ -206,6 +210,131 @@ fn spectral(w: &mut String, sc: &Scenario) {
             list(&spec)
         );
     }
+}
+
+/// Theorem 3's premise against what a run's leader did (`leader_accel_max_mps2` of its
+/// summary): the fixed-time bound T0 holds only if the leader's acceleration stayed within ū0.
+pub fn premise_in_run(sc: &Scenario, leader_accel_max_mps2: f64) -> String {
+    let u0 = sc.observer.as_ref().map_or(0.1, |o| o.leader_accel_bound_mps2);
+    let held = leader_accel_max_mps2 <= u0;
+    format!(
+        "observer premise in the run (Theorem 3, |u0| <= u0 = {u0} m/s^2): the leader accelerated at most {leader_accel_max_mps2:.4} m/s^2 ({}{})",
+        pass(held),
+        if held {
+            ""
+        } else {
+            ": the observer's fixed-time bound T0 does not apply to this run"
+        }
+    )
+}
+
+fn pass(ok: bool) -> &'static str {
+    if ok { "pass" } else { "FAIL" }
+}
+
+/// Theorem 1's condition on M's spectrum (topology::gamma_bounds; `zeros` eigenvalues at 0
+/// allowed), stated for what the spectrum is: real (any γ > 0) or complex (γ above a bound).
+fn theorem_1(w: &mut String, sc: &Scenario, what: &str, m: &nalgebra::DMatrix<f64>, zeros: usize) {
+    let gamma = sc.controller.gains.gamma;
+    let Some(eigs) = topology::complex_spectrum(m) else {
+        let _ = writeln!(
+            w,
+            "Theorem 1 on {what}: the eigenvalue solver did not converge (not checked)"
+        );
+        return;
+    };
+    let b = topology::gamma_bounds(&eigs, zeros);
+    let condition = match b.exact {
+        None if zeros == 1 => {
+            "no spanning tree (another zero eigenvalue or Re <= 0): no gamma converges (FAIL)".to_string()
+        }
+        None => {
+            "a follower without a path to the leader (an eigenvalue with Re <= 0): no gamma converges (FAIL)"
+                .to_string()
+        }
+        Some(_) if b.real => format!(
+            "spectrum real, so any gamma > 0 converges: gamma = {gamma} ({})",
+            pass(gamma > 0.0)
+        ),
+        Some(x) => format!(
+            "spectrum complex, so gamma > {x:.4} is needed: gamma = {gamma} ({})",
+            pass(gamma > x)
+        ),
+    };
+    // The paper's bound presumes a graph that converges at all.
+    let paper = match b.exact {
+        Some(_) => format!(
+            "; the paper's sufficient bound max sqrt(2/Re lambda) = {:.4} ({})",
+            b.paper,
+            if gamma > b.paper {
+                "met"
+            } else {
+                "not met, not needed"
+            }
+        ),
+        None => String::new(),
+    };
+    let _ = writeln!(
+        w,
+        "Theorem 1 on {what}: eigenvalues {}; {condition}{paper}",
+        complex_list(&eigs)
+    );
+}
+
+fn complex_list(v: &[nalgebra::Complex<f64>]) -> String {
+    let round = |x: f64| if x.abs() < 5e-5 { 0.0 } else { x };
+    v.iter()
+        .map(|z| match round(z.im) {
+            0.0 => format!("{:.4}", round(z.re)),
+            im => format!(
+                "{:.4}{}{:.4}i",
+                round(z.re),
+                if im < 0.0 { "-" } else { "+" },
+                im.abs()
+            ),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The graph the scenario's policy builds from the starting positions, as H = L + B: each
+/// follower decides over every agent within the channel's reach, all data fresh. Also its
+/// links (a_kl = 1, the leader's included) and how many of them run one way only.
+fn built_at_start(sc: &Scenario) -> (nalgebra::DMatrix<f64>, usize, usize) {
+    let n = sc.agents.len();
+    let reach = sc.channel.reach_m();
+    let mut uses = vec![vec![false; n]; n];
+    for (k, row) in uses.iter_mut().enumerate().skip(1) {
+        let mut candidates: Vec<Candidate> = (0..n)
+            .filter(|&l| l != k && start_distance(sc, k, l) <= reach)
+            .map(|l| Candidate {
+                from: l,
+                age: crate::engine::SimTime::ZERO,
+                distance_m: start_distance(sc, k, l),
+                designed: sc.design.designed(k, l),
+                was_used: false,
+                used: false,
+            })
+            .collect();
+        sc.policy.select(&mut candidates);
+        for c in candidates.iter().filter(|c| c.used) {
+            row[c.from] = true;
+        }
+    }
+    let links = uses.iter().flatten().filter(|u| **u).count();
+    // A follower's link to the leader runs one way by design (the leader listens to no one).
+    let one_way = (1..n)
+        .flat_map(|k| (1..n).map(move |l| (k, l)))
+        .filter(|&(k, l)| uses[k][l] && !uses[l][k])
+        .count();
+    (topology::pinned_laplacian(n, |k, l| uses[k][l]), links, one_way)
+}
+
+/// Distance between two agents' starting positions, depth included.
+fn start_distance(sc: &Scenario, a: usize, b: usize) -> f64 {
+    let (p, q) = (&sc.agents[a], &sc.agents[b]);
+    ((p.start[0] - q.start[0]).powi(2) + (p.start[1] - q.start[1]).powi(2) + (p.depth_m - q.depth_m).powi(2))
+        .sqrt()
 }
 
 fn max_start_distance(sc: &Scenario) -> f64 {

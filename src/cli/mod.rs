@@ -200,6 +200,10 @@ enum Command {
         /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// A run's output folder (its summary.csv): also check Theorem 3's premise against
+        /// the leader's acceleration in that run.
+        #[arg(long)]
+        run: Option<PathBuf>,
     },
     /// Print the reference of scenario and sweep keys (docs/keys.md): each key's type, unit,
     /// default, allowed values, the files that accept it and what it does.
@@ -407,9 +411,20 @@ fn dispatch(command: Command) -> ExitCode {
             }
             Err(e) => sweep_error(e),
         },
-        Command::Check { scenario, set } => match scenario::load(&scenario, &set) {
+        Command::Check { scenario, set, run } => match scenario::load(&scenario, &set) {
             Ok(sc) => {
+                // The run's summary first: a missing one is bad input, before any output.
+                let premise = match run.map(|dir| leader_accel_of_run(&dir)).transpose() {
+                    Ok(a) => a.map(|a| check::premise_in_run(&sc, a)),
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return Exit::BadInput.into();
+                    }
+                };
                 print!("{}", check::report(&sc));
+                if let Some(line) = premise {
+                    println!("{line}");
+                }
                 Exit::Ok.into()
             }
             Err(e) => bad_input(e),
@@ -545,6 +560,21 @@ fn plot_cmd(dir: &Path, options: &crate::plot::Options) -> ExitCode {
 
 /// Runs one scenario with overrides into `dir` (default `results/<name>/`) and prints its
 /// summary.
+/// `leader_accel_max_mps2` from a run folder's summary.csv.
+fn leader_accel_of_run(dir: &Path) -> Result<f64, String> {
+    let path = dir.join("summary.csv");
+    let t = crate::plot::Table::read(&path)?;
+    let v = t
+        .numbers("leader_accel_max_mps2")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    v.first().copied().filter(|a| a.is_finite()).ok_or_else(|| {
+        format!(
+            "{}: no leader_accel_max_mps2 value (not a run's summary?)",
+            path.display()
+        )
+    })
+}
+
 fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: bool, plot: bool) -> ExitCode {
     let sc = match scenario::load(path, &set) {
         Ok(sc) => sc,
@@ -579,6 +609,9 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: b
                 if !v.is_empty() {
                     println!("{k:>26}  {v}");
                 }
+            }
+            if sc.observer.is_some() && summary.status.is_ok() {
+                println!("{}", check::premise_in_run(&sc, summary.leader_accel_max_mps2));
             }
             println!("wrote {}", dir.display());
             if !summary.status.is_ok() {

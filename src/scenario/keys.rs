@@ -719,6 +719,10 @@ pub const ABOUT: &[(&str, &str)] = &[
         "sweep:master_seed",
         "Seed from which every run's seed is derived.",
     ),
+    (
+        "sweep:paired",
+        "Replication k of every point gets the same seed (common random numbers): settings are compared run by run (paired tests) rather than as independent samples.",
+    ),
     ("sweep:set", "`key=value` overrides applied to every run."),
     (
         "sweep:keep",

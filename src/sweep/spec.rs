@@ -25,6 +25,9 @@ pub struct SweepSpec {
     pub scenario: PathBuf,
     pub replications: u64,
     pub master_seed: u64,
+    /// Replication k of every point runs with the same seed (common random numbers), so that
+    /// two settings are compared run by run, on the same draws.
+    pub paired: bool,
     pub axes: Vec<Axis>,
     /// Overrides applied to every run before the swept values (`set = ["duration_s=60"]`).
     pub set: Vec<String>,
@@ -94,6 +97,7 @@ fn read(cfg: &mut Config, path: &Path, sweep_text: &str) -> Result<SweepSpec, Co
     let scenario = cfg.relative_path(&scenario);
     let replications = cfg.count("replications", Some(1), 1, 1_000_000)?;
     let master_seed = cfg.u64("master_seed", Some(1), u64::MAX)?;
+    let paired = cfg.bool("paired", false)?;
     let set = cfg.strings("set")?;
     let keep = cfg.strings("keep")?;
     if let Some(bad) = keep.iter().find(|k| !KEEPABLE.contains(&k.as_str())) {
@@ -125,6 +129,7 @@ fn read(cfg: &mut Config, path: &Path, sweep_text: &str) -> Result<SweepSpec, Co
         scenario,
         replications,
         master_seed,
+        paired,
         axes,
         set,
         keep,
@@ -343,7 +348,7 @@ impl SweepSpec {
         RunSpec {
             index,
             run_id: format!("{point_id}-{rep:04}"),
-            seed: seed::run_seed(self.master_seed, &canon, rep),
+            seed: seed::run_seed(self.master_seed, if self.paired { "" } else { &canon }, rep),
             point_id,
             rep,
             params,
@@ -358,7 +363,7 @@ impl SweepSpec {
 
 /// Expands the sweep into runs: the Cartesian product of the axes, times replications.
 /// A point's id hashes its (key, value) pairs; a run's seed hashes the master seed, those
-/// pairs and the replication; neither depends on the run's position.
+/// pairs (none in a `paired` sweep) and the replication; neither depends on the run's position.
 pub fn expand(spec: &SweepSpec) -> Vec<RunSpec> {
     spec.runs().collect()
 }
@@ -374,6 +379,7 @@ mod tests {
             scenario: "x.toml".into(),
             replications: 2,
             master_seed: 9,
+            paired: false,
             axes,
             set: vec![],
             keep: vec![],
@@ -387,6 +393,19 @@ mod tests {
             keys: vec![key.into()],
             values: values.iter().map(|v| vec![v.to_string()]).collect(),
         }
+    }
+
+    #[test]
+    fn a_paired_sweep_gives_every_point_the_same_seeds() {
+        let mut s = spec(vec![axis("channel.p", &["0.1", "0.2"])]);
+        let seeds = |s: &SweepSpec| s.runs().map(|r| (r.rep, r.seed)).collect::<Vec<_>>();
+        let unpaired = seeds(&s);
+        assert_ne!(unpaired[0].1, unpaired[2].1, "rep 0 of two points");
+        s.paired = true;
+        let paired = seeds(&s);
+        assert_eq!(paired[0], paired[2]);
+        assert_eq!(paired[1], paired[3]);
+        assert_ne!(paired[0].1, paired[1].1, "two replications");
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! Agent 0 is the leader; agents 1..N are the followers. Graph files (`topologies/`) name
 //! edges among followers and the followers that are pinned to (hear) the leader.
 
-use nalgebra::DMatrix;
+use nalgebra::{Complex, DMatrix};
 use petgraph::unionfind::UnionFind;
 use serde::Serialize;
 
@@ -100,12 +100,25 @@ impl Design {
 
     /// H = L + B with B = diag(b_k), b_k = 1 for pinned followers (paper Lemma 6).
     pub fn pinned_laplacian(&self) -> DMatrix<f64> {
-        let mut h = self.follower_laplacian();
-        for &k in &self.pinned {
-            h[(k - 1, k - 1)] += 1.0;
-        }
-        h
+        pinned_laplacian(self.agents, |k, l| self.designed(k, l))
     }
+}
+
+/// H = L + B over followers 1..n−1 of a graph that may be directed: `uses(k, l)` says
+/// follower k uses agent l's data (a_kl = 1; l = 0 the leader, b_k). Row k−1 sums k's
+/// neighbours, so H is not symmetric when a link runs one way only.
+pub fn pinned_laplacian(agents: usize, uses: impl Fn(usize, usize) -> bool) -> DMatrix<f64> {
+    let n = agents.saturating_sub(1);
+    let mut h = DMatrix::zeros(n, n);
+    for k in 1..agents {
+        for l in (0..agents).filter(|&l| l != k && uses(k, l)) {
+            h[(k - 1, k - 1)] += 1.0;
+            if l > 0 {
+                h[(k - 1, l - 1)] -= 1.0;
+            }
+        }
+    }
+    h
 }
 
 /// Laplacian L = Δ − A of an undirected graph (paper Eq. 7).
@@ -193,20 +206,53 @@ pub fn components(n: usize, edges: &[(usize, usize)]) -> usize {
     roots.len()
 }
 
-/// Velocity-weight bounds for second-order consensus (Theorem 1, ARCHITECTURE.md §4), over the
-/// nonzero eigenvalues λ of a Laplacian with spectrum `eigs` (real, so Im λ = 0 here).
+/// Eigenvalues of a square matrix, complex in general (a directed graph's Laplacian is not
+/// symmetric); sorted by real part, then imaginary. A symmetric matrix goes to the symmetric
+/// solver (real eigenvalues, robust to repeated ones); any other to the real Schur form,
+/// which may not converge on a hard matrix: `None` then, rather than a hang.
+pub fn complex_spectrum(m: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    let mut v: Vec<Complex<f64>> = if m == &m.transpose() {
+        spectrum(m).into_iter().map(|x| Complex::new(x, 0.0)).collect()
+    } else {
+        let schur = nalgebra::Schur::try_new(m.clone(), 1e-12, 100 * m.nrows().max(10))?;
+        schur.complex_eigenvalues().iter().copied().collect()
+    };
+    v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    Some(v)
+}
+
+/// Theorem 1 (second-order consensus, ẍ = −M x − γ M ẋ, ARCHITECTURE.md §4) with the
+/// necessary and sufficient condition of Yu, Chen & Cao (2010, Automatica 46(6):1089–1095,
+/// Theorem 1): apart from `zeros` eigenvalues at 0 (one for a Laplacian L with a spanning
+/// tree, none for a pinned H = L + B whose followers all reach the leader), every eigenvalue
+/// μ of M has Re μ > 0, and γ² > max Im²μ / (Re μ·|μ|²).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GammaBounds {
-    /// γ² > max Im²(λ)/(Re λ·|λ|²): 0 for a real spectrum, where any γ > 0 works.
-    pub exact: f64,
-    /// The paper's conservative ζ bound, max sqrt(2/Re λ).
+    /// The γ that must be exceeded: 0 for a real spectrum, where any γ > 0 converges; `None`
+    /// when no γ does (another zero eigenvalue, or one with Re μ ≤ 0).
+    pub exact: Option<f64>,
+    /// Whether every eigenvalue is real (an undirected graph's are).
+    pub real: bool,
+    /// The paper's sufficient bound, max sqrt(2/Re μ): enough, not needed.
     pub paper: f64,
 }
 
-pub fn gamma_bounds(eigs: &[f64]) -> GammaBounds {
-    let nonzero = eigs.iter().copied().filter(|l| *l > 1e-9);
-    let paper = nonzero.map(|l| (2.0 / l).sqrt()).fold(0.0_f64, f64::max);
-    GammaBounds { exact: 0.0, paper }
+pub fn gamma_bounds(eigs: &[Complex<f64>], zeros: usize) -> GammaBounds {
+    const TOL: f64 = 1e-9;
+    let nonzero: Vec<&Complex<f64>> = eigs.iter().filter(|m| m.norm() > TOL).collect();
+    let real = eigs.iter().all(|m| m.im.abs() <= TOL);
+    let paper = nonzero
+        .iter()
+        .map(|m| (2.0 / m.re).sqrt())
+        .fold(0.0_f64, f64::max);
+    let reaches = eigs.len() - nonzero.len() == zeros && nonzero.iter().all(|m| m.re > TOL);
+    let exact = reaches.then(|| {
+        nonzero
+            .iter()
+            .map(|m| (m.im * m.im / (m.re * m.norm_sqr())).sqrt())
+            .fold(0.0_f64, f64::max)
+    });
+    GammaBounds { exact, real, paper }
 }
 
 /// Lemma 5 (Eq. 19–23): for a symmetric Laplacian with D distinct nonzero eigenvalues
@@ -311,9 +357,38 @@ mod tests {
 
     #[test]
     fn paper_gamma_bound_is_sqrt_2_over_lambda2() {
-        let b = gamma_bounds(&spectrum(&house().follower_laplacian()));
+        let b = gamma_bounds(&complex_spectrum(&house().follower_laplacian()).unwrap(), 1);
         assert!((b.paper - (2.0 / 1.381966f64).sqrt()).abs() < 1e-6);
-        assert_eq!(b.exact, 0.0);
+        assert_eq!((b.exact, b.real), (Some(0.0), true));
+        // Pinned, H has no zero eigenvalue; counted as a Laplacian's, it would have one too few.
+        let h = complex_spectrum(&house().pinned_laplacian()).unwrap();
+        assert_eq!(gamma_bounds(&h, 0).exact, Some(0.0));
+        assert_eq!(gamma_bounds(&h, 1).exact, None);
+    }
+
+    /// A directed 3-cycle (1 → 2 → 3 → 1): L's eigenvalues are 0 and 3/2 ± i√3/2, so Yu, Chen
+    /// & Cao's condition reads γ² > (3/4) / ((3/2)·3) = 1/6.
+    #[test]
+    fn theorem_1_on_a_directed_cycle_needs_gamma_above_one_over_root_6() {
+        let mut l = DMatrix::<f64>::identity(3, 3);
+        for k in 0..3 {
+            l[(k, (k + 1) % 3)] = -1.0;
+        }
+        let eigs = complex_spectrum(&l).unwrap();
+        assert!((eigs[2].im - 3f64.sqrt() / 2.0).abs() < 1e-12 && (eigs[2].re - 1.5).abs() < 1e-12);
+        let b = gamma_bounds(&eigs, 1);
+        assert!(!b.real);
+        assert!((b.exact.unwrap() - (1.0f64 / 6.0).sqrt()).abs() < 1e-12, "{b:?}");
+        // Two followers that hear no one: H has zero eigenvalues; no γ converges.
+        let lost = pinned_laplacian(3, |_, _| false);
+        assert_eq!(gamma_bounds(&complex_spectrum(&lost).unwrap(), 0).exact, None);
+    }
+
+    #[test]
+    fn a_one_way_link_makes_the_pinned_laplacian_asymmetric() {
+        // Follower 1 hears the leader; follower 2 hears 1, not the other way.
+        let h = pinned_laplacian(3, |k, l| (k, l) == (1, 0) || (k, l) == (2, 1));
+        assert_eq!(h, DMatrix::from_row_slice(2, 2, &[1.0, 0.0, -1.0, 1.0]));
     }
 
     #[test]

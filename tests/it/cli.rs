@@ -105,13 +105,47 @@ fn check_prints_the_house_graph_spectrum_and_bounds() {
     );
     assert!(text.contains("lambda2 = 1.3820"));
     assert!(text.contains(
-        "(L, kp = 1): exact bound gamma > 0.0000 (pass); paper bound max sqrt(2/lambda) = 1.2030 (pass)"
-    ));
+        "Theorem 1 on L (the paper's statement, designed graph): eigenvalues 0.0000, 1.3820, 2.3820, 3.6180, 4.6180; spectrum real, so any gamma > 0 converges: gamma = 4 (pass); the paper's sufficient bound max sqrt(2/Re lambda) = 1.2030 (met)"
+    ), "{text}");
     // The law as built: kp H, whose smallest eigenvalue 0.160 gives √(2 / (0.3 · 0.160)).
     let built = (2.0f64 / (0.3 * 0.16)).sqrt();
     assert!((built - 6.455).abs() < 0.005, "{built}");
-    assert!(text.contains("(kp H, kp = 0.3): exact bound gamma > 0.0000 (pass); paper bound max sqrt(2/lambda) = 6.4558 (FAIL)"), "{text}");
+    assert!(text.contains("kp = 0.3): eigenvalues 0.0480, 0.4239, 0.7468, 1.1463, 1.5350; spectrum real, so any gamma > 0 converges: gamma = 4 (pass); the paper's sufficient bound max sqrt(2/Re lambda) = 6.4558 (not met, not needed)"), "{text}");
+    // A policy that leaves followers without a path to the leader fails, whatever gamma.
+    let out = shoal(&[
+        "check",
+        "scenarios/policy-lossy.toml",
+        "--set",
+        "topology.policy=knn",
+        "--set",
+        "topology.k=1",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("(the graph knn builds at the start: 5 links, 0 of them one way): eigenvalues 0.0000, 0.0000, 0.3000, 0.6000, 0.6000; a follower without a path to the leader (an eigenvalue with Re <= 0): no gamma converges (FAIL)"),
+        "{text}"
+    );
     assert!(text.contains("estimator delay bound"));
+    // Directed: knn on the ocean swarm's lattice builds one-way links, a complex spectrum,
+    // and Theorem 1 asks γ above a bound; γ = 0.01 misses it.
+    let out = shoal(&[
+        "check",
+        "scenarios/ocean-swarm.toml",
+        "--set",
+        "topology.policy=knn",
+        "--set",
+        "controller.gamma=0.01",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("27 of them one way"), "{text}");
+    assert!(
+        text.contains("spectrum complex, so gamma > 1.1894 is needed: gamma = 0.01 (FAIL)"),
+        "{text}"
+    );
+    // --run reads a run's summary; a folder without one is bad input.
+    let out = shoal(&["check", "scenarios/paper-formation.toml", "--run", "no/such/run"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/run/summary.csv"));
 }
 
 /// Writes `body` as a scenario beside the bundled ones' includes and runs `shoal run` on it.

@@ -115,6 +115,13 @@ fn the_observer_premise_is_checked_against_the_reference_and_measured_in_the_run
         "the leader's avoidance breaks ū0: {}",
         s.leader_accel_max_mps2
     );
+    // ... and the run's own check says so: T0 does not hold for this run.
+    let line = shoal::app::check::premise_in_run(&sc, s.leader_accel_max_mps2);
+    assert!(
+        line.contains("(FAIL: the observer's fixed-time bound T0 does not apply"),
+        "{line}"
+    );
+    assert!(shoal::app::check::premise_in_run(&sc, 0.05).ends_with("0.0500 m/s^2 (pass)"));
     // The sinusoid's reference asks A·ω² = 20·(2π/120)² ≈ 0.055 m/s², below an ū0 of 0.1.
     let sin = crate::scenario("paper-sinusoid.toml", &["observer.enabled=true"]);
     let line = shoal::app::check::report(&sin)

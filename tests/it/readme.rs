@@ -36,7 +36,7 @@ fn check_block() -> String {
     let lines: Vec<&str> = report
         .lines()
         .filter(|l| {
-            ["follower Laplacian", "lambda2 =", "H = L + B", "gamma ="]
+            ["follower Laplacian", "lambda2 =", "H = L + B", "Theorem 1"]
                 .iter()
                 .any(|p| l.starts_with(p))
         })

@@ -137,6 +137,13 @@ macro_rules! policies {
                 Err(BuildError { key: "policy", message: format!("no policy `{name}`") })
             }
 
+            /// The policy's name, as `topology.policy` gives it.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $(Policy::$ty(_) => $ty::NAME),*
+                }
+            }
+
             fn inner(&self) -> &dyn SwitchingPolicy {
                 match self {
                     $(Policy::$ty(x) => x),*
