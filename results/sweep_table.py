@@ -74,10 +74,12 @@ def by_seed(rs, column):
 
 
 class Test:
-    """One comparison of a row against its baseline row: what, its effect and raw p."""
+    """One comparison of a row against its baseline row: what, its effect (as text, and its
+    sign: +1 the row higher or with more events), whether it counts events, and raw p."""
 
-    def __init__(self, row, label, effect, p):
-        self.row, self.label, self.effect, self.p, self.p_holm = row, label, effect, p, math.nan
+    def __init__(self, row, label, effect, sign, event, p):
+        self.row, self.label, self.effect, self.sign, self.event = row, label, effect, sign, event
+        self.p, self.p_holm = p, math.nan
 
 
 def compare(rs, base, metrics, tests, off, row):
@@ -93,7 +95,8 @@ def compare(rs, base, metrics, tests, off, row):
         else:
             x, y = [number(r[col]) for r in rs], [number(r[col]) for r in base]
         d, (lo, hi), p = stats.compare(x, y, paired)
-        out.append(Test(row, label, f"Δ {fmt(d)} [{fmt(lo)}, {fmt(hi)}]", p))
+        sign = 0 if math.isnan(d) or d == 0 else math.copysign(1, d)
+        out.append(Test(row, label, f"Δ {fmt(d)} [{fmt(lo)}, {fmt(hi)}]", sign, False, p))
     if off:
         cols, limit, label = off
         event = lambda r: any(number(r[c]) > limit for c in cols)  # noqa: E731
@@ -103,7 +106,11 @@ def compare(rs, base, metrics, tests, off, row):
             x, y = [a[s] for s in seeds], [b[s] for s in seeds]
         else:
             x, y = [event(r) for r in rs], [event(r) for r in base]
-        out.append(Test(row, label, f"{sum(x)}/{len(x)} against {sum(y)}/{len(y)}", stats.compare_events(x, y, paired)))
+        sign = (sum(x) > sum(y)) - (sum(x) < sum(y))
+        effect = f"{sum(x)}/{len(x)} against {sum(y)}/{len(y)}"
+        t = Test(row, label, effect, sign, True, stats.compare_events(x, y, paired))
+        t.rates = (sum(x) / len(x), sum(y) / len(y))
+        out.append(t)
     return out, paired
 
 
@@ -154,34 +161,69 @@ def table(rows, by, metrics, off, comparison, tests, order=None):
             )
         body += "| " + " | ".join(k) + f" | {len(rs)} | " + " | ".join(cells) + " |\n"
     if comparison:
-        body += "\n" + verdict(by, comparison, all_tests, pairing)
+        body += "\n" + verdict(by, comparison, all_tests, pairing) + power_note(all_tests)
     return head + body
 
 
 def verdict(by, comparison, tests, pairing):
-    """What the tests say, in words: the differences that hold after Holm's correction."""
+    """What the tests say, in words: for each compared value, the differences that hold after
+    Holm's correction, which way, and where (at which values of the other `by` keys)."""
     key, baseline = comparison
     how = {
         frozenset([True]): "runs paired by seed: Wilcoxon signed-rank, exact McNemar for events",
         frozenset([False]): "independent runs: Mann–Whitney U, Fisher's exact test for events",
     }.get(frozenset(pairing), "Wilcoxon or McNemar where runs share seeds, else Mann–Whitney or Fisher")
-    held = [t for t in tests if stats.significant(t.p_holm)]
-    where = lambda t: ", ".join(v if k == "overrides" else f"{k} = {v}" for k, v in zip(by, t.row))  # noqa: E731
-    against = baseline if key == "overrides" else f"{key} = {baseline}"
+    ki = by.index(key)
+    name = lambda v: v if key == "overrides" else f"{key} = {v}"  # noqa: E731
     text = (
-        f"Tests against {against} ({how}; the effect is the difference of medians with its "
-        f"bootstrap 95 % interval; {len(tests)} p values, Holm-corrected within the table, "
+        f"Tests against {name(baseline)} ({how}; the effect is the difference of medians with "
+        f"its bootstrap 95 % interval; {len(tests)} p values, Holm-corrected within the table, "
         f"α = {stats.ALPHA}): "
     )
+    held = [t for t in tests if stats.significant(t.p_holm)]
     if not held:
         return text + "no significant difference.\n"
-    lines = [f"- {where(t)}: {t.label} {t.effect}, {p_text(t)}" for t in held]
+    # value → (label, direction) → where it held (the other keys' values, in table order).
+    found = {}
+    for t in held:
+        way = ("more " if t.sign > 0 else "fewer ") + t.label if t.event else f"{t.label} {'higher' if t.sign > 0 else 'lower'}"
+        others = [(k, v) for i, (k, v) in enumerate(zip(by, t.row)) if i != ki]
+        at = others[0][1] if len(others) == 1 else ", ".join(f"{k} = {v}" for k, v in others)
+        found.setdefault(t.row[ki], {}).setdefault(way, []).append((at, t))
+    lines = []
+    for value, ways in found.items():
+        parts = []
+        for way, where in ways.items():
+            if len(by) == 1:
+                t = where[0][1]
+                parts.append(f"{way} ({t.effect}, Holm {fmt_p(t.p_holm)})")
+            elif len(by) == 2:
+                other = by[1 - ki]
+                parts.append(f"{way} at {other} = " + ", ".join(at for at, _ in where))
+            else:
+                parts.append(f"{way} at " + "; ".join(at for at, _ in where))
+        lines.append(f"- {name(value)}: " + "; ".join(parts))
     rest = len(tests) - len(held)
     return (
         text
         + f"{len(held)} hold{'s' if len(held) == 1 else ''}:\n\n"
         + "\n".join(lines)
         + (f"\n\nThe other {rest}: no significant difference.\n" if rest else "\n")
+    )
+
+
+def power_note(tests):
+    """For events too rare to test: the runs per setting that the largest difference seen
+    without a verdict would need (80 % power, stats.runs_needed)."""
+    open_ = [t for t in tests if t.event and t.sign != 0 and not stats.significant(t.p_holm)]
+    if not open_:
+        return ""
+    t = max(open_, key=lambda t: abs(t.rates[0] - t.rates[1]))
+    n = stats.runs_needed(*t.rates)
+    return (
+        f"\n{t.label[0].upper() + t.label[1:]}: telling {t.effect} apart (the largest difference "
+        f"here without a verdict) needs about {n} runs per setting for 80 % power (two "
+        f"proportions, normal approximation).\n"
     )
 
 

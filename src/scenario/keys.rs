@@ -316,7 +316,11 @@ pub const ABOUT: &[(&str, &str)] = &[
     ),
     (
         "swarm.jitter_m",
-        "Uniform random displacement of each swarm start, up to this much in x and y (stream `swarm-jitter`).",
+        "Uniform random displacement of each swarm start, up to this much in x and y (stream `swarm-placement`).",
+    ),
+    (
+        "placement.jitter_m",
+        "Uniform random displacement of each `[[followers]]` start, up to this much in x and y, drawn from the run's seed (stream `placement-jitter`): seed studies that vary the starts; 0 keeps them as written.",
     ),
     (
         "swarm.depth_m",

@@ -723,6 +723,17 @@ fn read_formation(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>, Leader
         agents.extend(read_swarm(cfg, &agents[0], seed)?);
     } else {
         agents.extend(read_followers(cfg, &leader.reference)?);
+        // Seed studies: each follower's start moved by a uniform draw within ±jitter_m per
+        // axis, from a stream of its own (0, the default, keeps the starts as written).
+        let jitter = cfg.f64("placement.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
+        if jitter > 0.0 {
+            use rand::RngExt;
+            let mut rng = crate::seed::stream(seed, "placement-jitter", 0);
+            for a in &mut agents[1..] {
+                a.start[0] += rng.random_range(-jitter..jitter);
+                a.start[1] += rng.random_range(-jitter..jitter);
+            }
+        }
     }
     // Spreads the whole formation about the leader: every offset δ_k times this factor
     // (sweeping it tests the channel over growing spacing).

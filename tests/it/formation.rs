@@ -115,3 +115,47 @@ fn the_scaling_scenarios_keep_neighbourhoods_bounded() {
         assert_eq!(s.collisions, 0);
     }
 }
+
+/// `placement.jitter_m`: the starts as written at 0; within ±jitter of them otherwise, the
+/// same for the same seed and different for another (what a seed study varies).
+#[test]
+fn placement_jitter_moves_the_starts_by_the_seed() {
+    let starts = |set: &[&str]| -> Vec<[f64; 2]> {
+        crate::scenario("paper-formation.toml", set)
+            .agents
+            .iter()
+            .map(|a| a.start)
+            .collect()
+    };
+    let written = starts(&[]);
+    assert_eq!(written, starts(&["placement.jitter_m=0", "seed=7"]));
+    let a = starts(&["placement.jitter_m=2", "seed=7"]);
+    assert_eq!(a, starts(&["placement.jitter_m=2", "seed=7"]));
+    assert_ne!(a, starts(&["placement.jitter_m=2", "seed=8"]));
+    assert_eq!(a[0], written[0], "the leader keeps its start");
+    for (p, q) in a.iter().zip(&written).skip(1) {
+        assert!(
+            p != q && (p[0] - q[0]).abs() < 2.0 && (p[1] - q[1]).abs() < 2.0,
+            "{p:?} from {q:?}"
+        );
+    }
+}
+
+/// Every bundled scenario's header says what its seed varies (a `# Seed:` line before its
+/// first key), so a seed study's reader knows what its spread covers.
+#[test]
+fn every_bundled_scenario_says_what_its_seed_varies() {
+    for e in std::fs::read_dir(crate::repo().join("scenarios")).unwrap() {
+        let path = e.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        if path.extension().is_none_or(|x| x != "toml") || crate::is_sweep(&text) {
+            continue;
+        }
+        let header: Vec<&str> = text.lines().take_while(|l| l.starts_with('#')).collect();
+        assert!(
+            header.iter().any(|l| l.starts_with("# Seed: ")),
+            "{}: no `# Seed:` line in its header",
+            path.display()
+        );
+    }
+}

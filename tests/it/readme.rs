@@ -108,22 +108,15 @@ fn paper_formation_block() -> String {
     )
 }
 
-/// The mean and a 95 % bootstrap interval of `v` (2,000 resamples, a fixed generator, so
-/// the text is the same at every run).
-fn mean_interval(v: &[f64]) -> (f64, f64, f64) {
-    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
-    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state % v.len() as u64) as usize
+/// Median and quartiles of sorted values, interpolated between order statistics as numpy's
+/// default and results/stats.py's `summary` take them.
+fn median_iqr(v: &[f64]) -> (f64, f64, f64) {
+    let q = |p: f64| {
+        let h = p * (v.len() - 1) as f64;
+        let (i, f) = (h.floor() as usize, h.fract());
+        v[i] + f * (v[(i + 1).min(v.len() - 1)] - v[i])
     };
-    let mut means: Vec<f64> = (0..2000)
-        .map(|_| mean(&(0..v.len()).map(|_| v[next()]).collect::<Vec<_>>()))
-        .collect();
-    means.sort_by(f64::total_cmp);
-    (mean(v), means[50], means[1949])
+    (q(0.5), q(0.25), q(0.75))
 }
 
 /// The paper formation over the 30 seeds of `scenarios/paper-seeds.toml` (the runs
@@ -149,21 +142,21 @@ fn paper_seeds_block() -> String {
         ("estimation error at the end", "m", |s| s.estimation_error_final_m),
     ];
     let mut text = format!(
-        "| metric | seed 1 | mean [95 % interval] over {} seeds | median | min – max |\n|---|---|---|---|---|\n",
+        "| metric | the paper's case (seed 1) | median [IQR] over {} seeds | min – max |\n|---|---|---|---|\n",
         runs.len()
     );
     for (name, unit, f) in metrics {
         let mut v: Vec<f64> = runs.iter().map(f).filter(|x| x.is_finite()).collect();
         v.sort_by(f64::total_cmp);
         let never = runs.len() - v.len();
-        let (m, lo, hi) = mean_interval(&v);
+        let (m, lo, hi) = median_iqr(&v);
         let u = if unit.is_empty() {
             String::new()
         } else {
             format!(" {unit}")
         };
         text += &format!(
-            "| {name}{} | {}{u} | {} [{}, {}]{u} | {}{u} | {} – {}{u} |\n",
+            "| {name}{} | {}{u} | {} [{} – {}]{u} | {} – {}{u} |\n",
             if never > 0 {
                 format!(" ({never} runs never settle)")
             } else {
@@ -173,14 +166,13 @@ fn paper_seeds_block() -> String {
             sig2(m),
             sig2(lo),
             sig2(hi),
-            sig2(v[v.len() / 2]),
             sig2(v[0]),
             sig2(v[v.len() - 1]),
         );
     }
     let with_contact = runs.iter().filter(|s| s.collisions > 0).count();
     text + &format!(
-        "\n{with_contact} of the {} seeds bring two vehicles into contact.\n",
+        "\nIn {with_contact} of the {} seeds two vehicles come into contact.\n",
         runs.len()
     )
 }
