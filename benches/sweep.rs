@@ -1,5 +1,6 @@
-//! The bundled loss sweep (scenarios/loss-sweep.toml: 400 runs of the 300 s formation) with
-//! one and with two jobs; runs per second and the speed-up follow from the times.
+//! The bundled loss sweep (scenarios/loss-sweep.toml) at 10 replications (400 runs of the
+//! 300 s formation; the experiment itself runs 30) with one and with two jobs; runs per
+//! second and the speed-up follow from the times.
 //!
 //! cargo bench --bench sweep
 
@@ -10,7 +11,8 @@ use shoal::sweep;
 
 fn loss_sweep(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/loss-sweep.toml");
-    let spec = sweep::load(&path).expect("bundled sweep");
+    let mut spec = sweep::load(&path).expect("bundled sweep");
+    spec.replications = 10;
     let runs = sweep::expand(&spec).len() as u64;
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);

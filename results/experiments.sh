@@ -62,7 +62,8 @@ DOC=FINDINGS.md experiment channel loss-sweep loss --x channel.p --group topolog
   --off "collisions=0=runs with a contact" --compare topology.policy=fixed --test formation_error_final_m
 
 DOC=FINDINGS.md experiment channel snr-spacing-sweep snr-spacing --x formation.scale --group topology.policy -- \
-  --by formation.scale,topology.policy --metric "formation_error_final_m=slot error at 400 s, m" --metric pdr
+  --by formation.scale,topology.policy --metric "formation_error_final_m=slot error at 400 s, m" --metric pdr \
+  --compare topology.policy=fixed --test formation_error_final_m
 
 # Each against the scenario as bundled (its value: the third field).
 for c in period:controller.period_s:0.0 beacon:beacon.period_s:1.0 thrust:vehicle.max_force_n:50.0 avoid:controller.k_avoid:1.0; do

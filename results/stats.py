@@ -134,12 +134,12 @@ def significant(p_adjusted):
     return not math.isnan(p_adjusted) and p_adjusted < ALPHA
 
 
-def runs_needed(p1, p2, power=0.8):
-    """Runs per setting for a two-sided test at ALPHA to tell event rates p1 and p2 apart
+def runs_needed(p1, p2, power=0.8, alpha=ALPHA):
+    """Runs per setting for a two-sided test at `alpha` to tell event rates p1 and p2 apart
     with the given power (the normal approximation to two proportions; Fleiss 1981)."""
     if p1 == p2:
         return math.inf
-    za, zb = stats.norm.ppf(1 - ALPHA / 2), stats.norm.ppf(power)
+    za, zb = stats.norm.ppf(1 - alpha / 2), stats.norm.ppf(power)
     pbar = (p1 + p2) / 2
     n = (za * math.sqrt(2 * pbar * (1 - pbar)) + zb * math.sqrt(p1 * (1 - p1) + p2 * (1 - p2))) ** 2
     return math.ceil(n / (p1 - p2) ** 2)

@@ -214,16 +214,18 @@ def verdict(by, comparison, tests, pairing):
 
 def power_note(tests):
     """For events too rare to test: the runs per setting that the largest difference seen
-    without a verdict would need (80 % power, stats.runs_needed)."""
+    without a verdict would need (80 % power at α over the table's tests, stats.runs_needed)."""
     open_ = [t for t in tests if t.event and t.sign != 0 and not stats.significant(t.p_holm)]
     if not open_:
         return ""
     t = max(open_, key=lambda t: abs(t.rates[0] - t.rates[1]))
-    n = stats.runs_needed(*t.rates)
+    # At α/m, the level Holm's first step holds the smallest p to.
+    alpha = stats.ALPHA / len(tests)
+    n = stats.runs_needed(*t.rates, alpha=alpha)
     return (
         f"\n{t.label[0].upper() + t.label[1:]}: telling {t.effect} apart (the largest difference "
-        f"here without a verdict) needs about {n} runs per setting for 80 % power (two "
-        f"proportions, normal approximation).\n"
+        f"here without a verdict) needs about {n} runs per setting for 80 % power at "
+        f"α/{len(tests)} = {alpha:.2g} (two proportions, normal approximation).\n"
     )
 
 

@@ -119,7 +119,7 @@ cmp "$out/merged/runs.csv" "$work/single/runs.csv" \
 echo "Slurm: a 2-task array (one task cancelled and resubmitted), merged, equals the single-machine sweep byte for byte"
 
 $write || exit 0
-# Scaling: scenarios/loss-sweep.toml (400 runs) as an array of 1 task and of 2, one CPU a
+# Scaling: scenarios/loss-sweep.toml (1,200 runs) as an array of 1 task and of 2, one CPU a
 # task, from submission to the merged runs.csv; five times each, alternating.
 times=()
 for rep in 1 2 3 4 5; do

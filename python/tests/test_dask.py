@@ -32,7 +32,7 @@ def test_a_sweep_on_a_local_cluster_equals_the_cli(tmp_path):
             # Three shards over two workers: a shard count that is not the worker count.
             three = shoal.sweep(sweep, jobs=1, client=client, shards=3)
     assert (tmp_path / "dask" / "runs.csv").read_bytes() == (cli / "runs.csv").read_bytes()
-    assert len(df) == 400 and list(df.columns) == list(three.columns)
+    assert len(df) == 1200 and list(df.columns) == list(three.columns)
     assert df.equals(three)
 
 

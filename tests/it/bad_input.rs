@@ -129,8 +129,15 @@ fn cross_field_errors_name_the_line_of_each_key() {
         _ => panic!("no position: {e}"),
     }
     let e = refused("paper-formation.toml", &["controller.safe_distance_m=2"]).to_string();
+    let radius_line = text
+        .lines()
+        .position(|l| l.starts_with("detection_radius_m"))
+        .unwrap()
+        + 1;
     assert!(
-        e.contains(":77:") && e.contains("controller.safe_distance_m") && e.contains("--set"),
+        e.contains(&format!(":{radius_line}:"))
+            && e.contains("controller.safe_distance_m")
+            && e.contains("--set"),
         "{e}"
     );
 }
