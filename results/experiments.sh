@@ -9,12 +9,16 @@
 #                                         fails if a runs.csv or a table differs (CI)
 #   bash results/experiments.sh --plots   redraws the figures from the runs.csv kept (after a
 #                                         change to `shoal plot` alone)
+#   bash results/experiments.sh --tables  rewrites the tables from the runs.csv kept (after a
+#                                         change to the statistics alone; the single-scenario
+#                                         tables, which keep no runs, are rerun)
 #
 # Run from the repository root; the tables are written by results/sweep_table.py.
 set -euo pipefail
-check=false plots=false
+check=false plots=false tables=false
 [ "${1:-}" = "--check" ] && check=true
 [ "${1:-}" = "--plots" ] && plots=true
+[ "${1:-}" = "--tables" ] && tables=true
 # Figures with PDFs too (feature pdf) when writing; a check compares tables only. The
 # scripts this one calls build the same binary (SHOAL_FEATURES).
 $check || export SHOAL_FEATURES=pdf
@@ -34,6 +38,8 @@ experiment() {
   local readme="results/$folder/${DOC:-README.md}" kept="results/$folder/$name" out
   if $plots; then
     "$bin" plot "$kept" "${plot[@]}" >/dev/null
+  elif $tables; then
+    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" "$@"
   elif $check; then
     out="$(mktemp -d)"
     "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet >/dev/null
@@ -58,8 +64,9 @@ experiment dpc dpc-obstacles-loss loss \
 
 DOC=FINDINGS.md experiment channel loss-sweep loss --x channel.p --group topology.policy -- \
   --by channel.p,topology.policy --metric "formation_error_final_m=slot error at 300 s, m" \
-  --metric "collisions=contacts" --metric "settle_time_s=settle time, s" --metric connected_fraction \
-  --off "collisions=0=runs with a contact" --compare topology.policy=fixed --test formation_error_final_m
+  --metric "collisions=contacts" --metric "within_r=pairs within r" --metric "settle_time_s=settle time, s" \
+  --metric connected_fraction --off "collisions=0=runs with a contact" --compare topology.policy=fixed \
+  --test formation_error_final_m --test within_r
 
 DOC=FINDINGS.md experiment channel snr-spacing-sweep snr-spacing --x formation.scale --group topology.policy -- \
   --by formation.scale,topology.policy --metric "formation_error_final_m=slot error at 400 s, m" --metric pdr \
@@ -69,8 +76,8 @@ DOC=FINDINGS.md experiment channel snr-spacing-sweep snr-spacing --x formation.s
 for c in period:controller.period_s:0.0 beacon:beacon.period_s:1.0 thrust:vehicle.max_force_n:50.0 avoid:controller.k_avoid:1.0; do
   IFS=: read -r name key base <<<"$c"
   DOC=FINDINGS.md experiment channel "contact-$name" "contact-$name" --x "$key" --metric collisions -- \
-    --by "$key" --metric collisions --metric "min_separation_m=closest approach, m" \
-    --off "collisions=0=runs with a contact" --compare "$key=$base" --test min_separation_m
+    --by "$key" --metric collisions --metric "within_r=pairs within r" --metric "min_separation_m=closest approach, m" \
+    --off "collisions=0=runs with a contact" --compare "$key=$base" --test min_separation_m --test within_r
 done
 
 # Tables of single scenarios over 30 seeds a row (results/runs_table.py).
@@ -121,6 +128,8 @@ for s in formation swarm; do
     --metric formation_error_final_m --metric pdr)
   if $plots; then
     "$bin" plot "$kept" "${ocean_plot[@]}" >/dev/null
+  elif $tables; then
+    "$py" results/ocean/compare.py "$kept/runs.csv" | "$py" results/block.py results/ocean/README.md "$s"
   elif $check; then
     out="$(mktemp -d)"
     "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$out" --quiet >/dev/null
@@ -138,4 +147,5 @@ done
 
 if $check; then echo "results/ experiments are current"
 elif $plots; then echo "redrew the figures in results/"
+elif $tables; then echo "rewrote the tables in results/"
 else echo "wrote the experiments in results/"; fi

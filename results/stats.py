@@ -30,6 +30,12 @@ def finite(x):
     return np.array([v for v in x if not math.isnan(v)], dtype=float)
 
 
+def mean(x):
+    """The mean of the finite values (NaN if none)."""
+    x = finite(x)
+    return float(np.mean(x)) if len(x) else math.nan
+
+
 def summary(x):
     """(median, lower quartile, upper quartile) of the finite values (NaN if none)."""
     x = finite(x)

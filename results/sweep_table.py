@@ -95,8 +95,13 @@ def compare(rs, base, metrics, tests, off, row):
         else:
             x, y = [number(r[col]) for r in rs], [number(r[col]) for r in base]
         d, (lo, hi), p = stats.compare(x, y, paired)
+        effect = f"Δ {fmt(d)} [{fmt(lo)}, {fmt(hi)}]"
+        if d == 0:
+            # Equal medians (a count that is mostly 0): the means say which way it went.
+            d = stats.mean(x) - stats.mean(y)
+            effect += f", means {fmt(stats.mean(x))} against {fmt(stats.mean(y))}"
         sign = 0 if math.isnan(d) or d == 0 else math.copysign(1, d)
-        out.append(Test(row, label, f"Δ {fmt(d)} [{fmt(lo)}, {fmt(hi)}]", sign, False, p))
+        out.append(Test(row, label, effect, sign, False, p))
     if off:
         cols, limit, label = off
         event = lambda r: any(number(r[c]) > limit for c in cols)  # noqa: E731

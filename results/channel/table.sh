@@ -8,6 +8,7 @@ cargo build --quiet --release ${SHOAL_FEATURES:+--features "$SHOAL_FEATURES"}
   scenarios/paper-formation.toml results/channel/README.md runs "$@" \
   --metric pdr --metric "formation_error_final_m=slot error at 300 s, m" \
   --metric "settle_time_s=settle time, s" --metric "min_separation_m=closest approach, m" \
+  --metric "within_r=pairs within r" \
   --metric lost_channel --metric lost_collision --metric lost_half_duplex \
   --off "collisions=0=runs with a contact" --test formation_error_final_m --test min_separation_m <<'ROWS'
 channel.file=../channel-models/ideal.toml

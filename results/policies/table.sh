@@ -11,7 +11,7 @@ table() {
     scenarios/policy-lossy.toml results/policies/README.md --seeds 100 "$@" \
     --metric "formation_error_final_m=slot error at 300 s, m" --metric "settle_time_s=settle time, s" \
     --metric topology_switches --metric connected_fraction --metric mean_lambda2 \
-    --metric "min_separation_m=closest approach, m" \
+    --metric "min_separation_m=closest approach, m" --metric "within_r=pairs within r" \
     --off "collisions=0=runs with a contact" --test formation_error_final_m --test min_separation_m
 }
 printf '%s\n' topology.policy={fixed,range,hysteresis,knn} | table runs "$@"

@@ -194,6 +194,9 @@ pub struct Summary {
     pub observer_settle_s: f64,
     pub observer_t0_s: f64,
     pub collisions: u64,
+    /// Pairs that came within the design distance r (`controller.safe_distance_m`), counted
+    /// as collisions are: the safety the avoidance law (Eq. 25) is designed to keep.
+    pub within_r: u64,
     /// Controller updates that found a neighbour inside the avoidance clamp.
     pub safety_violations: u64,
     pub estimation_error_final_m: f64,
@@ -295,6 +298,7 @@ impl Summary {
             ("mean_lambda2", num(self.mean_lambda2)),
             ("min_separation_m", num(self.min_separation_m)),
             ("collisions", self.collisions.to_string()),
+            ("within_r", self.within_r.to_string()),
             ("control_cost", num(self.control_cost)),
             ("control_effort", num(self.control_effort)),
             ("ftc_error_m", num(self.ftc_error_m)),

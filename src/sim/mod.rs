@@ -217,6 +217,7 @@ impl<'a> World<'a> {
             .then(|| {
                 separation::Beside::start(
                     sc.metrics.collision_distance_m,
+                    sc.controller.avoidance.safe_m,
                     reach,
                     n,
                     sc.leader.is_virtual as usize,

@@ -37,7 +37,7 @@ impl Recorder {
             latency: Histogram::default(),
             aoi: Histogram::default(),
             formation: FormationTracker::default(),
-            separation: Separation::new(sc.metrics.collision_distance_m),
+            separation: Separation::new(sc.metrics.collision_distance_m, sc.controller.avoidance.safe_m),
             safety_violations: 0,
             graph: EffectiveGraph::default(),
             control_cost: 0.0,
@@ -69,7 +69,8 @@ impl Recorder {
         s.min_separation_m = vehicles(self.separation.min_m);
         s.control_cost = self.control_cost;
         s.control_effort = self.control_effort;
-        s.collisions = self.separation.collisions;
+        s.collisions = self.separation.collisions();
+        s.within_r = self.separation.within_r();
         s.safety_violations = self.safety_violations;
         s.leader_accel_max_mps2 = vehicles(self.leader_accel_max);
     }
