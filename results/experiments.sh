@@ -103,7 +103,9 @@ experiment estimator estimator-noise grid \
   --metric estimation_error_final_m --metric collisions --metric leader_goal_error_m -- \
   --by estimator.noise_m,estimator.initial_error_m --metric "estimation_error_final_m=estimation error at 300 s, m" \
   --metric "formation_error_final_m=slot error at 300 s, m" --metric "leader_goal_error_m=leader from its goal, m" \
-  --metric collisions
+  --metric collisions --off "collisions=0=runs with a contact" \
+  --compare estimator.noise_m=0.0 --compare estimator.initial_error_m=0.0 \
+  --test estimation_error_final_m --test formation_error_final_m --test leader_goal_error_m
 
 experiment scale scale-sweep size \
   --x swarm.followers --metric formation_error_final_m --metric formation_error_rms_m \
@@ -118,7 +120,9 @@ experiment observer observer-loss loss \
   --by observer.use_for_control,channel.p --metric "observer_error_final_m=observer error at 300 s, m" \
   --metric "observer_settle_s=observer settles (< 10⁻³ m), s" --metric "observer_t0_s=T0, s" \
   --metric "leader_accel_max_mps2=leader's peak acceleration, m/s²" \
-  --metric "formation_error_final_m=slot error at 300 s, m" --metric collisions
+  --metric "formation_error_final_m=slot error at 300 s, m" --metric collisions \
+  --compare observer.use_for_control=false --compare channel.p=0.0 \
+  --test observer_error_final_m --test formation_error_final_m
 
 # What the ocean does to the swarm (issue 27): each sweep's runs through the rays against the
 # same runs on straight lines, per ocean, by results/ocean/compare.py.

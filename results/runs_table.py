@@ -48,7 +48,7 @@ def main():
         jobs = [(r, s) for r in rows for s in range(1, a.seeds + 1)]
         runs = list(pool.map(lambda j: run(a.bin, a.scenario, j[0], j[1], tmp), jobs))
     text = sweep_table.table(
-        runs, ["overrides"], metrics, off, ("overrides", rows[0]), a.test, order=[(r,) for r in rows]
+        runs, ["overrides"], metrics, off, [("overrides", rows[0])], a.test, order=[(r,) for r in rows]
     )
     sweep_table.write(a.readme, a.name, text, a.check)
 

@@ -2,7 +2,7 @@
 `<!-- end:NAME -->`: one row per value (or pair of values) of the `--by` keys, each metric
 as median [interquartile range] over the replications (the metrics are skewed; NaN values,
 such as a settle time that never came, are counted apart), with the commit and machine that
-made it. With `--compare KEY=BASELINE` every other value of KEY is tested against BASELINE
+made it. With `--compare KEY=BASELINE` (repeatable) every other value of KEY is tested against BASELINE
 at the same values of the other `--by` keys (results/stats.py): the difference of medians of
 each `--test` metric with its bootstrap 95 % interval and p, and, with `--off`, the runs
 with an event (Fisher's exact test, or exact McNemar for runs that share seeds); p values are
@@ -119,9 +119,10 @@ def compare(rs, base, metrics, tests, off, row):
     return out, paired
 
 
-def table(rows, by, metrics, off, comparison, tests, order=None):
-    """The table of runs (dicts of runs.csv's columns) and, with a comparison, its tests; rows
-    in `order` (values of the `by` keys) where given, else sorted by them."""
+def table(rows, by, metrics, off, comparisons, tests, order=None):
+    """The table of runs (dicts of runs.csv's columns) and, for each comparison (KEY,
+    BASELINE), its tests, Holm-corrected together; rows in `order` (values of the `by` keys)
+    where given, else sorted by them."""
     rows = [r for r in rows if r["status"] == "ok"]
     groups = defaultdict(list)
     for r in rows:
@@ -132,25 +133,26 @@ def table(rows, by, metrics, off, comparison, tests, order=None):
     if off:
         head += f" | {off[2]}"
     ncols = len(by) + 1 + len(metrics) + (1 if off else 0)
-    all_tests, row_tests, pairing = [], {}, set()
-    if comparison:
-        key, baseline = comparison
+    # Per comparison: the tests of each row, all its tests, and whether runs were paired.
+    done = []
+    for key, baseline in comparisons:
         ki = by.index(key)
+        row_tests, found_all, pairing = {}, [], set()
         for k in keys:
-            if k[ki] == baseline:
-                continue
             base = tuple(baseline if i == ki else v for i, v in enumerate(k))
-            if base not in groups:
+            if k[ki] == baseline or base not in groups:
                 continue
             found, paired = compare(groups[k], groups[base], metrics, tests, off, k)
             pairing.add(paired)
             row_tests[k] = found
-            all_tests += found
-        for t, p in zip(all_tests, stats.holm([t.p for t in all_tests])):
-            t.p_holm = p
+            found_all += found
+        done.append(((key, baseline), row_tests, found_all, pairing))
         against = baseline if key == "overrides" else f"{key} = {baseline}"
         head += f" | against {against}: effect [95 % CI], p"
         ncols += 1
+    every = [t for _, _, found, _ in done for t in found]
+    for t, p in zip(every, stats.holm([t.p for t in every])):
+        t.p_holm = p
     head += " |\n|" + "---|" * ncols + "\n"
     body = ""
     for k in keys:
@@ -159,18 +161,20 @@ def table(rows, by, metrics, off, comparison, tests, order=None):
         if off:
             cols, limit, _ = off
             cells.append(str(sum(1 for r in rs if any(number(r[c]) > limit for c in cols))))
-        if comparison:
+        for _, row_tests, _, _ in done:
             cells.append(
                 "; ".join(f"{t.label}: {t.effect}, {p_text(t)}" for t in row_tests.get(k, []))
                 or "(baseline)"
             )
         body += "| " + " | ".join(k) + f" | {len(rs)} | " + " | ".join(cells) + " |\n"
-    if comparison:
-        body += "\n" + verdict(by, comparison, all_tests, pairing) + power_note(all_tests)
+    for comparison, _, found, pairing in done:
+        body += "\n" + verdict(by, comparison, found, pairing, len(every))
+    if done:
+        body += power_note(every)
     return head + body
 
 
-def verdict(by, comparison, tests, pairing):
+def verdict(by, comparison, tests, pairing, family):
     """What the tests say, in words: for each compared value, the differences that hold after
     Holm's correction, which way, and where (at which values of the other `by` keys)."""
     key, baseline = comparison
@@ -182,8 +186,9 @@ def verdict(by, comparison, tests, pairing):
     name = lambda v: v if key == "overrides" else f"{key} = {v}"  # noqa: E731
     text = (
         f"Tests against {name(baseline)} ({how}; the effect is the difference of medians with "
-        f"its bootstrap 95 % interval; {len(tests)} p values, Holm-corrected within the table, "
-        f"α = {stats.ALPHA}): "
+        f"its bootstrap 95 % interval; {len(tests)} p values"
+        + (f" of the table's {family}" if family != len(tests) else "")
+        + f", Holm-corrected within the table, α = {stats.ALPHA}): "
     )
     held = [t for t in tests if stats.significant(t.p_holm)]
     if not held:
@@ -274,11 +279,11 @@ def main():
     ap.add_argument("runs")
     arguments(ap)
     ap.add_argument("--by", required=True)
-    ap.add_argument("--compare")
+    ap.add_argument("--compare", action="append", default=[])
     a = ap.parse_args()
     metrics, off = options(a)
-    comparison = tuple(a.compare.split("=", 1)) if a.compare else None
-    text = table(list(csv.DictReader(open(a.runs))), a.by.split(","), metrics, off, comparison, a.test)
+    comparisons = [tuple(c.split("=", 1)) for c in a.compare]
+    text = table(list(csv.DictReader(open(a.runs))), a.by.split(","), metrics, off, comparisons, a.test)
     write(a.readme, a.name, text, a.check)
 
 
