@@ -124,6 +124,14 @@ experiment observer observer-loss loss \
   --compare observer.use_for_control=false --compare channel.p=0.0 \
   --test observer_error_final_m --test formation_error_final_m
 
+experiment observer observer-t0 t0 \
+  --x observer.initial_error_m --metric observer_settle_s --metric observer_error_final_m -- \
+  --by observer.initial_error_m --metric "observer_settle_s=error below 1 cm from, s" \
+  --metric "observer_t0_s=T0, s" --metric "observer_error_final_m=observer error at 2,200 s, m" \
+  --metric "leader_accel_max_mps2=leader's peak acceleration, m/s²" \
+  --off "observer_settle_s=observer_t0_s=runs with the error above 1 cm after T0" \
+  --compare observer.initial_error_m=1.0 --test observer_settle_s --test observer_error_final_m
+
 # What the ocean does to the swarm (issue 27): each sweep's runs through the rays against the
 # same runs on straight lines, per ocean, by results/ocean/compare.py.
 for s in formation swarm; do

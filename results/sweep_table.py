@@ -12,7 +12,8 @@ Holm-corrected within the table, and the block ends with what the tests say, in 
         --metric COLUMN[=LABEL] ... [--off COLUMN,COLUMN=LIMIT[=LABEL]] \\
         [--compare KEY=BASELINE --test COLUMN ...] [--check]
 
-`--off` adds a column counting the runs in which any of those columns exceeds LIMIT.
+`--off` adds a column counting the runs in which any of those columns exceeds LIMIT (a number
+or the name of another column).
 `--check` writes nothing and exits 1 if the block is not the one RUNS.csv gives (the blocks
 themselves are read and written by results/block.py).
 """
@@ -69,6 +70,13 @@ def cell(v):
     return text + (f" ({nan} none)" if nan else "")
 
 
+def over(r, cols, limit):
+    """Whether any of the columns exceeds the limit: a number, or another column of the run
+    (`observer_settle_s=observer_t0_s`)."""
+    bound = number(r[limit]) if limit in r else float(limit)
+    return any(number(r[c]) > bound for c in cols)
+
+
 def by_seed(rs, column):
     return {r["seed"]: number(r[column]) for r in rs}
 
@@ -104,7 +112,7 @@ def compare(rs, base, metrics, tests, off, row):
         out.append(Test(row, label, effect, sign, False, p))
     if off:
         cols, limit, label = off
-        event = lambda r: any(number(r[c]) > limit for c in cols)  # noqa: E731
+        event = lambda r: over(r, cols, limit)  # noqa: E731
         if paired:
             a = {r["seed"]: event(r) for r in rs}
             b = {r["seed"]: event(r) for r in base}
@@ -160,7 +168,7 @@ def table(rows, by, metrics, off, comparisons, tests, order=None):
         cells = [cell([number(r[col]) for r in rs]) for col, _ in metrics]
         if off:
             cols, limit, _ = off
-            cells.append(str(sum(1 for r in rs if any(number(r[c]) > limit for c in cols))))
+            cells.append(str(sum(1 for r in rs if over(r, cols, limit))))
         for _, row_tests, _, _ in done:
             cells.append(
                 "; ".join(f"{t.label}: {t.effect}, {p_text(t)}" for t in row_tests.get(k, []))
@@ -257,7 +265,7 @@ def options(a):
         cols, rest = a.off.split("=", 1)
         limit, _, label = rest.partition("=")
         cols = cols.split(",")
-        off = (cols, float(limit), label or f"runs with {' or '.join(cols)} > {float(limit):g}")
+        off = (cols, limit, label or f"runs with {' or '.join(cols)} > {limit}")
     return metrics, off
 
 

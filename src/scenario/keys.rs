@@ -622,6 +622,14 @@ pub const ABOUT: &[(&str, &str)] = &[
         "Bound on the leader's acceleration the observer's gains are made for.",
     ),
     (
+        "observer.start",
+        "Where each follower's leader estimate starts: `own` (its own position, at rest) or `offset` (the leader's true start plus `observer.initial_error_m`, in a direction of the follower's own).",
+    ),
+    (
+        "observer.initial_error_m",
+        "With `observer.start = \"offset\"`: how far each follower's first leader estimate is from the leader's true start (Theorem 3: its convergence time is bounded by T0 whatever this is).",
+    ),
+    (
         "observer.tolerance_m",
         "The observer has converged once its error stays below this (summary's convergence time).",
     ),

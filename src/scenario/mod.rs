@@ -127,6 +127,11 @@ pub struct ObserverSpec {
     pub tolerance_m: f64,
     /// Followers track the observed leader plus their offset instead of running Eq. 27.
     pub use_for_control: bool,
+    /// Where the estimates start: `None`, each follower's own position (knowing nothing of
+    /// the leader); `Some(e)`, the leader's true start plus `e` metres in a direction of the
+    /// follower's own (so that a sweep over `e` tests Theorem 3's convergence time against
+    /// the initial error).
+    pub initial_error_m: Option<f64>,
     /// Theorem 3's gains for the designed H = L + B, computed (and found to exist) at load;
     /// derived, so not part of the resolved configuration.
     #[serde(skip)]
@@ -570,6 +575,13 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
             leader_accel_bound_mps2: u0,
             tolerance_m: cfg.f64("observer.tolerance_m", Some(1e-3), Range::positive(1e6))?,
             use_for_control: cfg.bool("observer.use_for_control", false)?,
+            initial_error_m: match cfg
+                .choice("observer.start", Some("own"), &["own", "offset"])?
+                .as_str()
+            {
+                "offset" => Some(cfg.f64("observer.initial_error_m", Some(1.0), Range::closed(0.0, 1e7))?),
+                _ => None,
+            },
             gains,
         })
     } else {

@@ -36,11 +36,24 @@ pub struct Observer {
 impl Observer {
     /// The observer of a loaded scenario (which found its gains).
     pub fn new(sc: &Scenario, spec: &ObserverSpec) -> Observer {
-        // Followers start knowing nothing of the leader: their own position, at rest.
+        // Followers start knowing nothing of the leader (their own position, at rest), or
+        // `initial_error_m` from the leader's true start, follower k in direction 2πk/N.
+        let leader = V2::from(sc.agents[0].start);
+        let n = sc.agents.len().max(2) - 1;
         let estimate = sc
             .agents
             .iter()
-            .map(|a| (V2::from(a.start), V2::zeros()))
+            .enumerate()
+            .map(|(k, a)| {
+                let at = match spec.initial_error_m {
+                    None => V2::from(a.start),
+                    Some(e) => {
+                        let angle = std::f64::consts::TAU * k as f64 / n as f64;
+                        leader + e * V2::new(angle.cos(), angle.sin())
+                    }
+                };
+                (at, V2::zeros())
+            })
             .collect();
         Observer {
             gains: spec.gains.clone(),

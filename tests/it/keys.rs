@@ -19,7 +19,11 @@ const SWITCHES: [Switch; 5] = [
     Switch {
         file: "paper-formation.toml",
         drop: &[],
-        set: &["observer.enabled=true", "consensus.finite_time=true"],
+        set: &[
+            "observer.enabled=true",
+            "observer.start=\"offset\"",
+            "consensus.finite_time=true",
+        ],
     },
     Switch {
         file: "paper-formation.toml",

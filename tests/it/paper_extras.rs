@@ -131,3 +131,23 @@ fn the_observer_premise_is_checked_against_the_reference_and_measured_in_the_run
         .expect("check states the premise");
     assert!(line.contains("at most 0.0548 m/s^2 (pass)"), "{line}");
 }
+
+/// `observer.start = "offset"`: every follower's first leader estimate is
+/// `observer.initial_error_m` from the leader's true start; two seconds later a kilometre's
+/// error is still hundreds of metres, a metre's less than one.
+#[test]
+fn the_observer_can_start_a_given_distance_from_the_leader() {
+    let error = |e: &str| {
+        let set = [
+            "observer.enabled=true",
+            "observer.start=\"offset\"",
+            &format!("observer.initial_error_m={e}"),
+            "duration_s=2",
+        ];
+        crate::run(&crate::scenario("paper-formation.toml", &set))
+            .0
+            .observer_error_final_m
+    };
+    let (near, far) = (error("1"), error("1000"));
+    assert!(near < 1.0 && far > 300.0 && far < 1000.0, "{near} {far}");
+}
