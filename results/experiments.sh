@@ -91,12 +91,16 @@ experiment delay delay-bitrate bitrate --mark-x "$bound=shoal check's delay boun
   --metric settle_time_s --metric latency_p50_s -- \
   --by channel.bitrate_bps --metric "latency_p50_s=latency, s" \
   --metric "formation_error_final_m=slot error at 300 s, m" --metric "settle_time_s=settle time, s" \
-  --metric collisions --metric "min_separation_m=closest approach, m"
+  --metric collisions --metric "min_separation_m=closest approach, m" \
+  --off "collisions=0=runs with a contact" --compare channel.bitrate_bps=5400.0 \
+  --test formation_error_final_m --test min_separation_m
 
 experiment delay delay-80bps remedies \
   --x controller.kp --group beacon.bits --metric formation_error_final_m --metric collisions -- \
   --by beacon.bits,controller.kp --metric "formation_error_final_m=slot error at 600 s, m" \
-  --metric "settle_time_s=settle time, s" --metric collisions
+  --metric "settle_time_s=settle time, s" --metric collisions \
+  --off "collisions=0=runs with a contact" --compare beacon.bits=256 --compare controller.kp=0.3 \
+  --test formation_error_final_m
 
 experiment estimator estimator-noise grid \
   --x estimator.initial_error_m --group estimator.noise_m --metric formation_error_final_m \
