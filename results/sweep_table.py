@@ -85,9 +85,11 @@ class Test:
     """One comparison of a row against its baseline row: what, its effect (as text, and its
     sign: +1 the row higher or with more events), whether it counts events, and raw p."""
 
-    def __init__(self, row, label, effect, sign, event, p):
+    def __init__(self, row, label, effect, sign, event, p, rates=None):
         self.row, self.label, self.effect, self.sign, self.event = row, label, effect, sign, event
         self.p, self.p_holm = p, math.nan
+        # Events only: the share of runs with the event in the row and in its baseline.
+        self.rates = rates
 
 
 def compare(rs, base, metrics, tests, off, row):
@@ -121,9 +123,8 @@ def compare(rs, base, metrics, tests, off, row):
             x, y = [event(r) for r in rs], [event(r) for r in base]
         sign = (sum(x) > sum(y)) - (sum(x) < sum(y))
         effect = f"{sum(x)}/{len(x)} against {sum(y)}/{len(y)}"
-        t = Test(row, label, effect, sign, True, stats.compare_events(x, y, paired))
-        t.rates = (sum(x) / len(x), sum(y) / len(y))
-        out.append(t)
+        rates = (sum(x) / len(x), sum(y) / len(y))
+        out.append(Test(row, label, effect, sign, True, stats.compare_events(x, y, paired), rates))
     return out, paired
 
 

@@ -5,6 +5,9 @@ use std::fmt::Write;
 use crate::scenario::Scenario;
 use crate::topology::{self, Candidate, SwitchingPolicy, spectrum};
 
+/// `observer.leader_accel_bound_mps2`'s default: the ū0 checked when the observer is off.
+const DEFAULT_U0: f64 = 0.1;
+
 fn list(v: &[f64]) -> String {
     // Round-off leaves ±1e−16 where the spectrum has its zero; print it as 0.
     v.iter()
@@ -156,7 +159,7 @@ fn spectral(w: &mut String, sc: &Scenario) {
         .observer
         .as_ref()
         .map(|o| (o.beta, o.gamma, o.leader_accel_bound_mps2))
-        .unwrap_or(([1.0, 1.0], 1.5, 0.1));
+        .unwrap_or(([1.0, 1.0], 1.5, DEFAULT_U0));
     match crate::control::observer::fixed_time_gains(&d.pinned_laplacian(), 1.0, u0, beta, gamma) {
         Some(g) => {
             let _ = writeln!(
@@ -215,7 +218,10 @@ fn spectral(w: &mut String, sc: &Scenario) {
 /// Theorem 3's premise against what a run's leader did (`leader_accel_max_mps2` of its
 /// summary): the fixed-time bound T0 holds only if the leader's acceleration stayed within ū0.
 pub fn premise_in_run(sc: &Scenario, leader_accel_max_mps2: f64) -> String {
-    let u0 = sc.observer.as_ref().map_or(0.1, |o| o.leader_accel_bound_mps2);
+    let u0 = sc
+        .observer
+        .as_ref()
+        .map_or(DEFAULT_U0, |o| o.leader_accel_bound_mps2);
     let held = leader_accel_max_mps2 <= u0;
     format!(
         "observer premise in the run (Theorem 3, |u0| <= u0 = {u0} m/s^2): the leader accelerated at most {leader_accel_max_mps2:.4} m/s^2 ({}{})",

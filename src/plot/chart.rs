@@ -607,9 +607,13 @@ fn draw_chart<DB: DrawingBackend>(
     Ok(())
 }
 
-fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure, ink: Ink) -> Result<(), String> {
+fn draw_figure<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    f: &Figure,
+    l: &Layout,
+    ink: Ink,
+) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let l = layout(f);
     let cols = f.cols.max(1);
     let rows = f.charts.len().div_ceil(cols).max(1);
     let (grid, legend) = root.split_vertically(ink.px(l.panel.1 * rows as f64));
@@ -827,12 +831,14 @@ fn draw_heatmap<DB: DrawingBackend>(
 
 /// Writes `stem.svg`, `stem.png` and (feature `pdf`) `stem.pdf` into `dir`; returns the paths.
 pub fn save(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::PlotError> {
+    // Laid out once: its size for the files, its panels for both drawings.
+    let l = layout(f);
     write_files(
-        layout(f).size,
+        l.size,
         dir,
         stem,
-        |svg, ink| draw_figure(svg, f, ink),
-        |png, ink| draw_figure(png, f, ink),
+        |svg, ink| draw_figure(svg, f, &l, ink),
+        |png, ink| draw_figure(png, f, &l, ink),
     )
     .map_err(super::PlotError::Output)
 }
