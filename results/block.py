@@ -11,26 +11,32 @@ names the commit and machine it was measured on, as the timing scripts write).
 import sys
 
 
+def span(path, name):
+    """The file's text and where block NAME's body starts and stops (exit 1 if it has none)."""
+    text = open(path).read()
+    begin, end = text.find(f"<!-- begin:{name}"), text.find(f"<!-- end:{name} -->")
+    if begin < 0 or end < begin:
+        sys.exit(f"{path}: no block {name} (<!-- begin:{name} … --> … <!-- end:{name} -->)")
+    return text, text.index("-->", begin) + 3, end
+
+
 def body(path, name):
     """The block's body: the text between its two markers."""
-    text = open(path).read()
-    start = text.index("-->", text.index(f"<!-- begin:{name}")) + 3
-    return text[start:text.index(f"<!-- end:{name} -->")]
+    text, start, stop = span(path, name)
+    return text[start:stop]
 
 
 def write(path, name, new_body):
     """Replaces the block's body (a newline after the begin marker, then `new_body`)."""
-    text = open(path).read()
-    start = text.index("-->", text.index(f"<!-- begin:{name}")) + 3
-    stop = text.index(f"<!-- end:{name} -->")
+    text, start, stop = span(path, name)
     open(path, "w").write(text[:start] + "\n" + new_body + text[stop:])
 
 
 def write_whole(path, name, block):
     """Replaces block NAME, its markers included, with `block`, which brings its own."""
-    text = open(path).read()
+    text, _, stop = span(path, name)
     start = text.index(f"<!-- begin:{name}")
-    stop = text.index(f"<!-- end:{name} -->") + len(f"<!-- end:{name} -->")
+    stop += len(f"<!-- end:{name} -->")
     open(path, "w").write(text[:start] + block.rstrip("\n") + text[stop:])
 
 

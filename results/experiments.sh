@@ -60,7 +60,10 @@ experiment dpc dpc-obstacles-loss loss \
   --metric min_separation_m --metric formation_error_final_m --metric leader_goal_error_m -- \
   --by planner.kind,channel.p --metric "pi_broken_s=π broken, s" --metric collisions \
   --metric "min_separation_m=closest approach, m" --metric "formation_error_final_m=slot error at the end, m" \
-  --off formation_error_final_m,leader_goal_error_m=1
+  --off "pi_broken_s=0=runs that break π" --off "collisions=0=runs with a contact" \
+  --off "formation_error_final_m,leader_goal_error_m=1=runs ending over 1 m off" \
+  --compare planner.kind=independent --compare channel.p=0.0 \
+  --test pi_broken_s --test min_separation_m --test formation_error_final_m
 
 DOC=FINDINGS.md experiment channel loss-sweep loss --x channel.p --group topology.policy -- \
   --by channel.p,topology.policy --metric "formation_error_final_m=slot error at 300 s, m" \
@@ -111,12 +114,21 @@ experiment estimator estimator-noise grid \
   --compare estimator.noise_m=0.0 --compare estimator.initial_error_m=0.0 \
   --test estimation_error_final_m --test formation_error_final_m --test leader_goal_error_m
 
-experiment scale scale-sweep size \
-  --x swarm.followers --metric formation_error_final_m --metric formation_error_rms_m \
-  --metric settle_time_s --metric estimation_error_final_m -- \
-  --by swarm.followers --metric "formation_error_final_m=slot error at 600 s, m" \
-  --metric "formation_error_rms_m=RMS slot error, m" --metric "settle_time_s=settle time, s" \
-  --metric "estimation_error_final_m=estimation error at 600 s, m" --metric collisions
+# The swarm as it grows: spaced beyond the avoidance radius, and packed to it with the
+# avoidance term on estimated or on measured positions.
+scale_metrics=(--metric "formation_error_final_m=slot error at 600 s, m"
+  --metric "formation_error_rms_m=RMS slot error, m" --metric "settle_time_s=settle time, s"
+  --metric "estimation_error_final_m=estimation error at 600 s, m"
+  --metric "min_separation_m=closest approach, m" --metric "within_r=pairs within r" --metric collisions
+  --metric connected_fraction --off "collisions=0=runs with a contact" --off "within_r=0=runs with a pair within r"
+  --test formation_error_rms_m --test estimation_error_final_m --test min_separation_m)
+scale_plot=(--x swarm.followers --metric formation_error_final_m --metric formation_error_rms_m
+  --metric estimation_error_final_m --metric min_separation_m --metric within_r --metric collisions)
+experiment scale scale-sweep size "${scale_plot[@]}" -- \
+  --by swarm.followers "${scale_metrics[@]}" --compare swarm.followers=9
+experiment scale scale-dense-sweep dense "${scale_plot[@]}" --group controller.avoidance_input -- \
+  --by controller.avoidance_input,swarm.followers "${scale_metrics[@]}" \
+  --compare swarm.followers=9 --compare controller.avoidance_input=estimate
 
 experiment observer observer-loss loss \
   --x channel.p --group observer.use_for_control --metric observer_error_final_m \

@@ -5,7 +5,7 @@ signed-rank, exact McNemar for runs with an event; Holm within the table), as
 results/sweep_table.py writes a sweep's.
 
     python3 results/runs_table.py --bin SHOAL SCENARIO README.md NAME [--seeds N] \\
-        --metric COLUMN[=LABEL] ... [--test COLUMN ...] [--off COLUMNS=LIMIT[=LABEL]] [--check] < ROWS
+        --metric COLUMN[=LABEL] ... [--test COLUMN ...] [--off COLUMNS=LIMIT[=LABEL] ...] [--check] < ROWS
 
 Each line of ROWS is a set of space-separated key=value overrides (--set) for one row; the
 runs use seeds 1 to N (default 30). Run from the repository root.
@@ -42,13 +42,13 @@ def main():
     sweep_table.arguments(ap)
     ap.add_argument("--seeds", type=int, default=30)
     a = ap.parse_args()
-    metrics, off = sweep_table.options(a)
+    metrics, offs = sweep_table.options(a)
     rows = [line.strip() for line in sys.stdin if line.strip()]
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(os.cpu_count()) as pool:
         jobs = [(r, s) for r in rows for s in range(1, a.seeds + 1)]
         runs = list(pool.map(lambda j: run(a.bin, a.scenario, j[0], j[1], tmp), jobs))
     text = sweep_table.table(
-        runs, ["overrides"], metrics, off, [("overrides", rows[0])], a.test, order=[(r,) for r in rows]
+        runs, ["overrides"], metrics, offs, [("overrides", rows[0])], a.test, order=[(r,) for r in rows]
     )
     sweep_table.write(a.readme, a.name, text, a.check)
 

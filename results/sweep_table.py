@@ -9,11 +9,11 @@ with an event (Fisher's exact test, or exact McNemar for runs that share seeds);
 Holm-corrected within the table, and the block ends with what the tests say, in words.
 
     python3 results/sweep_table.py RUNS.csv README.md NAME --by KEY[,KEY] \\
-        --metric COLUMN[=LABEL] ... [--off COLUMN,COLUMN=LIMIT[=LABEL]] \\
+        --metric COLUMN[=LABEL] ... [--off COLUMN,COLUMN=LIMIT[=LABEL] ...] \\
         [--compare KEY=BASELINE --test COLUMN ...] [--check]
 
-`--off` adds a column counting the runs in which any of those columns exceeds LIMIT (a number
-or the name of another column).
+`--off` (repeatable) adds a column counting the runs in which any of those columns exceeds
+LIMIT (a number or the name of another column).
 `--check` writes nothing and exits 1 if the block is not the one RUNS.csv gives (the blocks
 themselves are read and written by results/block.py).
 """
@@ -92,7 +92,7 @@ class Test:
         self.rates = rates
 
 
-def compare(rs, base, metrics, tests, off, row):
+def compare(rs, base, metrics, tests, offs, row):
     """Tests of runs `rs` against baseline runs `base`: paired by seed when they share seeds."""
     paired = sorted(r["seed"] for r in rs) == sorted(r["seed"] for r in base)
     seeds = sorted(r["seed"] for r in rs)
@@ -112,8 +112,7 @@ def compare(rs, base, metrics, tests, off, row):
             effect += f", means {fmt(stats.mean(x))} against {fmt(stats.mean(y))}"
         sign = 0 if math.isnan(d) or d == 0 else math.copysign(1, d)
         out.append(Test(row, label, effect, sign, False, p))
-    if off:
-        cols, limit, label = off
+    for cols, limit, label in offs:
         event = lambda r: over(r, cols, limit)  # noqa: E731
         if paired:
             a = {r["seed"]: event(r) for r in rs}
@@ -128,7 +127,7 @@ def compare(rs, base, metrics, tests, off, row):
     return out, paired
 
 
-def table(rows, by, metrics, off, comparisons, tests, order=None):
+def table(rows, by, metrics, offs, comparisons, tests, order=None):
     """The table of runs (dicts of runs.csv's columns) and, for each comparison (KEY,
     BASELINE), its tests, Holm-corrected together; rows in `order` (values of the `by` keys)
     where given, else sorted by them."""
@@ -139,9 +138,8 @@ def table(rows, by, metrics, off, comparisons, tests, order=None):
     keys = [k for k in order if k in groups] if order else sorted(groups, key=sort_key)
     head = "| " + " | ".join(by) + " | runs | "
     head += " | ".join(f"{label} (median [IQR])" for _, label in metrics)
-    if off:
-        head += f" | {off[2]}"
-    ncols = len(by) + 1 + len(metrics) + (1 if off else 0)
+    head += "".join(f" | {label}" for _, _, label in offs)
+    ncols = len(by) + 1 + len(metrics) + len(offs)
     # Per comparison: the tests of each row, all its tests, and whether runs were paired.
     done = []
     for key, baseline in comparisons:
@@ -151,7 +149,7 @@ def table(rows, by, metrics, off, comparisons, tests, order=None):
             base = tuple(baseline if i == ki else v for i, v in enumerate(k))
             if k[ki] == baseline or base not in groups:
                 continue
-            found, paired = compare(groups[k], groups[base], metrics, tests, off, k)
+            found, paired = compare(groups[k], groups[base], metrics, tests, offs, k)
             pairing.add(paired)
             row_tests[k] = found
             found_all += found
@@ -167,9 +165,7 @@ def table(rows, by, metrics, off, comparisons, tests, order=None):
     for k in keys:
         rs = groups[k]
         cells = [cell([number(r[col]) for r in rs]) for col, _ in metrics]
-        if off:
-            cols, limit, _ = off
-            cells.append(str(sum(1 for r in rs if over(r, cols, limit))))
+        cells += [str(sum(1 for r in rs if over(r, cols, limit))) for cols, limit, _ in offs]
         for _, row_tests, _, _ in done:
             cells.append(
                 "; ".join(f"{t.label}: {t.effect}, {p_text(t)}" for t in row_tests.get(k, []))
@@ -253,21 +249,21 @@ def arguments(ap):
     ap.add_argument("readme")
     ap.add_argument("name")
     ap.add_argument("--metric", action="append", default=[])
-    ap.add_argument("--off")
+    ap.add_argument("--off", action="append", default=[])
     ap.add_argument("--test", action="append", default=[])
     ap.add_argument("--check", action="store_true")
 
 
 def options(a):
-    """(metrics, off) from parsed arguments: [(column, label)], (columns, limit, label)."""
+    """(metrics, offs) from parsed arguments: [(column, label)], [(columns, limit, label)]."""
     metrics = [tuple(m.split("=", 1)) if "=" in m else (m, m) for m in a.metric]
-    off = None
-    if a.off:
-        cols, rest = a.off.split("=", 1)
+    offs = []
+    for o in a.off:
+        cols, rest = o.split("=", 1)
         limit, _, label = rest.partition("=")
         cols = cols.split(",")
-        off = (cols, limit, label or f"runs with {' or '.join(cols)} > {limit}")
-    return metrics, off
+        offs.append((cols, limit, label or f"runs with {' or '.join(cols)} > {limit}"))
+    return metrics, offs
 
 
 def write(readme, name, text, check):
@@ -290,9 +286,9 @@ def main():
     ap.add_argument("--by", required=True)
     ap.add_argument("--compare", action="append", default=[])
     a = ap.parse_args()
-    metrics, off = options(a)
+    metrics, offs = options(a)
     comparisons = [tuple(c.split("=", 1)) for c in a.compare]
-    text = table(list(csv.DictReader(open(a.runs))), a.by.split(","), metrics, off, comparisons, a.test)
+    text = table(list(csv.DictReader(open(a.runs))), a.by.split(","), metrics, offs, comparisons, a.test)
     write(a.readme, a.name, text, a.check)
 
 
