@@ -2,7 +2,8 @@
 # The sweep experiments in results/ (issue 16 item 4, and DPC under loss): for each, the
 # sweep of scenarios/<sweep>.toml into results/<folder>/<name>/ (runs.csv and figures) and
 # its table in results/<folder>/README.md (or the file DOC names), between `begin:<name>`
-# and `end:<name>`; and the tables of single runs in results/channel and results/policies.
+# and `end:<name>`; and the tables of single scenarios over 30 seeds in results/channel,
+# results/policies and results/paper/REPRODUCTION.md.
 #
 #   bash results/experiments.sh           regenerates them all
 #   bash results/experiments.sh --check   reruns every sweep into a temporary folder and
@@ -84,8 +85,8 @@ for c in period:controller.period_s:0.0 beacon:beacon.period_s:1.0 thrust:vehicl
 done
 
 # Tables of single scenarios over 30 seeds a row (results/runs_table.py).
-$plots || for t in channel policies; do
-  PYTHON="$py" bash "results/$t/table.sh" $($check && echo --check)
+$plots || for t in channel/table policies/table paper/claims; do
+  PYTHON="$py" bash "results/$t.sh" $($check && echo --check)
 done
 
 bound="$("$py" results/delay/bound.py "$bin" $($check || $plots && echo --check))"

@@ -4,11 +4,12 @@ the seeds, and every row tested against the first (the same seeds, so paired: Wi
 signed-rank, exact McNemar for runs with an event; Holm within the table), as
 results/sweep_table.py writes a sweep's.
 
-    python3 results/runs_table.py --bin SHOAL SCENARIO README.md NAME [--seeds N] \\
+    python3 results/runs_table.py --bin SHOAL SCENARIO README.md NAME [--seeds N] [--set KEY=VALUE ...] \\
         --metric COLUMN[=LABEL] ... [--test COLUMN ...] [--off COLUMNS=LIMIT[=LABEL] ...] [--check] < ROWS
 
-Each line of ROWS is a set of space-separated key=value overrides (--set) for one row; the
-runs use seeds 1 to N (default 30). Run from the repository root.
+Each line of ROWS is a set of space-separated key=value overrides (--set) for one row, or
+`none` for the scenario as it is; `--set` overrides every row's runs without naming them in
+the table. The runs use seeds 1 to N (default 30). Run from the repository root.
 """
 
 import argparse
@@ -22,10 +23,10 @@ from concurrent.futures import ThreadPoolExecutor
 import sweep_table
 
 
-def run(binary, scenario, overrides, seed, tmp):
+def run(binary, scenario, common, overrides, seed, tmp):
     out = os.path.join(tmp, f"{seed}-{overrides}".replace("/", "_").replace(" ", "_"))
     args = [binary, "run", scenario, "--out", out, "--set", f"seed={seed}"]
-    for kv in overrides.split():
+    for kv in common + ([] if overrides == "none" else overrides.split()):
         args += ["--set", kv]
     done = subprocess.run(args, capture_output=True, text=True)
     if done.returncode not in (0, 1):  # 1: the run diverged, and says so in its summary
@@ -41,12 +42,13 @@ def main():
     ap.add_argument("scenario")
     sweep_table.arguments(ap)
     ap.add_argument("--seeds", type=int, default=30)
+    ap.add_argument("--set", action="append", default=[])
     a = ap.parse_args()
     metrics, offs = sweep_table.options(a)
     rows = [line.strip() for line in sys.stdin if line.strip()]
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(os.cpu_count()) as pool:
         jobs = [(r, s) for r in rows for s in range(1, a.seeds + 1)]
-        runs = list(pool.map(lambda j: run(a.bin, a.scenario, j[0], j[1], tmp), jobs))
+        runs = list(pool.map(lambda j: run(a.bin, a.scenario, a.set, j[0], j[1], tmp), jobs))
     text = sweep_table.table(
         runs, ["overrides"], metrics, offs, [("overrides", rows[0])], a.test, order=[(r,) for r in rows]
     )
