@@ -236,7 +236,19 @@ fn settle_block() -> String {
             .rposition(|t| off(*t))
             .map_or(0.0, |i| times[(i + 1).min(times.len() - 1)])
     };
-    let settled = |th: f64| after_last(&|t| worst(a, t) >= th);
+    // The formation error: each follower's distance from its slot about the leader's true
+    // position (its reference offset δ_k = ref_k − ref_0), the largest at time t.
+    let formation_error = |t: f64| {
+        let l = at(a, t, 0);
+        (1..sc.agents.len())
+            .map(|k| {
+                let q = at(a, t, k);
+                let slot = [l.x_m + q.ref_x_m - l.ref_x_m, l.y_m + q.ref_y_m - l.ref_y_m];
+                (q.x_m - slot[0]).hypot(q.y_m - slot[1])
+            })
+            .fold(0.0, f64::max)
+    };
+    let settled = |th: f64| after_last(&|t| formation_error(t) >= th);
     let threshold = sc.metrics.settle_threshold_m;
     assert_eq!(settled(threshold), s.settle_time_s, "settle_time_s is defined so");
     let shoal::control::Reference::Path { points, speed_mps } = &sc.leader.reference else {
@@ -256,7 +268,8 @@ fn settle_block() -> String {
         "The paper reads \"the desired formation at 100 s\" off Fig. 5 and gives no threshold;\n\
          shoal's settle time is the first time after which every follower stays within\n\
          `metrics.settle_threshold_m` = {threshold} m of its slot. In `paper-formation.toml` (seed 1)\n\
-         the largest slot error stays below {}. At 100 s it is {} m, which at Fig. 5's scale\n\
+         the formation error (the largest distance of a follower from its slot about the leader)\n\
+         stays below {}. At 100 s it is {} m, which at Fig. 5's scale\n\
          (tens of metres) looks formed. The slots move with the leader's reference, which covers\n\
          the {length:.1} m from the leader's start to its destination at {speed_mps} m/s ({:.0} s), and\n\
          the leader itself stays within {threshold} m of its destination only from {leader_there} s on:\n\
@@ -265,7 +278,7 @@ fn settle_block() -> String {
          from its destination at 100 s, so its run had not reached the destinations then either.\n\
          Over 30 seeds, and with a second follower pinned: the claims table below.\n",
         ladder.join(", "),
-        sig2(worst(a, 100.0)),
+        sig2(formation_error(100.0)),
         length / speed_mps,
         spectrum(&sc.design.pinned_laplacian())[0],
         (TABLE_2[0].1[3][0] - to[0]).hypot(TABLE_2[0].1[3][1] - to[1]),
