@@ -150,28 +150,18 @@ experiment observer observer-t0 t0 \
   --compare observer.initial_error_m=1.0 --test observer_settle_s --test observer_error_final_m
 
 # What the ocean does to the swarm (issue 27): each sweep's runs through the rays against the
-# same runs on straight lines, per ocean, by results/ocean/compare.py.
+# same setups on straight lines, per ocean (the runs have their own seeds: Mann–Whitney).
 for s in formation swarm; do
-  kept="results/ocean/$s"
-  ocean_plot=(--x channel.propagation --group channel.file --metric estimation_error_final_m
-    --metric formation_error_final_m --metric pdr)
-  if $plots; then
-    "$bin" plot "$kept" "${ocean_plot[@]}" >/dev/null
-  elif $tables; then
-    "$py" results/ocean/compare.py "$kept/runs.csv" | "$py" results/block.py results/ocean/README.md "$s"
-  elif $check; then
-    out="$(mktemp -d)"
-    "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$out" --quiet >/dev/null
-    cmp "$out/runs.csv" "$kept/runs.csv"
-    "$py" results/ocean/compare.py "$out/runs.csv" | "$py" results/block.py results/ocean/README.md "$s" --check
-    rm -rf "$out"
-  else
-    rm -rf "$kept"
-    "$bin" sweep "scenarios/ocean-$s-sweep.toml" --out "$kept" --quiet
-    "$bin" plot "$kept" "${ocean_plot[@]}" >/dev/null
-    rm -f "$kept/manifest.json"
-    "$py" results/ocean/compare.py "$kept/runs.csv" | "$py" results/block.py results/ocean/README.md "$s"
-  fi
+  experiment ocean "ocean-$s-sweep" "$s" \
+    --x channel.propagation --group channel.file --metric estimation_error_final_m \
+    --metric formation_error_final_m --metric pdr -- \
+    --by channel.file,channel.propagation --metric "pdr=delivery ratio" \
+    --metric "topology_switches=topology switches" \
+    --metric "estimation_error_final_m=estimation error at the end, m" \
+    --metric "formation_error_final_m=formation error at the end, m" \
+    --metric "formation_error_rms_m=RMS formation error, m" --metric "collisions=contacts" \
+    --off "collisions=0=runs with a contact" --compare channel.propagation=thorp \
+    --test pdr --test estimation_error_final_m --test formation_error_final_m --test formation_error_rms_m
 done
 
 if $check; then echo "results/ experiments are current"

@@ -119,6 +119,31 @@ fn median_iqr(v: &[f64]) -> (f64, f64, f64) {
     (q(0.5), q(0.25), q(0.75))
 }
 
+/// The distribution-free 95 % interval of the median of n sorted values: [x_(k), x_(n+1−k)]
+/// (1-based) for the largest k with P(Bin(n, ½) < k) ≤ 2.5 % (Conover, *Practical
+/// Nonparametric Statistics*, 3rd ed., 1999, §3.2), and its coverage 1 − 2 P(Bin(n, ½) < k).
+fn median_ci(v: &[f64]) -> ((f64, f64), f64) {
+    let n = v.len();
+    // P(Bin(n, ½) = i), summed while the lower tail stays within 2.5 %.
+    let (mut k, mut below, mut pmf) = (0usize, 0.0f64, 0.5f64.powi(n as i32));
+    while k < n / 2 && below + pmf <= 0.025 {
+        below += pmf;
+        pmf *= (n - k) as f64 / (k + 1) as f64;
+        k += 1;
+    }
+    let k = k.max(1);
+    ((v[k - 1], v[n - k]), 1.0 - 2.0 * below)
+}
+
+#[test]
+fn median_interval_of_thirty_is_the_tenth_to_the_twenty_first() {
+    // n = 30: P(Bin(30, ½) ≤ 9) = 0.0214 and ≤ 10 = 0.0494, so k = 10, coverage 95.7 %.
+    let v: Vec<f64> = (1..=30).map(f64::from).collect();
+    let ((lo, hi), coverage) = median_ci(&v);
+    assert_eq!((lo, hi), (10.0, 21.0));
+    assert!((coverage - 0.9572).abs() < 1e-4, "{coverage}");
+}
+
 /// The paper formation over the 30 seeds of `scenarios/paper-seeds.toml` (the runs
 /// `shoal sweep` makes of it, same seeds), beside seed 1.
 fn paper_seeds_block() -> String {
@@ -142,7 +167,7 @@ fn paper_seeds_block() -> String {
         ("estimation error at the end", "m", |s| s.estimation_error_final_m),
     ];
     let mut text = format!(
-        "| metric | the paper's case (seed 1) | median [IQR] over {} seeds | min – max |\n|---|---|---|---|\n",
+        "| metric | the paper's case (seed 1) | median [IQR] over {} seeds | 95 % interval of the median | min – max |\n|---|---|---|---|---|\n",
         runs.len()
     );
     for (name, unit, f) in metrics {
@@ -150,13 +175,14 @@ fn paper_seeds_block() -> String {
         v.sort_by(f64::total_cmp);
         let never = runs.len() - v.len();
         let (m, lo, hi) = median_iqr(&v);
+        let ((ci_lo, ci_hi), _) = median_ci(&v);
         let u = if unit.is_empty() {
             String::new()
         } else {
             format!(" {unit}")
         };
         text += &format!(
-            "| {name}{} | {}{u} | {} [{} – {}]{u} | {} – {}{u} |\n",
+            "| {name}{} | {}{u} | {} [{} – {}]{u} | {} – {}{u} | {} – {}{u} |\n",
             if never > 0 {
                 format!(" ({never} runs never settle)")
             } else {
@@ -166,13 +192,19 @@ fn paper_seeds_block() -> String {
             sig2(m),
             sig2(lo),
             sig2(hi),
+            sig2(ci_lo),
+            sig2(ci_hi),
             sig2(v[0]),
             sig2(v[v.len() - 1]),
         );
     }
     let with_contact = runs.iter().filter(|s| s.collisions > 0).count();
+    let coverage = median_ci(&(1..=runs.len()).map(|i| i as f64).collect::<Vec<_>>()).1;
     text + &format!(
-        "\nIn {with_contact} of the {} seeds two vehicles come into contact.\n",
+        "\nIn {with_contact} of the {} seeds two vehicles come into contact. The interval of the median is\n\
+         distribution-free (order statistics, coverage {:.1} % at {} runs; fewer where runs never settle).\n",
+        runs.len(),
+        100.0 * coverage,
         runs.len()
     )
 }
