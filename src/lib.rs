@@ -54,3 +54,5 @@ pub mod sim;
 pub mod sweep;
 pub mod topology;
 pub mod vehicle;
+#[cfg(feature = "plot")]
+pub mod view;

@@ -184,6 +184,15 @@ enum Command {
         #[arg(long, value_name = "column|page|INCHES", default_value = "column", value_parser = crate::plot::parse_width)]
         width: f64,
     },
+    /// Write one self-contained HTML page that replays a run in a browser (positions,
+    /// estimates, slots, links, packets, plans, with a timeline), or lists a sweep's runs.
+    View {
+        /// A run's output directory (timeseries.csv, ...) or a sweep's (runs.csv).
+        dir: PathBuf,
+        /// The page to write [default: DIR/view.html].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Join the runs.csv of shard directories of one sweep.
     Merge {
         /// The shard directories (each with its runs.csv and manifest.json).
@@ -268,6 +277,7 @@ pub fn main() -> ExitCode {
         cli.command,
         Command::Plan { .. }
             | Command::Plot { .. }
+            | Command::View { .. }
             | Command::Check { .. }
             | Command::Scen { .. }
             | Command::Tl { .. }
@@ -401,6 +411,22 @@ fn dispatch(command: Command) -> ExitCode {
                 marks_x,
             },
         ),
+        Command::View { dir, out } => match crate::view::view_dir(&dir, out.as_deref()) {
+            Ok(pages) => {
+                for p in pages {
+                    println!("wrote {}", p.display());
+                }
+                Exit::Ok.into()
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                match e {
+                    crate::view::ViewError::Input(_) => Exit::BadInput,
+                    crate::view::ViewError::Output(_) => Exit::RunFailed,
+                }
+                .into()
+            }
+        },
         Command::Merge { out, .. } if out.exists() && !out.is_dir() => {
             refuse_non_folder(&out).expect("a non-folder")
         }

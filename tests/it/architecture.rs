@@ -8,7 +8,7 @@ use crate::repo;
 
 /// Modules of the application, above the core (files, runs into folders, sweeps, figures,
 /// the command line).
-const APPLICATION: [&str; 5] = ["output", "app", "sweep", "plot", "cli"];
+const APPLICATION: [&str; 6] = ["output", "app", "sweep", "plot", "view", "cli"];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for e in std::fs::read_dir(dir).expect("readable source folder") {

@@ -17,6 +17,7 @@ mod readme;
 mod reproduction;
 mod sweep;
 mod topology;
+mod view;
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,147 @@
+"""`shoal view` in a real browser (Debian's chromium, driven by Playwright): for each page,
+no console errors; for a run, the slider moved to several times draws every agent where
+timeseries.csv has it then, and play advances the time; for a sweep, every run is listed and a
+kept run's page opens. A screenshot of each page goes into ARTEFACTS.
+
+    python scripts/viewer/browser_test.py --bin SHOAL --chromium /usr/bin/chromium ARTEFACTS [--write]
+
+--write also keeps the paper formation's screenshot as docs/viewer.png (README shows it).
+Run from the repository root.
+"""
+
+import argparse
+import csv
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from playwright.sync_api import sync_playwright
+
+# (name, scenario, overrides): the bundled runs the test views.
+RUNS = [
+    ("paper-formation", "scenarios/paper-formation.toml", ["output.receptions=true"]),
+    ("paper-dpc", "scenarios/paper-dpc.toml", ["output.receptions=true"]),
+    ("dpc-obstacles", "scenarios/dpc-obstacles.toml", ["output.receptions=true"]),
+    ("scale-1000", "scenarios/scale-1000.toml", []),
+]
+SWEEP = """name = "viewer-sweep"
+scenario = "{root}/scenarios/paper-formation.toml"
+replications = 2
+master_seed = 1
+keep = ["timeseries.csv", "topology.csv", "summary.csv", "manifest.json"]
+set = ["duration_s=40"]
+
+[[axes]]
+key = "channel.range_m"
+values = [30.0, 100.0]
+"""
+
+
+def shoal(binary, *args):
+    done = subprocess.run([binary, *args], capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"shoal {' '.join(args)}: exit {done.returncode}: {done.stderr.strip()}")
+
+
+def positions(run_dir, t):
+    """timeseries.csv's positions at time t: {agent: (x, y, xhat, yhat)}."""
+    out = {}
+    for r in csv.DictReader(open(run_dir / "timeseries.csv")):
+        if abs(float(r["t_s"]) - t) < 1e-9:
+            out[int(r["agent"])] = tuple(float(r[c]) for c in ("x_m", "y_m", "xhat_m", "yhat_m"))
+    return out
+
+
+def open_page(browser, page_file, errors):
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    page.on("console", lambda m: m.type == "error" and errors.append(f"{page_file}: console: {m.text}"))
+    page.on("pageerror", lambda e: errors.append(f"{page_file}: {e}"))
+    page.goto(page_file.resolve().as_uri())
+    page.wait_for_function("window.shoalView !== undefined")
+    return page
+
+
+def check_run(browser, run_dir, shots, name, errors):
+    page = open_page(browser, run_dir / "view.html", errors)
+    times = page.evaluate("window.shoalView.data.times")
+    if page.evaluate("window.shoalView.notes().join(' ')").find("every") >= 0:
+        # Decimated: the slider's positions are still samples of timeseries.csv.
+        pass
+    checked = 0
+    for i in sorted({0, len(times) // 4, len(times) // 2, len(times) - 1}):
+        page.locator("#slider").fill(str(i))
+        t = page.evaluate("window.shoalView.time()")
+        if abs(t - times[i]) > 1e-9:
+            errors.append(f"{name}: slider at {i} shows t = {t}, not {times[i]}")
+        want = positions(run_dir, t)
+        drawn = page.evaluate("window.shoalView.drawn()")
+        for k, d in enumerate(drawn):
+            x, y, xhat, yhat = want[k]
+            # The page keeps positions as 32-bit floats.
+            tol = 1e-6 * max(1.0, abs(x), abs(y)) + 1e-4
+            if abs(d["x"] - x) > tol or abs(d["y"] - y) > tol or abs(d["xhat"] - xhat) > tol or abs(d["yhat"] - yhat) > tol:
+                errors.append(f"{name}: agent {k} at t = {t}: drawn {d}, timeseries.csv {want[k]}")
+        checked += len(drawn)
+    page.locator("#slider").fill("0")
+    before = page.evaluate("window.shoalView.time()")
+    page.locator("#play").click()
+    page.wait_for_timeout(800)
+    after = page.evaluate("window.shoalView.time()")
+    if not after > before:
+        errors.append(f"{name}: play did not advance the time ({before} -> {after})")
+    page.evaluate("window.shoalView.pause()")
+    page.locator("#slider").fill(str(len(times) // 2))
+    page.screenshot(path=str(shots / f"{name}.png"), full_page=True)
+    page.close()
+    print(f"{name}: {checked} drawn positions equal timeseries.csv at 4 times; play advances {before} -> {after:.1f} s")
+
+
+def check_sweep(browser, sweep_dir, shots, errors):
+    page = open_page(browser, sweep_dir / "view.html", errors)
+    rows = page.evaluate("window.shoalView.rows().length")
+    want = sum(1 for _ in csv.DictReader(open(sweep_dir / "runs.csv")))
+    if rows != want:
+        errors.append(f"sweep: {rows} rows listed, runs.csv has {want}")
+    page.screenshot(path=str(shots / "sweep.png"), full_page=True)
+    page.locator("a", has_text="view").first.click()
+    page.wait_for_function("window.shoalView !== undefined && window.shoalView.kind === 'run'")
+    page.close()
+    print(f"sweep: {rows} runs listed; a kept run's page opens")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--chromium", required=True)
+    ap.add_argument("artefacts")
+    ap.add_argument("--write", action="store_true")
+    a = ap.parse_args()
+    shots = Path(a.artefacts)
+    shots.mkdir(parents=True, exist_ok=True)
+    errors = []
+    with tempfile.TemporaryDirectory() as tmp, sync_playwright() as p:
+        tmp = Path(tmp)
+        browser = p.chromium.launch(executable_path=a.chromium, args=["--no-sandbox"])
+        for name, scenario, sets in RUNS:
+            run_dir = tmp / name
+            shoal(a.bin, "run", scenario, "--out", str(run_dir), "--quiet", *sum((["--set", s] for s in sets), []))
+            shoal(a.bin, "view", str(run_dir))
+            check_run(browser, run_dir, shots, name, errors)
+        sweep_file = tmp / "viewer-sweep.toml"
+        sweep_file.write_text(SWEEP.format(root=Path.cwd()))
+        shoal(a.bin, "sweep", str(sweep_file), "--out", str(tmp / "sweep"), "--quiet")
+        shoal(a.bin, "view", str(tmp / "sweep"))
+        check_sweep(browser, tmp / "sweep", shots, errors)
+        browser.close()
+    if a.write:
+        shutil.copy(shots / "paper-formation.png", "docs/viewer.png")
+        print("wrote docs/viewer.png")
+    if errors:
+        sys.exit("\n".join(errors))
+    print(f"the viewer passed in {a.chromium}; screenshots in {shots}")
+
+
+if __name__ == "__main__":
+    main()
