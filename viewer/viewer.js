@@ -279,7 +279,7 @@ function runPage(data) {
     pause,
     playing: () => state.playing,
     // What is drawn now: each agent's true position, estimate and slot at the current time.
-    drawn: () => data.agents.map((a) => ({ name: a.name, x: a.x[state.index], y: a.y[state.index], xhat: a.xhat[state.index], yhat: a.yhat[state.index] })),
+    drawn: () => data.agents.map((a) => ({ id: a.id, name: a.name, x: a.x[state.index], y: a.y[state.index], xhat: a.xhat[state.index], yhat: a.yhat[state.index] })),
     notes: () => notes.slice(),
   };
   setIndex(0);

@@ -11,7 +11,8 @@ for s in formation sinusoid; do
   dir="results/paper/$s"
   rm -rf "$dir"
   "$bin" run "scenarios/paper-$s.toml" --out "$dir" >/dev/null
-  "$bin" plot "$dir" >/dev/null
+  # The formation also as an animation (README shows it).
+  "$bin" plot "$dir" $([ "$s" = formation ] && echo --animate) >/dev/null
   rm -f "$dir"/timeseries.csv "$dir"/topology.csv "$dir"/links.csv "$dir"/latency.csv "$dir"/manifest.json
 done
 echo "wrote results/paper/formation and results/paper/sinusoid"

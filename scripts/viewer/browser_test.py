@@ -24,7 +24,8 @@ RUNS = [
     ("paper-formation", "scenarios/paper-formation.toml", ["output.receptions=true"]),
     ("paper-dpc", "scenarios/paper-dpc.toml", ["output.receptions=true"]),
     ("dpc-obstacles", "scenarios/dpc-obstacles.toml", ["output.receptions=true"]),
-    ("scale-1000", "scenarios/scale-1000.toml", []),
+    # Every one of the 1,000 agents recorded: the page draws them all.
+    ("scale-1000", "scenarios/scale-1000.toml", ["output.timeseries_agents=1000"]),
 ]
 SWEEP = """name = "viewer-sweep"
 scenario = "{root}/scenarios/paper-formation.toml"
@@ -66,9 +67,6 @@ def open_page(browser, page_file, errors):
 def check_run(browser, run_dir, shots, name, errors):
     page = open_page(browser, run_dir / "view.html", errors)
     times = page.evaluate("window.shoalView.data.times")
-    if page.evaluate("window.shoalView.notes().join(' ')").find("every") >= 0:
-        # Decimated: the slider's positions are still samples of timeseries.csv.
-        pass
     checked = 0
     for i in sorted({0, len(times) // 4, len(times) // 2, len(times) - 1}):
         page.locator("#slider").fill(str(i))
@@ -77,7 +75,8 @@ def check_run(browser, run_dir, shots, name, errors):
             errors.append(f"{name}: slider at {i} shows t = {t}, not {times[i]}")
         want = positions(run_dir, t)
         drawn = page.evaluate("window.shoalView.drawn()")
-        for k, d in enumerate(drawn):
+        for d in drawn:
+            k = d["id"]
             x, y, xhat, yhat = want[k]
             # The page keeps positions as 32-bit floats.
             tol = 1e-6 * max(1.0, abs(x), abs(y)) + 1e-4

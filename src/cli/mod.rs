@@ -180,6 +180,9 @@ enum Command {
         /// Sweep: a vertical line at this x, as VALUE or VALUE=LABEL (repeatable).
         #[arg(long = "mark-x", value_parser = parse_mark)]
         marks_x: Vec<(f64, String)>,
+        /// Run: also write animation.gif, the map replayed (up to 150 frames, 10 a second, 672 px wide).
+        #[arg(long)]
+        animate: bool,
         /// Figure width: column (3.5 in), page (7 in) or INCHES (2 to 20); text is 8-9 pt at that width.
         #[arg(long, value_name = "column|page|INCHES", default_value = "column", value_parser = crate::plot::parse_width)]
         width: f64,
@@ -399,6 +402,7 @@ fn dispatch(command: Command) -> ExitCode {
             group,
             metrics,
             marks_x,
+            animate,
             width,
         } => plot_cmd(
             &dir,
@@ -409,6 +413,7 @@ fn dispatch(command: Command) -> ExitCode {
                 group,
                 metrics,
                 marks_x,
+                animate,
             },
         ),
         Command::View { dir, out } => match crate::view::view_dir(&dir, out.as_deref()) {

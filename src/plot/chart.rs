@@ -124,6 +124,9 @@ pub struct Chart {
     pub marks_x: Vec<(f64, String)>,
     /// What the legend's entries are values of (a swept key), written before them.
     pub legend_title: String,
+    /// Points the axes take in though nothing is drawn there: an animation's frames keep
+    /// one extent.
+    pub extent: Vec<(f64, f64)>,
 }
 
 /// A grid of coloured cells: `values[j][i]` at column `x[i]`, row `y[j]` (NaN: no data).
@@ -303,7 +306,8 @@ fn frame(c: &Chart, panel: (f64, f64), band: f64) -> Frame {
     let xs = data
         .iter()
         .flat_map(|s| s.points.iter().filter(|p| finite(p)).map(|p| p.0))
-        .chain(c.marks_x.iter().map(|m| axis(m.0, c.log_x)));
+        .chain(c.marks_x.iter().map(|m| axis(m.0, c.log_x)))
+        .chain(c.extent.iter().map(|p| axis(p.0, c.log_x)));
     let ys = data.iter().flat_map(|s| {
         s.points
             .iter()
@@ -315,7 +319,7 @@ fn frame(c: &Chart, panel: (f64, f64), band: f64) -> Frame {
             })
     });
     let x = range(xs);
-    let mut y = range(ys);
+    let mut y = range(ys.chain(c.extent.iter().map(|p| axis(p.1, c.log_y))));
     if c.series.iter().any(|s| matches!(s.kind, Kind::Bars(_))) {
         y.0 = y.0.min(0.0);
     }
@@ -841,6 +845,48 @@ pub fn save(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::P
         |png, ink| draw_figure(png, f, &l, ink),
     )
     .map_err(super::PlotError::Output)
+}
+
+/// Writes `frames` (figures of one layout: the first's) as an animated GIF at 96 dpi, each
+/// shown for `delay_cs` hundredths of a second, looping. Returns the path.
+pub fn save_gif(frames: &[Figure], path: &Path, delay_cs: u16) -> Result<PathBuf, super::PlotError> {
+    let out = |e: String| super::PlotError::Output(format!("{}: {e}", path.display()));
+    let first = frames.first().ok_or_else(|| out("no frames".into()))?;
+    super::files::register_font();
+    let l = layout(first);
+    let ink = Ink::SVG;
+    let (w, h) = (ink.px(l.size.0) as u32, ink.px(l.size.1) as u32);
+    let too_big = || out(format!("{w} × {h} px is past a GIF's 65,535"));
+    let (gw, gh) = (
+        u16::try_from(w).map_err(|_| too_big())?,
+        u16::try_from(h).map_err(|_| too_big())?,
+    );
+    let mut bytes = Vec::new();
+    {
+        let mut enc = gif::Encoder::new(&mut bytes, gw, gh, &[]).map_err(|e| out(e.to_string()))?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| out(e.to_string()))?;
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        for f in frames {
+            buf.fill(255);
+            draw_figure(
+                BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
+                f,
+                &l,
+                ink,
+            )
+            .map_err(out)?;
+            // Colour quantisation (NeuQuant) at speed 10: its documented default trade-off.
+            let mut frame = gif::Frame::from_rgb_speed(gw, gh, &buf, 10);
+            frame.delay = delay_cs;
+            enc.write_frame(&frame).map_err(|e| out(e.to_string()))?;
+        }
+    }
+    let tmp = path.with_extension("gif.tmp");
+    std::fs::write(&tmp, &bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| out(e.to_string()))?;
+    Ok(path.to_path_buf())
 }
 
 /// [`save`] for a heatmap.

@@ -13,7 +13,7 @@ use super::chart::Ink;
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register_font() {
+pub(super) fn register_font() {
     REGISTER.call_once(|| {
         // The font is bundled and valid; a failure would only lose text in PNGs.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);

@@ -8,7 +8,7 @@ pub mod ticks;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-pub use chart::{COLUMN_IN, Chart, Figure, Heatmap, Kind, PAGE_IN, Series, save, save_heatmap};
+pub use chart::{COLUMN_IN, Chart, Figure, Heatmap, Kind, PAGE_IN, Series, save, save_gif, save_heatmap};
 
 /// A CSV file as columns of text.
 pub struct Table {
@@ -54,6 +54,8 @@ pub struct Options {
     pub metrics: Vec<String>,
     /// Sweep: vertical lines at these x values, with labels (a bound, a threshold).
     pub marks_x: Vec<(f64, String)>,
+    /// Run: also `animation.gif`, the map replayed (see [`animate`]).
+    pub animate: bool,
 }
 
 impl Default for Options {
@@ -65,6 +67,7 @@ impl Default for Options {
             group: None,
             metrics: Vec::new(),
             marks_x: Vec::new(),
+            animate: false,
         }
     }
 }
@@ -229,10 +232,90 @@ fn name(k: usize) -> String {
     }
 }
 
+/// Frames in an animation at most; a longer run shows every k-th sample.
+pub const MAX_FRAMES: usize = 150;
+/// A frame's time on screen, in hundredths of a second (10 frames a second).
+pub const FRAME_CS: u16 = 10;
+/// Samples of trail behind each vehicle in an animation's frame.
+const TRAIL: usize = 30;
+
+/// `animation.gif` of a run: the map at up to [`MAX_FRAMES`] sample times, 10 frames a second,
+/// 7 in wide at 96 dpi (672 px, a slide's width), one extent throughout; each vehicle with its
+/// trail and its slot, the time in the title and a scale bar.
+pub fn animate(dir: &Path, agents: &BTreeMap<usize, Vec<[f64; 7]>>) -> Result<PathBuf, PlotError> {
+    let rows = agents.values().next().map_or(0, Vec::len);
+    let step = rows.div_ceil(MAX_FRAMES).max(1);
+    let all = || agents.values().flatten();
+    let (x0, x1) = all()
+        .flat_map(|r| [r[1], r[5]])
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    let (y0, y1) = all()
+        .flat_map(|r| [r[2], r[6]])
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
+    let m = 0.05 * (x1 - x0).max(y1 - y0).max(1.0);
+    // A scale bar of 1, 2 or 5 × 10^k m, about a fifth of the width, at the bottom left.
+    let raw = (x1 - x0 + 2.0 * m) / 5.0;
+    let p = 10f64.powf(raw.log10().floor());
+    let bar = [5.0, 2.0, 1.0]
+        .map(|k| k * p)
+        .into_iter()
+        .find(|v| *v <= raw)
+        .unwrap_or(p);
+    let named = agents.len() <= 10;
+    let frames: Vec<Figure> = (0..rows)
+        .step_by(step)
+        .chain(std::iter::once(rows - 1).filter(|last| last % step != 0))
+        .map(|i| {
+            let t = agents.values().next().expect("an agent")[i][0];
+            let mut c = Chart {
+                title: format!("t = {t:.1} s"),
+                x_label: "x (m)".into(),
+                y_label: "y (m)".into(),
+                equal: true,
+                extent: vec![(x0 - m, y0 - m), (x1 + m, y1 + m)],
+                ..Default::default()
+            };
+            for (&k, rows) in agents {
+                let Some(r) = rows.get(i) else { continue };
+                let trail = rows[i.saturating_sub(TRAIL)..=i]
+                    .iter()
+                    .map(|r| (r[1], r[2]))
+                    .collect();
+                c.series.push(Series::new("", trail, Kind::Line, k));
+                c.series.push(Series::new(
+                    if named { name(k) } else { String::new() },
+                    vec![(r[1], r[2])],
+                    Kind::Points,
+                    k,
+                ));
+                c.series
+                    .push(Series::new("", vec![(r[5], r[6])], Kind::Crosses, k));
+            }
+            let (bx, by) = (x0, y0 - 0.5 * m);
+            c.series.push(Series::new(
+                format!("scale: {bar} m"),
+                vec![(bx, by), (bx + bar, by)],
+                Kind::Line,
+                chart::GREY,
+            ));
+            c.series.extend(marker_key("position", "slot"));
+            single(c, 1.0, PAGE_IN)
+        })
+        .collect();
+    chart::save_gif(&frames, &dir.join("animation.gif"), FRAME_CS)
+}
+
 fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     let ts = Table::read(&dir.join("timeseries.csv"))?;
     let agents = by_agent(&ts)?;
     let mut out = Vec::new();
+    if opts.animate {
+        out.push(animate(dir, &agents)?);
+    }
     // Trajectories with start (●) and end (✕) marked: the paper's Figs. 6 and 9.
     let mut traj = Chart {
         title: "Trajectories".into(),

@@ -13,6 +13,8 @@ use crate::plot::Table;
 const SCRIPT: &str = include_str!("../../viewer/viewer.js");
 const STYLE: &str = include_str!("../../viewer/viewer.css");
 
+/// At most this many agents go into a page; past it every k-th (and the leader), said on screen.
+pub const MAX_AGENTS: usize = 2_000;
 /// At most this many positions (agents × sample times) go into a page; past it the viewer
 /// shows every k-th sample and says so on screen.
 pub const MAX_POINTS: usize = 600_000;
@@ -38,6 +40,8 @@ impl std::fmt::Display for ViewError {
 /// One agent's track: true position, estimate (Eq. 16) and slot, per kept sample.
 #[derive(Serialize)]
 struct Track {
+    /// The agent's index in the run (timeseries.csv's `agent`).
+    id: usize,
     name: String,
     x: Vec<f32>,
     y: Vec<f32>,
@@ -131,14 +135,22 @@ fn run_data(dir: &Path) -> Result<RunData, ViewError> {
     let mut all: Vec<f64> = t.clone();
     all.sort_by(f64::total_cmp);
     all.dedup();
-    let (times, step) = kept_times(&all, n_agents);
+    let every = n_agents.div_ceil(MAX_AGENTS).max(1);
+    let shown: Vec<usize> = (0..n_agents).step_by(every).collect();
+    let (times, step) = kept_times(&all, shown.len());
     let mut notes = Vec::new();
+    if every > 1 {
+        notes.push(format!(
+            "every {every}th agent shown ({} of {n_agents}), to stay responsive",
+            shown.len()
+        ));
+    }
     if step > 1 {
         notes.push(format!(
             "every {step}th sample shown ({} of {}), to keep {} agents' tracks responsive",
             times.len(),
             all.len(),
-            n_agents
+            shown.len()
         ));
     }
     // Per agent and kept time: x, y, x̂, ŷ, slot x, slot y.
@@ -175,12 +187,12 @@ fn run_data(dir: &Path) -> Result<RunData, ViewError> {
             |s| s.name.clone(),
         )
     };
-    let agents = grid
+    let agents = shown
         .iter()
-        .enumerate()
-        .map(|(a, rows)| {
-            let f = |c: usize| rows.iter().map(|r| r[c] as f32).collect();
+        .map(|&a| {
+            let f = |c: usize| grid[a].iter().map(|r| r[c] as f32).collect();
             Track {
+                id: a,
                 name: name(a),
                 x: f(0),
                 y: f(1),

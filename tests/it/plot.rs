@@ -379,3 +379,39 @@ fn the_committed_trajectory_figure_is_what_the_documented_command_makes() {
         read(&repo().join("results/paper/formation/summary.csv"))
     );
 }
+
+#[test]
+fn animate_writes_a_looping_gif_of_the_map_a_slide_wide() {
+    let dir = tempdir("plot-animate");
+    let d = dir.to_str().unwrap();
+    // 60 s sampled every 0.5 s: 121 samples, every one a frame (under the 150 cap).
+    shoal(&[
+        "run",
+        "scenarios/paper-formation.toml",
+        "--out",
+        d,
+        "--set",
+        "duration_s=60",
+    ]);
+    shoal(&["plot", d, "--animate"]);
+    let file = std::fs::File::open(dir.join("animation.gif")).expect("animation.gif");
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = options.read_info(file).expect("a GIF");
+    assert_eq!(dec.width(), 672, "7 in at 96 dpi");
+    let (mut frames, mut delays, mut first, mut last) = (0, Vec::new(), Vec::new(), Vec::new());
+    while let Some(f) = dec.read_next_frame().expect("frames decode") {
+        frames += 1;
+        delays.push(f.delay);
+        if frames == 1 {
+            first = f.buffer.to_vec();
+        }
+        last = f.buffer.to_vec();
+    }
+    assert_eq!(frames, 121);
+    assert!(
+        delays.iter().all(|d| *d == shoal::plot::FRAME_CS),
+        "10 frames a second"
+    );
+    assert_ne!(first, last, "the vehicles move");
+}
