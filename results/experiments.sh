@@ -6,8 +6,12 @@
 # results/policies and results/paper/REPRODUCTION.md.
 #
 #   bash results/experiments.sh           regenerates them all
-#   bash results/experiments.sh --check   reruns every sweep into a temporary folder and
-#                                         fails if a runs.csv or a table differs (CI)
+#   bash results/experiments.sh --check   reruns the first replication of every point of
+#                                         every sweep (--shard 0/R: one run a point) and fails
+#                                         if a rerun row is not in the kept runs.csv byte for
+#                                         byte, or if a table differs from what the kept
+#                                         runs.csv gives (CI)
+#   bash results/experiments.sh --check-full  the same, rerunning every run of every sweep
 #   bash results/experiments.sh --plots   redraws the figures from the runs.csv kept (after a
 #                                         change to `shoal plot` alone)
 #   bash results/experiments.sh --tables  rewrites the tables from the runs.csv kept (after a
@@ -16,8 +20,9 @@
 #
 # Run from the repository root; the tables are written by results/sweep_table.py.
 set -euo pipefail
-check=false plots=false tables=false
+check=false full=false plots=false tables=false
 [ "${1:-}" = "--check" ] && check=true
+[ "${1:-}" = "--check-full" ] && check=true full=true
 [ "${1:-}" = "--plots" ] && plots=true
 [ "${1:-}" = "--tables" ] && tables=true
 # Figures with PDFs too (feature pdf) when writing; a check compares tables only. The
@@ -27,6 +32,25 @@ cargo build --quiet --release ${SHOAL_FEATURES:+--features "$SHOAL_FEATURES"}
 # The tables' statistics need SciPy (results/stats.py; versions in results/requirements.txt).
 py="${PYTHON:-python3}"
 bin="${CARGO_TARGET_DIR:-target}/release/shoal"
+
+# rerun SWEEP KEPT OUT: reruns scenarios/SWEEP.toml into OUT (with --check, one replication
+# of every point; with --check-full, every run) and fails unless each rerun row is in
+# KEPT/runs.csv exactly (and, rerun whole, the two files are equal).
+rerun() {
+  local sweep=$1 kept=$2 out=$3 reps
+  if $full; then
+    "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet >/dev/null
+    cmp "$out/runs.csv" "$kept/runs.csv"
+    return
+  fi
+  reps="$(sed -n 's/^replications *= *\([0-9]*\).*/\1/p' "scenarios/$sweep.toml")"
+  "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet --shard "0/$reps" >/dev/null
+  cmp <(head -1 "$out/runs.csv") <(head -1 "$kept/runs.csv")
+  if tail -n +2 "$out/runs.csv" | grep -vxFf "$kept/runs.csv" >&2; then
+    echo "$kept/runs.csv is stale: the rows above came out differently; run bash results/experiments.sh" >&2
+    return 1
+  fi
+}
 
 # [DOC=FILE] experiment FOLDER SWEEP NAME PLOT-ARGS... -- TABLE-ARGS...
 # (the table goes into results/FOLDER/DOC, README.md unless DOC says otherwise)
@@ -43,9 +67,8 @@ experiment() {
     "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" "$@"
   elif $check; then
     out="$(mktemp -d)"
-    "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet >/dev/null
-    cmp "$out/runs.csv" "$kept/runs.csv"
-    "$py" results/sweep_table.py "$out/runs.csv" "$readme" "$name" --check "$@"
+    rerun "$sweep" "$kept" "$out"
+    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" --check "$@"
     rm -rf "$out"
   else
     rm -rf "$kept"

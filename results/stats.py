@@ -57,7 +57,7 @@ def _interval(samples, statistic, paired):
         samples,
         statistic,
         paired=paired,
-        vectorized=False,
+        vectorized=True,
         n_resamples=RESAMPLES,
         confidence_level=1 - ALPHA,
         method="percentile",
@@ -71,7 +71,7 @@ def median_ci(x):
     x = finite(x)
     if len(x) == 0:
         return (math.nan, math.nan)
-    return _interval((x,), lambda a: float(np.median(a)), paired=False)
+    return _interval((x,), lambda a, axis=-1: np.median(a, axis=axis), paired=False)
 
 
 def _pairs(x, y):
@@ -90,7 +90,7 @@ def difference(x, y, paired):
     if len(x) == 0 or len(y) == 0:
         return (math.nan, (math.nan, math.nan))
     d = float(np.median(x) - np.median(y))
-    lo, hi = _interval((x, y), lambda a, b: float(np.median(a) - np.median(b)), paired)
+    lo, hi = _interval((x, y), lambda a, b, axis=-1: np.median(a, axis=axis) - np.median(b, axis=axis), paired)
     return (d, (lo, hi))
 
 
