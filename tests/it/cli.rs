@@ -1,17 +1,7 @@
 //! The command line's contract: outputs, determinism, and exit code 2 with a position for
 //! bad input.
 
-use std::process::Command;
-
-use crate::{read, repo, tempdir};
-
-fn shoal(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .args(args)
-        .current_dir(repo())
-        .output()
-        .expect("shoal runs")
-}
+use crate::{read, shoal, tempdir};
 
 #[test]
 fn run_writes_every_output_and_is_byte_identical_for_the_same_seed() {

@@ -57,6 +57,15 @@ pub fn tempdir(tag: &str) -> PathBuf {
     dir
 }
 
+/// The `shoal` binary run from the repository root with `args`, its output collected.
+pub fn shoal(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .expect("shoal runs")
+}
+
 pub fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }

@@ -2,17 +2,7 @@
 //! a sweep's page lists its runs and links the kept ones. (What the page draws is checked in
 //! a real browser by scripts/viewer/browser_test.py, which `.ci/run` runs.)
 
-use std::process::Command;
-
-use crate::{read, repo, tempdir};
-
-fn shoal(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .args(args)
-        .current_dir(repo())
-        .output()
-        .expect("shoal runs")
-}
+use crate::{read, repo, shoal, tempdir};
 
 /// The JSON a page carries.
 fn data_of(page: &str) -> serde_json::Value {
