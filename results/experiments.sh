@@ -43,6 +43,15 @@ rerun() {
     cmp "$out/runs.csv" "$kept/runs.csv"
     return
   fi
+  # Every planned run has its row (no point or replication added or dropped since)...
+  local planned kept_ids
+  planned="$("$bin" sweep "scenarios/$sweep.toml" --list | awk '{print $2}' | sort)"
+  kept_ids="$(tail -n +2 "$kept/runs.csv" | cut -d, -f1 | sort)"
+  if [ "$planned" != "$kept_ids" ]; then
+    echo "$kept/runs.csv does not hold the runs scenarios/$sweep.toml plans; run bash results/experiments.sh" >&2
+    return 1
+  fi
+  # ... and a sample of them comes out the same.
   reps="$(sed -n 's/^replications *= *\([0-9]*\).*/\1/p' "scenarios/$sweep.toml")"
   "$bin" sweep "scenarios/$sweep.toml" --out "$out" --quiet --shard "0/$reps" >/dev/null
   cmp <(head -1 "$out/runs.csv") <(head -1 "$kept/runs.csv")
