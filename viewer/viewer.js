@@ -306,9 +306,10 @@ function sweepPage(data) {
       ...data.rows[k].map((v) => element("td", {}, v)))));
   }
   const kept = data.links.filter((l) => l).length;
+  const again = `shoal run --sweep ${data.sweep_file || "SWEEP.toml"} --only RUN_ID --out DIR --set output.receptions=true, then shoal view DIR`;
   document.body.append(element("h1", {}, data.title),
-    element("p", { class: "notes" }, kept ? `${kept} runs kept their files and can be viewed; click a column to sort.`
-      : "No run kept its files (add keep = [\"timeseries.csv\", \"topology.csv\", \"summary.csv\", \"manifest.json\"] to the sweep file to view runs); click a column to sort."),
+    element("p", { class: "notes" }, `${kept} of ${data.rows.length} runs kept their files and have a page; click a column to sort.`),
+    element("p", { id: "again" }, kept === data.rows.length ? "" : `Any other run, alone and with its links: ${again} (or keep = ["timeseries.csv", "topology.csv", "summary.csv", "manifest.json", "receptions.csv"] in the sweep file).`),
     element("div", { class: "scroll" }, table));
   render();
   window.shoalView = { kind: "sweep", data, rows: () => order.map((k) => data.rows[k]), sort };

@@ -47,10 +47,11 @@ enum Command {
         /// Output directory [default: results/<scenario name>/].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Seed of the run (overrides the scenario's `seed`).
+        /// Seed of the run (overrides the scenario's `seed`, or a sweep run's).
         #[arg(long)]
         seed: Option<u64>,
-        /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable).
+        /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable; with --sweep,
+        /// after the sweep's own overrides).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// No progress bar (one is shown on a terminal once a run takes over two seconds).
@@ -310,9 +311,19 @@ fn dispatch(command: Command) -> ExitCode {
             sweep: Some(sweep),
             only: Some(id),
             out,
+            seed,
+            mut set,
             quiet,
+            plot,
             ..
-        } => run_one_of_sweep(&sweep, &id, out, !quiet),
+        } => {
+            // Given after the sweep's own overrides, so they win (an output switch, or a
+            // change on purpose).
+            if let Some(seed) = seed {
+                set.push(format!("seed={seed}"));
+            }
+            run_one_of_sweep(&sweep, &id, set, out, !quiet, plot)
+        }
         Command::Run { .. } => unreachable!("clap requires a scenario, or --sweep with --only"),
         Command::Sweep {
             sweep,
@@ -660,7 +671,14 @@ fn run_scenario(path: &Path, set: Vec<String>, dir: Option<PathBuf>, progress: b
     }
 }
 
-fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>, progress: bool) -> ExitCode {
+fn run_one_of_sweep(
+    path: &Path,
+    id: &str,
+    set: Vec<String>,
+    out: Option<PathBuf>,
+    progress: bool,
+    plot: bool,
+) -> ExitCode {
     let spec = match crate::sweep::load(path) {
         Ok(s) => s,
         Err(e) => return bad_input(e),
@@ -674,13 +692,9 @@ fn run_one_of_sweep(path: &Path, id: &str, out: Option<PathBuf>, progress: bool)
         return Exit::BadInput.into();
     };
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&spec.name).join("runs").join(id));
-    run_scenario(
-        &spec.scenario,
-        run.overrides(&spec.set),
-        Some(dir),
-        progress,
-        false,
-    )
+    let mut overrides = run.overrides(&spec.set);
+    overrides.extend(set);
+    run_scenario(&spec.scenario, overrides, Some(dir), progress, plot)
 }
 
 /// Until `finished()`, shows on a terminal (once two seconds have passed, unless `show` is

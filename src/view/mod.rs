@@ -409,7 +409,11 @@ fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, ViewError> {
         header: &'a [String],
         rows: &'a [Vec<String>],
         links: Vec<String>,
+        /// The sweep file its manifest names: any run is made again, alone, from it.
+        sweep_file: Option<String>,
     }
+    let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap_or_default();
+    let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap_or_default();
     let name = dir
         .file_name()
         .map_or_else(|| "sweep".into(), |n| n.to_string_lossy().into_owned());
@@ -418,6 +422,7 @@ fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, ViewError> {
         header: &runs.header,
         rows: &runs.rows,
         links,
+        sweep_file: manifest["sweep_file"].as_str().map(str::to_string),
     };
     write(page, &data.title.clone(), "sweep", &data)?;
     written.insert(0, page.to_path_buf());

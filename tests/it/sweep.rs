@@ -278,6 +278,22 @@ fn a_failing_run_is_recorded_and_the_rest_complete() {
         row.contains(&format!(",{events},")),
         "same events: {row} vs {summary}"
     );
+    // `--set` comes after the sweep's own overrides: an output switch adds its file and
+    // changes nothing else.
+    let again = dir.join("again");
+    shoal(&[
+        "run",
+        "--sweep",
+        file.to_str().unwrap(),
+        "--only",
+        id,
+        "--out",
+        again.to_str().unwrap(),
+        "--set",
+        "output.receptions=true",
+    ]);
+    assert!(again.join("receptions.csv").exists(), "--set is applied");
+    assert_eq!(read(&again.join("summary.csv")), summary);
 }
 
 #[test]
