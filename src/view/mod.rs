@@ -132,6 +132,12 @@ fn run_data(dir: &Path) -> Result<RunData, ViewError> {
     let fields = ["x_m", "y_m", "xhat_m", "yhat_m", "ref_x_m", "ref_y_m"].map(col);
     let fields: Vec<Vec<f64>> = fields.into_iter().collect::<Result<_, _>>()?;
     let n_agents = agent.iter().fold(0usize, |m, a| m.max(*a as usize + 1));
+    if n_agents == 0 {
+        return Err(ViewError::Input(format!(
+            "{}: no samples to replay",
+            ts_path.display()
+        )));
+    }
     let mut all: Vec<f64> = t.clone();
     all.sort_by(f64::total_cmp);
     all.dedup();

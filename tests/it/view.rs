@@ -121,4 +121,13 @@ fn a_folder_without_a_run_is_refused_with_exit_2() {
     let o = shoal(&["view", dir.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("neither a run"));
+    // A time series with its header alone: nothing to replay, said, not a broken page.
+    std::fs::write(
+        dir.join("timeseries.csv"),
+        "t_s,agent,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,xhat_m,yhat_m,ref_x_m,ref_y_m,err_x_m,err_y_m\n",
+    )
+    .unwrap();
+    let o = shoal(&["view", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no samples to replay"));
 }
