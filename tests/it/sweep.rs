@@ -261,16 +261,20 @@ fn a_failing_run_is_recorded_and_the_rest_complete() {
         .split(',')
         .next()
         .unwrap();
-    let one = dir.join("one");
-    shoal(&[
-        "run",
-        "--sweep",
-        file.to_str().unwrap(),
-        "--only",
-        id,
-        "--out",
-        one.to_str().unwrap(),
-    ]);
+    // The run alone, into `name`, with `extra` arguments.
+    let alone = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let o = out.to_str().unwrap();
+        shoal(
+            &[
+                &["run", "--sweep", file.to_str().unwrap(), "--only", id, "--out", o][..],
+                extra,
+            ]
+            .concat(),
+        );
+        out
+    };
+    let one = alone("one", &[]);
     let summary = read(&one.join("summary.csv"));
     let row = text.lines().find(|l| l.starts_with(id)).unwrap();
     let events = summary.lines().nth(1).unwrap().split(',').nth(4).unwrap();
@@ -280,18 +284,7 @@ fn a_failing_run_is_recorded_and_the_rest_complete() {
     );
     // `--set` comes after the sweep's own overrides: an output switch adds its file and
     // changes nothing else.
-    let again = dir.join("again");
-    shoal(&[
-        "run",
-        "--sweep",
-        file.to_str().unwrap(),
-        "--only",
-        id,
-        "--out",
-        again.to_str().unwrap(),
-        "--set",
-        "output.receptions=true",
-    ]);
+    let again = alone("again", &["--set", "output.receptions=true"]);
     assert!(again.join("receptions.csv").exists(), "--set is applied");
     assert_eq!(read(&again.join("summary.csv")), summary);
 }
