@@ -153,11 +153,10 @@ function runPage(data) {
     g.strokeStyle = "#999"; g.setLineDash([4, 4]); g.beginPath();
     lead.slot_x.forEach((x, k) => { const [u, v] = px(x, lead.slot_y[k]); k ? g.lineTo(u, v) : g.moveTo(u, v); });
     g.stroke(); g.setLineDash([]);
-    for (const [agent, points] of plansAt(data.plans, t)) {
+    for (const points of plansAt(data.plans, t).values()) {
       g.strokeStyle = "#86a"; g.setLineDash([2, 3]); g.beginPath();
       points.forEach(([, x, y], k) => { const [u, v] = px(x, y); k ? g.lineTo(u, v) : g.moveTo(u, v); });
       g.stroke(); g.setLineDash([]);
-      void agent;
     }
     const at = (a) => px(data.agents[a].x[i], data.agents[a].y[i]);
     if (data.links) {

@@ -46,12 +46,12 @@ def shoal(binary, *args):
         sys.exit(f"shoal {' '.join(args)}: exit {done.returncode}: {done.stderr.strip()}")
 
 
-def positions(run_dir, t):
-    """timeseries.csv's positions at time t: {agent: (x, y, xhat, yhat)}."""
+def positions(run_dir):
+    """timeseries.csv's positions: {t: {agent: (x, y, xhat, yhat)}}."""
     out = {}
     for r in csv.DictReader(open(run_dir / "timeseries.csv")):
-        if abs(float(r["t_s"]) - t) < 1e-9:
-            out[int(r["agent"])] = tuple(float(r[c]) for c in ("x_m", "y_m", "xhat_m", "yhat_m"))
+        at = out.setdefault(float(r["t_s"]), {})
+        at[int(r["agent"])] = tuple(float(r[c]) for c in ("x_m", "y_m", "xhat_m", "yhat_m"))
     return out
 
 
@@ -67,13 +67,14 @@ def open_page(browser, page_file, errors):
 def check_run(browser, run_dir, shots, name, errors):
     page = open_page(browser, run_dir / "view.html", errors)
     times = page.evaluate("window.shoalView.data.times")
+    recorded = positions(run_dir)
     checked = 0
     for i in sorted({0, len(times) // 4, len(times) // 2, len(times) - 1}):
         page.locator("#slider").fill(str(i))
         t = page.evaluate("window.shoalView.time()")
         if abs(t - times[i]) > 1e-9:
             errors.append(f"{name}: slider at {i} shows t = {t}, not {times[i]}")
-        want = positions(run_dir, t)
+        want = recorded[t]
         drawn = page.evaluate("window.shoalView.drawn()")
         for d in drawn:
             k = d["id"]

@@ -427,22 +427,7 @@ fn dispatch(command: Command) -> ExitCode {
                 animate,
             },
         ),
-        Command::View { dir, out } => match crate::view::view_dir(&dir, out.as_deref()) {
-            Ok(pages) => {
-                for p in pages {
-                    println!("wrote {}", p.display());
-                }
-                Exit::Ok.into()
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                match e {
-                    crate::view::ViewError::Input(_) => Exit::BadInput,
-                    crate::view::ViewError::Output(_) => Exit::RunFailed,
-                }
-                .into()
-            }
-        },
+        Command::View { dir, out } => wrote(crate::view::view_dir(&dir, out.as_deref())),
         Command::Merge { out, .. } if out.exists() && !out.is_dir() => {
             refuse_non_folder(&out).expect("a non-folder")
         }
@@ -582,7 +567,12 @@ fn bad_input(e: scenario::ConfigError) -> ExitCode {
 
 /// Draws the figures of a run's or a sweep's directory and names each file.
 fn plot_cmd(dir: &Path, options: &crate::plot::Options) -> ExitCode {
-    match crate::plot::plot_dir(dir, options) {
+    wrote(crate::plot::plot_dir(dir, options))
+}
+
+/// Names each file written, or says why none could be: bad data (2) or writing (1).
+fn wrote(result: Result<Vec<PathBuf>, crate::plot::PlotError>) -> ExitCode {
+    match result {
         Ok(files) => {
             for f in files {
                 println!("wrote {}", f.display());

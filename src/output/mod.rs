@@ -103,9 +103,9 @@ impl Write for AtomicFile {
 }
 
 /// Writes a whole small file atomically.
-pub fn write_atomic(path: PathBuf, contents: &str) -> io::Result<()> {
+pub fn write_atomic(path: PathBuf, contents: impl AsRef<[u8]>) -> io::Result<()> {
     let mut f = AtomicFile::create(path)?;
-    f.write_all(contents.as_bytes())?;
+    f.write_all(contents.as_ref())?;
     f.commit()
 }
 

@@ -882,10 +882,7 @@ pub fn save_gif(frames: &[Figure], path: &Path, delay_cs: u16) -> Result<PathBuf
             enc.write_frame(&frame).map_err(|e| out(e.to_string()))?;
         }
     }
-    let tmp = path.with_extension("gif.tmp");
-    std::fs::write(&tmp, &bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| out(e.to_string()))?;
+    crate::output::write_atomic(path.to_path_buf(), &bytes).map_err(|e| out(e.to_string()))?;
     Ok(path.to_path_buf())
 }
 

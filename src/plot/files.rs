@@ -78,10 +78,7 @@ pub(super) fn write_files(
     #[cfg(feature = "pdf")]
     files.push((dir.join(format!("{stem}.pdf")), to_pdf(&svg)?));
     for (path, bytes) in &files {
-        let tmp = path.with_extension("tmp");
-        std::fs::write(&tmp, bytes)
-            .and_then(|_| std::fs::rename(&tmp, path))
-            .map_err(|e| e.to_string())?;
+        crate::output::write_atomic(path.clone(), bytes).map_err(|e| e.to_string())?;
     }
     Ok(std::iter::once(svg_path)
         .chain(files.into_iter().map(|(p, _)| p))

@@ -168,7 +168,6 @@ fn single(chart: Chart, aspect: f64, width_in: f64) -> Figure {
 /// A line chart's height over its width (the golden ratio's inverse, as in many journals).
 const LINE_ASPECT: f64 = 0.62;
 
-/// Plots whatever `dir` holds: a run (timeseries.csv) or a sweep (runs.csv).
 /// Why figures could not be drawn: the data (exit code 2) or writing them (exit code 1).
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlotError {
@@ -197,6 +196,7 @@ impl From<&str> for PlotError {
     }
 }
 
+/// Plots whatever `dir` holds: a run (timeseries.csv) or a sweep (runs.csv).
 pub fn plot_dir(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     if dir.join("runs.csv").exists() {
         sweep_figures(dir, opts)

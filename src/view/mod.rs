@@ -3,12 +3,11 @@
 //! code is in `viewer/` (plain JavaScript, its own tests); this module gathers what it shows
 //! from the run folder's files and writes the page.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::plot::Table;
+use crate::plot::{PlotError, Table};
 
 const SCRIPT: &str = include_str!("../../viewer/viewer.js");
 const STYLE: &str = include_str!("../../viewer/viewer.css");
@@ -20,22 +19,6 @@ pub const MAX_AGENTS: usize = 2_000;
 pub const MAX_POINTS: usize = 600_000;
 /// At most this many packets in flight are drawn; past it every k-th reception is kept.
 pub const MAX_PACKETS: usize = 100_000;
-
-#[derive(Debug)]
-pub enum ViewError {
-    /// The folder is not a run's or a sweep's, or a file in it cannot be read (exit 2).
-    Input(String),
-    /// The page could not be written (exit 1).
-    Output(String),
-}
-
-impl std::fmt::Display for ViewError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ViewError::Input(s) | ViewError::Output(s) => f.write_str(s),
-        }
-    }
-}
 
 /// One agent's track: true position, estimate (Eq. 16) and slot, per kept sample.
 #[derive(Serialize)]
@@ -82,29 +65,29 @@ struct RunData {
 /// Writes the page of a run's or a sweep's folder: `out`, or `DIR/view.html`. A sweep's page
 /// lists its runs; each run whose files the sweep kept (`keep` in the sweep file) gets its own
 /// page, linked from the list. Returns the pages written.
-pub fn view_dir(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, ViewError> {
+pub fn view_dir(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, PlotError> {
     let page = out.map_or_else(|| dir.join("view.html"), Path::to_path_buf);
     if dir.join("runs.csv").exists() {
         sweep_page(dir, &page)
     } else if dir.join("timeseries.csv").exists() {
         let data = run_data(dir)?;
-        write(&page, &data.title.clone(), "run", &data)?;
+        write(&page, &data.title, "run", &data)?;
         Ok(vec![page])
     } else {
-        Err(ViewError::Input(format!(
+        Err(PlotError::Input(format!(
             "{}: neither a run (timeseries.csv) nor a sweep (runs.csv)",
             dir.display()
         )))
     }
 }
 
-fn read(path: &Path) -> Result<Table, ViewError> {
-    Table::read(path).map_err(ViewError::Input)
+fn read(path: &Path) -> Result<Table, PlotError> {
+    Table::read(path).map_err(PlotError::Input)
 }
 
-fn numbers(t: &Table, path: &Path, col: &str) -> Result<Vec<f64>, ViewError> {
+fn numbers(t: &Table, path: &Path, col: &str) -> Result<Vec<f64>, PlotError> {
     t.numbers(col)
-        .map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))
+        .map_err(|e| PlotError::Input(format!("{}: {e}", path.display())))
 }
 
 /// Sample times kept out of `all` so that `agents` tracks stay within MAX_POINTS.
@@ -124,7 +107,7 @@ fn slot_of(times: &[f64], t: f64) -> usize {
         .min(times.len().saturating_sub(1))
 }
 
-fn run_data(dir: &Path) -> Result<RunData, ViewError> {
+fn run_data(dir: &Path) -> Result<RunData, PlotError> {
     let ts_path = dir.join("timeseries.csv");
     let ts = read(&ts_path)?;
     let col = |c: &str| numbers(&ts, &ts_path, c);
@@ -133,7 +116,7 @@ fn run_data(dir: &Path) -> Result<RunData, ViewError> {
     let fields: Vec<Vec<f64>> = fields.into_iter().collect::<Result<_, _>>()?;
     let n_agents = agent.iter().fold(0usize, |m, a| m.max(*a as usize + 1));
     if n_agents == 0 {
-        return Err(ViewError::Input(format!(
+        return Err(PlotError::Input(format!(
             "{}: no samples to replay",
             ts_path.display()
         )));
@@ -178,8 +161,7 @@ fn run_data(dir: &Path) -> Result<RunData, ViewError> {
                 .fold(0.0, f64::max)
         })
         .collect();
-    let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap_or_default();
-    let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap_or_default();
+    let manifest = manifest(dir);
     let scenario = reload_scenario(&manifest);
     let name = |a: usize| {
         scenario.as_ref().and_then(|s| s.agents.get(a)).map_or_else(
@@ -259,6 +241,14 @@ fn run_data(dir: &Path) -> Result<RunData, ViewError> {
     })
 }
 
+/// A run's or a sweep's manifest.json (null where there is none: the page does without it).
+fn manifest(dir: &Path) -> serde_json::Value {
+    std::fs::read_to_string(dir.join("manifest.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default()
+}
+
 /// The run's scenario, loaded again from the file and overrides its manifest names (for the
 /// agents' names and the obstacles), when that file is still where the run found it.
 fn reload_scenario(manifest: &serde_json::Value) -> Option<crate::scenario::Scenario> {
@@ -276,7 +266,7 @@ fn reload_scenario(manifest: &serde_json::Value) -> Option<crate::scenario::Scen
     crate::scenario::load(Path::new(file), &sets).ok()
 }
 
-fn topology_series(dir: &Path, times: &[f64]) -> Result<Vec<f64>, ViewError> {
+fn topology_series(dir: &Path, times: &[f64]) -> Result<Vec<f64>, PlotError> {
     let path = dir.join("topology.csv");
     if !path.exists() {
         return Ok(vec![f64::NAN; times.len()]);
@@ -301,7 +291,7 @@ type Receptions = (
 
 /// From receptions.csv: the delivery ratio and each link's counts per kept sample interval,
 /// and the packets in flight (every k-th past MAX_PACKETS).
-fn receptions(dir: &Path, times: &[f64], notes: &mut Vec<String>) -> Result<Receptions, ViewError> {
+fn receptions(dir: &Path, times: &[f64], notes: &mut Vec<String>) -> Result<Receptions, PlotError> {
     let path = dir.join("receptions.csv");
     if !path.exists() {
         return Ok((None, None, None));
@@ -311,7 +301,7 @@ fn receptions(dir: &Path, times: &[f64], notes: &mut Vec<String>) -> Result<Rece
     let (from, to, sent, end) = (col("from")?, col("to")?, col("sent_s")?, col("end_s")?);
     let outcome = t
         .col("outcome")
-        .ok_or_else(|| ViewError::Input(format!("{}: no column `outcome`", path.display())))?;
+        .ok_or_else(|| PlotError::Input(format!("{}: no column `outcome`", path.display())))?;
     let mut counts: Vec<std::collections::BTreeMap<(u32, u32), [u32; 2]>> =
         vec![Default::default(); times.len()];
     let step = t.rows.len().div_ceil(MAX_PACKETS).max(1);
@@ -351,7 +341,7 @@ fn receptions(dir: &Path, times: &[f64], notes: &mut Vec<String>) -> Result<Rece
     Ok((Some(pdr), Some(links), Some(packets)))
 }
 
-fn plans(dir: &Path) -> Result<Option<Vec<Plan>>, ViewError> {
+fn plans(dir: &Path) -> Result<Option<Vec<Plan>>, PlotError> {
     let path = dir.join("plan.csv");
     if !path.exists() {
         return Ok(None);
@@ -379,7 +369,7 @@ fn plans(dir: &Path) -> Result<Option<Vec<Plan>>, ViewError> {
     Ok(Some(out))
 }
 
-fn summary_pairs(dir: &Path) -> Result<Vec<(String, String)>, ViewError> {
+fn summary_pairs(dir: &Path) -> Result<Vec<(String, String)>, PlotError> {
     let path = dir.join("summary.csv");
     if !path.exists() {
         return Ok(Vec::new());
@@ -390,11 +380,11 @@ fn summary_pairs(dir: &Path) -> Result<Vec<(String, String)>, ViewError> {
 }
 
 /// A sweep's page: its runs.csv as a table; runs whose files were kept get a page each.
-fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, ViewError> {
+fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let runs = read(&dir.join("runs.csv"))?;
     let id = runs
         .col("run_id")
-        .ok_or_else(|| ViewError::Input(format!("{}: no column `run_id`", dir.join("runs.csv").display())))?;
+        .ok_or_else(|| PlotError::Input(format!("{}: no column `run_id`", dir.join("runs.csv").display())))?;
     let mut written = Vec::new();
     let mut links = Vec::new();
     for row in &runs.rows {
@@ -402,7 +392,7 @@ fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, ViewError> {
         if run.join("timeseries.csv").exists() {
             let data = run_data(&run)?;
             let p = run.join("view.html");
-            write(&p, &data.title.clone(), "run", &data)?;
+            write(&p, &data.title, "run", &data)?;
             written.push(p);
             links.push(format!("runs/{}/view.html", row[id]));
         } else {
@@ -418,8 +408,7 @@ fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, ViewError> {
         /// The sweep file its manifest names: any run is made again, alone, from it.
         sweep_file: Option<String>,
     }
-    let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap_or_default();
-    let manifest: serde_json::Value = serde_json::from_str(&manifest).unwrap_or_default();
+    let manifest = manifest(dir);
     let name = dir
         .file_name()
         .map_or_else(|| "sweep".into(), |n| n.to_string_lossy().into_owned());
@@ -430,29 +419,25 @@ fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, ViewError> {
         links,
         sweep_file: manifest["sweep_file"].as_str().map(str::to_string),
     };
-    write(page, &data.title.clone(), "sweep", &data)?;
+    write(page, &data.title, "sweep", &data)?;
     written.insert(0, page.to_path_buf());
     Ok(written)
 }
 
 /// The page: the style, the data as JSON (`<` escaped so no text in it can close the
 /// script), and the viewer's script, which draws `kind` ("run" or "sweep").
-fn write(page: &Path, title: &str, kind: &str, data: &impl Serialize) -> Result<(), ViewError> {
-    let json = serde_json::to_string(data).map_err(|e| ViewError::Output(e.to_string()))?;
+fn write(page: &Path, title: &str, kind: &str, data: &impl Serialize) -> Result<(), PlotError> {
+    let json = serde_json::to_string(data).map_err(|e| PlotError::Output(e.to_string()))?;
     // NaN is not JSON: serde_json writes null, which the viewer reads as "no value".
     let json = json.replace('<', "\\u003c");
-    let mut html = String::new();
     let title = title.replace('&', "&amp;").replace('<', "&lt;");
-    let _ = write!(
-        html,
+    let html = format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>{title} · shoal view</title>\n\
          <style>\n{STYLE}</style></head>\n<body>\n<script id=\"shoal-data\" type=\"application/json\" data-kind=\"{kind}\">{json}</script>\n\
          <script>\n{SCRIPT}</script>\n</body></html>\n"
     );
-    let tmp = page.with_extension("html.part");
-    std::fs::write(&tmp, html)
-        .and_then(|()| std::fs::rename(&tmp, page))
-        .map_err(|e| ViewError::Output(format!("{}: {e}", page.display())))
+    crate::output::write_atomic(page.to_path_buf(), html)
+        .map_err(|e| PlotError::Output(format!("{}: {e}", page.display())))
 }
 
 #[cfg(test)]

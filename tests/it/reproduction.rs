@@ -4,7 +4,8 @@
 //! reproduction` rewrites them; say why in the commit). The DPC, force-form and observer
 //! premise blocks are written by `tests/it/readme.rs`, beside README's.
 
-use shoal::metrics::{AgentSample, Summary};
+use shoal::metrics::{AgentSample, MemorySink, Summary};
+use shoal::scenario::Scenario;
 use shoal::topology::{self, spectrum};
 
 use crate::golden::grouped;
@@ -128,9 +129,7 @@ fn paper_d1(x: f64) -> String {
 }
 
 /// Table 2 for every agent: the paper's position beside shoal's at each time.
-fn table2_block() -> String {
-    let sc = scenario("paper-formation.toml", &[]);
-    let (_, sink) = run(&sc);
+fn table2_block(sc: &Scenario, sink: &MemorySink) -> String {
     let a = &sink.agents;
     let mut out = String::from(
         "| agent | 25 s: the paper · shoal | 50 s | 75 s | 100 s | shoal from the paper, m (25 / 50 / 75 / 100 s) |\n\
@@ -164,9 +163,7 @@ fn table2_block() -> String {
 /// Table 3 at every time it gives: the paper's rows as printed beside shoal's tracking error
 /// (position − (reference + offset)) for every agent, and how far apart the two are with the
 /// paper's rows read as printed and one down.
-fn table3_block() -> String {
-    let sc = scenario("paper-formation.toml", &[]);
-    let (_, sink) = run(&sc);
+fn table3_block(sc: &Scenario, sink: &MemorySink) -> String {
     let a = &sink.agents;
     let err = |k: usize, t: f64| {
         let q = at(a, t, k);
@@ -223,9 +220,7 @@ fn table3_block() -> String {
 }
 
 /// The paper's "formation reached at 100 s" against shoal's settle time, in one place.
-fn settle_block() -> String {
-    let sc = scenario("paper-formation.toml", &[]);
-    let (s, sink) = run(&sc);
+fn settle_block(sc: &Scenario, s: &Summary, sink: &MemorySink) -> String {
     let a = &sink.agents;
     let mut times: Vec<f64> = a.iter().map(|x| x.t_s).collect();
     times.dedup();
@@ -286,9 +281,7 @@ fn settle_block() -> String {
 }
 
 /// The formation experiment's table: the paper's column as printed, shoal's from a run.
-fn formation_block() -> String {
-    let sc = scenario("paper-formation.toml", &[]);
-    let (s, sink) = run(&sc);
+fn formation_block(sc: &Scenario, s: &Summary, sink: &MemorySink) -> String {
     let a = &sink.agents;
     let l = spectrum(&sc.design.follower_laplacian());
     let spec: Vec<String> = l.iter().map(|x| format!("{:.4}", x.abs())).collect();
@@ -452,10 +445,13 @@ fn choices_block() -> String {
 fn reproduction_blocks_match_the_code() {
     let path = repo().join("results/paper/REPRODUCTION.md");
     let text = std::fs::read_to_string(&path).expect("REPRODUCTION.md");
-    let now = with_block(&text, "repro-formation", &formation_block());
-    let now = with_block(&now, "repro-table2", &table2_block());
-    let now = with_block(&now, "repro-table3", &table3_block());
-    let now = with_block(&now, "repro-settle", &settle_block());
+    // The paper formation's run, once, for the four blocks that read it.
+    let sc = scenario("paper-formation.toml", &[]);
+    let (s, sink) = run(&sc);
+    let now = with_block(&text, "repro-formation", &formation_block(&sc, &s, &sink));
+    let now = with_block(&now, "repro-table2", &table2_block(&sc, &sink));
+    let now = with_block(&now, "repro-table3", &table3_block(&sc, &sink));
+    let now = with_block(&now, "repro-settle", &settle_block(&sc, &s, &sink));
     let now = with_block(&now, "repro-sinusoid", &sinusoid_block());
     let now = with_block(&now, "repro-pieces", &pieces_block());
     let now = with_block(&now, "repro-choices", &choices_block());
