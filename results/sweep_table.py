@@ -140,11 +140,11 @@ def table(rows, by, metrics, offs, comparisons, tests, order=None):
     head += " | ".join(f"{label} (median [IQR])" for _, label in metrics)
     head += "".join(f" | {label}" for _, _, label in offs)
     ncols = len(by) + 1 + len(metrics) + len(offs)
-    # Per comparison: the tests of each row, all its tests, and whether runs were paired.
+    # Per comparison: the tests of each row (in table order) and whether runs were paired.
     done = []
     for key, baseline in comparisons:
         ki = by.index(key)
-        row_tests, found_all, pairing = {}, [], set()
+        row_tests, pairing = {}, set()
         for k in keys:
             base = tuple(baseline if i == ki else v for i, v in enumerate(k))
             if k[ki] == baseline or base not in groups:
@@ -152,12 +152,12 @@ def table(rows, by, metrics, offs, comparisons, tests, order=None):
             found, paired = compare(groups[k], groups[base], metrics, tests, offs, k)
             pairing.add(paired)
             row_tests[k] = found
-            found_all += found
-        done.append(((key, baseline), row_tests, found_all, pairing))
+        done.append(((key, baseline), row_tests, pairing))
         against = baseline if key == "overrides" else f"{key} = {baseline}"
         head += f" | against {against}: effect [95 % CI], p"
         ncols += 1
-    every = [t for _, _, found, _ in done for t in found]
+    tested = lambda row_tests: [t for found in row_tests.values() for t in found]  # noqa: E731
+    every = [t for _, row_tests, _ in done for t in tested(row_tests)]
     for t, p in zip(every, stats.holm([t.p for t in every])):
         t.p_holm = p
     head += " |\n|" + "---|" * ncols + "\n"
@@ -166,14 +166,14 @@ def table(rows, by, metrics, offs, comparisons, tests, order=None):
         rs = groups[k]
         cells = [cell([number(r[col]) for r in rs]) for col, _ in metrics]
         cells += [str(sum(1 for r in rs if over(r, cols, limit))) for cols, limit, _ in offs]
-        for _, row_tests, _, _ in done:
+        for _, row_tests, _ in done:
             cells.append(
                 "; ".join(f"{t.label}: {t.effect}, {p_text(t)}" for t in row_tests.get(k, []))
                 or "(baseline)"
             )
         body += "| " + " | ".join(k) + f" | {len(rs)} | " + " | ".join(cells) + " |\n"
-    for comparison, _, found, pairing in done:
-        body += "\n" + verdict(by, comparison, found, pairing, len(every))
+    for comparison, row_tests, pairing in done:
+        body += "\n" + verdict(by, comparison, tested(row_tests), pairing, len(every))
     if done:
         body += power_note(every)
     return head + body
