@@ -11,6 +11,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
+use super::reservations::Reservations;
 use super::search::{Constraints, Moves, Planned, Searcher, arrival};
 
 /// Which planner.
@@ -270,13 +271,10 @@ struct Others<'a> {
     map: &'a GridMap,
     problem: &'a Problem,
     paths: &'a [Vec<Cell>],
-    /// (cell, t) → the first of the agents there at t (for the agents that count), as an
-    /// index into `occupants`: one table and one list, no allocation per key.
-    occupied: HashMap<(Cell, usize), u32>,
-    /// (agent, index of the next agent at the same (cell, t), or `u32::MAX`).
-    occupants: Vec<(u32, u32)>,
-    /// Agents resting at their final cell from a time on: cell → (agent, since).
-    resting: HashMap<Cell, Vec<(usize, usize)>>,
+    /// Where the others are: a table that may hold more agents than count (`me` among them).
+    table: &'a Reservations,
+    /// The agents that count: those given a weight.
+    counts: Vec<bool>,
     contact: Vec<bool>,
     /// w_me,l by agent: ∞ for a hard constraint, 0 for an agent that does not count.
     weight_of: Vec<f64>,
@@ -287,37 +285,26 @@ struct Others<'a> {
 }
 
 impl<'a> Others<'a> {
+    /// `paths[l]` is filed in `table` for every `l` in `weights`, whose lists run in
+    /// `weights` order.
     fn new(
         map: &'a GridMap,
         problem: &'a Problem,
         me: usize,
         paths: &'a [Vec<Cell>],
+        table: &'a Reservations,
         weights: Vec<(usize, f64)>,
     ) -> Self {
-        let steps: usize = weights.iter().map(|&(l, _)| paths[l].len()).sum();
-        let mut occupied: HashMap<(Cell, usize), u32> = HashMap::default();
-        occupied.reserve(steps);
-        let mut occupants: Vec<(u32, u32)> = Vec::with_capacity(steps);
-        // Filed last agent first, each in front of its key's list, so that every list runs
-        // in `weights` order.
-        for &(l, _) in weights.iter().rev() {
-            for (t, &c) in paths[l].iter().enumerate() {
-                let head = occupied.entry((c, t)).or_insert(u32::MAX);
-                occupants.push((l as u32, *head));
-                *head = (occupants.len() - 1) as u32;
-            }
-        }
-        let mut resting: HashMap<Cell, Vec<(usize, usize)>> = HashMap::default();
+        let n = problem.tasks.len().max(paths.len());
+        let mut counts = vec![false; n];
+        let mut weight_of = vec![0.0; n];
         let mut settle = 0;
-        for &(l, _) in &weights {
-            let q = &paths[l];
-            resting
-                .entry(*q.last().expect("non-empty"))
-                .or_default()
-                .push((l, q.len() - 1));
-            settle = settle.max(q.len() - 1);
+        for &(l, w) in &weights {
+            counts[l] = true;
+            weight_of[l] = w;
+            settle = settle.max(paths[l].len() - 1);
         }
-        let mut contact = vec![false; problem.tasks.len().max(paths.len())];
+        let mut contact = vec![false; n];
         if problem.connected {
             // A connected team: every pair DPC has weighed (a tree edge that was too long) is
             // pulled back within π.
@@ -332,10 +319,6 @@ impl<'a> Others<'a> {
                 contact[k] = true;
             }
         }
-        let mut weight_of = vec![0.0; contact.len()];
-        for &(l, w) in &weights {
-            weight_of[l] = w;
-        }
         let distance_terms = weights
             .iter()
             .copied()
@@ -345,9 +328,8 @@ impl<'a> Others<'a> {
             map,
             problem,
             paths,
-            occupied,
-            occupants,
-            resting,
+            table,
+            counts,
             contact,
             weight_of,
             distance_terms,
@@ -359,17 +341,13 @@ impl<'a> Others<'a> {
         self.weight_of[l]
     }
 
-    /// Agents at `c` at time `t` (moving or resting).
+    /// The agents that count at `c` at time `t` (moving or resting).
     fn at(&self, c: Cell, t: usize, mut f: impl FnMut(usize)) {
-        let mut i = self.occupied.get(&(c, t)).copied().unwrap_or(u32::MAX);
-        while i != u32::MAX {
-            let (l, next) = self.occupants[i as usize];
-            f(l as usize);
-            i = next;
-        }
-        if let Some(v) = self.resting.get(&c) {
-            v.iter().filter(|(_, since)| t > *since).for_each(|&(l, _)| f(l));
-        }
+        self.table.at(c, t, |l| {
+            if self.counts[l] {
+                f(l)
+            }
+        });
     }
 }
 
@@ -448,27 +426,20 @@ fn plan_with(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
         },
         PlannerKind::Prioritized => {
             let mut paths: Vec<Vec<Cell>> = Vec::with_capacity(k);
+            let mut table = Reservations::new(map.cells(), 0..k);
             let mut solved = true;
             for (i, t) in p.tasks.iter().enumerate() {
-                let placeholder: Vec<Vec<Cell>> = paths
-                    .iter()
-                    .cloned()
-                    .chain(std::iter::once(vec![t.start]))
-                    .collect();
-                let c = Others::new(
-                    map,
-                    p,
-                    i,
-                    &placeholder,
-                    (0..i).map(|l| (l, f64::INFINITY)).collect(),
-                );
-                match s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c) {
-                    Some(Planned { path, .. }) => paths.push(path),
+                let hard = (0..i).map(|l| (l, f64::INFINITY)).collect();
+                let c = Others::new(map, p, i, &paths, &table, hard);
+                let path = match s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c) {
+                    Some(Planned { path, .. }) => path,
                     None => {
                         solved = false;
-                        paths.push(alone(map, p, &mut s, t));
+                        alone(map, p, &mut s, t)
                     }
-                }
+                };
+                table.add(i, &path);
+                paths.push(path);
             }
             let solved = solved && violations(map, p, &paths).is_empty();
             Plan {
@@ -500,6 +471,10 @@ fn alone(map: &GridMap, p: &Problem, s: &mut Searcher, t: &Task) -> Vec<Cell> {
 fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     let k = p.tasks.len();
     let mut paths: Vec<Vec<Cell>> = p.tasks.iter().map(|t| alone(map, p, s, t)).collect();
+    let mut table = Reservations::new(map.cells(), 0..k);
+    for (l, q) in paths.iter().enumerate() {
+        table.add(l, q);
+    }
     let shortest: Vec<f64> = paths.iter().map(|q| p.moves.path_cost(map, q)).collect();
     let mut weights: HashMap<(usize, usize), f64> = HashMap::default();
     // Consecutive iterations each pair has collided.
@@ -510,7 +485,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     loop {
         let v = violations(map, p, &paths);
         if v.is_empty() {
-            improve(map, p, s, &mut paths, &shortest);
+            improve(map, p, s, &mut table, &mut paths, &shortest);
             return Plan {
                 paths,
                 iterations,
@@ -550,11 +525,13 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
                     .collect()
             };
         for i in (0..k).filter(|&i| involved[i]) {
-            let c = Others::new(map, p, i, &paths, weights_of(i, usize::MAX, &weights));
+            let c = Others::new(map, p, i, &paths, &table, weights_of(i, usize::MAX, &weights));
             let t = &p.tasks[i];
             if let Some(Planned { path, .. }) =
                 s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
             {
+                table.remove(i, &paths[i]);
+                table.add(i, &path);
                 paths[i] = path;
             }
         }
@@ -572,13 +549,16 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
                 continue;
             }
             *stuck = 0;
-            let ca = Others::new(map, p, a, &paths, weights_of(a, b, &weights));
-            let cb = Others::new(map, p, b, &paths, weights_of(b, a, &weights));
+            let ca = Others::new(map, p, a, &paths, &table, weights_of(a, b, &weights));
+            let cb = Others::new(map, p, b, &paths, &table, weights_of(b, a, &weights));
             let h = horizon(map, ca.settle.max(cb.settle));
             let (ta, tb) = (&p.tasks[a], &p.tasks[b]);
             if let Some((pa, pb)) = joint(map, &p.moves, (ta, &ca), (tb, &cb), h) {
-                paths[a] = pa;
-                paths[b] = pb;
+                for (l, q) in [(a, pa), (b, pb)] {
+                    table.remove(l, &paths[l]);
+                    table.add(l, &q);
+                    paths[l] = q;
+                }
             }
         }
     }
@@ -604,7 +584,14 @@ fn weight_step(step: f64, streak: u32, v: &PairViolation) -> f64 {
 /// hard constraint and keeps the new path if it is cheaper. The plan stays free of
 /// violations (checked, or the pass is undone) and its sum of costs can only fall: the
 /// penalties that separated the agents leave detours that are no longer needed.
-fn improve(map: &GridMap, p: &Problem, s: &mut Searcher, paths: &mut [Vec<Cell>], shortest: &[f64]) {
+fn improve(
+    map: &GridMap,
+    p: &Problem,
+    s: &mut Searcher,
+    table: &mut Reservations,
+    paths: &mut [Vec<Cell>],
+    shortest: &[f64],
+) {
     if p.pi_cells.is_some() {
         return;
     }
@@ -621,7 +608,7 @@ fn improve(map: &GridMap, p: &Problem, s: &mut Searcher, paths: &mut [Vec<Cell>]
         let mut changed = false;
         for i in order {
             let hard = (0..k).filter(|&l| l != i).map(|l| (l, f64::INFINITY)).collect();
-            let c = Others::new(map, p, i, paths, hard);
+            let c = Others::new(map, p, i, paths, table, hard);
             let t = &p.tasks[i];
             if let Some(Planned { path, .. }) =
                 s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
@@ -629,6 +616,8 @@ fn improve(map: &GridMap, p: &Problem, s: &mut Searcher, paths: &mut [Vec<Cell>]
                 let new = p.moves.path_cost(map, &path);
                 if new < cost[i] {
                     cost[i] = new;
+                    table.remove(i, &paths[i]);
+                    table.add(i, &path);
                     paths[i] = path;
                     changed = true;
                 }
@@ -733,21 +722,33 @@ fn joint(
 }
 
 /// One agent's best response (Eq. 33) to the others' paths: `paths[l]` for every `l` in
-/// `weights`, each with its weight w_me,l (∞ makes it a hard constraint).
+/// `weights`, each with its weight w_me,l (∞ makes it a hard constraint). `table` is
+/// scratch space, left empty.
 #[allow(clippy::too_many_arguments)]
 pub fn respond(
     map: &GridMap,
     p: &Problem,
     s: &mut Searcher,
+    table: &mut Reservations,
     me: usize,
     start: Cell,
     goal: Cell,
     paths: &[Vec<Cell>],
     weights: Vec<(usize, f64)>,
 ) -> Option<Vec<Cell>> {
-    let c = Others::new(map, p, me, paths, weights);
-    s.plan(map, start, goal, &p.moves, horizon(map, c.settle), &c)
-        .map(|x| x.path)
+    let others: Vec<usize> = weights.iter().map(|w| w.0).collect();
+    table.reset(map.cells(), others.iter().copied());
+    for &l in &others {
+        table.add(l, &paths[l]);
+    }
+    let c = Others::new(map, p, me, paths, table, weights);
+    let path = s
+        .plan(map, start, goal, &p.moves, horizon(map, c.settle), &c)
+        .map(|x| x.path);
+    for &l in &others {
+        table.remove(l, &paths[l]);
+    }
+    path
 }
 
 /// Sum of costs (MovingAI convention in unit mode: each agent's last arrival time; otherwise

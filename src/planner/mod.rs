@@ -4,6 +4,7 @@
 pub mod dpc;
 pub mod grid;
 pub mod instances;
+pub mod reservations;
 pub mod search;
 
 pub use dpc::{
@@ -11,6 +12,7 @@ pub use dpc::{
     sum_of_costs, violations,
 };
 pub use grid::{Cell, GridMap, Task, parse_scen};
+pub use reservations::Reservations;
 pub use search::Searcher;
 pub use search::{Connectivity, Moves};
 

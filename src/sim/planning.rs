@@ -9,7 +9,7 @@ use std::rc::Rc;
 use crate::control::{RefPoint, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{PlanPoint, Sink, Summary};
-use crate::planner::{self, Cell, Job, PlannerKind, Problem, Searcher};
+use crate::planner::{self, Cell, Job, PlannerKind, Problem, Reservations, Searcher};
 use crate::scenario::{OnArrival, PlannerSpec, Scenario};
 
 use super::Event;
@@ -48,6 +48,7 @@ pub struct Planning {
     goals: Vec<V2>,
     horizon_steps: usize,
     searcher: Searcher,
+    table: Reservations,
     /// Each agent's own current plan.
     own: Vec<SharedPlan>,
     /// Each agent's local pair weights w_kl, grown when its plan and l's latest violate.
@@ -85,6 +86,7 @@ impl Planning {
             kind: ps.kind,
             job,
             searcher: Searcher::default(),
+            table: Reservations::default(),
             own,
             weights: vec![HashMap::new(); n],
             in_formation: vec![false; n],
@@ -248,6 +250,7 @@ impl Planning {
             &self.job.map,
             &self.job.problem,
             &mut self.searcher,
+            &mut self.table,
             k,
             start,
             goal,
