@@ -688,26 +688,28 @@ fn joint(
         if t == horizon {
             continue;
         }
-        let (ax, ay) = map.xy(a);
-        let (bx, by) = map.xy(b);
-        for &(dxa, dya) in moves.offsets() {
-            let Some(na) = moves.neighbour(map, ax, ay, dxa, dya) else {
-                continue;
-            };
-            let cost_a = moves.edge_cost(map, a, na, ta.goal) + ca.cost(a, na, t);
-            if !cost_a.is_finite() {
-                continue;
+        // Each agent's moves on their own, with their costs against the others (≤ 9 each).
+        let steps = |c: Cell, goal: Cell, others: &Others| {
+            let (x, y) = map.xy(c);
+            let mut out = [(0, 0.0); 9];
+            let mut n = 0;
+            for &(dx, dy) in moves.offsets() {
+                if let Some(next) = moves.neighbour(map, x, y, dx, dy) {
+                    let cost = moves.edge_cost(map, c, next, goal) + others.cost(c, next, t);
+                    if cost.is_finite() {
+                        out[n] = (next, cost);
+                        n += 1;
+                    }
+                }
             }
-            for &(dxb, dyb) in moves.offsets() {
-                let Some(nb) = moves.neighbour(map, bx, by, dxb, dyb) else {
-                    continue;
-                };
+            (out, n)
+        };
+        let (from_a, na_count) = steps(a, ta.goal, ca);
+        let (from_b, nb_count) = steps(b, tb.goal, cb);
+        for &(na, cost_a) in &from_a[..na_count] {
+            for &(nb, cost_b) in &from_b[..nb_count] {
                 if na == nb || (na == b && nb == a) {
                     continue; // the pair meets: forbidden here
-                }
-                let cost_b = moves.edge_cost(map, b, nb, tb.goal) + cb.cost(b, nb, t);
-                if !cost_b.is_finite() {
-                    continue;
                 }
                 let ng = g + cost_a + cost_b;
                 let ns = (na, nb, t + 1);
