@@ -11,8 +11,10 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
+use super::others::Others;
+pub use super::problem::Problem;
 use super::reservations::Reservations;
-use super::search::{Constraints, Moves, Planned, Searcher, arrival};
+use super::search::{Constraints, Moves, Planned, Searcher, arrival, at};
 
 /// Which planner.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -72,26 +74,6 @@ impl PiGraph {
     }
 }
 
-/// A planning problem.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Problem {
-    pub tasks: Vec<Task>,
-    pub moves: Moves,
-    /// π in cells for the pairs in `contact` (None: no communication constraint).
-    pub pi_cells: Option<f64>,
-    /// Pairs (k, l), k < l, that must stay within π.
-    pub contact: Vec<(usize, usize)>,
-    /// The range graph of the whole team (edges within π) must stay connected at every step
-    /// (connected MAPF); its spanning tree's edges longer than π are the violations.
-    pub connected: bool,
-    /// Pairs closer than this (cells) violate safety; 0: only collisions count.
-    pub r_safe_cells: f64,
-    /// Extra time steps beyond the grid's size that a search may use.
-    pub max_iterations: usize,
-    /// How much a violated pair's weight grows per iteration (Eq. 31).
-    pub weight_step: f64,
-}
-
 /// The result of planning.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
@@ -125,15 +107,14 @@ impl PairViolation {
     }
 }
 
-fn at(path: &[Cell], t: usize) -> Cell {
-    path[t.min(path.len() - 1)]
-}
-
 /// Every pair's violations, over the time until the last agent stops moving.
 pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(usize, usize), PairViolation> {
     let horizon = paths.iter().map(|q| q.len()).max().unwrap_or(1);
     let mut out: HashMap<(usize, usize), PairViolation> = HashMap::default();
-    let contact: std::collections::HashSet<(usize, usize)> = p.contact.iter().copied().collect();
+    // The contact pairs (k < l), sorted, once each.
+    let mut contact: Vec<(usize, usize)> = p.contact.iter().copied().filter(|&(k, l)| k < l).collect();
+    contact.sort_unstable();
+    contact.dedup();
     // Collisions through an occupancy table, so large swarms stay O(K·T).
     for t in 0..horizon {
         let mut here: HashMap<Cell, Vec<usize>> = HashMap::default();
@@ -174,7 +155,16 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
                 }
             }
         }
-        if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
+        let comm = |k: usize, l: usize, d: f64, out: &mut HashMap<(usize, usize), PairViolation>| {
+            if let Some(pi) = p.pi_cells
+                && d > pi
+            {
+                let v = out.entry((k, l)).or_default();
+                v.comm += 1;
+                v.amount += d - pi;
+            }
+        };
+        if p.r_safe_cells > 0.0 {
             for k in 0..paths.len() {
                 for l in k + 1..paths.len() {
                     let d = map.dist(at(&paths[k], t), at(&paths[l], t));
@@ -183,15 +173,15 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
                         v.too_close += 1;
                         v.amount += p.r_safe_cells - d;
                     }
-                    if let Some(pi) = p.pi_cells
-                        && d > pi
-                        && contact.contains(&(k, l))
-                    {
-                        let v = out.entry((k, l)).or_default();
-                        v.comm += 1;
-                        v.amount += d - pi;
+                    if contact.binary_search(&(k, l)).is_ok() {
+                        comm(k, l, d, &mut out);
                     }
                 }
+            }
+        } else if p.pi_cells.is_some() {
+            // No safety radius: only the contact pairs can be violated by a distance.
+            for &(k, l) in &contact {
+                comm(k, l, map.dist(at(&paths[k], t), at(&paths[l], t)), &mut out);
             }
         }
     }
@@ -265,138 +255,9 @@ pub fn infeasible_pairs(map: &GridMap, p: &Problem) -> Vec<(usize, usize, f64, f
         .collect()
 }
 
-/// What the other agents impose on agent `me`: weighted penalties (DPC) or hard
-/// constraints (prioritized planning).
-struct Others<'a> {
-    map: &'a GridMap,
-    problem: &'a Problem,
-    paths: &'a [Vec<Cell>],
-    /// Where the others are: a table that may hold more agents than count (`me` among them).
-    table: &'a Reservations,
-    /// The agents that count: those given a weight.
-    counts: Vec<bool>,
-    contact: Vec<bool>,
-    /// w_me,l by agent: ∞ for a hard constraint, 0 for an agent that does not count.
-    weight_of: Vec<f64>,
-    /// The agents whose distance can cost something (all with a safety radius, else the
-    /// contact pairs), with their weights, in `weights` order.
-    distance_terms: Vec<(usize, f64)>,
-    settle: usize,
-}
-
-impl<'a> Others<'a> {
-    /// `paths[l]` is filed in `table` for every `l` in `weights`, whose lists run in
-    /// `weights` order.
-    fn new(
-        map: &'a GridMap,
-        problem: &'a Problem,
-        me: usize,
-        paths: &'a [Vec<Cell>],
-        table: &'a Reservations,
-        weights: Vec<(usize, f64)>,
-    ) -> Self {
-        let n = problem.tasks.len().max(paths.len());
-        let mut counts = vec![false; n];
-        let mut weight_of = vec![0.0; n];
-        let mut settle = 0;
-        for &(l, w) in &weights {
-            counts[l] = true;
-            weight_of[l] = w;
-            settle = settle.max(paths[l].len() - 1);
-        }
-        let mut contact = vec![false; n];
-        if problem.connected {
-            // A connected team: every pair DPC has weighed (a tree edge that was too long) is
-            // pulled back within π.
-            for &(l, w) in &weights {
-                contact[l] |= w > 0.0 && w.is_finite();
-            }
-        }
-        for &(k, l) in &problem.contact {
-            if k == me {
-                contact[l] = true;
-            } else if l == me {
-                contact[k] = true;
-            }
-        }
-        let distance_terms = weights
-            .iter()
-            .copied()
-            .filter(|&(l, _)| problem.r_safe_cells > 0.0 || (problem.pi_cells.is_some() && contact[l]))
-            .collect();
-        Others {
-            map,
-            problem,
-            paths,
-            table,
-            counts,
-            contact,
-            weight_of,
-            distance_terms,
-            settle,
-        }
-    }
-
-    fn weight(&self, l: usize) -> f64 {
-        self.weight_of[l]
-    }
-
-    /// The agents that count at `c` at time `t` (moving or resting).
-    fn at(&self, c: Cell, t: usize, mut f: impl FnMut(usize)) {
-        self.table.at(c, t, |l| {
-            if self.counts[l] {
-                f(l)
-            }
-        });
-    }
-}
-
-/// A weighted violation: ∞ when the weight is (hard constraint), else w · amount.
-fn weighted(w: f64, amount: f64) -> f64 {
-    if w.is_infinite() {
-        f64::INFINITY
-    } else {
-        w * amount
-    }
-}
-
-impl Constraints for Others<'_> {
-    fn cost(&self, a: Cell, b: Cell, t: usize) -> f64 {
-        let mut c = 0.0;
-        // Vertex conflicts at t + 1, and swaps over (t, t + 1).
-        self.at(b, t + 1, |l| c += weighted(self.weight(l), 1.0));
-        if a != b {
-            self.at(a, t + 1, |l| {
-                if at(&self.paths[l], t) == b {
-                    c += weighted(self.weight(l), 1.0);
-                }
-            });
-        }
-        let p = self.problem;
-        if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
-            for &(l, w) in &self.distance_terms {
-                let d = self.map.dist(b, at(&self.paths[l], t + 1));
-                if d > 0.0 && d < p.r_safe_cells {
-                    c += weighted(w, p.r_safe_cells - d);
-                }
-                if let Some(pi) = p.pi_cells
-                    && self.contact[l]
-                    && d > pi
-                {
-                    c += weighted(w, d - pi);
-                }
-            }
-        }
-        // Eq. 32: the penalty enters the edge cost twice (w_kl = w_lk, both sides' terms).
-        2.0 * c
-    }
-
-    fn settle(&self) -> usize {
-        self.settle
-    }
-}
-
-fn horizon(map: &GridMap, others_settle: usize) -> usize {
+/// How far in time a search may look: until the others have stopped, plus three times
+/// round the map.
+pub(super) fn horizon(map: &GridMap, others_settle: usize) -> usize {
     others_settle + 3 * (map.width + map.height)
 }
 

@@ -4,6 +4,8 @@
 pub mod dpc;
 pub mod grid;
 pub mod instances;
+mod others;
+mod problem;
 pub mod reservations;
 pub mod search;
 

@@ -131,6 +131,11 @@ impl Moves {
     }
 }
 
+/// Where `path` is at time t: its last cell once it has ended (agents rest at their goals).
+pub fn at(path: &[Cell], t: usize) -> Cell {
+    path[t.min(path.len() - 1)]
+}
+
 /// Index of the last arrival at the path's final cell (its MovingAI cost in unit mode).
 pub fn arrival(path: &[Cell]) -> usize {
     let goal = *path.last().expect("paths are never empty");

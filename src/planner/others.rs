@@ -1,0 +1,138 @@
+//! What the other agents' paths impose on one agent's search: DPC's weighted penalties
+//! (Eq. 32) or prioritized planning's hard constraints.
+
+use super::grid::{Cell, GridMap};
+use super::problem::Problem;
+use super::reservations::Reservations;
+use super::search::{Constraints, at};
+
+/// What the other agents impose on agent `me`: weighted penalties (DPC) or hard
+/// constraints (prioritized planning).
+pub(super) struct Others<'a> {
+    map: &'a GridMap,
+    problem: &'a Problem,
+    paths: &'a [Vec<Cell>],
+    /// Where the others are: a table that may hold more agents than count (`me` among them).
+    table: &'a Reservations,
+    /// The agents that count: those given a weight.
+    counts: Vec<bool>,
+    contact: Vec<bool>,
+    /// w_me,l by agent: ∞ for a hard constraint, 0 for an agent that does not count.
+    weight_of: Vec<f64>,
+    /// The agents whose distance can cost something (all with a safety radius, else the
+    /// contact pairs), with their weights, in `weights` order.
+    pub(super) distance_terms: Vec<(usize, f64)>,
+    pub(super) settle: usize,
+}
+
+impl<'a> Others<'a> {
+    /// `paths[l]` is filed in `table` for every `l` in `weights`, whose lists run in
+    /// `weights` order.
+    pub(super) fn new(
+        map: &'a GridMap,
+        problem: &'a Problem,
+        me: usize,
+        paths: &'a [Vec<Cell>],
+        table: &'a Reservations,
+        weights: Vec<(usize, f64)>,
+    ) -> Self {
+        let n = problem.tasks.len().max(paths.len());
+        let mut counts = vec![false; n];
+        let mut weight_of = vec![0.0; n];
+        let mut settle = 0;
+        for &(l, w) in &weights {
+            counts[l] = true;
+            weight_of[l] = w;
+            settle = settle.max(paths[l].len() - 1);
+        }
+        let mut contact = vec![false; n];
+        if problem.connected {
+            // A connected team: every pair DPC has weighed (a tree edge that was too long) is
+            // pulled back within π.
+            for &(l, w) in &weights {
+                contact[l] |= w > 0.0 && w.is_finite();
+            }
+        }
+        for &(k, l) in &problem.contact {
+            if k == me {
+                contact[l] = true;
+            } else if l == me {
+                contact[k] = true;
+            }
+        }
+        let distance_terms = weights
+            .iter()
+            .copied()
+            .filter(|&(l, _)| problem.r_safe_cells > 0.0 || (problem.pi_cells.is_some() && contact[l]))
+            .collect();
+        Others {
+            map,
+            problem,
+            paths,
+            table,
+            counts,
+            contact,
+            weight_of,
+            distance_terms,
+            settle,
+        }
+    }
+
+    fn weight(&self, l: usize) -> f64 {
+        self.weight_of[l]
+    }
+
+    /// The agents that count at `c` at time `t` (moving or resting).
+    fn at(&self, c: Cell, t: usize, mut f: impl FnMut(usize)) {
+        self.table.at(c, t, |l| {
+            if self.counts[l] {
+                f(l)
+            }
+        });
+    }
+}
+
+/// A weighted violation: ∞ when the weight is (hard constraint), else w · amount.
+fn weighted(w: f64, amount: f64) -> f64 {
+    if w.is_infinite() {
+        f64::INFINITY
+    } else {
+        w * amount
+    }
+}
+
+impl Constraints for Others<'_> {
+    fn cost(&self, a: Cell, b: Cell, t: usize) -> f64 {
+        let mut c = 0.0;
+        // Vertex conflicts at t + 1, and swaps over (t, t + 1).
+        self.at(b, t + 1, |l| c += weighted(self.weight(l), 1.0));
+        if a != b {
+            self.at(a, t + 1, |l| {
+                if at(&self.paths[l], t) == b {
+                    c += weighted(self.weight(l), 1.0);
+                }
+            });
+        }
+        let p = self.problem;
+        if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
+            for &(l, w) in &self.distance_terms {
+                let d = self.map.dist(b, at(&self.paths[l], t + 1));
+                if d > 0.0 && d < p.r_safe_cells {
+                    c += weighted(w, p.r_safe_cells - d);
+                }
+                if let Some(pi) = p.pi_cells
+                    && self.contact[l]
+                    && d > pi
+                {
+                    c += weighted(w, d - pi);
+                }
+            }
+        }
+        // Eq. 32: the penalty enters the edge cost twice (w_kl = w_lk, both sides' terms).
+        2.0 * c
+    }
+
+    fn settle(&self) -> usize {
+        self.settle
+    }
+}
