@@ -115,33 +115,41 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
     let mut contact: Vec<(usize, usize)> = p.contact.iter().copied().filter(|&(k, l)| k < l).collect();
     contact.sort_unstable();
     contact.dedup();
-    // Collisions through an occupancy table, so large swarms stay O(K·T).
+    let collide = |k: usize, l: usize, out: &mut HashMap<(usize, usize), PairViolation>| {
+        let v = out.entry((k.min(l), k.max(l))).or_default();
+        v.collisions += 1;
+        v.amount += 1.0;
+    };
+    // Collisions through the agents sorted by cell at each step, so large swarms stay
+    // O(K log K · T); one buffer for every step.
+    let mut by_cell: Vec<(Cell, usize)> = Vec::with_capacity(paths.len());
     for t in 0..horizon {
-        let mut here: HashMap<Cell, Vec<usize>> = HashMap::default();
-        for (k, q) in paths.iter().enumerate() {
-            here.entry(at(q, t)).or_default().push(k);
-        }
-        for ks in here.values() {
-            for (i, &k) in ks.iter().enumerate() {
-                for &l in &ks[i + 1..] {
-                    let v = out.entry((k.min(l), k.max(l))).or_default();
-                    v.collisions += 1;
-                    v.amount += 1.0;
+        by_cell.clear();
+        by_cell.extend(paths.iter().enumerate().map(|(k, q)| (at(q, t), k)));
+        by_cell.sort_unstable();
+        for run in by_cell.chunk_by(|x, y| x.0 == y.0) {
+            for (i, &(_, k)) in run.iter().enumerate() {
+                for &(_, l) in &run[i + 1..] {
+                    collide(k, l, &mut out);
                 }
             }
         }
         if t + 1 < horizon {
-            // Swaps: k goes a → b while l goes b → a.
-            let mut moves: HashMap<(Cell, Cell), usize> = HashMap::default();
+            // Swaps: k goes a → b while l goes b → a (of several such l, the last before k).
             for (k, q) in paths.iter().enumerate() {
                 let (a, b) = (at(q, t), at(q, t + 1));
-                if a != b {
-                    if let Some(&l) = moves.get(&(b, a)) {
-                        let v = out.entry((k.min(l), k.max(l))).or_default();
-                        v.collisions += 1;
-                        v.amount += 1.0;
-                    }
-                    moves.insert((a, b), k);
+                if a == b {
+                    continue;
+                }
+                let from = by_cell.partition_point(|x| x.0 < b);
+                let swapped = by_cell[from..]
+                    .iter()
+                    .take_while(|x| x.0 == b)
+                    .map(|x| x.1)
+                    .filter(|&l| l < k && at(&paths[l], t + 1) == a)
+                    .last();
+                if let Some(l) = swapped {
+                    collide(k, l, &mut out);
                 }
             }
         }

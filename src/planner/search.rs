@@ -2,7 +2,7 @@
 //! 4- or 8-neighbour or a wait, Euclidean (or unit) edge cost plus whatever the other agents'
 //! paths impose, and an admissible heuristic (constraint costs are never negative).
 
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use super::grid::{Cell, GridMap};
@@ -162,25 +162,23 @@ impl Constraints for Alone {
     }
 }
 
-#[derive(PartialEq)]
+/// A heap entry, greatest first as A* takes them: the smallest f; among equal f the deeper
+/// (larger g); then the smaller state, for a deterministic order. f and g are never
+/// negative, so their bits order as their values do.
+#[derive(PartialEq, Eq, PartialOrd, Ord)]
 struct Open {
-    f: f64,
-    g: f64,
-    state: u32,
+    f: Reverse<u64>,
+    g: u64,
+    state: Reverse<u32>,
 }
-impl Eq for Open {}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Open {
-    // Smallest f first; among equal f, the deeper (larger g) first; then by state for a
-    // deterministic order.
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.f.total_cmp(&self.f)
-            .then(self.g.total_cmp(&o.g))
-            .then(o.state.cmp(&self.state))
+
+impl Open {
+    fn new(f: f64, g: f64, state: u32) -> Open {
+        Open {
+            f: Reverse(f.to_bits()),
+            g: g.to_bits(),
+            state: Reverse(state),
+        }
     }
 }
 
@@ -232,12 +230,10 @@ impl Searcher {
         self.stamp[start] = generation;
         self.g[start] = 0.0;
         self.parent[start] = u32::MAX;
-        self.open.push(Open {
-            f: moves.heuristic(map, start, goal),
-            g: 0.0,
-            state: s0,
-        });
+        self.open
+            .push(Open::new(moves.heuristic(map, start, goal), 0.0, s0));
         while let Some(Open { g, state, .. }) = self.open.pop() {
+            let (g, state) = (f64::from_bits(g), state.0);
             let s = state as usize;
             if g > self.g[s] {
                 continue; // a stale heap entry
@@ -268,11 +264,8 @@ impl Searcher {
                     self.stamp[ns] = generation;
                     self.g[ns] = ng;
                     self.parent[ns] = state;
-                    self.open.push(Open {
-                        f: ng + moves.heuristic(map, next, goal),
-                        g: ng,
-                        state: ns as u32,
-                    });
+                    self.open
+                        .push(Open::new(ng + moves.heuristic(map, next, goal), ng, ns as u32));
                 }
             }
         }
