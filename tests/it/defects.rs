@@ -266,15 +266,18 @@ fn run_plan_plot_and_check_exit_130_on_sigint_and_sigterm_leaving_no_temporary_f
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let scale = scenario_path("scale-1000.toml");
-    let room = repo().join("mapf/room-32-32-4.map").display().to_string();
-    let room_scen = repo().join("mapf/room-32-32-4-pi10-1.scen").display().to_string();
+    // A plan that takes seconds (DPC, 400 agents on a 32 × 32 map), to be interrupted.
+    let map = repo().join("mapf/random-32-32-10.map").display().to_string();
+    let scen = repo()
+        .join("mapf/random-32-32-10-random-1.scen")
+        .display()
+        .to_string();
     let commands: Vec<(&str, Vec<&str>)> = vec![
         ("run", vec!["run", &scale, "--quiet", "--out", "run-out"]),
         (
             "plan",
             vec![
-                "plan", "--map", &room, "--scen", &room_scen, "--agents", "100", "--pi", "10", "--out",
-                "plan-out",
+                "plan", "--map", &map, "--scen", &scen, "--agents", "400", "--out", "plan-out",
             ],
         ),
         ("plot", vec!["plot", plotted.to_str().unwrap()]),
