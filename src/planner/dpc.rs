@@ -364,10 +364,11 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
             };
         }
         if iterations == p.max_iterations {
+            give_way(map, p, s, &mut table, &mut paths, &v);
             return Plan {
+                solved: violations(map, p, &paths).is_empty(),
                 paths,
                 iterations,
-                solved: false,
                 unreached: vec![],
                 weights,
             };
@@ -514,6 +515,40 @@ fn weight_step(step: f64, streak: u32, v: &PairViolation) -> f64 {
         step
     } else {
         step * streak as f64
+    }
+}
+
+/// When the penalty iteration stalls (its cap reached with pairs still violated), every agent
+/// of a colliding pair in `v`, in index order, replans with every other agent's path as a
+/// hard constraint (prioritized planning from where DPC stands) and keeps what it finds: a
+/// collision gives way to a detour wherever there is one. A communication constraint may stay
+/// broken; the plan is solved only if nothing is left violated.
+fn give_way(
+    map: &GridMap,
+    p: &Problem,
+    s: &mut Searcher,
+    table: &mut Reservations,
+    paths: &mut [Vec<Cell>],
+    v: &HashMap<(usize, usize), PairViolation>,
+) {
+    let k = paths.len();
+    let mut colliding = vec![false; k];
+    for (&(a, b), x) in v {
+        if x.collisions > 0 {
+            colliding[a] = true;
+            colliding[b] = true;
+        }
+    }
+    for i in (0..k).filter(|&i| colliding[i]) {
+        let hard = (0..k).filter(|&l| l != i).map(|l| (l, f64::INFINITY)).collect();
+        let c = Others::new(map, p, i, paths, table, hard);
+        let t = &p.tasks[i];
+        if let Some(Planned { path, .. }) = s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
+        {
+            table.remove(i, &paths[i]);
+            table.add(i, &path);
+            paths[i] = path;
+        }
     }
 }
 
@@ -966,5 +1001,19 @@ mod tests {
         let mut at = Vec::new();
         table.at(map.cell(3, 1), 3, |l| at.push(l));
         assert_eq!(at, [0, 1]);
+    }
+
+    #[test]
+    fn a_stalled_iteration_gives_way_to_a_collision_free_plan() {
+        // The crossing of a_two_agent_crossing_is_resolved with no iteration allowed: the
+        // fallback plans the colliding pair in order, the second around the first.
+        let map = GridMap::open(5, 5, 1.0);
+        let mut p = problem(vec![task(&map, (0, 2), (4, 2)), task(&map, (2, 0), (2, 4))]);
+        p.max_iterations = 0;
+        assert!(!violations(&map, &p, &plan(&map, &p, PlannerKind::Independent).paths).is_empty());
+        let d = plan(&map, &p, PlannerKind::Dpc);
+        assert_eq!(d.iterations, 0);
+        assert!(violations(&map, &p, &d.paths).is_empty(), "{:?}", d.paths);
+        assert!(d.solved);
     }
 }
