@@ -96,16 +96,25 @@ impl Moves {
 
     /// The search's own cost of one step from `a` to `b`: waiting at the goal is free.
     pub fn edge_cost(&self, map: &GridMap, a: Cell, b: Cell, goal: Cell) -> f64 {
-        if a == b {
+        let ((ax, ay), (bx, by)) = (map.xy(a), map.xy(b));
+        self.offset_cost(a, goal, bx as i64 - ax as i64, by as i64 - ay as i64)
+    }
+
+    /// [`Moves::edge_cost`] of the move by (dx, dy) from `a`.
+    fn offset_cost(&self, a: Cell, goal: Cell, dx: i64, dy: i64) -> f64 {
+        if (dx, dy) == (0, 0) {
             return if a == goal { 0.0 } else { self.wait_cost };
         }
-        let ((ax, ay), (bx, by)) = (map.xy(a), map.xy(b));
-        self.step_cost(bx as i64 - ax as i64, by as i64 - ay as i64)
+        self.step_cost(dx, dy)
     }
 
     /// Admissible estimate of the cost from `a` to `b`: Manhattan, Chebyshev or octile.
     pub fn heuristic(&self, map: &GridMap, a: Cell, b: Cell) -> f64 {
-        let ((ax, ay), (bx, by)) = (map.xy(a), map.xy(b));
+        self.heuristic_xy(map.xy(a), map.xy(b))
+    }
+
+    /// [`Moves::heuristic`] between cells given by their coordinates.
+    fn heuristic_xy(&self, (ax, ay): (usize, usize), (bx, by): (usize, usize)) -> f64 {
         let (dx, dy) = ((ax as f64 - bx as f64).abs(), (ay as f64 - by as f64).abs());
         match (self.connectivity, self.unit_cost) {
             (Connectivity::Four, _) => dx + dy,
@@ -226,6 +235,7 @@ impl Searcher {
         let generation = self.generation;
         self.open.clear();
         let settle = c.settle();
+        let goal_xy = map.xy(goal);
         let s0 = start as u32;
         self.stamp[start] = generation;
         self.g[start] = 0.0;
@@ -248,12 +258,13 @@ impl Searcher {
             if t == horizon {
                 continue;
             }
+            // Coordinates from the offsets: no division per successor.
             let (x, y) = map.xy(cell);
             for &(dx, dy) in moves.offsets() {
                 let Some(next) = moves.neighbour(map, x, y, dx, dy) else {
                     continue;
                 };
-                let base = moves.edge_cost(map, cell, next, goal);
+                let base = moves.offset_cost(cell, goal, dx, dy);
                 let extra = c.cost(cell, next, t);
                 if !extra.is_finite() {
                     continue;
@@ -264,8 +275,9 @@ impl Searcher {
                     self.stamp[ns] = generation;
                     self.g[ns] = ng;
                     self.parent[ns] = state;
+                    let xy = ((x as i64 + dx) as usize, (y as i64 + dy) as usize);
                     self.open
-                        .push(Open::new(ng + moves.heuristic(map, next, goal), ng, ns as u32));
+                        .push(Open::new(ng + moves.heuristic_xy(xy, goal_xy), ng, ns as u32));
                 }
             }
         }
