@@ -1,7 +1,7 @@
 //! DPC in MAPF mode (4-connected, unit costs) on the bundled MovingAI files (mapf/):
-//! random-32-32-10 with its random-1 scenario and no communication constraint, k = 50 and
-//! 100; and with π = 10 binding (the chain k, k + 1) on the π-keeping instances of the three
-//! bundled maps at k = 50.
+//! random-32-32-10 with its random-1 scenario and no communication constraint, k = 50, 100
+//! and 200; and with π = 10 binding (the chain k, k + 1) on the π-keeping instances of the
+//! three bundled maps at k = 50 and 100, and of random-32-32-10 at k = 200.
 //!
 //! cargo bench --bench planner && python3 scripts/bench-readme.py
 
@@ -15,7 +15,7 @@ fn dpc(c: &mut Criterion) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("mapf");
     let mut g = c.benchmark_group("dpc_random_32_32_10");
     g.sample_size(10);
-    for k in [50usize, 100] {
+    for k in [50usize, 100, 200] {
         let job = shoal::app::plan::mapf_job(
             &dir.join("random-32-32-10.map"),
             &dir.join("random-32-32-10-random-1.scen"),
@@ -34,12 +34,21 @@ fn dpc(c: &mut Criterion) {
     g.sample_size(10);
     for (m, k) in [
         ("random-32-32-10", 50usize),
+        ("random-32-32-10", 100),
+        ("random-32-32-10", 200),
         ("room-32-32-4", 50),
+        ("room-32-32-4", 100),
         ("warehouse-10-20-10-2-1", 50),
+        ("warehouse-10-20-10-2-1", 100),
     ] {
+        let scen = if k <= 100 {
+            format!("{m}-pi10-1.scen")
+        } else {
+            format!("{m}-pi10-k200-1.scen")
+        };
         let job = shoal::app::plan::mapf_job(
             &dir.join(format!("{m}.map")),
-            &dir.join(format!("{m}-pi10-1.scen")),
+            &dir.join(scen),
             k,
             4,
             Some(10.0),

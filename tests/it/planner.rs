@@ -186,16 +186,23 @@ fn a_scenario_whose_designed_pairs_cannot_keep_pi_is_refused_at_load() {
 
 #[test]
 fn the_bundled_pi_instances_are_what_the_generator_writes() {
+    let mut files: Vec<(String, &str, usize, f64)> = Vec::new();
     for m in ["random-32-32-10", "room-32-32-4", "warehouse-10-20-10-2-1"] {
+        files.push((format!("{m}-pi10-1.scen"), m, 100, 10.0));
+        files.push((format!("{m}-pi10-k200-1.scen"), m, 200, 10.0));
+    }
+    let warehouse = "warehouse-10-20-10-2-1";
+    files.push((format!("{warehouse}-uniform-1.scen"), warehouse, 800, 1000.0));
+    for (file, m, k, pi) in files {
         let dir = repo().join("mapf");
         let map_path = dir.join(format!("{m}.map"));
         let map = planner::GridMap::parse_map(&map_path, &read(&map_path)).unwrap();
-        let tasks = planner::instances::generate(&map, 100, 10.0, 1).unwrap();
+        let tasks = planner::instances::generate(&map, k, pi, 1).unwrap();
         let text = planner::instances::scen_text(&format!("{m}.map"), &map, &tasks);
         assert_eq!(
             text,
-            read(&dir.join(format!("{m}-pi10-1.scen"))),
-            "mapf/{m}-pi10-1.scen is stale: rewrite it with `shoal scen` (mapf/README.md)"
+            read(&dir.join(&file)),
+            "mapf/{file} is stale: rewrite it with `shoal scen` (mapf/README.md)"
         );
     }
 }
@@ -213,9 +220,10 @@ fn the_planner_table_matches_this_code_on_its_quick_rows() {
     for line in lines {
         let row: Vec<&str> = line.split(',').collect();
         let (m, k, p) = (row[col("map")], row[col("agents")], row[col("planner")]);
-        if k.parse::<usize>().unwrap() > 25 {
+        if k.parse::<usize>().unwrap() > 25 || p == "eecbs" {
             continue;
         }
+        let (scen, pi) = (row[col("scen")], row[col("pi")]);
         let out = dir.join(format!("{m}-{k}-{p}"));
         let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
             .current_dir(repo())
@@ -224,18 +232,10 @@ fn the_planner_table_matches_this_code_on_its_quick_rows() {
                 "--map",
                 &format!("mapf/{m}.map"),
                 "--scen",
-                &format!("mapf/{m}-pi10-1.scen"),
+                &format!("mapf/{scen}"),
             ])
-            .args([
-                "--agents",
-                k,
-                "--pi",
-                "10",
-                "--planner",
-                p,
-                "--out",
-                out.to_str().unwrap(),
-            ])
+            .args(if pi.is_empty() { vec![] } else { vec!["--pi", pi] })
+            .args(["--agents", k, "--planner", p, "--out", out.to_str().unwrap()])
             .output()
             .unwrap();
         // Exit 0 for a solved plan, 1 for one that is not (its summary is written all the same).
