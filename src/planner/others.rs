@@ -1,6 +1,8 @@
 //! What the other agents' paths impose on one agent's search: DPC's weighted penalties
 //! (Eq. 32) or prioritized planning's hard constraints.
 
+use std::cell::RefCell;
+
 use super::grid::{Cell, GridMap};
 use super::problem::Problem;
 use super::reservations::Reservations;
@@ -23,6 +25,9 @@ pub(super) struct Others<'a> {
     /// contact pairs), with their weights, in `weights` order.
     pub(super) distance_terms: Vec<(usize, f64)>,
     pub(super) settle: usize,
+    /// The agents that count at (a, t + 1), each with its cell at t, for the last (a, t) a
+    /// cost was asked from: the swap test of every move out of one state, looked up once.
+    entering: RefCell<((Cell, usize), Vec<(usize, Cell)>)>,
 }
 
 impl<'a> Others<'a> {
@@ -75,6 +80,7 @@ impl<'a> Others<'a> {
             weight_of,
             distance_terms,
             settle,
+            entering: RefCell::new(((usize::MAX, 0), Vec::new())),
         }
     }
 
@@ -107,11 +113,18 @@ impl Constraints for Others<'_> {
         // Vertex conflicts at t + 1, and swaps over (t, t + 1).
         self.at(b, t + 1, |l| c += weighted(self.weight(l), 1.0));
         if a != b {
-            self.at(a, t + 1, |l| {
-                if at(&self.paths[l], t) == b {
+            let mut entering = self.entering.borrow_mut();
+            let (from, agents) = &mut *entering;
+            if *from != (a, t) {
+                *from = (a, t);
+                agents.clear();
+                self.at(a, t + 1, |l| agents.push((l, at(&self.paths[l], t))));
+            }
+            for &(l, before) in agents.iter() {
+                if before == b {
                     c += weighted(self.weight(l), 1.0);
                 }
-            });
+            }
         }
         let p = self.problem;
         if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
