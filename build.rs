@@ -1,4 +1,5 @@
-// Records the git commit and dirty flag of the source tree for run manifests (DESIGN §8).
+// Records the git commit and dirty flag of the source tree for run manifests (manifest.json:
+// docs/outputs.md).
 use std::process::Command;
 
 fn git(args: &[&str]) -> Option<String> {

@@ -11,10 +11,12 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
-use super::others::Others;
+use super::others::{Others, weights_of};
 pub use super::problem::Problem;
 use super::reservations::Reservations;
-use super::search::{Constraints, Moves, Planned, Searcher, arrival, at};
+use super::search::{Moves, Planned, Searcher, arrival, horizon};
+use super::untangle::{give_way, untangle};
+pub use super::violations::{PairViolation, infeasible_pairs, spanning_tree, violations};
 
 /// Which planner.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -86,187 +88,6 @@ pub struct Plan {
     pub unreached: Vec<usize>,
     /// Final pair weights (k < l), for inspection and tests.
     pub weights: HashMap<(usize, usize), f64>,
-}
-
-/// Violations of one pair over all steps.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PairViolation {
-    /// Steps with the same cell, plus swaps.
-    pub collisions: u32,
-    /// Steps closer than r_safe (not already collisions).
-    pub too_close: u32,
-    /// Steps farther apart than π (contact pairs only).
-    pub comm: u32,
-    /// Σ_t max(0, violation_t) in cells (a collision counts 1).
-    pub amount: f64,
-}
-
-impl PairViolation {
-    pub fn any(&self) -> bool {
-        self.collisions + self.too_close + self.comm > 0
-    }
-}
-
-/// Every pair's violations, over the time until the last agent stops moving.
-pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(usize, usize), PairViolation> {
-    let horizon = paths.iter().map(|q| q.len()).max().unwrap_or(1);
-    let mut out: HashMap<(usize, usize), PairViolation> = HashMap::default();
-    // The contact pairs (k < l), sorted, once each.
-    let mut contact: Vec<(usize, usize)> = p.contact.iter().copied().filter(|&(k, l)| k < l).collect();
-    contact.sort_unstable();
-    contact.dedup();
-    let collide = |k: usize, l: usize, out: &mut HashMap<(usize, usize), PairViolation>| {
-        let v = out.entry((k.min(l), k.max(l))).or_default();
-        v.collisions += 1;
-        v.amount += 1.0;
-    };
-    // Collisions through the agents sorted by cell at each step, so large swarms stay
-    // O(K log K · T); one buffer for every step.
-    let mut by_cell: Vec<(Cell, usize)> = Vec::with_capacity(paths.len());
-    for t in 0..horizon {
-        by_cell.clear();
-        by_cell.extend(paths.iter().enumerate().map(|(k, q)| (at(q, t), k)));
-        by_cell.sort_unstable();
-        for run in by_cell.chunk_by(|x, y| x.0 == y.0) {
-            for (i, &(_, k)) in run.iter().enumerate() {
-                for &(_, l) in &run[i + 1..] {
-                    collide(k, l, &mut out);
-                }
-            }
-        }
-        if t + 1 < horizon {
-            // Swaps: k goes a → b while l goes b → a (of several such l, the last before k).
-            for (k, q) in paths.iter().enumerate() {
-                let (a, b) = (at(q, t), at(q, t + 1));
-                if a == b {
-                    continue;
-                }
-                let from = by_cell.partition_point(|x| x.0 < b);
-                let swapped = by_cell[from..]
-                    .iter()
-                    .take_while(|x| x.0 == b)
-                    .map(|x| x.1)
-                    .filter(|&l| l < k && at(&paths[l], t + 1) == a)
-                    .last();
-                if let Some(l) = swapped {
-                    collide(k, l, &mut out);
-                }
-            }
-        }
-        if let Some(pi) = p.pi_cells.filter(|_| p.connected) {
-            let cells: Vec<Cell> = paths.iter().map(|q| at(q, t)).collect();
-            for (k, l, d) in spanning_tree(map, &cells) {
-                if d > pi {
-                    let v = out.entry((k, l)).or_default();
-                    v.comm += 1;
-                    v.amount += d - pi;
-                }
-            }
-        }
-        let comm = |k: usize, l: usize, d: f64, out: &mut HashMap<(usize, usize), PairViolation>| {
-            if let Some(pi) = p.pi_cells
-                && d > pi
-            {
-                let v = out.entry((k, l)).or_default();
-                v.comm += 1;
-                v.amount += d - pi;
-            }
-        };
-        if p.r_safe_cells > 0.0 {
-            for k in 0..paths.len() {
-                for l in k + 1..paths.len() {
-                    let d = map.dist(at(&paths[k], t), at(&paths[l], t));
-                    if d > 0.0 && d < p.r_safe_cells {
-                        let v = out.entry((k, l)).or_default();
-                        v.too_close += 1;
-                        v.amount += p.r_safe_cells - d;
-                    }
-                    if contact.binary_search(&(k, l)).is_ok() {
-                        comm(k, l, d, &mut out);
-                    }
-                }
-            }
-        } else if p.pi_cells.is_some() {
-            // No safety radius: only the contact pairs can be violated by a distance.
-            for &(k, l) in &contact {
-                comm(k, l, map.dist(at(&paths[k], t), at(&paths[l], t)), &mut out);
-            }
-        }
-    }
-    out.retain(|_, v| v.any());
-    out
-}
-
-/// The minimum spanning tree of `cells` under the distance between cell centres, as edges
-/// (k, l, d) with k < l (Prim, O(K²)): the team's range graph is connected exactly when no
-/// tree edge is longer than π.
-pub fn spanning_tree(map: &GridMap, cells: &[Cell]) -> Vec<(usize, usize, f64)> {
-    let n = cells.len();
-    let mut edges = Vec::with_capacity(n.saturating_sub(1));
-    if n < 2 {
-        return edges;
-    }
-    let mut in_tree = vec![false; n];
-    // Cheapest connection of each agent to the tree so far, and through whom.
-    let mut best: Vec<(f64, usize)> = vec![(f64::INFINITY, 0); n];
-    let mut last = 0;
-    in_tree[0] = true;
-    for _ in 1..n {
-        let mut next = None;
-        for j in 0..n {
-            if in_tree[j] {
-                continue;
-            }
-            let d = map.dist(cells[last], cells[j]);
-            if d < best[j].0 {
-                best[j] = (d, last);
-            }
-            if next.is_none_or(|m: usize| best[j].0 < best[m].0) {
-                next = Some(j);
-            }
-        }
-        let j = next.expect("an agent outside the tree");
-        in_tree[j] = true;
-        let (d, from) = best[j];
-        edges.push((from.min(j), from.max(j), d));
-        last = j;
-    }
-    edges
-}
-
-/// Pairs that break π already at their start or at their goal: no plan can keep them (or, for
-/// a connected team, the spanning-tree edges too long at the start or the goal), as
-/// (k, l, distance at the start, distance at the goal) in cells.
-pub fn infeasible_pairs(map: &GridMap, p: &Problem) -> Vec<(usize, usize, f64, f64)> {
-    let Some(pi) = p.pi_cells else {
-        return Vec::new();
-    };
-    let starts: Vec<Cell> = p.tasks.iter().map(|t| t.start).collect();
-    let goals: Vec<Cell> = p.tasks.iter().map(|t| t.goal).collect();
-    let mut pairs: Vec<(usize, usize)> = p.contact.clone();
-    if p.connected {
-        for cells in [&starts, &goals] {
-            pairs.extend(
-                spanning_tree(map, cells)
-                    .into_iter()
-                    .filter(|e| e.2 > pi)
-                    .map(|e| (e.0, e.1)),
-            );
-        }
-    }
-    pairs.sort_unstable();
-    pairs.dedup();
-    pairs
-        .into_iter()
-        .map(|(k, l)| (k, l, map.dist(starts[k], starts[l]), map.dist(goals[k], goals[l])))
-        .filter(|&(_, _, ds, dg)| ds > pi || dg > pi)
-        .collect()
-}
-
-/// How far in time a search may look: until the others have stopped, plus three times
-/// round the map.
-pub(super) fn horizon(map: &GridMap, others_settle: usize) -> usize {
-    others_settle + 3 * (map.width + map.height)
 }
 
 /// Plans every agent with the chosen planner. A plan in which an agent does not end at its
@@ -423,86 +244,6 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     }
 }
 
-/// w_i,l for every agent l but `i` and `except` (of `k`): the pair weights, 0 where none.
-fn weights_of(
-    k: usize,
-    i: usize,
-    except: usize,
-    weights: &HashMap<(usize, usize), f64>,
-) -> Vec<(usize, f64)> {
-    (0..k)
-        .filter(|&l| l != i && l != except)
-        .map(|l| (l, weights.get(&(i.min(l), i.max(l))).copied().unwrap_or(0.0)))
-        .collect()
-}
-
-/// New paths for a pair that keeps colliding, each against the others' paths in `paths`
-/// (filed in `table`, which is left as it was): planned in turn if that works, else jointly.
-fn untangle(
-    map: &GridMap,
-    p: &Problem,
-    s: &mut Searcher,
-    table: &mut Reservations,
-    paths: &[Vec<Cell>],
-    (a, b): (usize, usize),
-    weights: &HashMap<(usize, usize), f64>,
-) -> Option<[(usize, Vec<Cell>); 2]> {
-    let k = p.tasks.len();
-    in_turn(map, p, s, table, paths, (a, b), weights).or_else(|| {
-        let ca = Others::new(map, p, a, paths, table, weights_of(k, a, b, weights));
-        let cb = Others::new(map, p, b, paths, table, weights_of(k, b, a, weights));
-        let h = horizon(map, ca.settle.max(cb.settle));
-        let (pa, pb) = joint(map, &p.moves, (&p.tasks[a], &ca), (&p.tasks[b], &cb), h)?;
-        Some([(a, pa), (b, pb)])
-    })
-}
-
-/// The pair planned in turn (prioritized planning of two; Silver 2005): one agent
-/// best-responds to everyone but the other, then the other to everyone with that path as a
-/// hard constraint. Of the two orders the cheaper (penalties included) is kept, a first on a
-/// tie; `None` if neither order leaves the second agent a path. Two single-agent searches
-/// where the joint search's states are pairs of cells: room-32-32-4 with π = 10 and K = 100
-/// took 8.1 s with the joint search alone and takes 0.8 s with this first.
-fn in_turn(
-    map: &GridMap,
-    p: &Problem,
-    s: &mut Searcher,
-    table: &mut Reservations,
-    paths: &[Vec<Cell>],
-    (a, b): (usize, usize),
-    weights: &HashMap<(usize, usize), f64>,
-) -> Option<[(usize, Vec<Cell>); 2]> {
-    let k = p.tasks.len();
-    let mut best: Option<(f64, [(usize, Vec<Cell>); 2])> = None;
-    let mut trial = paths.to_vec();
-    for (one, two) in [(a, b), (b, a)] {
-        let c1 = Others::new(map, p, one, paths, table, weights_of(k, one, two, weights));
-        let t1 = &p.tasks[one];
-        let Some(first) = s.plan(map, t1.start, t1.goal, &p.moves, horizon(map, c1.settle), &c1) else {
-            continue;
-        };
-        table.remove(one, &paths[one]);
-        table.add(one, &first.path);
-        trial[one] = first.path.clone();
-        let mut w2 = weights_of(k, two, usize::MAX, weights);
-        w2.iter_mut()
-            .filter(|w| w.0 == one)
-            .for_each(|w| w.1 = f64::INFINITY);
-        let c2 = Others::new(map, p, two, &trial, table, w2);
-        let t2 = &p.tasks[two];
-        let second = s.plan(map, t2.start, t2.goal, &p.moves, horizon(map, c2.settle), &c2);
-        table.remove(one, &first.path);
-        table.add(one, &paths[one]);
-        trial[one] = paths[one].clone();
-        if let Some(second) = second
-            && best.as_ref().is_none_or(|x| first.cost + second.cost < x.0)
-        {
-            best = Some((first.cost + second.cost, [(one, first.path), (two, second.path)]));
-        }
-    }
-    best.map(|x| x.1)
-}
-
 /// How much a pair's weight grows (Eq. 31) in the `streak`-th consecutive iteration it is
 /// violated. A pair that only breaks π or r_safe gets `step · streak`: where keeping π needs
 /// a detour that neither agent takes against the other's fixed path, a constant step lets the
@@ -515,40 +256,6 @@ fn weight_step(step: f64, streak: u32, v: &PairViolation) -> f64 {
         step
     } else {
         step * streak as f64
-    }
-}
-
-/// When the penalty iteration stalls (its cap reached with pairs still violated), every agent
-/// of a colliding pair in `v`, in index order, replans with every other agent's path as a
-/// hard constraint (prioritized planning from where DPC stands) and keeps what it finds: a
-/// collision gives way to a detour wherever there is one. A communication constraint may stay
-/// broken; the plan is solved only if nothing is left violated.
-fn give_way(
-    map: &GridMap,
-    p: &Problem,
-    s: &mut Searcher,
-    table: &mut Reservations,
-    paths: &mut [Vec<Cell>],
-    v: &HashMap<(usize, usize), PairViolation>,
-) {
-    let k = paths.len();
-    let mut colliding = vec![false; k];
-    for (&(a, b), x) in v {
-        if x.collisions > 0 {
-            colliding[a] = true;
-            colliding[b] = true;
-        }
-    }
-    for i in (0..k).filter(|&i| colliding[i]) {
-        let hard = (0..k).filter(|&l| l != i).map(|l| (l, f64::INFINITY)).collect();
-        let c = Others::new(map, p, i, paths, table, hard);
-        let t = &p.tasks[i];
-        if let Some(Planned { path, .. }) = s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
-        {
-            table.remove(i, &paths[i]);
-            table.add(i, &path);
-            paths[i] = path;
-        }
     }
 }
 
@@ -610,92 +317,6 @@ const PASSES: usize = 3;
 /// Iterations a pair may keep colliding before it is planned jointly.
 const STALL: u32 = 4;
 
-/// States a joint search of a pair may expand before it gives up.
-const JOINT_BUDGET: usize = 200_000;
-
-/// The cheapest pair of paths for two agents that never meet (no shared cell, no swap), each
-/// against its own constraints from the other agents: A* over (cell_a, cell_b, t) with the
-/// sum of the two single-agent heuristics. `None` beyond `horizon` or [`JOINT_BUDGET`].
-fn joint(
-    map: &GridMap,
-    moves: &Moves,
-    (ta, ca): (&Task, &Others),
-    (tb, cb): (&Task, &Others),
-    horizon: usize,
-) -> Option<(Vec<Cell>, Vec<Cell>)> {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
-    type State = (Cell, Cell, usize);
-    let settle = ca.settle.max(cb.settle);
-    let h = |a: Cell, b: Cell| moves.heuristic(map, a, ta.goal) + moves.heuristic(map, b, tb.goal);
-    let mut best: HashMap<State, (f64, Option<State>)> = HashMap::default();
-    // Ordered by f, then deeper g first, then the state, so the search is deterministic.
-    let mut open: BinaryHeap<Reverse<(u64, Reverse<u64>, State)>> = BinaryHeap::new();
-    let key = |x: f64| x.to_bits(); // non-negative floats order as their bits
-    let start = (ta.start, tb.start, 0);
-    best.insert(start, (0.0, None));
-    open.push(Reverse((key(h(ta.start, tb.start)), Reverse(0), start)));
-    let mut expanded = 0;
-    while let Some(Reverse((_, Reverse(gbits), s))) = open.pop() {
-        let g = f64::from_bits(gbits);
-        if g > best[&s].0 {
-            continue;
-        }
-        let (a, b, t) = s;
-        if a == ta.goal && b == tb.goal && t >= settle {
-            let (mut pa, mut pb) = (Vec::new(), Vec::new());
-            let mut at = Some(s);
-            while let Some(x) = at {
-                pa.push(x.0);
-                pb.push(x.1);
-                at = best[&x].1;
-            }
-            pa.reverse();
-            pb.reverse();
-            return Some((pa, pb));
-        }
-        expanded += 1;
-        if expanded > JOINT_BUDGET {
-            return None;
-        }
-        if t == horizon {
-            continue;
-        }
-        // Each agent's moves on their own, with their costs against the others (≤ 9 each).
-        let steps = |c: Cell, goal: Cell, others: &Others| {
-            let (x, y) = map.xy(c);
-            let mut out = [(0, 0.0); 9];
-            let mut n = 0;
-            for &(dx, dy) in moves.offsets() {
-                if let Some(next) = moves.neighbour(map, x, y, dx, dy) {
-                    let cost = moves.edge_cost(map, c, next, goal) + others.cost(c, next, t);
-                    if cost.is_finite() {
-                        out[n] = (next, cost);
-                        n += 1;
-                    }
-                }
-            }
-            (out, n)
-        };
-        let (from_a, na_count) = steps(a, ta.goal, ca);
-        let (from_b, nb_count) = steps(b, tb.goal, cb);
-        for &(na, cost_a) in &from_a[..na_count] {
-            for &(nb, cost_b) in &from_b[..nb_count] {
-                if na == nb || (na == b && nb == a) {
-                    continue; // the pair meets: forbidden here
-                }
-                let ng = g + cost_a + cost_b;
-                let ns = (na, nb, t + 1);
-                if best.get(&ns).is_none_or(|x| ng < x.0) {
-                    best.insert(ns, (ng, Some(s)));
-                    open.push(Reverse((key(ng + h(na, nb)), Reverse(ng.to_bits()), ns)));
-                }
-            }
-        }
-    }
-    None
-}
-
 /// One agent's best response (Eq. 33) to the others' paths: `paths[l]` for every `l` in
 /// `weights`, each with its weight w_me,l (∞ makes it a hard constraint). `table` is
 /// scratch space, left empty.
@@ -740,6 +361,7 @@ pub fn makespan(paths: &[Vec<Cell>]) -> usize {
 mod tests {
     use super::*;
     use crate::planner::search::Alone;
+    use crate::planner::untangle::in_turn;
 
     fn task(map: &GridMap, start: (usize, usize), goal: (usize, usize)) -> Task {
         Task {

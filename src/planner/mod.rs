@@ -8,6 +8,8 @@ mod others;
 mod problem;
 pub mod reservations;
 pub mod search;
+mod untangle;
+mod violations;
 
 pub use dpc::{
     PiGraph, Plan, PlannerKind, Problem, infeasible_pairs, makespan, plan, respond, spanning_tree,

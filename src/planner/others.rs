@@ -3,6 +3,8 @@
 
 use std::cell::RefCell;
 
+use rustc_hash::FxHashMap as HashMap;
+
 use super::grid::{Cell, GridMap};
 use super::problem::Problem;
 use super::reservations::Reservations;
@@ -148,4 +150,17 @@ impl Constraints for Others<'_> {
     fn settle(&self) -> usize {
         self.settle
     }
+}
+
+/// w_i,l for every agent l but `i` and `except` (of `k`): the pair weights, 0 where none.
+pub(super) fn weights_of(
+    k: usize,
+    i: usize,
+    except: usize,
+    weights: &HashMap<(usize, usize), f64>,
+) -> Vec<(usize, f64)> {
+    (0..k)
+        .filter(|&l| l != i && l != except)
+        .map(|l| (l, weights.get(&(i.min(l), i.max(l))).copied().unwrap_or(0.0)))
+        .collect()
 }

@@ -140,6 +140,12 @@ impl Moves {
     }
 }
 
+/// How far in time a search may look: until the others have stopped, plus three times
+/// round the map.
+pub fn horizon(map: &GridMap, others_settle: usize) -> usize {
+    others_settle + 3 * (map.width + map.height)
+}
+
 /// Where `path` is at time t: its last cell once it has ended (agents rest at their goals).
 pub fn at(path: &[Cell], t: usize) -> Cell {
     path[t.min(path.len() - 1)]

@@ -1,0 +1,199 @@
+//! Ways out for DPC where best responses alone do not get there: a pair that keeps colliding
+//! (a deadlock such as a head-on swap in a corridor) is planned in turn or jointly, and an
+//! iteration that reaches its cap gives way to prioritized replanning.
+
+use rustc_hash::FxHashMap as HashMap;
+
+use super::grid::{Cell, GridMap, Task};
+use super::others::{Others, weights_of};
+use super::problem::Problem;
+use super::reservations::Reservations;
+use super::search::{Constraints, Moves, Planned, Searcher, horizon};
+use super::violations::PairViolation;
+
+/// New paths for a pair that keeps colliding, each against the others' paths in `paths`
+/// (filed in `table`, which is left as it was): planned in turn if that works, else jointly.
+pub(super) fn untangle(
+    map: &GridMap,
+    p: &Problem,
+    s: &mut Searcher,
+    table: &mut Reservations,
+    paths: &[Vec<Cell>],
+    (a, b): (usize, usize),
+    weights: &HashMap<(usize, usize), f64>,
+) -> Option<[(usize, Vec<Cell>); 2]> {
+    let k = p.tasks.len();
+    in_turn(map, p, s, table, paths, (a, b), weights).or_else(|| {
+        let ca = Others::new(map, p, a, paths, table, weights_of(k, a, b, weights));
+        let cb = Others::new(map, p, b, paths, table, weights_of(k, b, a, weights));
+        let h = horizon(map, ca.settle.max(cb.settle));
+        let (pa, pb) = joint(map, &p.moves, (&p.tasks[a], &ca), (&p.tasks[b], &cb), h)?;
+        Some([(a, pa), (b, pb)])
+    })
+}
+
+/// The pair planned in turn (prioritized planning of two; Silver 2005): one agent
+/// best-responds to everyone but the other, then the other to everyone with that path as a
+/// hard constraint. Of the two orders the cheaper (penalties included) is kept, a first on a
+/// tie; `None` if neither order leaves the second agent a path. Two single-agent searches
+/// where the joint search's states are pairs of cells: room-32-32-4 with π = 10 and K = 100
+/// took 8.1 s with the joint search alone and takes 0.8 s with this first.
+pub(super) fn in_turn(
+    map: &GridMap,
+    p: &Problem,
+    s: &mut Searcher,
+    table: &mut Reservations,
+    paths: &[Vec<Cell>],
+    (a, b): (usize, usize),
+    weights: &HashMap<(usize, usize), f64>,
+) -> Option<[(usize, Vec<Cell>); 2]> {
+    let k = p.tasks.len();
+    let mut best: Option<(f64, [(usize, Vec<Cell>); 2])> = None;
+    let mut trial = paths.to_vec();
+    for (one, two) in [(a, b), (b, a)] {
+        let c1 = Others::new(map, p, one, paths, table, weights_of(k, one, two, weights));
+        let t1 = &p.tasks[one];
+        let Some(first) = s.plan(map, t1.start, t1.goal, &p.moves, horizon(map, c1.settle), &c1) else {
+            continue;
+        };
+        table.remove(one, &paths[one]);
+        table.add(one, &first.path);
+        trial[one] = first.path.clone();
+        let mut w2 = weights_of(k, two, usize::MAX, weights);
+        w2.iter_mut()
+            .filter(|w| w.0 == one)
+            .for_each(|w| w.1 = f64::INFINITY);
+        let c2 = Others::new(map, p, two, &trial, table, w2);
+        let t2 = &p.tasks[two];
+        let second = s.plan(map, t2.start, t2.goal, &p.moves, horizon(map, c2.settle), &c2);
+        table.remove(one, &first.path);
+        table.add(one, &paths[one]);
+        trial[one] = paths[one].clone();
+        if let Some(second) = second
+            && best.as_ref().is_none_or(|x| first.cost + second.cost < x.0)
+        {
+            best = Some((first.cost + second.cost, [(one, first.path), (two, second.path)]));
+        }
+    }
+    best.map(|x| x.1)
+}
+
+/// When the penalty iteration stalls (its cap reached with pairs still violated), every agent
+/// of a colliding pair in `v`, in index order, replans with every other agent's path as a
+/// hard constraint (prioritized planning from where DPC stands) and keeps what it finds: a
+/// collision gives way to a detour wherever there is one. A communication constraint may stay
+/// broken; the plan is solved only if nothing is left violated.
+pub(super) fn give_way(
+    map: &GridMap,
+    p: &Problem,
+    s: &mut Searcher,
+    table: &mut Reservations,
+    paths: &mut [Vec<Cell>],
+    v: &HashMap<(usize, usize), PairViolation>,
+) {
+    let k = paths.len();
+    let mut colliding = vec![false; k];
+    for (&(a, b), x) in v {
+        if x.collisions > 0 {
+            colliding[a] = true;
+            colliding[b] = true;
+        }
+    }
+    for i in (0..k).filter(|&i| colliding[i]) {
+        let hard = (0..k).filter(|&l| l != i).map(|l| (l, f64::INFINITY)).collect();
+        let c = Others::new(map, p, i, paths, table, hard);
+        let t = &p.tasks[i];
+        if let Some(Planned { path, .. }) = s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
+        {
+            table.remove(i, &paths[i]);
+            table.add(i, &path);
+            paths[i] = path;
+        }
+    }
+}
+
+/// States a joint search of a pair may expand before it gives up.
+const JOINT_BUDGET: usize = 200_000;
+
+/// The cheapest pair of paths for two agents that never meet (no shared cell, no swap), each
+/// against its own constraints from the other agents: A* over (cell_a, cell_b, t) with the
+/// sum of the two single-agent heuristics. `None` beyond `horizon` or [`JOINT_BUDGET`].
+fn joint(
+    map: &GridMap,
+    moves: &Moves,
+    (ta, ca): (&Task, &Others),
+    (tb, cb): (&Task, &Others),
+    horizon: usize,
+) -> Option<(Vec<Cell>, Vec<Cell>)> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    type State = (Cell, Cell, usize);
+    let settle = ca.settle.max(cb.settle);
+    let h = |a: Cell, b: Cell| moves.heuristic(map, a, ta.goal) + moves.heuristic(map, b, tb.goal);
+    let mut best: HashMap<State, (f64, Option<State>)> = HashMap::default();
+    // Ordered by f, then deeper g first, then the state, so the search is deterministic.
+    let mut open: BinaryHeap<Reverse<(u64, Reverse<u64>, State)>> = BinaryHeap::new();
+    let key = |x: f64| x.to_bits(); // non-negative floats order as their bits
+    let start = (ta.start, tb.start, 0);
+    best.insert(start, (0.0, None));
+    open.push(Reverse((key(h(ta.start, tb.start)), Reverse(0), start)));
+    let mut expanded = 0;
+    while let Some(Reverse((_, Reverse(gbits), s))) = open.pop() {
+        let g = f64::from_bits(gbits);
+        if g > best[&s].0 {
+            continue;
+        }
+        let (a, b, t) = s;
+        if a == ta.goal && b == tb.goal && t >= settle {
+            let (mut pa, mut pb) = (Vec::new(), Vec::new());
+            let mut at = Some(s);
+            while let Some(x) = at {
+                pa.push(x.0);
+                pb.push(x.1);
+                at = best[&x].1;
+            }
+            pa.reverse();
+            pb.reverse();
+            return Some((pa, pb));
+        }
+        expanded += 1;
+        if expanded > JOINT_BUDGET {
+            return None;
+        }
+        if t == horizon {
+            continue;
+        }
+        // Each agent's moves on their own, with their costs against the others (≤ 9 each).
+        let steps = |c: Cell, goal: Cell, others: &Others| {
+            let (x, y) = map.xy(c);
+            let mut out = [(0, 0.0); 9];
+            let mut n = 0;
+            for &(dx, dy) in moves.offsets() {
+                if let Some(next) = moves.neighbour(map, x, y, dx, dy) {
+                    let cost = moves.edge_cost(map, c, next, goal) + others.cost(c, next, t);
+                    if cost.is_finite() {
+                        out[n] = (next, cost);
+                        n += 1;
+                    }
+                }
+            }
+            (out, n)
+        };
+        let (from_a, na_count) = steps(a, ta.goal, ca);
+        let (from_b, nb_count) = steps(b, tb.goal, cb);
+        for &(na, cost_a) in &from_a[..na_count] {
+            for &(nb, cost_b) in &from_b[..nb_count] {
+                if na == nb || (na == b && nb == a) {
+                    continue; // the pair meets: forbidden here
+                }
+                let ng = g + cost_a + cost_b;
+                let ns = (na, nb, t + 1);
+                if best.get(&ns).is_none_or(|x| ng < x.0) {
+                    best.insert(ns, (ng, Some(s)));
+                    open.push(Reverse((key(ng + h(na, nb)), Reverse(ng.to_bits()), ns)));
+                }
+            }
+        }
+    }
+    None
+}
