@@ -15,7 +15,7 @@ use super::others::{Others, weights_of};
 pub use super::problem::Problem;
 use super::reservations::Reservations;
 use super::search::{Moves, Planned, Searcher, arrival, horizon};
-use super::untangle::{give_way, untangle};
+use super::untangle::{around_the_others, give_way, untangle};
 pub use super::violations::{PairViolation, infeasible_pairs, spanning_tree, violations};
 
 /// Which planner.
@@ -121,7 +121,7 @@ fn plan_with(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
             for (i, t) in p.tasks.iter().enumerate() {
                 let hard = (0..i).map(|l| (l, f64::INFINITY)).collect();
                 let c = Others::new(map, p, i, &paths, &table, hard);
-                let path = match s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c) {
+                let path = match c.answer(&mut s, t) {
                     Some(Planned { path, .. }) => path,
                     None => {
                         solved = false;
@@ -210,13 +210,8 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
         // Gauss–Seidel best responses (Eq. 33): each agent sees the others' latest paths.
         for i in (0..k).filter(|&i| involved[i]) {
             let c = Others::new(map, p, i, &paths, &table, weights_of(k, i, usize::MAX, &weights));
-            let t = &p.tasks[i];
-            if let Some(Planned { path, .. }) =
-                s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
-            {
-                table.remove(i, &paths[i]);
-                table.add(i, &path);
-                paths[i] = path;
+            if let Some(Planned { path, .. }) = c.answer(s, &p.tasks[i]) {
+                table.refile(&mut paths, i, path);
             }
         }
         // A pair that keeps colliding is often a deadlock no single best response can break
@@ -235,9 +230,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
             *stuck = 0;
             if let Some(answers) = untangle(map, p, s, &mut table, &paths, (a, b), &weights) {
                 for (l, q) in answers {
-                    table.remove(l, &paths[l]);
-                    table.add(l, &q);
-                    paths[l] = q;
+                    table.refile(&mut paths, l, q);
                 }
             }
         }
@@ -287,18 +280,11 @@ fn improve(
         });
         let mut changed = false;
         for i in order {
-            let hard = (0..k).filter(|&l| l != i).map(|l| (l, f64::INFINITY)).collect();
-            let c = Others::new(map, p, i, paths, table, hard);
-            let t = &p.tasks[i];
-            if let Some(Planned { path, .. }) =
-                s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
-            {
+            if let Some(path) = around_the_others(map, p, s, table, paths, i) {
                 let new = p.moves.path_cost(map, &path);
                 if new < cost[i] {
                     cost[i] = new;
-                    table.remove(i, &paths[i]);
-                    table.add(i, &path);
-                    paths[i] = path;
+                    table.refile(paths, i, path);
                     changed = true;
                 }
             }
@@ -338,9 +324,7 @@ pub fn respond(
         table.add(l, &paths[l]);
     }
     let c = Others::new(map, p, me, paths, table, weights);
-    let path = s
-        .plan(map, start, goal, &p.moves, horizon(map, c.settle), &c)
-        .map(|x| x.path);
+    let path = c.answer(s, &Task { start, goal }).map(|x| x.path);
     for &l in &others {
         table.remove(l, &paths[l]);
     }

@@ -5,10 +5,10 @@ use std::cell::RefCell;
 
 use rustc_hash::FxHashMap as HashMap;
 
-use super::grid::{Cell, GridMap};
+use super::grid::{Cell, GridMap, Task};
 use super::problem::Problem;
 use super::reservations::Reservations;
-use super::search::{Constraints, at};
+use super::search::{Constraints, Planned, Searcher, at, horizon};
 
 /// What the other agents impose on agent `me`: weighted penalties (DPC) or hard
 /// constraints (prioritized planning).
@@ -84,6 +84,19 @@ impl<'a> Others<'a> {
             settle,
             entering: RefCell::new(((usize::MAX, 0), Vec::new())),
         }
+    }
+
+    /// The cheapest path for `task` against these constraints: its best response.
+    pub(super) fn answer(&self, s: &mut Searcher, task: &Task) -> Option<Planned> {
+        let horizon = horizon(self.map, self.settle);
+        s.plan(
+            self.map,
+            task.start,
+            task.goal,
+            &self.problem.moves,
+            horizon,
+            self,
+        )
     }
 
     fn weight(&self, l: usize) -> f64 {

@@ -78,6 +78,13 @@ impl Reservations {
         self.unlink(*path.last().expect("non-empty"), false, agent);
     }
 
+    /// Gives `agent` the new path `path`, in `paths` (whose paths the table holds) and here.
+    pub fn refile(&mut self, paths: &mut [Vec<Cell>], agent: usize, path: Vec<Cell>) {
+        self.remove(agent, &paths[agent]);
+        self.add(agent, &path);
+        paths[agent] = path;
+    }
+
     /// The agents at `c` at time `t`: those whose paths pass there at t, then those resting
     /// there since before t, each in the table's order.
     pub fn at(&self, c: Cell, t: usize, mut f: impl FnMut(usize)) {

@@ -8,7 +8,7 @@ use super::grid::{Cell, GridMap, Task};
 use super::others::{Others, weights_of};
 use super::problem::Problem;
 use super::reservations::Reservations;
-use super::search::{Constraints, Moves, Planned, Searcher, horizon};
+use super::search::{Constraints, Moves, Searcher, horizon};
 use super::violations::PairViolation;
 
 /// New paths for a pair that keeps colliding, each against the others' paths in `paths`
@@ -52,8 +52,7 @@ pub(super) fn in_turn(
     let mut trial = paths.to_vec();
     for (one, two) in [(a, b), (b, a)] {
         let c1 = Others::new(map, p, one, paths, table, weights_of(k, one, two, weights));
-        let t1 = &p.tasks[one];
-        let Some(first) = s.plan(map, t1.start, t1.goal, &p.moves, horizon(map, c1.settle), &c1) else {
+        let Some(first) = c1.answer(s, &p.tasks[one]) else {
             continue;
         };
         table.remove(one, &paths[one]);
@@ -64,8 +63,7 @@ pub(super) fn in_turn(
             .filter(|w| w.0 == one)
             .for_each(|w| w.1 = f64::INFINITY);
         let c2 = Others::new(map, p, two, &trial, table, w2);
-        let t2 = &p.tasks[two];
-        let second = s.plan(map, t2.start, t2.goal, &p.moves, horizon(map, c2.settle), &c2);
+        let second = c2.answer(s, &p.tasks[two]);
         table.remove(one, &first.path);
         table.add(one, &paths[one]);
         trial[one] = paths[one].clone();
@@ -100,16 +98,27 @@ pub(super) fn give_way(
         }
     }
     for i in (0..k).filter(|&i| colliding[i]) {
-        let hard = (0..k).filter(|&l| l != i).map(|l| (l, f64::INFINITY)).collect();
-        let c = Others::new(map, p, i, paths, table, hard);
-        let t = &p.tasks[i];
-        if let Some(Planned { path, .. }) = s.plan(map, t.start, t.goal, &p.moves, horizon(map, c.settle), &c)
-        {
-            table.remove(i, &paths[i]);
-            table.add(i, &path);
-            paths[i] = path;
+        if let Some(path) = around_the_others(map, p, s, table, paths, i) {
+            table.refile(paths, i, path);
         }
     }
+}
+
+/// Agent `i`'s cheapest path with every other agent's path as a hard constraint.
+pub(super) fn around_the_others(
+    map: &GridMap,
+    p: &Problem,
+    s: &mut Searcher,
+    table: &Reservations,
+    paths: &[Vec<Cell>],
+    i: usize,
+) -> Option<Vec<Cell>> {
+    let hard = (0..paths.len())
+        .filter(|&l| l != i)
+        .map(|l| (l, f64::INFINITY))
+        .collect();
+    let c = Others::new(map, p, i, paths, table, hard);
+    c.answer(s, &p.tasks[i]).map(|x| x.path)
 }
 
 /// States a joint search of a pair may expand before it gives up.
