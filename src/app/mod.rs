@@ -35,7 +35,7 @@ pub fn run_to_dir(
     }
     sink.finish()?;
     let s = outcome.summary;
-    write_atomic(dir.join("summary.csv"), &summary_csv(&s))?;
+    write_atomic(dir.join("summary.csv"), summary_csv(&s))?;
     let mut outputs = vec![
         "summary.csv",
         "timeseries.csv",
@@ -67,6 +67,6 @@ pub fn run_to_dir(
         "error": s.error,
         "outputs": outputs,
     });
-    write_atomic(dir.join("manifest.json"), &manifest(specific, started, wall_s))?;
+    write_atomic(dir.join("manifest.json"), manifest(specific, started, wall_s))?;
     Ok(s)
 }

@@ -178,7 +178,7 @@ pub fn solve(job: &Job, kind: PlannerKind) -> Solved {
 pub fn run(job: &Job, kind: PlannerKind, out: &Path) -> std::io::Result<Vec<String>> {
     std::fs::create_dir_all(out)?;
     let solved = solve(job, kind);
-    write_atomic(out.join("plan.csv"), &plan_csv(&solved.points))?;
+    write_atomic(out.join("plan.csv"), plan_csv(&solved.points))?;
     let (names, values): (Vec<&str>, Vec<String>) = solved.summary.into_iter().unzip();
     let summary = format!("{}\n{}\n", names.join(","), values.join(","));
     write_atomic(out.join("plan_summary.csv"), &summary)?;

@@ -29,8 +29,11 @@ pub(super) struct Others<'a> {
     pub(super) settle: usize,
     /// The agents that count at (a, t + 1), each with its cell at t, for the last (a, t) a
     /// cost was asked from: the swap test of every move out of one state, looked up once.
-    entering: RefCell<((Cell, usize), Vec<(usize, Cell)>)>,
+    entering: RefCell<Entering>,
 }
+
+/// A state (a, t) and the agents entering a at t + 1, each with its cell at t.
+type Entering = ((Cell, usize), Vec<(usize, Cell)>);
 
 impl<'a> Others<'a> {
     /// `paths[l]` is filed in `table` for every `l` in `weights`, whose lists run in

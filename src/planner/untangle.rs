@@ -11,6 +11,9 @@ use super::reservations::Reservations;
 use super::search::{Constraints, Moves, Searcher, horizon};
 use super::violations::PairViolation;
 
+/// Two agents' new paths: (agent, path) each.
+pub(super) type PairPaths = [(usize, Vec<Cell>); 2];
+
 /// New paths for a pair that keeps colliding, each against the others' paths in `paths`
 /// (filed in `table`, which is left as it was): planned in turn if that works, else jointly.
 pub(super) fn untangle(
@@ -21,7 +24,7 @@ pub(super) fn untangle(
     paths: &[Vec<Cell>],
     (a, b): (usize, usize),
     weights: &HashMap<(usize, usize), f64>,
-) -> Option<[(usize, Vec<Cell>); 2]> {
+) -> Option<PairPaths> {
     let k = p.tasks.len();
     in_turn(map, p, s, table, paths, (a, b), weights).or_else(|| {
         let ca = Others::new(map, p, a, paths, table, weights_of(k, a, b, weights));
@@ -46,9 +49,9 @@ pub(super) fn in_turn(
     paths: &[Vec<Cell>],
     (a, b): (usize, usize),
     weights: &HashMap<(usize, usize), f64>,
-) -> Option<[(usize, Vec<Cell>); 2]> {
+) -> Option<PairPaths> {
     let k = p.tasks.len();
-    let mut best: Option<(f64, [(usize, Vec<Cell>); 2])> = None;
+    let mut best: Option<(f64, PairPaths)> = None;
     let mut trial = paths.to_vec();
     for (one, two) in [(a, b), (b, a)] {
         let c1 = Others::new(map, p, one, paths, table, weights_of(k, one, two, weights));

@@ -49,7 +49,10 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
                 }
             };
             let previous = z.last().copied().unwrap_or(-1.0);
-            if !(point.0 > previous && point.0 <= depth_m) || !(1300.0..=1800.0).contains(&point.1) {
+            // Written so that a NaN depth fails the comparisons and is refused.
+            #[allow(clippy::nonminimal_bool)]
+            let misplaced = !(point.0 > previous && point.0 <= depth_m);
+            if misplaced || !(1300.0..=1800.0).contains(&point.1) {
                 return Err(cfg.error(
                     &ss,
                     format!(
