@@ -229,9 +229,12 @@ impl Searcher {
         let n = map.cells();
         let size = n * (horizon + 1);
         if self.g.len() < size {
-            self.g.resize(size, 0.0);
-            self.parent.resize(size, u32::MAX);
-            self.stamp.resize(size, 0);
+            // Fresh zeroed buffers (the old contents are stale anyway: a state counts only once
+            // stamped with this search's generation), so that the pages a search never
+            // reaches are never touched: a warehouse map's cells × horizon is ~9 M states.
+            self.g = vec![0.0; size];
+            self.parent = vec![0; size];
+            self.stamp = vec![0; size];
         }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
