@@ -25,7 +25,7 @@ pub(super) struct Others<'a> {
     weight_of: Vec<f64>,
     /// The agents whose distance can cost something (all with a safety radius, else the
     /// contact pairs), with their weights, in `weights` order.
-    pub(super) distance_terms: Vec<(usize, f64)>,
+    distance_terms: Vec<(usize, f64)>,
     pub(super) settle: usize,
     /// The agents that count at (a, t + 1), each with its cell at t, for the last (a, t) a
     /// cost was asked from: the swap test of every move out of one state, looked up once.
