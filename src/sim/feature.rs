@@ -9,7 +9,8 @@ use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{Sink, Summary};
 use crate::scenario::Scenario;
 
-use super::perception::{Carried, Heard, Perception};
+use super::payload::Payload;
+use super::perception::{Heard, Perception};
 use super::{Agent, Event};
 
 /// What a feature's handler may touch: the agents (read only), the schedule and the sink.
@@ -60,7 +61,7 @@ pub(super) trait Feature {
     }
 
     /// Adds the feature's part to what agent k's beacon carries.
-    fn carry(&self, _k: usize, _c: &mut Carried) {}
+    fn carry(&self, _k: usize, _c: &mut Payload) {}
 
     /// Writes the feature's summary fields (a run without it reports [`absent`]'s).
     fn fill(&self, _s: &mut Summary) {}
@@ -146,7 +147,7 @@ mod tests {
                 fs[0].reference(&sc, 0, now).is_none(),
                 "the leader keeps its own reference"
             );
-            let mut c = Carried::default();
+            let mut c = Payload::default();
             fs[0].carry(2, &mut c);
             // Followers start knowing nothing of the leader: their own position, at rest.
             assert_eq!(
@@ -163,7 +164,7 @@ mod tests {
         let mut fs = features(&sc);
         let (mine, _, _) = with_cx(&sc, 0.0, |cx| fs[0].handle(Event::PlanRound, cx));
         assert!(!mine, "not its event");
-        let mut c = Carried::default();
+        let mut c = Payload::default();
         fs[0].carry(1, &mut c);
         assert_eq!(c.extras.consensus, None, "nothing to share before round 0");
         // Round 0 takes the estimates and schedules round 1.
@@ -188,7 +189,7 @@ mod tests {
         assert_eq!(queued, n);
         // On its way, a follower tracks its plan and uses no neighbour.
         assert!(pl.reference(&sc, 3, SimTime::ZERO).is_some() && !pl.listens(3));
-        let mut c = Carried::default();
+        let mut c = Payload::default();
         pl.carry(3, &mut c);
         assert!(c.plan.is_some());
         let mut s = Summary::default();

@@ -27,7 +27,7 @@ use crate::metrics::{AgentEnergy, LinkRow, ReceptionRecord, Sink, Transmission};
 use crate::scenario::Scenario;
 use crate::scenario::traffic::Traffic;
 
-use super::{Carried, Event, HEARD_CAPACITY, V2, World};
+use super::{Event, HEARD_CAPACITY, Payload, V2, World};
 
 /// The link layer's state in a run: packets in flight and their receptions, every agent's
 /// receiver timeline, the per-link counters and the channel's constants.
@@ -131,7 +131,7 @@ pub(super) struct Packet {
     pub vel: V2,
     /// Receptions still to complete; the slab slot is freed at zero.
     pub pending: u32,
-    pub carried: Option<Rc<Carried>>,
+    pub carried: Option<Rc<Payload>>,
     /// The sender's battery ran out before the packet's end, which it never sent: every
     /// reception is lost (to depletion), and interferes only until then.
     pub cut: Option<SimTime>,
@@ -317,12 +317,12 @@ impl World<'_> {
     }
 
     /// What k's beacon carries besides its estimate, if anything.
-    fn carried(&self, k: usize) -> Option<Rc<Carried>> {
-        let mut carried = Carried::default();
+    fn carried(&self, k: usize) -> Option<Rc<Payload>> {
+        let mut carried = Payload::default();
         for f in &self.features {
             f.carry(k, &mut carried);
         }
-        let empty = carried.plan.is_none() && carried.extras == super::paper::Extras::default();
+        let empty = carried.plan.is_none() && carried.extras == super::payload::Extras::default();
         (!empty).then(|| Rc::new(carried))
     }
 

@@ -15,6 +15,7 @@ mod feature;
 mod graph;
 mod link;
 mod paper;
+mod payload;
 mod perception;
 mod planning;
 mod recorder;
@@ -35,7 +36,8 @@ use crate::scenario::{ControlInput, Scenario};
 use crate::seed::stream;
 use crate::vehicle::{Actuation, Heading, State};
 
-use perception::{Carried, Heard, Perception};
+use payload::Payload;
+use perception::{Heard, Perception};
 use recorder::Recorder;
 
 /// Event payloads: plain data, ids into the world's tables.

@@ -11,16 +11,7 @@ use crate::topology::{self, SwitchingPolicy};
 
 use super::Event;
 use super::feature::{Cx, Feature};
-use super::perception::Carried;
-
-/// What a beacon carries for these two features.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Extras {
-    /// The sender's observer estimate of the leader: (position, velocity).
-    pub observed: Option<(V2, V2)>,
-    /// The sender's finite-time consensus value and the step it is at.
-    pub consensus: Option<(usize, V2)>,
-}
+use super::payload::Payload;
 
 /// Theorem 3's observer state of every follower (index 0, the leader, unused).
 pub struct Observer {
@@ -184,7 +175,7 @@ impl Feature for Observer {
         })
     }
 
-    fn carry(&self, k: usize, c: &mut Carried) {
+    fn carry(&self, k: usize, c: &mut Payload) {
         c.extras.observed = (k > 0).then(|| self.estimate[k]);
     }
 
@@ -244,7 +235,7 @@ impl Feature for FiniteTime {
         true
     }
 
-    fn carry(&self, k: usize, c: &mut Carried) {
+    fn carry(&self, k: usize, c: &mut Payload) {
         c.extras.consensus = (k > 0 && self.round > 0).then(|| self.value[k]);
     }
 

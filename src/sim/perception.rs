@@ -9,7 +9,7 @@ use crate::engine::SimTime;
 use crate::scenario::Scenario;
 use crate::topology::{Candidate, SwitchingPolicy, Uses};
 
-use super::{paper, planning};
+use super::payload::{Extras, Payload, SharedPlan};
 
 /// The latest data agent k holds about one neighbour.
 #[derive(Debug, Clone)]
@@ -23,24 +23,14 @@ pub(super) struct Heard {
     pub rel: V2,
     /// The policy's last decision about this neighbour (hysteresis keeps state in it).
     pub used: bool,
-    pub carried: Option<Rc<Carried>>,
-}
-
-/// What a beacon carries besides the sender's estimate, in the runs that need it: shared by
-/// the packet and everyone who hears it, so that a plain formation run's `Heard` holds one
-/// empty pointer (a small `Heard` keeps large swarms in cache).
-#[derive(Debug, Default)]
-pub(super) struct Carried {
-    /// The sender's plan (planning runs only).
-    pub plan: Option<planning::SharedPlan>,
-    pub extras: paper::Extras,
+    pub carried: Option<Rc<Payload>>,
 }
 
 impl Heard {
-    pub fn plan(&self) -> Option<&planning::SharedPlan> {
+    pub fn plan(&self) -> Option<&SharedPlan> {
         self.carried.as_ref().and_then(|c| c.plan.as_ref())
     }
-    pub fn extras(&self) -> paper::Extras {
+    pub fn extras(&self) -> Extras {
         self.carried.as_ref().map(|c| c.extras).unwrap_or_default()
     }
 }

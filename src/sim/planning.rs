@@ -4,7 +4,6 @@
 //! plan.
 
 use std::collections::HashMap;
-use std::rc::Rc;
 
 use crate::control::{RefPoint, V2};
 use crate::engine::{Scheduler, SimTime};
@@ -14,32 +13,8 @@ use crate::scenario::{OnArrival, PlannerSpec, Scenario};
 
 use super::Event;
 use super::feature::{Cx, Feature};
-use super::perception::{Carried, Heard, Perception};
-
-/// A plan as sent: cells from `start` on, one per grid step.
-#[derive(Debug, Clone)]
-pub struct SharedPlan {
-    pub cells: Rc<[Cell]>,
-    pub start: SimTime,
-    /// Where the agent was (its estimate) when it made the plan: step 0 is this point, not
-    /// the centre of its cell, so a replan never jerks the reference sideways.
-    pub from: V2,
-    /// The step from which the plan stays at its agent's goal (`cells.len()` if it ends
-    /// elsewhere).
-    at_goal_from: usize,
-}
-
-impl SharedPlan {
-    fn new(cells: Vec<Cell>, start: SimTime, from: V2, goal: Cell) -> SharedPlan {
-        let at_goal_from = cells.len() - cells.iter().rev().take_while(|&&c| c == goal).count();
-        SharedPlan {
-            cells: Rc::from(cells),
-            start,
-            from,
-            at_goal_from,
-        }
-    }
-}
+use super::payload::{Payload, SharedPlan};
+use super::perception::{Heard, Perception};
 
 /// Planning state of a run.
 pub struct Planning {
@@ -388,7 +363,7 @@ impl Feature for Planning {
         })
     }
 
-    fn carry(&self, k: usize, c: &mut Carried) {
+    fn carry(&self, k: usize, c: &mut Payload) {
         c.plan = Some(self.own[k].clone());
     }
 
