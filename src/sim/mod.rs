@@ -12,6 +12,7 @@
 //! Owns the run loop and agent state. It does no I/O: records go to a [`Sink`].
 
 mod feature;
+mod features;
 mod graph;
 mod link;
 mod paper;
@@ -266,7 +267,7 @@ impl<'a> World<'a> {
             positions: Vec::new(),
             beside,
             corrections: Vec::new(),
-            features: feature::features(sc),
+            features: features::features(sc),
             failure: None,
         };
         w.schedule_start();
