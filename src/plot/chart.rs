@@ -10,7 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::files::write_files;
+use super::files::{Ink, write_files};
 use super::ticks::{Ticked, significant, tick_label, ticks};
 
 /// A journal's column and page widths, in inches.
@@ -53,28 +53,6 @@ fn title_band(title: &str, width: f64) -> f64 {
 /// 0.636 em).
 fn text_pt(s: &str, size: f64) -> f64 {
     0.62 * size * s.chars().count() as f64
-}
-
-/// Points to pixels: 4/3 in the SVG (CSS's 96 px per inch), 300/72 in the PNG (300 dpi).
-#[derive(Debug, Clone, Copy)]
-pub struct Ink(f64);
-
-impl Ink {
-    pub const SVG: Ink = Ink(96.0 / 72.0);
-    pub const PNG: Ink = Ink(300.0 / 72.0);
-
-    pub fn px(self, pt: f64) -> i32 {
-        (pt * self.0).round() as i32
-    }
-
-    /// Text of `pt` points (plotters sets a font of size s at s / 1.24 pixels).
-    fn font(self, pt: f64) -> FontDesc<'static> {
-        ("sans-serif", pt * self.0 * 1.24).into_font()
-    }
-
-    fn stroke(self, pt: f64) -> u32 {
-        self.px(pt).max(1) as u32
-    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -453,7 +431,7 @@ fn draw_legend<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     let (w, _) = la.dim_in_pixel();
-    let (at, _) = legend_rows(title, named, w as f64 / ink.0);
+    let (at, _) = legend_rows(title, named, ink.pt(w as f64));
     let text = ink
         .font(TEXT_PT)
         .into_text_style(la)
@@ -497,7 +475,7 @@ fn titled<DB: DrawingBackend>(
     ink: Ink,
 ) -> Result<DrawingArea<DB, Shift>, String> {
     let (w, _) = area.dim_in_pixel();
-    let width = w as f64 / ink.0;
+    let width = ink.pt(w as f64);
     if title.is_empty() {
         return Ok(area.clone());
     }

@@ -7,8 +7,6 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::chart::Ink;
-
 /// DejaVu Sans (Bitstream Vera licence, see assets/fonts/DejaVuSans-LICENSE.txt).
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -18,6 +16,33 @@ pub(super) fn register_font() {
         // The font is bundled and valid; a failure would only lose text in PNGs.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     });
+}
+
+/// Points to pixels: 4/3 in the SVG (CSS's 96 px per inch), 300/72 in the PNG (300 dpi).
+#[derive(Debug, Clone, Copy)]
+pub struct Ink(f64);
+
+impl Ink {
+    pub const SVG: Ink = Ink(96.0 / 72.0);
+    pub const PNG: Ink = Ink(300.0 / 72.0);
+
+    pub fn px(self, pt: f64) -> i32 {
+        (pt * self.0).round() as i32
+    }
+
+    /// Pixels back to points.
+    pub(super) fn pt(self, px: f64) -> f64 {
+        px / self.0
+    }
+
+    /// Text of `pt` points (plotters sets a font of size s at s / 1.24 pixels).
+    pub(super) fn font(self, pt: f64) -> FontDesc<'static> {
+        ("sans-serif", pt * self.0 * 1.24).into_font()
+    }
+
+    pub(super) fn stroke(self, pt: f64) -> u32 {
+        self.px(pt).max(1) as u32
+    }
 }
 
 pub(super) type Svg<'a> = DrawingArea<SVGBackend<'a>, Shift>;

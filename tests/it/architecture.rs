@@ -1,5 +1,6 @@
 //! The module graph (ARCHITECTURE.md §1): read from the `crate::` paths in `src/`, it has no
-//! cycle, and the simulation core never reaches up into the application.
+//! cycle, and the simulation core never reaches up into the application; nor do the files
+//! inside a module, read from their `super::` and `crate::` paths, form a cycle.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -67,14 +68,9 @@ fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
     modules
 }
 
-#[test]
-fn the_module_graph_has_no_cycle() {
-    let graph = module_graph();
-    assert!(
-        graph.len() >= 10 && graph["sim"].contains("engine"),
-        "graph not read: {graph:?}"
-    );
-    // Kahn's algorithm: repeatedly remove modules that depend on nothing left.
+/// What is left of `graph` once every node that depends on nothing left is taken away
+/// (Kahn's algorithm): empty exactly when the graph has no cycle.
+fn in_cycles(graph: &BTreeMap<String, BTreeSet<String>>) -> BTreeMap<String, BTreeSet<String>> {
     let mut left = graph.clone();
     while let Some(leaf) = left.iter().find(|(_, d)| d.is_empty()).map(|(m, _)| m.clone()) {
         left.remove(&leaf);
@@ -82,9 +78,115 @@ fn the_module_graph_has_no_cycle() {
             d.remove(&leaf);
         });
     }
+    left
+}
+
+#[test]
+fn the_module_graph_has_no_cycle() {
+    let graph = module_graph();
+    assert!(
+        graph.len() >= 10 && graph["sim"].contains("engine"),
+        "graph not read: {graph:?}"
+    );
+    let left = in_cycles(&graph);
     assert!(
         left.is_empty(),
         "modules in a cycle (with what they still use): {left:?}"
+    );
+}
+
+/// The names a path names right after `at` in `text`: `x` of `x::…`, or each of a `{a, b}`.
+fn named_after<'t>(text: &'t str, at: &str) -> Vec<&'t str> {
+    let mut out = Vec::new();
+    for (i, _) in text.match_indices(at) {
+        if text[..i].ends_with("super::") {
+            continue; // super::super:: reaches past the folder
+        }
+        let rest = &text[i + at.len()..];
+        let word = |s: &'t str| {
+            s.trim()
+                .split(|c: char| !c.is_alphanumeric() && c != '_')
+                .next()
+                .unwrap_or("")
+        };
+        if let Some(group) = rest.strip_prefix('{') {
+            let group = &group[..group.find('}').unwrap_or(group.len())];
+            out.extend(group.split(',').map(word));
+        } else {
+            out.push(word(rest));
+        }
+    }
+    out
+}
+
+/// Each file of `src/` (a folder's mod.rs stands for the folder) with the files of its own
+/// folder it names through `super::` or `crate::…::` paths, tests apart. A mod.rs and the
+/// files it declares are one unit (Rust keeps a module's own items in its mod.rs), so the
+/// edges between a folder and its files are not counted; between siblings, every one is.
+fn file_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let src = repo().join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut graph = BTreeMap::new();
+    let key = |p: &Path| {
+        p.strip_prefix(&src)
+            .unwrap()
+            .with_extension("")
+            .to_string_lossy()
+            .into_owned()
+    };
+    for f in files {
+        let stem = f.file_stem().unwrap().to_string_lossy().into_owned();
+        if stem == "lib" || stem == "main" {
+            continue;
+        }
+        // The node, and the folder whose other modules are its siblings.
+        let (node, folder) = if stem == "mod" {
+            let dir = f.parent().unwrap();
+            (key(dir), dir.parent().unwrap().to_path_buf())
+        } else {
+            (key(&f), f.parent().unwrap().to_path_buf())
+        };
+        let text = std::fs::read_to_string(&f).expect("readable source");
+        let text = &text[..text.find("#[cfg(test)]").unwrap_or(text.len())];
+        let crate_path = folder
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('/', "::");
+        let prefix = if crate_path.is_empty() {
+            "crate::".to_string()
+        } else {
+            format!("crate::{crate_path}::")
+        };
+        let mut deps = BTreeSet::new();
+        for name in named_after(text, "super::")
+            .into_iter()
+            .chain(named_after(text, &prefix))
+        {
+            let sibling = folder.join(name);
+            if (sibling.with_extension("rs").is_file() || sibling.join("mod.rs").is_file())
+                && key(&sibling) != node
+            {
+                deps.insert(key(&sibling));
+            }
+        }
+        graph.insert(node, deps);
+    }
+    graph
+}
+
+#[test]
+fn no_files_of_a_module_use_each_other_in_a_cycle() {
+    let graph = file_graph();
+    assert!(
+        graph.len() >= 60 && graph["sim/planning"].contains("sim/payload"),
+        "graph not read: {graph:?}"
+    );
+    let left = in_cycles(&graph);
+    assert!(
+        left.is_empty(),
+        "files in a cycle (with the siblings they still use): {left:?}"
     );
 }
 
