@@ -125,8 +125,8 @@ def main():
         "so the constraint can be kept, and it binds (independent A* breaks it). Every run is `shoal plan "
         f"--map ... --scen ... --agents K --pi {PI} --planner P`: MAPF mode (4-connected, unit moves and "
         "waits; sum of costs by the MovingAI convention), the chain (k, k + 1) must stay within π; a run is "
-        f"solved with no collision and no π violation. Runs past {timeout:.0f} s are stopped. No other "
-        "MAPF solver keeps π, so there is no peer column here.",
+        f"solved with no collision and no π violation. Runs past {timeout:.0f} s are stopped. EECBS does "
+        "not keep π, so it has no rows in this table.",
         "",
         "| map | K | planner | solved | sum of costs | makespan | iterations | collisions | π violations | runtime |",
         "|---|---|---|---|---|---|---|---|---|---|",

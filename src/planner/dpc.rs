@@ -161,10 +161,7 @@ fn alone(map: &GridMap, p: &Problem, s: &mut Searcher, t: &Task) -> Vec<Cell> {
 fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     let k = p.tasks.len();
     let mut paths: Vec<Vec<Cell>> = p.tasks.iter().map(|t| alone(map, p, s, t)).collect();
-    let mut table = Reservations::new(map.cells(), 0..k);
-    for (l, q) in paths.iter().enumerate() {
-        table.add(l, q);
-    }
+    let mut table = Reservations::of(map.cells(), &paths);
     let shortest: Vec<f64> = paths.iter().map(|q| p.moves.path_cost(map, q)).collect();
     let mut weights: HashMap<(usize, usize), f64> = HashMap::default();
     // Consecutive iterations each pair has collided.
@@ -243,7 +240,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
 /// weight creep up for dozens of iterations (room-32-32-4, K = 50, before this rule: one pair
 /// stayed violated from iteration 15 to 94), while the growing step reaches a needed weight w in about √(2w)
 /// of them; penalty methods grow their penalty parameter for the same reason. A colliding
-/// pair keeps the constant step: its deadlocks are broken by planning it jointly instead.
+/// pair keeps the constant step: its deadlocks are untangled instead (untangle.rs).
 fn weight_step(step: f64, streak: u32, v: &PairViolation) -> f64 {
     if v.collisions > 0 {
         step
@@ -300,7 +297,7 @@ fn improve(
 
 const PASSES: usize = 3;
 
-/// Iterations a pair may keep colliding before it is planned jointly.
+/// Iterations a pair may keep colliding before it is untangled.
 const STALL: u32 = 4;
 
 /// One agent's best response (Eq. 33) to the others' paths: `paths[l]` for every `l` in
@@ -563,12 +560,11 @@ mod tests {
         let map = GridMap::parse_map(std::path::Path::new("corridor"), text).unwrap();
         let p = problem(vec![task(&map, (0, 1), (6, 1)), task(&map, (6, 1), (0, 1))]);
         let alone: Vec<Vec<Cell>> = plan(&map, &p, PlannerKind::Independent).paths;
-        let mut table = Reservations::new(map.cells(), 0..2);
-        (0..2).for_each(|l| table.add(l, &alone[l]));
+        let mut table = Reservations::of(map.cells(), &alone);
         let none = HashMap::default();
         let mut s = Searcher::default();
         assert_eq!(in_turn(&map, &p, &mut s, &mut table, &alone, (0, 1), &none), None);
-        assert!(!violations(&map, &p, &plan(&map, &p, PlannerKind::Independent).paths).is_empty());
+        assert!(!violations(&map, &p, &alone).is_empty());
         let d = plan(&map, &p, PlannerKind::Dpc);
         assert!(d.solved, "{:?}", d.paths);
         assert!(violations(&map, &p, &d.paths).is_empty());
@@ -588,8 +584,7 @@ mod tests {
         let map = GridMap::parse_map(std::path::Path::new("corridor"), text).unwrap();
         let p = problem(vec![task(&map, (0, 1), (6, 1)), task(&map, (6, 1), (0, 1))]);
         let alone: Vec<Vec<Cell>> = plan(&map, &p, PlannerKind::Independent).paths;
-        let mut table = Reservations::new(map.cells(), 0..2);
-        (0..2).for_each(|l| table.add(l, &alone[l]));
+        let mut table = Reservations::of(map.cells(), &alone);
         let mut s = Searcher::default();
         let [(first, q1), (second, q0)] =
             in_turn(&map, &p, &mut s, &mut table, &alone, (0, 1), &HashMap::default()).expect("in turn");

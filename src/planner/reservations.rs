@@ -36,6 +36,15 @@ impl Reservations {
         r
     }
 
+    /// A table holding every path of `paths` (agent l's is `paths[l]`), in index order.
+    pub fn of(cells: usize, paths: &[Vec<Cell>]) -> Self {
+        let mut r = Reservations::new(cells, 0..paths.len());
+        for (l, q) in paths.iter().enumerate() {
+            r.add(l, q);
+        }
+        r
+    }
+
     /// Empties the table (every path removed) for a map of `cells` cells and a new order;
     /// its buffers are kept.
     pub fn reset(&mut self, cells: usize, order: impl IntoIterator<Item = usize>) {
@@ -46,7 +55,7 @@ impl Reservations {
                 ..Reservations::default()
             };
         }
-        debug_assert!(self.moving.iter().chain(&self.resting).all(|&h| h == NONE));
+        debug_assert_eq!(self.free.len(), self.entries.len(), "every path removed first");
         self.rank.iter_mut().for_each(|r| *r = usize::MAX);
         for (r, agent) in order.into_iter().enumerate() {
             if self.rank.len() <= agent {
@@ -104,6 +113,7 @@ impl Reservations {
         }
     }
 
+    /// The list heads: by (cell, t) for the moving, by cell for the resting.
     fn heads(&mut self, moving: bool) -> &mut [u32] {
         if moving {
             &mut self.moving

@@ -41,28 +41,12 @@ fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
         rust_files(&src.join(m), &mut files);
         for f in files {
             let text = std::fs::read_to_string(&f).expect("readable source");
-            for (i, _) in text.match_indices("crate::") {
-                let rest = &text[i + "crate::".len()..];
-                let named: Vec<&str> = if let Some(group) = rest.strip_prefix('{') {
-                    let group = &group[..group.find('}').unwrap_or(group.len())];
-                    group
-                        .split(',')
-                        .map(|s| s.trim().split("::").next().unwrap_or(""))
-                        .collect()
-                } else {
-                    vec![
-                        rest.split(|c: char| !c.is_alphanumeric() && c != '_')
-                            .next()
-                            .unwrap_or(""),
-                    ]
-                };
-                deps.extend(
-                    named
-                        .into_iter()
-                        .filter(|n| names.contains(*n) && *n != m)
-                        .map(String::from),
-                );
-            }
+            deps.extend(
+                named_after(&text, "crate::")
+                    .into_iter()
+                    .filter(|n| names.contains(*n) && *n != m)
+                    .map(String::from),
+            );
         }
     }
     modules
