@@ -61,6 +61,7 @@ pub fn mapf_job(
             r_safe_cells: 0.0,
             max_iterations: 200,
             weight_step: 1.0,
+            threads: 1,
         },
         origin: [0.0, 0.0],
         step_s: 1.0,

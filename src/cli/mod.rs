@@ -114,6 +114,10 @@ enum Command {
         /// team's range graph stays connected) [default: chain].
         #[arg(long, requires = "pi", value_parser = ["chain", "connected"])]
         pi_graph: Option<String>,
+        /// Threads for DPC's best responses; the plan is the same for any count [default:
+        /// the machine's cores].
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+        threads: Option<u32>,
         /// Output directory [default: results/<map or scenario name>/plan/<planner>/].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -343,6 +347,7 @@ fn dispatch(command: Command) -> ExitCode {
             connectivity,
             pi,
             pi_graph,
+            threads,
             out,
             set,
         } => plan_cmd(
@@ -353,6 +358,7 @@ fn dispatch(command: Command) -> ExitCode {
             planner,
             connectivity,
             (pi, pi_graph),
+            threads.map(|t| t as usize),
             out,
             set,
         ),
@@ -839,6 +845,7 @@ fn plan_cmd(
     planner: Option<String>,
     connectivity: Option<String>,
     (pi, pi_graph): (Option<f64>, Option<String>),
+    threads: Option<usize>,
     out: Option<PathBuf>,
     set: Vec<String>,
 ) -> ExitCode {
@@ -908,6 +915,9 @@ fn plan_cmd(
         }
         _ => return usage("give a SCENARIO, or --map, --scen and --agents".into()),
     };
+    let mut job = job;
+    job.problem.threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let out = out.unwrap_or_else(|| plan::default_out(&name).join(kind.name()));
     if let Some(code) = refuse_non_folder(&out) {
         return code;

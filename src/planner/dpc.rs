@@ -11,9 +11,10 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
-use super::others::{Others, weights_of};
+use super::others::Others;
 pub use super::problem::Problem;
 use super::reservations::Reservations;
+use super::responses;
 use super::search::{Moves, Planned, Searcher, arrival, horizon};
 use super::untangle::{around_the_others, give_way, untangle};
 pub use super::violations::{PairViolation, infeasible_pairs, spanning_tree, violations};
@@ -140,7 +141,7 @@ fn plan_with(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
                 weights: HashMap::default(),
             }
         }
-        PlannerKind::Dpc => dpc(map, p, &mut s),
+        PlannerKind::Dpc => dpc(map, p, s),
     }
 }
 
@@ -158,9 +159,13 @@ fn alone(map: &GridMap, p: &Problem, s: &mut Searcher, t: &Task) -> Vec<Cell> {
     .unwrap_or_else(|| vec![t.start])
 }
 
-fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
+fn dpc(map: &GridMap, p: &Problem, s: Searcher) -> Plan {
     let k = p.tasks.len();
-    let mut paths: Vec<Vec<Cell>> = p.tasks.iter().map(|t| alone(map, p, s, t)).collect();
+    // One searcher per thread of the best responses; the first is this thread's.
+    let mut crew: Vec<Searcher> = std::iter::once(s)
+        .chain((1..p.threads.max(1)).map(|_| Searcher::default()))
+        .collect();
+    let mut paths: Vec<Vec<Cell>> = p.tasks.iter().map(|t| alone(map, p, &mut crew[0], t)).collect();
     let mut table = Reservations::of(map.cells(), &paths);
     let shortest: Vec<f64> = paths.iter().map(|q| p.moves.path_cost(map, q)).collect();
     let mut weights: HashMap<(usize, usize), f64> = HashMap::default();
@@ -172,7 +177,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
     loop {
         let v = violations(map, p, &paths);
         if v.is_empty() {
-            improve(map, p, s, &mut table, &mut paths, &shortest);
+            improve(map, p, &mut crew[0], &mut table, &mut paths, &shortest);
             return Plan {
                 paths,
                 iterations,
@@ -182,7 +187,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
             };
         }
         if iterations == p.max_iterations {
-            give_way(map, p, s, &mut table, &mut paths, &v);
+            give_way(map, p, &mut crew[0], &mut table, &mut paths, &v);
             return Plan {
                 solved: violations(map, p, &paths).is_empty(),
                 paths,
@@ -205,12 +210,8 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
             involved[b] = true;
         }
         // Gauss–Seidel best responses (Eq. 33): each agent sees the others' latest paths.
-        for i in (0..k).filter(|&i| involved[i]) {
-            let c = Others::new(map, p, i, &paths, &table, weights_of(k, i, usize::MAX, &weights));
-            if let Some(Planned { path, .. }) = c.answer(s, &p.tasks[i]) {
-                table.refile(&mut paths, i, path);
-            }
-        }
+        let order: Vec<usize> = (0..k).filter(|&i| involved[i]).collect();
+        responses::sweep(map, p, &mut crew, &mut table, &mut paths, &order, &weights);
         // A pair that keeps colliding is often a deadlock no single best response can break
         // (a head-on swap in a corridor: one must give way into a pocket while the other
         // passes). After STALL iterations it is untangled.
@@ -225,7 +226,7 @@ fn dpc(map: &GridMap, p: &Problem, s: &mut Searcher) -> Plan {
                 continue;
             }
             *stuck = 0;
-            if let Some(answers) = untangle(map, p, s, &mut table, &paths, (a, b), &weights) {
+            if let Some(answers) = untangle(map, p, &mut crew[0], &mut table, &paths, (a, b), &weights) {
                 for (l, q) in answers {
                     table.refile(&mut paths, l, q);
                 }
@@ -361,6 +362,7 @@ mod tests {
             r_safe_cells: 0.0,
             max_iterations: 100,
             weight_step: 1.0,
+            threads: 1,
         }
     }
 

@@ -171,6 +171,7 @@ mod tests {
             r_safe_cells: 0.0,
             max_iterations: 10,
             weight_step: 1.0,
+            threads: 1,
         };
         assert!(infeasible_pairs(&map, &p).is_empty());
         // The inner ring is enclosed by walls except where it opens; lengths are BFS lengths.

@@ -2,11 +2,13 @@
 //! with its baselines. Pure computation on grids; files are read by the caller.
 
 pub mod dpc;
+mod footprint;
 pub mod grid;
 pub mod instances;
 mod others;
 mod problem;
 pub mod reservations;
+mod responses;
 pub mod search;
 mod untangle;
 mod violations;

@@ -5,6 +5,7 @@ use std::cell::RefCell;
 
 use rustc_hash::FxHashMap as HashMap;
 
+use super::footprint::Footprint;
 use super::grid::{Cell, GridMap, Task};
 use super::problem::Problem;
 use super::reservations::Reservations;
@@ -30,6 +31,8 @@ pub(super) struct Others<'a> {
     /// The agents that count at (a, t + 1), each with its cell at t, for the last (a, t) a
     /// cost was asked from: the swap test of every move out of one state, looked up once.
     entering: RefCell<Entering>,
+    /// The states the search has looked up in the table, if asked to keep them.
+    looked_up: Option<RefCell<Footprint>>,
 }
 
 /// A state (a, t) and the agents entering a at t + 1, each with its cell at t.
@@ -86,6 +89,23 @@ impl<'a> Others<'a> {
             distance_terms,
             settle,
             entering: RefCell::new(((usize::MAX, 0), Vec::new())),
+            looked_up: None,
+        }
+    }
+
+    /// Keeps the states the search looks up, for [`Others::depends_on`].
+    pub(super) fn keeping_track(mut self) -> Self {
+        self.looked_up = Some(RefCell::new(Footprint::new(self.map.cells())));
+        self
+    }
+
+    /// What the answer depended on besides the weights: the states looked up in the table,
+    /// the agents whose distance counted, and the time the others settle.
+    pub(super) fn depends_on(self) -> Depends {
+        Depends {
+            looked_up: self.looked_up.map(RefCell::into_inner).unwrap_or_default(),
+            distance: self.distance_terms.iter().map(|d| d.0).collect(),
+            settle: self.settle,
         }
     }
 
@@ -108,12 +128,24 @@ impl<'a> Others<'a> {
 
     /// The agents that count at `c` at time `t` (moving or resting).
     fn at(&self, c: Cell, t: usize, mut f: impl FnMut(usize)) {
+        if let Some(f) = &self.looked_up {
+            f.borrow_mut().mark(c, t);
+        }
         self.table.at(c, t, |l| {
             if self.counts[l] {
                 f(l)
             }
         });
     }
+}
+
+/// What a search against [`Others`] read: it comes out the same against any paths that put
+/// the same agents (moving or resting) on these states, keep these agents' paths and settle
+/// at the same time.
+pub(super) struct Depends {
+    pub looked_up: Footprint,
+    pub distance: Vec<usize>,
+    pub settle: usize,
 }
 
 /// A weighted violation: ∞ when the weight is (hard constraint), else w · amount.
@@ -137,6 +169,10 @@ impl Constraints for Others<'_> {
                 *from = (a, t);
                 agents.clear();
                 self.at(a, t + 1, |l| agents.push((l, at(&self.paths[l], t))));
+                // Where each was at t is a lookup too: the swap test depends on it.
+                if let Some(f) = &self.looked_up {
+                    agents.iter().for_each(|&(_, c)| f.borrow_mut().mark(c, t));
+                }
             }
             for &(l, before) in agents.iter() {
                 if before == b {

@@ -21,4 +21,7 @@ pub struct Problem {
     pub max_iterations: usize,
     /// How much a violated pair's weight grows per iteration (Eq. 31).
     pub weight_step: f64,
+    /// Threads DPC's best responses may use (1: the caller's alone). The plan is the same
+    /// for any count (responses.rs).
+    pub threads: usize,
 }

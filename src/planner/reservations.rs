@@ -11,7 +11,7 @@ const NONE: u32 = u32::MAX;
 
 /// Who is where when. Every list runs in the table's agent order, so that a sum over the
 /// agents at a (cell, t) adds up in the same order however the table was filled.
-#[derive(Default)]
+#[derive(Default, Clone)]
 pub struct Reservations {
     cells: usize,
     /// t · cells + c → the first entry of the agents at (c, t), or `NONE`.
@@ -96,6 +96,7 @@ impl Reservations {
 
     /// The agents at `c` at time `t`: those whose paths pass there at t, then those resting
     /// there since before t, each in the table's order.
+    #[inline]
     pub fn at(&self, c: Cell, t: usize, mut f: impl FnMut(usize)) {
         let mut i = self.moving.get(t * self.cells + c).copied().unwrap_or(NONE);
         while i != NONE {

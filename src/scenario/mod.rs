@@ -959,6 +959,7 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
             r_safe_cells: ps.r_safe_m / ps.cell_m,
             max_iterations: ps.max_iterations,
             weight_step: ps.weight_step,
+            threads: 1,
         },
         map,
         origin,

@@ -325,3 +325,38 @@ fn expired_plans_are_not_used() {
     let (s, _) = run(&scenario("dpc-obstacles.toml", &["planner.plan_timeout_s=0.001"]));
     assert!(s.pi_broken_s > 10.0, "π broken for {} s", s.pi_broken_s);
 }
+
+#[test]
+fn dpc_plans_the_bundled_maps_the_same_on_any_number_of_threads() {
+    let dir = mapf_dir();
+    if !dir.exists() {
+        return;
+    }
+    for (map, scen, k, pi) in [
+        ("random-32-32-10", "random-32-32-10-random-1.scen", 200, None),
+        (
+            "warehouse-10-20-10-2-1",
+            "warehouse-10-20-10-2-1-uniform-1.scen",
+            200,
+            None,
+        ),
+        ("room-32-32-4", "room-32-32-4-pi10-1.scen", 50, Some(10.0)),
+    ] {
+        let path = dir.join(format!("{map}.map"));
+        let mut job =
+            shoal::app::plan::mapf_job(&path, &dir.join(scen), k, 4, pi, planner::PiGraph::Chain).unwrap();
+        let one = planner::plan(&job.map, &job.problem, PlannerKind::Dpc);
+        for threads in [2, 3, 4] {
+            job.problem.threads = threads;
+            let many = planner::plan(&job.map, &job.problem, PlannerKind::Dpc);
+            let what = format!("{map}, K = {k}, {threads} threads");
+            assert_eq!(many.paths, one.paths, "{what}");
+            assert_eq!(
+                (many.iterations, many.solved),
+                (one.iterations, one.solved),
+                "{what}"
+            );
+            assert_eq!(many.weights, one.weights, "{what}");
+        }
+    }
+}
