@@ -1,7 +1,8 @@
 //! DPC in MAPF mode (4-connected, unit costs) on the bundled MovingAI files (mapf/):
 //! random-32-32-10 with its random-1 scenario and no communication constraint, k = 50, 100
 //! and 200; and with π = 10 binding (the chain k, k + 1) on the π-keeping instances of the
-//! three bundled maps at k = 50 and 100, and of random-32-32-10 at k = 200.
+//! three bundled maps at k = 50 and 100, and of random-32-32-10 at k = 200; and two of them on
+//! one and on two threads.
 //!
 //! cargo bench --bench planner && python3 scripts/bench-readme.py
 
@@ -62,5 +63,38 @@ fn dpc(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, dpc);
+/// The same plans on one and on two threads (planner/responses.rs): random-32-32-10 at
+/// K = 200 and the warehouse at K = 400 (its uniform instance), no π.
+fn threads(c: &mut Criterion) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("mapf");
+    let mut g = c.benchmark_group("dpc_threads");
+    g.sample_size(10);
+    for (m, scen, k) in [
+        ("random-32-32-10", "random-32-32-10-random-1.scen", 200usize),
+        (
+            "warehouse-10-20-10-2-1",
+            "warehouse-10-20-10-2-1-uniform-1.scen",
+            400,
+        ),
+    ] {
+        let mut job = shoal::app::plan::mapf_job(
+            &dir.join(format!("{m}.map")),
+            &dir.join(scen),
+            k,
+            4,
+            None,
+            shoal::planner::PiGraph::Chain,
+        )
+        .expect("the bundled MovingAI files (mapf/)");
+        for threads in [1, 2] {
+            job.problem.threads = threads;
+            g.bench_function(format!("{m}_k{k}_t{threads}"), |b| {
+                b.iter(|| black_box(planner::plan(&job.map, &job.problem, PlannerKind::Dpc).iterations))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, dpc, threads);
 criterion_main!(benches);

@@ -114,8 +114,8 @@ enum Command {
         /// team's range graph stays connected) [default: chain].
         #[arg(long, requires = "pi", value_parser = ["chain", "connected"])]
         pi_graph: Option<String>,
-        /// Threads for DPC's best responses; the plan is the same for any count [default:
-        /// the machine's cores].
+        /// Threads for DPC's best responses; the plan is the same for any count (more
+        /// threads are not faster on every instance: docs/planning.md) [default: 1].
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
         threads: Option<u32>,
         /// Output directory [default: results/<map or scenario name>/plan/<planner>/].
@@ -916,8 +916,7 @@ fn plan_cmd(
         _ => return usage("give a SCENARIO, or --map, --scen and --agents".into()),
     };
     let mut job = job;
-    job.problem.threads =
-        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    job.problem.threads = threads.unwrap_or(1);
     let out = out.unwrap_or_else(|| plan::default_out(&name).join(kind.name()));
     if let Some(code) = refuse_non_folder(&out) {
         return code;

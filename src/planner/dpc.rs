@@ -11,7 +11,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
-use super::others::Others;
+use super::others::{ByAgent, Others};
 pub use super::problem::Problem;
 use super::reservations::Reservations;
 use super::responses;
@@ -211,7 +211,8 @@ fn dpc(map: &GridMap, p: &Problem, s: Searcher) -> Plan {
         }
         // Gauss–Seidel best responses (Eq. 33): each agent sees the others' latest paths.
         let order: Vec<usize> = (0..k).filter(|&i| involved[i]).collect();
-        responses::sweep(map, p, &mut crew, &mut table, &mut paths, &order, &weights);
+        let by_agent = ByAgent::new(k, &weights);
+        responses::sweep(map, p, &mut crew, &mut table, &mut paths, &order, &by_agent);
         // A pair that keeps colliding is often a deadlock no single best response can break
         // (a head-on swap in a corridor: one must give way into a pocket while the other
         // passes). After STALL iterations it is untangled.
@@ -226,7 +227,7 @@ fn dpc(map: &GridMap, p: &Problem, s: Searcher) -> Plan {
                 continue;
             }
             *stuck = 0;
-            if let Some(answers) = untangle(map, p, &mut crew[0], &mut table, &paths, (a, b), &weights) {
+            if let Some(answers) = untangle(map, p, &mut crew[0], &mut table, &paths, (a, b), &by_agent) {
                 for (l, q) in answers {
                     table.refile(&mut paths, l, q);
                 }
@@ -563,7 +564,7 @@ mod tests {
         let p = problem(vec![task(&map, (0, 1), (6, 1)), task(&map, (6, 1), (0, 1))]);
         let alone: Vec<Vec<Cell>> = plan(&map, &p, PlannerKind::Independent).paths;
         let mut table = Reservations::of(map.cells(), &alone);
-        let none = HashMap::default();
+        let none = ByAgent::new(2, &HashMap::default());
         let mut s = Searcher::default();
         assert_eq!(in_turn(&map, &p, &mut s, &mut table, &alone, (0, 1), &none), None);
         assert!(!violations(&map, &p, &alone).is_empty());
@@ -588,8 +589,16 @@ mod tests {
         let alone: Vec<Vec<Cell>> = plan(&map, &p, PlannerKind::Independent).paths;
         let mut table = Reservations::of(map.cells(), &alone);
         let mut s = Searcher::default();
-        let [(first, q1), (second, q0)] =
-            in_turn(&map, &p, &mut s, &mut table, &alone, (0, 1), &HashMap::default()).expect("in turn");
+        let [(first, q1), (second, q0)] = in_turn(
+            &map,
+            &p,
+            &mut s,
+            &mut table,
+            &alone,
+            (0, 1),
+            &ByAgent::new(2, &HashMap::default()),
+        )
+        .expect("in turn");
         assert_eq!((first, second), (1, 0));
         assert_eq!(q1, alone[1], "the first goes its own way");
         let paths = vec![q0, q1];

@@ -204,15 +204,33 @@ impl Constraints for Others<'_> {
     }
 }
 
-/// w_i,l for every agent l but `i` and `except` (of `k`): the pair weights, 0 where none.
-pub(super) fn weights_of(
-    k: usize,
-    i: usize,
-    except: usize,
-    weights: &HashMap<(usize, usize), f64>,
-) -> Vec<(usize, f64)> {
-    (0..k)
-        .filter(|&l| l != i && l != except)
-        .map(|l| (l, weights.get(&(i.min(l), i.max(l))).copied().unwrap_or(0.0)))
-        .collect()
+/// The pair weights w_k,l by agent: for each agent the others it has a weight with. Built
+/// once an iteration, so that each best response reads its row without a hash lookup per
+/// agent.
+pub(super) struct ByAgent(Vec<Vec<(usize, f64)>>);
+
+impl ByAgent {
+    pub(super) fn new(k: usize, weights: &HashMap<(usize, usize), f64>) -> Self {
+        let mut rows = vec![Vec::new(); k];
+        for (&(a, b), &w) in weights {
+            rows[a].push((b, w));
+            rows[b].push((a, w));
+        }
+        ByAgent(rows)
+    }
+
+    /// w_i,l for every agent l but `i` and `except`, in order: 0 where none.
+    pub(super) fn row(&self, i: usize, except: usize) -> Vec<(usize, f64)> {
+        let k = self.0.len();
+        let mut row: Vec<(usize, f64)> = (0..k)
+            .filter(|&l| l != i && l != except)
+            .map(|l| (l, 0.0))
+            .collect();
+        for &(l, w) in &self.0[i] {
+            if l != except {
+                row[l - usize::from(l > i) - usize::from(l > except)].1 = w;
+            }
+        }
+        row
+    }
 }

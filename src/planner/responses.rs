@@ -9,11 +9,9 @@
 
 use std::sync::{Arc, Condvar, Mutex};
 
-use rustc_hash::FxHashMap as HashMap;
-
 use super::footprint::Footprint;
 use super::grid::{Cell, GridMap};
-use super::others::{Depends, Others, weights_of};
+use super::others::{ByAgent, Depends, Others};
 use super::problem::Problem;
 use super::reservations::Reservations;
 use super::search::{Searcher, at};
@@ -27,7 +25,7 @@ pub(super) fn sweep(
     table: &mut Reservations,
     paths: &mut Vec<Vec<Cell>>,
     order: &[usize],
-    weights: &HashMap<(usize, usize), f64>,
+    weights: &ByAgent,
 ) {
     let (mine, helpers) = searchers.split_first_mut().expect("one searcher at least");
     let ask = Ask { map, p, weights };
@@ -55,7 +53,7 @@ pub(super) fn sweep(
 struct Ask<'a> {
     map: &'a GridMap,
     p: &'a Problem,
-    weights: &'a HashMap<(usize, usize), f64>,
+    weights: &'a ByAgent,
 }
 
 /// An agent's answer (its new path, if it has one) and what it depended on.
@@ -174,14 +172,7 @@ impl Ask<'_> {
         ahead: bool,
     ) -> Answer {
         let (map, p) = (self.map, self.p);
-        let mut c = Others::new(
-            map,
-            p,
-            i,
-            paths,
-            table,
-            weights_of(p.tasks.len(), i, usize::MAX, self.weights),
-        );
+        let mut c = Others::new(map, p, i, paths, table, self.weights.row(i, usize::MAX));
         if ahead {
             c = c.keeping_track();
         }

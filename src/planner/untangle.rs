@@ -5,7 +5,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
-use super::others::{Others, weights_of};
+use super::others::{ByAgent, Others};
 use super::problem::Problem;
 use super::reservations::Reservations;
 use super::search::{Constraints, Moves, Searcher, horizon};
@@ -23,12 +23,11 @@ pub(super) fn untangle(
     table: &mut Reservations,
     paths: &[Vec<Cell>],
     (a, b): (usize, usize),
-    weights: &HashMap<(usize, usize), f64>,
+    weights: &ByAgent,
 ) -> Option<PairPaths> {
-    let k = p.tasks.len();
     in_turn(map, p, s, table, paths, (a, b), weights).or_else(|| {
-        let ca = Others::new(map, p, a, paths, table, weights_of(k, a, b, weights));
-        let cb = Others::new(map, p, b, paths, table, weights_of(k, b, a, weights));
+        let ca = Others::new(map, p, a, paths, table, weights.row(a, b));
+        let cb = Others::new(map, p, b, paths, table, weights.row(b, a));
         let h = horizon(map, ca.settle.max(cb.settle));
         let (pa, pb) = joint(map, &p.moves, (&p.tasks[a], &ca), (&p.tasks[b], &cb), h)?;
         Some([(a, pa), (b, pb)])
@@ -48,20 +47,19 @@ pub(super) fn in_turn(
     table: &mut Reservations,
     paths: &[Vec<Cell>],
     (a, b): (usize, usize),
-    weights: &HashMap<(usize, usize), f64>,
+    weights: &ByAgent,
 ) -> Option<PairPaths> {
-    let k = p.tasks.len();
     let mut best: Option<(f64, PairPaths)> = None;
     let mut trial = paths.to_vec();
     for (one, two) in [(a, b), (b, a)] {
-        let c1 = Others::new(map, p, one, paths, table, weights_of(k, one, two, weights));
+        let c1 = Others::new(map, p, one, paths, table, weights.row(one, two));
         let Some(first) = c1.answer(s, &p.tasks[one]) else {
             continue;
         };
         table.remove(one, &paths[one]);
         table.add(one, &first.path);
         trial[one] = first.path.clone();
-        let mut w2 = weights_of(k, two, usize::MAX, weights);
+        let mut w2 = weights.row(two, usize::MAX);
         w2.iter_mut()
             .filter(|w| w.0 == one)
             .for_each(|w| w.1 = f64::INFINITY);
