@@ -70,11 +70,19 @@ def main():
     # The planner's benches (`cargo bench --bench planner`), if they ran: time per plan.
     plans = [f"<!-- begin:bench-planner (written by `python3 scripts/bench-readme.py` after `cargo bench --bench planner`; commit {rev}, {machine()}) -->",
              "| bench | time per plan (95 % interval) | command |", "|---|---|---|"]
-    for group in ("dpc_random_32_32_10", "dpc_pi10"):
+    threads = {}
+    for group in ("dpc_random_32_32_10", "dpc_pi10", "dpc_threads"):
         for bench in sorted((target / "criterion" / group).glob("*/new")):
             mean, lo, hi, _ = estimate(bench)
             name = json.load(open(bench / "benchmark.json"))["function_id"]
             plans.append(f"| {group}/{name} | {span(mean, lo, hi)} | `cargo bench --bench planner` |")
+            if group == "dpc_threads":
+                threads[name] = mean
+    # The same plan on two threads as on one: the time on two over the time on one.
+    for name in sorted(threads):
+        if name.endswith("_t1") and name[:-1] + "2" in threads:
+            ratio = threads[name[:-1] + "2"] / threads[name]
+            plans.append(f"| dpc_threads/{name[:-3]}: two threads / one | {ratio:.2f} | `cargo bench --bench planner` |")
     if sys.argv[1:] == ["planner"]:
         write_block(root / "docs/planning.md", "bench-planner", plans)
 
