@@ -6,7 +6,7 @@
 //! [`scenario::Scenario`]; [`sim::World`] turns it into agents and events on the
 //! [`engine::Scheduler`]; handlers emit records into a [`metrics::Sink`]; [`output`] writes
 //! those as CSV and a manifest. The core (`engine`, `vehicle`, `control`, `acoustic`,
-//! `topology`, `sim`, `metrics`) does no I/O.
+//! `topology`, `sim`, `metrics`, …) is the `shoal-core` crate (core/) and does no I/O.
 //!
 //! ## One event, from a beacon to a controller update
 //!
@@ -35,24 +35,18 @@
 //! assert!(summary.status.is_ok());
 //! ```
 
-pub mod acoustic;
+// The simulation core (core/), under the names it has always had here.
+pub use shoal_core::{
+    acoustic, control, engine, error, metrics, planner, scenario, seed, sim, topology, vehicle,
+};
+
 pub mod app;
 #[cfg(feature = "cli")]
 pub mod cli;
-pub mod control;
-pub mod engine;
-pub mod error;
-pub mod metrics;
 pub mod output;
-pub mod planner;
 #[cfg(feature = "plot")]
 pub mod plot;
-pub mod scenario;
-pub mod seed;
-pub mod sim;
 #[cfg(feature = "runner")]
 pub mod sweep;
-pub mod topology;
-pub mod vehicle;
 #[cfg(feature = "plot")]
 pub mod view;

@@ -172,7 +172,8 @@ mod tests {
 
     #[test]
     fn a_run_into_tables_has_the_csv_columns_and_rows() {
-        let sc = crate::scenario::bundled("paper-formation.toml", &["duration_s=20"]);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-formation.toml");
+        let sc = crate::scenario::load(&path, &["duration_s=20".to_string()]).expect("bundled");
         let mut t = TableSink::default();
         crate::sim::run(&sc, &mut t);
         let names: Vec<&str> = t.timeseries.columns.iter().map(|c| c.0).collect();

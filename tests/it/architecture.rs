@@ -1,11 +1,15 @@
-//! The module graph (ARCHITECTURE.md §1): read from the `crate::` paths in `src/`, it has no
-//! cycle, and the simulation core never reaches up into the application; nor do the files
-//! inside a module, read from their `super::` and `crate::` paths, form a cycle.
+//! The module graph (ARCHITECTURE.md §1): read from the `crate::` paths in `src/` (the
+//! application) and `core/src/` (the core, whose crate cannot name the application's modules
+//! at all), it has no cycle; nor do the files inside a module, read from their `super::` and
+//! `crate::` paths, form a cycle.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use crate::repo;
+
+/// The two crates' source folders: the application's, then the core's.
+const SOURCES: [&str; 2] = ["src", "core/src"];
 
 /// Modules of the application, above the core (files, runs into folders, sweeps, figures,
 /// the command line).
@@ -24,32 +28,32 @@ fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 
 /// The top-level modules each top-level module names (`crate::m` or `use crate::{m, ..}`).
 fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
-    let src = repo().join("src");
-    let mut modules: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for e in std::fs::read_dir(&src).expect("src/") {
-        let p = e.expect("entry").path();
-        if p.is_dir() {
-            modules.insert(
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                BTreeSet::new(),
-            );
+    let mut modules: BTreeMap<String, std::path::PathBuf> = BTreeMap::new();
+    for src in SOURCES.map(|s| repo().join(s)) {
+        for e in std::fs::read_dir(&src).expect("a source folder") {
+            let p = e.expect("entry").path();
+            if p.is_dir() {
+                modules.insert(p.file_name().unwrap().to_string_lossy().into_owned(), p);
+            }
         }
     }
-    let names: BTreeSet<String> = modules.keys().cloned().collect();
-    for (m, deps) in modules.iter_mut() {
+    let mut graph = BTreeMap::new();
+    for (m, dir) in &modules {
         let mut files = Vec::new();
-        rust_files(&src.join(m), &mut files);
+        rust_files(dir, &mut files);
+        let mut deps = BTreeSet::new();
         for f in files {
             let text = std::fs::read_to_string(&f).expect("readable source");
             deps.extend(
                 named_after(&text, "crate::")
                     .into_iter()
-                    .filter(|n| names.contains(*n) && *n != m)
+                    .filter(|n| modules.contains_key(*n) && n != m)
                     .map(String::from),
             );
         }
+        graph.insert(m.clone(), deps);
     }
-    modules
+    graph
 }
 
 /// What is left of `graph` once every node that depends on nothing left is taken away
@@ -103,17 +107,24 @@ fn named_after<'t>(text: &'t str, at: &str) -> Vec<&'t str> {
     out
 }
 
-/// Each file of `src/` (a folder's mod.rs stands for the folder) with the files of its own
+/// Each file of `src/` and `core/src/` (a folder's mod.rs stands for the folder) with the files of its own
 /// folder it names through `super::` or `crate::…::` paths, tests apart. A mod.rs and the
 /// files it declares are one unit (Rust keeps a module's own items in its mod.rs), so the
 /// edges between a folder and its files are not counted; between siblings, every one is.
 fn file_graph() -> BTreeMap<String, BTreeSet<String>> {
-    let src = repo().join("src");
-    let mut files = Vec::new();
-    rust_files(&src, &mut files);
     let mut graph = BTreeMap::new();
+    for src in SOURCES.map(|s| repo().join(s)) {
+        file_graph_of(&src, &mut graph);
+    }
+    graph
+}
+
+/// [`file_graph`] of one crate's source folder `src`, into `graph`.
+fn file_graph_of(src: &Path, graph: &mut BTreeMap<String, BTreeSet<String>>) {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
     let key = |p: &Path| {
-        p.strip_prefix(&src)
+        p.strip_prefix(src)
             .unwrap()
             .with_extension("")
             .to_string_lossy()
@@ -134,7 +145,7 @@ fn file_graph() -> BTreeMap<String, BTreeSet<String>> {
         let text = std::fs::read_to_string(&f).expect("readable source");
         let text = &text[..text.find("#[cfg(test)]").unwrap_or(text.len())];
         let crate_path = folder
-            .strip_prefix(&src)
+            .strip_prefix(src)
             .unwrap()
             .to_string_lossy()
             .replace('/', "::");
@@ -157,7 +168,6 @@ fn file_graph() -> BTreeMap<String, BTreeSet<String>> {
         }
         graph.insert(node, deps);
     }
-    graph
 }
 
 #[test]
@@ -175,15 +185,15 @@ fn no_files_of_a_module_use_each_other_in_a_cycle() {
 }
 
 #[test]
-fn the_core_does_not_reach_into_the_application() {
-    for (m, deps) in module_graph() {
-        if APPLICATION.contains(&m.as_str()) {
-            continue;
-        }
-        let up: Vec<&String> = deps
-            .iter()
-            .filter(|d| APPLICATION.contains(&d.as_str()))
-            .collect();
-        assert!(up.is_empty(), "core module `{m}` uses {up:?}");
-    }
+fn the_application_is_the_top_crate_and_the_rest_is_the_core() {
+    // The core crate cannot name the application's modules (the compiler refuses); this
+    // keeps the list above, and the folders, saying which is which.
+    let top: BTreeSet<String> = std::fs::read_dir(repo().join("src"))
+        .expect("src/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.is_dir())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    let listed: BTreeSet<String> = APPLICATION.iter().map(|s| s.to_string()).collect();
+    assert_eq!(top, listed);
 }

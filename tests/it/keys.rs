@@ -197,7 +197,7 @@ fn every_literal_key_in_the_readers_is_in_the_reference() {
     ];
     let mut missing = Vec::new();
     for (file, kind) in [
-        ("src/scenario/mod.rs", "scenario"),
+        ("core/src/scenario/mod.rs", "scenario"),
         ("src/sweep/spec.rs", "sweep"),
     ] {
         let text = read(&repo().join(file));

@@ -345,7 +345,7 @@ mod tests {
 
     #[test]
     fn bundled_benchmark_map_loads() {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("mapf/random-32-32-10.map");
+        let p = crate::repo().join("mapf/random-32-32-10.map");
         if let Ok(text) = std::fs::read_to_string(&p) {
             let m = GridMap::parse_map(&p, &text).unwrap();
             assert_eq!((m.width, m.height), (32, 32));

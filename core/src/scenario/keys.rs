@@ -219,7 +219,7 @@ pub const ABOUT: &[(&str, &str)] = &[
     // [vehicle]
     (
         "vehicle.model",
-        "Hull of every vehicle: a 3-DOF model (BlueROV2, CyberShip II, REMUS 100; parameters in src/vehicle) or a double integrator.",
+        "Hull of every vehicle: a 3-DOF model (BlueROV2, CyberShip II, REMUS 100; parameters in core/src/vehicle) or a double integrator.",
     ),
     (
         "vehicle.max_force_n",

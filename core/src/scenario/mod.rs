@@ -263,7 +263,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ConfigError> 
 /// A bundled scenario (`scenarios/<name>`) with `key=value` overrides, for unit tests.
 #[cfg(test)]
 pub(crate) fn bundled(name: &str, overrides: &[&str]) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name);
+    let path = crate::repo().join("scenarios").join(name);
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     load(&path, &overrides).expect("a bundled scenario")
 }

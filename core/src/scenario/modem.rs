@@ -10,31 +10,31 @@ use super::source::{Config, ConfigError, SourceFile};
 pub const BUNDLED: &[(&str, &str)] = &[
     (
         "fsk-1000",
-        include_str!("../../channel-models/modems/fsk-1000.toml"),
+        include_str!("../../../channel-models/modems/fsk-1000.toml"),
     ),
     (
         "janus-80",
-        include_str!("../../channel-models/modems/janus-80.toml"),
+        include_str!("../../../channel-models/modems/janus-80.toml"),
     ),
     (
         "ns3-default",
-        include_str!("../../channel-models/modems/ns3-default.toml"),
+        include_str!("../../../channel-models/modems/ns3-default.toml"),
     ),
     (
         "redline-80",
-        include_str!("../../channel-models/modems/redline-80.toml"),
+        include_str!("../../../channel-models/modems/redline-80.toml"),
     ),
     (
         "uwave-78",
-        include_str!("../../channel-models/modems/uwave-78.toml"),
+        include_str!("../../../channel-models/modems/uwave-78.toml"),
     ),
     (
         "whoi-fsk-80",
-        include_str!("../../channel-models/modems/whoi-fsk-80.toml"),
+        include_str!("../../../channel-models/modems/whoi-fsk-80.toml"),
     ),
     (
         "whoi-psk-5400",
-        include_str!("../../channel-models/modems/whoi-psk-5400.toml"),
+        include_str!("../../../channel-models/modems/whoi-psk-5400.toml"),
     ),
 ];
 
@@ -65,7 +65,7 @@ mod tests {
 
     #[test]
     fn every_file_in_the_folder_is_bundled() {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/channel-models/modems");
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../channel-models/modems");
         let mut files: Vec<String> = std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
