@@ -1,6 +1,7 @@
-//! The link layer inside a run: broadcasting a beacon, handing each arrival to its receiver's
-//! timeline (half-duplex, erasure, collisions, SINR: `acoustic::Receiver`), and the accounting
-//! of every attempt by cause.
+//! The link layer inside a run: its state (`LinkLayer`: packets, receptions, receivers),
+//! broadcasting a beacon and handing each arrival to its receiver's timeline (half-duplex,
+//! erasure, collisions, SINR: `acoustic::Receiver`). Filing the receptions is reception.rs;
+//! the accounting of every attempt by link and cause is links.rs.
 //!
 //! Events: a beacon schedules nothing per arrival start. When receptions interact (a MAC),
 //! each receiver resolves its arrivals in time order whenever it is settled: before it
@@ -14,20 +15,18 @@ use std::rc::Rc;
 use rand::RngExt;
 use rustc_hash::FxHashMap;
 
-use crate::acoustic::loss::{DRAW_PER, uniform};
 use std::collections::VecDeque;
 
 use slab::Slab;
 
-use crate::acoustic::{
-    Arrival, Budget, Cause, End, Erasure, Fading, Loss, Mac, Meter, Receiver, RxModel, State,
-};
-use crate::engine::{SimTime, prefetch};
-use crate::metrics::{AgentEnergy, LinkRow, ReceptionRecord, Sink, Transmission};
+use crate::acoustic::{Arrival, Budget, Cause, End, Fading, Loss, Mac, Meter, Receiver, State};
+use crate::engine::SimTime;
+use crate::metrics::{AgentEnergy, Sink, Transmission};
 use crate::scenario::Scenario;
 use crate::scenario::traffic::Traffic;
 
-use super::{Event, HEARD_CAPACITY, Payload, V2, World};
+use super::links::{Links, NO_LINK};
+use super::{Event, Payload, V2, World};
 
 /// The link layer's state in a run: packets in flight and their receptions, every agent's
 /// receiver timeline, the per-link counters and the channel's constants.
@@ -80,7 +79,7 @@ pub(super) struct Backoff {
 }
 
 /// How far from the back of `due` a new reception's place is looked for before bisecting.
-const DUE_SCAN: usize = 16;
+pub(super) const DUE_SCAN: usize = 16;
 
 impl LinkLayer {
     pub fn new(
@@ -140,14 +139,14 @@ pub(super) struct Packet {
 /// One packet's arrival at one receiver.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Reception {
-    packet: u32,
-    to: u32,
+    pub(super) packet: u32,
+    pub(super) to: u32,
     /// Row in the link table, or [`NO_LINK`] without `links.csv`.
-    link: u32,
+    pub(super) link: u32,
     /// What the receiver is handed: times, power, erasure (its key is this reception's).
-    arrival: Arrival,
+    pub(super) arrival: Arrival,
     /// Decided by the receiver, waiting for its `RxEnd` event to be acted on.
-    outcome: Option<Result<(), Cause>>,
+    pub(super) outcome: Option<Result<(), Cause>>,
 }
 
 /// A reception of a run without a MAC, as it waits in `due`: its event key (whose time is
@@ -155,21 +154,21 @@ pub(super) struct Reception {
 /// against 64 for a key beside a [`Reception`], so every insert moves half the bytes.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Due {
-    key: u128,
-    packet: u32,
-    to: u32,
-    link: u32,
-    outcome: Result<(), Cause>,
+    pub(super) key: u128,
+    pub(super) packet: u32,
+    pub(super) to: u32,
+    pub(super) link: u32,
+    pub(super) outcome: Result<(), Cause>,
 }
 
 impl Due {
-    fn end(&self) -> SimTime {
+    pub(super) fn end(&self) -> SimTime {
         SimTime((self.key >> 64) as u64)
     }
 
     /// In the air from one airtime before its end (every frame of such a run is one airtime
     /// long).
-    fn ended(&self, airtime: SimTime) -> Ended {
+    pub(super) fn ended(&self, airtime: SimTime) -> Ended {
         Ended {
             packet: self.packet,
             to: self.to,
@@ -183,15 +182,15 @@ impl Due {
 /// A reception at its end, as completing it needs it.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Ended {
-    packet: u32,
-    to: u32,
-    link: u32,
-    start: SimTime,
-    end: SimTime,
+    pub(super) packet: u32,
+    pub(super) to: u32,
+    pub(super) link: u32,
+    pub(super) start: SimTime,
+    pub(super) end: SimTime,
 }
 
 impl Reception {
-    fn ended(&self) -> Ended {
+    pub(super) fn ended(&self) -> Ended {
         Ended {
             packet: self.packet,
             to: self.to,
@@ -202,112 +201,12 @@ impl Reception {
     }
 }
 
-const NO_LINK: u32 = u32::MAX;
-
 /// A pair whose path has not been computed yet (see [`World::path`]); a negative power
 /// marks one beyond reach.
 pub(super) const UNKNOWN_PATH: SimTime = SimTime(u64::MAX);
 
 /// Network-only runs up to this size keep every pair's delay and power (1 MB at 256 nodes).
 pub(super) const PATH_CACHE_MAX_AGENTS: usize = 256;
-
-/// Counters of one directed link (`links.csv`); kept only when that file is asked for. An
-/// attempt is counted where it ends (delivered, a loss or in flight), so `sent` is their sum
-/// and a beacon touches no row.
-#[derive(Debug, Clone, Copy)]
-struct LinkCounters {
-    from: u32,
-    to: u32,
-    delivered: u32,
-    lost: [u32; Cause::COUNT],
-    /// Receptions still in the air at the end (set by [`World::in_flight`]).
-    in_flight: u32,
-}
-
-/// The link table: a row per directed link that saw an attempt, and every delivery's
-/// latency tagged with its row, so memory grows with links and deliveries, never with a
-/// per-link list. Small swarms index rows directly by (to, from): the receptions a receiver
-/// resolves then land in one contiguous stretch of rows.
-#[derive(Debug, Default)]
-pub(super) struct Links {
-    /// `Some(n)`: row to·n + from, all n² rows allocated up front.
-    dense: Option<usize>,
-    row: FxHashMap<(u32, u32), u32>,
-    rows: Vec<LinkCounters>,
-    /// (row << 32) | latency in µs, one per delivery.
-    latencies: Vec<u64>,
-    /// Outcomes not yet added to their rows, as (row << 3) | outcome (0: delivered, 1 + the
-    /// loss cause). A row is rarely in cache when its reception ends, so outcomes are added
-    /// in batches, where the processor overlaps the misses, instead of one at a time.
-    outcomes: Vec<u64>,
-}
-
-/// Outcomes held before they are added to the rows.
-const OUTCOME_BATCH: usize = 1 << 16;
-
-/// Swarms up to this size get the direct n² link table (32 MB at 1,000 nodes).
-const DENSE_LINKS_MAX_AGENTS: usize = 1024;
-
-fn counters(from: u32, to: u32) -> LinkCounters {
-    LinkCounters {
-        from,
-        to,
-        delivered: 0,
-        lost: [0; Cause::COUNT],
-        in_flight: 0,
-    }
-}
-
-impl Links {
-    pub(super) fn new(n: usize, wanted: bool) -> Links {
-        if !wanted || n > DENSE_LINKS_MAX_AGENTS {
-            return Links::default();
-        }
-        let n32 = n as u32;
-        Links {
-            dense: Some(n),
-            rows: (0..n32)
-                .flat_map(|t| (0..n32).map(move |f| counters(f, t)))
-                .collect(),
-            ..Links::default()
-        }
-    }
-
-    /// Books one outcome of link `row`: `None` delivered, else lost to the cause.
-    fn count(&mut self, row: u32, lost: Option<Cause>) {
-        let code = lost.map_or(0, |c| 1 + c.index() as u64);
-        self.outcomes.push(((row as u64) << 3) | code);
-        if self.outcomes.len() >= OUTCOME_BATCH {
-            self.flush();
-        }
-    }
-
-    /// Adds the held outcomes to their rows.
-    fn flush(&mut self) {
-        for &x in &self.outcomes {
-            let row = &mut self.rows[(x >> 3) as usize];
-            match x & 7 {
-                0 => row.delivered += 1,
-                c => row.lost[c as usize - 1] += 1,
-            }
-        }
-        self.outcomes.clear();
-    }
-
-    /// The row of link (from → to), made on its first attempt.
-    fn row(&mut self, from: u32, to: u32) -> u32 {
-        match self.dense {
-            Some(n) => to * n as u32 + from,
-            None => {
-                let rows = &mut self.rows;
-                *self.row.entry((from, to)).or_insert_with(|| {
-                    rows.push(counters(from, to));
-                    (rows.len() - 1) as u32
-                })
-            }
-        }
-    }
-}
 
 impl World<'_> {
     fn distance(&self, k: usize, l: usize) -> f64 {
@@ -364,13 +263,6 @@ impl World<'_> {
         let r = (self.positions[k] - self.positions[l]).norm();
         t.path(self.link.depths[k], self.link.depths[l], r)
             .map_or(0.0, |p| p.spread_s)
-    }
-
-    fn count_loss(&mut self, link: u32, cause: Cause) {
-        self.rec.lost[cause.index()] += 1;
-        if link != NO_LINK {
-            self.link.links.count(link, Some(cause));
-        }
     }
 
     /// Whether receptions interact at the receiver (any MAC), so that arrivals go through
@@ -623,235 +515,6 @@ impl World<'_> {
         );
     }
 
-    /// Resolves receiver `to`'s arrivals up to `now`. Receptions an agent acts on wait for
-    /// their `RxEnd`; in network-only runs they are completed here.
-    pub(super) fn settle(&mut self, to: usize, now: SimTime, sink: &mut impl Sink) {
-        let b = self.link.budget;
-        let mut ended = std::mem::take(&mut self.link.ended);
-        let receptions = &self.link.receptions;
-        let arrival = |key: u32| receptions[key as usize].arrival;
-        self.link.receivers[to].advance(now, b.noise, &b.decoder, arrival, &mut ended);
-        for (rx, end) in ended.drain(..) {
-            let outcome = self.outcome(rx as usize, end);
-            if self.sc.network_only {
-                let r = self.link.receptions.remove(rx as usize);
-                self.complete(r.ended(), outcome, sink);
-            } else {
-                self.link.receptions[rx as usize].outcome = Some(outcome);
-            }
-        }
-        self.link.ended = ended;
-    }
-
-    /// Settles every receiver (network-only runs: before samples, periodically, at the end).
-    pub(super) fn settle_all(&mut self, now: SimTime, sink: &mut impl Sink) {
-        if self.interacting() && self.sc.network_only {
-            for k in 0..self.link.receivers.len() {
-                self.settle(k, now, sink);
-            }
-        }
-    }
-
-    /// Completes the receptions waiting in `due` (runs without a MAC) whose end comes before
-    /// the event of key `before`, in the order their `RxEnd` events would have run: each
-    /// counts as one event, and nothing else runs between them.
-    pub(super) fn complete_due(&mut self, before: u128, sink: &mut impl Sink) {
-        while self.link.due.front().is_some_and(|d| d.key < before) {
-            let d = self.link.due.pop_front().expect("looked at above");
-            self.prefetch_due();
-            self.sched.count_processed();
-            // Decided when sent, unless the receiver's battery has run out since.
-            let modem = &mut self.link.receivers[d.to as usize];
-            modem.clock(d.end());
-            let outcome = if modem.alive() {
-                d.outcome
-            } else {
-                Err(Cause::Depleted)
-            };
-            let airtime = self.link.packets[d.packet as usize]
-                .cut
-                .unwrap_or(self.link.budget.airtime);
-            self.act_on(d.end(), d.ended(airtime), outcome, sink);
-        }
-    }
-
-    /// Brings into cache what the next receptions in `due` will touch: the receiver's record
-    /// two ahead, then its neighbour records one ahead (found through the record). In swarms
-    /// larger than the cache these are misses otherwise.
-    fn prefetch_due(&self) {
-        let receiver = |ahead: usize| self.link.due.get(ahead);
-        if let Some(r) = receiver(1) {
-            prefetch(&self.agents[r.to as usize]);
-        }
-        if let Some(r) = receiver(0) {
-            let heard = &self.agents[r.to as usize].heard;
-            prefetch(&heard[..heard.len().min(HEARD_CAPACITY)]);
-        }
-    }
-
-    /// The last bit of reception `rx` has arrived (runs with a MAC): its receiver settles up
-    /// to now, which decides it, and it is acted on.
-    pub(super) fn rx_end(&mut self, now: SimTime, rx: usize, sink: &mut impl Sink) {
-        let to = self.link.receptions[rx].to as usize;
-        self.settle(to, now, sink);
-        let r = self.link.receptions.remove(rx);
-        let outcome = r.outcome.expect("a reception is decided by its end");
-        self.act_on(now, r.ended(), outcome, sink);
-    }
-
-    /// Completes reception `r` at its end, and runs the receiver's controller on a delivery.
-    fn act_on(&mut self, now: SimTime, r: Ended, outcome: Result<(), Cause>, sink: &mut impl Sink) {
-        if let Some(to) = self.complete(r, outcome, sink)
-            && !self.sc.network_only
-        {
-            self.control(now, to);
-        }
-    }
-
-    /// Books a reception's outcome and frees its packet's share; on delivery the receiver
-    /// stores the data, and its index is returned.
-    fn complete(&mut self, r: Ended, outcome: Result<(), Cause>, sink: &mut impl Sink) -> Option<usize> {
-        let pid = r.packet as usize;
-        let to = r.to as usize;
-        if self.sc.receptions_output {
-            let p = &self.link.packets[pid];
-            let spread = self.link.spreads.remove(&(((pid as u64) << 32) | to as u64));
-            sink.reception(&ReceptionRecord {
-                from: p.from as usize,
-                to,
-                sent_s: p.sent.as_secs_f64(),
-                start_s: r.start.as_secs_f64(),
-                end_s: r.end.as_secs_f64(),
-                delay_spread_s: spread.map_or(0.0, f64::from),
-                outcome: outcome.err(),
-            });
-        }
-        let delivered = match outcome {
-            Err(cause) => {
-                self.count_loss(r.link, cause);
-                None
-            }
-            Ok(()) => {
-                self.rec.delivered += 1;
-                self.rec.delivered_bits += self.sc.beacon.bits as u64;
-                let p = &self.link.packets[pid];
-                let latency = r.end.saturating_sub(p.sent);
-                self.rec.latency.record_time(latency);
-                if r.link != NO_LINK {
-                    self.link.links.count(r.link, None);
-                    let us = latency.as_micros_rounded().min(u32::MAX as u64);
-                    self.link.links.latencies.push(((r.link as u64) << 32) | us);
-                }
-                sink.delivery(&crate::metrics::Delivery {
-                    from: p.from as usize,
-                    to,
-                    sent_s: p.sent.as_secs_f64(),
-                    arrived_s: r.end.as_secs_f64(),
-                });
-                self.store(r.end, to, pid);
-                Some(to)
-            }
-        };
-        let p = &mut self.link.packets[pid];
-        p.pending -= 1;
-        if p.pending == 0 {
-            self.link.packets.remove(pid);
-        }
-        delivered
-    }
-
-    /// What a receiver's verdict means for the count (BER receivers draw here).
-    fn outcome(&self, rx: usize, end: End) -> Result<(), Cause> {
-        let r = &self.link.receptions[rx];
-        if self.link.packets[r.packet as usize].cut.is_some() {
-            return Err(Cause::Depleted);
-        }
-        match end {
-            End::Received => Ok(()),
-            End::Lost(cause) => Err(cause),
-            End::Draw { min_sinr, snr } => self.per_draw(&self.link.receptions[rx], min_sinr, snr),
-        }
-    }
-
-    /// Without a MAC receptions never interact: erasure, then the noise-only power budget.
-    fn alone(&self, reception: &Reception) -> Result<(), Cause> {
-        let r = &reception.arrival;
-        if self.link.packets[reception.packet as usize].cut.is_some() {
-            return Err(Cause::Depleted);
-        }
-        if r.erased {
-            return Err(Cause::Channel);
-        }
-        match &self.sc.channel.loss {
-            Loss::Erasure(_) => Ok(()),
-            Loss::Snr(s) => {
-                let snr = r.power / self.link.budget.noise;
-                match s.receiver {
-                    RxModel::Threshold { decoding_db, .. } => {
-                        if crate::acoustic::propagation::to_db(snr) >= decoding_db {
-                            Ok(())
-                        } else {
-                            Err(Cause::Channel)
-                        }
-                    }
-                    RxModel::Ber { .. } => self.per_draw(reception, snr, snr),
-                    RxModel::Umodem { acquisition_db } => {
-                        if crate::acoustic::propagation::to_db(snr) >= acquisition_db {
-                            self.per_draw(reception, snr, snr)
-                        } else {
-                            Err(Cause::Channel)
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    /// Whether the erasure model (if any) drops packet `seq` on link (from → to), stepping
-    /// the link's Gilbert–Elliott chain once per packet that reaches the receiver.
-    fn erased(&mut self, from: u32, to: u32, seq: u64) -> bool {
-        let Loss::Erasure(e) = self.sc.channel.loss else {
-            return false;
-        };
-        let seed = self.sc.seed;
-        let mut stateless = false;
-        let bad = match e {
-            Erasure::None => return false,
-            Erasure::Bernoulli { .. } => &mut stateless,
-            Erasure::GilbertElliott { .. } => self.link.erasure_state.entry((from, to)).or_default(),
-        };
-        e.erased(seed, from as u64, to as u64, seq, bad)
-    }
-
-    /// BER receiver: success against PER at the lowest SINR; a failure that the noise-only
-    /// SNR would have survived with the same draw is blamed on the interference.
-    fn per_draw(&self, r: &Reception, min_sinr: f64, snr: f64) -> Result<(), Cause> {
-        let p = &self.link.packets[r.packet as usize];
-        let bits = self.sc.beacon.bits;
-        let u = uniform(self.sc.seed, DRAW_PER, p.from as u64, r.to as u64, p.seq);
-        let ch = &self.sc.channel;
-        if u >= ch.per(min_sinr, bits) {
-            Ok(())
-        } else if u >= ch.per(snr, bits) {
-            Err(Cause::Collision)
-        } else {
-            Err(Cause::Channel)
-        }
-    }
-
-    /// Receptions still in flight at the end: neither delivered nor lost, so left out of the
-    /// links' `sent` (as `summary.csv` leaves them out of `packets_sent`) and counted in
-    /// their own column. Returns how many there are.
-    pub(super) fn in_flight(&mut self) -> u64 {
-        let waiting = self.link.receptions.iter().map(|(_, r)| r.link);
-        for link in waiting.chain(self.link.due.iter().map(|d| d.link)) {
-            if link != NO_LINK {
-                self.link.links.rows[link as usize].in_flight += 1;
-            }
-        }
-        (self.link.receptions.len() + self.link.due.len()) as u64
-    }
-
     /// Counts every modem's energy up to now, sends each agent's to the sink, and returns
     /// their sum, J.
     pub(super) fn report_energy(&mut self, sink: &mut impl Sink) -> f64 {
@@ -875,60 +538,6 @@ impl World<'_> {
         }
         total
     }
-
-    /// Sends every link's counters to the sink, in (from, to) order.
-    pub(super) fn report_links(&mut self, sink: &mut impl Sink) {
-        if !self.sc.links_output {
-            return;
-        }
-        let links = &mut self.link.links;
-        links.flush();
-        links.latencies.sort_unstable();
-        // Each row's latencies are one sorted run of `latencies`.
-        let mut runs = vec![(0usize, 0usize); links.rows.len()];
-        let mut i = 0;
-        while i < links.latencies.len() {
-            let row = (links.latencies[i] >> 32) as usize;
-            let j = i + links.latencies[i..].partition_point(|&x| (x >> 32) as usize == row);
-            runs[row] = (i, j);
-            i = j;
-        }
-        let sent = |c: &LinkCounters| c.delivered + c.lost.iter().sum::<u32>();
-        let mut order: Vec<usize> = match links.dense {
-            Some(n) => (0..n).flat_map(|f| (0..n).map(move |t| t * n + f)).collect(),
-            None => (0..links.rows.len()).collect(),
-        };
-        if links.dense.is_none() {
-            order.sort_unstable_by_key(|&r| (links.rows[r].from, links.rows[r].to));
-        }
-        // Rows of links that saw no attempt (direct table) are not reported.
-        order.retain(|&r| sent(&links.rows[r]) + links.rows[r].in_flight > 0);
-        for r in order {
-            let c = &links.rows[r];
-            let (a, b) = runs[r];
-            let lat = &links.latencies[a..b];
-            sink.link(&LinkRow {
-                from: c.from as usize,
-                to: c.to as usize,
-                sent: sent(c) as u64,
-                delivered: c.delivered as u64,
-                lost: c.lost.map(u64::from),
-                in_flight: c.in_flight as u64,
-                latency_p50_s: nearest_rank(lat, 0.5),
-                latency_p99_s: nearest_rank(lat, 0.99),
-            });
-        }
-    }
-}
-
-/// Nearest-rank quantile of one link's sorted tagged latencies (low 32 bits: µs), in
-/// seconds (NaN when empty).
-fn nearest_rank(sorted: &[u64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let rank = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
-    (sorted[rank - 1] & 0xffff_ffff) as f64 / 1e6
 }
 
 #[cfg(test)]
@@ -950,47 +559,6 @@ mod tests {
         let e = d.ended(SimTime(4));
         assert_eq!((e.packet, e.to, e.link), (3, 7, NO_LINK));
         assert_eq!((e.start, e.end), (SimTime(5), SimTime(9)));
-    }
-
-    #[test]
-    fn both_link_tables_book_the_same_outcomes() {
-        // 5 agents: the direct table (row to·n + from) and the hashed one (rows on first use).
-        let mut dense = Links::new(5, true);
-        let mut sparse = Links {
-            dense: None,
-            ..Links::default()
-        };
-        assert_eq!(dense.rows.len(), 25);
-        for t in [&mut dense, &mut sparse] {
-            let a = t.row(1, 3);
-            let b = t.row(4, 0);
-            assert_eq!(t.row(1, 3), a, "one row per link");
-            t.count(a, None);
-            t.count(a, Some(Cause::Collision));
-            t.count(b, Some(Cause::Range));
-            t.flush();
-            assert!(t.outcomes.is_empty());
-            let (ra, rb) = (t.rows[a as usize], t.rows[b as usize]);
-            assert_eq!((ra.from, ra.to, ra.delivered), (1, 3, 1));
-            assert_eq!(ra.lost[Cause::Collision.index()], 1);
-            assert_eq!((rb.from, rb.to, rb.lost[Cause::Range.index()]), (4, 0, 1));
-        }
-        assert_eq!(dense.row(1, 3), 3 * 5 + 1);
-        assert_eq!(sparse.rows.len(), 2);
-        // Without links.csv nothing is kept per link.
-        assert!(Links::new(5, false).rows.is_empty());
-    }
-
-    #[test]
-    fn a_links_latency_quantiles_are_nearest_rank() {
-        // Row 7's latencies 1, 2, 3, 4 ms: p50 is the 2nd, p99 the 4th (rank ⌈q·n⌉).
-        let tagged: Vec<u64> = [1000u64, 2000, 3000, 4000]
-            .iter()
-            .map(|us| (7 << 32) | us)
-            .collect();
-        assert_eq!(nearest_rank(&tagged, 0.5), 0.002);
-        assert_eq!(nearest_rank(&tagged, 0.99), 0.004);
-        assert!(nearest_rank(&[], 0.5).is_nan());
     }
 
     #[test]
