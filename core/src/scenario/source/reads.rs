@@ -1,0 +1,408 @@
+//! The typed reads of a [`Config`]: numbers in a range, counts, flags, strings, choices,
+//! points, boxes, index lists and pairs, each recording its key (and its default and range
+//! for the key reference) and refusing a value of the wrong type or out of range at its line
+//! and column.
+
+use toml_edit::{Item, Value};
+
+use super::{Config, Found, Range, kind, whole_nanoseconds};
+use crate::error::{ConfigError, ErrorKind};
+
+impl Config {
+    pub fn f64(&mut self, key: &str, default: Option<f64>, range: Range) -> Result<f64, ConfigError> {
+        self.note(
+            key,
+            "number",
+            || default.map(crate::error::number_text),
+            || range.to_string(),
+        );
+        let Some(found) = self.find(key) else {
+            return default.ok_or_else(|| self.missing(key, &format!("a number, {range}")));
+        };
+        let x = number(found.item).ok_or_else(|| found.wrong_type(key, format!("a number ({range})")))?;
+        if !range.contains(x) {
+            return Err(found.error(ErrorKind::OutOfRange {
+                key: key.to_string(),
+                value: crate::error::number_text(x),
+                allowed: range.to_string(),
+            }));
+        }
+        if key.ends_with("_s") && !whole_nanoseconds(x) {
+            return Err(found.error(ErrorKind::OutOfRange {
+                key: key.to_string(),
+                value: crate::error::number_text(x),
+                allowed: format!(
+                    "{range}, in whole nanoseconds (the clock's resolution; a time is never rounded)"
+                ),
+            }));
+        }
+        Ok(x)
+    }
+
+    pub fn u64(&mut self, key: &str, default: Option<u64>, max: u64) -> Result<u64, ConfigError> {
+        self.count(key, default, 0, max)
+    }
+
+    /// A whole number in `min..=max` (a count that must not be zero has `min` 1).
+    pub fn count(&mut self, key: &str, default: Option<u64>, min: u64, max: u64) -> Result<u64, ConfigError> {
+        self.note(
+            key,
+            "integer",
+            || default.map(|d| d.to_string()),
+            || format!("{min} ≤ x ≤ {max}"),
+        );
+        let Some(found) = self.find(key) else {
+            return default.ok_or_else(|| self.missing(key, "a whole number"));
+        };
+        match found.item.as_integer() {
+            Some(i) if i >= min as i64 && i as u64 <= max => Ok(i as u64),
+            Some(i) => Err(found.error(ErrorKind::OutOfRange {
+                key: key.to_string(),
+                value: i.to_string(),
+                allowed: format!("{min} ≤ x ≤ {max}"),
+            })),
+            None => Err(found.wrong_type(key, format!("a whole number ({min} ≤ x ≤ {max})"))),
+        }
+    }
+
+    pub fn bool(&mut self, key: &str, default: bool) -> Result<bool, ConfigError> {
+        self.note(key, "boolean", || Some(default.to_string()), String::new);
+        let Some(found) = self.find(key) else {
+            return Ok(default);
+        };
+        found
+            .item
+            .as_bool()
+            .ok_or_else(|| found.wrong_type(key, "true or false".into()))
+    }
+
+    pub fn string(&mut self, key: &str, default: Option<&str>) -> Result<String, ConfigError> {
+        self.note(key, "string", || default.map(|d| format!("{d:?}")), String::new);
+        let Some(found) = self.find(key) else {
+            return default
+                .map(str::to_string)
+                .ok_or_else(|| self.missing(key, "a string"));
+        };
+        found
+            .item
+            .as_str()
+            .map(str::to_string)
+            .ok_or_else(|| found.wrong_type(key, "a string".into()))
+    }
+
+    /// A string that must be one of `allowed`.
+    pub fn choice(
+        &mut self,
+        key: &str,
+        default: Option<&str>,
+        allowed: &[&str],
+    ) -> Result<String, ConfigError> {
+        let s = self.string(key, default)?;
+        if let Some(read) = self.last_read() {
+            read.kind = "choice";
+            read.allowed = allowed.join(", ");
+        }
+        if allowed.contains(&s.as_str()) {
+            return Ok(s);
+        }
+        let found = self.find(key).expect("a default is always allowed");
+        Err(found.error(ErrorKind::NotAllowed {
+            key: key.to_string(),
+            value: s,
+            allowed: allowed.iter().map(|a| a.to_string()).collect(),
+        }))
+    }
+
+    /// A 2-D point `[x, y]` with both coordinates in `range`.
+    pub fn point(
+        &mut self,
+        key: &str,
+        default: Option<[f64; 2]>,
+        range: Range,
+    ) -> Result<[f64; 2], ConfigError> {
+        let text = crate::error::number_text;
+        self.note(
+            key,
+            "[x, y]",
+            || default.map(|[x, y]| format!("[{}, {}]", text(x), text(y))),
+            || format!("each {range}"),
+        );
+        let Some(found) = self.find(key) else {
+            return default.ok_or_else(|| self.missing(key, "a point [x, y]"));
+        };
+        point(&found, key, range)
+    }
+
+    /// A list of points `[[x, y], ...]` (at least `min_len`).
+    pub fn points(&mut self, key: &str, min_len: usize, range: Range) -> Result<Vec<[f64; 2]>, ConfigError> {
+        self.note(
+            key,
+            "[[x, y], ...]",
+            || None,
+            || format!("at least {min_len}; each coordinate {range}"),
+        );
+        let Some(found) = self.find(key) else {
+            return Err(self.missing(key, "a list of points [[x, y], ...]"));
+        };
+        let arr = found
+            .item
+            .as_array()
+            .ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
+        if arr.len() < min_len {
+            return Err(found.error(format!(
+                "`{key}` needs at least {min_len} points, found {}",
+                arr.len()
+            )));
+        }
+        arr.iter()
+            .map(|v| {
+                let xy = point_of(v)
+                    .ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
+                check_point(&found, key, xy, range)
+            })
+            .collect()
+    }
+
+    /// A list of axis-aligned boxes `[[x0, y0, x1, y1], ...]` with x0 < x1, y0 < y1 and every
+    /// coordinate in `range` (empty if absent).
+    pub fn boxes(&mut self, key: &str, range: Range) -> Result<Vec<[f64; 4]>, ConfigError> {
+        self.note(
+            key,
+            "[[x0, y0, x1, y1], ...]",
+            || Some("[]".into()),
+            || format!("x0 < x1, y0 < y1; each {range}"),
+        );
+        let Some(found) = self.find(key) else {
+            return Ok(Vec::new());
+        };
+        let shape = || format!("`{key}` must be a list of boxes [[x0, y0, x1, y1], ...]");
+        let arr = found.item.as_array().ok_or_else(|| found.error(shape()))?;
+        arr.iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let b = v
+                    .as_array()
+                    .filter(|a| a.len() == 4)
+                    .and_then(|a| a.iter().map(value_number).collect::<Option<Vec<f64>>>())
+                    .ok_or_else(|| found.error(shape()))?;
+                let bx = [b[0], b[1], b[2], b[3]];
+                if !bx.iter().all(|c| range.contains(*c)) {
+                    return Err(found.error(format!(
+                        "`{key}` box {i} = {bx:?} is out of range (allowed per coordinate: {range})"
+                    )));
+                }
+                if bx[0] >= bx[2] || bx[1] >= bx[3] {
+                    return Err(found.error(format!(
+                        "`{key}` box {i} = {bx:?} is empty: it needs x0 < x1 and y0 < y1"
+                    )));
+                }
+                Ok(bx)
+            })
+            .collect()
+    }
+
+    /// A list of at least `min_len` points `[[x, y, depth], ...]`, x and y in `xy`, depth in
+    /// `depth`.
+    pub fn positions(
+        &mut self,
+        key: &str,
+        min_len: usize,
+        xy: Range,
+        depth: Range,
+    ) -> Result<Vec<[f64; 3]>, ConfigError> {
+        self.note(
+            key,
+            "[[x, y, depth], ...]",
+            || None,
+            || format!("at least {min_len}; x, y: {xy}; depth: {depth}"),
+        );
+        let Some(found) = self.find(key) else {
+            return Err(self.missing(key, "a list of positions [[x, y, depth], ...]"));
+        };
+        let shape = || format!("`{key}` must be a list of positions [[x, y, depth], ...]");
+        let arr = found.item.as_array().ok_or_else(|| found.error(shape()))?;
+        if arr.len() < min_len {
+            return Err(found.error(format!(
+                "`{key}` needs at least {min_len} positions, found {}",
+                arr.len()
+            )));
+        }
+        arr.iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let p = v
+                    .as_array()
+                    .filter(|a| a.len() == 3)
+                    .and_then(|a| a.iter().map(value_number).collect::<Option<Vec<f64>>>())
+                    .ok_or_else(|| found.error(shape()))?;
+                if !(xy.contains(p[0]) && xy.contains(p[1]) && depth.contains(p[2])) {
+                    return Err(found.error(format!(
+                        "`{key}` position {i} = {p:?} is out of range (x, y: {xy}; depth: {depth})"
+                    )));
+                }
+                Ok([p[0], p[1], p[2]])
+            })
+            .collect()
+    }
+
+    /// A list of whole numbers each in `0..=max`.
+    pub fn indices(
+        &mut self,
+        key: &str,
+        default: Option<Vec<usize>>,
+        max: usize,
+    ) -> Result<Vec<usize>, ConfigError> {
+        self.note(
+            key,
+            "[k, ...]",
+            || default.as_ref().map(|d| format!("{d:?}")),
+            || "agent numbers 1 ≤ k ≤ the followers".into(),
+        );
+        let Some(found) = self.find(key) else {
+            // A default is held to the same rule as a written value.
+            let d = default.ok_or_else(|| self.missing(key, "a list of agent numbers"))?;
+            if let Some(k) = d.iter().find(|&&k| k < 1 || k > max) {
+                return Err(self.error(
+                    key,
+                    format!("`{key}` (by default {d:?}) names agent {k}, but agents here are 1 ≤ k ≤ {max}"),
+                ));
+            }
+            return Ok(d);
+        };
+        let bad = || found.error(format!("`{key}` must be a list of agent numbers 1 ≤ k ≤ {max}"));
+        let arr = found.item.as_array().ok_or_else(bad)?;
+        arr.iter()
+            .map(|v| match v.as_integer() {
+                Some(i) if i >= 1 && i as usize <= max => Ok(i as usize),
+                _ => Err(bad()),
+            })
+            .collect()
+    }
+
+    /// A list of pairs `[[k, l], ...]` of whole numbers each in `1..=max`.
+    pub fn pairs(&mut self, key: &str, max: usize) -> Result<Vec<(usize, usize)>, ConfigError> {
+        self.note(
+            key,
+            "[[k, l], ...]",
+            || None,
+            || "agent numbers 1 ≤ k, l ≤ the followers, k ≠ l".into(),
+        );
+        let Some(found) = self.find(key) else {
+            return Err(self.missing(key, "a list of edges [[k, l], ...]"));
+        };
+        let bad = || {
+            found.error(format!(
+                "`{key}` must be a list of edges [[k, l], ...] with 1 ≤ k, l ≤ {max}, k ≠ l"
+            ))
+        };
+        let arr = found.item.as_array().ok_or_else(bad)?;
+        arr.iter()
+            .map(|v| {
+                let pair = v.as_array().filter(|a| a.len() == 2).ok_or_else(bad)?;
+                let get = |i: usize| pair.get(i).and_then(Value::as_integer);
+                match (get(0), get(1)) {
+                    (Some(a), Some(b))
+                        if a != b && (1..=max as i64).contains(&a) && (1..=max as i64).contains(&b) =>
+                    {
+                        Ok((a.min(b) as usize, a.max(b) as usize))
+                    }
+                    _ => Err(bad()),
+                }
+            })
+            .collect()
+    }
+
+    /// The elements of the array at `key`, as TOML values (`None` if absent).
+    pub fn array(&mut self, key: &str) -> Result<Option<Vec<Value>>, ConfigError> {
+        self.note(
+            key,
+            "array",
+            || Some(crate::scenario::keys::UNSET.into()),
+            String::new,
+        );
+        let Some(found) = self.find(key) else {
+            return Ok(None);
+        };
+        match found.item.as_array() {
+            Some(a) => Ok(Some(a.iter().cloned().collect())),
+            None => Err(found.error(format!("`{key}` must be an array, found {}", kind(found.item)))),
+        }
+    }
+
+    /// A list of strings (empty if absent).
+    pub fn strings(&mut self, key: &str) -> Result<Vec<String>, ConfigError> {
+        let values = self.array(key)?;
+        if let Some(read) = self.last_read() {
+            read.kind = "[string, ...]";
+            read.default = Some("[]".into());
+        }
+        let Some(values) = values else {
+            return Ok(Vec::new());
+        };
+        let found = self.find(key).expect("just read");
+        values
+            .iter()
+            .map(|v| {
+                v.as_str()
+                    .map(str::to_string)
+                    .ok_or_else(|| found.error(format!("`{key}` must be a list of strings")))
+            })
+            .collect()
+    }
+
+    /// Number of tables in the array of tables `key` (`[[key]]`), 0 if absent.
+    pub fn table_count(&mut self, key: &str) -> Result<usize, ConfigError> {
+        self.note(
+            key,
+            "[[table]]",
+            || Some(crate::scenario::keys::UNSET.into()),
+            String::new,
+        );
+        match self.find(key) {
+            None => Ok(0),
+            Some(found) => match found.item {
+                Item::ArrayOfTables(a) => Ok(a.len()),
+                other => Err(found.error(format!(
+                    "`{key}` must be tables written [[{key}]], found {}",
+                    kind(other)
+                ))),
+            },
+        }
+    }
+}
+
+fn number(item: &Item) -> Option<f64> {
+    value_number(item.as_value()?)
+}
+
+fn value_number(v: &Value) -> Option<f64> {
+    match v {
+        Value::Float(f) => Some(*f.value()),
+        Value::Integer(i) => Some(*i.value() as f64),
+        _ => None,
+    }
+}
+
+fn point_of(v: &Value) -> Option<[f64; 2]> {
+    let a = v.as_array().filter(|a| a.len() == 2)?;
+    Some([value_number(a.get(0)?)?, value_number(a.get(1)?)?])
+}
+
+fn point(found: &Found<'_>, key: &str, range: Range) -> Result<[f64; 2], ConfigError> {
+    let xy = found
+        .item
+        .as_value()
+        .and_then(point_of)
+        .ok_or_else(|| found.error(format!("`{key}` must be a point [x, y] of two numbers")))?;
+    check_point(found, key, xy, range)
+}
+
+fn check_point(found: &Found<'_>, key: &str, xy: [f64; 2], range: Range) -> Result<[f64; 2], ConfigError> {
+    if !xy.iter().all(|c| range.contains(*c)) {
+        return Err(found.error(format!(
+            "`{key}` = [{}, {}] is out of range (allowed per coordinate: {range})",
+            xy[0], xy[1]
+        )));
+    }
+    Ok(xy)
+}
