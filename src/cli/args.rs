@@ -1,0 +1,250 @@
+//! The command line's grammar: every command, option and argument (clap), with the help
+//! text `shoal --help` prints and docs/keys.md and README's command table are written from.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use crate::app::tl;
+
+#[derive(Parser)]
+#[command(
+    name = "shoal",
+    version,
+    about = "Discrete-event simulator for AUV swarms over acoustic links"
+)]
+pub(super) struct Cli {
+    #[command(subcommand)]
+    pub(super) command: Command,
+}
+
+#[derive(Subcommand)]
+pub(super) enum Command {
+    /// Run one scenario and write summary.csv, timeseries.csv, topology.csv, links.csv,
+    /// latency.csv, agents.csv and manifest.json (and, when the scenario asks, transmissions.csv,
+    /// receptions.csv, plan.csv).
+    Run {
+        /// The scenario file (omit with --sweep).
+        #[arg(required_unless_present = "sweep")]
+        scenario: Option<PathBuf>,
+        /// Reproduce one run of a sweep alone (with --only RUN_ID).
+        #[arg(long, requires = "only", conflicts_with = "scenario")]
+        sweep: Option<PathBuf>,
+        /// The run id, as in the sweep's runs.csv or `shoal sweep --list`.
+        #[arg(long, requires = "sweep")]
+        only: Option<String>,
+        /// Output directory [default: results/<scenario name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Seed of the run (overrides the scenario's `seed`, or a sweep run's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable; with --sweep,
+        /// after the sweep's own overrides).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// No progress bar (one is shown on a terminal once a run takes over two seconds).
+        #[arg(long)]
+        quiet: bool,
+        /// Also draw the run's figures beside its files, as `shoal plot DIR` does.
+        #[arg(long)]
+        plot: bool,
+    },
+    /// Run a sweep: every run's summary as a row of runs.csv, plus manifest.json.
+    Sweep {
+        /// The sweep file (a base `scenario`, `replications`, `[[axes]]`; scenarios/*-sweep.toml).
+        sweep: PathBuf,
+        /// Output directory [default: results/<sweep name>/, or .../shard-I-of-N/ for a shard].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs at once, at least 1 [default: the number of cores].
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
+        /// Take only runs whose index modulo N is I [default: from SLURM_ARRAY_TASK_ID and
+        /// SLURM_ARRAY_TASK_COUNT].
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Skip runs already in DIR/runs.csv.
+        #[arg(long)]
+        resume: bool,
+        /// Print the runs with their ids and parameters, and run nothing.
+        #[arg(long)]
+        list: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Plan paths with DPC or a baseline: on a MovingAI map and scenario, or for a
+    /// scenario's agents. Writes plan.csv and plan_summary.csv.
+    Plan {
+        /// A scenario with a [planner] section (instead of --map, --scen, --agents).
+        #[arg(required_unless_present = "map", conflicts_with_all = ["map", "scen", "agents"])]
+        scenario: Option<PathBuf>,
+        /// A MovingAI .map file.
+        #[arg(long, requires_all = ["scen", "agents"])]
+        map: Option<PathBuf>,
+        /// A MovingAI .scen file; its first K rows are the agents.
+        #[arg(long)]
+        scen: Option<PathBuf>,
+        /// How many of the .scen file's agents (at least 1).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        agents: Option<u32>,
+        /// dpc, independent or prioritized [default: dpc, or the scenario's planner.kind].
+        #[arg(long)]
+        planner: Option<String>,
+        /// 4 (MAPF mode: unit moves and waits) or 8 (Euclidean costs) [default: 4; with a
+        /// scenario, planner.connectivity].
+        #[arg(long, value_parser = ["4", "8"])]
+        connectivity: Option<String>,
+        /// Communication constraint π in cells (finite, > 0), for the pairs `--pi-graph` names.
+        #[arg(long, value_parser = parse_pi)]
+        pi: Option<f64>,
+        /// Which pairs must stay within π: chain (agents k and k + 1) or connected (the whole
+        /// team's range graph stays connected) [default: chain].
+        #[arg(long, requires = "pi", value_parser = ["chain", "connected"])]
+        pi_graph: Option<String>,
+        /// Threads for DPC's best responses; the plan is the same for any count (more
+        /// threads are not faster on every instance: docs/planning.md) [default: 1].
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+        threads: Option<u32>,
+        /// Output directory [default: results/<map or scenario name>/plan/<planner>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a key of the scenario, e.g. --set planner.pi_m=30 (repeatable; with a
+        /// scenario only).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Write a MovingAI .scen file whose consecutive agents are within --pi cells of each
+    /// other at their starts and goals (seeded), for benchmarks where π binds and can be kept.
+    Scen {
+        /// The MovingAI .map file.
+        #[arg(long)]
+        map: PathBuf,
+        /// How many agents to place (at least 1).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        agents: u32,
+        /// π in cells between consecutive agents' starts, and goals (at least 1).
+        #[arg(long, value_parser = parse_pi)]
+        pi: f64,
+        /// Seed of the placement.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The .scen file to write [default: print it].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Transmission loss and arrivals through a channel file's ocean (`[ocean]`, traced with
+    /// rays): tl.csv, arrivals.csv, the TL field and TL against range.
+    Tl {
+        /// A channel file with an [ocean] table (channel-models/ocean-*.toml).
+        channel: PathBuf,
+        /// Source depth, m (inside the water).
+        #[arg(long)]
+        source_depth: f64,
+        /// Receiver depths, m, comma-separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        receiver_depths: Vec<f64>,
+        /// Horizontal ranges, m: START:STOP:N (N values, linear, both ends) or a list.
+        #[arg(long, value_parser = tl::parse_ranges)]
+        ranges: std::vec::Vec<f64>,
+        /// Frequency, Hz [default: the channel file's frequency_khz].
+        #[arg(long)]
+        frequency_hz: Option<f64>,
+        /// Output folder [default: results/tl/<channel file name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Draw figures (SVG and PNG; PDF too in a build with `--features pdf`) of a run's or a sweep's output, beside the data.
+    Plot {
+        /// A run's output directory (summary.csv, timeseries.csv, ...) or a sweep's (runs.csv).
+        dir: PathBuf,
+        /// Snapshot times for a run, comma-separated [default: 0,25,50,75,100 and the end].
+        #[arg(long, value_delimiter = ',')]
+        times: Vec<f64>,
+        /// Sweep: the swept key on the x axis [default: the first].
+        #[arg(long)]
+        x: Option<String>,
+        /// Sweep: one line per value of this key [default: the second swept key].
+        #[arg(long)]
+        group: Option<String>,
+        /// Sweep: metrics to plot (repeatable) [default: formation error, settle time, pdr, ...].
+        #[arg(long = "metric")]
+        metrics: Vec<String>,
+        /// Sweep: a vertical line at this x, as VALUE or VALUE=LABEL (repeatable).
+        #[arg(long = "mark-x", value_parser = parse_mark)]
+        marks_x: Vec<(f64, String)>,
+        /// Run: also write animation.gif, the map replayed (up to 150 frames, 10 a second, 672 px wide).
+        #[arg(long)]
+        animate: bool,
+        /// Figure width: column (3.5 in), page (7 in) or INCHES (2 to 20); text is 8-9 pt at that width.
+        #[arg(long, value_name = "column|page|INCHES", default_value = "column", value_parser = crate::plot::parse_width)]
+        width: f64,
+    },
+    /// Write one self-contained HTML page that replays a run in a browser (positions,
+    /// estimates, slots, links, packets, plans, with a timeline), or lists a sweep's runs.
+    View {
+        /// A run's output directory (timeseries.csv, ...) or a sweep's (runs.csv).
+        dir: PathBuf,
+        /// The page to write [default: DIR/view.html].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Join the runs.csv of shard directories of one sweep.
+    Merge {
+        /// The shard directories (each with its runs.csv and manifest.json).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Directory for the merged runs.csv.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Validate a scenario and print its agents, graph spectrum and gain checks.
+    Check {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// Override any scenario key, e.g. --set channel.range_m=40 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// A run's output folder (its summary.csv): also check Theorem 3's premise against
+        /// the leader's acceleration in that run.
+        #[arg(long)]
+        run: Option<PathBuf>,
+    },
+    /// Print the reference of scenario and sweep keys (docs/keys.md): each key's type, unit,
+    /// default, allowed values, the files that accept it and what it does.
+    Keys {
+        /// Only the keys that start with this, e.g. `channel.` or `planner.pi`; `sweep` gives a
+        /// sweep file's keys.
+        prefix: Option<String>,
+    },
+}
+
+/// `--pi CELLS`: a finite number of cells at least 1 (NaN or ∞ would mean no constraint).
+pub(super) fn parse_pi(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 1.0 => Ok(x),
+        _ => Err(format!(
+            "`{s}` is not allowed (allowed: a number of cells, 1 ≤ x < ∞)"
+        )),
+    }
+}
+
+/// `--mark-x VALUE[=LABEL]`.
+pub(super) fn parse_mark(s: &str) -> Result<(f64, String), String> {
+    let (v, label) = s.split_once('=').unwrap_or((s, ""));
+    let x: f64 = v
+        .trim()
+        .parse()
+        .ok()
+        .filter(|x: &f64| x.is_finite())
+        .ok_or_else(|| format!("`{v}` is not a finite number"))?;
+    Ok((
+        x,
+        if label.is_empty() {
+            v.trim().to_string()
+        } else {
+            label.to_string()
+        },
+    ))
+}
