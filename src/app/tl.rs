@@ -202,6 +202,8 @@ pub fn run(channel: &Path, req: &Request, out: &Path) -> Result<Vec<PathBuf>, Tl
         log: false,
         width_in: chart::COLUMN_IN,
     };
-    files.extend(chart::save_heatmap(&heat, out, "tl_field").map_err(|e| TlError::Output(e.to_string()))?);
+    files.extend(
+        crate::plot::save_heatmap(&heat, out, "tl_field").map_err(|e| TlError::Output(e.to_string()))?,
+    );
     Ok(files)
 }

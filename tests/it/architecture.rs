@@ -197,3 +197,28 @@ fn the_application_is_the_top_crate_and_the_rest_is_the_core() {
     let listed: BTreeSet<String> = APPLICATION.iter().map(|s| s.to_string()).collect();
     assert_eq!(top, listed);
 }
+
+/// The longest a source file may be, tests apart: past it, a file glues several concepts.
+const MAX_LINES: usize = 600;
+
+#[test]
+fn no_source_file_is_over_600_lines_tests_apart() {
+    let mut files = Vec::new();
+    for src in SOURCES.map(|s| repo().join(s)) {
+        rust_files(&src, &mut files);
+    }
+    assert!(files.len() > 60, "files not read: {}", files.len());
+    let long: Vec<String> = files
+        .iter()
+        .filter_map(|f| {
+            let text = std::fs::read_to_string(f).expect("readable source");
+            let code = &text[..text.find("#[cfg(test)]\nmod tests").unwrap_or(text.len())];
+            let n = code.lines().count();
+            (n > MAX_LINES).then(|| format!("{} ({n} lines)", f.display()))
+        })
+        .collect();
+    assert!(
+        long.is_empty(),
+        "over {MAX_LINES} lines before the tests: {long:?}"
+    );
+}

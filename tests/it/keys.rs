@@ -196,10 +196,23 @@ fn every_literal_key_in_the_readers_is_in_the_reference() {
         "table_count",
     ];
     let mut missing = Vec::new();
-    for (file, kind) in [
-        ("core/src/scenario/mod.rs", "scenario"),
-        ("src/sweep/spec.rs", "sweep"),
-    ] {
+    // The scenario's readers: one file per table in core/src/scenario/.
+    let mut readers: Vec<(String, &str)> = std::fs::read_dir(repo().join("core/src/scenario"))
+        .expect("core/src/scenario/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
+        .map(|p| {
+            (
+                format!("core/src/scenario/{}", p.file_name().unwrap().to_string_lossy()),
+                "scenario",
+            )
+        })
+        .collect();
+    readers.sort();
+    assert!(readers.len() >= 8, "readers not found: {readers:?}");
+    readers.push(("src/sweep/spec.rs".to_string(), "sweep"));
+    for (file, kind) in &readers {
+        let (file, kind) = (file.as_str(), *kind);
         let text = read(&repo().join(file));
         for g in getters {
             let call = format!("cfg.{g}(");

@@ -1,0 +1,321 @@
+//! The agents: the vehicle model, the leader and its reference, and the followers from a
+//! formation, a list of nodes or a generated swarm, each start distinct.
+
+pub use source::{Config, ConfigError, Range};
+
+use super::{AgentSpec, COORD, LeaderSpec, MAX_AGENTS, source};
+use crate::control::{LeaderGains, Reference};
+use crate::vehicle::{Hull, Model};
+
+pub(super) fn read_vehicle(cfg: &mut Config) -> Result<Model, ConfigError> {
+    let names = ["bluerov2", "cybership2", "remus100", "double-integrator"];
+    let model = cfg.choice("vehicle.model", Some("bluerov2"), &names)?;
+    if model == "double-integrator" {
+        let max_accel_mps2 = cfg.f64("vehicle.max_accel_mps2", Some(1.0), Range::positive(1e4))?;
+        return Ok(Model::DoubleIntegrator { max_accel_mps2 });
+    }
+    let preset = match model.as_str() {
+        "cybership2" => Hull::CYBERSHIP2,
+        "remus100" => Hull::REMUS100,
+        _ => Hull::BLUEROV2,
+    };
+    let hull = Hull {
+        max_force_n: cfg.f64(
+            "vehicle.max_force_n",
+            Some(preset.max_force_n),
+            Range::positive(1e6),
+        )?,
+        ..preset
+    };
+    let heading_hold = cfg.bool("vehicle.heading_hold", false)?;
+    Ok(Model::ThreeDof { hull, heading_hold })
+}
+
+pub(super) fn read_formation(
+    cfg: &mut Config,
+    seed: u64,
+) -> Result<(Vec<AgentSpec>, LeaderSpec), ConfigError> {
+    let (leader_agent, leader) = read_leader(cfg)?;
+    let mut agents = vec![leader_agent];
+    if cfg.has("swarm.followers") {
+        agents.extend(read_swarm(cfg, &agents[0], seed)?);
+    } else {
+        agents.extend(read_followers(cfg, &leader.reference)?);
+        // Seed studies: each follower's start moved by a uniform draw within ±jitter_m per
+        // axis, from a stream of its own (0, the default, keeps the starts as written).
+        let jitter = cfg.f64("placement.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
+        if jitter > 0.0 {
+            use rand::RngExt;
+            let mut rng = crate::seed::stream(seed, "placement-jitter", 0);
+            for a in &mut agents[1..] {
+                a.start[0] += rng.random_range(-jitter..jitter);
+                a.start[1] += rng.random_range(-jitter..jitter);
+            }
+        }
+    }
+    // Spreads the whole formation about the leader: every offset δ_k times this factor
+    // (sweeping it tests the channel over growing spacing).
+    let scale = cfg.f64("formation.scale", Some(1.0), Range::positive(1e4))?;
+    for a in &mut agents[1..] {
+        a.offset = [a.offset[0] * scale, a.offset[1] * scale];
+    }
+    Ok((agents, leader))
+}
+
+/// Network-only scenarios: nodes at `nodes.positions`, or `count` nodes placed uniformly at
+/// random in an area and a depth band, from the run seed's "placement" stream.
+pub(super) fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>, LeaderSpec), ConfigError> {
+    use rand::RngExt;
+    let node = |i: usize, [x, y, z]: [f64; 3]| AgentSpec {
+        name: format!("node{i}"),
+        start: [x, y],
+        heading_rad: 0.0,
+        depth_m: z,
+        offset: [0.0, 0.0],
+    };
+    let depths = Range::closed(0.0, 11_000.0);
+    let agents: Vec<AgentSpec> = if cfg.has("nodes.positions") {
+        let at = cfg.positions("nodes.positions", 2, COORD, depths)?;
+        if cfg.has("nodes.count") {
+            let n = cfg.u64("nodes.count", None, MAX_AGENTS as u64)? as usize;
+            if n != at.len() {
+                return Err(cfg.error(
+                    "nodes.count",
+                    format!(
+                        "`nodes.count` = {n} but `nodes.positions` ({}) places {}",
+                        cfg.place("nodes.positions"),
+                        at.len()
+                    ),
+                ));
+            }
+        }
+        at.into_iter().enumerate().map(|(i, p)| node(i, p)).collect()
+    } else {
+        let count = cfg.u64("nodes.count", None, MAX_AGENTS as u64)? as usize;
+        if count < 2 {
+            return Err(cfg.error(
+                "nodes.count",
+                format!("`nodes.count` = {count}: a network needs at least 2 nodes"),
+            ));
+        }
+        let area = cfg.point("nodes.area_m", None, Range::positive(1e7))?;
+        let depth = cfg.point("nodes.depth_m", Some([0.0, 0.0]), depths)?;
+        let mut rng = crate::seed::stream(seed, "placement", 0);
+        (0..count)
+            .map(|i| {
+                let x = rng.random_range(0.0..area[0]);
+                let y = rng.random_range(0.0..area[1]);
+                let z = if depth[1] > depth[0] {
+                    rng.random_range(depth[0]..depth[1])
+                } else {
+                    depth[0]
+                };
+                node(i, [x, y, z])
+            })
+            .collect()
+    };
+    let leader = LeaderSpec {
+        reference: Reference::Path {
+            points: vec![agents[0].start],
+            speed_mps: 1.0,
+        },
+        gains: LeaderGains { kp: 0.0, kd: 0.0 },
+        control_period_s: 1.0,
+        is_virtual: false,
+    };
+    Ok((agents, leader))
+}
+
+pub(super) fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError> {
+    let start = cfg.point("leader.start", None, COORD)?;
+    let kind = cfg.choice(
+        "leader.reference",
+        Some("line"),
+        &["line", "waypoints", "sinusoid"],
+    )?;
+    let reference = match kind.as_str() {
+        "sinusoid" => Reference::Sinusoid {
+            start,
+            velocity: cfg.point("leader.velocity", None, Range::closed(-100.0, 100.0))?,
+            amplitude_m: cfg.f64("leader.amplitude_m", None, Range::closed(0.0, 1e6))?,
+            period_s: cfg.f64("leader.period_s", None, Range::positive(1e7))?,
+        },
+        _ => {
+            let mut points = vec![start];
+            if kind == "line" {
+                points.push(cfg.point("leader.destination", None, COORD)?);
+            } else {
+                points.extend(cfg.points("leader.waypoints", 1, COORD)?);
+            }
+            Reference::Path {
+                points,
+                speed_mps: cfg.f64("leader.speed_mps", Some(0.3), Range::positive(100.0))?,
+            }
+        }
+    };
+    let agent = AgentSpec {
+        name: cfg.string("leader.name", Some("Leader"))?,
+        start,
+        heading_rad: cfg.f64("leader.heading_rad", Some(0.0), Range::closed(-10.0, 10.0))?,
+        depth_m: cfg.f64("leader.depth_m", Some(0.0), Range::closed(0.0, 11_000.0))?,
+        offset: [0.0, 0.0],
+    };
+    let spec = LeaderSpec {
+        reference,
+        gains: LeaderGains {
+            kp: cfg.f64("leader.kp", Some(0.2), Range::closed(0.0, 1e3))?,
+            kd: cfg.f64("leader.kd", Some(0.8), Range::closed(0.0, 1e3))?,
+        },
+        control_period_s: cfg.f64("leader.control_period_s", Some(0.1), Range::duration(3600.0))?,
+        is_virtual: cfg.bool("leader.virtual", false)?,
+    };
+    Ok((agent, spec))
+}
+
+/// Two agents at the same start (they collide at t = 0) or with the same slot (they fight
+/// over it): refused, naming both, at the later one's `followers.N.<field>` if a file writes
+/// it (followers.N is agent N + 1).
+pub(super) fn check_distinct(
+    cfg: &Config,
+    agents: &[AgentSpec],
+    at: impl Fn(&AgentSpec) -> [f64; 3],
+    field: &str,
+    what: &str,
+) -> Result<(), ConfigError> {
+    let mut order: Vec<usize> = (0..agents.len()).collect();
+    let key = |k: usize| at(&agents[k]);
+    order.sort_by(|&a, &b| {
+        key(a)
+            .partial_cmp(&key(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(a.cmp(&b))
+    });
+    for w in order.windows(2) {
+        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+        if key(a) == key(b) {
+            let place = if b == 0 {
+                format!("leader.{field}")
+            } else {
+                format!("followers.{}.{field}", b - 1)
+            };
+            let p = key(a);
+            return Err(cfg.error(
+                &place,
+                format!(
+                    "agents {} and {} {what} ({}, {})",
+                    agents[a].name, agents[b].name, p[0], p[1]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Large formations: `swarm.followers` followers on a square lattice of `spacing_m` around
+/// the leader (nearest lattice points first), each starting at its slot relative to the
+/// leader's start plus a uniform offset within ±`jitter_m` per axis, at a depth uniform in
+/// `depth_m = [shallowest, deepest]` (default 0).
+pub(super) fn read_swarm(
+    cfg: &mut Config,
+    leader: &AgentSpec,
+    seed: u64,
+) -> Result<Vec<AgentSpec>, ConfigError> {
+    use rand::RngExt;
+    let n = cfg.count("swarm.followers", None, 1, MAX_AGENTS as u64 - 1)? as usize;
+    let spacing = cfg.f64("swarm.spacing_m", Some(10.0), Range::positive(1e5))?;
+    let jitter = cfg.f64("swarm.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
+    let depth = cfg.point("swarm.depth_m", Some([0.0, 0.0]), Range::closed(0.0, 11_000.0))?;
+    if depth[1] < depth[0] {
+        return Err(cfg.error(
+            "swarm.depth_m",
+            format!("[{}, {}]: the shallowest depth comes first", depth[0], depth[1]),
+        ));
+    }
+    // Depths from a stream of their own, so that placements without them stay as they were.
+    let mut depths = crate::seed::stream(seed, "swarm-depth", 0);
+    let m = ((n as f64 + 1.0).sqrt() / 2.0).ceil() as i64 + 1;
+    let mut lattice: Vec<(i64, i64)> = (-m..=m)
+        .flat_map(|i| (-m..=m).map(move |j| (i, j)))
+        .filter(|p| *p != (0, 0))
+        .collect();
+    lattice.sort_by_key(|&(i, j)| (i * i + j * j, i, j));
+    // The n lattice points nearest the leader, numbered row by row so that neighbours in
+    // space are neighbours in memory (agents are stored by id).
+    lattice.truncate(n);
+    lattice.sort_by_key(|&(i, j)| (j, i));
+    let mut rng = crate::seed::stream(seed, "swarm-placement", 0);
+    Ok(lattice
+        .into_iter()
+        .enumerate()
+        .map(|(k, (i, j))| {
+            let offset = [i as f64 * spacing, j as f64 * spacing];
+            let mut d = || {
+                if jitter > 0.0 {
+                    rng.random_range(-jitter..jitter)
+                } else {
+                    0.0
+                }
+            };
+            AgentSpec {
+                name: format!("AUV{}", k + 1),
+                start: [
+                    leader.start[0] + offset[0] + d(),
+                    leader.start[1] + offset[1] + d(),
+                ],
+                heading_rad: 0.0,
+                depth_m: if depth[1] > depth[0] {
+                    depths.random_range(depth[0]..depth[1])
+                } else {
+                    depth[0]
+                },
+                offset,
+            }
+        })
+        .collect())
+}
+
+pub(super) fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSpec>, ConfigError> {
+    let n = cfg.table_count("followers")?;
+    if n == 0 || n >= MAX_AGENTS {
+        return Err(ConfigError::file(
+            cfg.main_path().display().to_string(),
+            format!(
+                "needs between 1 and {} [[followers]] tables, found {n}",
+                MAX_AGENTS - 1
+            ),
+        ));
+    }
+    // A `slot` is where the follower should be when the leader's reference ends.
+    let end = match reference {
+        Reference::Path { points, .. } => points.last().copied(),
+        Reference::Sinusoid { .. } => None,
+    };
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let key = |k: &str| format!("followers.{i}.{k}");
+        let offset = match (cfg.has(&key("offset")), cfg.has(&key("slot")), end) {
+            (true, _, _) => cfg.point(&key("offset"), None, COORD)?,
+            (false, true, Some(end)) => {
+                let s = cfg.point(&key("slot"), None, COORD)?;
+                [s[0] - end[0], s[1] - end[1]]
+            }
+            _ => {
+                return Err(cfg.error(
+                    &format!("followers.{i}"),
+                    format!(
+                        "follower {} needs `offset = [dx, dy]` (or `slot = [x, y]` with a line or waypoints reference)",
+                        i + 1
+                    ),
+                ));
+            }
+        };
+        out.push(AgentSpec {
+            name: cfg.string(&key("name"), Some(&format!("AUV{}", i + 1)))?,
+            start: cfg.point(&key("start"), None, COORD)?,
+            heading_rad: cfg.f64(&key("heading_rad"), Some(0.0), Range::closed(-10.0, 10.0))?,
+            depth_m: cfg.f64(&key("depth_m"), Some(0.0), Range::closed(0.0, 11_000.0))?,
+            offset,
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,238 @@
+//! The validated scenario: what the reader makes of every table, in SI units and checked
+//! ranges, for the world to build itself from.
+
+use nalgebra::Vector2;
+use serde::Serialize;
+
+use super::traffic;
+use crate::acoustic::Channel;
+use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
+use crate::planner::{Connectivity, PiGraph, PlannerKind};
+use crate::topology::Design;
+use crate::topology::policy::Policy;
+use crate::vehicle::Model;
+
+/// One agent's initial condition and place in the formation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AgentSpec {
+    pub name: String,
+    pub start: [f64; 2],
+    pub heading_rad: f64,
+    /// Constant depth; links use 3-D distance.
+    pub depth_m: f64,
+    /// δ_k: desired position relative to the leader's reference (0 for the leader).
+    pub offset: [f64; 2],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LeaderSpec {
+    pub reference: Reference,
+    pub gains: LeaderGains,
+    pub control_period_s: f64,
+    /// A virtual leader moves exactly along its reference and is no body to collide with.
+    pub is_virtual: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Beacon {
+    pub period_s: f64,
+    /// Each interval is `period_s` plus a uniform draw in ±`jitter_s`.
+    pub jitter_s: f64,
+    pub bits: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimator {
+    /// i0 of Eq. 16.
+    pub gain: f64,
+    /// Standard deviation of each axis of a measured relative position, m.
+    pub noise_m: f64,
+    /// Standard deviation of each axis of the initial position fix, m.
+    pub initial_error_m: f64,
+    /// Extrapolate held data by velocity × age (ARCHITECTURE.md §4); false is the naive hold.
+    pub time_align: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Controller {
+    pub gains: FormationGains,
+    pub avoidance: Avoidance,
+    pub avoidance_input: AvoidanceInput,
+    /// Optional periodic update besides the update on every packet arrival (0 = none).
+    pub period_s: f64,
+    /// How the law's output drives the vehicle (left out of the resolved configuration when
+    /// it is the default, so the configuration hashes of existing scenarios stay as they were).
+    #[serde(skip_serializing_if = "ControlInput::is_acceleration")]
+    pub input: ControlInput,
+}
+
+/// What the output of Eq. 27 (and of the tracking law) is taken to be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControlInput {
+    /// An inertial acceleration, produced exactly by the computed-force map (inverse
+    /// dynamics) before the thrusters' limit: shoal's default.
+    Acceleration,
+    /// An inertial force T_k in newtons, as the paper writes Eq. 27 (rotated into the body
+    /// frame and clipped to the thrusters' limit, with no model of the hull behind it).
+    Force,
+}
+
+impl ControlInput {
+    fn is_acceleration(&self) -> bool {
+        *self == ControlInput::Acceleration
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MetricsSpec {
+    /// `settle_time_s` is when the formation error last rises above this.
+    pub settle_threshold_m: f64,
+    /// Two bodies closer than this are in collision.
+    pub collision_distance_m: f64,
+    /// Diagonals of Q and F in the quadratic performance index of Eq. 14.
+    pub cost_q: [f64; 2],
+    pub cost_f: [f64; 2],
+}
+
+/// Finite-time average consensus (Lemma 5) over the designed follower graph, one step per
+/// round, on the followers' estimated positions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FiniteTimeSpec {
+    pub start_s: f64,
+    pub round_s: f64,
+}
+
+/// The fixed-time leader observer (Theorem 3).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObserverSpec {
+    pub beta: [f64; 2],
+    pub gamma: f64,
+    /// ū0: a bound on the leader's acceleration (Eq. 49).
+    pub leader_accel_bound_mps2: f64,
+    /// The observer has settled once its error stays below this.
+    pub tolerance_m: f64,
+    /// Followers track the observed leader plus their offset instead of running Eq. 27.
+    pub use_for_control: bool,
+    /// Where the estimates start: `None`, each follower's own position (knowing nothing of
+    /// the leader); `Some(e)`, the leader's true start plus `e` metres in a direction of the
+    /// follower's own (so that a sweep over `e` tests Theorem 3's convergence time against
+    /// the initial error).
+    pub initial_error_m: Option<f64>,
+    /// Theorem 3's gains for the designed H = L + B, computed (and found to exist) at load;
+    /// derived, so not part of the resolved configuration.
+    #[serde(skip)]
+    pub gains: crate::control::observer::FixedTimeGains,
+}
+
+/// Distributed Path Consensus inside the run (ARCHITECTURE.md §7): rounds on a schedule, plans sent
+/// in beacons, the controller tracking the agent's own plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlannerSpec {
+    pub kind: PlannerKind,
+    pub cell_m: f64,
+    pub connectivity: Connectivity,
+    /// Cost of a wait, in cells of travel.
+    pub wait_cost: f64,
+    /// π_kl, m (None: no communication constraint), for the pairs `pi_graph` names.
+    pub pi_m: Option<f64>,
+    /// Plans keep the bound pairs within π − this margin, so that vehicles tracking them a
+    /// little off still keep π, m.
+    pub pi_margin_m: f64,
+    pub pi_graph: PiGraph,
+    /// Pairs closer than this violate safety, m.
+    pub r_safe_m: f64,
+    pub max_iterations: usize,
+    pub weight_step: f64,
+    /// Speed along the plan: one grid step takes cell_m / speed_mps seconds.
+    pub speed_mps: f64,
+    /// A DPC round every this many seconds (round 0, at t = 0, plans everyone alone).
+    pub round_period_s: f64,
+    /// Plans are sent for this long ahead; beyond it an agent is assumed to stay put.
+    pub horizon_s: f64,
+    /// Open water around the agents' starts and goals, m.
+    pub margin_m: f64,
+    /// Obstacles, as boxes [x0, y0, x1, y1] in metres: grid cells whose centre lies in one are
+    /// blocked (the vehicles themselves pass through them; the plans keep them out).
+    pub obstacles: Vec<[f64; 4]>,
+    /// A received plan older than this (since its beacon was sent) is no longer used.
+    pub plan_timeout_s: f64,
+    /// What a follower does once its plan has brought it to its goal.
+    pub on_arrival: OnArrival,
+}
+
+/// A planned follower's law once its plan has ended at its goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OnArrival {
+    /// Keep tracking the plan's last point.
+    Hold,
+    /// Hold the formation by Eq. 27 (and correct its estimate by Eq. 16) with its neighbours,
+    /// as the paper's controller does once the shape is reached.
+    Formation,
+}
+
+impl PlannerSpec {
+    pub fn step_s(&self) -> f64 {
+        self.cell_m / self.speed_mps
+    }
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scenario {
+    pub name: String,
+    pub seed: u64,
+    pub duration_s: f64,
+    /// `timeseries.csv` covers agents 0..this (all by default).
+    pub timeseries_agents: usize,
+    /// Keep per-link counters and latencies for `links.csv` (memory grows with links and
+    /// deliveries).
+    pub links_output: bool,
+    /// Write `transmissions.csv` (every transmission, with the sender's position).
+    pub transmissions_output: bool,
+    /// Write `receptions.csv` (every reception's outcome: a per-reception trace).
+    pub receptions_output: bool,
+    /// λ2 of the effective graph is computed (dense) up to this many agents, NaN beyond.
+    pub lambda2_max_agents: usize,
+    /// Nodes hold position and only beacon: no physics, estimator or controller (for
+    /// checking the link layer against other simulators).
+    pub network_only: bool,
+    pub physics_dt_s: f64,
+    pub sample_period_s: f64,
+    pub vehicle: Model,
+    /// Agent 0 is the leader, 1..N the followers.
+    pub agents: Vec<AgentSpec>,
+    pub leader: LeaderSpec,
+    pub topology_name: String,
+    pub design: Design,
+    pub policy: Policy,
+    pub channel_name: String,
+    pub channel: Channel,
+    /// The ocean the channel traces rays through (`channel.propagation = "rays"`), or none
+    /// for straight-line Thorp propagation.
+    pub ocean: Option<crate::acoustic::ocean::Ocean>,
+    pub beacon: Beacon,
+    /// When agents send (beacons by default).
+    pub traffic: traffic::Traffic,
+    pub estimator: Estimator,
+    pub controller: Controller,
+    pub metrics: MetricsSpec,
+    pub planner: Option<PlannerSpec>,
+    pub finite_time: Option<FiniteTimeSpec>,
+    pub observer: Option<ObserverSpec>,
+}
+
+impl Scenario {
+    pub fn offset(&self, k: usize) -> Vector2<f64> {
+        Vector2::from(self.agents[k].offset)
+    }
+
+    /// SHA-256 of the resolved configuration (as canonical JSON), for the manifest.
+    pub fn config_hash(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let json = serde_json::to_string(self).expect("a scenario always serializes");
+        let digest = Sha256::digest(json.as_bytes());
+        digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+}

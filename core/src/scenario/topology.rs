@@ -1,0 +1,80 @@
+//! The `[topology]` table: the designed graph and the switching policy with its parameters.
+
+pub use source::{Config, ConfigError, Range};
+
+use super::{MAX_AGENTS, source};
+use crate::topology::policy::{self, Policy};
+use crate::topology::{Design, Generator};
+
+pub(super) fn read_topology(
+    cfg: &mut Config,
+    agents: usize,
+) -> Result<(String, Design, Policy), ConfigError> {
+    let followers = agents - 1;
+    let name = cfg.string("topology.name", Some("inline"))?;
+    // Without a graph, everyone is designed to use everyone (complete follower graph).
+    let default = if cfg.has("topology.edges") {
+        "explicit"
+    } else {
+        "complete"
+    };
+    let generator = cfg.choice(
+        "topology.generator",
+        Some(default),
+        &["explicit", "ring", "star", "line", "complete"],
+    )?;
+    let all_to_all = generator == "complete";
+    let edges = match Generator::parse(&generator) {
+        Some(Generator::Complete) => Vec::new(),
+        Some(g) => {
+            let mut e = g.edges(followers);
+            e.sort_unstable();
+            e
+        }
+        None => {
+            if cfg.has("topology.followers") {
+                let n = cfg.u64("topology.followers", None, MAX_AGENTS as u64)? as usize;
+                if n != followers {
+                    let counted = if cfg.has("swarm.followers") {
+                        format!("`swarm.followers`, {}", cfg.place("swarm.followers"))
+                    } else {
+                        "its [[followers]] tables".to_string()
+                    };
+                    return Err(cfg.error(
+                        "topology.followers",
+                        format!("topology `{name}` is for {n} followers but the scenario has {followers} ({counted})"),
+                    ));
+                }
+            }
+            let mut e = cfg.pairs("topology.edges", followers)?;
+            e.sort_unstable();
+            e.dedup();
+            e
+        }
+    };
+    let pinned = cfg.indices("topology.pinned", Some(vec![1]), followers)?;
+    let policy_name = cfg.choice("topology.policy", Some("fixed"), Policy::NAMES)?;
+    // Every policy's parameters may sit beside the choice, so switching policies with
+    // --set topology.policy=... needs no other edit; each is checked against its range.
+    let mut values = policy::Values::default();
+    for p in Policy::params() {
+        let key = format!("topology.{}", p.key);
+        let value = match p.kind {
+            policy::ParamKind::Positive { max } => cfg.f64(&key, Some(p.default), Range::positive(max))?,
+            policy::ParamKind::Count => cfg.u64(&key, Some(p.default as u64), MAX_AGENTS as u64)? as f64,
+        };
+        values.0.push((p.key, value));
+    }
+    let policy = Policy::build(&policy_name, &values)
+        .map_err(|e| cfg.error(&format!("topology.{}", e.key), e.message))?;
+    Ok((
+        name,
+        Design {
+            agents,
+            edges,
+            all_to_all,
+            pinned,
+        },
+        policy,
+    ))
+}
