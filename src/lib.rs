@@ -37,7 +37,7 @@
 
 // The simulation core (core/), under the names it has always had here.
 pub use shoal_core::{
-    acoustic, control, engine, error, metrics, planner, scenario, seed, sim, topology, vehicle,
+    acoustic, check, control, engine, error, metrics, planner, scenario, seed, sim, topology, vehicle,
 };
 
 pub mod app;

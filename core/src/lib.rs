@@ -16,6 +16,7 @@
 //! ```
 
 pub mod acoustic;
+pub mod check;
 pub mod control;
 pub mod engine;
 pub mod error;

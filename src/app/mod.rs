@@ -1,7 +1,8 @@
 //! The application's one way to run a scenario: into a folder of output files with its
 //! manifest. The command line and the sweep runner both go through here.
 
-pub mod check;
+// `shoal check`'s report is the core's (CLI and Python print the same text).
+pub use shoal_core::check;
 pub mod plan;
 #[cfg(feature = "plot")]
 pub mod tl;
