@@ -70,10 +70,10 @@ struct Accepted {
     changed: Footprint,
 }
 
-/// Places a thread may start ahead of the last accepted answer, per thread. Deeper, more
-/// answers are refused: random-32-32-10 at K = 200 on two threads refused 295 of 2415
-/// answers one place ahead, 685 of 2805 two ahead, 1027 of 3147 four ahead; nearer, the
-/// threads wait more for each other.
+/// How many places past the last accepted answer may be started, per thread (on two
+/// threads, 2 · AHEAD places). Deeper, more answers are refused: random-32-32-10 at K = 200
+/// on two threads refused 295 of 2415 answers at 1 per thread, 685 of 2805 at 2, 1027 of
+/// 3147 at 4 (counted in one-off runs); shallower, the threads wait more for each other.
 const AHEAD: usize = 2;
 
 /// The sweep's shared state.
