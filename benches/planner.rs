@@ -17,7 +17,7 @@ fn dpc(c: &mut Criterion) {
     let mut g = c.benchmark_group("dpc_random_32_32_10");
     g.sample_size(10);
     for k in [50usize, 100, 200] {
-        let job = shoal::app::plan::mapf_job(
+        let job = shoal::plan::mapf_job(
             &dir.join("random-32-32-10.map"),
             &dir.join("random-32-32-10-random-1.scen"),
             k,
@@ -47,7 +47,7 @@ fn dpc(c: &mut Criterion) {
         } else {
             format!("{m}-pi10-k200-1.scen")
         };
-        let job = shoal::app::plan::mapf_job(
+        let job = shoal::plan::mapf_job(
             &dir.join(format!("{m}.map")),
             &dir.join(scen),
             k,
@@ -77,7 +77,7 @@ fn threads(c: &mut Criterion) {
             400,
         ),
     ] {
-        let mut job = shoal::app::plan::mapf_job(
+        let mut job = shoal::plan::mapf_job(
             &dir.join(format!("{m}.map")),
             &dir.join(scen),
             k,

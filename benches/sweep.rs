@@ -7,6 +7,7 @@
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use shoal::runner::Tokio;
 use shoal::sweep;
 
 fn loss_sweep(c: &mut Criterion) {
@@ -27,9 +28,8 @@ fn loss_sweep(c: &mut Criterion) {
                     jobs,
                     shard: None,
                     resume: false,
-                    progress: false,
                 };
-                let report = sweep::run(&spec, &opts).expect("sweep runs");
+                let report = sweep::run(&spec, &opts, &Tokio { progress: false }).expect("sweep runs");
                 assert_eq!(report.ran as u64, runs);
             })
         });

@@ -5,8 +5,9 @@
 //! The pipeline (ARCHITECTURE.md §1): a scenario file is read and validated by [`scenario`] into a
 //! [`scenario::Scenario`]; [`sim::World`] turns it into agents and events on the
 //! [`engine::Scheduler`]; handlers emit records into a [`metrics::Sink`]; [`output`] writes
-//! those as CSV and a manifest. The core (`engine`, `vehicle`, `control`, `acoustic`,
-//! `topology`, `sim`, `metrics`, …) is the `shoal-core` crate (core/) and does no I/O.
+//! those as CSV and a manifest. All of that is the `shoal-core` crate (core/), re-exported
+//! here; this crate adds the sweep runner on tokio ([`runner`]), figures (`plot`), the replay
+//! viewer and the command line.
 //!
 //! ## One event, from a beacon to a controller update
 //!
@@ -37,16 +38,15 @@
 
 // The simulation core (core/), under the names it has always had here.
 pub use shoal_core::{
-    acoustic, check, control, engine, error, metrics, planner, scenario, seed, sim, topology, vehicle,
+    acoustic, check, control, engine, error, metrics, output, plan, planner, scenario, seed, sim, sweep, tl,
+    topology, vehicle,
 };
 
-pub mod app;
 #[cfg(feature = "cli")]
 pub mod cli;
-pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
 #[cfg(feature = "runner")]
-pub mod sweep;
+pub mod runner;
 #[cfg(feature = "plot")]
 pub mod view;

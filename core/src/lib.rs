@@ -2,10 +2,11 @@
 //!
 //! The simulation core of shoal (ARCHITECTURE.md §1): a scenario file is read and validated
 //! by [`scenario`] into a [`scenario::Scenario`]; [`sim::World`] turns it into agents and
-//! events on the [`engine::Scheduler`]; handlers emit records into a [`metrics::Sink`]. It
-//! does no I/O beyond reading a scenario's files and depends on none of the application's
-//! crates; the application (`shoal`: output files, sweeps, figures, the command line) builds
-//! on it.
+//! events on the [`engine::Scheduler`]; handlers emit records into a [`metrics::Sink`]. The
+//! simulation does no I/O; above it, what the command line and Python share writes files:
+//! [`output`] (CSV, manifests, a run into a folder), [`plan`], [`tl`] and [`sweep`] (run on
+//! the [`sweep::Workers`] they are given). None of the application's crates (command line,
+//! tokio, figures) is a dependency: the application (`shoal`) builds on this crate.
 //!
 //! ```
 //! use shoal_core::{metrics::NullSink, scenario, sim};
@@ -21,10 +22,14 @@ pub mod control;
 pub mod engine;
 pub mod error;
 pub mod metrics;
+pub mod output;
+pub mod plan;
 pub mod planner;
 pub mod scenario;
 pub mod seed;
 pub mod sim;
+pub mod sweep;
+pub mod tl;
 pub mod topology;
 pub mod vehicle;
 

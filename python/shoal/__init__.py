@@ -185,8 +185,8 @@ def tl(
 ):
     """Transmission loss and arrivals through a channel file's ocean, as `shoal tl` computes
     them: returns (tl DataFrame, arrivals DataFrame) with tl.csv's and arrivals.csv's columns.
-    `ranges` is a list of metres or "START:STOP:N"; with `out` the CSV files and figures are
-    kept there."""
+    `ranges` is a list of metres or "START:STOP:N"; with `out` the two CSV files are kept
+    there (the figures are `shoal tl`'s)."""
     if not isinstance(ranges, str):
         ranges = ",".join(repr(float(r)) for r in ranges)
     with tempfile.TemporaryDirectory() as tmp:

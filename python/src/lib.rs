@@ -2,7 +2,7 @@
 //! over as column buffers (the Python half, `shoal/__init__.py`, makes them DataFrames).
 
 use std::path::PathBuf;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyValueError};
@@ -81,7 +81,7 @@ impl Scenario {
     }
     /// What `shoal check` prints: agents, graph spectrum, gain and delay bounds.
     fn check(&self) -> String {
-        shoal::app::check::report(&self.sc)
+        shoal::check::report(&self.sc)
     }
     fn __repr__(&self) -> String {
         format!(
@@ -118,17 +118,17 @@ fn columns<'py>(py: Python<'py>, t: &Table) -> PyResult<Bound<'py, PyList>> {
 }
 
 /// Runs `f` on another thread with the GIL released, looking every 50 ms for Ctrl-C (which
-/// sets `watch.stop` and raises KeyboardInterrupt once the run has stopped) and, with
-/// `progress`, printing how far the run has got.
+/// sets `stop`) and printing `progress()` if given once a second has passed; returns what `f`
+/// returned and whether Ctrl-C came.
 fn watched<T: Send>(
     py: Python<'_>,
-    watch: &shoal::sim::Watch,
-    duration_s: f64,
-    progress: bool,
+    stop: &AtomicBool,
+    progress: Option<&(dyn Fn() -> String + Sync)>,
     f: impl FnOnce() -> T + Send,
-) -> PyResult<T> {
+) -> (T, bool) {
     let started = Instant::now();
     let mut interrupted = false;
+    let shown = || progress.filter(|_| started.elapsed() > Duration::from_secs(1));
     let out = py.detach(|| {
         std::thread::scope(|s| {
             let run = s.spawn(f);
@@ -136,27 +136,39 @@ fn watched<T: Send>(
                 std::thread::sleep(Duration::from_millis(50));
                 if !interrupted && Python::attach(|py| py.check_signals()).is_err() {
                     interrupted = true;
-                    watch.stop.store(true, Ordering::Relaxed);
+                    stop.store(true, Ordering::Relaxed);
                 }
-                if progress && started.elapsed() > Duration::from_secs(1) {
-                    let t = watch.sim_time_ns.load(Ordering::Relaxed) as f64 / 1e9;
-                    let rate = watch.events.load(Ordering::Relaxed) as f64 / started.elapsed().as_secs_f64();
-                    eprint!(
-                        "\r{t:.0} of {duration_s} s simulated, {:.2} M events/s   ",
-                        rate / 1e6
-                    );
+                if let Some(p) = shown() {
+                    eprint!("\r{}   ", p());
                 }
             }
             run.join().expect("the run thread does not panic")
         })
     });
-    if progress && started.elapsed() > Duration::from_secs(1) {
+    if shown().is_some() {
         eprintln!();
     }
-    if interrupted {
-        return Err(PyKeyboardInterrupt::new_err("the run was stopped"));
+    (out, interrupted)
+}
+
+/// [`watched`] for one run: Ctrl-C raises KeyboardInterrupt once the run has stopped.
+fn watched_run<T: Send>(
+    py: Python<'_>,
+    watch: &shoal::sim::Watch,
+    duration_s: f64,
+    progress: bool,
+    f: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    let started = Instant::now();
+    let line = || {
+        let t = watch.sim_time_ns.load(Ordering::Relaxed) as f64 / 1e9;
+        let rate = watch.events.load(Ordering::Relaxed) as f64 / started.elapsed().as_secs_f64();
+        format!("{t:.0} of {duration_s} s simulated, {:.2} M events/s", rate / 1e6)
+    };
+    match watched(py, &watch.stop, progress.then_some(&line as _), f) {
+        (_, true) => Err(PyKeyboardInterrupt::new_err("the run was stopped")),
+        (out, false) => Ok(out),
     }
-    Ok(out)
 }
 
 /// Runs a scenario. Without `out` nothing is written: the tables come back as columns;
@@ -174,13 +186,13 @@ fn run<'py>(
     let result = PyDict::new(py);
     let summary = match &out {
         Some(dir) => {
-            let done = watched(py, &watch, sc.duration_s, progress, || {
-                shoal::app::run_to_dir(&scenario.path, sc, dir, Some(&watch))
+            let done = watched_run(py, &watch, sc.duration_s, progress, || {
+                shoal::output::run_to_dir(&scenario.path, sc, dir, Some(&watch))
             })?;
             done.map_err(|e| PyOSError::new_err(format!("writing {}: {e}", dir.display())))?
         }
         None => {
-            let (summary, tables) = watched(py, &watch, sc.duration_s, progress, || {
+            let (summary, tables) = watched_run(py, &watch, sc.duration_s, progress, || {
                 let mut tables = TableSink::default();
                 let s = shoal::sim::World::new(sc).run_until_stopped(&mut tables, Some(&watch));
                 (s.summary, tables)
@@ -228,14 +240,13 @@ fn sweep(
         jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
         shard,
         resume,
-        progress: false,
     };
-    let r = py
-        .detach(|| shoal::sweep::run(&spec, &opts))
-        .map_err(|e| match e {
-            shoal::sweep::SweepError::Config(c) => Python::attach(|py| refused(py, &c)),
-            other => PyOSError::new_err(other.to_string()),
-        })?;
+    let threads = shoal::sweep::Threads::default();
+    let (r, _) = watched(py, &threads.stop, None, || shoal::sweep::run(&spec, &opts, &threads));
+    let r = r.map_err(|e| match e {
+        shoal::sweep::SweepError::Config(c) => Python::attach(|py| refused(py, &c)),
+        other => PyOSError::new_err(other.to_string()),
+    })?;
     if r.interrupted {
         return Err(PyKeyboardInterrupt::new_err(
             "the sweep was interrupted: finish with resume=True",
@@ -277,9 +288,9 @@ fn plan<'py>(
     if connectivity != 4 && connectivity != 8 {
         return Err(PyValueError::new_err("connectivity: allowed 4 or 8"));
     }
-    let job = shoal::app::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph)
+    let job = shoal::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph)
         .map_err(|e| refused(py, &e))?;
-    let solved = py.detach(|| shoal::app::plan::solve(&job, kind));
+    let solved = py.detach(|| shoal::plan::solve(&job, kind));
     let mut sink = TableSink::default();
     for p in &solved.points {
         shoal::metrics::Sink::plan_point(&mut sink, p);
@@ -288,7 +299,7 @@ fn plan<'py>(
 }
 
 /// Transmission loss and arrivals through a channel file's ocean, written into `out` as
-/// `shoal tl` writes them (tl.csv, arrivals.csv and the figures).
+/// `shoal tl` writes them (tl.csv and arrivals.csv; the figures are the command line's).
 #[pyfunction]
 #[pyo3(signature = (channel, source_depth, receiver_depths, ranges, out, frequency_hz = None))]
 fn tl(
@@ -300,17 +311,17 @@ fn tl(
     out: PathBuf,
     frequency_hz: Option<f64>,
 ) -> PyResult<()> {
-    let ranges_m = shoal::app::tl::parse_ranges(ranges).map_err(PyValueError::new_err)?;
-    let req = shoal::app::tl::Request {
+    let ranges_m = shoal::tl::parse_ranges(ranges).map_err(PyValueError::new_err)?;
+    let req = shoal::tl::Request {
         source_depth_m: source_depth,
         receiver_depths_m: receiver_depths,
         ranges_m,
         frequency_hz,
     };
-    py.detach(|| shoal::app::tl::run(&channel, &req, &out))
+    py.detach(|| shoal::tl::compute(&channel, &req).and_then(|t| t.write(&out)))
         .map_err(|e| match e {
-            shoal::app::tl::TlError::Input(m) => PyValueError::new_err(m),
-            shoal::app::tl::TlError::Output(m) => PyOSError::new_err(m),
+            shoal::tl::TlError::Input(m) => PyValueError::new_err(m),
+            shoal::tl::TlError::Output(m) => PyOSError::new_err(m),
         })?;
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
-use crate::app::tl;
+use crate::tl;
 
 #[derive(Parser)]
 #[command(

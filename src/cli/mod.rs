@@ -14,7 +14,7 @@ use args::{Cli, Command};
 use planning::{plan_cmd, scen_cmd};
 use run::{leader_accel_of_run, run_one_of_sweep, run_scenario, sweep_cmd, sweep_error};
 
-use crate::app::{check, tl};
+use crate::{check, tl};
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -188,7 +188,13 @@ fn dispatch(command: Command) -> ExitCode {
                 ranges_m: ranges,
                 frequency_hz,
             };
-            match tl::run(&channel, &req, &out) {
+            let written = tl::compute(&channel, &req).and_then(|t| {
+                let mut files = t.write(&out)?;
+                let figures = crate::plot::tl::figures(&channel, &req, &t, &out);
+                files.extend(figures.map_err(|e| tl::TlError::Output(e.to_string()))?);
+                Ok(files)
+            });
+            match written {
                 Ok(files) => {
                     for f in files {
                         println!("wrote {}", f.display());

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use super::{Exit, bad_input, refuse_non_folder};
-use crate::app::plan;
+use crate::plan;
 use crate::scenario;
 
 pub(super) fn scen_cmd(map_path: &Path, agents: usize, pi: f64, seed: u64, out: Option<&Path>) -> ExitCode {

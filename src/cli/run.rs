@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::{Exit, bad_input, plot_cmd, refuse_non_folder, signals};
-use crate::app::check;
+use crate::check;
 use crate::scenario;
 
 /// `leader_accel_max_mps2` from a run folder's summary.csv.
@@ -50,7 +50,7 @@ pub(super) fn run_scenario(
     let (waiting, finished) = (std::thread::current(), AtomicBool::new(false));
     let done = std::thread::scope(|s| {
         let run = s.spawn(|| {
-            let done = crate::app::run_to_dir(path, &sc, &dir, Some(&*watch));
+            let done = crate::output::run_to_dir(path, &sc, &dir, Some(&*watch));
             finished.store(true, Ordering::Release);
             waiting.unpark(); // the command ends when the run does, not at the next look
             done
@@ -215,9 +215,8 @@ pub(super) fn sweep_cmd(
         jobs,
         shard,
         resume,
-        progress: !quiet,
     };
-    match sweep::run(&spec, &opts) {
+    match sweep::run(&spec, &opts, &crate::runner::Tokio { progress: !quiet }) {
         Ok(r) => {
             println!(
                 "{}: {} runs planned, {} already done, {} run ({} not ok) in {:.2} s; wrote {}",

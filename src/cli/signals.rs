@@ -28,7 +28,7 @@ pub fn install(on_signal: impl FnOnce() + Send + 'static) {
     // The handlers are registered before the command starts, not when the thread gets to it.
     let mut signals = {
         let _guard = rt.enter();
-        match crate::sweep::StopSignals::register() {
+        match crate::runner::StopSignals::register() {
             Ok(s) => s,
             Err(_) => return,
         }

@@ -7,6 +7,7 @@ pub(crate) mod heatmap;
 mod sweep;
 mod text;
 pub mod ticks;
+pub mod tl;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -11,9 +11,9 @@ use crate::repo;
 /// The two crates' source folders: the application's, then the core's.
 const SOURCES: [&str; 2] = ["src", "core/src"];
 
-/// Modules of the application, above the core (files, runs into folders, sweeps, figures,
-/// the command line).
-const APPLICATION: [&str; 6] = ["output", "app", "sweep", "plot", "view", "cli"];
+/// Modules of the application, above the core (the tokio sweep runner, figures, the replay
+/// viewer, the command line).
+const APPLICATION: [&str; 4] = ["runner", "plot", "view", "cli"];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for e in std::fs::read_dir(dir).expect("readable source folder") {

@@ -210,7 +210,7 @@ fn every_literal_key_in_the_readers_is_in_the_reference() {
         .collect();
     readers.sort();
     assert!(readers.len() >= 8, "readers not found: {readers:?}");
-    readers.push(("src/sweep/spec.rs".to_string(), "sweep"));
+    readers.push(("core/src/sweep/spec.rs".to_string(), "sweep"));
     for (file, kind) in &readers {
         let (file, kind) = (file.as_str(), *kind);
         let text = read(&repo().join(file));

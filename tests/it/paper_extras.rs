@@ -101,7 +101,7 @@ fn the_fixed_time_observer_settles_before_its_bound_on_the_ideal_channel() {
 #[test]
 fn the_observer_premise_is_checked_against_the_reference_and_measured_in_the_run() {
     let sc = crate::scenario("paper-formation.toml", &["observer.enabled=true"]);
-    let report = shoal::app::check::report(&sc);
+    let report = shoal::check::report(&sc);
     let line = report
         .lines()
         .find(|l| l.starts_with("observer premise"))
@@ -116,15 +116,15 @@ fn the_observer_premise_is_checked_against_the_reference_and_measured_in_the_run
         s.leader_accel_max_mps2
     );
     // ... and the run's own check says so: T0 does not hold for this run.
-    let line = shoal::app::check::premise_in_run(&sc, s.leader_accel_max_mps2);
+    let line = shoal::check::premise_in_run(&sc, s.leader_accel_max_mps2);
     assert!(
         line.contains("(FAIL: the observer's fixed-time bound T0 does not apply"),
         "{line}"
     );
-    assert!(shoal::app::check::premise_in_run(&sc, 0.05).ends_with("0.0500 m/s^2 (pass)"));
+    assert!(shoal::check::premise_in_run(&sc, 0.05).ends_with("0.0500 m/s^2 (pass)"));
     // The sinusoid's reference asks A·ω² = 20·(2π/120)² ≈ 0.055 m/s², below an ū0 of 0.1.
     let sin = crate::scenario("paper-sinusoid.toml", &["observer.enabled=true"]);
-    let line = shoal::app::check::report(&sin)
+    let line = shoal::check::report(&sin)
         .lines()
         .find(|l| l.starts_with("observer premise"))
         .map(str::to_string)

@@ -22,7 +22,7 @@ fn dpc_plans_the_random_32_map_without_collisions() {
     let map = dir.join("random-32-32-10.map");
     let scen = dir.join("random-32-32-10-random-1.scen");
     for k in [20, 50, 100] {
-        let job = shoal::app::plan::mapf_job(&map, &scen, k, 4, None, planner::PiGraph::Chain).unwrap();
+        let job = shoal::plan::mapf_job(&map, &scen, k, 4, None, planner::PiGraph::Chain).unwrap();
         let ind = planner::plan(&job.map, &job.problem, PlannerKind::Independent);
         let dpc = planner::plan(&job.map, &job.problem, PlannerKind::Dpc);
         assert!(
@@ -108,7 +108,7 @@ fn a_malformed_map_is_exit_2_with_its_line() {
 #[test]
 fn on_the_paper_scenario_dpc_removes_what_independent_planning_violates() {
     let sc = scenario("paper-dpc.toml", &[]);
-    let job = shoal::app::plan::scenario_job(&sc).unwrap();
+    let job = shoal::plan::scenario_job(&sc).unwrap();
     let ind = planner::plan(&job.map, &job.problem, PlannerKind::Independent);
     let v = planner::violations(&job.map, &job.problem, &ind.paths);
     assert!(
@@ -269,7 +269,7 @@ fn the_planner_table_matches_this_code_on_its_quick_rows() {
 #[test]
 fn through_the_wall_dpc_keeps_pi_where_independent_planning_breaks_it() {
     let sc = scenario("dpc-obstacles.toml", &[]);
-    let job = shoal::app::plan::scenario_job(&sc).unwrap();
+    let job = shoal::plan::scenario_job(&sc).unwrap();
     let comm = |kind| {
         let p = planner::plan(&job.map, &job.problem, kind);
         let v = planner::violations(&job.map, &job.problem, &p.paths);
@@ -344,7 +344,7 @@ fn dpc_plans_the_bundled_maps_the_same_on_any_number_of_threads() {
     ] {
         let path = dir.join(format!("{map}.map"));
         let mut job =
-            shoal::app::plan::mapf_job(&path, &dir.join(scen), k, 4, pi, planner::PiGraph::Chain).unwrap();
+            shoal::plan::mapf_job(&path, &dir.join(scen), k, 4, pi, planner::PiGraph::Chain).unwrap();
         let one = planner::plan(&job.map, &job.problem, PlannerKind::Dpc);
         for threads in [2, 3, 4] {
             job.problem.threads = threads;

@@ -32,7 +32,7 @@ fn commands_block() -> String {
 
 /// `shoal check` on the paper's formation: the spectra and the γ bounds.
 fn check_block() -> String {
-    let report = shoal::app::check::report(&scenario("paper-formation.toml", &[]));
+    let report = shoal::check::report(&scenario("paper-formation.toml", &[]));
     let lines: Vec<&str> = report
         .lines()
         .filter(|l| {
@@ -221,7 +221,7 @@ fn planner_block() -> String {
         "| k | planner | sum of costs | makespan | iterations | collisions | solved |\n|---|---|---|---|---|---|---|\n",
     );
     for k in [20, 50, 100] {
-        let job = shoal::app::plan::mapf_job(&map, &scen, k, 4, None, PiGraph::Chain).expect("bundled");
+        let job = shoal::plan::mapf_job(&map, &scen, k, 4, None, PiGraph::Chain).expect("bundled");
         for kind in [
             PlannerKind::Independent,
             PlannerKind::Prioritized,
@@ -331,7 +331,7 @@ pub fn dpc_obstacles_block() -> String {
             format!("planner.on_arrival=\"{arrival}\""),
         ];
         let sc = scenario("dpc-obstacles.toml", &[set[0].as_str(), set[1].as_str()]);
-        let job = shoal::app::plan::scenario_job(&sc).expect("a planner section");
+        let job = shoal::plan::scenario_job(&sc).expect("a planner section");
         let p = planner::plan(
             &job.map,
             &job.problem,

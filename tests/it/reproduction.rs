@@ -407,7 +407,7 @@ fn choices_block() -> String {
     let sc = scenario("paper-formation.toml", &[]);
     let h = spectrum(&sc.design.pinned_laplacian());
     let l = spectrum(&sc.design.follower_laplacian());
-    let report = shoal::app::check::report(&sc);
+    let report = shoal::check::report(&sc);
     let delay = report
         .lines()
         .find(|l| l.starts_with("estimator delay bound (L)"))

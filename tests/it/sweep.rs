@@ -311,3 +311,53 @@ fn an_interrupted_sweep_exits_130_and_resumes() {
     sweep(&file, &out, &["--jobs", "1", "--resume"]);
     assert_eq!(read(&runs).lines().count(), 1 + 200);
 }
+
+#[test]
+fn plain_threads_write_the_runs_csv_that_the_tokio_runner_writes() {
+    // The Python package's workers (the core's `sweep::Threads`) against the command line's.
+    let dir = tempdir("sweep-threads");
+    let file = sweep_file(&dir, "[0.0, 0.3]", 2);
+    sweep(&file, &dir.join("tokio"), &["--jobs", "2"]);
+    let spec = shoal::sweep::load(&file).unwrap();
+    let opts = shoal::sweep::Options {
+        out: dir.join("threads"),
+        jobs: 2,
+        shard: None,
+        resume: false,
+    };
+    let r = shoal::sweep::run(&spec, &opts, &shoal::sweep::Threads::default()).unwrap();
+    assert_eq!((r.planned, r.ran, r.failed, r.interrupted), (8, 8, 0, false));
+    assert_eq!(
+        read(&dir.join("tokio/runs.csv")),
+        read(&dir.join("threads/runs.csv"))
+    );
+}
+
+#[test]
+fn runs_over_the_time_limit_are_recorded_as_timed_out_and_stopped_workers_start_none() {
+    let dir = tempdir("sweep-limit");
+    let mut spec = shoal::sweep::load(&sweep_file(&dir, "[0.0]", 2)).unwrap();
+    spec.time_limit_s = 1e-6;
+    spec.set.push("duration_s=600".into()); // past the first look at the watch (4,096 events)
+    let opts = |out: &str| shoal::sweep::Options {
+        out: dir.join(out),
+        jobs: 2,
+        shard: None,
+        resume: false,
+    };
+    let r = shoal::sweep::run(&spec, &opts("limited"), &shoal::sweep::Threads::default()).unwrap();
+    assert_eq!((r.ran, r.failed), (4, 4));
+    let lines = rows(&dir.join("limited/runs.csv"));
+    let status = lines[0].split(',').position(|c| c == "status").unwrap();
+    for line in &lines[1..] {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields[status], "timed_out", "{line}");
+        assert!(fields[status + 1].ends_with("time limit exceeded"), "{line}");
+    }
+    let stopped = shoal::sweep::Threads {
+        stop: std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true)),
+    };
+    let r = shoal::sweep::run(&spec, &opts("stopped"), &stopped).unwrap();
+    assert_eq!((r.planned, r.ran, r.interrupted), (4, 0, true));
+    assert_eq!(rows(&dir.join("stopped/runs.csv")).len(), 1);
+}

@@ -148,6 +148,8 @@ pub struct Watch {
     pub stop: AtomicBool,
     /// Set with `stop` when a signal stopped the run (not its time limit).
     pub interrupted: AtomicBool,
+    /// The run stops (timed out) at its first look after this wall-clock instant.
+    pub deadline: Option<std::time::Instant>,
     /// Simulated time reached, ns, and events run, at the last look.
     pub sim_time_ns: AtomicU64,
     pub events: AtomicU64,
@@ -332,9 +334,9 @@ impl<'a> World<'a> {
     }
 
     /// Like [`World::run`], watched from another thread: the run gives up (as timed out)
-    /// once `watch.stop` is set, or (as failed) once the sink can no longer write, and it
-    /// reports how far it has got; all every 4096 events. Sweeps use it for per-run time
-    /// limits, the command line and the Python package for progress.
+    /// once `watch.stop` is set or its deadline passed, or (as failed) once the sink can no longer write, and it
+    /// reports how far it has got; all every 4096 events. Sweeps give it a deadline for
+    /// their per-run time limits, the command line and the Python package look at progress.
     pub fn run_until_stopped<S: Sink>(mut self, sink: &mut S, watch: Option<&Watch>) -> Outcome {
         // Looked at whenever the count of events passes a multiple of 4,096 (receptions
         // completed outside the queue count too, so it may jump past one).
@@ -353,7 +355,11 @@ impl<'a> World<'a> {
                     w.sim_time_ns.store(now.0, Ordering::Relaxed);
                     w.events.store(self.sched.processed(), Ordering::Relaxed);
                 }
-                if let Some(w) = watch.filter(|w| w.stop.load(Ordering::Relaxed)) {
+                let over = |w: &&Watch| {
+                    w.stop.load(Ordering::Relaxed)
+                        || w.deadline.is_some_and(|d| std::time::Instant::now() >= d)
+                };
+                if let Some(w) = watch.filter(over) {
                     let why = if w.interrupted.load(Ordering::Relaxed) {
                         "interrupted"
                     } else {

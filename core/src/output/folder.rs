@@ -1,16 +1,10 @@
-//! The application's one way to run a scenario: into a folder of output files with its
-//! manifest. The command line and the sweep runner both go through here.
-
-// `shoal check`'s report is the core's (CLI and Python print the same text).
-pub use shoal_core::check;
-pub mod plan;
-#[cfg(feature = "plot")]
-pub mod tl;
+//! The one way to run a scenario into a folder: every output file of a run and its
+//! manifest. The command line, the sweep runner and the Python package all go through here.
 
 use std::path::Path;
 
+use super::{CsvSink, manifest, now_unix, summary_csv, write_atomic};
 use crate::metrics::Summary;
-use crate::output::{CsvSink, manifest, now_unix, summary_csv, write_atomic};
 use crate::scenario::Scenario;
 use crate::sim;
 

@@ -1,13 +1,13 @@
-//! `shoal tl`: transmission loss and arrivals through a channel file's ocean, as ocean
-//! acousticians look at them: `tl.csv`, `arrivals.csv`, the TL field over range and depth and
-//! TL against range for each receiver depth.
+//! `shoal tl`'s tables: transmission loss and arrivals through a channel file's ocean, as
+//! ocean acousticians look at them: `tl.csv`, `arrivals.csv`, and the numbers of the TL field
+//! over range and depth and of TL against range for each receiver depth (the application
+//! draws them: `plot::tl`).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::acoustic::ocean::{self, Arrival, Fan, Ocean};
 use crate::output::write_atomic;
-use crate::plot::chart::{self, Chart, Figure, Heatmap, Kind, Series};
 use crate::scenario::{Config, ConfigError, Range, SourceFile};
 
 /// What `shoal tl` computes.
@@ -70,8 +70,23 @@ pub fn parse_ranges(s: &str) -> Result<Vec<f64>, String> {
     Ok(v)
 }
 
-/// Computes and writes everything into `out`; returns the files written.
-pub fn run(channel: &Path, req: &Request, out: &Path) -> Result<Vec<PathBuf>, TlError> {
+/// What `shoal tl` computed.
+#[derive(Debug, Clone)]
+pub struct Tables {
+    /// The frequency traced, Hz (the request's or the channel file's).
+    pub frequency_hz: f64,
+    pub tl_csv: String,
+    pub arrivals_csv: String,
+    /// For each receiver depth: (range m, TL dB) where TL is finite.
+    pub curves: Vec<(f64, Vec<(f64, f64)>)>,
+    /// The field's depths, m, from the surface down, and its incoherent TL, dB (capped at
+    /// 160), one row per depth and one value per range.
+    pub field_depths_m: Vec<f64>,
+    pub field_db: Vec<Vec<f64>>,
+}
+
+/// Traces the request through the channel file's ocean.
+pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     let bad = TlError::Input;
     let (ocean, file_f) = read_channel(channel).map_err(|e| bad(e.to_string()))?;
     let f = req.frequency_hz.or(file_f).ok_or_else(|| {
@@ -104,8 +119,6 @@ pub fn run(channel: &Path, req: &Request, out: &Path) -> Result<Vec<PathBuf>, Tl
         f,
         Fan::default(),
     );
-    let io = |e: std::io::Error| TlError::Output(format!("{}: {e}", out.display()));
-    std::fs::create_dir_all(out).map_err(io)?;
     let (mut tl_csv, mut arr_csv) = (
         String::from(
             "source_depth_m,receiver_depth_m,range_m,tl_db,first_arrival_s,strongest_arrival_s,arrivals\n",
@@ -158,52 +171,31 @@ pub fn run(channel: &Path, req: &Request, out: &Path) -> Result<Vec<PathBuf>, Tl
                 points.push((r, tl));
             }
         }
-        curves.push(Series::new(format!("receiver at {zr} m"), points, Kind::Line, di));
+        curves.push((zr, points));
     }
-    write_atomic(out.join("tl.csv"), &tl_csv).map_err(io)?;
-    write_atomic(out.join("arrivals.csv"), &arr_csv).map_err(io)?;
-    let mut files = vec![out.join("tl.csv"), out.join("arrivals.csv")];
-    let name = channel
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let figure = Figure {
-        charts: vec![Chart {
-            title: format!("{name}: {:.1} kHz, source at {} m", f / 1e3, req.source_depth_m),
-            x_label: "range (m)".into(),
-            y_label: "transmission loss (dB)".into(),
-            series: curves,
-            ..Chart::default()
-        }],
-        cols: 1,
-        aspect: 0.62,
-        width_in: chart::COLUMN_IN,
-    };
-    files.extend(chart::save(&figure, out, "tl_range").map_err(|e| TlError::Output(e.to_string()))?);
-    let heat = Heatmap {
-        title: format!(
-            "{name}: TL (dB), {:.1} kHz, source at {} m",
-            f / 1e3,
-            req.source_depth_m
-        ),
-        x_label: "range (m)".into(),
-        y_label: "depth (m)".into(),
-        value_label: "TL (dB)".into(),
-        x: req.ranges_m.iter().map(|r| format!("{r:.0}")).collect(),
-        // Rows from the bottom of the figure up: deepest first, so depth grows downwards.
-        y: field.iter().rev().map(|z| format!("{z:.0}")).collect(),
-        values: (0..FIELD_DEPTHS)
-            .rev()
-            .map(|j| {
-                let row = &all[req.receiver_depths_m.len() + j];
-                row.iter().map(|a| ocean::tl_incoherent(a).min(160.0)).collect()
-            })
-            .collect(),
-        log: false,
-        width_in: chart::COLUMN_IN,
-    };
-    files.extend(
-        crate::plot::save_heatmap(&heat, out, "tl_field").map_err(|e| TlError::Output(e.to_string()))?,
-    );
-    Ok(files)
+    let field_db = (0..FIELD_DEPTHS)
+        .map(|j| {
+            let row = &all[req.receiver_depths_m.len() + j];
+            row.iter().map(|a| ocean::tl_incoherent(a).min(160.0)).collect()
+        })
+        .collect();
+    Ok(Tables {
+        frequency_hz: f,
+        tl_csv,
+        arrivals_csv: arr_csv,
+        curves,
+        field_depths_m: field,
+        field_db,
+    })
+}
+
+impl Tables {
+    /// Writes `tl.csv` and `arrivals.csv` into `out`; returns the files written.
+    pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>, TlError> {
+        let io = |e: std::io::Error| TlError::Output(format!("{}: {e}", out.display()));
+        std::fs::create_dir_all(out).map_err(io)?;
+        write_atomic(out.join("tl.csv"), &self.tl_csv).map_err(io)?;
+        write_atomic(out.join("arrivals.csv"), &self.arrivals_csv).map_err(io)?;
+        Ok(vec![out.join("tl.csv"), out.join("arrivals.csv")])
+    }
 }

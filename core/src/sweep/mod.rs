@@ -1,9 +1,9 @@
-//! Sweeps (ARCHITECTURE.md §8–10): many independent runs of one base scenario, in parallel on a tokio
-//! runtime outside the simulation core, written so that a kill at any instant loses nothing
-//! and duplicates nothing.
+//! Sweeps (ARCHITECTURE.md §8–10): many independent runs of one base scenario, in parallel,
+//! written so that a kill at any instant loses nothing and duplicates nothing.
 //!
-//! Owns sweep files, run planning, the runner, `runs.csv` and merging of shards. Each run is
-//! an ordinary single-threaded simulation on a blocking worker.
+//! Owns sweep files, run planning, `runs.csv` and merging of shards. Each run is an ordinary
+//! single-threaded simulation on a worker thread; the workers are given ([`Workers`]): the
+//! application's tokio runner with signals and a progress bar, or plain [`Threads`].
 
 pub mod spec;
 
@@ -11,9 +11,9 @@ use std::collections::BTreeMap;
 use std::fs::OpenOptions;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, mpsc};
+use std::time::{Duration, Instant};
 
 pub use spec::{RunSpec, SweepSpec, expand, load};
 
@@ -67,7 +67,6 @@ pub struct Options {
     pub jobs: usize,
     pub shard: Option<Shard>,
     pub resume: bool,
-    pub progress: bool,
 }
 
 /// What a sweep did.
@@ -169,7 +168,7 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, watch: &sim::Watch) 
             .summary)
     } else {
         let dir = out.join("runs").join(&run.run_id);
-        crate::app::run_to_dir(&spec.scenario, &sc, &dir, Some(watch)).and_then(|s| {
+        crate::output::run_to_dir(&spec.scenario, &sc, &dir, Some(watch)).and_then(|s| {
             for f in spec::KEEPABLE {
                 if !spec.keep.iter().any(|k| k == f) {
                     std::fs::remove_file(dir.join(f))?;
@@ -189,6 +188,89 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, watch: &sim::Watch) 
             error: format!("writing the run's files: {e}"),
             summary: None,
         },
+    }
+}
+
+/// [`execute`] under the sweep's time limit, a panic kept as the run's failure (the sweep
+/// goes on).
+pub fn execute_limited(spec: &SweepSpec, run: &RunSpec, out: &Path) -> Finished {
+    let watch = sim::Watch {
+        deadline: (spec.time_limit_s > 0.0)
+            .then(|| Instant::now() + Duration::from_secs_f64(spec.time_limit_s)),
+        ..sim::Watch::default()
+    };
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| execute(spec, run, out, &watch))).unwrap_or_else(
+        |payload| {
+            let why = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Finished {
+                status: RunStatus::Panicked,
+                error: format!("the run panicked: {why}"),
+                summary: None,
+            }
+        },
+    )
+}
+
+/// One run of a sweep, as the workers call it.
+pub type Work = Arc<dyn Fn(&RunSpec) -> Finished + Send + Sync>;
+
+/// How a sweep's runs are spread over threads: the application's runner (tokio, with
+/// signals and a progress bar) or plain [`Threads`].
+pub trait Workers {
+    /// Calls `work` on every run of `todo`, at most `jobs` at once, and `done` on the calling
+    /// thread with each result as it comes. Once stopped it starts no more runs and lets those
+    /// in flight finish; returns whether it was stopped. An error from `done` ends it.
+    fn run_all(
+        &self,
+        todo: Vec<RunSpec>,
+        jobs: usize,
+        work: Work,
+        done: &mut dyn FnMut(RunSpec, Finished) -> io::Result<()>,
+    ) -> io::Result<bool>;
+}
+
+/// Plain threads, stopped by setting `stop` (the Python package sets it on Ctrl-C).
+#[derive(Debug, Default)]
+pub struct Threads {
+    pub stop: Arc<AtomicBool>,
+}
+
+impl Workers for Threads {
+    fn run_all(
+        &self,
+        todo: Vec<RunSpec>,
+        jobs: usize,
+        work: Work,
+        done: &mut dyn FnMut(RunSpec, Finished) -> io::Result<()>,
+    ) -> io::Result<bool> {
+        let (next, quit) = (AtomicUsize::new(0), AtomicBool::new(false));
+        let (tx, rx) = mpsc::channel();
+        std::thread::scope(|s| {
+            for _ in 0..jobs.min(todo.len()) {
+                let (tx, next, quit, todo, work) = (tx.clone(), &next, &quit, &todo, &work);
+                s.spawn(move || {
+                    while !(self.stop.load(Ordering::SeqCst) || quit.load(Ordering::SeqCst)) {
+                        let i = next.fetch_add(1, Ordering::SeqCst);
+                        let Some(run) = todo.get(i) else { break };
+                        if tx.send((i, work(run))).is_err() {
+                            break;
+                        }
+                    }
+                });
+            }
+            drop(tx);
+            for (i, f) in rx {
+                if let Err(e) = done(todo[i].clone(), f) {
+                    quit.store(true, Ordering::SeqCst);
+                    return Err(e);
+                }
+            }
+            Ok(self.stop.load(Ordering::SeqCst))
+        })
     }
 }
 
@@ -281,8 +363,8 @@ fn write_sorted(path: &Path, header: &[String], rows: &BTreeMap<String, String>)
     write_atomic(path.to_path_buf(), &text)
 }
 
-/// Runs `spec` (the shard's part of it) into `opts.out`.
-pub fn run(spec: &SweepSpec, opts: &Options) -> Result<Report, SweepError> {
+/// Runs `spec` (the shard's part of it) into `opts.out` on `workers`.
+pub fn run(spec: &SweepSpec, opts: &Options, workers: &dyn Workers) -> Result<Report, SweepError> {
     let wall = Instant::now();
     let started = output::now_unix();
     std::fs::create_dir_all(&opts.out).map_err(|e| out_err(&opts.out, format!("cannot create: {e}")))?;
@@ -313,7 +395,21 @@ pub fn run(spec: &SweepSpec, opts: &Options) -> Result<Report, SweepError> {
         .cloned()
         .collect();
     let skipped = plan.len() - todo.len();
-    let (ran, failed, interrupted) = execute_all(spec, opts, &runs_path, todo)?;
+    let mut file = OpenOptions::new().append(true).open(&runs_path)?;
+    let (mut ran, mut failed) = (0, 0);
+    let work: Work = {
+        let (spec, out) = (spec.clone(), opts.out.clone());
+        Arc::new(move |run: &RunSpec| execute_limited(&spec, run, &out))
+    };
+    let interrupted = workers.run_all(todo, opts.jobs.max(1), work, &mut |run, f| {
+        // The one writer: each finished row in a single write, then synced, so a kill
+        // leaves at most a torn last line, which resume drops.
+        file.write_all(row(&run, &f).as_bytes())?;
+        file.sync_data()?;
+        ran += 1;
+        failed += !f.status.is_ok() as usize;
+        Ok(())
+    })?;
     if !interrupted {
         let rows = read_rows(&runs_path, &header, |_| Ok(()))?;
         write_sorted(&runs_path, &header, &rows)?;
@@ -328,143 +424,6 @@ pub fn run(spec: &SweepSpec, opts: &Options) -> Result<Report, SweepError> {
     };
     write_manifest(spec, opts, &report, started)?;
     Ok(report)
-}
-
-/// The tokio part: bounded concurrency over blocking workers, one writer, signals.
-fn execute_all(
-    spec: &SweepSpec,
-    opts: &Options,
-    runs_path: &Path,
-    todo: Vec<RunSpec>,
-) -> Result<(usize, usize, bool), SweepError> {
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .max_blocking_threads(opts.jobs.max(1) + 1)
-        .enable_all()
-        .build()?;
-    let file = OpenOptions::new().append(true).open(runs_path)?;
-    let spec = Arc::new(spec.clone());
-    let out = opts.out.clone();
-    let jobs = opts.jobs.max(1);
-    let bar = progress_bar(todo.len(), opts.progress);
-    rt.block_on(async move {
-        let stopping = Arc::new(AtomicBool::new(false));
-        let sem = Arc::new(tokio::sync::Semaphore::new(jobs));
-        spawn_signal_watch(stopping.clone(), sem.clone());
-        let (tx, mut rx) = tokio::sync::mpsc::channel::<(RunSpec, Finished)>(2 * jobs);
-        // The one writer: appends each finished row with a single write, then syncs, so a
-        // kill leaves at most a torn last line, which resume drops.
-        let writer = tokio::task::spawn_blocking(move || -> io::Result<(usize, usize)> {
-            let mut file = file;
-            let (mut ran, mut failed) = (0, 0);
-            while let Some((run, f)) = rx.blocking_recv() {
-                file.write_all(row(&run, &f).as_bytes())?;
-                file.sync_data()?;
-                ran += 1;
-                failed += !f.status.is_ok() as usize;
-                bar.inc(1);
-            }
-            bar.finish_and_clear();
-            Ok((ran, failed))
-        });
-        let mut tasks = tokio::task::JoinSet::new();
-        for run in todo {
-            let Ok(permit) = sem.clone().acquire_owned().await else {
-                break; // closed by a signal: start nothing new
-            };
-            if stopping.load(Ordering::SeqCst) {
-                break;
-            }
-            let (spec, out, tx) = (spec.clone(), out.clone(), tx.clone());
-            tasks.spawn(async move {
-                let watch = Arc::new(sim::Watch::default());
-                let timer = (spec.time_limit_s > 0.0).then(|| {
-                    let (watch, limit) = (watch.clone(), spec.time_limit_s);
-                    tokio::spawn(async move {
-                        tokio::time::sleep(std::time::Duration::from_secs_f64(limit)).await;
-                        watch.stop.store(true, Ordering::Relaxed);
-                    })
-                });
-                let r = run.clone();
-                let f = tokio::task::spawn_blocking(move || execute(&spec, &r, &out, &watch)).await;
-                if let Some(t) = timer {
-                    t.abort();
-                }
-                let f = f.unwrap_or_else(|e| Finished {
-                    status: RunStatus::Panicked,
-                    error: format!("the run panicked: {e}"),
-                    summary: None,
-                });
-                let _ = tx.send((run, f)).await;
-                drop(permit);
-            });
-        }
-        while tasks.join_next().await.is_some() {}
-        drop(tx);
-        let (ran, failed) = writer.await.map_err(io::Error::other)??;
-        Ok((ran, failed, stopping.load(Ordering::SeqCst)))
-    })
-}
-
-/// SIGINT or SIGTERM: let the runs in flight finish, start no more.
-fn spawn_signal_watch(stopping: Arc<AtomicBool>, sem: Arc<tokio::sync::Semaphore>) {
-    let Ok(mut signals) = StopSignals::register() else {
-        return;
-    };
-    tokio::spawn(async move {
-        signals.recv().await;
-        stopping.store(true, Ordering::SeqCst);
-        sem.close();
-    });
-}
-
-/// SIGINT and SIGTERM (Ctrl-C elsewhere), registered when made, so that one that comes
-/// before anyone waits is not lost; make it inside a tokio runtime.
-pub struct StopSignals {
-    #[cfg(unix)]
-    int: tokio::signal::unix::Signal,
-    #[cfg(unix)]
-    term: tokio::signal::unix::Signal,
-}
-
-impl StopSignals {
-    pub fn register() -> io::Result<StopSignals> {
-        #[cfg(unix)]
-        {
-            use tokio::signal::unix::{SignalKind, signal};
-            Ok(StopSignals {
-                int: signal(SignalKind::interrupt())?,
-                term: signal(SignalKind::terminate())?,
-            })
-        }
-        #[cfg(not(unix))]
-        Ok(StopSignals {})
-    }
-
-    /// Waits for the first of them.
-    pub async fn recv(&mut self) {
-        #[cfg(unix)]
-        tokio::select! {
-            _ = self.int.recv() => {}
-            _ = self.term.recv() => {}
-        }
-        #[cfg(not(unix))]
-        let _ = tokio::signal::ctrl_c().await;
-    }
-}
-
-fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {
-    use std::io::IsTerminal;
-    if !show || !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(total as u64);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
-    {
-        bar.set_style(style);
-    }
-    bar
 }
 
 fn write_manifest(spec: &SweepSpec, opts: &Options, r: &Report, started: u64) -> Result<(), SweepError> {

@@ -3,7 +3,10 @@
 //! Owns every file the simulator writes. Files are written under a temporary name and renamed
 //! into place when complete, so a reader never sees a partial file as a finished one.
 
+mod folder;
 pub mod tables;
+
+pub use folder::run_to_dir;
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};

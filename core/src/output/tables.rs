@@ -172,7 +172,7 @@ mod tests {
 
     #[test]
     fn a_run_into_tables_has_the_csv_columns_and_rows() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper-formation.toml");
+        let path = crate::repo().join("scenarios/paper-formation.toml");
         let sc = crate::scenario::load(&path, &["duration_s=20".to_string()]).expect("bundled");
         let mut t = TableSink::default();
         crate::sim::run(&sc, &mut t);
