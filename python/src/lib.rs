@@ -276,13 +276,15 @@ fn plan<'py>(
     connectivity: u8,
 ) -> PyResult<(Vec<(&'static str, String)>, Bound<'py, PyList>)> {
     use shoal::planner::{PiGraph, PlannerKind};
-    let kind = PlannerKind::parse(planner).ok_or_else(|| {
+    let kind = planner.parse::<PlannerKind>().map_err(|_| {
         PyValueError::new_err(format!(
             "planner {planner:?}: allowed {}",
             PlannerKind::NAMES.join(", ")
         ))
     })?;
-    let graph = PiGraph::parse(pi_graph)
+    let graph = pi_graph
+        .parse::<PiGraph>()
+        .ok()
         .filter(|g| *g != PiGraph::Designed)
         .ok_or_else(|| PyValueError::new_err(format!("pi_graph {pi_graph:?}: allowed chain, connected")))?;
     if connectivity != 4 && connectivity != 8 {

@@ -76,10 +76,8 @@ pub(super) fn plan_cmd(
         .as_deref()
         .map_or(4, |c| if c == "8" { 8 } else { 4 });
     let parse_kind = |s: &str| {
-        PlannerKind::parse(s).ok_or(format!(
-            "--planner {s}: allowed {}",
-            PlannerKind::NAMES.join(", ")
-        ))
+        s.parse::<PlannerKind>()
+            .map_err(|_| format!("--planner {s}: allowed {}", PlannerKind::NAMES.join(", ")))
     };
     let (job, kind, name) = match (scenario, map, scen, agents) {
         (Some(path), ..) => {
@@ -102,7 +100,7 @@ pub(super) fn plan_cmd(
         (None, Some(map), Some(scen), Some(k)) => {
             let graph = pi_graph
                 .as_deref()
-                .and_then(PiGraph::parse)
+                .and_then(|g| g.parse().ok()) // clap allows chain and connected only
                 .unwrap_or(PiGraph::Chain);
             let job = match plan::mapf_job(&map, &scen, k, connectivity, pi, graph) {
                 Ok(j) => j,

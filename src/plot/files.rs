@@ -198,8 +198,8 @@ mod tests {
 
     #[test]
     fn a_figure_is_a_pdf_with_its_font_embedded_and_the_same_bytes_each_time() {
-        let dir = std::env::temp_dir().join(format!("shoal-pdf-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let dir = dir.path();
         let chart = Chart {
             title: "t".into(),
             series: (0..3)
@@ -231,6 +231,5 @@ mod tests {
             first.windows(9).any(|w| w == b"FontFile2"),
             "the font is embedded"
         );
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

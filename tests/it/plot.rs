@@ -174,7 +174,7 @@ fn check_svg(path: &Path, categorical: &[&str]) {
 
 /// A figure of 50 rectangles and the given texts (x, y, anchor, dy, pt, text, rotated), for
 /// showing that `check_svg` finds what it looks for.
-fn synthetic_svg(texts: &[(f64, f64, &str, &str, f64, &str, bool)]) -> std::path::PathBuf {
+fn synthetic_svg(texts: &[(f64, f64, &str, &str, f64, &str, bool)]) -> tempfile::TempPath {
     let mut svg = String::from(
         r#"<svg width="3.500in" height="2.000in" viewBox="0 0 336 192" xmlns="http://www.w3.org/2000/svg">"#,
     );
@@ -193,13 +193,10 @@ fn synthetic_svg(texts: &[(f64, f64, &str, &str, f64, &str, bool)]) -> std::path
         );
     }
     svg += "</svg>";
-    // A folder per figure: the tests run at once.
-    let hash = svg
-        .bytes()
-        .fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(b as u64));
-    let path = tempdir(&format!("plot-synthetic-{hash:x}")).join("f.svg");
-    std::fs::write(&path, svg).unwrap();
-    path
+    // A file per figure (the tests run at once), removed when dropped.
+    let file = tempfile::Builder::new().suffix(".svg").tempfile().unwrap();
+    std::fs::write(file.path(), svg).unwrap();
+    file.into_temp_path()
 }
 
 /// An axis named with its unit and ticks 0.0, 0.5, 1.0: what `check_svg` passes.

@@ -335,7 +335,7 @@ pub fn dpc_obstacles_block() -> String {
         let p = planner::plan(
             &job.map,
             &job.problem,
-            PlannerKind::parse(kind).expect("a planner"),
+            kind.parse::<PlannerKind>().expect("a planner"),
         );
         let v = planner::violations(&job.map, &job.problem, &p.paths);
         let (s, _) = crate::run(&sc);

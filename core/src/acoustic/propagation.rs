@@ -55,7 +55,18 @@ pub fn to_db(x: f64) -> f64 {
 }
 
 /// Digital modulations with a closed-form BER in AWGN.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    strum::EnumString,
+    strum::IntoStaticStr,
+    strum::VariantNames,
+)]
+#[strum(serialize_all = "kebab-case")]
 #[serde(rename_all = "kebab-case")]
 pub enum Modulation {
     /// Coherent BPSK: ½ erfc(√(Eb/N0)).

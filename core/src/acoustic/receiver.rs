@@ -14,7 +14,20 @@ use super::energy::{Meter, State};
 use crate::engine::SimTime;
 
 /// Why a reception was lost (every attempt has exactly one outcome).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    strum::IntoStaticStr,
+    strum::EnumCount,
+    strum::VariantArray,
+)]
+#[strum(serialize_all = "snake_case")]
 pub enum Cause {
     /// Beyond π_kl, or too weak to be heard at all.
     Range,
@@ -29,27 +42,16 @@ pub enum Cause {
 }
 
 impl Cause {
-    pub const COUNT: usize = 5;
-    pub const ALL: [Cause; Cause::COUNT] = [
-        Cause::Range,
-        Cause::Channel,
-        Cause::Collision,
-        Cause::HalfDuplex,
-        Cause::Depleted,
-    ];
+    pub const COUNT: usize = <Cause as strum::EnumCount>::COUNT;
+    pub const ALL: &'static [Cause] = <Cause as strum::VariantArray>::VARIANTS;
+
     pub fn index(self) -> usize {
         self as usize
     }
 
     /// The name used in CSV files (`lost_<name>` columns, `receptions.csv`).
     pub fn name(self) -> &'static str {
-        match self {
-            Cause::Range => "range",
-            Cause::Channel => "channel",
-            Cause::Collision => "collision",
-            Cause::HalfDuplex => "half_duplex",
-            Cause::Depleted => "depleted",
-        }
+        self.into()
     }
 }
 

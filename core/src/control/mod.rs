@@ -106,7 +106,10 @@ pub struct Command {
 }
 
 /// Which relative position the avoidance term uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, strum::EnumString, strum::IntoStaticStr, strum::VariantNames,
+)]
+#[strum(serialize_all = "kebab-case")]
 #[serde(rename_all = "kebab-case")]
 pub enum AvoidanceInput {
     /// Δ = η̂_k − η̂_l, as the paper writes it.

@@ -241,7 +241,10 @@ pub struct Summary {
 
 /// How a run ended, written as `status` in `summary.csv` and `runs.csv`. The command line
 /// maps it to an exit code (`cli::Exit`): ok 0, invalid 2, every other 1.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, strum::EnumString, strum::IntoStaticStr, strum::VariantNames,
+)]
+#[strum(serialize_all = "snake_case")]
 pub enum RunStatus {
     #[default]
     Ok,
@@ -258,25 +261,9 @@ pub enum RunStatus {
 }
 
 impl RunStatus {
-    /// Every status as `runs.csv` writes it.
-    pub const NAMES: [&'static str; 6] = [
-        "ok",
-        "diverged",
-        "timed_out",
-        "output_failed",
-        "invalid",
-        "panicked",
-    ];
-
+    /// As `runs.csv` and `summary.csv` write it.
     pub fn as_str(self) -> &'static str {
-        match self {
-            RunStatus::Ok => "ok",
-            RunStatus::Diverged => "diverged",
-            RunStatus::TimedOut => "timed_out",
-            RunStatus::OutputFailed => "output_failed",
-            RunStatus::Invalid => "invalid",
-            RunStatus::Panicked => "panicked",
-        }
+        self.into()
     }
 
     pub fn is_ok(self) -> bool {

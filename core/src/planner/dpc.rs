@@ -20,7 +20,18 @@ use super::untangle::{around_the_others, give_way, untangle};
 pub use super::violations::{PairViolation, infeasible_pairs, spanning_tree, violations};
 
 /// Which planner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    strum::EnumString,
+    strum::IntoStaticStr,
+    strum::VariantNames,
+)]
+#[strum(serialize_all = "kebab-case")]
 #[serde(rename_all = "kebab-case")]
 pub enum PlannerKind {
     Dpc,
@@ -31,28 +42,27 @@ pub enum PlannerKind {
 }
 
 impl PlannerKind {
-    pub const NAMES: [&'static str; 3] = ["dpc", "independent", "prioritized"];
-
-    pub fn parse(s: &str) -> Option<PlannerKind> {
-        match s {
-            "dpc" => Some(PlannerKind::Dpc),
-            "independent" => Some(PlannerKind::Independent),
-            "prioritized" => Some(PlannerKind::Prioritized),
-            _ => None,
-        }
-    }
+    /// Every planner's name, as `planner.kind` and `--planner` take it.
+    pub const NAMES: &'static [&'static str] = <PlannerKind as strum::VariantNames>::VARIANTS;
 
     pub fn name(self) -> &'static str {
-        match self {
-            PlannerKind::Dpc => "dpc",
-            PlannerKind::Independent => "independent",
-            PlannerKind::Prioritized => "prioritized",
-        }
+        self.into()
     }
 }
 
 /// Which pairs must stay within π (`--pi-graph`, `planner.pi_graph`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    strum::EnumString,
+    strum::IntoStaticStr,
+    strum::VariantNames,
+)]
+#[strum(serialize_all = "kebab-case")]
 #[serde(rename_all = "kebab-case")]
 pub enum PiGraph {
     /// Consecutive agents (k, k + 1): the sparsest graph that keeps the team connected.
@@ -62,19 +72,6 @@ pub enum PiGraph {
     /// The range graph of the whole team stays connected at every step (connected MAPF:
     /// Tateo et al., AAAI 2018; Queffelec et al.), whichever pairs carry it.
     Connected,
-}
-
-impl PiGraph {
-    pub const NAMES: [&'static str; 3] = ["chain", "designed", "connected"];
-
-    pub fn parse(s: &str) -> Option<PiGraph> {
-        match s {
-            "chain" => Some(PiGraph::Chain),
-            "designed" => Some(PiGraph::Designed),
-            "connected" => Some(PiGraph::Connected),
-            _ => None,
-        }
-    }
 }
 
 /// The result of planning.

@@ -7,17 +7,34 @@ use super::{AgentSpec, COORD, LeaderSpec, MAX_AGENTS, source};
 use crate::control::{LeaderGains, Reference};
 use crate::vehicle::{Hull, Model};
 
+/// `vehicle.model`: a hull preset, or a point mass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames)]
+#[strum(serialize_all = "kebab-case")]
+enum VehicleModel {
+    Bluerov2,
+    Cybership2,
+    Remus100,
+    DoubleIntegrator,
+}
+
+/// `leader.reference`: a straight line, waypoints, or a sinusoid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames)]
+#[strum(serialize_all = "kebab-case")]
+enum ReferenceKind {
+    Line,
+    Waypoints,
+    Sinusoid,
+}
+
 pub(super) fn read_vehicle(cfg: &mut Config) -> Result<Model, ConfigError> {
-    let names = ["bluerov2", "cybership2", "remus100", "double-integrator"];
-    let model = cfg.choice("vehicle.model", Some("bluerov2"), &names)?;
-    if model == "double-integrator" {
-        let max_accel_mps2 = cfg.f64("vehicle.max_accel_mps2", Some(1.0), Range::positive(1e4))?;
-        return Ok(Model::DoubleIntegrator { max_accel_mps2 });
-    }
-    let preset = match model.as_str() {
-        "cybership2" => Hull::CYBERSHIP2,
-        "remus100" => Hull::REMUS100,
-        _ => Hull::BLUEROV2,
+    let preset = match cfg.choice("vehicle.model", Some(VehicleModel::Bluerov2))? {
+        VehicleModel::Bluerov2 => Hull::BLUEROV2,
+        VehicleModel::Cybership2 => Hull::CYBERSHIP2,
+        VehicleModel::Remus100 => Hull::REMUS100,
+        VehicleModel::DoubleIntegrator => {
+            let max_accel_mps2 = cfg.f64("vehicle.max_accel_mps2", Some(1.0), Range::positive(1e4))?;
+            return Ok(Model::DoubleIntegrator { max_accel_mps2 });
+        }
     };
     let hull = Hull {
         max_force_n: cfg.f64(
@@ -128,21 +145,17 @@ pub(super) fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>,
 
 pub(super) fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), ConfigError> {
     let start = cfg.point("leader.start", None, COORD)?;
-    let kind = cfg.choice(
-        "leader.reference",
-        Some("line"),
-        &["line", "waypoints", "sinusoid"],
-    )?;
-    let reference = match kind.as_str() {
-        "sinusoid" => Reference::Sinusoid {
+    let kind = cfg.choice("leader.reference", Some(ReferenceKind::Line))?;
+    let reference = match kind {
+        ReferenceKind::Sinusoid => Reference::Sinusoid {
             start,
             velocity: cfg.point("leader.velocity", None, Range::closed(-100.0, 100.0))?,
             amplitude_m: cfg.f64("leader.amplitude_m", None, Range::closed(0.0, 1e6))?,
             period_s: cfg.f64("leader.period_s", None, Range::positive(1e7))?,
         },
-        _ => {
+        ReferenceKind::Line | ReferenceKind::Waypoints => {
             let mut points = vec![start];
-            if kind == "line" {
+            if kind == ReferenceKind::Line {
                 points.push(cfg.point("leader.destination", None, COORD)?);
             } else {
                 points.extend(cfg.points("leader.waypoints", 1, COORD)?);

@@ -18,11 +18,7 @@ pub(super) fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigErro
             ),
         ));
     }
-    let input = cfg.choice(
-        "controller.avoidance_input",
-        Some("estimate"),
-        &["estimate", "measured"],
-    )?;
+    let avoidance_input = cfg.choice("controller.avoidance_input", Some(AvoidanceInput::Estimate))?;
     Ok(Controller {
         gains: FormationGains {
             kp: cfg.f64("controller.kp", Some(0.1), Range::closed(0.0, 1e3))?,
@@ -30,23 +26,9 @@ pub(super) fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigErro
             k_avoid: cfg.f64("controller.k_avoid", Some(1.0), Range::closed(0.0, 1e6))?,
         },
         avoidance: Avoidance { detect_m, safe_m },
-        avoidance_input: if input == "measured" {
-            AvoidanceInput::Measured
-        } else {
-            AvoidanceInput::Estimate
-        },
+        avoidance_input,
         period_s: controller_period(cfg)?,
-        input: match cfg
-            .choice(
-                "controller.input",
-                Some("acceleration"),
-                &["acceleration", "force"],
-            )?
-            .as_str()
-        {
-            "force" => ControlInput::Force,
-            _ => ControlInput::Acceleration,
-        },
+        input: cfg.choice("controller.input", Some(ControlInput::Acceleration))?,
     })
 }
 

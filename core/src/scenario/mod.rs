@@ -323,12 +323,11 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
             leader_accel_bound_mps2: u0,
             tolerance_m: cfg.f64("observer.tolerance_m", Some(1e-3), Range::positive(1e6))?,
             use_for_control: cfg.bool("observer.use_for_control", false)?,
-            initial_error_m: match cfg
-                .choice("observer.start", Some("own"), &["own", "offset"])?
-                .as_str()
-            {
-                "offset" => Some(cfg.f64("observer.initial_error_m", Some(1.0), Range::closed(0.0, 1e7))?),
-                _ => None,
+            initial_error_m: match cfg.choice("observer.start", Some(ObserverStart::Own))? {
+                ObserverStart::Own => None,
+                ObserverStart::Offset => {
+                    Some(cfg.f64("observer.initial_error_m", Some(1.0), Range::closed(0.0, 1e7))?)
+                }
             },
             gains,
         })
@@ -383,4 +382,13 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         finite_time,
         observer,
     })
+}
+
+/// `observer.start`: the observer starts from the follower's own position, or a given
+/// distance from the leader.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames)]
+#[strum(serialize_all = "kebab-case")]
+enum ObserverStart {
+    Own,
+    Offset,
 }

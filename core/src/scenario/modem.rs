@@ -50,7 +50,7 @@ pub(super) fn include(cfg: &mut Config) -> Result<(), ConfigError> {
     } else {
         let names: Vec<&str> = BUNDLED.iter().map(|(n, _)| *n).collect();
         // Validates the name (a "not allowed" error lists the bundled ones).
-        cfg.choice(KEY, None, &names)?;
+        cfg.one_of(KEY, None, &names)?;
         let text = BUNDLED.iter().find(|(n, _)| *n == name).expect("validated").1;
         let shown = format!("channel-models/modems/{name}.toml");
         SourceFile::parse(std::path::Path::new(&shown), text.to_string())?

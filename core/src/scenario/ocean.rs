@@ -10,6 +10,14 @@ use super::{Config, ConfigError, Range};
 /// below 2e-6 s⁻¹/m, so linear segments of 10 m are within 0.03 m/s of it.
 const FORMULA_STEP_M: f64 = 10.0;
 
+/// A bottom given by name (not as a fluid half-space).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames)]
+#[strum(serialize_all = "kebab-case")]
+enum BottomKind {
+    Rigid,
+    Vacuum,
+}
+
 /// Reads the ocean table at `table` (`ocean` in a channel file, `channel.ocean` in a
 /// scenario): `depth_m`, `sound_speed` as `[[depth, m/s], ...]`, `[[depth, °C, psu], ...]`
 /// (Mackenzie 1981) or `"munk"`, `surface = "vacuum"` and `bottom` (a fluid half-space
@@ -74,10 +82,10 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
         }
         Profile { z, c }
     } else {
-        cfg.choice(&ss, None, &["munk"])?;
+        cfg.one_of(&ss, None, &["munk"])?;
         Profile::munk(depth_m, FORMULA_STEP_M)
     };
-    cfg.choice(&key("surface"), Some("vacuum"), &["vacuum"])?;
+    cfg.one_of(&key("surface"), Some("vacuum"), &["vacuum"])?;
     let bk = key("bottom");
     let bottom = if cfg.is_set(&format!("{bk}.sound_speed_mps")) || cfg.is_set(&format!("{bk}.density_kg_m3"))
     {
@@ -99,9 +107,9 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
             )?,
         }
     } else {
-        match cfg.choice(&bk, Some("rigid"), &["rigid", "vacuum"])?.as_str() {
-            "vacuum" => Bottom::Vacuum,
-            _ => Bottom::Rigid,
+        match cfg.choice(&bk, Some(BottomKind::Rigid))? {
+            BottomKind::Rigid => Bottom::Rigid,
+            BottomKind::Vacuum => Bottom::Vacuum,
         }
     };
     Ok(Ocean {

@@ -93,7 +93,7 @@ pub(super) fn read_planner(
             "planning needs a `line` or `waypoints` leader reference: its end is the leader's goal",
         ));
     }
-    let kind = cfg.choice("planner.kind", None, &PlannerKind::NAMES)?;
+    let kind = cfg.choice::<PlannerKind>("planner.kind", None)?;
     let conn = cfg.u64("planner.connectivity", Some(8), 8)?;
     if conn != 4 && conn != 8 {
         return Err(cfg.error(
@@ -112,7 +112,7 @@ pub(super) fn read_planner(
         Range::closed(0.0, pi_m.map_or(0.0, |pi| pi * (1.0 - 1e-9))),
     )?;
     Ok(Some(PlannerSpec {
-        kind: PlannerKind::parse(&kind).expect("validated choice"),
+        kind,
         cell_m: cfg.f64("planner.cell_m", Some(1.0), Range::positive(1e4))?,
         connectivity: if conn == 4 {
             Connectivity::Four
@@ -122,8 +122,7 @@ pub(super) fn read_planner(
         wait_cost: cfg.f64("planner.wait_cost", Some(0.5), Range::closed(0.0, 100.0))?,
         pi_margin_m,
         pi_m,
-        pi_graph: PiGraph::parse(&cfg.choice("planner.pi_graph", Some("designed"), &PiGraph::NAMES)?)
-            .expect("validated choice"),
+        pi_graph: cfg.choice("planner.pi_graph", Some(PiGraph::Designed))?,
         r_safe_m: cfg.f64(
             "planner.r_safe_m",
             Some(ctl.avoidance.safe_m),
@@ -137,13 +136,7 @@ pub(super) fn read_planner(
         margin_m: cfg.f64("planner.margin_m", Some(10.0), Range::closed(0.0, 1e6))?,
         obstacles: cfg.boxes("planner.obstacles", Range::closed(-1e6, 1e6))?,
         plan_timeout_s: cfg.f64("planner.plan_timeout_s", Some(10.0), Range::duration(1e7))?,
-        on_arrival: match cfg
-            .choice("planner.on_arrival", Some("hold"), &["hold", "formation"])?
-            .as_str()
-        {
-            "formation" => OnArrival::Formation,
-            _ => OnArrival::Hold,
-        },
+        on_arrival: cfg.choice("planner.on_arrival", Some(OnArrival::Hold))?,
     }))
 }
 

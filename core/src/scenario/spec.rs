@@ -67,7 +67,10 @@ pub struct Controller {
 }
 
 /// What the output of Eq. 27 (and of the tracking law) is taken to be.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, strum::EnumString, strum::IntoStaticStr, strum::VariantNames,
+)]
+#[strum(serialize_all = "kebab-case")]
 #[serde(rename_all = "kebab-case")]
 pub enum ControlInput {
     /// An inertial acceleration, produced exactly by the computed-force map (inverse
@@ -162,7 +165,10 @@ pub struct PlannerSpec {
 }
 
 /// A planned follower's law once its plan has ended at its goal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, strum::EnumString, strum::IntoStaticStr, strum::VariantNames,
+)]
+#[strum(serialize_all = "kebab-case")]
 #[serde(rename_all = "kebab-case")]
 pub enum OnArrival {
     /// Keep tracking the plan's last point.

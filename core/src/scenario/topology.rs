@@ -6,6 +6,29 @@ use super::{MAX_AGENTS, source};
 use crate::topology::policy::{self, Policy};
 use crate::topology::{Design, Generator};
 
+/// `topology.generator`: the edges listed in the file, or a family of graphs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames)]
+#[strum(serialize_all = "kebab-case")]
+enum Edges {
+    Explicit,
+    Ring,
+    Star,
+    Line,
+    Complete,
+}
+
+impl Edges {
+    fn generator(self) -> Option<Generator> {
+        match self {
+            Edges::Explicit => None,
+            Edges::Ring => Some(Generator::Ring),
+            Edges::Star => Some(Generator::Star),
+            Edges::Line => Some(Generator::Line),
+            Edges::Complete => Some(Generator::Complete),
+        }
+    }
+}
+
 pub(super) fn read_topology(
     cfg: &mut Config,
     agents: usize,
@@ -14,17 +37,13 @@ pub(super) fn read_topology(
     let name = cfg.string("topology.name", Some("inline"))?;
     // Without a graph, everyone is designed to use everyone (complete follower graph).
     let default = if cfg.has("topology.edges") {
-        "explicit"
+        Edges::Explicit
     } else {
-        "complete"
+        Edges::Complete
     };
-    let generator = cfg.choice(
-        "topology.generator",
-        Some(default),
-        &["explicit", "ring", "star", "line", "complete"],
-    )?;
-    let all_to_all = generator == "complete";
-    let edges = match Generator::parse(&generator) {
+    let edges = cfg.choice("topology.generator", Some(default))?;
+    let all_to_all = edges == Edges::Complete;
+    let edges = match edges.generator() {
         Some(Generator::Complete) => Vec::new(),
         Some(g) => {
             let mut e = g.edges(followers);
@@ -53,7 +72,7 @@ pub(super) fn read_topology(
         }
     };
     let pinned = cfg.indices("topology.pinned", Some(vec![1]), followers)?;
-    let policy_name = cfg.choice("topology.policy", Some("fixed"), Policy::NAMES)?;
+    let policy_name = cfg.one_of("topology.policy", Some("fixed"), Policy::NAMES)?;
     // Every policy's parameters may sit beside the choice, so switching policies with
     // --set topology.policy=... needs no other edit; each is checked against its range.
     let mut values = policy::Values::default();

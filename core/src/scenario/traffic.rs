@@ -37,6 +37,15 @@ impl Traffic {
     }
 }
 
+/// `traffic.pattern`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames)]
+#[strum(serialize_all = "kebab-case")]
+enum Pattern {
+    Beacons,
+    Poisson,
+    File,
+}
+
 /// Reads `[traffic]` for `agents` agents. A file's rows must all have the same `bits` (every
 /// packet of a run has one size): that size is returned, on the air (payload and MAC header).
 pub(super) fn read(
@@ -45,19 +54,19 @@ pub(super) fn read(
     duration_s: f64,
 ) -> Result<(Traffic, Option<u32>), ConfigError> {
     let default = if cfg.is_set("traffic.file") {
-        "file"
+        Pattern::File
     } else {
-        "beacons"
+        Pattern::Beacons
     };
-    let pattern = cfg.choice("traffic.pattern", Some(default), &["beacons", "poisson", "file"])?;
-    Ok(match pattern.as_str() {
-        "poisson" => (
+    Ok(match cfg.choice("traffic.pattern", Some(default))? {
+        Pattern::Beacons => (Traffic::Beacons, None),
+        Pattern::Poisson => (
             Traffic::Poisson {
                 rate_hz: cfg.f64("traffic.rate_hz", None, Range::positive(1e3))?,
             },
             None,
         ),
-        "file" => {
+        Pattern::File => {
             let name = cfg.string("traffic.file", None)?;
             let path = cfg.folder_of("traffic.file").join(&name);
             let (sends, rows, bits) = schedule(&path, agents, duration_s)?;
@@ -70,7 +79,6 @@ pub(super) fn read(
                 Some(bits),
             )
         }
-        _ => (Traffic::Beacons, None),
     })
 }
 
@@ -170,15 +178,12 @@ fn schedule(
 mod tests {
     use super::*;
 
-    /// A schedule file of its own for each call (tests run in parallel).
-    fn write(text: &str) -> std::path::PathBuf {
-        static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-        let dir = std::env::temp_dir().join(format!("shoal-traffic-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let path = dir.join(format!("{n}.csv"));
-        std::fs::write(&path, text).unwrap();
-        path
+    /// A schedule file of its own for each call (tests run in parallel), removed when
+    /// dropped.
+    fn write(text: &str) -> tempfile::TempPath {
+        let file = tempfile::Builder::new().suffix(".csv").tempfile().unwrap();
+        std::fs::write(file.path(), text).unwrap();
+        file.into_temp_path()
     }
 
     #[test]

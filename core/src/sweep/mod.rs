@@ -339,11 +339,11 @@ fn verify_row(header: &[String], plan: &BTreeMap<&str, &RunSpec>, fields: &[Stri
         }
     }
     let status = 1 + want.len();
-    if !RunStatus::NAMES.contains(&fields[status].as_str()) {
+    if fields[status].parse::<RunStatus>().is_err() {
         return Err(format!(
             "status `{}` is none of {}",
             fields[status],
-            RunStatus::NAMES.join(", ")
+            <RunStatus as strum::VariantNames>::VARIANTS.join(", ")
         ));
     }
     for (name, v) in header.iter().zip(fields).skip(status + 2) {

@@ -33,18 +33,6 @@ pub enum Generator {
 }
 
 impl Generator {
-    pub const NAMES: [&'static str; 4] = ["ring", "star", "line", "complete"];
-
-    pub fn parse(s: &str) -> Option<Generator> {
-        match s {
-            "ring" => Some(Generator::Ring),
-            "star" => Some(Generator::Star),
-            "line" => Some(Generator::Line),
-            "complete" => Some(Generator::Complete),
-            _ => None,
-        }
-    }
-
     /// Follower edges over followers 1..=n (a star is centred on follower 1).
     pub fn edges(self, n: usize) -> Vec<(usize, usize)> {
         let mut e = Vec::new();

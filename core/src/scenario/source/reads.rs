@@ -8,6 +8,12 @@ use toml_edit::{Item, Value};
 use super::{Config, Found, Range, kind, whole_nanoseconds};
 use crate::error::{ConfigError, ErrorKind};
 
+/// An enum a key chooses among, its names derived (strum's `EnumString`, `IntoStaticStr`
+/// and `VariantNames`).
+pub trait Choice: Copy + std::str::FromStr + strum::VariantNames + Into<&'static str> {}
+
+impl<T: Copy + std::str::FromStr + strum::VariantNames + Into<&'static str>> Choice for T {}
+
 impl Config {
     pub fn f64(&mut self, key: &str, default: Option<f64>, range: Range) -> Result<f64, ConfigError> {
         self.note(
@@ -90,27 +96,46 @@ impl Config {
             .ok_or_else(|| found.wrong_type(key, "a string".into()))
     }
 
-    /// A string that must be one of `allowed`.
-    pub fn choice(
+    /// One of an enum's values, by its name: the names, in the order the key reference lists
+    /// them, are the enum's (strum's `VariantNames`, kebab-case unless the enum says).
+    pub fn choice<T: Choice>(&mut self, key: &str, default: Option<T>) -> Result<T, ConfigError> {
+        let s = self.chosen(key, default.map(Into::into), T::VARIANTS)?;
+        s.parse().map_err(|_| self.not_allowed(key, s, T::VARIANTS))
+    }
+
+    /// A string that must be one of `allowed` (names known only at run time: vehicle models,
+    /// modems, switching policies).
+    pub fn one_of(
         &mut self,
         key: &str,
         default: Option<&str>,
         allowed: &[&str],
     ) -> Result<String, ConfigError> {
+        let s = self.chosen(key, default, allowed)?;
+        if allowed.contains(&s.as_str()) {
+            Ok(s)
+        } else {
+            Err(self.not_allowed(key, s, allowed))
+        }
+    }
+
+    /// The string read for a choice among `allowed`, recorded as one.
+    fn chosen(&mut self, key: &str, default: Option<&str>, allowed: &[&str]) -> Result<String, ConfigError> {
         let s = self.string(key, default)?;
         if let Some(read) = self.last_read() {
             read.kind = "choice";
             read.allowed = allowed.join(", ");
         }
-        if allowed.contains(&s.as_str()) {
-            return Ok(s);
-        }
+        Ok(s)
+    }
+
+    fn not_allowed(&self, key: &str, value: String, allowed: &[&str]) -> ConfigError {
         let found = self.find(key).expect("a default is always allowed");
-        Err(found.error(ErrorKind::NotAllowed {
+        found.error(ErrorKind::NotAllowed {
             key: key.to_string(),
-            value: s,
+            value,
             allowed: allowed.iter().map(|a| a.to_string()).collect(),
-        }))
+        })
     }
 
     /// A 2-D point `[x, y]` with both coordinates in `range`.
@@ -405,4 +430,61 @@ fn check_point(found: &Found<'_>, key: &str, xy: [f64; 2], range: Range) -> Resu
         )));
     }
     Ok(xy)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::super::SourceFile;
+    use super::*;
+
+    /// A key's values as an enum: kebab-case names, in the order declared.
+    #[derive(
+        Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames,
+    )]
+    #[strum(serialize_all = "kebab-case")]
+    enum Loss {
+        None,
+        GilbertElliott,
+    }
+
+    fn config(text: &str) -> Config {
+        Config::new(SourceFile::parse(Path::new("t.toml"), text.into()).unwrap(), &[]).unwrap()
+    }
+
+    #[test]
+    fn a_choice_is_its_enum_and_a_refusal_lists_the_derived_names_in_order() {
+        let got = config("loss = \"gilbert-elliott\"").choice("loss", Some(Loss::None));
+        assert_eq!(got.unwrap(), Loss::GilbertElliott);
+        assert_eq!(config("").choice("loss", Some(Loss::None)).unwrap(), Loss::None);
+        let e = config("x = 1\nloss = \"snr\"")
+            .choice::<Loss>("loss", None)
+            .unwrap_err();
+        assert_eq!(
+            e.kind(),
+            &ErrorKind::NotAllowed {
+                key: "loss".into(),
+                value: "snr".into(),
+                allowed: vec!["none".into(), "gilbert-elliott".into()],
+            }
+        );
+        assert!(e.to_string().contains("t.toml:2:8"), "{e}");
+        // The key reference records the choice and its names.
+        let mut c = config("");
+        c.record_reads();
+        c.choice("loss", Some(Loss::None)).unwrap();
+        let read = &c.reads()[0];
+        assert_eq!(
+            (read.kind, read.allowed.as_str()),
+            ("choice", "none, gilbert-elliott")
+        );
+    }
+
+    #[test]
+    fn one_of_takes_names_known_at_run_time() {
+        let models = ["a", "b"];
+        assert_eq!(config("m = \"b\"").one_of("m", None, &models).unwrap(), "b");
+        assert!(config("m = \"c\"").one_of("m", None, &models).is_err());
+    }
 }
