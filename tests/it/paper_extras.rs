@@ -53,11 +53,11 @@ fn finite_time_consensus_is_exact_on_the_ideal_channel_and_breaks_with_loss() {
     let on = "consensus.finite_time=true";
     let ideal = run(&scenario("paper-formation.toml", &[on, "duration_s=30"])).0;
     assert!(
-        ideal.ftc_error_m < 1e-9,
+        ideal.feature("ftc_error_m").unwrap() < 1e-9,
         "D = 4 rounds give the exact average: {}",
-        ideal.ftc_error_m
+        ideal.feature("ftc_error_m").unwrap()
     );
-    assert_eq!(ideal.ftc_stale, 0);
+    assert_eq!(ideal.feature("ftc_stale").unwrap(), 0.0);
     let lossy = run(&scenario(
         "paper-formation.toml",
         &[
@@ -68,10 +68,10 @@ fn finite_time_consensus_is_exact_on_the_ideal_channel_and_breaks_with_loss() {
     ))
     .0;
     assert!(
-        lossy.ftc_stale > 0 && lossy.ftc_error_m > 1e-3,
+        lossy.feature("ftc_stale").unwrap() > 0.0 && lossy.feature("ftc_error_m").unwrap() > 1e-3,
         "{} {}",
-        lossy.ftc_stale,
-        lossy.ftc_error_m
+        lossy.feature("ftc_stale").unwrap(),
+        lossy.feature("ftc_error_m").unwrap()
     );
 }
 
@@ -79,13 +79,17 @@ fn finite_time_consensus_is_exact_on_the_ideal_channel_and_breaks_with_loss() {
 fn the_fixed_time_observer_settles_before_its_bound_on_the_ideal_channel() {
     let sc = scenario("paper-formation.toml", &["observer.enabled=true"]);
     let (s, _) = run(&sc);
-    assert!(s.observer_t0_s.is_finite());
-    assert!(s.observer_error_final_m < 1e-3, "{}", s.observer_error_final_m);
+    assert!(s.feature("observer_t0_s").unwrap().is_finite());
     assert!(
-        s.observer_settle_s < s.observer_t0_s,
+        s.feature("observer_error_final_m").unwrap() < 1e-3,
+        "{}",
+        s.feature("observer_error_final_m").unwrap()
+    );
+    assert!(
+        s.feature("observer_settle_s").unwrap() < s.feature("observer_t0_s").unwrap(),
         "settled at {} s, T0 = {} s",
-        s.observer_settle_s,
-        s.observer_t0_s
+        s.feature("observer_settle_s").unwrap(),
+        s.feature("observer_t0_s").unwrap()
     );
     // Used for control instead of Eq. 27, it still brings the formation home.
     let c = run(&scenario(
@@ -146,7 +150,8 @@ fn the_observer_can_start_a_given_distance_from_the_leader() {
         ];
         crate::run(&crate::scenario("paper-formation.toml", &set))
             .0
-            .observer_error_final_m
+            .feature("observer_error_final_m")
+            .unwrap()
     };
     let (near, far) = (error("1"), error("1000"));
     assert!(near < 1.0 && far > 300.0 && far < 1000.0, "{near} {far}");

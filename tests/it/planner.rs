@@ -286,11 +286,11 @@ fn through_the_wall_dpc_keeps_pi_where_independent_planning_breaks_it() {
     let (dpc, _) = run(&sc);
     let (ind, _) = run(&scenario("dpc-obstacles.toml", &["planner.kind=\"independent\""]));
     assert_eq!((dpc.status, ind.status), (RunStatus::Ok, RunStatus::Ok));
-    assert_eq!(dpc.pi_broken_s, 0.0);
+    assert_eq!(dpc.feature("pi_broken_s").unwrap(), 0.0);
     assert!(
-        ind.pi_broken_s > 10.0,
+        ind.feature("pi_broken_s").unwrap() > 10.0,
         "independent run broke π for {} s",
-        ind.pi_broken_s
+        ind.feature("pi_broken_s").unwrap()
     );
     assert_eq!(dpc.collisions, 0);
     // On arrival the followers hold the formation by Eq. 27 with their arrived neighbours.
@@ -310,12 +310,21 @@ fn through_the_wall_dpc_keeps_pi_where_independent_planning_breaks_it() {
             format!("planner.kind=\"{kind}\""),
         ];
         let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
-        run(&scenario("dpc-obstacles.toml", &set)).0.pi_broken_s
+        run(&scenario("dpc-obstacles.toml", &set))
+            .0
+            .feature("pi_broken_s")
+            .unwrap()
     };
     assert_eq!(connected("dpc"), 0.0);
     assert!(connected("independent") > 10.0);
     // Runs without a communication constraint do not measure it.
-    assert!(run(&scenario("paper-formation.toml", &[])).0.pi_broken_s.is_nan());
+    assert!(
+        run(&scenario("paper-formation.toml", &[]))
+            .0
+            .feature("pi_broken_s")
+            .unwrap()
+            .is_nan()
+    );
 }
 
 /// Plans expire: with a timeout shorter than the time a beacon takes to arrive, no agent
@@ -323,7 +332,11 @@ fn through_the_wall_dpc_keeps_pi_where_independent_planning_breaks_it() {
 #[test]
 fn expired_plans_are_not_used() {
     let (s, _) = run(&scenario("dpc-obstacles.toml", &["planner.plan_timeout_s=0.001"]));
-    assert!(s.pi_broken_s > 10.0, "π broken for {} s", s.pi_broken_s);
+    assert!(
+        s.feature("pi_broken_s").unwrap() > 10.0,
+        "π broken for {} s",
+        s.feature("pi_broken_s").unwrap()
+    );
 }
 
 #[test]

@@ -345,7 +345,7 @@ pub fn dpc_obstacles_block() -> String {
             planner::makespan(&p.paths),
             v.values().map(|x| x.comm).sum::<u32>(),
             v.values().map(|x| x.collisions + x.too_close).sum::<u32>(),
-            sig2(s.pi_broken_s),
+            sig2(s.feature("pi_broken_s").unwrap()),
             s.collisions,
             sig2(s.min_separation_m),
             sig2(s.formation_error_final_m),
@@ -426,10 +426,10 @@ fn observer_premise_block() -> String {
          observer.leader_accel_bound_mps2={holds}`) the premise holds, T0 = {} s, and the observer\n\
          settles below 10⁻³ m at {} s ({} m at the end).\n",
         sig2(peak),
-        s.observer_t0_s.round(),
-        h.observer_t0_s.round(),
-        h.observer_settle_s,
-        sig2(h.observer_error_final_m),
+        s.feature("observer_t0_s").unwrap().round(),
+        h.feature("observer_t0_s").unwrap().round(),
+        h.feature("observer_settle_s").unwrap(),
+        sig2(h.feature("observer_error_final_m").unwrap()),
     )
 }
 

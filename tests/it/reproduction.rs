@@ -375,13 +375,13 @@ fn pieces_block() -> String {
         steps.len(),
         alphas.join(", "),
         residual,
-        if ft.ftc_error_m < 1e-6 {
-            format!("{:.0e}", ft.ftc_error_m)
+        if ft.feature("ftc_error_m").unwrap() < 1e-6 {
+            format!("{:.0e}", ft.feature("ftc_error_m").unwrap())
         } else {
-            sig2(ft.ftc_error_m)
+            sig2(ft.feature("ftc_error_m").unwrap())
         },
-        ft_loss.ftc_stale,
-        sig2(ft_loss.ftc_error_m),
+        ft_loss.feature("ftc_stale").unwrap(),
+        sig2(ft_loss.feature("ftc_error_m").unwrap()),
         g.gamma,
         g.beta[0],
         g.beta[1],
@@ -394,8 +394,8 @@ fn pieces_block() -> String {
         g.t0_s,
         g.t_k[0],
         g.t_k[1],
-        obs.observer_settle_s,
-        sig2(obs.observer_error_final_m),
+        obs.feature("observer_settle_s").unwrap(),
+        sig2(obs.feature("observer_error_final_m").unwrap()),
         sc.duration_s,
         obs_ctl.settle_time_s,
         ideal.settle_time_s,

@@ -208,14 +208,6 @@ pub struct Summary {
     /// Eq. 14's J, and ∫ Σ ‖T_k‖² dt alone.
     pub control_cost: f64,
     pub control_effort: f64,
-    /// Finite-time consensus: largest distance from the true average after D rounds, and
-    /// neighbour values that came from an older round (NaN / 0 when off).
-    pub ftc_error_m: f64,
-    pub ftc_stale: u64,
-    /// Fixed-time observer: final error, settling time, and Theorem 3's bound T0.
-    pub observer_error_final_m: f64,
-    pub observer_settle_s: f64,
-    pub observer_t0_s: f64,
     pub collisions: u64,
     /// Pairs that came within the design distance r (`controller.safe_distance_m`), counted
     /// as collisions are: the safety the avoidance law (Eq. 25) is designed to keep.
@@ -227,9 +219,6 @@ pub struct Summary {
     /// The leader's largest true acceleration over a physics step, m/s² (Theorem 3 assumes
     /// it stays below the observer's ū0); NaN in network-only runs.
     pub leader_accel_max_mps2: f64,
-    /// Time during which the true positions broke the planner's communication constraint
-    /// π (a bound pair farther apart, or a connected team's range graph split); NaN without π.
-    pub pi_broken_s: f64,
     /// Every modem's energy over the run, J, and that per payload bit delivered (NaN when
     /// nothing was delivered).
     pub energy_total_j: f64,
@@ -237,6 +226,42 @@ pub struct Summary {
     /// How the run ended; the reason in `error` unless ok.
     pub status: RunStatus,
     pub error: String,
+    /// The columns the run's features add (every registered feature's, with its absent
+    /// values where the run lacks it: `sim::summary_column_names`), and their values.
+    pub features: Vec<(FeatureColumn, Value)>,
+}
+
+/// A summary column a feature declares: its name, the column of the run's own it comes
+/// after (features naming the same one follow in the order they are registered), and its
+/// value in a run without the feature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeatureColumn {
+    pub name: &'static str,
+    pub after: &'static str,
+    pub absent: Value,
+}
+
+/// A value in a summary column.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Count(u64),
+}
+
+impl Value {
+    pub fn as_f64(self) -> f64 {
+        match self {
+            Value::Real(x) => x,
+            Value::Count(n) => n as f64,
+        }
+    }
+
+    fn text(self) -> String {
+        match self {
+            Value::Real(x) => num(x),
+            Value::Count(n) => n.to_string(),
+        }
+    }
 }
 
 /// How a run ended, written as `status` in `summary.csv` and `runs.csv`. The command line
@@ -280,13 +305,47 @@ impl Summary {
         }
     }
 
-    /// Column names in `summary.csv` order.
-    pub fn column_names() -> Vec<&'static str> {
-        Summary::default().columns().into_iter().map(|(k, _)| k).collect()
+    /// Column names in `summary.csv` order for a run whose registered features declare
+    /// `features`.
+    pub fn column_names(features: &[FeatureColumn]) -> Vec<&'static str> {
+        let s = Summary {
+            features: features.iter().map(|c| (*c, c.absent)).collect(),
+            ..Summary::default()
+        };
+        s.columns().into_iter().map(|(k, _)| k).collect()
     }
 
-    /// Column names and values, in `summary.csv` order.
+    /// A feature's column, by name: its value (absent in a run without the feature), or
+    /// None if no feature declares it.
+    pub fn feature(&self, name: &str) -> Option<f64> {
+        self.features
+            .iter()
+            .find(|(c, _)| c.name == name)
+            .map(|(_, v)| v.as_f64())
+    }
+
+    /// Sets a feature's column (declared in `features`).
+    pub fn set_feature(&mut self, name: &str, value: Value) {
+        let slot = self.features.iter_mut().find(|(c, _)| c.name == name);
+        slot.unwrap_or_else(|| panic!("no feature declares the summary column `{name}`"))
+            .1 = value;
+    }
+
+    /// Column names and values, in `summary.csv` order: the run's own, each followed by the
+    /// features' columns that come after it.
     pub fn columns(&self) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        for (name, value) in self.own_columns() {
+            out.push((name, value));
+            for (c, v) in self.features.iter().filter(|(c, _)| c.after == name) {
+                out.push((c.name, v.text()));
+            }
+        }
+        out
+    }
+
+    /// The run's own columns, in `summary.csv` order.
+    fn own_columns(&self) -> Vec<(&'static str, String)> {
         vec![
             ("scenario", self.scenario.clone()),
             ("seed", self.seed.to_string()),
@@ -317,16 +376,10 @@ impl Summary {
             ("within_r", self.within_r.to_string()),
             ("control_cost", num(self.control_cost)),
             ("control_effort", num(self.control_effort)),
-            ("ftc_error_m", num(self.ftc_error_m)),
-            ("ftc_stale", self.ftc_stale.to_string()),
-            ("observer_error_final_m", num(self.observer_error_final_m)),
-            ("observer_settle_s", num(self.observer_settle_s)),
-            ("observer_t0_s", num(self.observer_t0_s)),
             ("safety_violations", self.safety_violations.to_string()),
             ("estimation_error_final_m", num(self.estimation_error_final_m)),
             ("leader_goal_error_m", num(self.leader_goal_error_m)),
             ("leader_accel_max_mps2", num(self.leader_accel_max_mps2)),
-            ("pi_broken_s", num(self.pi_broken_s)),
             ("energy_total_j", num(self.energy_total_j)),
             ("energy_per_delivered_bit_j", num(self.energy_per_delivered_bit_j)),
             ("status", self.status.as_str().to_string()),

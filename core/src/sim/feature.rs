@@ -1,17 +1,41 @@
-//! The run's optional features behind one interface (ARCHITECTURE.md §2): Theorem 3's
-//! observer and Lemma 5's finite-time consensus (`paper.rs`) and DPC planning
-//! (`planning.rs`). Each keeps its own state and handles its own events; the world calls
-//! these hooks at fixed points of a run and never looks inside. A new feature is a type
-//! that implements [`Feature`], one line in `features.rs`, and its events in `Event`.
+//! The run's optional features behind one interface (ARCHITECTURE.md §2): DPC planning
+//! (`planning.rs`), Lemma 5's finite-time consensus (`finite_time.rs`) and Theorem 3's
+//! observer (`paper.rs`). Each keeps its own state, schedules and handles its own events
+//! (one `Event::Feature` variant, dispatched by the feature's place in the run) and declares
+//! its summary columns; the world calls these hooks at fixed points of a run and never looks
+//! inside. A new feature is one file with a type that implements [`Feature`] and its
+//! [`Registration`], and one line in `features.rs` (and, if its beacons carry something, its
+//! field in `payload.rs`).
 
 use crate::control::RefPoint;
 use crate::engine::{Scheduler, SimTime};
-use crate::metrics::{Sink, Summary};
+use crate::metrics::{FeatureColumn, Sink, Summary};
 use crate::scenario::Scenario;
 
 use super::payload::Payload;
 use super::perception::{Heard, Perception};
 use super::{Agent, Event};
+
+/// A feature's place among the run's features: its events carry it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct FeatureId(pub u8);
+
+impl FeatureId {
+    /// The feature's own event `what` (its meaning is the feature's).
+    pub fn event(self, what: u32) -> Event {
+        Event::Feature {
+            feature: self.0,
+            what,
+        }
+    }
+}
+
+/// How a feature joins the run: its summary columns, and the feature itself when the
+/// scenario asks for it (made knowing its place).
+pub(super) struct Registration {
+    pub columns: &'static [FeatureColumn],
+    pub build: fn(&Scenario, FeatureId) -> Option<Box<dyn Feature>>,
+}
 
 /// What a feature's handler may touch: the agents (read only), the schedule and the sink.
 pub(super) struct Cx<'w> {
@@ -29,10 +53,8 @@ pub(super) trait Feature {
     /// Schedules the feature's first events (runs with vehicles only).
     fn start(&self, _sc: &Scenario, _sched: &mut Scheduler<Event>) {}
 
-    /// Handles `event` if it is one of the feature's own; returns whether it was.
-    fn handle(&mut self, _event: Event, _cx: &mut Cx<'_>) -> bool {
-        false
-    }
+    /// Handles the feature's own event `what` (scheduled as [`FeatureId::event`]).
+    fn handle(&mut self, _what: u32, _cx: &mut Cx<'_>) {}
 
     /// After every physics step, with every vehicle and estimate moved.
     fn after_step(&mut self, _cx: &mut Cx<'_>) {}
@@ -63,15 +85,7 @@ pub(super) trait Feature {
     /// Adds the feature's part to what agent k's beacon carries.
     fn carry(&self, _k: usize, _c: &mut Payload) {}
 
-    /// Writes the feature's summary fields (a run without it reports [`absent`]'s).
+    /// Writes the feature's summary columns (those it leaves, and a run without it, keep
+    /// their absent values).
     fn fill(&self, _s: &mut Summary) {}
-}
-
-/// The summary fields of features a run does not have: not a number.
-pub(super) fn absent(s: &mut Summary) {
-    s.ftc_error_m = f64::NAN;
-    s.observer_error_final_m = f64::NAN;
-    s.observer_settle_s = f64::NAN;
-    s.observer_t0_s = f64::NAN;
-    s.pi_broken_s = f64::NAN;
 }

@@ -1,25 +1,38 @@
-//! Which features a run has: one line per feature, in the order their hooks run. The only
-//! file that names them all (feature.rs holds the interface, each feature its own file).
+//! Which features a run has: one line per feature, in the order their hooks run and their
+//! summary columns are written. The only file that names them all (feature.rs holds the
+//! interface, each feature its own file).
 
+use crate::metrics::{FeatureColumn, Value};
 use crate::scenario::Scenario;
 
-use super::feature::Feature;
-use super::paper::{FiniteTime, Observer};
-use super::planning::Planning;
+use super::feature::{Feature, FeatureId, Registration};
 
-/// The features a scenario asks for, in the order their hooks run.
+/// Every feature, in the order their hooks run (and their columns that follow the same
+/// column of the run's own are written).
+const REGISTERED: [Registration; 3] = [
+    super::planning::REGISTRATION,
+    super::finite_time::REGISTRATION,
+    super::paper::REGISTRATION,
+];
+
+/// The features a scenario asks for, in the order their hooks run; each knows its place.
 pub(super) fn features(sc: &Scenario) -> Vec<Box<dyn Feature>> {
-    let mut fs: Vec<Box<dyn Feature>> = Vec::new();
-    if let Some(ps) = &sc.planner {
-        fs.push(Box::new(Planning::new(sc, ps)));
-    }
-    if let Some(o) = &sc.observer {
-        fs.push(Box::new(Observer::new(sc, o)));
-    }
-    if sc.finite_time.is_some() {
-        fs.push(Box::new(FiniteTime::new(sc)));
+    let mut fs = Vec::new();
+    for r in &REGISTERED {
+        if let Some(f) = (r.build)(sc, FeatureId(fs.len() as u8)) {
+            fs.push(f);
+        }
     }
     fs
+}
+
+/// Every registered feature's summary columns, each with its absent value.
+pub(super) fn columns() -> Vec<(FeatureColumn, Value)> {
+    REGISTERED
+        .iter()
+        .flat_map(|r| r.columns)
+        .map(|c| (*c, c.absent))
+        .collect()
 }
 
 #[cfg(test)]
@@ -30,10 +43,17 @@ mod tests {
     use crate::metrics::NullSink;
     use crate::metrics::Summary;
     use crate::scenario::bundled;
-    use crate::sim::Event;
     use crate::sim::World;
-    use crate::sim::feature::{Cx, absent};
+    use crate::sim::feature::Cx;
     use crate::sim::payload::Payload;
+
+    /// A summary with every feature's columns at their absent values.
+    fn absent() -> Summary {
+        Summary {
+            features: columns(),
+            ..Summary::default()
+        }
+    }
 
     /// Runs `f` on a context over a fresh world's agents at `now_s`.
     fn with_cx<R>(sc: &Scenario, now_s: f64, f: impl FnOnce(&mut Cx<'_>) -> R) -> (R, Vec<usize>, usize) {
@@ -59,11 +79,30 @@ mod tests {
         assert_eq!(count("paper-dpc.toml", &[]), 1);
         let both = ["observer.enabled=true", "consensus.finite_time=true"];
         assert_eq!(count("paper-formation.toml", &both), 2);
-        // Without them the summary says not a number, not zero.
-        let mut s = Summary::default();
-        absent(&mut s);
-        assert!(s.ftc_error_m.is_nan() && s.observer_t0_s.is_nan() && s.pi_broken_s.is_nan());
-        assert_eq!(s.ftc_stale, 0);
+        // Without them the summary says not a number, not zero (a count starts at 0).
+        let s = absent();
+        let value = |c| s.feature(c).unwrap();
+        assert!(
+            value("ftc_error_m").is_nan() && value("observer_t0_s").is_nan() && value("pi_broken_s").is_nan()
+        );
+        assert_eq!(value("ftc_stale"), 0.0);
+        assert_eq!(s.feature("no_such_column"), None);
+        // Each feature's columns come after the run's own column it names, in the order
+        // the features are registered.
+        let names = crate::sim::summary_column_names();
+        let at = |c| names.iter().position(|n| *n == c).unwrap();
+        assert_eq!(
+            names[at("control_effort")..=at("observer_t0_s")],
+            [
+                "control_effort",
+                "ftc_error_m",
+                "ftc_stale",
+                "observer_error_final_m",
+                "observer_settle_s",
+                "observer_t0_s"
+            ]
+        );
+        assert_eq!(at("pi_broken_s"), at("leader_accel_max_mps2") + 1);
     }
 
     #[test]
@@ -98,14 +137,12 @@ mod tests {
     fn finite_time_consensus_owns_its_rounds() {
         let sc = bundled("paper-formation.toml", &["consensus.finite_time=true"]);
         let mut fs = features(&sc);
-        let (mine, _, _) = with_cx(&sc, 0.0, |cx| fs[0].handle(Event::PlanRound, cx));
-        assert!(!mine, "not its event");
         let mut c = Payload::default();
         fs[0].carry(1, &mut c);
         assert_eq!(c.extras.consensus, None, "nothing to share before round 0");
         // Round 0 takes the estimates and schedules round 1.
-        let (mine, recontrol, queued) = with_cx(&sc, 5.0, |cx| fs[0].handle(Event::ConsensusRound, cx));
-        assert!(mine && recontrol.is_empty());
+        let ((), recontrol, queued) = with_cx(&sc, 5.0, |cx| fs[0].handle(0, cx));
+        assert!(recontrol.is_empty());
         assert_eq!(queued, 1);
         fs[0].carry(1, &mut c);
         assert_eq!(c.extras.consensus.map(|(step, _)| step), Some(0));
@@ -119,8 +156,7 @@ mod tests {
         assert!(pl.shapes_views());
         let n = sc.agents.len();
         // Round 0: every agent plans, every controller runs again, every first turn is queued.
-        let (mine, recontrol, queued) = with_cx(&sc, 0.0, |cx| pl.handle(Event::PlanRound, cx));
-        assert!(mine);
+        let ((), recontrol, queued) = with_cx(&sc, 0.0, |cx| pl.handle(u32::MAX, cx));
         assert_eq!(recontrol, (0..n).collect::<Vec<_>>());
         assert_eq!(queued, n);
         // On its way, a follower tracks its plan and uses no neighbour.
@@ -128,11 +164,10 @@ mod tests {
         let mut c = Payload::default();
         pl.carry(3, &mut c);
         assert!(c.plan.is_some());
-        let mut s = Summary::default();
-        absent(&mut s);
+        let mut s = absent();
         pl.fill(&mut s);
         assert_eq!(
-            s.pi_broken_s.is_nan(),
+            s.feature("pi_broken_s").unwrap().is_nan(),
             sc.planner.as_ref().unwrap().pi_m.is_none()
         );
     }

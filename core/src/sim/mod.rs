@@ -14,6 +14,7 @@
 mod controller;
 mod feature;
 mod features;
+mod finite_time;
 mod graph;
 mod link;
 mod links;
@@ -70,14 +71,13 @@ pub enum Event {
     ControlTick {
         agent: u32,
     },
-    /// DPC's round 0: every agent plans alone (ARCHITECTURE.md §7).
-    PlanRound,
-    /// Agent's turn in a DPC round: it replans against the plans it has received.
-    PlanTurn {
-        agent: u32,
+    /// One of a feature's own events, for the run's `feature`-th feature (`sim/features.rs`)
+    /// to handle; what `what` means is the feature's (DPC's rounds and turns, a finite-time
+    /// consensus round).
+    Feature {
+        feature: u8,
+        what: u32,
     },
-    /// A finite-time consensus round (Lemma 5): every follower takes one step.
-    ConsensusRound,
     /// Record the state to the sink.
     Sample,
     End,
@@ -405,9 +405,7 @@ impl<'a> World<'a> {
                     self.sched.schedule_in(SimTime::from_secs_f64(period), event);
                 }
                 Event::Sample => self.sample(now, sink),
-                Event::PlanRound | Event::PlanTurn { .. } | Event::ConsensusRound => {
-                    self.feature_event(now, Some(event), sink)
-                }
+                Event::Feature { feature, what } => self.feature_event(now, Some((feature, what)), sink),
                 Event::End => {
                     self.settle_all(now, sink);
                     break;
@@ -420,9 +418,9 @@ impl<'a> World<'a> {
         self.finish(sink)
     }
 
-    /// Lets the features handle `event` (their own), or take their turn after a physics step
-    /// (`None`); then runs the controllers they ask for.
-    fn feature_event(&mut self, now: SimTime, event: Option<Event>, sink: &mut impl Sink) {
+    /// Lets feature `event.0` handle its own event `event.1`, or every feature take its turn
+    /// after a physics step (`None`); then runs the controllers they ask for.
+    fn feature_event(&mut self, now: SimTime, event: Option<(u8, u32)>, sink: &mut impl Sink) {
         let mut features = std::mem::take(&mut self.features);
         let mut cx = feature::Cx {
             sc: self.sc,
@@ -432,12 +430,9 @@ impl<'a> World<'a> {
             sink,
             recontrol: Vec::new(),
         };
-        for f in &mut features {
-            match event {
-                Some(e) if f.handle(e, &mut cx) => break,
-                Some(_) => {}
-                None => f.after_step(&mut cx),
-            }
+        match event {
+            Some((feature, what)) => features[feature as usize].handle(what, &mut cx),
+            None => features.iter_mut().for_each(|f| f.after_step(&mut cx)),
         }
         let recontrol = cx.recontrol;
         self.features = features;
@@ -445,6 +440,13 @@ impl<'a> World<'a> {
             self.control(now, k);
         }
     }
+}
+
+/// The columns of `summary.csv` (and the metrics of `runs.csv`): the run's own and every
+/// registered feature's.
+pub fn summary_column_names() -> Vec<&'static str> {
+    let features: Vec<_> = features::columns().into_iter().map(|(c, _)| c).collect();
+    Summary::column_names(&features)
 }
 
 /// Runs a scenario into a sink.

@@ -1,17 +1,43 @@
-//! The paper's remaining pieces inside a run: the fixed-time leader observer (Theorem 3)
-//! and finite-time average consensus (Lemma 5), both fed by what beacons carry; features
-//! of the run (`feature.rs`).
+//! The fixed-time leader observer of the paper (Theorem 3) inside a run, fed by what beacons
+//! carry: a feature of the run (`feature.rs`).
 
 use crate::control::observer::{FixedTimeGains, SignPower, implicit_step};
 use crate::control::{RefPoint, V2};
-use crate::engine::{Scheduler, SimTime};
-use crate::metrics::Summary;
+use crate::engine::SimTime;
+use crate::metrics::{FeatureColumn, Summary, Value};
 use crate::scenario::{ObserverSpec, Scenario};
-use crate::topology::{self, SwitchingPolicy};
+use crate::topology::SwitchingPolicy;
 
-use super::Event;
-use super::feature::{Cx, Feature};
+use super::feature::{Cx, Feature, Registration};
 use super::payload::Payload;
+
+/// Its summary columns (after `control_effort`, NaN without the feature): the followers'
+/// largest error on the leader's position at the end, when it fell below the tolerance for
+/// good, and Theorem 3's bound T0.
+pub(super) const REGISTRATION: Registration = Registration {
+    columns: &[
+        FeatureColumn {
+            name: "observer_error_final_m",
+            after: "control_effort",
+            absent: Value::Real(f64::NAN),
+        },
+        FeatureColumn {
+            name: "observer_settle_s",
+            after: "control_effort",
+            absent: Value::Real(f64::NAN),
+        },
+        FeatureColumn {
+            name: "observer_t0_s",
+            after: "control_effort",
+            absent: Value::Real(f64::NAN),
+        },
+    ],
+    build: |sc, _| {
+        sc.observer
+            .as_ref()
+            .map(|o| Box::new(Observer::new(sc, o)) as Box<dyn Feature>)
+    },
+};
 
 /// Theorem 3's observer state of every follower (index 0, the leader, unused).
 pub struct Observer {
@@ -102,41 +128,6 @@ impl Observer {
     }
 }
 
-/// Lemma 5 over the designed follower graph: D rounds with step sizes 1/λ.
-pub struct FiniteTime {
-    pub steps: Vec<f64>,
-    /// Per agent: (step reached, value); the leader (0) takes no part.
-    pub value: Vec<(usize, V2)>,
-    pub initial_mean: V2,
-    pub round: usize,
-    /// Neighbour values used from an older step than the round needs (lost packets).
-    pub stale: u64,
-}
-
-impl FiniteTime {
-    pub fn new(sc: &Scenario) -> FiniteTime {
-        let steps = topology::finite_time_steps(&sc.design.follower_laplacian(), 1e-9);
-        FiniteTime {
-            steps,
-            value: vec![(0, V2::zeros()); sc.agents.len()],
-            initial_mean: V2::zeros(),
-            round: 0,
-            stale: 0,
-        }
-    }
-
-    pub fn done(&self) -> bool {
-        self.round > self.steps.len()
-    }
-
-    /// The largest follower distance from the average of the initial values.
-    pub fn error(&self) -> f64 {
-        (1..self.value.len())
-            .map(|k| (self.value[k].1 - self.initial_mean).norm())
-            .fold(0.0, f64::max)
-    }
-}
-
 impl Feature for Observer {
     /// Every follower steps on its designed neighbours' latest estimates, time-aligned.
     fn after_step(&mut self, cx: &mut Cx<'_>) {
@@ -180,69 +171,8 @@ impl Feature for Observer {
     }
 
     fn fill(&self, s: &mut Summary) {
-        s.observer_error_final_m = self.error;
-        s.observer_settle_s = self.settle_s();
-        s.observer_t0_s = self.gains.t0_s;
-    }
-}
-
-impl Feature for FiniteTime {
-    fn start(&self, sc: &Scenario, sched: &mut Scheduler<Event>) {
-        if let Some(f) = &sc.finite_time {
-            sched.schedule(SimTime::from_secs_f64(f.start_s), Event::ConsensusRound);
-        }
-    }
-
-    /// One round: round 0 takes the followers' estimates as values; round i applies
-    /// x ← x − α_i Σ_l (x − x_l) with the neighbours' latest received values.
-    fn handle(&mut self, event: Event, cx: &mut Cx<'_>) -> bool {
-        if event != Event::ConsensusRound {
-            return false;
-        }
-        let sc = cx.sc;
-        let n = cx.agents.len();
-        if self.round == 0 {
-            for k in 1..n {
-                self.value[k] = (0, cx.agents[k].est);
-            }
-            self.initial_mean = (1..n).map(|k| self.value[k].1).sum::<V2>() / (n - 1) as f64;
-        } else {
-            let alpha = self.steps[self.round - 1];
-            let mut next = self.value.clone();
-            for (k, slot) in next.iter_mut().enumerate().skip(1) {
-                let (_, x) = self.value[k];
-                let mut sum = V2::zeros();
-                for h in &cx.agents[k].heard {
-                    if h.from == 0 || !sc.design.designed(k, h.from) {
-                        continue;
-                    }
-                    if let Some((step, xl)) = h.extras().consensus {
-                        self.stale += (step + 1 != self.round) as u64;
-                        sum += x - xl;
-                    }
-                }
-                *slot = (self.round, x - sum * alpha);
-            }
-            self.value = next;
-        }
-        self.round += 1;
-        if !self.done()
-            && let Some(f) = &sc.finite_time
-        {
-            cx.sched
-                .schedule_in(SimTime::from_secs_f64(f.round_s), Event::ConsensusRound);
-        }
-        true
-    }
-
-    fn carry(&self, k: usize, c: &mut Payload) {
-        c.extras.consensus = (k > 0 && self.round > 0).then(|| self.value[k]);
-    }
-
-    fn fill(&self, s: &mut Summary) {
-        if self.done() {
-            s.ftc_error_m = self.error();
-        }
-        s.ftc_stale = self.stale;
+        s.set_feature("observer_error_final_m", Value::Real(self.error));
+        s.set_feature("observer_settle_s", Value::Real(self.settle_s()));
+        s.set_feature("observer_t0_s", Value::Real(self.gains.t0_s));
     }
 }

@@ -7,14 +7,33 @@ use std::collections::HashMap;
 
 use crate::control::{RefPoint, V2};
 use crate::engine::{Scheduler, SimTime};
-use crate::metrics::{PlanPoint, Sink, Summary};
+use crate::metrics::{FeatureColumn, PlanPoint, Sink, Summary, Value};
 use crate::planner::{self, Cell, Job, PlannerKind, Problem, Reservations, Searcher};
 use crate::scenario::{OnArrival, PlannerSpec, Scenario};
 
 use super::Event;
-use super::feature::{Cx, Feature};
+use super::feature::{Cx, Feature, FeatureId, Registration};
 use super::payload::{Payload, SharedPlan};
 use super::perception::{Heard, Perception};
+
+/// Its summary column (after `leader_accel_max_mps2`): the time during which the true
+/// positions broke the planner's communication constraint π (a bound pair farther apart, or
+/// a connected team's range graph split); NaN without π.
+pub(super) const REGISTRATION: Registration = Registration {
+    columns: &[FeatureColumn {
+        name: "pi_broken_s",
+        after: "leader_accel_max_mps2",
+        absent: Value::Real(f64::NAN),
+    }],
+    build: |sc, id| {
+        sc.planner
+            .as_ref()
+            .map(|ps| Box::new(Planning::new(sc, ps, id)) as Box<dyn Feature>)
+    },
+};
+
+/// Its events: round 0 (the team's plan before launch), and agent k's turn as `what` = k.
+const ROUND: u32 = u32::MAX;
 
 /// Planning state of a run.
 pub struct Planning {
@@ -40,10 +59,11 @@ pub struct Planning {
     pi_m: Option<f64>,
     /// The time the true positions have broken π so far.
     pi_broken_s: f64,
+    id: FeatureId,
 }
 
 impl Planning {
-    pub fn new(sc: &Scenario, ps: &PlannerSpec) -> Planning {
+    pub fn new(sc: &Scenario, ps: &PlannerSpec, id: FeatureId) -> Planning {
         let job = crate::scenario::planning_job(sc, ps);
         let n = sc.agents.len();
         let own = job
@@ -70,6 +90,7 @@ impl Planning {
             round_period_s: ps.round_period_s,
             pi_m: ps.pi_m,
             pi_broken_s: 0.0,
+            id,
         }
     }
 
@@ -275,7 +296,7 @@ impl Planning {
         cx.recontrol.extend(0..n);
         for k in 0..n {
             let at = cx.now + SimTime::from_secs_f64(self.round_period_s * (1.0 + k as f64 / n as f64));
-            cx.sched.schedule(at, Event::PlanTurn { agent: k as u32 });
+            cx.sched.schedule(at, self.id.event(k as u32));
         }
     }
 
@@ -294,23 +315,21 @@ impl Planning {
         cx.recontrol.push(k);
         cx.sched.schedule_in(
             SimTime::from_secs_f64(self.round_period_s),
-            Event::PlanTurn { agent: k as u32 },
+            self.id.event(k as u32),
         );
     }
 }
 
 impl Feature for Planning {
     fn start(&self, _sc: &Scenario, sched: &mut Scheduler<Event>) {
-        sched.schedule(SimTime::ZERO, Event::PlanRound);
+        sched.schedule(SimTime::ZERO, self.id.event(ROUND));
     }
 
-    fn handle(&mut self, event: Event, cx: &mut Cx<'_>) -> bool {
-        match event {
-            Event::PlanRound => self.round(cx),
-            Event::PlanTurn { agent } => self.turn(agent as usize, cx),
-            _ => return false,
+    fn handle(&mut self, what: u32, cx: &mut Cx<'_>) {
+        match what {
+            ROUND => self.round(cx),
+            agent => self.turn(agent as usize, cx),
         }
-        true
     }
 
     /// Adds the physics step to the time π is broken, if it is.
@@ -369,7 +388,7 @@ impl Feature for Planning {
 
     fn fill(&self, s: &mut Summary) {
         if self.pi_m.is_some() {
-            s.pi_broken_s = self.pi_broken_s;
+            s.set_feature("pi_broken_s", Value::Real(self.pi_broken_s));
         }
     }
 }

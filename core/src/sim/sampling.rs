@@ -1,7 +1,7 @@
 //! What a run records: the samples at each `Sample` event (agents, topology, the effective
 //! graph) and, at the end, the summary.
 
-use super::{Event, Outcome, World, feature};
+use super::{Event, Outcome, World, features};
 use crate::engine::SimTime;
 use crate::metrics::{AgentSample, RunStatus, Sink, Summary, TopologySample};
 
@@ -127,7 +127,7 @@ impl World<'_> {
         self.rec.fill(sc, in_flight, &mut summary);
         summary.energy_total_j = energy_j;
         summary.energy_per_delivered_bit_j = energy_j / self.rec.delivered_bits as f64;
-        feature::absent(&mut summary);
+        summary.features = features::columns();
         for f in &self.features {
             f.fill(&mut summary);
         }

@@ -99,7 +99,7 @@ fn out_err(path: &Path, message: impl Into<String>) -> SweepError {
 
 /// Summary columns that runs.csv repeats after its own (the run's own ids come first).
 fn metric_columns() -> Vec<&'static str> {
-    Summary::column_names()
+    crate::sim::summary_column_names()
         .into_iter()
         .filter(|c| !["scenario", "seed", "status", "error"].contains(c))
         .collect()
