@@ -372,10 +372,10 @@ impl Sink for CsvSink {
             "{},{},{},{},{},{outcome},{}",
             x.from,
             x.to,
-            fixed9(x.sent_s),
-            fixed9(x.start_s),
-            fixed9(x.end_s),
-            fixed9(x.delay_spread_s)
+            nanosecond_digits(x.sent_s),
+            nanosecond_digits(x.start_s),
+            nanosecond_digits(x.end_s),
+            nanosecond_digits(x.delay_spread_s)
         );
         self.keep(r);
     }
@@ -443,7 +443,7 @@ fn opened<'f>(
 }
 
 /// Nanosecond precision for event instants.
-fn fixed9(x: f64) -> String {
+fn nanosecond_digits(x: f64) -> String {
     format!("{x:.9}")
 }
 

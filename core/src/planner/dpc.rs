@@ -11,7 +11,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
-use super::others::{ByAgent, Others};
+use super::others::{ByAgent, Imposed};
 pub use super::problem::Problem;
 use super::reservations::Reservations;
 use super::responses;
@@ -118,7 +118,7 @@ fn plan_with(map: &GridMap, p: &Problem, kind: PlannerKind) -> Plan {
             let mut solved = true;
             for (i, t) in p.tasks.iter().enumerate() {
                 let hard = (0..i).map(|l| (l, f64::INFINITY)).collect();
-                let c = Others::new(map, p, i, &paths, &table, hard);
+                let c = Imposed::new(map, p, i, &paths, &table, hard);
                 let path = match c.answer(&mut s, t) {
                     Some(Planned { path, .. }) => path,
                     None => {
@@ -319,7 +319,7 @@ pub fn respond(
     for &l in &others {
         table.add(l, &paths[l]);
     }
-    let c = Others::new(map, p, me, paths, table, weights);
+    let c = Imposed::new(map, p, me, paths, table, weights);
     let path = c.answer(s, &Task { start, goal }).map(|x| x.path);
     for &l in &others {
         table.remove(l, &paths[l]);

@@ -13,7 +13,7 @@ use super::search::{Constraints, Planned, Searcher, at, horizon};
 
 /// What the other agents impose on agent `me`: weighted penalties (DPC) or hard
 /// constraints (prioritized planning).
-pub(super) struct Others<'a> {
+pub(super) struct Imposed<'a> {
     map: &'a GridMap,
     problem: &'a Problem,
     paths: &'a [Vec<Cell>],
@@ -38,7 +38,7 @@ pub(super) struct Others<'a> {
 /// A state (a, t) and the agents entering a at t + 1, each with its cell at t.
 type Entering = ((Cell, usize), Vec<(usize, Cell)>);
 
-impl<'a> Others<'a> {
+impl<'a> Imposed<'a> {
     /// `paths[l]` is filed in `table` for every `l` in `weights`, whose lists run in
     /// `weights` order.
     pub(super) fn new(
@@ -78,7 +78,7 @@ impl<'a> Others<'a> {
             .copied()
             .filter(|&(l, _)| problem.r_safe_cells > 0.0 || (problem.pi_cells.is_some() && contact[l]))
             .collect();
-        Others {
+        Imposed {
             map,
             problem,
             paths,
@@ -93,7 +93,7 @@ impl<'a> Others<'a> {
         }
     }
 
-    /// Keeps the states the search looks up, for [`Others::depends_on`].
+    /// Keeps the states the search looks up, for [`Imposed::depends_on`].
     pub(super) fn keeping_track(mut self) -> Self {
         self.looked_up = Some(RefCell::new(Footprint::new(self.map.cells())));
         self
@@ -139,7 +139,7 @@ impl<'a> Others<'a> {
     }
 }
 
-/// What a search against [`Others`] read: it comes out the same against any paths that put
+/// What a search against [`Imposed`] read: it comes out the same against any paths that put
 /// the same agents (moving or resting) on these states, keep these agents' paths and settle
 /// at the same time.
 pub(super) struct Depends {
@@ -157,7 +157,7 @@ fn weighted(w: f64, amount: f64) -> f64 {
     }
 }
 
-impl Constraints for Others<'_> {
+impl Constraints for Imposed<'_> {
     fn cost(&self, a: Cell, b: Cell, t: usize) -> f64 {
         let mut c = 0.0;
         // Vertex conflicts at t + 1, and swaps over (t, t + 1).

@@ -11,7 +11,7 @@ use std::sync::{Arc, Condvar, Mutex};
 
 use super::footprint::Footprint;
 use super::grid::{Cell, GridMap};
-use super::others::{ByAgent, Depends, Others};
+use super::others::{ByAgent, Depends, Imposed};
 use super::problem::Problem;
 use super::reservations::Reservations;
 use super::search::{Searcher, at};
@@ -172,7 +172,7 @@ impl Ask<'_> {
         ahead: bool,
     ) -> Answer {
         let (map, p) = (self.map, self.p);
-        let mut c = Others::new(map, p, i, paths, table, self.weights.row(i, usize::MAX));
+        let mut c = Imposed::new(map, p, i, paths, table, self.weights.row(i, usize::MAX));
         if ahead {
             c = c.keeping_track();
         }

@@ -5,7 +5,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::grid::{Cell, GridMap, Task};
-use super::others::{ByAgent, Others};
+use super::others::{ByAgent, Imposed};
 use super::problem::Problem;
 use super::reservations::Reservations;
 use super::search::{Constraints, Moves, Searcher, horizon};
@@ -26,8 +26,8 @@ pub(super) fn untangle(
     weights: &ByAgent,
 ) -> Option<PairPaths> {
     in_turn(map, p, s, table, paths, (a, b), weights).or_else(|| {
-        let ca = Others::new(map, p, a, paths, table, weights.row(a, b));
-        let cb = Others::new(map, p, b, paths, table, weights.row(b, a));
+        let ca = Imposed::new(map, p, a, paths, table, weights.row(a, b));
+        let cb = Imposed::new(map, p, b, paths, table, weights.row(b, a));
         let h = horizon(map, ca.settle.max(cb.settle));
         let (pa, pb) = joint(map, &p.moves, (&p.tasks[a], &ca), (&p.tasks[b], &cb), h)?;
         Some([(a, pa), (b, pb)])
@@ -52,7 +52,7 @@ pub(super) fn in_turn(
     let mut best: Option<(f64, PairPaths)> = None;
     let mut trial = paths.to_vec();
     for (one, two) in [(a, b), (b, a)] {
-        let c1 = Others::new(map, p, one, paths, table, weights.row(one, two));
+        let c1 = Imposed::new(map, p, one, paths, table, weights.row(one, two));
         let Some(first) = c1.answer(s, &p.tasks[one]) else {
             continue;
         };
@@ -63,7 +63,7 @@ pub(super) fn in_turn(
         w2.iter_mut()
             .filter(|w| w.0 == one)
             .for_each(|w| w.1 = f64::INFINITY);
-        let c2 = Others::new(map, p, two, &trial, table, w2);
+        let c2 = Imposed::new(map, p, two, &trial, table, w2);
         let second = c2.answer(s, &p.tasks[two]);
         table.remove(one, &first.path);
         table.add(one, &paths[one]);
@@ -118,7 +118,7 @@ pub(super) fn around_the_others(
         .filter(|&l| l != i)
         .map(|l| (l, f64::INFINITY))
         .collect();
-    let c = Others::new(map, p, i, paths, table, hard);
+    let c = Imposed::new(map, p, i, paths, table, hard);
     c.answer(s, &p.tasks[i]).map(|x| x.path)
 }
 
@@ -131,8 +131,8 @@ const JOINT_BUDGET: usize = 200_000;
 fn joint(
     map: &GridMap,
     moves: &Moves,
-    (ta, ca): (&Task, &Others),
-    (tb, cb): (&Task, &Others),
+    (ta, ca): (&Task, &Imposed),
+    (tb, cb): (&Task, &Imposed),
     horizon: usize,
 ) -> Option<(Vec<Cell>, Vec<Cell>)> {
     use std::cmp::Reverse;
@@ -174,7 +174,7 @@ fn joint(
             continue;
         }
         // Each agent's moves on their own, with their costs against the others (≤ 9 each).
-        let steps = |c: Cell, goal: Cell, others: &Others| {
+        let steps = |c: Cell, goal: Cell, others: &Imposed| {
             let (x, y) = map.xy(c);
             let mut out = [(0, 0.0); 9];
             let mut n = 0;

@@ -17,7 +17,7 @@ use super::Scenario;
 pub const DEFAULT_MAX_EVENTS: f64 = 1e10;
 pub const DEFAULT_MAX_MEMORY_GB: f64 = 8.0;
 
-/// Bytes a reception in the air holds (its `Due` record, or a `Reception` in the slab).
+/// Bytes a reception in the air holds (its `DecidedReception` record, or a `Reception` in the slab).
 const IN_FLIGHT_BYTES: f64 = 64.0;
 /// Bytes per agent beside its neighbour records: its vehicle, estimate, streams and grid slot.
 const AGENT_BYTES: f64 = 4096.0;

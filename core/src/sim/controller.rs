@@ -42,7 +42,7 @@ impl World<'_> {
             vel: p.vel,
             rel,
             used: false,
-            carried: p.carried.clone(),
+            payload: p.payload.clone(),
         };
         match agent.heard.binary_search_by_key(&l, |h| h.from) {
             Ok(i) => {

@@ -125,10 +125,7 @@ mod tests {
             let mut c = Payload::default();
             fs[0].carry(2, &mut c);
             // Followers start knowing nothing of the leader: their own position, at rest.
-            assert_eq!(
-                c.extras.observed,
-                Some((V2::from(sc.agents[2].start), V2::zeros()))
-            );
+            assert_eq!(c.observed, Some((V2::from(sc.agents[2].start), V2::zeros())));
             assert!(!fs[0].shapes_views() && fs[0].listens(2));
         }
     }
@@ -139,13 +136,13 @@ mod tests {
         let mut fs = features(&sc);
         let mut c = Payload::default();
         fs[0].carry(1, &mut c);
-        assert_eq!(c.extras.consensus, None, "nothing to share before round 0");
+        assert_eq!(c.consensus, None, "nothing to share before round 0");
         // Round 0 takes the estimates and schedules round 1.
         let ((), recontrol, queued) = with_cx(&sc, 5.0, |cx| fs[0].handle(0, cx));
         assert!(recontrol.is_empty());
         assert_eq!(queued, 1);
         fs[0].carry(1, &mut c);
-        assert_eq!(c.extras.consensus.map(|(step, _)| step), Some(0));
+        assert_eq!(c.consensus.map(|(step, _)| step), Some(0));
     }
 
     #[test]

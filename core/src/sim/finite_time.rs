@@ -104,7 +104,7 @@ impl Feature for FiniteTime {
                     if h.from == 0 || !sc.design.designed(k, h.from) {
                         continue;
                     }
-                    if let Some((step, xl)) = h.extras().consensus {
+                    if let Some((step, xl)) = h.consensus() {
                         self.stale += (step + 1 != self.round) as u64;
                         sum += x - xl;
                     }
@@ -123,7 +123,7 @@ impl Feature for FiniteTime {
     }
 
     fn carry(&self, k: usize, c: &mut Payload) {
-        c.extras.consensus = (k > 0 && self.round > 0).then(|| self.value[k]);
+        c.consensus = (k > 0 && self.round > 0).then(|| self.value[k]);
     }
 
     fn fill(&self, s: &mut Summary) {

@@ -55,7 +55,7 @@ pub(super) struct LinkLayer {
     /// order instead of in the event queue, and is completed just before the first event
     /// after it (see [`World::complete_due`]). Held by value, so that they are read in the
     /// order they were queued.
-    pub due: VecDeque<Due>,
+    pub due: VecDeque<DecidedReception>,
     pub links: Links,
     /// Gilbert–Elliott state per directed link (true: bad).
     pub erasure_state: FxHashMap<(u32, u32), bool>,
@@ -130,7 +130,7 @@ pub(super) struct Packet {
     pub vel: V2,
     /// Receptions still to complete; the slab slot is freed at zero.
     pub pending: u32,
-    pub carried: Option<Rc<Payload>>,
+    pub payload: Option<Rc<Payload>>,
     /// The sender's battery ran out before the packet's end, which it never sent: every
     /// reception is lost (to depletion), and interferes only until then.
     pub cut: Option<SimTime>,
@@ -153,7 +153,7 @@ pub(super) struct Reception {
 /// its end) and its outcome, decided when it is sent (nothing can change it then); 32 bytes
 /// against 64 for a key beside a [`Reception`], so every insert moves half the bytes.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Due {
+pub(super) struct DecidedReception {
     pub(super) key: u128,
     pub(super) packet: u32,
     pub(super) to: u32,
@@ -161,7 +161,7 @@ pub(super) struct Due {
     pub(super) outcome: Result<(), Cause>,
 }
 
-impl Due {
+impl DecidedReception {
     pub(super) fn end(&self) -> SimTime {
         SimTime((self.key >> 64) as u64)
     }
@@ -216,13 +216,12 @@ impl World<'_> {
     }
 
     /// What k's beacon carries besides its estimate, if anything.
-    fn carried(&self, k: usize) -> Option<Rc<Payload>> {
-        let mut carried = Payload::default();
+    fn payload(&self, k: usize) -> Option<Rc<Payload>> {
+        let mut payload = Payload::default();
         for f in &self.features {
-            f.carry(k, &mut carried);
+            f.carry(k, &mut payload);
         }
-        let empty = carried.plan.is_none() && carried.extras == super::payload::Extras::default();
-        (!empty).then(|| Rc::new(carried))
+        (!payload.is_empty()).then(|| Rc::new(payload))
     }
 
     /// Propagation delay and received power from k to l, or `None` beyond reach. Nodes of
@@ -363,7 +362,7 @@ impl World<'_> {
             est: sender.est,
             vel: sender.vel,
             pending: 0,
-            carried: self.carried(k),
+            payload: self.payload(k),
             cut,
         };
         let id = self.link.packets.insert(packet) as u32;
@@ -462,7 +461,7 @@ impl World<'_> {
                     None if due_q.len() <= DUE_SCAN => 0,
                     None => due_q.partition_point(|d| d.key < key),
                 };
-                let due = Due {
+                let due = DecidedReception {
                     key,
                     packet: id,
                     to: l as u32,
@@ -546,10 +545,10 @@ mod tests {
 
     #[test]
     fn a_waiting_reception_is_half_a_key_beside_a_reception() {
-        // What `Due` is for: the bytes every insert into `due` moves.
-        assert_eq!(std::mem::size_of::<Due>(), 32);
+        // What `DecidedReception` is for: the bytes every insert into `due` moves.
+        assert_eq!(std::mem::size_of::<DecidedReception>(), 32);
         assert_eq!(std::mem::size_of::<(u128, Reception)>(), 64);
-        let d = Due {
+        let d = DecidedReception {
             key: (9u128 << 64) | 42,
             packet: 3,
             to: 7,

@@ -133,7 +133,7 @@ pub struct World<'a> {
     /// what a beacon's ranges, a delivery's measurement and the separation check read.
     positions: Vec<V2>,
     /// The separation check on a thread of its own, in swarms with a culling grid.
-    beside: Option<separation::Beside>,
+    beside: Option<separation::SeparationThread>,
     /// Scratch: every agent's Eq. 16 correction in a physics step.
     corrections: Vec<V2>,
     /// Observer, finite-time consensus, planning: whichever the scenario asks for.
@@ -228,7 +228,7 @@ impl<'a> World<'a> {
         // The check beside needs a grid of its own; without one it is cheap in place.
         let beside = (culled && !sc.network_only)
             .then(|| {
-                separation::Beside::start(
+                separation::SeparationThread::start(
                     sc.metrics.collision_distance_m,
                     sc.controller.avoidance.safe_m,
                     reach,

@@ -145,7 +145,7 @@ impl Feature for Observer {
                 let a = age.as_secs_f64();
                 if h.from == 0 {
                     leader = Some((h.est + h.vel * a, h.vel));
-                } else if let Some((p, v)) = h.extras().observed {
+                } else if let Some((p, v)) = h.observed() {
                     nbrs.push((p + v * a, v));
                 }
             }
@@ -167,7 +167,7 @@ impl Feature for Observer {
     }
 
     fn carry(&self, k: usize, c: &mut Payload) {
-        c.extras.observed = (k > 0).then(|| self.estimate[k]);
+        c.observed = (k > 0).then(|| self.estimate[k]);
     }
 
     fn fill(&self, s: &mut Summary) {

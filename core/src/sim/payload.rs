@@ -1,5 +1,6 @@
 //! What a beacon carries besides the sender's estimate, for the features that need it: the
-//! sender's plan (planning.rs) and its observer and consensus values (paper.rs). Data only,
+//! sender's plan (planning.rs), its observer estimate (paper.rs) and its consensus value
+//! (finite_time.rs). Data only,
 //! and a leaf: perception and the link layer carry it without naming any feature.
 
 use std::rc::Rc;
@@ -13,10 +14,19 @@ use crate::planner::Cell;
 /// empty pointer (a small `Heard` keeps large swarms in cache).
 #[derive(Debug, Default)]
 pub(super) struct Payload {
-    /// The sender's plan (planning runs only).
+    /// The sender's plan (planning runs only; planning.rs).
     pub plan: Option<SharedPlan>,
-    /// The paper's observer and finite-time consensus values (paper.rs).
-    pub extras: Extras,
+    /// The sender's observer estimate of the leader: (position, velocity) (paper.rs).
+    pub observed: Option<(V2, V2)>,
+    /// The sender's finite-time consensus value and the step it is at (finite_time.rs).
+    pub consensus: Option<(usize, V2)>,
+}
+
+impl Payload {
+    /// Whether no feature put anything in it (then the beacon carries none).
+    pub fn is_empty(&self) -> bool {
+        self.plan.is_none() && self.observed.is_none() && self.consensus.is_none()
+    }
 }
 
 /// A plan as sent: cells from `start` on, one per grid step.
@@ -42,14 +52,4 @@ impl SharedPlan {
             at_goal_from,
         }
     }
-}
-
-/// The paper's observer (Theorem 3) and finite-time consensus (Lemma 5) values a beacon
-/// carries.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Extras {
-    /// The sender's observer estimate of the leader: (position, velocity).
-    pub observed: Option<(V2, V2)>,
-    /// The sender's finite-time consensus value and the step it is at.
-    pub consensus: Option<(usize, V2)>,
 }

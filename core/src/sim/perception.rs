@@ -9,7 +9,7 @@ use crate::engine::SimTime;
 use crate::scenario::Scenario;
 use crate::topology::{Candidate, SwitchingPolicy, Uses};
 
-use super::payload::{Extras, Payload, SharedPlan};
+use super::payload::{Payload, SharedPlan};
 
 /// The latest data agent k holds about one neighbour.
 #[derive(Debug, Clone)]
@@ -23,15 +23,19 @@ pub(super) struct Heard {
     pub rel: V2,
     /// The policy's last decision about this neighbour (hysteresis keeps state in it).
     pub used: bool,
-    pub carried: Option<Rc<Payload>>,
+    /// What the beacon carried besides the estimate, if anything.
+    pub payload: Option<Rc<Payload>>,
 }
 
 impl Heard {
     pub fn plan(&self) -> Option<&SharedPlan> {
-        self.carried.as_ref().and_then(|c| c.plan.as_ref())
+        self.payload.as_ref().and_then(|c| c.plan.as_ref())
     }
-    pub fn extras(&self) -> Extras {
-        self.carried.as_ref().map(|c| c.extras).unwrap_or_default()
+    pub fn observed(&self) -> Option<(V2, V2)> {
+        self.payload.as_ref().and_then(|c| c.observed)
+    }
+    pub fn consensus(&self) -> Option<(usize, V2)> {
+        self.payload.as_ref().and_then(|c| c.consensus)
     }
 }
 
@@ -230,7 +234,7 @@ mod tests {
             vel: V2::new(0.5, -0.25),
             rel: V2::new(2.0, from as f64),
             used: false,
-            carried: None,
+            payload: None,
         }
     }
 

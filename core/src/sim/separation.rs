@@ -6,7 +6,7 @@
 //!
 //! In a large swarm the check is a pass over every pair of agents in adjacent grid cells
 //! after every physics step (a tenth of scale-1000's run time), and nothing in the run
-//! reads its result before the summary; so [`Beside`] runs it on a thread of its own, from
+//! reads its result before the summary; so [`SeparationThread`] runs it on a thread of its own, from
 //! a copy of the positions, step by step in order: the same pairs, the same figures.
 
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
@@ -124,7 +124,7 @@ const LAG_BATCHES: usize = 4;
 
 /// A [`Separation`] kept by a thread beside the run: every step's positions go to it, in
 /// batches, and it files them in a grid of its own, as the run does, and checks them.
-pub(super) struct Beside {
+pub(super) struct SeparationThread {
     steps: Option<SyncSender<Vec<V2>>>,
     /// The steps not handed over yet, one after the other.
     batch: Vec<V2>,
@@ -134,7 +134,7 @@ pub(super) struct Beside {
     thread: JoinHandle<Separation>,
 }
 
-impl Beside {
+impl SeparationThread {
     /// Starts the thread for a check of `agents` agents from `first` on, with a culling grid
     /// of cells `cell_m` wide; `None` if no thread can be started (the run then checks in
     /// place).
@@ -144,7 +144,7 @@ impl Beside {
         cell_m: f64,
         agents: usize,
         first: usize,
-    ) -> Option<Beside> {
+    ) -> Option<SeparationThread> {
         let (steps, incoming) = sync_channel::<Vec<V2>>(LAG_BATCHES);
         let (give_back, spent) = sync_channel::<Vec<V2>>(LAG_BATCHES + 1);
         let thread = std::thread::Builder::new()
@@ -162,7 +162,7 @@ impl Beside {
                 sep
             })
             .ok()?;
-        Some(Beside {
+        Some(SeparationThread {
             steps: Some(steps),
             batch: Vec::with_capacity(BATCH_STEPS * agents),
             batched: 0,
@@ -260,7 +260,7 @@ mod tests {
         // And a thread beside, step after step, finds the same as a check in place.
         let (mut here, mut beside) = (
             Separation::new(0.8, 1.5),
-            Beside::start(0.8, 1.5, 5.0, pts.len(), 1).unwrap(),
+            SeparationThread::start(0.8, 1.5, 5.0, pts.len(), 1).unwrap(),
         );
         for step in 0..(BATCH_STEPS + 3) {
             let moved: Vec<V2> = pts.iter().map(|p| p * (1.0 - 0.02 * step as f64)).collect();
