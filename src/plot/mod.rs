@@ -26,10 +26,12 @@ pub struct Table {
 impl Table {
     pub fn read(path: &Path) -> Result<Table, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut lines = text.lines();
-        let header = crate::output::split_csv(lines.next().unwrap_or(""));
-        let rows = lines.map(crate::output::split_csv).collect();
-        Ok(Table { header, rows })
+        let mut records = crate::output::csv_records(&text).into_iter().map(|r| r.fields);
+        let header = records.next().unwrap_or_default();
+        Ok(Table {
+            header,
+            rows: records.collect(),
+        })
     }
 
     pub fn col(&self, name: &str) -> Option<usize> {

@@ -451,38 +451,58 @@ fn nanosecond_digits(x: f64) -> String {
 pub fn summary_csv(summary: &Summary) -> String {
     let cols = summary.columns();
     let header: Vec<&str> = cols.iter().map(|(k, _)| *k).collect();
-    let row: Vec<String> = cols.iter().map(|(_, v)| csv_field(v)).collect();
-    format!("{}\n{}\n", header.join(","), row.join(","))
+    let row: Vec<&str> = cols.iter().map(|(_, v)| v.as_str()).collect();
+    csv_line(&header) + &csv_line(&row)
 }
 
-/// Splits one CSV line into fields (RFC 4180 quoting, no embedded newlines).
-pub fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            (c, _) => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
+/// One record of a CSV text as the `csv` crate reads it (RFC 4180: quoted fields, doubled
+/// quotes, newlines inside quotes): its fields, its raw text with its line end (none on a
+/// last line cut short), and the line it starts on (1-based).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvRecord<'t> {
+    pub fields: Vec<String>,
+    pub raw: &'t str,
+    pub line: u64,
 }
 
-/// Quotes a CSV field when it holds a comma, quote or newline (RFC 4180).
-pub fn csv_field(v: &str) -> String {
-    if v.contains([',', '"', '\n']) {
-        format!("\"{}\"", v.replace('"', "\"\""))
-    } else {
-        v.to_string()
+/// Every record of `text`, header included, rows of any width.
+pub fn csv_records(text: &str) -> Vec<CsvRecord<'_>> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let mut starts = Vec::new();
+    let mut fields = Vec::new();
+    for record in reader.records() {
+        // Only invalid UTF-8 is an error here, and `text` is a `str`.
+        let Ok(r) = record else { break };
+        let pos = r.position().map_or((0, 1), |p| (p.byte() as usize, p.line()));
+        starts.push(pos);
+        fields.push(r.iter().map(str::to_string).collect());
     }
+    let ends = starts.iter().skip(1).map(|s| s.0).chain([text.len()]);
+    starts
+        .iter()
+        .zip(ends)
+        .zip(fields)
+        .map(|((&(start, line), end), fields)| CsvRecord {
+            fields,
+            raw: &text[start..end],
+            line,
+        })
+        .collect()
+}
+
+/// One CSV line (with its newline) of `fields`, quoted where needed (the `csv` crate: a
+/// field holding a comma, quote or line break).
+pub fn csv_line<S: AsRef<str>>(fields: &[S]) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    // Writing into memory cannot fail.
+    let _ = w.write_record(fields.iter().map(|f| f.as_ref()));
+    let bytes = w.into_inner().unwrap_or_default();
+    String::from_utf8(bytes).unwrap_or_default()
 }
 
 /// Build-time provenance for manifests.
@@ -498,25 +518,10 @@ pub fn git_dirty() -> Option<bool> {
     }
 }
 
-/// ISO 8601 UTC time of a Unix timestamp (civil-from-days, H. Hinnant's algorithm).
+/// ISO 8601 (RFC 3339) UTC time of a Unix timestamp, to the second (humantime).
 pub fn iso8601(unix_s: u64) -> String {
-    let days = (unix_s / 86_400) as i64;
-    let secs = unix_s % 86_400;
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + (m <= 2) as i64;
-    format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
-        secs / 3600,
-        secs / 60 % 60,
-        secs % 60
-    )
+    let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(unix_s);
+    humantime::format_rfc3339_seconds(t).to_string()
 }
 
 pub fn now_unix() -> u64 {
@@ -550,14 +555,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn csv_lines_split_with_quotes_and_round_trip() {
+    fn csv_records_read_quotes_and_line_breaks_and_round_trip() {
+        let text = "h1,h2\na,\"b,c\"\n\"d \"\"e\"\"\",\"two\nlines\"\ncut,sho";
+        let r = csv_records(text);
+        assert_eq!(r.len(), 4);
+        assert_eq!(r[1].fields, ["a", "b,c"]);
+        assert_eq!(r[2].fields, ["d \"e\"", "two\nlines"]);
+        assert_eq!((r[2].line, r[2].raw), (3, "\"d \"\"e\"\"\",\"two\nlines\"\n"));
         assert_eq!(
-            split_csv("a,\"b,c\",\"d \"\"e\"\"\",,f"),
-            vec!["a", "b,c", "d \"e\"", "", "f"]
+            (r[3].line, r[3].raw),
+            (5, "cut,sho"),
+            "a last line cut short has no line end"
         );
-        let fields = ["plain", "a,b", "say \"hi\"", ""];
-        let line: Vec<String> = fields.iter().map(|f| csv_field(f)).collect();
-        assert_eq!(split_csv(&line.join(",")), fields);
+        let fields = ["plain", "a,b", "say \"hi\"", "", "line\nbreak"];
+        let line = csv_line(&fields);
+        assert_eq!(csv_records(&line)[0].fields, fields);
+        assert_eq!(csv_records(&line)[0].raw, line);
     }
 
     #[test]
@@ -596,8 +609,9 @@ mod tests {
 
     #[test]
     fn csv_fields_are_quoted_when_needed() {
-        assert_eq!(csv_field("a,b"), "\"a,b\"");
-        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
-        assert_eq!(csv_field("plain"), "plain");
+        assert_eq!(
+            csv_line(&["a,b", "say \"x\"", "plain", ""]),
+            "\"a,b\",\"say \"\"x\"\"\",plain,\n"
+        );
     }
 }

@@ -421,7 +421,7 @@ impl<'a> World<'a> {
     /// Lets feature `event.0` handle its own event `event.1`, or every feature take its turn
     /// after a physics step (`None`); then runs the controllers they ask for.
     fn feature_event(&mut self, now: SimTime, event: Option<(u8, u32)>, sink: &mut impl Sink) {
-        let mut features = std::mem::take(&mut self.features);
+        // The features and what their handlers touch are fields apart: borrowed side by side.
         let mut cx = feature::Cx {
             sc: self.sc,
             now,
@@ -431,12 +431,10 @@ impl<'a> World<'a> {
             recontrol: Vec::new(),
         };
         match event {
-            Some((feature, what)) => features[feature as usize].handle(what, &mut cx),
-            None => features.iter_mut().for_each(|f| f.after_step(&mut cx)),
+            Some((feature, what)) => self.features[feature as usize].handle(what, &mut cx),
+            None => self.features.iter_mut().for_each(|f| f.after_step(&mut cx)),
         }
-        let recontrol = cx.recontrol;
-        self.features = features;
-        for k in recontrol {
+        for k in cx.recontrol {
             self.control(now, k);
         }
     }

@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 pub use spec::{RunSpec, SweepSpec, expand, load};
 
 use crate::metrics::{NullSink, RunStatus, Summary};
-use crate::output::{self, csv_field, split_csv, write_atomic};
+use crate::output::{self, csv_line, csv_records, write_atomic};
 use crate::scenario;
 use crate::sim;
 
@@ -146,8 +146,7 @@ pub fn row(run: &RunSpec, f: &Finished) -> String {
         }
         None => v.extend(metrics.iter().map(|_| String::new())),
     }
-    let fields: Vec<String> = v.iter().map(|s| csv_field(s)).collect();
-    fields.join(",") + "\n"
+    csv_line(&v)
 }
 
 /// Runs one sweep run to completion on the calling thread.
@@ -283,8 +282,8 @@ pub fn read_rows(
     check: impl Fn(&[String]) -> Result<(), String>,
 ) -> Result<BTreeMap<String, String>, SweepError> {
     let text = std::fs::read_to_string(path)?;
-    let mut lines = text.split_inclusive('\n');
-    let header = split_csv(lines.next().unwrap_or("").trim_end_matches('\n'));
+    let records = csv_records(&text);
+    let header = records.first().map_or(&[][..], |r| &r.fields[..]);
     if header != want_header {
         let at = (0..header.len().max(want_header.len()))
             .find(|&i| header.get(i) != want_header.get(i))
@@ -300,21 +299,21 @@ pub fn read_rows(
         ));
     }
     let mut rows = BTreeMap::new();
-    for (n, line) in lines.enumerate() {
-        let Some(body) = line.strip_suffix('\n') else {
+    for r in records.iter().skip(1) {
+        if !r.raw.ends_with('\n') {
             break; // torn last line
-        };
-        let fields = split_csv(body);
+        }
+        let fields = &r.fields;
         let verdict = if fields.len() != want_header.len() {
             Err(format!("{} fields, expected {}", fields.len(), want_header.len()))
         } else {
-            check(&fields)
+            check(fields)
         };
         match verdict {
             Ok(()) => {
-                rows.entry(fields[0].clone()).or_insert_with(|| line.to_string());
+                rows.entry(fields[0].clone()).or_insert_with(|| r.raw.to_string());
             }
-            Err(why) => eprintln!("{}:{}: row dropped and run again: {why}", path.display(), n + 2),
+            Err(why) => eprintln!("{}:{}: row dropped and run again: {why}", path.display(), r.line),
         }
     }
     Ok(rows)
@@ -356,7 +355,7 @@ fn verify_row(header: &[String], plan: &BTreeMap<&str, &RunSpec>, fields: &[Stri
 
 /// Writes `runs.csv` with its rows in run-id order (the canonical form).
 fn write_sorted(path: &Path, header: &[String], rows: &BTreeMap<String, String>) -> io::Result<()> {
-    let mut text = header.iter().map(|h| csv_field(h)).collect::<Vec<_>>().join(",") + "\n";
+    let mut text = csv_line(header);
     for line in rows.values() {
         text.push_str(line);
     }
@@ -479,7 +478,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, SweepError> {
         let rpath = dir.join("runs.csv");
         let text =
             std::fs::read_to_string(&rpath).map_err(|e| out_err(&rpath, format!("cannot read: {e}")))?;
-        let h = split_csv(text.lines().next().unwrap_or(""));
+        let h = csv_records(&text)
+            .into_iter()
+            .next()
+            .map(|r| r.fields)
+            .unwrap_or_default();
         if header.get_or_insert_with(|| h.clone()) != &h {
             return Err(out_err(&rpath, "has a different header"));
         }
