@@ -19,7 +19,8 @@ use std::collections::VecDeque;
 
 use slab::Slab;
 
-use crate::acoustic::{Arrival, Budget, Cause, End, Fading, Loss, Mac, Meter, Receiver, State};
+use crate::acoustic::grid::Grid;
+use crate::acoustic::{Arrival, Budget, Cause, Channel, End, Fading, Loss, Mac, Meter, Receiver, State};
 use crate::engine::SimTime;
 use crate::metrics::{AgentEnergy, Sink, Transmission};
 use crate::scenario::Scenario;
@@ -208,13 +209,90 @@ pub(super) const UNKNOWN_PATH: SimTime = SimTime(u64::MAX);
 /// Network-only runs up to this size keep every pair's delay and power (1 MB at 256 nodes).
 pub(super) const PATH_CACHE_MAX_AGENTS: usize = 256;
 
-impl World<'_> {
-    fn distance(&self, k: usize, l: usize) -> f64 {
-        let (p, z) = (&self.positions, &self.link.depths);
-        let d2 = (p[k] - p[l]).norm_squared();
+impl LinkLayer {
+    fn distance(&self, positions: &[V2], k: usize, l: usize) -> f64 {
+        let z = &self.depths;
+        let d2 = (positions[k] - positions[l]).norm_squared();
         (d2 + (z[k] - z[l]).powi(2)).sqrt()
     }
 
+    /// Propagation delay and received power from k to l at `positions`, or `None` beyond
+    /// reach. Nodes of network-only runs never move, so small ones keep every pair's values
+    /// once computed.
+    pub(super) fn path(
+        &mut self,
+        ch: &Channel,
+        positions: &[V2],
+        k: usize,
+        l: usize,
+    ) -> Option<(SimTime, f64)> {
+        let n = self.depths.len();
+        if let Some(&(delay, power)) = self.paths.get(k * n + l)
+            && delay != UNKNOWN_PATH
+        {
+            return (power >= 0.0).then_some((delay, power));
+        }
+        let d = self.distance(positions, k, l);
+        let (zk, zl) = (self.depths[k], self.depths[l]);
+        let path = (d <= self.budget.reach_m)
+            .then(|| match &self.ocean {
+                None => Some((ch.propagation(d, zk, zl), self.budget.rx_power(d))),
+                // Through the ocean: the first arrival's delay and the arrivals' summed power
+                // at the horizontal range (no arrival at all: nothing is heard, as beyond reach).
+                Some(t) => t.path(zk, zl, (positions[k] - positions[l]).norm()).map(|p| {
+                    (
+                        SimTime::from_secs_f64(p.first_s),
+                        self.budget.rx_power_tl(p.tl_db),
+                    )
+                }),
+            })
+            .flatten();
+        if let Some(slot) = self.paths.get_mut(k * n + l) {
+            *slot = path.unwrap_or((SimTime::ZERO, -1.0));
+        }
+        path
+    }
+
+    /// The RMS delay spread of the arrivals from k to l through the ocean's table, s (0 on
+    /// straight lines: one path).
+    fn spread(&self, positions: &[V2], k: usize, l: usize) -> f64 {
+        let Some(t) = &self.ocean else { return 0.0 };
+        let r = (positions[k] - positions[l]).norm();
+        t.path(self.depths[k], self.depths[l], r)
+            .map_or(0.0, |p| p.spread_s)
+    }
+
+    /// The agents k's broadcast may reach, into `candidates`: those the grid finds within
+    /// `within` of k, or everyone without a grid. With `paths`, each one's path from k too
+    /// (`None` for k itself and beyond reach) into `candidate_paths`.
+    pub(super) fn find_candidates(
+        &mut self,
+        ch: &Channel,
+        positions: &[V2],
+        grid: Option<&Grid>,
+        within: f64,
+        k: usize,
+        paths: bool,
+    ) {
+        match grid {
+            Some(g) => g.near(&positions[k], within, &mut self.candidates),
+            None => {
+                self.candidates.clear();
+                self.candidates.extend(0..positions.len() as u32);
+            }
+        }
+        self.candidate_paths.clear();
+        if paths {
+            for i in 0..self.candidates.len() {
+                let l = self.candidates[i] as usize;
+                let path = (l != k).then(|| self.path(ch, positions, k, l)).flatten();
+                self.candidate_paths.push(path);
+            }
+        }
+    }
+}
+
+impl World<'_> {
     /// What k's beacon carries besides its estimate, if anything.
     fn payload(&self, k: usize) -> Option<Rc<Payload>> {
         let mut payload = Payload::default();
@@ -222,46 +300,6 @@ impl World<'_> {
             f.carry(k, &mut payload);
         }
         (!payload.is_empty()).then(|| Rc::new(payload))
-    }
-
-    /// Propagation delay and received power from k to l, or `None` beyond reach. Nodes of
-    /// network-only runs never move, so small ones keep every pair's values once computed.
-    fn path(&mut self, k: usize, l: usize) -> Option<(SimTime, f64)> {
-        let n = self.agents.len();
-        if let Some(&(delay, power)) = self.link.paths.get(k * n + l)
-            && delay != UNKNOWN_PATH
-        {
-            return (power >= 0.0).then_some((delay, power));
-        }
-        let d = self.distance(k, l);
-        let ch = &self.sc.channel;
-        let (zk, zl) = (self.link.depths[k], self.link.depths[l]);
-        let path = (d <= self.link.budget.reach_m)
-            .then(|| match &self.link.ocean {
-                None => Some((ch.propagation(d, zk, zl), self.link.budget.rx_power(d))),
-                // Through the ocean: the first arrival's delay and the arrivals' summed power
-                // at the horizontal range (no arrival at all: nothing is heard, as beyond reach).
-                Some(t) => t
-                    .path(zk, zl, (self.positions[k] - self.positions[l]).norm())
-                    .map(|p| {
-                        (
-                            SimTime::from_secs_f64(p.first_s),
-                            self.link.budget.rx_power_tl(p.tl_db),
-                        )
-                    }),
-            })
-            .flatten();
-        if let Some(slot) = self.link.paths.get_mut(k * n + l) {
-            *slot = path.unwrap_or((SimTime::ZERO, -1.0));
-        }
-        path
-    }
-
-    /// The RMS delay spread of the arrivals from k to l through the ocean's table, s.
-    fn spread(&self, t: &crate::acoustic::ocean::table::Table, k: usize, l: usize) -> f64 {
-        let r = (self.positions[k] - self.positions[l]).norm();
-        t.path(self.link.depths[k], self.link.depths[l], r)
-            .map_or(0.0, |p| p.spread_s)
     }
 
     /// Whether receptions interact at the receiver (any MAC), so that arrivals go through
@@ -367,39 +405,27 @@ impl World<'_> {
         };
         let id = self.link.packets.insert(packet) as u32;
         let n = self.agents.len();
-        let mut candidates = std::mem::take(&mut self.link.candidates);
-        match &self.grid {
-            // Without links.csv an agent beyond reach in (x, y) is only a range loss, counted
-            // below with those the grid never visits; with it, each such link books its own.
-            Some(g) => {
-                let within = if sc.links_output {
-                    f64::INFINITY
-                } else {
-                    budget.reach_m + self.grid_drift_m
-                };
-                g.near(&self.positions[k], within, &mut candidates)
-            }
-            None => {
-                candidates.clear();
-                candidates.extend(0..n as u32);
-            }
-        }
-        // Every other agent is one attempt; those the grid never visits are out of reach.
-        self.rec.sent += n as u64 - 1;
-        let visited = candidates.iter().filter(|&&l| l as usize != k).count();
-        self.rec.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
+        // Without links.csv an agent beyond reach in (x, y) is only a range loss, counted
+        // below with those the grid never visits; with it, each such link books its own.
+        let within = if sc.links_output {
+            f64::INFINITY
+        } else {
+            budget.reach_m + self.grid_drift_m
+        };
         // Without a MAC every path comes first, in a loop of its own: their square roots and
         // divisions do not wait on one another, nor on the filing of receptions below (a
         // measured gain there; with a MAC, where receptions cost more, it measured slower).
         let up_front = !interacting;
-        let mut paths = std::mem::take(&mut self.link.candidate_paths);
-        paths.clear();
-        if up_front {
-            let to = |&l: &u32| (l as usize != k).then(|| self.path(k, l as usize)).flatten();
-            paths.extend(candidates.iter().map(to));
-        }
+        let (grid, positions) = (self.grid.as_ref(), &self.positions[..]);
+        self.link
+            .find_candidates(ch, positions, grid, within, k, up_front);
+        // Every other agent is one attempt; those the grid never visits are out of reach.
+        self.rec.sent += n as u64 - 1;
+        let visited = self.link.candidates.iter().filter(|&&l| l as usize != k).count();
+        self.rec.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
         let mut pending = 0;
-        for (i, &l) in candidates.iter().enumerate() {
+        for i in 0..self.link.candidates.len() {
+            let l = self.link.candidates[i];
             if l as usize == k {
                 continue;
             }
@@ -409,16 +435,18 @@ impl World<'_> {
                 NO_LINK
             };
             let l = l as usize;
-            let path = if up_front { paths[i] } else { self.path(k, l) };
+            let path = if up_front {
+                self.link.candidate_paths[i]
+            } else {
+                self.link.path(ch, &self.positions, k, l)
+            };
             let Some((delay, power)) = path else {
                 self.count_loss(link, Cause::Range);
                 continue;
             };
             let power = power * self.link.fading.gain(sc.seed, k as u64, l as u64, seq);
-            if sc.receptions_output
-                && let Some(t) = &self.link.ocean
-            {
-                let spread = self.spread(t, k, l);
+            if sc.receptions_output && self.link.ocean.is_some() {
+                let spread = self.link.spread(&self.positions, k, l);
                 self.link
                     .spreads
                     .insert(((id as u64) << 32) | l as u64, spread as f32);
@@ -426,7 +454,7 @@ impl World<'_> {
             pending += 1;
             let start = now + delay;
             let end = start + cut.unwrap_or(budget.airtime);
-            let erased = self.erased(k as u32, l as u32, seq);
+            let erased = self.link.erased(sc, k as u32, l as u32, seq);
             let mut reception = Reception {
                 packet: id,
                 to: l as u32,
@@ -466,13 +494,11 @@ impl World<'_> {
                     packet: id,
                     to: l as u32,
                     link,
-                    outcome: self.alone(&reception),
+                    outcome: self.link.alone(sc, &reception),
                 };
                 self.link.due.insert(at, due);
             }
         }
-        self.link.candidates = candidates;
-        self.link.candidate_paths = paths;
         if pending == 0 {
             self.link.packets.remove(id as usize);
         } else {
@@ -560,23 +586,93 @@ mod tests {
         assert_eq!((e.start, e.end), (SimTime(5), SimTime(9)));
     }
 
+    /// The link layer of `sc` on its own, as a run makes it, and the agents' starts.
+    fn layer(sc: &Scenario) -> (LinkLayer, Vec<V2>) {
+        let budget = sc.channel.budget(sc.beacon.bits);
+        let positions = sc.agents.iter().map(|a| V2::from(a.start)).collect();
+        (LinkLayer::new(sc, budget, None), positions)
+    }
+
     #[test]
     fn fixed_nodes_keep_each_pairs_path_once_computed() {
         let sc = crate::scenario::bundled("bench-uan-50.toml", &[]);
-        let mut w = World::new(&sc);
+        let (mut link, p) = layer(&sc);
         let n = sc.agents.len();
-        assert_eq!(w.link.paths.len(), n * n, "network-only and small: a cache");
-        assert_eq!(w.link.paths[n + 2].0, UNKNOWN_PATH);
-        let first = w.path(1, 2);
+        assert_eq!(link.paths.len(), n * n, "network-only and small: a cache");
+        assert_eq!(link.paths[n + 2].0, UNKNOWN_PATH);
+        let first = link.path(&sc.channel, &p, 1, 2);
         let (delay, power) = first.expect("bench-uan's nodes are within reach");
         // Delay = distance / c at the run's sound speed, power from the budget.
-        let d = w.distance(1, 2);
-        assert_eq!(
-            delay,
-            sc.channel.propagation(d, w.link.depths[1], w.link.depths[2])
+        let d = link.distance(&p, 1, 2);
+        assert_eq!(delay, sc.channel.propagation(d, link.depths[1], link.depths[2]));
+        assert_eq!(power, link.budget.rx_power(d));
+        assert_eq!(link.paths[n + 2], (delay, power));
+        // Kept: the same answer wherever the positions say the nodes are now.
+        let moved = vec![V2::zeros(); n];
+        assert_eq!(link.path(&sc.channel, &moved, 1, 2), first);
+    }
+
+    #[test]
+    fn a_broadcast_reaches_the_candidates_within_range_and_no_one_beyond() {
+        let sc = crate::scenario::bundled("paper-formation.toml", &["channel.range_m=22"]);
+        let (mut link, p) = layer(&sc);
+        assert!(link.paths.is_empty(), "moving agents keep no paths");
+        // Without a grid every agent is a candidate; each one's path is there iff it is
+        // within the channel's reach (the sender has none).
+        link.find_candidates(&sc.channel, &p, None, f64::INFINITY, 0, true);
+        let n = sc.agents.len() as u32;
+        assert_eq!(link.candidates, (0..n).collect::<Vec<_>>());
+        let mut near = 0;
+        for (l, path) in link.candidate_paths.iter().enumerate() {
+            let d = link.distance(&p, 0, l);
+            assert_eq!(path.is_some(), l != 0 && d <= 22.0, "agent {l} at {d} m");
+            near += path.is_some() as usize;
+        }
+        assert!(
+            near > 0 && near < n as usize - 1,
+            "the test needs both: {near} within reach"
         );
-        assert_eq!(power, w.link.budget.rx_power(d));
-        assert_eq!(w.link.paths[n + 2], (delay, power));
-        assert_eq!(w.path(1, 2), first);
+        // Without asking for paths the candidates come alone.
+        link.find_candidates(&sc.channel, &p, None, f64::INFINITY, 0, false);
+        assert!(link.candidate_paths.is_empty());
+    }
+
+    #[test]
+    fn a_reception_alone_is_lost_to_erasure_to_a_spent_sender_or_not_at_all() {
+        let sc = crate::scenario::bundled(
+            "paper-formation.toml",
+            &["channel.loss=\"bernoulli\"", "channel.p=1"],
+        );
+        let (mut link, _) = layer(&sc);
+        let packet = |cut| Packet {
+            from: 0,
+            seq: 0,
+            sent: SimTime::ZERO,
+            est: V2::zeros(),
+            vel: V2::zeros(),
+            pending: 1,
+            payload: None,
+            cut,
+        };
+        let reception = |packet, erased| Reception {
+            packet,
+            to: 1,
+            link: NO_LINK,
+            arrival: Arrival {
+                key: 0,
+                start: SimTime(1),
+                end: SimTime(2),
+                power: 1.0,
+                erased,
+            },
+            outcome: None,
+        };
+        // p = 1: every packet on every link is erased.
+        assert!(link.erased(&sc, 0, 1, 0) && link.erased(&sc, 1, 0, 7));
+        let whole = link.packets.insert(packet(None)) as u32;
+        let cut = link.packets.insert(packet(Some(SimTime(1)))) as u32;
+        assert_eq!(link.alone(&sc, &reception(whole, true)), Err(Cause::Channel));
+        assert_eq!(link.alone(&sc, &reception(whole, false)), Ok(()));
+        assert_eq!(link.alone(&sc, &reception(cut, false)), Err(Cause::Depleted));
     }
 }

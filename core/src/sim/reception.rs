@@ -8,9 +8,10 @@ use crate::acoustic::{Cause, End, Erasure, Loss, RxModel};
 use crate::engine::{SimTime, prefetch};
 use crate::metrics::{ReceptionRecord, Sink};
 
-use super::link::{Ended, Reception};
+use super::link::{Ended, LinkLayer, Reception};
 use super::links::NO_LINK;
 use super::{HEARD_CAPACITY, World};
+use crate::scenario::Scenario;
 
 impl World<'_> {
     /// Resolves receiver `to`'s arrivals up to `now`. Receptions an agent acts on wait for
@@ -22,7 +23,7 @@ impl World<'_> {
         let arrival = |key: u32| receptions[key as usize].arrival;
         self.link.receivers[to].advance(now, b.noise, &b.decoder, arrival, &mut ended);
         for (rx, end) in ended.drain(..) {
-            let outcome = self.outcome(rx as usize, end);
+            let outcome = self.link.outcome(self.sc, rx as usize, end);
             if self.sc.network_only {
                 let r = self.link.receptions.remove(rx as usize);
                 self.complete(r.ended(), outcome, sink);
@@ -160,33 +161,37 @@ impl World<'_> {
         }
         delivered
     }
+}
 
+/// A reception's verdict from the channel: what the link layer decides from the scenario's
+/// channel alone (no world).
+impl LinkLayer {
     /// What a receiver's verdict means for the count (BER receivers draw here).
-    pub(super) fn outcome(&self, rx: usize, end: End) -> Result<(), Cause> {
-        let r = &self.link.receptions[rx];
-        if self.link.packets[r.packet as usize].cut.is_some() {
+    pub(super) fn outcome(&self, sc: &Scenario, rx: usize, end: End) -> Result<(), Cause> {
+        let r = &self.receptions[rx];
+        if self.packets[r.packet as usize].cut.is_some() {
             return Err(Cause::Depleted);
         }
         match end {
             End::Received => Ok(()),
             End::Lost(cause) => Err(cause),
-            End::Draw { min_sinr, snr } => self.per_draw(&self.link.receptions[rx], min_sinr, snr),
+            End::Draw { min_sinr, snr } => self.per_draw(sc, &self.receptions[rx], min_sinr, snr),
         }
     }
 
     /// Without a MAC receptions never interact: erasure, then the noise-only power budget.
-    pub(super) fn alone(&self, reception: &Reception) -> Result<(), Cause> {
+    pub(super) fn alone(&self, sc: &Scenario, reception: &Reception) -> Result<(), Cause> {
         let r = &reception.arrival;
-        if self.link.packets[reception.packet as usize].cut.is_some() {
+        if self.packets[reception.packet as usize].cut.is_some() {
             return Err(Cause::Depleted);
         }
         if r.erased {
             return Err(Cause::Channel);
         }
-        match &self.sc.channel.loss {
+        match &sc.channel.loss {
             Loss::Erasure(_) => Ok(()),
             Loss::Snr(s) => {
-                let snr = r.power / self.link.budget.noise;
+                let snr = r.power / self.budget.noise;
                 match s.receiver {
                     RxModel::Threshold { decoding_db, .. } => {
                         if crate::acoustic::propagation::to_db(snr) >= decoding_db {
@@ -195,10 +200,10 @@ impl World<'_> {
                             Err(Cause::Channel)
                         }
                     }
-                    RxModel::Ber { .. } => self.per_draw(reception, snr, snr),
+                    RxModel::Ber { .. } => self.per_draw(sc, reception, snr, snr),
                     RxModel::Umodem { acquisition_db } => {
                         if crate::acoustic::propagation::to_db(snr) >= acquisition_db {
-                            self.per_draw(reception, snr, snr)
+                            self.per_draw(sc, reception, snr, snr)
                         } else {
                             Err(Cause::Channel)
                         }
@@ -210,27 +215,33 @@ impl World<'_> {
 
     /// Whether the erasure model (if any) drops packet `seq` on link (from → to), stepping
     /// the link's Gilbert–Elliott chain once per packet that reaches the receiver.
-    pub(super) fn erased(&mut self, from: u32, to: u32, seq: u64) -> bool {
-        let Loss::Erasure(e) = self.sc.channel.loss else {
+    pub(super) fn erased(&mut self, sc: &Scenario, from: u32, to: u32, seq: u64) -> bool {
+        let Loss::Erasure(e) = sc.channel.loss else {
             return false;
         };
-        let seed = self.sc.seed;
+        let seed = sc.seed;
         let mut stateless = false;
         let bad = match e {
             Erasure::None => return false,
             Erasure::Bernoulli { .. } => &mut stateless,
-            Erasure::GilbertElliott { .. } => self.link.erasure_state.entry((from, to)).or_default(),
+            Erasure::GilbertElliott { .. } => self.erasure_state.entry((from, to)).or_default(),
         };
         e.erased(seed, from as u64, to as u64, seq, bad)
     }
 
     /// BER receiver: success against PER at the lowest SINR; a failure that the noise-only
     /// SNR would have survived with the same draw is blamed on the interference.
-    pub(super) fn per_draw(&self, r: &Reception, min_sinr: f64, snr: f64) -> Result<(), Cause> {
-        let p = &self.link.packets[r.packet as usize];
-        let bits = self.sc.beacon.bits;
-        let u = uniform(self.sc.seed, DRAW_PER, p.from as u64, r.to as u64, p.seq);
-        let ch = &self.sc.channel;
+    pub(super) fn per_draw(
+        &self,
+        sc: &Scenario,
+        r: &Reception,
+        min_sinr: f64,
+        snr: f64,
+    ) -> Result<(), Cause> {
+        let p = &self.packets[r.packet as usize];
+        let bits = sc.beacon.bits;
+        let u = uniform(sc.seed, DRAW_PER, p.from as u64, r.to as u64, p.seq);
+        let ch = &sc.channel;
         if u >= ch.per(min_sinr, bits) {
             Ok(())
         } else if u >= ch.per(snr, bits) {
