@@ -232,7 +232,7 @@ fn sweep(
         return Err(PyValueError::new_err("jobs = 0: at least 1 is needed"));
     }
     let shard = shard
-        .map(|(i, n)| shoal::sweep::Shard::parse(&format!("{i}/{n}")).map_err(PyValueError::new_err))
+        .map(|(i, n)| shoal::sweep::Shard::parse(&format!("{i}/{n}")).map_err(|e| PyValueError::new_err(e.to_string())))
         .transpose()?;
     let spec = shoal::sweep::load(&path).map_err(|e| refused(py, &e))?;
     let opts = shoal::sweep::Options {

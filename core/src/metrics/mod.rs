@@ -285,6 +285,40 @@ pub enum RunStatus {
     Panicked,
 }
 
+/// How a run failed; `Display` is the reason `summary.csv` and `runs.csv` write as `error`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    #[error("agent {agent} ({name}) diverged: non-finite state at t = {t_s} s")]
+    Diverged { agent: usize, name: String, t_s: f64 },
+    #[error("stopped at t = {t_s} s: time limit exceeded")]
+    TimeLimit { t_s: f64 },
+    #[error("stopped at t = {t_s} s: interrupted")]
+    Interrupted { t_s: f64 },
+    #[error("stopped at t = {t_s} s: an output file could not be written")]
+    SinkFailed { t_s: f64 },
+    /// A sweep point's scenario was refused at load.
+    #[error("{0}")]
+    Invalid(crate::error::ConfigError),
+    /// The run's files could not be written (the I/O error's text).
+    #[error("writing the run's files: {0}")]
+    Files(String),
+    /// A bug in shoal: the panic's message.
+    #[error("the run panicked: {0}")]
+    Panicked(String),
+}
+
+impl RunError {
+    pub fn status(&self) -> RunStatus {
+        match self {
+            RunError::Diverged { .. } => RunStatus::Diverged,
+            RunError::TimeLimit { .. } | RunError::Interrupted { .. } => RunStatus::TimedOut,
+            RunError::SinkFailed { .. } | RunError::Files(_) => RunStatus::OutputFailed,
+            RunError::Invalid(_) => RunStatus::Invalid,
+            RunError::Panicked(_) => RunStatus::Panicked,
+        }
+    }
+}
+
 impl RunStatus {
     /// As `runs.csv` and `summary.csv` write it.
     pub fn as_str(self) -> &'static str {
@@ -582,5 +616,34 @@ mod tests {
         assert_eq!(num(0.1 + 0.2), "0.3");
         assert_eq!(num(-0.0), "0");
         assert_eq!(num(f64::NAN), "nan");
+    }
+
+    #[test]
+    fn a_run_error_gives_its_status_and_the_reason_summary_csv_writes() {
+        let e = RunError::Diverged {
+            agent: 2,
+            name: "AUV2".into(),
+            t_s: 1.5,
+        };
+        assert_eq!(e.status(), RunStatus::Diverged);
+        assert_eq!(
+            e.to_string(),
+            "agent 2 (AUV2) diverged: non-finite state at t = 1.5 s"
+        );
+        let limit = RunError::TimeLimit { t_s: 3.0 };
+        assert_eq!(
+            (limit.status(), limit.to_string().as_str()),
+            (RunStatus::TimedOut, "stopped at t = 3 s: time limit exceeded")
+        );
+        assert_eq!(RunError::Interrupted { t_s: 3.0 }.status(), RunStatus::TimedOut);
+        assert_eq!(
+            RunError::SinkFailed { t_s: 0.5 }.status(),
+            RunStatus::OutputFailed
+        );
+        assert_eq!(
+            RunError::Files("disk full".into()).to_string(),
+            "writing the run's files: disk full"
+        );
+        assert_eq!(RunError::Panicked("a bug".into()).status().as_str(), "panicked");
     }
 }

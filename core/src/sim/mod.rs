@@ -38,7 +38,7 @@ use rand_distr::StandardNormal;
 use crate::acoustic::grid::Grid;
 use crate::control::V2;
 use crate::engine::{Scheduler, SimTime, prefetch};
-use crate::metrics::{RunStatus, Sink, Summary};
+use crate::metrics::{RunError, Sink, Summary};
 use crate::scenario::Scenario;
 use crate::seed::stream;
 use crate::vehicle::{Actuation, Heading, State};
@@ -138,7 +138,7 @@ pub struct World<'a> {
     corrections: Vec<V2>,
     /// Observer, finite-time consensus, planning: whichever the scenario asks for.
     features: Vec<Box<dyn feature::Feature>>,
-    failure: Option<(RunStatus, String)>,
+    failure: Option<RunError>,
 }
 
 /// A run's window to another thread (see [`World::run_until_stopped`]).
@@ -359,26 +359,17 @@ impl<'a> World<'a> {
                     w.stop.load(Ordering::Relaxed)
                         || w.deadline.is_some_and(|d| std::time::Instant::now() >= d)
                 };
+                let t_s = now.as_secs_f64();
                 if let Some(w) = watch.filter(over) {
-                    let why = if w.interrupted.load(Ordering::Relaxed) {
-                        "interrupted"
+                    self.failure = Some(if w.interrupted.load(Ordering::Relaxed) {
+                        RunError::Interrupted { t_s }
                     } else {
-                        "time limit exceeded"
-                    };
-                    self.failure = Some((
-                        RunStatus::TimedOut,
-                        format!("stopped at t = {} s: {why}", now.as_secs_f64()),
-                    ));
+                        RunError::TimeLimit { t_s }
+                    });
                     break;
                 }
                 if sink.failed() {
-                    self.failure = Some((
-                        RunStatus::OutputFailed,
-                        format!(
-                            "stopped at t = {} s: an output file could not be written",
-                            now.as_secs_f64()
-                        ),
-                    ));
+                    self.failure = Some(RunError::SinkFailed { t_s });
                     break;
                 }
             }

@@ -4,7 +4,7 @@
 use super::{Event, World};
 use crate::control::V2;
 use crate::engine::SimTime;
-use crate::metrics::{RunStatus, quadratic_cost};
+use crate::metrics::{RunError, quadratic_cost};
 use crate::vehicle::{Heading, State};
 
 /// Vehicles stepped side by side in a physics step (`Model::step_lanes`).
@@ -100,15 +100,11 @@ impl World<'_> {
             a.vel = a.state.velocity_at(a.heading);
             a.est += (v_before + a.vel) * (dt / 2.0) + corrections[i] * dt;
             if !a.state.is_finite() || !a.est.iter().all(|x| x.is_finite()) {
-                self.failure = Some((
-                    RunStatus::Diverged,
-                    format!(
-                        "agent {} ({}) diverged: non-finite state at t = {} s",
-                        k + i,
-                        sc.agents[k + i].name,
-                        now.as_secs_f64()
-                    ),
-                ));
+                self.failure = Some(RunError::Diverged {
+                    agent: k + i,
+                    name: sc.agents[k + i].name.clone(),
+                    t_s: now.as_secs_f64(),
+                });
                 return;
             }
         }

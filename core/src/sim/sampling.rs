@@ -107,8 +107,8 @@ impl World<'_> {
         let energy_j = self.report_energy(sink);
         self.report_links(sink);
         sink.latency(&self.rec.latency);
-        let (status, error) = match self.failure {
-            Some((status, e)) => (status, e),
+        let (status, error) = match &self.failure {
+            Some(e) => (e.status(), e.to_string()),
             None => (RunStatus::Ok, String::new()),
         };
         let mut summary = Summary {

@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 
 pub use spec::{RunSpec, SweepSpec, expand, load};
 
-use crate::metrics::{NullSink, RunStatus, Summary};
+use crate::metrics::{NullSink, RunError, RunStatus, Summary};
 use crate::output::{self, csv_line, csv_records, write_atomic};
 use crate::scenario;
 use crate::sim;
@@ -29,31 +29,42 @@ pub struct Shard {
     pub count: usize,
 }
 
+/// Why a shard was refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    #[error("--shard {0}: expected I/N, for example 0/4")]
+    NotAFraction(String),
+    #[error("--shard {0}: I and N must be whole numbers")]
+    NotWhole(String),
+    #[error("--shard {0}: needs 0 ≤ I < N")]
+    OutOfRange(String),
+    #[error(
+        "SLURM_ARRAY_TASK_ID={id} with SLURM_ARRAY_TASK_COUNT={count}: the shard needs whole numbers 0 ≤ ID < COUNT (an array submitted as --array=0-N-1; or give --shard I/N)"
+    )]
+    Slurm { id: String, count: String },
+}
+
 impl Shard {
     /// Parses `I/N` with 0 ≤ I < N.
-    pub fn parse(s: &str) -> Result<Shard, String> {
+    pub fn parse(s: &str) -> Result<Shard, ShardError> {
         let (i, n) = s
             .split_once('/')
-            .ok_or_else(|| format!("--shard {s}: expected I/N, for example 0/4"))?;
+            .ok_or_else(|| ShardError::NotAFraction(s.into()))?;
         let (index, count): (usize, usize) = match (i.trim().parse(), n.trim().parse()) {
             (Ok(i), Ok(n)) => (i, n),
-            _ => return Err(format!("--shard {s}: I and N must be whole numbers")),
+            _ => return Err(ShardError::NotWhole(s.into())),
         };
         if count == 0 || index >= count {
-            return Err(format!("--shard {s}: needs 0 ≤ I < N"));
+            return Err(ShardError::OutOfRange(s.into()));
         }
         Ok(Shard { index, count })
     }
 
     /// From `SLURM_ARRAY_TASK_ID` and `SLURM_ARRAY_TASK_COUNT`, when both are set.
-    pub fn from_slurm() -> Option<Result<Shard, String>> {
+    pub fn from_slurm() -> Option<Result<Shard, ShardError>> {
         let id = std::env::var("SLURM_ARRAY_TASK_ID").ok()?;
         let count = std::env::var("SLURM_ARRAY_TASK_COUNT").ok()?;
-        Some(Shard::parse(&format!("{id}/{count}")).map_err(|_| {
-            format!(
-                "SLURM_ARRAY_TASK_ID={id} with SLURM_ARRAY_TASK_COUNT={count}: the shard needs whole numbers 0 ≤ ID < COUNT (an array submitted as --array=0-N-1; or give --shard I/N)"
-            )
-        }))
+        Some(Shard::parse(&format!("{id}/{count}")).map_err(|_| ShardError::Slurm { id, count }))
     }
 
     pub fn owns(&self, run: &RunSpec) -> bool {
@@ -126,6 +137,17 @@ pub struct Finished {
     pub summary: Option<Summary>,
 }
 
+impl Finished {
+    /// A run that ended without a summary.
+    fn failed(e: RunError) -> Finished {
+        Finished {
+            status: e.status(),
+            error: e.to_string(),
+            summary: None,
+        }
+    }
+}
+
 /// A `runs.csv` line (with its newline).
 pub fn row(run: &RunSpec, f: &Finished) -> String {
     let mut v = vec![
@@ -154,11 +176,7 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, watch: &sim::Watch) 
     let sc = match scenario::load(&spec.scenario, &run.overrides(&spec.set)) {
         Ok(sc) => sc,
         Err(e) => {
-            return Finished {
-                status: RunStatus::Invalid,
-                error: e.to_string(),
-                summary: None,
-            };
+            return Finished::failed(RunError::Invalid(e));
         }
     };
     let summary = if spec.keep.is_empty() {
@@ -182,11 +200,7 @@ pub fn execute(spec: &SweepSpec, run: &RunSpec, out: &Path, watch: &sim::Watch) 
             error: s.error.clone(),
             summary: Some(s),
         },
-        Err(e) => Finished {
-            status: RunStatus::OutputFailed,
-            error: format!("writing the run's files: {e}"),
-            summary: None,
-        },
+        Err(e) => Finished::failed(RunError::Files(e.to_string())),
     }
 }
 
@@ -205,11 +219,7 @@ pub fn execute_limited(spec: &SweepSpec, run: &RunSpec, out: &Path) -> Finished 
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_default();
-            Finished {
-                status: RunStatus::Panicked,
-                error: format!("the run panicked: {why}"),
-                summary: None,
-            }
+            Finished::failed(RunError::Panicked(why))
         },
     )
 }
@@ -273,13 +283,32 @@ impl Workers for Threads {
     }
 }
 
+/// Why a `runs.csv` row is dropped (and its run run again).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RowProblem {
+    #[error("{found} fields, expected {expected}")]
+    Width { found: usize, expected: usize },
+    #[error("run id `{0}` is not in this sweep")]
+    UnknownRun(String),
+    #[error("`{column}` is `{found}`, the sweep plans `{planned}`")]
+    Differs {
+        column: String,
+        found: String,
+        planned: String,
+    },
+    #[error("status `{0}` is none of {names}", names = <RunStatus as strum::VariantNames>::VARIANTS.join(", "))]
+    UnknownStatus(String),
+    #[error("`{column}` = `{value}` is not a number")]
+    NotANumber { column: String, value: String },
+}
+
 /// Reads the complete rows of a `runs.csv`: a last line without its newline (cut by a kill)
 /// and rows of the wrong width are dropped, as is every row `check` refuses (each reported
 /// on stderr with its line and why); of the rows left, the first of a run id wins.
 pub fn read_rows(
     path: &Path,
     want_header: &[String],
-    check: impl Fn(&[String]) -> Result<(), String>,
+    check: impl Fn(&[String]) -> Result<(), RowProblem>,
 ) -> Result<BTreeMap<String, String>, SweepError> {
     let text = std::fs::read_to_string(path)?;
     let records = csv_records(&text);
@@ -305,7 +334,10 @@ pub fn read_rows(
         }
         let fields = &r.fields;
         let verdict = if fields.len() != want_header.len() {
-            Err(format!("{} fields, expected {}", fields.len(), want_header.len()))
+            Err(RowProblem::Width {
+                found: fields.len(),
+                expected: want_header.len(),
+            })
         } else {
             check(fields)
         };
@@ -322,32 +354,35 @@ pub fn read_rows(
 /// Whether a `runs.csv` row is the one `plan` would write for its run id: the same point,
 /// replication, seed and swept values, a known status, and every metric a number (or
 /// empty where the run has no summary).
-fn verify_row(header: &[String], plan: &BTreeMap<&str, &RunSpec>, fields: &[String]) -> Result<(), String> {
+fn verify_row(
+    header: &[String],
+    plan: &BTreeMap<&str, &RunSpec>,
+    fields: &[String],
+) -> Result<(), RowProblem> {
     let run = plan
         .get(fields[0].as_str())
-        .ok_or_else(|| format!("run id `{}` is not in this sweep", fields[0]))?;
+        .ok_or_else(|| RowProblem::UnknownRun(fields[0].clone()))?;
     let mut want = vec![run.point_id.clone(), run.rep.to_string(), run.seed.to_string()];
     want.extend(run.params.iter().map(|(_, v)| spec::display_value(v)));
     for (i, w) in want.iter().enumerate() {
         if fields[i + 1] != *w {
-            return Err(format!(
-                "`{}` is `{}`, the sweep plans `{w}`",
-                header[i + 1],
-                fields[i + 1]
-            ));
+            return Err(RowProblem::Differs {
+                column: header[i + 1].clone(),
+                found: fields[i + 1].clone(),
+                planned: w.clone(),
+            });
         }
     }
     let status = 1 + want.len();
     if fields[status].parse::<RunStatus>().is_err() {
-        return Err(format!(
-            "status `{}` is none of {}",
-            fields[status],
-            <RunStatus as strum::VariantNames>::VARIANTS.join(", ")
-        ));
+        return Err(RowProblem::UnknownStatus(fields[status].clone()));
     }
     for (name, v) in header.iter().zip(fields).skip(status + 2) {
         if !(v.is_empty() || v.parse::<f64>().is_ok()) {
-            return Err(format!("`{name}` = `{v}` is not a number"));
+            return Err(RowProblem::NotANumber {
+                column: name.clone(),
+                value: v.clone(),
+            });
         }
     }
     Ok(())
@@ -521,6 +556,36 @@ mod tests {
     fn shards_partition_the_runs() {
         let s = Shard::parse("1/3").unwrap();
         assert_eq!(s, Shard { index: 1, count: 3 });
-        assert!(Shard::parse("3/3").is_err() && Shard::parse("x").is_err());
+        assert_eq!(Shard::parse("3/3"), Err(ShardError::OutOfRange("3/3".into())));
+        assert_eq!(Shard::parse("x"), Err(ShardError::NotAFraction("x".into())));
+        assert_eq!(Shard::parse("1/y"), Err(ShardError::NotWhole("1/y".into())));
+    }
+
+    #[test]
+    fn rows_that_are_not_the_plans_are_refused_by_kind() {
+        let spec = load(&crate::repo().join("scenarios/loss-sweep.toml")).unwrap();
+        let runs = expand(&spec);
+        let plan: BTreeMap<&str, &RunSpec> = runs.iter().map(|r| (r.run_id.as_str(), r)).collect();
+        let h = header(&spec);
+        let done = Finished::failed(RunError::Panicked("a bug".into()));
+        let good = csv_records(&row(&runs[0], &done))[0].fields.clone();
+        assert_eq!(verify_row(&h, &plan, &good), Ok(()));
+        let with = |i: usize, v: &str| {
+            let mut f = good.clone();
+            f[i] = v.into();
+            verify_row(&h, &plan, &f)
+        };
+        assert_eq!(with(0, "nope"), Err(RowProblem::UnknownRun("nope".into())));
+        assert!(matches!(with(3, "1"), Err(RowProblem::Differs { ref column, .. }) if column == "seed"));
+        let status = h.iter().position(|c| c == "status").unwrap();
+        assert_eq!(
+            with(status, "fine"),
+            Err(RowProblem::UnknownStatus("fine".into()))
+        );
+        assert!(matches!(
+            with(status + 2, "x"),
+            Err(RowProblem::NotANumber { .. })
+        ));
+        assert_eq!(good[status + 1], "the run panicked: a bug");
     }
 }
