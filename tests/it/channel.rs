@@ -2,6 +2,7 @@
 //! exactly), loss statistics with real bounds, and the bundled network benchmarks.
 
 use proptest::prelude::*;
+use shoal::acoustic::Cause;
 use shoal::metrics::RunStatus;
 
 use shoal::metrics::Summary;
@@ -118,7 +119,7 @@ fn bernoulli_delivery_ratio_is_inside_the_binomial_interval() {
         s.pdr()
     );
     assert_eq!(
-        s.lost[1],
+        s.lost[Cause::Channel],
         s.packets_sent - s.packets_delivered,
         "all losses are channel losses"
     );
@@ -142,7 +143,10 @@ fn aloha_overlaps_collide_and_transmitters_hear_nothing() {
     let sc = scenario_text(&stationary(&CLUSTER, ch, 60.0));
     let (s, _) = run(&sc);
     assert_conserved(&s);
-    assert!(s.lost[2] > 0 && s.lost[3] > 0, "{s:?}");
+    assert!(
+        s.lost[Cause::Collision] > 0 && s.lost[Cause::HalfDuplex] > 0,
+        "{s:?}"
+    );
     assert!(s.pdr() < 0.05, "{}", s.pdr());
 }
 
@@ -154,7 +158,7 @@ fn snr_channel_loses_distant_packets_to_the_channel() {
     let sc = scenario_text(&stationary(&pts, ch, 50.0));
     let (s, sink) = run(&sc);
     assert_conserved(&s);
-    assert!(s.lost[0] + s.lost[1] > 0);
+    assert!(s.lost[Cause::Range] + s.lost[Cause::Channel] > 0);
     for d in &sink.deliveries {
         assert!(d.from != 2 && d.to != 2, "1 km is beyond this modem: {d:?}");
     }
@@ -171,12 +175,12 @@ fn bench_uan_200_reports_sent_delivered_and_losses_by_cause() {
     // 200 nodes × ~30 beacons × 199 receivers.
     assert!(s.packets_sent > 1_000_000);
     assert!(
-        s.lost[2] > 0 && s.lost[3] > 0,
+        s.lost[Cause::Collision] > 0 && s.lost[Cause::HalfDuplex] > 0,
         "ALOHA at this load collides: {s:?}"
     );
     // Half-duplex: each node transmits 0.28 s (256 bits and ALOHA's 24-bit header at
     // 1000 bps) in every 10 s, so ~2.8 % of receptions.
-    let hd = s.lost[3] as f64 / s.packets_sent as f64;
+    let hd = s.lost[Cause::HalfDuplex] as f64 / s.packets_sent as f64;
     assert!((hd - 0.028).abs() < 0.005, "{hd}");
     assert_links_add_up(&s, &sink.links, 200 * 199);
 }
@@ -193,7 +197,7 @@ fn assert_links_add_up(s: &shoal::metrics::Summary, links: &[shoal::metrics::Lin
         links.iter().map(|l| l.delivered).sum::<u64>(),
         s.packets_delivered
     );
-    for c in 0..4 {
+    for &c in &Cause::ALL[..4] {
         assert_eq!(links.iter().map(|l| l.lost[c]).sum::<u64>(), s.lost[c]);
     }
     assert!(
@@ -239,7 +243,7 @@ fn range_culling_changes_nothing_but_the_work() {
     );
     assert_eq!(sa.deliveries, sb.deliveries);
     assert!(
-        a.lost[0] > a.packets_sent / 2,
+        a.lost[Cause::Range] > a.packets_sent / 2,
         "most pairs are out of range: {a:?}"
     );
     // Without culling links.csv lists every pair; with it, only pairs the grid visited.
@@ -304,9 +308,10 @@ fn tdma_slots_that_fit_the_airtime_never_collide() {
     );
     let (s, _) = run(&sc);
     assert_conserved(&s);
-    assert_eq!(s.lost[2], 0, "collisions under TDMA: {s:?}");
+    assert_eq!(s.lost[Cause::Collision], 0, "collisions under TDMA: {s:?}");
     assert_eq!(
-        s.lost[3], 0,
+        s.lost[Cause::HalfDuplex],
+        0,
         "a node never receives during its own slot's neighbours' slots"
     );
     assert!(s.pdr() > 0.99);

@@ -2,6 +2,7 @@
 //! not, options that were ignored, signals, unbounded work, silent rounding, includes, sweep
 //! files checked late, resume, and misleading messages. Every input is written here.
 
+use shoal::acoustic::Cause;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -449,7 +450,10 @@ fn nested_includes_are_followed_and_cycles_named() {
     let sc = scenario::load(&write(&dir, "chain.toml", &scenario("outer.toml")), &[]).unwrap();
     assert_eq!(sc.channel_name, "outer", "the outer file overrides the inner one");
     let (summary, _) = crate::run(&sc);
-    assert!(summary.lost[1] > 0, "the inner file's loss model runs");
+    assert!(
+        summary.lost[Cause::Channel] > 0,
+        "the inner file's loss model runs"
+    );
     // A file that includes itself, and two that include each other.
     write(&dir, "self.toml", "file = \"self.toml\"\n");
     write(&dir, "a.toml", "file = \"b.toml\"\n");

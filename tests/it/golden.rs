@@ -15,6 +15,7 @@
 //! ```
 
 use crate::{repo, run, scenario};
+use shoal::acoustic::Cause;
 use shoal::metrics::RunStatus;
 
 const SCENARIOS: [&str; 2] = ["bench-uan-50.toml", "bench-uan-200.toml"];
@@ -32,7 +33,13 @@ fn counts() -> String {
             assert_eq!(s.status, RunStatus::Ok, "{name} seed {seed}: {}", s.error);
             text += &format!(
                 "{},{seed},{},{},{},{},{},{}\n",
-                s.scenario, s.packets_sent, s.packets_delivered, s.lost[0], s.lost[1], s.lost[2], s.lost[3]
+                s.scenario,
+                s.packets_sent,
+                s.packets_delivered,
+                s.lost[Cause::Range],
+                s.lost[Cause::Channel],
+                s.lost[Cause::Collision],
+                s.lost[Cause::HalfDuplex]
             );
         }
     }

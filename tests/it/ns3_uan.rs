@@ -3,6 +3,7 @@
 //! ns-3's default modem, and the same figures asserted.
 
 use super::{read, run, tempdir};
+use shoal::acoustic::Cause;
 use shoal::scenario;
 
 /// A network-only scenario of `nodes` ([x, y, depth] each) sending as `sends` ((t, node)
@@ -133,7 +134,7 @@ fn a_battery_that_runs_out_stops_the_modem_and_the_run_goes_on() {
     assert!((node.energy_j - 120.0).abs() < 1e-6, "{node:?}");
     assert_eq!(sink.deliveries.iter().filter(|d| d.to == 0).count(), 1);
     // The second packet, cut off at depletion, is lost to it at the gateway (lost_depleted).
-    assert_eq!(summary.lost[4], 1);
+    assert_eq!(summary.lost[Cause::Depleted], 1);
     // The gateway lives on (0.158 W × 25 s < 120 J) and the run reaches its end.
     assert!(sink.energy[0].depleted_s.is_nan());
     assert_eq!(summary.status, shoal::metrics::RunStatus::Ok);
@@ -208,8 +209,8 @@ fn battery_block() -> String {
          | formation error at the end | {:.2} m | {:.2} m |\n",
         s.packets_delivered,
         f.packets_delivered,
-        s.lost[4],
-        f.lost[4],
+        s.lost[Cause::Depleted],
+        f.lost[Cause::Depleted],
         s.energy_total_j,
         f.energy_total_j,
         s.formation_error_final_m,
@@ -264,7 +265,10 @@ fn cw_sends_at_once_on_a_clear_channel_and_backs_off_whole_slots_of_clear_channe
             "seed {seed}: sent at {t}"
         );
         slots_seen.insert(k.round() as u32);
-        assert_eq!((s.packets_delivered, s.lost[2], s.mac_dropped), (2, 0, 0));
+        assert_eq!(
+            (s.packets_delivered, s.lost[Cause::Collision], s.mac_dropped),
+            (2, 0, 0)
+        );
     }
     assert!(
         slots_seen.len() >= 8,

@@ -2,6 +2,7 @@
 //! golden TL values in `tests/golden/tl.csv`, so that a change to the tracer that moves a
 //! number fails until re-blessed on purpose (`SHOAL_BLESS=1 cargo test ocean`).
 
+use shoal::acoustic::Cause;
 use std::process::Command;
 
 use crate::{read, repo, tempdir};
@@ -161,8 +162,8 @@ fn a_run_through_the_ocean_uses_the_rays() {
     assert!(thorp.ocean.is_none());
     let (t, _) = crate::run(&thorp);
     assert_eq!(
-        a.packets_sent + a.lost[0],
-        t.packets_sent + t.lost[0],
+        a.packets_sent + a.lost[Cause::Range],
+        t.packets_sent + t.lost[Cause::Range],
         "the same attempts"
     );
     assert_ne!(

@@ -19,7 +19,7 @@ pub use energy::{Meter, Power, State};
 pub use fading::Fading;
 pub use loss::Erasure;
 pub use propagation::Modulation;
-pub use receiver::{Arrival, Cause, Decoder, End, Receiver};
+pub use receiver::{Arrival, ByCause, Cause, Decoder, End, Receiver};
 
 use crate::engine::SimTime;
 use propagation::{from_db, noise_psd_db, transmission_loss_db};

@@ -41,6 +41,36 @@ pub enum Cause {
     Depleted,
 }
 
+/// One value per loss cause, indexed by [`Cause`] (in its order: range, channel,
+/// collision, half-duplex, depleted).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ByCause<T>(pub [T; Cause::COUNT]);
+
+impl<T> std::ops::Index<Cause> for ByCause<T> {
+    type Output = T;
+
+    fn index(&self, c: Cause) -> &T {
+        &self.0[c.index()]
+    }
+}
+
+impl<T> std::ops::IndexMut<Cause> for ByCause<T> {
+    fn index_mut(&mut self, c: Cause) -> &mut T {
+        &mut self.0[c.index()]
+    }
+}
+
+impl<T: Copy> ByCause<T> {
+    /// The values in [`Cause`] order.
+    pub fn iter(&self) -> impl Iterator<Item = T> + '_ {
+        self.0.iter().copied()
+    }
+
+    pub fn map<U>(self, f: impl FnMut(T) -> U) -> ByCause<U> {
+        ByCause(self.0.map(f))
+    }
+}
+
 impl Cause {
     pub const COUNT: usize = <Cause as strum::EnumCount>::COUNT;
     pub const ALL: &'static [Cause] = <Cause as strum::VariantArray>::VARIANTS;

@@ -3,6 +3,8 @@
 //! Owns the accumulation of metrics during a run and the summary row at its end. Records go
 //! out through the [`Sink`] trait; this module never formats a file.
 
+use crate::acoustic::{ByCause, Cause};
+
 /// One agent's state at a sample instant: a row of `timeseries.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AgentSample {
@@ -78,9 +80,8 @@ pub struct LinkRow {
     pub to: usize,
     pub sent: u64,
     pub delivered: u64,
-    /// By cause, in [`crate::acoustic::Cause`] order: range, channel, collision,
-    /// half-duplex, depleted.
-    pub lost: [u64; crate::acoustic::Cause::COUNT],
+    /// By cause: range, channel, collision, half-duplex, depleted.
+    pub lost: ByCause<u64>,
     pub in_flight: u64,
     pub latency_p50_s: f64,
     pub latency_p99_s: f64,
@@ -184,7 +185,7 @@ pub struct Summary {
     pub packets_sent: u64,
     pub packets_delivered: u64,
     /// Losses by cause: range, channel, collision, half-duplex, depleted.
-    pub lost: [u64; crate::acoustic::Cause::COUNT],
+    pub lost: ByCause<u64>,
     /// Packets the MAC refused to send (`mac = "cw"`: due while another waited); never
     /// sent, so in no other count.
     pub mac_dropped: u64,
@@ -391,11 +392,11 @@ impl Summary {
             ("pdr", num(self.pdr())),
             ("latency_p50_s", num(self.latency_p50_s)),
             ("latency_p99_s", num(self.latency_p99_s)),
-            ("lost_range", self.lost[0].to_string()),
-            ("lost_channel", self.lost[1].to_string()),
-            ("lost_collision", self.lost[2].to_string()),
-            ("lost_half_duplex", self.lost[3].to_string()),
-            ("lost_depleted", self.lost[4].to_string()),
+            ("lost_range", self.lost[Cause::Range].to_string()),
+            ("lost_channel", self.lost[Cause::Channel].to_string()),
+            ("lost_collision", self.lost[Cause::Collision].to_string()),
+            ("lost_half_duplex", self.lost[Cause::HalfDuplex].to_string()),
+            ("lost_depleted", self.lost[Cause::Depleted].to_string()),
             ("mac_dropped", self.mac_dropped.to_string()),
             ("aoi_p50_s", num(self.aoi_p50_s)),
             ("aoi_p99_s", num(self.aoi_p99_s)),

@@ -409,7 +409,7 @@ impl Sink for CsvSink {
             .int(l.to)
             .int(l.sent as usize)
             .int(l.delivered as usize);
-        for lost in l.lost {
+        for lost in l.lost.0 {
             self.row.int(lost as usize);
         }
         self.row.int(l.in_flight as usize);

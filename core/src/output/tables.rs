@@ -149,7 +149,7 @@ impl Sink for TableSink {
 
     fn link(&mut self, l: &LinkRow) {
         let mut row = vec![l.from as f64, l.to as f64, l.sent as f64, l.delivered as f64];
-        row.extend(l.lost.iter().map(|&x| x as f64));
+        row.extend(l.lost.0.iter().map(|&x| x as f64));
         row.extend([l.in_flight as f64, l.latency_p50_s, l.latency_p99_s]);
         self.links.push(&row);
     }

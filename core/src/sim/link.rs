@@ -422,7 +422,7 @@ impl World<'_> {
         // Every other agent is one attempt; those the grid never visits are out of reach.
         self.rec.sent += n as u64 - 1;
         let visited = self.link.candidates.iter().filter(|&&l| l as usize != k).count();
-        self.rec.lost[Cause::Range.index()] += (n - 1 - visited) as u64;
+        self.rec.lost[Cause::Range] += (n - 1 - visited) as u64;
         let mut pending = 0;
         for i in 0..self.link.candidates.len() {
             let l = self.link.candidates[i];

@@ -4,7 +4,7 @@
 
 use rustc_hash::FxHashMap;
 
-use crate::acoustic::Cause;
+use crate::acoustic::{ByCause, Cause};
 use crate::metrics::{LinkRow, Sink};
 
 use super::World;
@@ -19,7 +19,7 @@ pub(super) struct LinkCounters {
     pub(super) from: u32,
     pub(super) to: u32,
     pub(super) delivered: u32,
-    pub(super) lost: [u32; Cause::COUNT],
+    pub(super) lost: ByCause<u32>,
     /// Receptions still in the air at the end (set by [`World::in_flight`]).
     pub(super) in_flight: u32,
 }
@@ -53,7 +53,7 @@ pub(super) fn counters(from: u32, to: u32) -> LinkCounters {
         from,
         to,
         delivered: 0,
-        lost: [0; Cause::COUNT],
+        lost: ByCause::default(),
         in_flight: 0,
     }
 }
@@ -88,7 +88,7 @@ impl Links {
             let row = &mut self.rows[(x >> 3) as usize];
             match x & 7 {
                 0 => row.delivered += 1,
-                c => row.lost[c as usize - 1] += 1,
+                c => row.lost[Cause::ALL[c as usize - 1]] += 1,
             }
         }
         self.outcomes.clear();
@@ -121,7 +121,7 @@ pub(super) fn nearest_rank(sorted: &[u64], q: f64) -> f64 {
 
 impl World<'_> {
     pub(super) fn count_loss(&mut self, link: u32, cause: Cause) {
-        self.rec.lost[cause.index()] += 1;
+        self.rec.lost[cause] += 1;
         if link != NO_LINK {
             self.link.links.count(link, Some(cause));
         }
@@ -157,7 +157,7 @@ impl World<'_> {
             runs[row] = (i, j);
             i = j;
         }
-        let sent = |c: &LinkCounters| c.delivered + c.lost.iter().sum::<u32>();
+        let sent = |c: &LinkCounters| c.delivered + c.lost.0.iter().sum::<u32>();
         let mut order: Vec<usize> = match links.dense {
             Some(n) => (0..n).flat_map(|f| (0..n).map(move |t| t * n + f)).collect(),
             None => (0..links.rows.len()).collect(),
@@ -209,8 +209,8 @@ mod tests {
             assert!(t.outcomes.is_empty());
             let (ra, rb) = (t.rows[a as usize], t.rows[b as usize]);
             assert_eq!((ra.from, ra.to, ra.delivered), (1, 3, 1));
-            assert_eq!(ra.lost[Cause::Collision.index()], 1);
-            assert_eq!((rb.from, rb.to, rb.lost[Cause::Range.index()]), (4, 0, 1));
+            assert_eq!(ra.lost[Cause::Collision], 1);
+            assert_eq!((rb.from, rb.to, rb.lost[Cause::Range]), (4, 0, 1));
         }
         assert_eq!(dense.row(1, 3), 3 * 5 + 1);
         assert_eq!(sparse.rows.len(), 2);

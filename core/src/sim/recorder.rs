@@ -14,7 +14,7 @@ pub(super) struct Recorder {
     /// half-duplex, depleted).
     pub sent: u64,
     pub delivered: u64,
-    pub lost: [u64; crate::acoustic::Cause::COUNT],
+    pub lost: crate::acoustic::ByCause<u64>,
     /// Payload bits delivered (headers apart).
     pub delivered_bits: u64,
     /// Packets the MAC refused (`mac = "cw"`: due while another waited).
@@ -37,7 +37,7 @@ impl Recorder {
         Recorder {
             sent: 0,
             delivered: 0,
-            lost: [0; crate::acoustic::Cause::COUNT],
+            lost: Default::default(),
             delivered_bits: 0,
             mac_dropped: 0,
             latency: Histogram::default(),
@@ -91,7 +91,7 @@ mod tests {
     fn the_summary_reads_what_was_recorded_and_network_runs_have_no_vehicle_figures() {
         let formation = crate::scenario::bundled("paper-formation.toml", &[]);
         let mut r = Recorder::new(&formation);
-        (r.sent, r.delivered, r.lost) = (10, 6, [1, 1, 1, 0, 0]);
+        (r.sent, r.delivered, r.lost) = (10, 6, crate::acoustic::ByCause([1, 1, 1, 0, 0]));
         r.separation.min_m = 2.5;
         r.leader_accel_max = 0.3;
         let mut s = Summary::default();
@@ -99,7 +99,7 @@ mod tests {
         // 10 attempts, one still in flight: 9 = 6 delivered + 3 lost.
         assert_eq!(
             (s.packets_sent, s.packets_delivered, s.lost),
-            (9, 6, [1, 1, 1, 0, 0])
+            (9, 6, crate::acoustic::ByCause([1, 1, 1, 0, 0]))
         );
         assert_eq!((s.min_separation_m, s.leader_accel_max_mps2), (2.5, 0.3));
         let network = crate::scenario::bundled("bench-uan-50.toml", &[]);
