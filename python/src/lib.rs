@@ -232,7 +232,9 @@ fn sweep(
         return Err(PyValueError::new_err("jobs = 0: at least 1 is needed"));
     }
     let shard = shard
-        .map(|(i, n)| shoal::sweep::Shard::parse(&format!("{i}/{n}")).map_err(|e| PyValueError::new_err(e.to_string())))
+        .map(|(i, n)| {
+            shoal::sweep::Shard::parse(&format!("{i}/{n}")).map_err(|e| PyValueError::new_err(e.to_string()))
+        })
         .transpose()?;
     let spec = shoal::sweep::load(&path).map_err(|e| refused(py, &e))?;
     let opts = shoal::sweep::Options {
@@ -242,7 +244,9 @@ fn sweep(
         resume,
     };
     let threads = shoal::sweep::Threads::default();
-    let (r, _) = watched(py, &threads.stop, None, || shoal::sweep::run(&spec, &opts, &threads));
+    let (r, _) = watched(py, &threads.stop, None, || {
+        shoal::sweep::run(&spec, &opts, &threads)
+    });
     let r = r.map_err(|e| match e {
         shoal::sweep::SweepError::Config(c) => Python::attach(|py| refused(py, &c)),
         other => PyOSError::new_err(other.to_string()),
@@ -290,8 +294,8 @@ fn plan<'py>(
     if connectivity != 4 && connectivity != 8 {
         return Err(PyValueError::new_err("connectivity: allowed 4 or 8"));
     }
-    let job = shoal::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph)
-        .map_err(|e| refused(py, &e))?;
+    let job =
+        shoal::plan::mapf_job(&map, &scen, agents, connectivity, pi, graph).map_err(|e| refused(py, &e))?;
     let solved = py.detach(|| shoal::plan::solve(&job, kind));
     let mut sink = TableSink::default();
     for p in &solved.points {
@@ -313,7 +317,7 @@ fn tl(
     out: PathBuf,
     frequency_hz: Option<f64>,
 ) -> PyResult<()> {
-    let ranges_m = shoal::tl::parse_ranges(ranges).map_err(PyValueError::new_err)?;
+    let ranges_m = shoal::tl::parse_ranges(ranges).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let req = shoal::tl::Request {
         source_depth_m: source_depth,
         receiver_depths_m: receiver_depths,
@@ -322,8 +326,9 @@ fn tl(
     };
     py.detach(|| shoal::tl::compute(&channel, &req).and_then(|t| t.write(&out)))
         .map_err(|e| match e {
-            shoal::tl::TlError::Input(m) => PyValueError::new_err(m),
-            shoal::tl::TlError::Output(m) => PyOSError::new_err(m),
+            shoal::tl::TlError::Channel(c) => Python::attach(|py| refused(py, &c)),
+            e if e.is_input() => PyValueError::new_err(e.to_string()),
+            e => PyOSError::new_err(e.to_string()),
         })?;
     Ok(())
 }

@@ -191,7 +191,10 @@ fn dispatch(command: Command) -> ExitCode {
             let written = tl::compute(&channel, &req).and_then(|t| {
                 let mut files = t.write(&out)?;
                 let figures = crate::plot::tl::figures(&channel, &req, &t, &out);
-                files.extend(figures.map_err(|e| tl::TlError::Output(e.to_string()))?);
+                files.extend(figures.map_err(|e| tl::TlError::Output {
+                    path: out.display().to_string(),
+                    message: e.to_string(),
+                })?);
                 Ok(files)
             });
             match written {
@@ -201,13 +204,14 @@ fn dispatch(command: Command) -> ExitCode {
                     }
                     Exit::Ok.into()
                 }
-                Err(tl::TlError::Input(e)) => {
+                Err(e) => {
                     eprintln!("error: {e}");
-                    Exit::BadInput.into()
-                }
-                Err(tl::TlError::Output(e)) => {
-                    eprintln!("error: {e}");
-                    Exit::RunFailed.into()
+                    if e.is_input() {
+                        Exit::BadInput
+                    } else {
+                        Exit::RunFailed
+                    }
+                    .into()
                 }
             }
         }

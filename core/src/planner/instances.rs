@@ -15,16 +15,24 @@ use super::grid::{Cell, GridMap, Task};
 /// Draws a placement at most this many times before giving up.
 const ATTEMPTS: usize = 1000;
 
+/// Why no instance was generated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GenerateError {
+    #[error("the map's largest open region has {cells} cells, fewer than {needed} starts and goals")]
+    TooSmall { cells: usize, needed: usize },
+    #[error("no placement of {k} agents within pi = {pi} found in {ATTEMPTS} draws")]
+    NoPlacement { k: usize, pi: f64 },
+}
+
 /// `k` tasks on `map` with consecutive starts, and consecutive goals, within `pi` cells
 /// (between cell centres), and the 4-connected shortest length of each.
-pub fn generate(map: &GridMap, k: usize, pi: f64, seed: u64) -> Result<Vec<(Task, usize)>, String> {
+pub fn generate(map: &GridMap, k: usize, pi: f64, seed: u64) -> Result<Vec<(Task, usize)>, GenerateError> {
     let region = largest_region(map);
     if region.len() < 2 * k {
-        return Err(format!(
-            "the map's largest open region has {} cells, fewer than {} starts and goals",
-            region.len(),
-            2 * k
-        ));
+        return Err(GenerateError::TooSmall {
+            cells: region.len(),
+            needed: 2 * k,
+        });
     }
     let mut rng = crate::seed::stream(seed, "scen-generator", k as u64);
     let mut chain = |taken: &mut Vec<bool>| -> Option<Vec<Cell>> {
@@ -60,9 +68,7 @@ pub fn generate(map: &GridMap, k: usize, pi: f64, seed: u64) -> Result<Vec<(Task
             .map(|(start, goal)| (Task { start, goal }, bfs_length(map, start, goal)))
             .collect());
     }
-    Err(format!(
-        "no placement of {k} agents within pi = {pi} found in {ATTEMPTS} draws"
-    ))
+    Err(GenerateError::NoPlacement { k, pi })
 }
 
 /// The tasks as a MovingAI `.scen` file (`version 1`; bucket, map, width, height, start x,

@@ -19,12 +19,33 @@ pub struct Request {
     pub frequency_hz: Option<f64>,
 }
 
-/// Why `shoal tl` stopped: its input is refused (exit 2) or an output could not be written (1).
-#[derive(Debug)]
+/// Why `shoal tl` stopped: its input is refused (exit 2: [`TlError::is_input`]) or an output
+/// could not be written (1).
+#[derive(Debug, thiserror::Error)]
 pub enum TlError {
-    Input(String),
-    Output(String),
+    #[error("{0}")]
+    Channel(#[from] ConfigError),
+    #[error("{channel}: no `frequency_khz`: give --frequency-hz")]
+    NoFrequency { channel: String },
+    #[error("--source-depth {z}: allowed 0 < z < {depth} (the water depth)")]
+    SourceDepth { z: f64, depth: f64 },
+    #[error("--receiver-depths: {z} is outside the water (0 ≤ z ≤ {depth})")]
+    ReceiverDepth { z: f64, depth: f64 },
+    #[error("{path}: {message}")]
+    Output { path: String, message: String },
 }
+
+impl TlError {
+    /// Whether the input was refused (rather than an output not written).
+    pub fn is_input(&self) -> bool {
+        !matches!(self, TlError::Output { .. })
+    }
+}
+
+/// `--ranges` refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("--ranges {0}: expected START:STOP:N or a list such as 100,200,500 (0 < r ≤ 1e6 m)")]
+pub struct RangesError(pub String);
 
 /// Rows of the TL field figure (depths from the surface to the seabed).
 const FIELD_DEPTHS: usize = 60;
@@ -45,8 +66,8 @@ pub fn read_channel(path: &Path) -> Result<(Ocean, Option<f64>), ConfigError> {
 
 /// `START:STOP:N` (N values, linear, both ends included) or a comma-separated list, in
 /// metres, each > 0 and at most 10⁶; sorted, at most 100,000.
-pub fn parse_ranges(s: &str) -> Result<Vec<f64>, String> {
-    let bad = || format!("--ranges {s}: expected START:STOP:N or a list such as 100,200,500 (0 < r ≤ 1e6 m)");
+pub fn parse_ranges(s: &str) -> Result<Vec<f64>, RangesError> {
+    let bad = || RangesError(s.to_string());
     let mut v: Vec<f64> = if let [a, b, n] = s.split(':').collect::<Vec<_>>()[..] {
         let (a, b): (f64, f64) = (
             a.trim().parse().map_err(|_| bad())?,
@@ -87,26 +108,23 @@ pub struct Tables {
 
 /// Traces the request through the channel file's ocean.
 pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
-    let bad = TlError::Input;
-    let (ocean, file_f) = read_channel(channel).map_err(|e| bad(e.to_string()))?;
-    let f = req.frequency_hz.or(file_f).ok_or_else(|| {
-        bad(format!(
-            "{}: no `frequency_khz`: give --frequency-hz",
-            channel.display()
-        ))
+    let (ocean, file_f) = read_channel(channel)?;
+    let f = req.frequency_hz.or(file_f).ok_or_else(|| TlError::NoFrequency {
+        channel: channel.display().to_string(),
     })?;
-    let d = ocean.depth_m;
-    if !(req.source_depth_m > 0.0 && req.source_depth_m < d) {
-        return Err(bad(format!(
-            "--source-depth {}: allowed 0 < z < {d} (the water depth)",
-            req.source_depth_m
-        )));
+    let depth = ocean.depth_m;
+    let z = req.source_depth_m;
+    if !(z > 0.0 && z < depth) {
+        return Err(TlError::SourceDepth { z, depth });
     }
-    if let Some(z) = req.receiver_depths_m.iter().find(|z| !(**z >= 0.0 && **z <= d)) {
-        return Err(bad(format!(
-            "--receiver-depths: {z} is outside the water (0 ≤ z ≤ {d})"
-        )));
+    if let Some(&z) = req
+        .receiver_depths_m
+        .iter()
+        .find(|z| !(**z >= 0.0 && **z <= depth))
+    {
+        return Err(TlError::ReceiverDepth { z, depth });
     }
+    let d = depth;
     let field: Vec<f64> = (0..FIELD_DEPTHS)
         .map(|j| d * (j as f64 + 0.5) / FIELD_DEPTHS as f64)
         .collect();
@@ -192,10 +210,47 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
 impl Tables {
     /// Writes `tl.csv` and `arrivals.csv` into `out`; returns the files written.
     pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>, TlError> {
-        let io = |e: std::io::Error| TlError::Output(format!("{}: {e}", out.display()));
+        let io = |e: std::io::Error| TlError::Output {
+            path: out.display().to_string(),
+            message: e.to_string(),
+        };
         std::fs::create_dir_all(out).map_err(io)?;
         write_atomic(out.join("tl.csv"), &self.tl_csv).map_err(io)?;
         write_atomic(out.join("arrivals.csv"), &self.arrivals_csv).map_err(io)?;
         Ok(vec![out.join("tl.csv"), out.join("arrivals.csv")])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_and_depths_outside_the_water_are_refused_by_kind() {
+        assert_eq!(parse_ranges("100:300:3").unwrap(), [100.0, 200.0, 300.0]);
+        assert_eq!(parse_ranges("500, 100,100").unwrap(), [100.0, 500.0]);
+        assert_eq!(parse_ranges("0:10:2"), Err(RangesError("0:10:2".into())));
+        assert_eq!(parse_ranges("10:5:3"), Err(RangesError("10:5:3".into())));
+        let channel = crate::repo().join("channel-models/ocean-summer.toml");
+        let req = |source_depth_m, receiver_depths_m| Request {
+            source_depth_m,
+            receiver_depths_m,
+            ranges_m: vec![100.0],
+            frequency_hz: None,
+        };
+        let depth = read_channel(&channel).unwrap().0.depth_m;
+        let e = compute(&channel, &req(depth, vec![10.0])).unwrap_err();
+        assert!(
+            matches!(e, TlError::SourceDepth { z, .. } if z == depth) && e.is_input(),
+            "{e}"
+        );
+        let e = compute(&channel, &req(20.0, vec![depth + 1.0])).unwrap_err();
+        assert!(matches!(e, TlError::ReceiverDepth { .. }), "{e}");
+        let t = compute(&channel, &req(20.0, vec![10.0])).unwrap();
+        assert_eq!(
+            t.tl_csv.lines().count(),
+            2,
+            "a header and one receiver at one range"
+        );
     }
 }
