@@ -265,6 +265,9 @@ fn merge(dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<usize> {
     shoal::sweep::merge(&dirs, &out).map_err(|e| PyOSError::new_err(e.to_string()))
 }
 
+/// A summary as (column, value) pairs.
+type Pairs = Vec<(&'static str, String)>;
+
 /// Plans a MovingAI instance: (summary pairs, plan columns).
 #[pyfunction]
 #[pyo3(signature = (map, scen, agents, planner = "dpc", pi = None, pi_graph = "chain", connectivity = 4))]
@@ -278,7 +281,7 @@ fn plan<'py>(
     pi: Option<f64>,
     pi_graph: &str,
     connectivity: u8,
-) -> PyResult<(Vec<(&'static str, String)>, Bound<'py, PyList>)> {
+) -> PyResult<(Pairs, Bound<'py, PyList>)> {
     use shoal::planner::{PiGraph, PlannerKind};
     let kind = planner.parse::<PlannerKind>().map_err(|_| {
         PyValueError::new_err(format!(
