@@ -455,7 +455,7 @@ impl World<'_> {
             let start = now + delay;
             let end = start + cut.unwrap_or(budget.airtime);
             let erased = self.link.erased(sc, k as u32, l as u32, seq);
-            let mut reception = Reception {
+            let reception = Reception {
                 packet: id,
                 to: l as u32,
                 link,
@@ -468,36 +468,7 @@ impl World<'_> {
                 },
                 outcome: None,
             };
-            if interacting {
-                let slot = self.link.receptions.vacant_entry();
-                let rx = slot.key() as u32;
-                reception.arrival.key = rx;
-                slot.insert(reception);
-                self.link.receivers[l].arrive(start, rx);
-                if !sc.network_only {
-                    self.sched.schedule(end, Event::RxEnd { rx });
-                }
-            } else {
-                // Ends come almost in sending order: the place is looked for from the back, a
-                // few entries deep (as before), and by bisection beyond, where many are in
-                // flight (an airtime of many beacon periods) and a scan would be quadratic.
-                let key = self.sched.reserve(end);
-                let due_q = &self.link.due;
-                let near = due_q.iter().rev().take(DUE_SCAN).position(|d| d.key < key);
-                let at = match near {
-                    Some(i) => due_q.len() - i,
-                    None if due_q.len() <= DUE_SCAN => 0,
-                    None => due_q.partition_point(|d| d.key < key),
-                };
-                let due = DecidedReception {
-                    key,
-                    packet: id,
-                    to: l as u32,
-                    link,
-                    outcome: self.link.alone(sc, &reception),
-                };
-                self.link.due.insert(at, due);
-            }
+            self.link.file(sc, &mut self.sched, reception, interacting);
         }
         if pending == 0 {
             self.link.packets.remove(id as usize);

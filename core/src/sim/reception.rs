@@ -5,12 +5,12 @@
 use crate::acoustic::loss::{DRAW_PER, uniform};
 
 use crate::acoustic::{Cause, End, Erasure, Loss, RxModel};
-use crate::engine::{SimTime, prefetch};
+use crate::engine::{Scheduler, SimTime, prefetch};
 use crate::metrics::{ReceptionRecord, Sink};
 
-use super::link::{Ended, LinkLayer, Reception};
+use super::link::{DUE_SCAN, DecidedReception, Ended, LinkLayer, Reception};
 use super::links::NO_LINK;
-use super::{HEARD_CAPACITY, World};
+use super::{Event, HEARD_CAPACITY, World};
 use crate::scenario::Scenario;
 
 impl World<'_> {
@@ -166,6 +166,50 @@ impl World<'_> {
 /// A reception's verdict from the channel: what the link layer decides from the scenario's
 /// channel alone (no world).
 impl LinkLayer {
+    /// Files a reception sent now. With a MAC it goes on its receiver's timeline (and, where
+    /// agents act on receptions, gets its `RxEnd` event); without one its outcome is decided
+    /// at once and it waits in `due`, in key order.
+    pub(super) fn file(
+        &mut self,
+        sc: &Scenario,
+        sched: &mut Scheduler<Event>,
+        mut reception: Reception,
+        interacting: bool,
+    ) {
+        let (start, end) = (reception.arrival.start, reception.arrival.end);
+        if interacting {
+            let slot = self.receptions.vacant_entry();
+            let rx = slot.key() as u32;
+            reception.arrival.key = rx;
+            let to = reception.to as usize;
+            slot.insert(reception);
+            self.receivers[to].arrive(start, rx);
+            if !sc.network_only {
+                sched.schedule(end, Event::RxEnd { rx });
+            }
+        } else {
+            // Ends come almost in sending order: the place is looked for from the back, a few
+            // entries deep, and by bisection beyond, where many are in flight (an airtime of
+            // many beacon periods) and a scan would be quadratic.
+            let key = sched.reserve(end);
+            let due_q = &self.due;
+            let near = due_q.iter().rev().take(DUE_SCAN).position(|d| d.key < key);
+            let at = match near {
+                Some(i) => due_q.len() - i,
+                None if due_q.len() <= DUE_SCAN => 0,
+                None => due_q.partition_point(|d| d.key < key),
+            };
+            let due = DecidedReception {
+                key,
+                packet: reception.packet,
+                to: reception.to,
+                link: reception.link,
+                outcome: self.alone(sc, &reception),
+            };
+            self.due.insert(at, due);
+        }
+    }
+
     /// What a receiver's verdict means for the count (BER receivers draw here).
     pub(super) fn outcome(&self, sc: &Scenario, rx: usize, end: End) -> Result<(), Cause> {
         let r = &self.receptions[rx];
