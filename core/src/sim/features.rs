@@ -9,7 +9,7 @@ use super::feature::{Feature, FeatureId, Registration};
 
 /// Every feature, in the order their hooks run (and their columns that follow the same
 /// column of the run's own are written).
-const REGISTERED: [Registration; 3] = [
+const REGISTERED: &[Registration] = &[
     super::planning::REGISTRATION,
     super::finite_time::REGISTRATION,
     super::paper::REGISTRATION,
@@ -18,7 +18,7 @@ const REGISTERED: [Registration; 3] = [
 /// The features a scenario asks for, in the order their hooks run; each knows its place.
 pub(super) fn features(sc: &Scenario) -> Vec<Box<dyn Feature>> {
     let mut fs = Vec::new();
-    for r in &REGISTERED {
+    for r in REGISTERED {
         if let Some(f) = (r.build)(sc, FeatureId(fs.len() as u8)) {
             fs.push(f);
         }

@@ -124,9 +124,8 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     {
         return Err(TlError::ReceiverDepth { z, depth });
     }
-    let d = depth;
     let field: Vec<f64> = (0..FIELD_DEPTHS)
-        .map(|j| d * (j as f64 + 0.5) / FIELD_DEPTHS as f64)
+        .map(|j| depth * (j as f64 + 0.5) / FIELD_DEPTHS as f64)
         .collect();
     let depths: Vec<f64> = req.receiver_depths_m.iter().chain(&field).copied().collect();
     let all = ocean::arrivals(
