@@ -33,14 +33,14 @@ fn refused(py: Python<'_>, e: &shoal::error::ConfigError) -> PyErr {
         Location::File { file } => (Some(file.clone()), None, None),
         Location::Override { .. } => (None, None, None),
     };
-    let (key, allowed) = match e.kind() {
-        ErrorKind::OutOfRange { key, allowed, .. } => (Some(key.clone()), Some(allowed.clone())),
-        ErrorKind::NotAllowed { key, allowed, .. } => (Some(key.clone()), Some(allowed.join(", "))),
-        ErrorKind::Missing { key, expected } | ErrorKind::WrongType { key, expected, .. } => {
-            (Some(key.clone()), Some(expected.clone()))
-        }
-        ErrorKind::UnknownKey { key, .. } => (Some(key.clone()), None),
-        _ => (None, None),
+    let key = e.kind().key().map(str::to_string);
+    let allowed = match e.kind() {
+        ErrorKind::OutOfRange { allowed, .. } => Some(allowed.clone()),
+        ErrorKind::NotAllowed { allowed, .. } => Some(allowed.join(", ")),
+        ErrorKind::Missing { expected, .. }
+        | ErrorKind::WrongType { expected, .. }
+        | ErrorKind::Shape { expected, .. } => Some(expected.clone()),
+        _ => None,
     };
     for (name, value) in [("file", file), ("key", key), ("allowed", allowed)] {
         let _ = v.setattr(name, value);

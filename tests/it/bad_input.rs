@@ -23,6 +23,22 @@ fn out_of_range(e: &ConfigError) -> (&str, &str) {
     }
 }
 
+/// The keys and reason of a conflict between values.
+fn conflict(e: &ConfigError) -> (&str, &str, &str) {
+    match e.kind() {
+        ErrorKind::Conflict { key, with, reason } => (key, with, reason),
+        _ => panic!("not a conflict: {e}"),
+    }
+}
+
+/// The key and description of a value given twice.
+fn duplicate(e: &ConfigError) -> (&str, &str) {
+    match e.kind() {
+        ErrorKind::Duplicate { key, what } => (key, what),
+        _ => panic!("not a duplicate: {e}"),
+    }
+}
+
 fn refused_text(text: &str) -> ConfigError {
     scenario::load_text(&repo().join("scenarios/inline.toml"), text, &[]).expect_err("refused")
 }
@@ -41,9 +57,11 @@ fn defaults_are_validated_like_written_values() {
     let mut cfg = scenario::Config::new(file, &[]).unwrap();
     let e = cfg
         .indices("topology.pinned", Some(vec![1]), 0)
-        .expect_err("no follower 1")
-        .to_string();
-    assert!(e.contains("topology.pinned") && e.contains("by default"), "{e}");
+        .expect_err("no follower 1");
+    assert!(
+        matches!(e.kind(), ErrorKind::OutOfRange { key, value, .. } if key == "topology.pinned" && value == "[1] (the default)"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -67,12 +85,12 @@ fn periods_that_round_to_zero_nanoseconds_are_errors_not_hangs() {
         );
     }
     let e = refused("paper-dpc.toml", &["planner.round_period_s=1e-12"]);
-    assert!(e.to_string().contains("planner.round_period_s"), "{e}");
+    assert_eq!(out_of_range(&e).0, "planner.round_period_s");
     let e = refused(
         "paper-formation.toml",
         &["consensus.finite_time=true", "consensus.round_s=1e-12"],
     );
-    assert!(e.to_string().contains("consensus.round_s"), "{e}");
+    assert_eq!(out_of_range(&e).0, "consensus.round_s");
 }
 
 #[test]
@@ -107,9 +125,12 @@ fn a_singular_h_with_the_observer_is_an_error_not_a_silent_drop() {
     let e = refused(
         "paper-formation.toml",
         &["observer.enabled=true", "topology.pinned=[]"],
-    )
-    .to_string();
-    assert!(e.contains("observer.enabled") && e.contains("H = L + B"), "{e}");
+    );
+    let (key, with, reason) = conflict(&e);
+    assert!(
+        key == "observer.enabled" && with == "topology" && reason.contains("H = L + B"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -120,32 +141,36 @@ fn cross_field_errors_name_the_line_of_each_key() {
     match *e.location() {
         Location::At { line, .. } => {
             let period_line = jitter.lines().position(|l| l.starts_with("period_s")).unwrap() + 1;
-            assert!(
-                e.kind().to_string().contains(&format!("line {period_line}")),
-                "{e}"
-            );
+            let (key, with, reason) = conflict(&e);
+            assert_eq!((key, with), ("beacon.jitter_s", "beacon.period_s"));
+            assert!(reason.contains(&format!("line {period_line}")), "{e}");
             assert_eq!(jitter.lines().nth(line - 1).unwrap(), "jitter_s = 5.0");
         }
         _ => panic!("no position: {e}"),
     }
-    let e = refused("paper-formation.toml", &["controller.safe_distance_m=2"]).to_string();
+    let e = refused("paper-formation.toml", &["controller.safe_distance_m=2"]);
     let radius_line = text
         .lines()
         .position(|l| l.starts_with("detection_radius_m"))
         .unwrap()
         + 1;
     assert!(
-        e.contains(&format!(":{radius_line}:"))
-            && e.contains("controller.safe_distance_m")
-            && e.contains("--set"),
+        matches!(*e.location(), Location::At { line, .. } if line == radius_line),
         "{e}"
     );
+    let (key, with, reason) = conflict(&e);
+    assert_eq!(
+        (key, with),
+        ("controller.detection_radius_m", "controller.safe_distance_m")
+    );
+    assert!(reason.contains("(set at --set"), "{e}");
 }
 
 #[test]
 fn a_planning_grid_too_large_to_allocate_is_an_error_not_a_panic() {
-    let e = refused("paper-dpc.toml", &["planner.cell_m=1e-300"]).to_string();
-    assert!(e.contains("planner.cell_m") && e.contains("cells"), "{e}");
+    let e = refused("paper-dpc.toml", &["planner.cell_m=1e-300"]);
+    let (key, allowed) = out_of_range(&e);
+    assert!(key == "planner.cell_m" && allowed.ends_with("cells"), "{e}");
 }
 
 #[test]
@@ -159,9 +184,10 @@ fn a_reach_below_any_spacing_builds_its_grid() {
 
 #[test]
 fn two_agents_at_the_same_start_are_an_error_naming_both() {
-    let e = refused("paper-formation.toml", &["followers.1.start=[45.0,27.0]"]).to_string();
+    let e = refused("paper-formation.toml", &["followers.1.start=[45.0,27.0]"]);
+    let (key, what) = duplicate(&e);
     assert!(
-        e.contains("AUV1") && e.contains("AUV2") && e.contains("followers.1.start"),
+        key == "followers.1.start" && what.contains("AUV1") && what.contains("AUV2"),
         "{e}"
     );
 }
@@ -258,9 +284,10 @@ fn two_agents_with_the_same_slot_are_an_error_not_a_planner_fighting_forever() {
     // The second follower given the first's slot: DPC spent minutes on the conflict.
     let text = std::fs::read_to_string(repo().join("scenarios/paper-dpc.toml")).unwrap();
     let slots: Vec<&str> = text.lines().filter(|l| l.starts_with("slot")).collect();
-    let e = refused_text(&text.replacen(slots[1], slots[0], 1)).to_string();
+    let e = refused_text(&text.replacen(slots[1], slots[0], 1));
+    let (_, what) = duplicate(&e);
     assert!(
-        e.contains("have the same slot") && e.contains("AUV1") && e.contains("AUV2"),
+        what.contains("have the same slot") && what.contains("AUV1") && what.contains("AUV2"),
         "{e}"
     );
 }
@@ -424,21 +451,27 @@ fn obstacles_that_are_empty_or_hold_an_agent_are_errors_naming_them() {
     let e = refused(
         "dpc-obstacles.toml",
         &["planner.obstacles=[[30.0, 20.0, 30.0, 40.0]]"],
-    )
-    .to_string();
+    );
+    let (key, allowed) = out_of_range(&e);
     assert!(
-        e.contains("planner.obstacles") && e.contains("box 0") && e.contains("x0 < x1"),
+        key == "planner.obstacles[0]" && allowed.contains("x0 < x1"),
         "{e}"
     );
-    let e = refused("dpc-obstacles.toml", &["planner.obstacles=[[30.0, 20.0, 34.0]]"]).to_string();
-    assert!(e.contains("[[x0, y0, x1, y1], ...]"), "{e}");
+    let e = refused("dpc-obstacles.toml", &["planner.obstacles=[[30.0, 20.0, 34.0]]"]);
+    assert!(
+        matches!(e.kind(), ErrorKind::Shape { key, expected } if key == "planner.obstacles" && expected.contains("[[x0, y0, x1, y1], ...]")),
+        "{e}"
+    );
     // A box over the leader's start (12, 30).
     let e = refused(
         "dpc-obstacles.toml",
         &["planner.obstacles=[[10.0, 28.0, 14.0, 32.0]]"],
-    )
-    .to_string();
-    assert!(e.contains("Leader starts inside an obstacle"), "{e}");
+    );
+    let (key, with, reason) = conflict(&e);
+    assert!(
+        key == "planner.obstacles" && with == "Leader" && reason.contains("Leader starts inside an obstacle"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -446,9 +479,12 @@ fn a_margin_as_large_as_pi_is_out_of_range() {
     let e = refused("dpc-obstacles.toml", &["planner.pi_margin_m=18.0"]);
     assert_eq!(out_of_range(&e).0, "planner.pi_margin_m");
     // A margin that leaves less than the start's spacing makes the constraint unkeepable.
-    let e = refused("dpc-obstacles.toml", &["planner.pi_margin_m=5.0"]).to_string();
+    let e = refused("dpc-obstacles.toml", &["planner.pi_margin_m=5.0"]);
+    let (key, _, reason) = conflict(&e);
     assert!(
-        e.contains("less `planner.pi_margin_m` = 5") && e.contains("AUV3 and AUV4"),
+        key == "planner.pi_m"
+            && reason.contains("less `planner.pi_margin_m` = 5")
+            && reason.contains("AUV3 and AUV4"),
         "{e}"
     );
 }

@@ -131,7 +131,7 @@ fn unknown_map_terrain_is_refused_with_its_line_and_column() {
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("m.map:6:2: unknown terrain `?`"),
+        stderr(&o).contains("m.map:6:2: `terrain` = \"?\" is not allowed"),
         "{}",
         stderr(&o)
     );
@@ -146,7 +146,7 @@ fn scen_rows_that_do_not_fit_the_map_are_refused() {
         "type octile\nheight 3\nwidth 3\nmap\n...\n...\n...\n",
     );
     for (row2, want) in [
-        ("0\tm.map\t3\t3\t2\t2\t0\t2\tnan", "optimal length `nan`"),
+        ("0\tm.map\t3\t3\t2\t2\t0\t2\tnan", "`optimal length` = nan"),
         ("0\tm.map\t4\t3\t2\t2\t0\t2\t2", "map width `4` does not match"),
         (
             "0\tm.map\t3\t3\t0\t0\t0\t2\t2",
@@ -318,7 +318,7 @@ fn a_huge_sweep_is_counted_and_refused_without_being_made() {
     let o = shoal(&["sweep", "huge.toml", "--list"], &dir);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("plans 10000000000000000 runs") && stderr(&o).contains("at most 1000000"),
+        stderr(&o).contains("10000000000000000 runs") && stderr(&o).contains("at most 1000000 runs"),
         "{}",
         stderr(&o)
     );
@@ -365,7 +365,7 @@ fn inputs_that_are_not_regular_files_or_too_large_are_refused() {
         &dir,
     );
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("h.map:3:1") && stderr(&o).contains("more than 16777216 cells"));
+    assert!(stderr(&o).contains("h.map:3:1") && stderr(&o).contains("at most 16777216 cells"));
 }
 
 #[test]

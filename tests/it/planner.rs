@@ -102,7 +102,10 @@ fn a_malformed_map_is_exit_2_with_its_line() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.map:6:1: map row 2 has 1 cells"));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("bad.map:6:1: expected map row 2 of width 2, found 1 cells")
+    );
 }
 
 #[test]

@@ -21,12 +21,12 @@ struct Parts {
 /// Where a configuration error is.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Location {
-    /// A position in a file, with the offending line quoted.
+    /// A position in a file; `Display` quotes the line with a caret under the column.
     At {
         file: String,
         line: usize,
         column: usize,
-        snippet: String,
+        line_text: String,
     },
     /// A whole file (missing, unreadable), or a problem with no single position in it.
     File { file: String },
@@ -34,61 +34,140 @@ pub enum Location {
     Override { expr: String },
 }
 
-/// What is wrong.
-#[derive(Debug, Clone, PartialEq)]
+/// What is wrong. Each kind carries the keys and values it is about; its message names them.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ErrorKind {
     /// A required key is absent; `expected` says what it holds.
+    #[error("missing required key `{key}` ({expected})")]
     Missing { key: String, expected: String },
     /// A value of the wrong type: `expected` names the type (and range), `found` what was there.
+    #[error("`{key}` must be {expected}, found {found}")]
     WrongType {
         key: String,
         expected: String,
         found: String,
     },
+    /// A value of the wrong shape (a list of points, a map header): `expected` says the shape.
+    #[error("`{key}` must be {expected}")]
+    Shape { key: String, expected: String },
+    /// A list shorter than it must be.
+    #[error("`{key}` needs at least {min} {items}, found {found}")]
+    TooFew {
+        key: String,
+        items: &'static str,
+        min: usize,
+        found: usize,
+    },
     /// A value outside its allowed range.
+    #[error("`{key}` = {value} is out of range (allowed: {allowed})")]
     OutOfRange {
         key: String,
         value: String,
         allowed: String,
     },
     /// A string that is none of the allowed choices.
+    #[error("`{key}` = \"{value}\" is not allowed (allowed: {})", allowed.join(", "))]
     NotAllowed {
         key: String,
         value: String,
         allowed: Vec<String>,
     },
     /// A key no reader asked for; `hint` lists the keys allowed there.
+    #[error("unknown key `{key}`{hint}")]
     UnknownKey { key: String, hint: String },
+    /// Values that contradict each other: `key`'s against `with` (another key, a file, the
+    /// scenario's agents); `reason` says how, naming both.
+    #[error("{reason}")]
+    Conflict {
+        key: String,
+        with: String,
+        reason: String,
+    },
+    /// A value given twice where each may appear once (`what` says which).
+    #[error("{what}")]
+    Duplicate { key: String, what: String },
+    /// A run whose estimate (`needs`: events, memory) is over the budget `key` = `budget`.
+    #[error("{needs}, over the budget `{key}` = {budget}; raise it (--set {key}=...) to run it anyway")]
+    OverBudget {
+        key: String,
+        needs: String,
+        budget: String,
+    },
+    /// `file` keys that include each other: the chain of files, the first one again at its end.
+    #[error("`file` includes form a cycle: {}", chain.join(" → "))]
+    IncludeCycle { chain: Vec<String> },
+    /// A line of a text format (MovingAI maps, scenario lists, schedules) that is not what
+    /// the format has there.
+    #[error("expected {expected}, found {found}")]
+    Syntax { expected: String, found: String },
+    /// The file ends before the format is complete.
+    #[error("unexpected end of file: expected {expected}")]
+    Truncated { expected: String },
+    /// A file a configuration names (a sweep's scenario, a `set` entry) is itself refused.
+    #[error("{what} is refused: {source}")]
+    Refused { what: String, source: Box<ConfigError> },
+    /// A sweep's axis or `set` key that the scenario has no reader for, with every value.
+    #[error("the scenario has no key `{key}`{hint}")]
+    NotInScenario { key: String, hint: String },
     /// The file is not valid TOML.
+    #[error("invalid TOML: {reason}")]
     InvalidToml { reason: String },
     /// The file cannot be read.
+    #[error("cannot read: {reason}")]
     Unreadable { reason: String },
-    /// Anything else: values that contradict each other, malformed map rows, ...
-    Invalid { message: String },
 }
 
-impl fmt::Display for ErrorKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl ErrorKind {
+    /// The key (or field) the error is about, where it has one.
+    pub fn key(&self) -> Option<&str> {
         match self {
-            ErrorKind::Missing { key, expected } => write!(f, "missing required key `{key}` ({expected})"),
-            ErrorKind::WrongType { key, expected, found } => {
-                write!(f, "`{key}` must be {expected}, found {found}")
-            }
-            ErrorKind::OutOfRange { key, value, allowed } => {
-                write!(f, "`{key}` = {value} is out of range (allowed: {allowed})")
-            }
-            ErrorKind::NotAllowed { key, value, allowed } => {
-                write!(
-                    f,
-                    "`{key}` = \"{value}\" is not allowed (allowed: {})",
-                    allowed.join(", ")
-                )
-            }
-            ErrorKind::UnknownKey { key, hint } => write!(f, "unknown key `{key}`{hint}"),
-            ErrorKind::InvalidToml { reason } => write!(f, "invalid TOML: {reason}"),
-            ErrorKind::Unreadable { reason } => write!(f, "cannot read: {reason}"),
-            ErrorKind::Invalid { message } => f.write_str(message),
+            ErrorKind::Missing { key, .. }
+            | ErrorKind::WrongType { key, .. }
+            | ErrorKind::Shape { key, .. }
+            | ErrorKind::TooFew { key, .. }
+            | ErrorKind::OutOfRange { key, .. }
+            | ErrorKind::NotAllowed { key, .. }
+            | ErrorKind::UnknownKey { key, .. }
+            | ErrorKind::Conflict { key, .. }
+            | ErrorKind::Duplicate { key, .. }
+            | ErrorKind::OverBudget { key, .. }
+            | ErrorKind::NotInScenario { key, .. } => Some(key),
+            ErrorKind::IncludeCycle { .. }
+            | ErrorKind::Syntax { .. }
+            | ErrorKind::Truncated { .. }
+            | ErrorKind::Refused { .. }
+            | ErrorKind::InvalidToml { .. }
+            | ErrorKind::Unreadable { .. } => None,
+        }
+    }
+
+    /// `key` must be `expected` (a shape, not a type).
+    pub fn shape(key: &str, expected: impl Into<String>) -> ErrorKind {
+        ErrorKind::Shape {
+            key: key.into(),
+            expected: expected.into(),
+        }
+    }
+
+    pub fn out_of_range(
+        key: impl Into<String>,
+        value: impl Into<String>,
+        allowed: impl Into<String>,
+    ) -> ErrorKind {
+        ErrorKind::OutOfRange {
+            key: key.into(),
+            value: value.into(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// `key`'s value contradicts `with`'s; `reason` says how, naming both.
+    pub fn conflict(key: &str, with: &str, reason: impl Into<String>) -> ErrorKind {
+        ErrorKind::Conflict {
+            key: key.into(),
+            with: with.into(),
+            reason: reason.into(),
         }
     }
 }
@@ -104,20 +183,6 @@ pub fn number_text(x: f64) -> String {
     }
 }
 
-impl From<String> for ErrorKind {
-    fn from(message: String) -> ErrorKind {
-        ErrorKind::Invalid { message }
-    }
-}
-
-impl From<&str> for ErrorKind {
-    fn from(message: &str) -> ErrorKind {
-        ErrorKind::Invalid {
-            message: message.to_string(),
-        }
-    }
-}
-
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match &self.0.location {
@@ -125,8 +190,17 @@ impl fmt::Display for ConfigError {
                 file,
                 line,
                 column,
-                snippet,
-            } => write!(f, "{file}:{line}:{column}: {}\n{snippet}", self.0.kind),
+                line_text,
+            } => {
+                let gutter = format!("{line:>5} | ");
+                let under = " ".repeat(gutter.len() - 2);
+                let caret = " ".repeat(column - 1);
+                write!(
+                    f,
+                    "{file}:{line}:{column}: {}\n{gutter}{line_text}\n{under}| {caret}^",
+                    self.0.kind
+                )
+            }
             Location::File { file } => write!(f, "{file}: {}", self.0.kind),
             Location::Override { expr } => write!(f, "--set {expr}: {}", self.0.kind),
         }
@@ -169,18 +243,12 @@ pub fn error_at(path: &Path, text: &str, offset: usize, kind: impl Into<ErrorKin
     let line = before.matches('\n').count() + 1;
     let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
     let column = before[line_start..].chars().count() + 1;
-    let line_text = text[line_start..].lines().next().unwrap_or("");
-    let gutter = format!("{line:>5} | ");
-    let snippet = format!(
-        "{gutter}{line_text}\n{}| {}^",
-        " ".repeat(gutter.len() - 2),
-        " ".repeat(column - 1)
-    );
+    let line_text = text[line_start..].lines().next().unwrap_or("").to_string();
     let location = Location::At {
         file: path.display().to_string(),
         line,
         column,
-        snippet,
+        line_text,
     };
     ConfigError::new(location, kind)
 }

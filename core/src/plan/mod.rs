@@ -7,7 +7,7 @@ use std::time::Instant;
 use crate::metrics::PlanPoint;
 use crate::output::{plan_csv, write_atomic};
 use crate::planner::{self, Connectivity, GridMap, Job, Moves, PiGraph, PlannerKind, Problem};
-use crate::scenario::{ConfigError, Scenario, read_text};
+use crate::scenario::{ConfigError, ErrorKind, Scenario, read_text};
 
 /// The MovingAI job of `shoal plan --map --scen --agents`. An instance with a pair that
 /// breaks π already at its start or goal is refused (no plan can keep it), naming the pairs
@@ -21,16 +21,12 @@ pub fn mapf_job(
     pi_graph: PiGraph,
 ) -> Result<Job, ConfigError> {
     if agents == 0 {
-        return Err(ConfigError::file(
-            scen_path.display().to_string(),
-            "agents = 0: at least 1 is needed",
-        ));
+        let kind = ErrorKind::out_of_range("agents", "0", "at least 1");
+        return Err(ConfigError::file(scen_path.display().to_string(), kind));
     }
     if let Some(pi) = pi.filter(|p| !(p.is_finite() && *p >= 1.0)) {
-        return Err(ConfigError::file(
-            scen_path.display().to_string(),
-            format!("pi = {pi} is not allowed (allowed: a number of cells, 1 ≤ x < ∞)"),
-        ));
+        let kind = ErrorKind::out_of_range("pi", pi.to_string(), "a number of cells, 1 ≤ x < ∞");
+        return Err(ConfigError::file(scen_path.display().to_string(), kind));
     }
     let map = GridMap::parse_map(map_path, &read_text(map_path)?)?;
     let tasks = planner::parse_scen(scen_path, &read_text(scen_path)?, agents, &map)?;
@@ -81,16 +77,20 @@ pub fn mapf_job(
     if broken.len() > 20 {
         message += &format!("\n  ... and {} more", broken.len() - 20);
     }
-    Err(ConfigError::file(scen_path.display().to_string(), message))
+    let kind = ErrorKind::conflict("pi", "the instance's starts and goals", message);
+    Err(ConfigError::file(scen_path.display().to_string(), kind))
 }
 
 /// The job for a scenario's agents: open water around their starts and slots, the
 /// scenario's planner settings, contact pairs from its designed graph.
 pub fn scenario_job(sc: &Scenario) -> Result<Job, ConfigError> {
-    let ps = sc
-        .planner
-        .as_ref()
-        .ok_or_else(|| ConfigError::file(sc.name.clone(), "the scenario has no [planner] section"))?;
+    let ps = sc.planner.as_ref().ok_or_else(|| {
+        let kind = ErrorKind::Missing {
+            key: "planner.kind".into(),
+            expected: "a [planner] section".into(),
+        };
+        ConfigError::file(sc.name.clone(), kind)
+    })?;
     Ok(crate::scenario::planning_job(sc, ps))
 }
 

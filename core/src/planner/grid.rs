@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::error::{ConfigError, error_at};
+use crate::error::{ConfigError, ErrorKind, error_at};
 
 /// A 4- or 8-connected occupancy grid; cell (x, y) is column x, row y, origin top left.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,6 +19,17 @@ pub type Cell = usize;
 
 /// The largest grid the planner takes (cells): scenarios' planning grids and MovingAI maps.
 pub const MAX_CELLS: usize = 1 << 24;
+
+/// MovingAI terrain: `.` and `G` free, the others blocked.
+const TERRAIN: [&str; 7] = [". (free)", "G (free)", "@", "O", "T", "S", "W (blocked)"];
+
+/// A line that is not the format's `expected`.
+fn syntax(expected: &str, found: &str) -> ErrorKind {
+    ErrorKind::Syntax {
+        expected: expected.into(),
+        found: format!("`{found}`"),
+    }
+}
 
 impl GridMap {
     /// Free space with no obstacles.
@@ -101,7 +112,9 @@ impl GridMap {
                     path,
                     text,
                     text.len(),
-                    format!("unexpected end of file: expected {what}"),
+                    ErrorKind::Truncated {
+                        expected: what.into(),
+                    },
                 )
             })?;
             let at = offset;
@@ -110,12 +123,7 @@ impl GridMap {
         };
         let (at, t) = next("`type ...`")?;
         if !t.starts_with("type ") {
-            return Err(error_at(
-                path,
-                text,
-                at,
-                format!("expected `type octile`, found `{t}`"),
-            ));
+            return Err(error_at(path, text, at, syntax("`type octile`", &t)));
         }
         let (mut dims, mut dims_at) = ([0usize; 2], 0);
         for (i, key) in ["height", "width"].iter().enumerate() {
@@ -130,55 +138,44 @@ impl GridMap {
                         path,
                         text,
                         at,
-                        format!("expected `{key} N` with 1 ≤ N ≤ 100000, found `{l}`"),
+                        syntax(&format!("`{key} N` with 1 ≤ N ≤ 100000"), &l),
                     )
                 })?;
         }
         let (height, width) = (dims[0], dims[1]);
         if width * height > MAX_CELLS {
+            let value = format!("{width} × {height}");
+            let allowed = format!("at most {MAX_CELLS} cells, the most the planner takes");
             return Err(error_at(
                 path,
                 text,
                 dims_at,
-                format!(
-                    "a {width} × {height} map has more than {MAX_CELLS} cells, the most the planner takes"
-                ),
+                ErrorKind::out_of_range("the map's size", value, allowed),
             ));
         }
         let (at, m) = next("`map`")?;
         if m.trim() != "map" {
-            return Err(error_at(path, text, at, format!("expected `map`, found `{m}`")));
+            return Err(error_at(path, text, at, syntax("`map`", &m)));
         }
         let mut free = Vec::with_capacity((width * height).min(text.len()));
         for row in 0..height {
             let (at, l) = next(&format!("map row {} of {height}", row + 1))?;
             if l.chars().count() != width {
-                return Err(error_at(
-                    path,
-                    text,
-                    at,
-                    format!(
-                        "map row {} has {} cells, expected width {width}",
-                        row + 1,
-                        l.chars().count()
-                    ),
-                ));
+                let expected = format!("map row {} of width {width}", row + 1);
+                let found = format!("{} cells", l.chars().count());
+                return Err(error_at(path, text, at, ErrorKind::Syntax { expected, found }));
             }
             for (i, c) in l.char_indices() {
                 match c {
                     '.' | 'G' => free.push(true),
                     '@' | 'O' | 'T' | 'S' | 'W' => free.push(false),
                     _ => {
-                        return Err(error_at(
-                            path,
-                            text,
-                            at + i,
-                            format!(
-                                "unknown terrain `{}` in map row {}: allowed `.` and `G` (free), `@`, `O`, `T`, `S` and `W` (blocked)",
-                                c.escape_default(),
-                                row + 1
-                            ),
-                        ));
+                        let kind = ErrorKind::NotAllowed {
+                            key: "terrain".into(),
+                            value: c.escape_default().to_string(),
+                            allowed: TERRAIN.iter().map(|t| t.to_string()).collect(),
+                        };
+                        return Err(error_at(path, text, at + i, kind));
                     }
                 }
             }
@@ -218,29 +215,34 @@ pub fn parse_scen(path: &Path, text: &str, k: usize, map: &GridMap) -> Result<Ve
             break;
         }
         let f: Vec<&str> = line.split('\t').collect();
-        let bad = |m: String| error_at(path, text, at, m);
+        let bad = |kind: ErrorKind| error_at(path, text, at, kind);
         if f.len() < 9 {
-            return Err(bad(format!("expected 9 tab-separated fields, found {}", f.len())));
+            return Err(bad(syntax("9 tab-separated fields", &format!("{}", f.len()))));
         }
         let num = |i: usize, what: &str, max: usize| -> Result<usize, ConfigError> {
             f[i].trim()
                 .parse::<usize>()
                 .ok()
                 .filter(|v| *v < max)
-                .ok_or_else(|| bad(format!("{what} `{}` must be a whole number below {max}", f[i])))
+                .ok_or_else(|| {
+                    bad(ErrorKind::out_of_range(
+                        what,
+                        f[i],
+                        format!("a whole number below {max}"),
+                    ))
+                })
         };
         let (sx, sy) = (num(4, "start x", map.width)?, num(5, "start y", map.height)?);
         let (gx, gy) = (num(6, "goal x", map.width)?, num(7, "goal y", map.height)?);
         let (start, goal) = (map.cell(sx, sy), map.cell(gx, gy));
         if !map.is_free(start) || !map.is_free(goal) {
-            return Err(bad("start or goal is on a blocked cell".into()));
+            let reason = "start or goal is on a blocked cell";
+            return Err(bad(ErrorKind::conflict("start and goal", "the map", reason)));
         }
         for (i, what, want) in [(2, "width", map.width), (3, "height", map.height)] {
             if f[i].trim().parse::<usize>().ok() != Some(want) {
-                return Err(bad(format!(
-                    "map {what} `{}` does not match the map's {want}",
-                    f[i]
-                )));
+                let reason = format!("map {what} `{}` does not match the map's {want}", f[i]);
+                return Err(bad(ErrorKind::conflict(what, "the map", reason)));
             }
         }
         if !f[8]
@@ -248,25 +250,33 @@ pub fn parse_scen(path: &Path, text: &str, k: usize, map: &GridMap) -> Result<Ve
             .parse::<f64>()
             .is_ok_and(|v| v.is_finite() && v >= 0.0)
         {
-            return Err(bad(format!(
-                "optimal length `{}` must be a finite number ≥ 0",
-                f[8]
+            return Err(bad(ErrorKind::out_of_range(
+                "optimal length",
+                f[8],
+                "a finite number ≥ 0",
             )));
         }
         for (is_goal, c, what) in [(false, start, "start"), (true, goal, "goal")] {
             if let Some(first) = taken.insert((is_goal, c), n + 1) {
-                return Err(bad(format!(
+                let what = format!(
                     "this agent's {what} cell is also the {what} of the agent on line {first}: two agents cannot share it"
-                )));
+                );
+                return Err(bad(ErrorKind::Duplicate {
+                    key: "cell".into(),
+                    what,
+                }));
             }
         }
         tasks.push(Task { start, goal });
     }
     if tasks.len() < k {
-        return Err(ConfigError::file(
-            path.display().to_string(),
-            format!("has {} agents, {k} asked for", tasks.len()),
-        ));
+        let kind = ErrorKind::TooFew {
+            key: "agents".into(),
+            items: "agents",
+            min: k,
+            found: tasks.len(),
+        };
+        return Err(ConfigError::file(path.display().to_string(), kind));
     }
     Ok(tasks)
 }
@@ -308,14 +318,18 @@ mod tests {
 
     #[test]
     fn malformed_files_name_the_line() {
+        let line_of = |e: &ConfigError| match *e.location() {
+            crate::error::Location::At { line, column, .. } => (line, column),
+            _ => panic!("no position: {e}"),
+        };
         let e = GridMap::parse_map(
             Path::new("m.map"),
             "type octile\nheight 2\nwidth 3\nmap\n.@.\n..\n",
         )
         .unwrap_err();
+        assert_eq!(line_of(&e), (6, 1));
         assert!(
-            e.to_string()
-                .contains("m.map:6:1: map row 2 has 2 cells, expected width 3"),
+            matches!(e.kind(), ErrorKind::Syntax { expected, found } if expected == "map row 2 of width 3" && found == "2 cells"),
             "{e}"
         );
         let e = GridMap::parse_map(
@@ -323,9 +337,9 @@ mod tests {
             "type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n",
         )
         .unwrap_err();
+        assert_eq!(line_of(&e), (6, 2));
         assert!(
-            e.to_string()
-                .contains("m.map:6:2: unknown terrain `x` in map row 2"),
+            matches!(e.kind(), ErrorKind::NotAllowed { key, value, .. } if key == "terrain" && value == "x"),
             "{e}"
         );
         let map = GridMap::open(3, 3, 1.0);
@@ -336,9 +350,9 @@ mod tests {
             &map,
         )
         .unwrap_err();
+        assert_eq!(line_of(&e), (2, 1));
         assert!(
-            e.to_string()
-                .contains("s.scen:2:1: start y `9` must be a whole number below 3"),
+            matches!(e.kind(), ErrorKind::OutOfRange { key, value, allowed } if key == "start y" && value == "9" && allowed == "a whole number below 3"),
             "{e}"
         );
     }

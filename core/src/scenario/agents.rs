@@ -1,7 +1,7 @@
 //! The agents: the vehicle model, the leader and its reference, and the followers from a
 //! formation, a list of nodes or a generated swarm, each start distinct.
 
-pub use source::{Config, ConfigError, Range};
+pub use source::{Config, ConfigError, ErrorKind, Range};
 
 use super::{AgentSpec, COORD, LeaderSpec, MAX_AGENTS, source};
 use crate::control::{LeaderGains, Reference};
@@ -96,13 +96,14 @@ pub(super) fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>,
         if cfg.has("nodes.count") {
             let n = cfg.u64("nodes.count", None, MAX_AGENTS as u64)? as usize;
             if n != at.len() {
+                let reason = format!(
+                    "`nodes.count` = {n} but `nodes.positions` ({}) places {}",
+                    cfg.place("nodes.positions"),
+                    at.len()
+                );
                 return Err(cfg.error(
                     "nodes.count",
-                    format!(
-                        "`nodes.count` = {n} but `nodes.positions` ({}) places {}",
-                        cfg.place("nodes.positions"),
-                        at.len()
-                    ),
+                    ErrorKind::conflict("nodes.count", "nodes.positions", reason),
                 ));
             }
         }
@@ -110,9 +111,10 @@ pub(super) fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>,
     } else {
         let count = cfg.u64("nodes.count", None, MAX_AGENTS as u64)? as usize;
         if count < 2 {
+            let allowed = "a network of at least 2 nodes";
             return Err(cfg.error(
                 "nodes.count",
-                format!("`nodes.count` = {count}: a network needs at least 2 nodes"),
+                ErrorKind::out_of_range("nodes.count", count.to_string(), allowed),
             ));
         }
         let area = cfg.point("nodes.area_m", None, Range::positive(1e7))?;
@@ -212,12 +214,16 @@ pub(super) fn check_distinct(
                 format!("followers.{}.{field}", b - 1)
             };
             let p = key(a);
+            let what = format!(
+                "agents {} and {} {what} ({}, {})",
+                agents[a].name, agents[b].name, p[0], p[1]
+            );
             return Err(cfg.error(
                 &place,
-                format!(
-                    "agents {} and {} {what} ({}, {})",
-                    agents[a].name, agents[b].name, p[0], p[1]
-                ),
+                ErrorKind::Duplicate {
+                    key: place.clone(),
+                    what,
+                },
             ));
         }
     }
@@ -239,9 +245,11 @@ pub(super) fn read_swarm(
     let jitter = cfg.f64("swarm.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
     let depth = cfg.point("swarm.depth_m", Some([0.0, 0.0]), Range::closed(0.0, 11_000.0))?;
     if depth[1] < depth[0] {
+        let value = format!("[{}, {}]", depth[0], depth[1]);
+        let allowed = "[shallowest, deepest]";
         return Err(cfg.error(
             "swarm.depth_m",
-            format!("[{}, {}]: the shallowest depth comes first", depth[0], depth[1]),
+            ErrorKind::out_of_range("swarm.depth_m", value, allowed),
         ));
     }
     // Depths from a stream of their own, so that placements without them stay as they were.
@@ -290,13 +298,9 @@ pub(super) fn read_swarm(
 pub(super) fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<Vec<AgentSpec>, ConfigError> {
     let n = cfg.table_count("followers")?;
     if n == 0 || n >= MAX_AGENTS {
-        return Err(ConfigError::file(
-            cfg.main_path().display().to_string(),
-            format!(
-                "needs between 1 and {} [[followers]] tables, found {n}",
-                MAX_AGENTS - 1
-            ),
-        ));
+        let allowed = format!("1 ≤ n ≤ {} [[followers]] tables", MAX_AGENTS - 1);
+        let kind = ErrorKind::out_of_range("followers", n.to_string(), allowed);
+        return Err(ConfigError::file(cfg.main_path().display().to_string(), kind));
     }
     // A `slot` is where the follower should be when the leader's reference ends.
     let end = match reference {
@@ -313,12 +317,13 @@ pub(super) fn read_followers(cfg: &mut Config, reference: &Reference) -> Result<
                 [s[0] - end[0], s[1] - end[1]]
             }
             _ => {
+                let expected = "[dx, dy]; or `slot = [x, y]` with a line or waypoints reference";
                 return Err(cfg.error(
                     &format!("followers.{i}"),
-                    format!(
-                        "follower {} needs `offset = [dx, dy]` (or `slot = [x, y]` with a line or waypoints reference)",
-                        i + 1
-                    ),
+                    ErrorKind::Missing {
+                        key: format!("followers.{i}.offset"),
+                        expected: expected.into(),
+                    },
                 ));
             }
         };

@@ -1,7 +1,7 @@
 //! The `[channel]` table: propagation, the ocean, loss and fading, the receiver, the MAC
 //! and the modem's power.
 
-pub use source::{Config, ConfigError, Range};
+pub use source::{Config, ConfigError, ErrorKind, Range};
 
 use super::{ocean, source};
 use crate::acoustic::{Channel, Erasure, Fading, Loss, Mac, Modulation, Power, RxModel, Snr, SoundSpeed};
@@ -71,10 +71,9 @@ pub(super) fn read_channel(
     let propagation = cfg.choice("channel.propagation", Some(Propagation::Thorp))?;
     let ocean = if propagation == Propagation::Rays {
         if cfg.choice("channel.loss", Some(LossKind::None))? != LossKind::Snr {
-            return Err(cfg.error(
-                "channel.propagation",
-                "`propagation = \"rays\"` needs the power model `loss = \"snr\"` (the rays give the transmission loss)",
-            ));
+            let reason = "`propagation = \"rays\"` needs the power model `loss = \"snr\"` (the rays give the transmission loss)";
+            let kind = ErrorKind::conflict("channel.propagation", "channel.loss", reason);
+            return Err(cfg.error("channel.propagation", kind));
         }
         Some(ocean::read(cfg, "channel.ocean")?)
     } else {

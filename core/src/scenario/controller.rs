@@ -10,13 +10,16 @@ pub(super) fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigErro
     let safe_m = cfg.f64("controller.safe_distance_m", Some(0.5), Range::positive(1e3))?;
     let detect_m = cfg.f64("controller.detection_radius_m", Some(1.2), Range::positive(1e4))?;
     if detect_m <= safe_m {
-        return Err(cfg.error(
+        let reason = format!(
+            "`controller.detection_radius_m` = {detect_m} must exceed `controller.safe_distance_m` = {safe_m} (set at {})",
+            cfg.place("controller.safe_distance_m")
+        );
+        let kind = ErrorKind::conflict(
             "controller.detection_radius_m",
-            format!(
-                "`controller.detection_radius_m` = {detect_m} must exceed `controller.safe_distance_m` = {safe_m} (set at {})",
-                cfg.place("controller.safe_distance_m")
-            ),
-        ));
+            "controller.safe_distance_m",
+            reason,
+        );
+        return Err(cfg.error("controller.detection_radius_m", kind));
     }
     let avoidance_input = cfg.choice("controller.avoidance_input", Some(AvoidanceInput::Estimate))?;
     Ok(Controller {

@@ -91,14 +91,15 @@ fn read_all(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     )?;
     cfg.finish()?;
     if scenario.duration_s < scenario.physics_dt_s {
+        let reason = format!(
+            "`duration_s` = {} is shorter than one physics step (`physics.dt_s` = {}, {}): a run lasts whole steps",
+            scenario.duration_s,
+            scenario.physics_dt_s,
+            cfg.place("physics.dt_s")
+        );
         return Err(cfg.error(
             "duration_s",
-            format!(
-                "`duration_s` = {} is shorter than one physics step (`physics.dt_s` = {}, {}): a run lasts whole steps",
-                scenario.duration_s,
-                scenario.physics_dt_s,
-                cfg.place("physics.dt_s")
-            ),
+            ErrorKind::conflict("duration_s", "physics.dt_s", reason),
         ));
     }
     check_budget(cfg, &scenario, max_events, max_memory_gb)?;
@@ -130,10 +131,10 @@ fn include_chain(cfg: &mut Config, section: &str, mut path: PathBuf) -> Result<(
                 .chain(std::iter::once(&here))
                 .map(|p| p.display().to_string())
                 .collect();
-            let message = format!("`file` includes form a cycle: {}", names.join(" → "));
+            let cycle = ErrorKind::IncludeCycle { chain: names };
             return Err(match named_at {
-                Some((file, at)) => file.error(at, message),
-                None => cfg.error(&format!("{section}.file"), message),
+                Some((file, at)) => file.error(at, cycle),
+                None => cfg.error(&format!("{section}.file"), cycle),
             });
         }
         chain.push(here);
@@ -170,21 +171,26 @@ fn check_budget(cfg: &Config, sc: &Scenario, max_events: f64, max_memory_gb: f64
         e.neighbours
     );
     if e.events > max_events {
+        let key = "limits.max_events";
         return Err(cfg.error(
-            "limits.max_events",
-            format!(
-                "the run would take about {:.2e} events ({what}), over the budget `limits.max_events` = {max_events:.2e}; raise it (--set limits.max_events=...) to run it anyway",
-                e.events
-            ),
+            key,
+            ErrorKind::OverBudget {
+                key: key.into(),
+                needs: format!("the run would take about {:.2e} events ({what})", e.events),
+                budget: format!("{max_events:.2e}"),
+            },
         ));
     }
     let gb = e.memory_bytes / 1e9;
     if gb > max_memory_gb {
+        let key = "limits.max_memory_gb";
         return Err(cfg.error(
-            "limits.max_memory_gb",
-            format!(
-                "the run would need about {gb:.1} GB of memory ({what}), over the budget `limits.max_memory_gb` = {max_memory_gb}; raise it (--set limits.max_memory_gb=...) to run it anyway"
-            ),
+            key,
+            ErrorKind::OverBudget {
+                key: key.into(),
+                needs: format!("the run would need about {gb:.1} GB of memory ({what})"),
+                budget: max_memory_gb.to_string(),
+            },
         ));
     }
     Ok(())
@@ -219,13 +225,12 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
             .iter()
             .find(|a| !(a.depth_m > 0.0 && a.depth_m < o.depth_m))
     {
-        return Err(cfg.error(
-            "channel.ocean.depth_m",
-            format!(
-                "{} is at depth {} m: with `propagation = \"rays\"` every agent must be inside the water, 0 < depth < {} m (set the agents' `depth_m`)",
-                a.name, a.depth_m, o.depth_m
-            ),
-        ));
+        let reason = format!(
+            "{} is at depth {} m: with `propagation = \"rays\"` every agent must be inside the water, 0 < depth < {} m (set the agents' `depth_m`)",
+            a.name, a.depth_m, o.depth_m
+        );
+        let key = "channel.ocean.depth_m";
+        return Err(cfg.error(key, ErrorKind::conflict(key, &a.name, reason)));
     }
     let mut beacon = Beacon {
         period_s: cfg.f64("beacon.period_s", Some(1.0), Range::duration(3600.0))?,
@@ -238,34 +243,34 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         // MAC header leaves, and an explicit `beacon.bits` must agree with it.
         let header = channel.mac_header_bits;
         let payload = frame.checked_sub(header).filter(|&p| p > 0).ok_or_else(|| {
-            cfg.error(
-                "traffic.file",
-                format!("the schedule's packets have {frame} bits on the air, no more than the MAC's {header}-bit header (`channel.mac_header_bits`)"),
-            )
+            let reason = format!("the schedule's packets have {frame} bits on the air, no more than the MAC's {header}-bit header (`channel.mac_header_bits`)");
+            cfg.error("traffic.file", ErrorKind::conflict("traffic.file", "channel.mac_header_bits", reason))
         })?;
         if cfg.is_set("beacon.bits") && beacon.bits != payload {
+            let reason = format!(
+                "`beacon.bits` = {} but the schedule `traffic.file` ({}) sends {frame} bits on the air, a {payload}-bit payload after the {header}-bit MAC header",
+                beacon.bits,
+                cfg.place("traffic.file")
+            );
             return Err(cfg.error(
                 "beacon.bits",
-                format!(
-                    "`beacon.bits` = {} but the schedule `traffic.file` ({}) sends {frame} bits on the air, a {payload}-bit payload after the {header}-bit MAC header",
-                    beacon.bits,
-                    cfg.place("traffic.file")
-                ),
+                ErrorKind::conflict("beacon.bits", "traffic.file", reason),
             ));
         }
         beacon.bits = payload;
     }
     // The shortest interval, period − jitter, must stay a period too.
     if beacon.jitter_s > beacon.period_s - source::RESOLUTION_S {
+        let reason = format!(
+            "`beacon.jitter_s` = {} must be below `beacon.period_s` = {} (set at {}) by at least {} s",
+            beacon.jitter_s,
+            beacon.period_s,
+            cfg.place("beacon.period_s"),
+            source::RESOLUTION_S
+        );
         return Err(cfg.error(
             "beacon.jitter_s",
-            format!(
-                "`beacon.jitter_s` = {} must be below `beacon.period_s` = {} (set at {}) by at least {} s",
-                beacon.jitter_s,
-                beacon.period_s,
-                cfg.place("beacon.period_s"),
-                source::RESOLUTION_S
-            ),
+            ErrorKind::conflict("beacon.jitter_s", "beacon.period_s", reason),
         ));
     }
     let estimator = Estimator {
@@ -309,12 +314,12 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         // never drops the observer (or its use for control) without a word.
         let h = design.pinned_laplacian();
         let Some(gains) = crate::control::observer::fixed_time_gains(&h, 1.0, u0, beta, gamma) else {
+            let reason = "the fixed-time observer needs H = L + B invertible with a positive definite \
+                 P-weighted form (Theorem 3): every follower must be connected to a pinned one \
+                 in the designed graph (`topology.pinned`, `topology.edges`)";
             return Err(cfg.error(
                 "observer.enabled",
-                "the fixed-time observer needs H = L + B invertible with a positive definite \
-                 P-weighted form (Theorem 3): every follower must be connected to a pinned one \
-                 in the designed graph (`topology.pinned`, `topology.edges`)"
-                    .to_string(),
+                ErrorKind::conflict("observer.enabled", "topology", reason),
             ));
         };
         Some(ObserverSpec {

@@ -4,7 +4,7 @@
 use crate::acoustic::ocean::{Bottom, Ocean, Profile};
 use crate::acoustic::propagation::mackenzie;
 
-use super::{Config, ConfigError, Range};
+use super::{Config, ConfigError, ErrorKind, Range};
 
 /// Spacing of the nodes of a profile given by a formula (`"munk"`), m: Munk's curvature is
 /// below 2e-6 s⁻¹/m, so linear segments of 10 m are within 0.03 m/s of it.
@@ -33,6 +33,7 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
         let mut z = Vec::new();
         let mut c = Vec::new();
         for (i, row) in rows.iter().enumerate() {
+            let at = format!("{ss}[{i}]");
             let nums: Option<Vec<f64>> = row.as_array().map(|a| {
                 a.iter()
                     .filter_map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
@@ -42,18 +43,14 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
                 Some(&[d, s]) if row.as_array().is_some_and(|a| a.len() == 2) => (d, s),
                 Some(&[d, t, s]) if row.as_array().is_some_and(|a| a.len() == 3) => {
                     if !(-2.0..=40.0).contains(&t) || !(0.0..=45.0).contains(&s) {
-                        return Err(cfg.error(
-                            &ss,
-                            format!("row {}: {t} °C and {s} psu are outside Mackenzie's range (−2–40 °C, 0–45 psu)", i + 1),
-                        ));
+                        let allowed = "Mackenzie's range, −2–40 °C and 0–45 psu";
+                        let kind = ErrorKind::out_of_range(at, format!("[{d}, {t}, {s}]"), allowed);
+                        return Err(cfg.error(&ss, kind));
                     }
                     (d, mackenzie(t, s, d))
                 }
                 _ => {
-                    return Err(cfg.error(
-                        &ss,
-                        format!("row {} must be [depth m, m/s] or [depth m, °C, psu]", i + 1),
-                    ));
+                    return Err(cfg.error(&ss, ErrorKind::shape(&at, "[depth m, m/s] or [depth m, °C, psu]")));
                 }
             };
             let previous = z.last().copied().unwrap_or(-1.0);
@@ -61,24 +58,17 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
             #[allow(clippy::nonminimal_bool)]
             let misplaced = !(point.0 > previous && point.0 <= depth_m);
             if misplaced || !(1300.0..=1800.0).contains(&point.1) {
-                return Err(cfg.error(
-                    &ss,
-                    format!(
-                        "row {}: depth {} and speed {} m/s: depths increase from 0 to `depth_m` = {depth_m}, speeds 1300–1800 m/s",
-                        i + 1,
-                        point.0,
-                        point.1
-                    ),
-                ));
+                let value = format!("depth {} and speed {} m/s", point.0, point.1);
+                let allowed =
+                    format!("depths increasing from 0 to `depth_m` = {depth_m}, speeds 1300–1800 m/s");
+                return Err(cfg.error(&ss, ErrorKind::out_of_range(at, value, allowed)));
             }
             z.push(point.0);
             c.push(point.1);
         }
         if z.first() != Some(&0.0) || z.last() != Some(&depth_m) {
-            return Err(cfg.error(
-                &ss,
-                format!("the profile must start at depth 0 and end at `depth_m` = {depth_m}"),
-            ));
+            let reason = format!("the profile must start at depth 0 and end at `depth_m` = {depth_m}");
+            return Err(cfg.error(&ss, ErrorKind::conflict(&ss, &key("depth_m"), reason)));
         }
         Profile { z, c }
     } else {

@@ -2,7 +2,7 @@
 //! before launch (obstacles, π at the starts and goals, the grid's size); and the planning
 //! job a run's agents make of it.
 
-pub use source::{Config, ConfigError, Range};
+pub use source::{Config, ConfigError, ErrorKind, Range};
 
 use super::{AgentSpec, Controller, OnArrival, PlannerSpec, Scenario, source};
 use crate::control::Reference;
@@ -19,15 +19,14 @@ pub(super) fn check_obstacles(
         for (what, c) in [("starts", t.start), ("ends", t.goal)] {
             if !job.map.is_free(c) {
                 let (x, y) = job.map.xy(c);
-                return Err(cfg.error(
-                    "planner.obstacles",
-                    format!(
-                        "{} {what} inside an obstacle (its cell is centred on ({:.1}, {:.1}) m)",
-                        sc.agents[k].name,
-                        job.origin[0] + x as f64 * ps.cell_m,
-                        job.origin[1] + y as f64 * ps.cell_m
-                    ),
-                ));
+                let reason = format!(
+                    "{} {what} inside an obstacle (its cell is centred on ({:.1}, {:.1}) m)",
+                    sc.agents[k].name,
+                    job.origin[0] + x as f64 * ps.cell_m,
+                    job.origin[1] + y as f64 * ps.cell_m
+                );
+                let kind = ErrorKind::conflict("planner.obstacles", &sc.agents[k].name, reason);
+                return Err(cfg.error("planner.obstacles", kind));
             }
         }
     }
@@ -62,20 +61,21 @@ pub(super) fn check_pi_feasible(
             )
         })
         .collect();
+    let reason = format!(
+        "`planner.pi_m` = {}{} cannot be kept by {} pairs of the {:?} graph: {}",
+        ps.pi_m.unwrap_or(0.0),
+        if ps.pi_margin_m > 0.0 {
+            format!(" less `planner.pi_margin_m` = {}", ps.pi_margin_m)
+        } else {
+            String::new()
+        },
+        broken.len(),
+        ps.pi_graph,
+        pairs.join("; ")
+    );
     Err(cfg.error(
         "planner.pi_m",
-        format!(
-            "`planner.pi_m` = {}{} cannot be kept by {} pairs of the {:?} graph: {}",
-            ps.pi_m.unwrap_or(0.0),
-            if ps.pi_margin_m > 0.0 {
-                format!(" less `planner.pi_margin_m` = {}", ps.pi_margin_m)
-            } else {
-                String::new()
-            },
-            broken.len(),
-            ps.pi_graph,
-            pairs.join("; ")
-        ),
+        ErrorKind::conflict("planner.pi_m", "the agents' starts and goals", reason),
     ))
 }
 
@@ -88,18 +88,17 @@ pub(super) fn read_planner(
         return Ok(None);
     }
     if !matches!(reference, Reference::Path { .. }) {
+        let reason = "planning needs a `line` or `waypoints` leader reference: its end is the leader's goal";
         return Err(cfg.error(
             "planner.kind",
-            "planning needs a `line` or `waypoints` leader reference: its end is the leader's goal",
+            ErrorKind::conflict("planner.kind", "leader.reference", reason),
         ));
     }
     let kind = cfg.choice::<PlannerKind>("planner.kind", None)?;
     let conn = cfg.u64("planner.connectivity", Some(8), 8)?;
     if conn != 4 && conn != 8 {
-        return Err(cfg.error(
-            "planner.connectivity",
-            format!("`planner.connectivity` = {conn} (allowed: 4, 8)"),
-        ));
+        let kind = ErrorKind::out_of_range("planner.connectivity", conn.to_string(), "4, 8");
+        return Err(cfg.error("planner.connectivity", kind));
     }
     let pi_m = if cfg.has("planner.pi_m") {
         Some(cfg.f64("planner.pi_m", None, Range::positive(1e6))?)
@@ -234,12 +233,14 @@ pub(super) fn check_planning_grid(
     let (_, [w, h]) = crate::planner::grid_around(&pts, ps.margin_m, ps.cell_m);
     let cells = w * h;
     if cells.is_nan() || cells > MAX_PLAN_CELLS as f64 {
+        let value = format!(
+            "{} with `planner.margin_m` = {}, a {w:.0} × {h:.0} grid",
+            ps.cell_m, ps.margin_m
+        );
+        let allowed = format!("at most {MAX_PLAN_CELLS} cells");
         return Err(cfg.error(
             "planner.cell_m",
-            format!(
-                "`planner.cell_m` = {} with `planner.margin_m` = {} makes a {w:.0} × {h:.0} grid; at most {MAX_PLAN_CELLS} cells are allowed",
-                ps.cell_m, ps.margin_m
-            ),
+            ErrorKind::out_of_range("planner.cell_m", value, allowed),
         ));
     }
     Ok(())

@@ -1,6 +1,6 @@
 //! The `[topology]` table: the designed graph and the switching policy with its parameters.
 
-pub use source::{Config, ConfigError, Range};
+pub use source::{Config, ConfigError, ErrorKind, Range};
 
 use super::{MAX_AGENTS, source};
 use crate::topology::policy::{self, Policy};
@@ -59,10 +59,16 @@ pub(super) fn read_topology(
                     } else {
                         "its [[followers]] tables".to_string()
                     };
-                    return Err(cfg.error(
-                        "topology.followers",
-                        format!("topology `{name}` is for {n} followers but the scenario has {followers} ({counted})"),
-                    ));
+                    let reason = format!(
+                        "topology `{name}` is for {n} followers but the scenario has {followers} ({counted})"
+                    );
+                    let with = if cfg.has("swarm.followers") {
+                        "swarm.followers"
+                    } else {
+                        "followers"
+                    };
+                    let kind = ErrorKind::conflict("topology.followers", with, reason);
+                    return Err(cfg.error("topology.followers", kind));
                 }
             }
             let mut e = cfg.pairs("topology.edges", followers)?;
@@ -85,7 +91,7 @@ pub(super) fn read_topology(
         values.0.push((p.key, value));
     }
     let policy = Policy::build(&policy_name, &values)
-        .map_err(|e| cfg.error(&format!("topology.{}", e.key), e.message))?;
+        .map_err(|e| cfg.error(&format!("topology.{}", e.key), e.kind))?;
     Ok((
         name,
         Design {

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::source::{Config, ConfigError, Range, error_at, read_text};
+use super::source::{Config, ConfigError, ErrorKind, Range, error_at, read_text};
 use crate::engine::SimTime;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -89,15 +89,19 @@ fn schedule(
     duration_s: f64,
 ) -> Result<(Vec<Vec<SimTime>>, usize, u32), ConfigError> {
     let text = read_text(path)?;
-    let at = |offset: usize, message: String| error_at(path, &text, offset, message);
+    let at = |offset: usize, kind: ErrorKind| error_at(path, &text, offset, kind);
     let mut lines = text.split_inclusive('\n');
     let header = lines.next().unwrap_or("").trim_end();
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let column = |name: &str| {
         names.iter().position(|n| *n == name).ok_or_else(|| {
+            let expected = "a header with the columns t_s, agent and bits (transmissions.csv's)".into();
             at(
                 0,
-                format!("the schedule's header needs the columns t_s, agent and bits (transmissions.csv's); found `{header}`"),
+                ErrorKind::Syntax {
+                    expected,
+                    found: format!("`{header}`"),
+                },
             )
         })
     };
@@ -116,48 +120,52 @@ fn schedule(
         // The byte offset of field i, for the message's column.
         let field_at = |i: usize| start + fields[..i].iter().map(|f| f.len() + 1).sum::<usize>();
         let get = |i: usize, what: &str| {
-            fields
-                .get(i)
-                .map(|f| f.trim())
-                .ok_or_else(|| at(start, format!("this row has no `{what}` (column {})", i + 1)))
+            fields.get(i).map(|f| f.trim()).ok_or_else(|| {
+                let expected = format!("column {} of the row", i + 1);
+                at(
+                    start,
+                    ErrorKind::Missing {
+                        key: what.into(),
+                        expected,
+                    },
+                )
+            })
+        };
+        let refused = |i: usize, key: &str, allowed: String| {
+            at(
+                field_at(i),
+                ErrorKind::out_of_range(key, fields[i].trim(), allowed),
+            )
         };
         let t: f64 = get(ct, "t_s")?
             .parse()
             .ok()
             .filter(|t: &f64| (0.0..=duration_s).contains(t))
             .ok_or_else(|| {
-                at(
-                    field_at(ct),
-                    format!("`t_s` must be a time in 0 ≤ t ≤ {duration_s} (the run's duration_s)"),
+                refused(
+                    ct,
+                    "t_s",
+                    format!("a time 0 ≤ t ≤ {duration_s}, the run's duration_s"),
                 )
             })?;
         let agent: usize = get(ca, "agent")?
             .parse()
             .ok()
             .filter(|a| *a < agents)
-            .ok_or_else(|| {
-                at(
-                    field_at(ca),
-                    format!("`agent` must be a whole number in 0 ≤ agent ≤ {}", agents - 1),
-                )
-            })?;
+            .ok_or_else(|| refused(ca, "agent", format!("a whole number 0 ≤ agent ≤ {}", agents - 1)))?;
         let b: u32 = get(cb, "bits")?
             .parse()
             .ok()
             .filter(|b| (1..=1 << 20).contains(b))
-            .ok_or_else(|| {
-                at(
-                    field_at(cb),
-                    "`bits` must be a whole number in 1 ≤ bits ≤ 1048576".into(),
-                )
-            })?;
+            .ok_or_else(|| refused(cb, "bits", "a whole number 1 ≤ bits ≤ 1048576".into()))?;
         match bits {
             Some(first) if first != b => {
+                let reason = format!(
+                    "`bits` = {b}, but the first row has {first}: every packet of a run has one size"
+                );
                 return Err(at(
                     field_at(cb),
-                    format!(
-                        "`bits` = {b}, but the first row has {first}: every packet of a run has one size"
-                    ),
+                    ErrorKind::conflict("bits", "the first row's bits", reason),
                 ));
             }
             _ => bits = Some(b),
@@ -166,7 +174,8 @@ fn schedule(
         rows += 1;
     }
     let Some(bits) = bits else {
-        return Err(at(offset, "the schedule has no rows".into()));
+        let expected = "a row after the header (the schedule has none)".into();
+        return Err(at(offset, ErrorKind::Truncated { expected }));
     };
     for s in &mut sends {
         s.sort_unstable();

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use sha2::{Digest, Sha256};
 use toml_edit::Value;
 
-use crate::scenario::{Config, ConfigError, Range, SourceFile};
+use crate::scenario::{Config, ConfigError, ErrorKind, Range, SourceFile};
 use crate::seed;
 
 /// One axis: one key, or several keys stepping together, and its values.
@@ -103,7 +103,11 @@ fn read(cfg: &mut Config, path: &Path, sweep_text: &str) -> Result<SweepSpec, Co
     if let Some(bad) = keep.iter().find(|k| !KEEPABLE.contains(&k.as_str())) {
         return Err(cfg.error(
             "keep",
-            format!("`keep` names `{bad}` (allowed: {})", KEEPABLE.join(", ")),
+            ErrorKind::NotAllowed {
+                key: "keep".into(),
+                value: bad.clone(),
+                allowed: KEEPABLE.iter().map(|k| k.to_string()).collect(),
+            },
         ));
     }
     let time_limit_s = cfg.f64("time_limit_s", Some(0.0), Range::closed(0.0, 1e7))?;
@@ -114,12 +118,19 @@ fn read(cfg: &mut Config, path: &Path, sweep_text: &str) -> Result<SweepSpec, Co
     let mut seen = std::collections::BTreeSet::new();
     for key in axes.iter().flat_map(|a| &a.keys) {
         if !seen.insert(key.clone()) {
-            return Err(cfg.error("axes", format!("key `{key}` is swept by two axes")));
+            let what = format!("key `{key}` is swept by two axes");
+            return Err(cfg.error(
+                "axes",
+                ErrorKind::Duplicate {
+                    key: key.clone(),
+                    what,
+                },
+            ));
         }
     }
     cfg.finish()?;
     let base_text = crate::scenario::read_text(&scenario)
-        .map_err(|e| cfg.error("scenario", format!("the sweep's scenario is refused: {e}")))?;
+        .map_err(|e| cfg.error("scenario", refused("the sweep's scenario", e)))?;
     let fingerprint = seed::hex(&Sha256::digest(
         format!("{sweep_text}\u{0}{base_text}").as_bytes(),
     ));
@@ -138,10 +149,9 @@ fn read(cfg: &mut Config, path: &Path, sweep_text: &str) -> Result<SweepSpec, Co
     };
     let runs = spec.run_count();
     if runs > MAX_RUNS {
-        return Err(cfg.error(
-            "axes",
-            format!("the sweep plans {runs} runs (the product of its axes' lengths and replications); at most {MAX_RUNS} are allowed"),
-        ));
+        let value = format!("{runs} runs (the product of its axes' lengths and replications)");
+        let kind = ErrorKind::out_of_range("axes", value, format!("at most {MAX_RUNS} runs"));
+        return Err(cfg.error("axes", kind));
     }
     check_against_scenario(cfg, &spec)?;
     Ok(spec)
@@ -153,7 +163,7 @@ fn read(cfg: &mut Config, path: &Path, sweep_text: &str) -> Result<SweepSpec, Co
 /// scenario does not know for any of the axis' values (each tried with the other axes at
 /// their first value). A value that only some points refuse stays those points' `invalid`.
 fn check_against_scenario(cfg: &mut Config, spec: &SweepSpec) -> Result<(), ConfigError> {
-    use crate::error::{ErrorKind, Location};
+    use crate::error::Location;
     let set_index = |e: &ConfigError| match e.location() {
         Location::Override { expr } => spec.set.iter().position(|s| s == expr),
         _ => None,
@@ -181,11 +191,11 @@ fn check_against_scenario(cfg: &mut Config, spec: &SweepSpec) -> Result<(), Conf
     };
     if let Err(e) = load(&[]) {
         if set_index(&e).is_some() {
-            return Err(cfg.error("set", format!("a `set` entry is refused: {e}")));
+            return Err(cfg.error("set", refused("a `set` entry", e)));
         }
         // Refused with the axes' first values too: no point of the sweep could repair it.
         if whole_file(&e) && load(&firsts).err().is_some_and(|e| whole_file(&e)) {
-            return Err(cfg.error("scenario", format!("the sweep's scenario is refused: {e}")));
+            return Err(cfg.error("scenario", refused("the sweep's scenario", e)));
         }
     }
     for (i, axis) in spec.axes.iter().enumerate() {
@@ -208,7 +218,13 @@ fn check_against_scenario(cfg: &mut Config, spec: &SweepSpec) -> Result<(), Conf
                     },
                     Ok(_) => String::new(),
                 };
-                return Err(cfg.error(&at, format!("the scenario has no key `{key}`{hint}")));
+                return Err(cfg.error(
+                    &at,
+                    ErrorKind::NotInScenario {
+                        key: key.clone(),
+                        hint,
+                    },
+                ));
             }
         }
     }
@@ -223,7 +239,13 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
         vec![cfg.string(&at("key"), None)?]
     };
     if keys.is_empty() {
-        return Err(cfg.error(&at("keys"), format!("axis {} names no key", i + 1)));
+        let kind = ErrorKind::TooFew {
+            key: at("keys"),
+            items: "keys",
+            min: 1,
+            found: 0,
+        };
+        return Err(cfg.error(&at("keys"), kind));
     }
     let values: Vec<Vec<String>> = if cfg.has(&at("values")) {
         let raw = cfg.array(&at("values"))?.unwrap_or_default();
@@ -233,14 +255,9 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
                 (_, 1) => vec![text(&v)],
                 (Value::Array(a), n) if a.len() == n => a.iter().map(text).collect(),
                 _ => {
-                    return Err(cfg.error(
-                        &at("values"),
-                        format!(
-                            "each value of a {}-key axis must be a list of {} values",
-                            keys.len(),
-                            keys.len()
-                        ),
-                    ));
+                    let n = keys.len();
+                    let expected = format!("a list of values, each a list of {n} values (one per key)");
+                    return Err(cfg.error(&at("values"), ErrorKind::shape(&at("values"), expected)));
                 }
             };
             out.push(row);
@@ -252,18 +269,31 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
         let stop = cfg.f64(&at("stop"), None, Range::ANY)?;
         let step = cfg.f64(&at("step"), None, Range::positive(1e12))?;
         if keys.len() != 1 || stop < start {
-            return Err(cfg.error(&at("start"), "a range axis has one key and start ≤ stop"));
+            let kind = ErrorKind::conflict(
+                &at("start"),
+                &at("stop"),
+                "a range axis has one key and start ≤ stop",
+            );
+            return Err(cfg.error(&at("start"), kind));
         }
         let n = ((stop - start) / step + 1e-9).floor() as u64 + 1;
         if n > 100_000 {
-            return Err(cfg.error(&at("step"), format!("the range has {n} values (at most 100000)")));
+            let kind =
+                ErrorKind::out_of_range(at("step"), format!("{step}, {n} values"), "at most 100000 values");
+            return Err(cfg.error(&at("step"), kind));
         }
         (0..n)
             .map(|j| vec![number_text(start + j as f64 * step)])
             .collect()
     };
     if values.is_empty() {
-        return Err(cfg.error(&at("values"), format!("axis {} has no values", i + 1)));
+        let kind = ErrorKind::TooFew {
+            key: at("values"),
+            items: "values",
+            min: 1,
+            found: 0,
+        };
+        return Err(cfg.error(&at("values"), kind));
     }
     // Two equal values would be one point under one id: refused, naming both (a range's
     // values are written to 1e-9, so a finer step collides here too).
@@ -271,19 +301,30 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
     for (j, row) in values.iter().enumerate() {
         if let Some(prev) = first.insert(row, j) {
             let what = if cfg.has(&at("values")) { "values" } else { "step" };
+            let same = format!(
+                "axis {}: value {} ({}) and value {} are the same point; each value may appear once",
+                i + 1,
+                prev + 1,
+                row.join(", "),
+                j + 1
+            );
             return Err(cfg.error(
                 &at(what),
-                format!(
-                    "axis {}: value {} ({}) and value {} are the same point; each value may appear once",
-                    i + 1,
-                    prev + 1,
-                    row.join(", "),
-                    j + 1
-                ),
+                ErrorKind::Duplicate {
+                    key: at(what),
+                    what: same,
+                },
             ));
         }
     }
     Ok(Axis { keys, values })
+}
+
+fn refused(what: &str, e: ConfigError) -> ErrorKind {
+    ErrorKind::Refused {
+        what: what.into(),
+        source: Box::new(e),
+    }
 }
 
 /// A TOML value as text for `--set` (strings quoted, no decoration).

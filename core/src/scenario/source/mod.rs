@@ -213,10 +213,11 @@ impl Config {
         let mut parsed = Vec::new();
         for expr in overrides {
             let Some((key, raw)) = expr.split_once('=') else {
-                return Err(ConfigError::set(
-                    expr.clone(),
-                    "expected key=value, for example channel.range_m=80",
-                ));
+                let kind = ErrorKind::Syntax {
+                    expected: "key=value, for example channel.range_m=80".into(),
+                    found: format!("`{expr}`"),
+                };
+                return Err(ConfigError::set(expr.clone(), kind));
             };
             let raw = raw.trim();
             let value = raw

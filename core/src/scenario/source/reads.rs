@@ -172,17 +172,19 @@ impl Config {
         let arr = found
             .item
             .as_array()
-            .ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
+            .ok_or_else(|| found.error(ErrorKind::shape(key, "a list of points [[x, y], ...]")))?;
         if arr.len() < min_len {
-            return Err(found.error(format!(
-                "`{key}` needs at least {min_len} points, found {}",
-                arr.len()
-            )));
+            return Err(found.error(ErrorKind::TooFew {
+                key: key.into(),
+                items: "points",
+                min: min_len,
+                found: arr.len(),
+            }));
         }
         arr.iter()
             .map(|v| {
                 let xy = point_of(v)
-                    .ok_or_else(|| found.error(format!("`{key}` must be a list of points [[x, y], ...]")))?;
+                    .ok_or_else(|| found.error(ErrorKind::shape(key, "a list of points [[x, y], ...]")))?;
                 check_point(&found, key, xy, range)
             })
             .collect()
@@ -200,7 +202,7 @@ impl Config {
         let Some(found) = self.find(key) else {
             return Ok(Vec::new());
         };
-        let shape = || format!("`{key}` must be a list of boxes [[x0, y0, x1, y1], ...]");
+        let shape = || ErrorKind::shape(key, "a list of boxes [[x0, y0, x1, y1], ...]");
         let arr = found.item.as_array().ok_or_else(|| found.error(shape()))?;
         arr.iter()
             .enumerate()
@@ -211,15 +213,14 @@ impl Config {
                     .and_then(|a| a.iter().map(value_number).collect::<Option<Vec<f64>>>())
                     .ok_or_else(|| found.error(shape()))?;
                 let bx = [b[0], b[1], b[2], b[3]];
+                let at = format!("{key}[{i}]");
                 if !bx.iter().all(|c| range.contains(*c)) {
-                    return Err(found.error(format!(
-                        "`{key}` box {i} = {bx:?} is out of range (allowed per coordinate: {range})"
-                    )));
+                    let allowed = format!("each coordinate {range}");
+                    return Err(found.error(ErrorKind::out_of_range(at, format!("{bx:?}"), allowed)));
                 }
                 if bx[0] >= bx[2] || bx[1] >= bx[3] {
-                    return Err(found.error(format!(
-                        "`{key}` box {i} = {bx:?} is empty: it needs x0 < x1 and y0 < y1"
-                    )));
+                    let allowed = "a box with x0 < x1 and y0 < y1";
+                    return Err(found.error(ErrorKind::out_of_range(at, format!("{bx:?}"), allowed)));
                 }
                 Ok(bx)
             })
@@ -244,13 +245,15 @@ impl Config {
         let Some(found) = self.find(key) else {
             return Err(self.missing(key, "a list of positions [[x, y, depth], ...]"));
         };
-        let shape = || format!("`{key}` must be a list of positions [[x, y, depth], ...]");
+        let shape = || ErrorKind::shape(key, "a list of positions [[x, y, depth], ...]");
         let arr = found.item.as_array().ok_or_else(|| found.error(shape()))?;
         if arr.len() < min_len {
-            return Err(found.error(format!(
-                "`{key}` needs at least {min_len} positions, found {}",
-                arr.len()
-            )));
+            return Err(found.error(ErrorKind::TooFew {
+                key: key.into(),
+                items: "positions",
+                min: min_len,
+                found: arr.len(),
+            }));
         }
         arr.iter()
             .enumerate()
@@ -261,9 +264,8 @@ impl Config {
                     .and_then(|a| a.iter().map(value_number).collect::<Option<Vec<f64>>>())
                     .ok_or_else(|| found.error(shape()))?;
                 if !(xy.contains(p[0]) && xy.contains(p[1]) && depth.contains(p[2])) {
-                    return Err(found.error(format!(
-                        "`{key}` position {i} = {p:?} is out of range (x, y: {xy}; depth: {depth})"
-                    )));
+                    let (at, allowed) = (format!("{key}[{i}]"), format!("x, y: {xy}; depth: {depth}"));
+                    return Err(found.error(ErrorKind::out_of_range(at, format!("{p:?}"), allowed)));
                 }
                 Ok([p[0], p[1], p[2]])
             })
@@ -286,15 +288,18 @@ impl Config {
         let Some(found) = self.find(key) else {
             // A default is held to the same rule as a written value.
             let d = default.ok_or_else(|| self.missing(key, "a list of agent numbers"))?;
-            if let Some(k) = d.iter().find(|&&k| k < 1 || k > max) {
-                return Err(self.error(
-                    key,
-                    format!("`{key}` (by default {d:?}) names agent {k}, but agents here are 1 ≤ k ≤ {max}"),
-                ));
+            if d.iter().any(|&k| k < 1 || k > max) {
+                let (value, allowed) = (format!("{d:?} (the default)"), format!("agents 1 ≤ k ≤ {max}"));
+                return Err(self.error(key, ErrorKind::out_of_range(key, value, allowed)));
             }
             return Ok(d);
         };
-        let bad = || found.error(format!("`{key}` must be a list of agent numbers 1 ≤ k ≤ {max}"));
+        let bad = || {
+            found.error(ErrorKind::shape(
+                key,
+                format!("a list of agent numbers 1 ≤ k ≤ {max}"),
+            ))
+        };
         let arr = found.item.as_array().ok_or_else(bad)?;
         arr.iter()
             .map(|v| match v.as_integer() {
@@ -316,9 +321,8 @@ impl Config {
             return Err(self.missing(key, "a list of edges [[k, l], ...]"));
         };
         let bad = || {
-            found.error(format!(
-                "`{key}` must be a list of edges [[k, l], ...] with 1 ≤ k, l ≤ {max}, k ≠ l"
-            ))
+            let expected = format!("a list of edges [[k, l], ...] with 1 ≤ k, l ≤ {max}, k ≠ l");
+            found.error(ErrorKind::shape(key, expected))
         };
         let arr = found.item.as_array().ok_or_else(bad)?;
         arr.iter()
@@ -350,7 +354,11 @@ impl Config {
         };
         match found.item.as_array() {
             Some(a) => Ok(Some(a.iter().cloned().collect())),
-            None => Err(found.error(format!("`{key}` must be an array, found {}", kind(found.item)))),
+            None => Err(found.error(ErrorKind::WrongType {
+                key: key.into(),
+                expected: "an array".into(),
+                found: kind(found.item).into(),
+            })),
         }
     }
 
@@ -370,7 +378,7 @@ impl Config {
             .map(|v| {
                 v.as_str()
                     .map(str::to_string)
-                    .ok_or_else(|| found.error(format!("`{key}` must be a list of strings")))
+                    .ok_or_else(|| found.error(ErrorKind::shape(key, "a list of strings")))
             })
             .collect()
     }
@@ -387,10 +395,11 @@ impl Config {
             None => Ok(0),
             Some(found) => match found.item {
                 Item::ArrayOfTables(a) => Ok(a.len()),
-                other => Err(found.error(format!(
-                    "`{key}` must be tables written [[{key}]], found {}",
-                    kind(other)
-                ))),
+                other => Err(found.error(ErrorKind::WrongType {
+                    key: key.into(),
+                    expected: format!("tables written [[{key}]]"),
+                    found: kind(other).into(),
+                })),
             },
         }
     }
@@ -418,16 +427,17 @@ fn point(found: &Found<'_>, key: &str, range: Range) -> Result<[f64; 2], ConfigE
         .item
         .as_value()
         .and_then(point_of)
-        .ok_or_else(|| found.error(format!("`{key}` must be a point [x, y] of two numbers")))?;
+        .ok_or_else(|| found.error(ErrorKind::shape(key, "a point [x, y] of two numbers")))?;
     check_point(found, key, xy, range)
 }
 
 fn check_point(found: &Found<'_>, key: &str, xy: [f64; 2], range: Range) -> Result<[f64; 2], ConfigError> {
     if !xy.iter().all(|c| range.contains(*c)) {
-        return Err(found.error(format!(
-            "`{key}` = [{}, {}] is out of range (allowed per coordinate: {range})",
-            xy[0], xy[1]
-        )));
+        let (value, allowed) = (
+            format!("[{}, {}]", xy[0], xy[1]),
+            format!("each coordinate {range}"),
+        );
+        return Err(found.error(ErrorKind::out_of_range(key, value, allowed)));
     }
     Ok(xy)
 }

@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use super::{BuildError, Candidate, Param, ParamKind, SwitchingPolicy, TIMEOUT, Values, seconds};
 use crate::engine::SimTime;
+use crate::error::ErrorKind;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Hysteresis {
@@ -32,11 +33,11 @@ impl Hysteresis {
     pub fn build(v: &Values) -> Result<Hysteresis, BuildError> {
         let (pi_on_m, pi_off_m) = (v.get(&PI_ON), v.get(&PI_OFF));
         if pi_on_m >= pi_off_m {
+            let reason =
+                format!("hysteresis needs `topology.pi_on_m` < `topology.pi_off_m`, found {pi_on_m} ≥ {pi_off_m}");
             return Err(BuildError {
                 key: PI_ON.key,
-                message: format!(
-                    "hysteresis needs `topology.pi_on_m` < `topology.pi_off_m`, found {pi_on_m} ≥ {pi_off_m}"
-                ),
+                kind: ErrorKind::conflict("topology.pi_on_m", "topology.pi_off_m", reason),
             });
         }
         Ok(Hysteresis {

@@ -4,6 +4,7 @@ use serde::Serialize;
 
 use super::{BuildError, Candidate, Param, ParamKind, SwitchingPolicy, TIMEOUT, Values, seconds};
 use crate::engine::SimTime;
+use crate::error::ErrorKind;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Knn {
@@ -26,7 +27,7 @@ impl Knn {
         if k == 0 {
             return Err(BuildError {
                 key: K.key,
-                message: "knn needs `topology.k` ≥ 1".to_string(),
+                kind: ErrorKind::out_of_range("topology.k", "0", "k ≥ 1 with `policy = \"knn\"`"),
             });
         }
         Ok(Knn {

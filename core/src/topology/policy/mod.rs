@@ -97,7 +97,7 @@ impl Values {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuildError {
     pub key: &'static str,
-    pub message: String,
+    pub kind: crate::error::ErrorKind,
 }
 
 /// Builds the enum of the bundled policies from their files: each file `m` holds the type
@@ -134,7 +134,14 @@ macro_rules! policies {
                 $(if name == $ty::NAME {
                     return $ty::build(values).map(Policy::$ty);
                 })*
-                Err(BuildError { key: "policy", message: format!("no policy `{name}`") })
+                Err(BuildError {
+                    key: "policy",
+                    kind: crate::error::ErrorKind::NotAllowed {
+                        key: "topology.policy".into(),
+                        value: name.into(),
+                        allowed: Policy::NAMES.iter().map(|n| n.to_string()).collect(),
+                    },
+                })
             }
 
             /// The policy's name, as `topology.policy` gives it.
