@@ -6,7 +6,7 @@ pub use source::{Config, ConfigError, ErrorKind, Range};
 
 use super::{AgentSpec, Controller, OnArrival, PlannerSpec, Scenario, source};
 use crate::control::Reference;
-use crate::planner::{Connectivity, GridMap, Job, Moves, PiGraph, PlannerKind, Problem, Task};
+use crate::planner::{Connectivity, Job, Moves, PiGraph, PlannerKind, Problem};
 
 /// No agent may start or end in an obstacle: refused at `planner.obstacles`, naming it.
 pub(super) fn check_obstacles(
@@ -149,35 +149,15 @@ pub fn goals(agents: &[AgentSpec], reference: &Reference) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// The planning job for a scenario's agents: open water around starts and goals.
+/// The planning job for a scenario's agents: open water around starts and goals
+/// ([`crate::planner::open_water`]), its constraints from the `[planner]` table and the
+/// designed graph.
 pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
+    let starts: Vec<[f64; 2]> = sc.agents.iter().map(|a| a.start).collect();
     let goals = goals(&sc.agents, &sc.leader.reference);
-    let pts: Vec<[f64; 2]> = sc
-        .agents
-        .iter()
-        .map(|a| a.start)
-        .chain(goals.iter().copied())
-        .collect();
     // The size was checked at load (scenario::MAX_PLAN_CELLS).
-    let (origin, size) = crate::planner::grid_around(&pts, ps.margin_m, ps.cell_m);
-    let mut map = GridMap::open(size[0] as usize, size[1] as usize, ps.cell_m);
-    for c in 0..map.cells() {
-        let (x, y) = map.xy(c);
-        let centre = [origin[0] + x as f64 * ps.cell_m, origin[1] + y as f64 * ps.cell_m];
-        if ps.obstacles.iter().any(|b| inside(b, centre)) {
-            map.block(c);
-        }
-    }
-    let cell_of = |p: [f64; 2]| map.nearest_cell(origin, p);
-    let tasks = sc
-        .agents
-        .iter()
-        .zip(&goals)
-        .map(|(a, g)| Task {
-            start: cell_of(a.start),
-            goal: cell_of(*g),
-        })
-        .collect();
+    let (map, origin, tasks) =
+        crate::planner::open_water(&starts, &goals, ps.margin_m, ps.cell_m, &ps.obstacles);
     let d = &sc.design;
     let contact: Vec<(usize, usize)> = match ps.pi_graph {
         PiGraph::Designed => {
@@ -209,11 +189,6 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
         origin,
         step_s: ps.step_s(),
     }
-}
-
-/// Whether `p` lies in the box [x0, y0, x1, y1] (edges included).
-pub(super) fn inside(b: &[f64; 4], p: [f64; 2]) -> bool {
-    (b[0]..=b[2]).contains(&p[0]) && (b[1]..=b[3]).contains(&p[1])
 }
 
 /// The planner's grid (`planner::grid_around` every start and goal, as the run builds it)

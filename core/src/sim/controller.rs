@@ -15,7 +15,7 @@ impl World<'_> {
         let p = &self.link.packets[pid];
         let l = p.from as usize;
         let noise = self.sc.estimator.noise_m;
-        let true_rel = self.positions[l] - self.positions[k];
+        let true_rel = self.space.positions[l] - self.space.positions[k];
         // Through the ocean a modem ranges by the first arrival's travel time at the nominal
         // sound speed, so refraction and bounces bias the measured distance.
         let true_rel = if self.link.ocean.is_some() {

@@ -410,13 +410,13 @@ impl World<'_> {
         let within = if sc.links_output {
             f64::INFINITY
         } else {
-            budget.reach_m + self.grid_drift_m
+            budget.reach_m + self.space.drift_m
         };
         // Without a MAC every path comes first, in a loop of its own: their square roots and
         // divisions do not wait on one another, nor on the filing of receptions below (a
         // measured gain there; with a MAC, where receptions cost more, it measured slower).
         let up_front = !interacting;
-        let (grid, positions) = (self.grid.as_ref(), &self.positions[..]);
+        let (grid, positions) = (self.space.grid(), &self.space.positions[..]);
         self.link
             .find_candidates(ch, positions, grid, within, k, up_front);
         // Every other agent is one attempt; those the grid never visits are out of reach.
@@ -438,7 +438,7 @@ impl World<'_> {
             let path = if up_front {
                 self.link.candidate_paths[i]
             } else {
-                self.link.path(ch, &self.positions, k, l)
+                self.link.path(ch, &self.space.positions, k, l)
             };
             let Some((delay, power)) = path else {
                 self.count_loss(link, Cause::Range);
@@ -446,7 +446,7 @@ impl World<'_> {
             };
             let power = power * self.link.fading.gain(sc.seed, k as u64, l as u64, seq);
             if sc.receptions_output && self.link.ocean.is_some() {
-                let spread = self.link.spread(&self.positions, k, l);
+                let spread = self.link.spread(&self.space.positions, k, l);
                 self.link
                     .spreads
                     .insert(((id as u64) << 32) | l as u64, spread as f32);

@@ -27,6 +27,7 @@ mod reception;
 mod recorder;
 mod sampling;
 mod separation;
+mod space;
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -35,7 +36,6 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use crate::acoustic::grid::Grid;
 use crate::control::V2;
 use crate::engine::{Scheduler, SimTime, prefetch};
 use crate::metrics::{RunError, Sink, Summary};
@@ -105,6 +105,13 @@ struct Streams {
     backoff: ChaCha8Rng,
 }
 
+/// The run's clock: its physics step, its end, and when the next sample is due.
+struct Clock {
+    dt: SimTime,
+    end: SimTime,
+    next_sample: SimTime,
+}
+
 /// The result of a run.
 pub struct Outcome {
     pub summary: Summary,
@@ -116,24 +123,13 @@ pub struct World<'a> {
     agents: Vec<Agent>,
     streams: Vec<Streams>,
     perception: Perception,
-    /// Range culling, when the channel's reach is finite and the swarm is large.
-    grid: Option<Grid>,
-    /// Whether the grid is refiled lazily (else after every step), and how far any agent
-    /// has moved since it was filed, at most `REFILE_MARGIN` of the reach.
-    grid_lazy: bool,
-    grid_drift_m: f64,
-    dt: SimTime,
-    end: SimTime,
-    next_sample: SimTime,
+    /// Where the agents are, and the grid that culls by range.
+    space: space::Space,
+    clock: Clock,
     /// Packets, receptions and receivers: the acoustic network inside the run.
     link: link::LinkLayer,
     /// What the run measures as it goes.
     rec: Recorder,
-    /// Every agent's position as of the last physics step (or the start), side by side:
-    /// what a beacon's ranges, a delivery's measurement and the separation check read.
-    positions: Vec<V2>,
-    /// The separation check on a thread of its own, in swarms with a culling grid.
-    beside: Option<separation::SeparationThread>,
     /// Scratch: every agent's Eq. 16 correction in a physics step.
     corrections: Vec<V2>,
     /// Observer, finite-time consensus, planning: whichever the scenario asks for.
@@ -170,16 +166,6 @@ const SETTLE_PERIOD: SimTime = SimTime(SimTime::NANOS_PER_SEC);
 
 /// Neighbours an agent's record has room for at the start: a lattice neighbourhood.
 const HEARD_CAPACITY: usize = 8;
-
-/// How far, as a fraction of the reach, agents may move before the culling grid is refiled
-/// (when only beacons read it): a beacon then asks for everyone within reach plus the
-/// drift of the filed positions, and the exact distance decides as before. The cells are
-/// that much wider, and a hair more, so that rounding never puts a drifted neighbour two
-/// cells away.
-const REFILE_MARGIN: f64 = 0.125;
-
-/// Swarms at least this large use the culling grid when the channel's reach is finite.
-const GRID_MIN_AGENTS: usize = 32;
 
 impl<'a> World<'a> {
     pub fn new(sc: &'a Scenario) -> World<'a> {
@@ -223,30 +209,7 @@ impl<'a> World<'a> {
             }
             _ => None,
         };
-        let reach = budget.reach_m;
-        let culled = sc.channel.culling && reach.is_finite() && n >= GRID_MIN_AGENTS;
-        // The check beside needs a grid of its own; without one it is cheap in place.
-        let beside = (culled && !sc.network_only)
-            .then(|| {
-                separation::SeparationThread::start(
-                    sc.metrics.collision_distance_m,
-                    sc.controller.avoidance.safe_m,
-                    reach,
-                    n,
-                    sc.leader.is_virtual as usize,
-                )
-            })
-            .flatten();
-        // Refiled lazily when only beacons read it (links.csv books every agent a beacon's
-        // cells hold, and a separation check in place reads the cells).
-        let lazy = beside.is_some() && !sc.links_output;
-        let grid = culled.then(|| {
-            Grid::new(if lazy {
-                reach * (1.0 + REFILE_MARGIN + 1e-6)
-            } else {
-                reach
-            })
-        });
+        let space = space::Space::new(sc, budget.reach_m);
         let streams = (0..n as u64)
             .map(|k| Streams {
                 beacon: stream(sc.seed, "beacon", k),
@@ -260,16 +223,14 @@ impl<'a> World<'a> {
             sched: Scheduler::with_capacity(4 * n + 16),
             agents,
             perception: Perception::new(sc),
-            grid,
-            grid_lazy: lazy,
-            grid_drift_m: 0.0,
-            dt: SimTime::from_secs_f64(sc.physics_dt_s),
-            end: SimTime::from_secs_f64(sc.duration_s),
-            next_sample: SimTime::ZERO,
+            space,
+            clock: Clock {
+                dt: SimTime::from_secs_f64(sc.physics_dt_s),
+                end: SimTime::from_secs_f64(sc.duration_s),
+                next_sample: SimTime::ZERO,
+            },
             link: link::LinkLayer::new(sc, budget, ocean),
             rec: Recorder::new(sc),
-            positions: Vec::new(),
-            beside,
             corrections: Vec::new(),
             features: features::features(sc),
             failure: None,
@@ -294,7 +255,7 @@ impl<'a> World<'a> {
             }
             return; // nodes hold position: no physics, no control
         }
-        self.sched.schedule(self.dt, Event::PhysicsTick);
+        self.sched.schedule(self.clock.dt, Event::PhysicsTick);
         for f in &self.features {
             f.start(sc, &mut self.sched);
         }
@@ -311,21 +272,8 @@ impl<'a> World<'a> {
     }
 
     fn refresh_positions(&mut self) {
-        self.positions.clear();
-        self.positions
-            .extend(self.agents.iter().map(|a| a.state.position()));
-        let Some(g) = &mut self.grid else {
-            return;
-        };
-        if self.grid_lazy {
-            let drift = g.drift(&self.positions);
-            if drift <= REFILE_MARGIN * self.link.budget.reach_m {
-                self.grid_drift_m = drift;
-                return;
-            }
-            self.grid_drift_m = 0.0;
-        }
-        g.rebuild(self.positions.iter().copied());
+        let positions = self.agents.iter().map(|a| a.state.position());
+        self.space.refresh(positions, self.link.budget.reach_m);
     }
 
     /// Runs to the end (or to the first numerical failure) and returns the summary.
@@ -381,7 +329,7 @@ impl<'a> World<'a> {
                 Event::Settle => {
                     self.settle_all(now, sink);
                     let next = now + SETTLE_PERIOD;
-                    if next < self.end {
+                    if next < self.clock.end {
                         self.sched.schedule(next, Event::Settle);
                     }
                 }

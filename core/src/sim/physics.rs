@@ -38,30 +38,28 @@ impl World<'_> {
             0
         };
         // Eq. 16's corrections first: each reads only its own agent's data.
-        let mut corrections = std::mem::take(&mut self.corrections);
-        corrections.clear();
-        corrections.extend((first..self.agents.len()).map(|k| {
-            if k == 0 {
+        self.corrections.clear();
+        for k in first..self.agents.len() {
+            let c = if k == 0 {
                 V2::zeros() // the leader anchors the estimates: dead reckoning only
             } else {
                 self.estimator_correction(now, k)
-            }
-        }));
+            };
+            self.corrections.push(c);
+        }
         // Then the vehicles, STEP_LANES side by side; each step is committed in agent order,
         // so a diverging run stops at the same agent as when they are stepped one by one.
         let n = self.agents.len();
         let mut k = first;
         while k < n && self.failure.is_none() {
-            let c = &corrections[k - first..];
             if n - k >= STEP_LANES {
-                self.step_agents::<STEP_LANES>(now, k, c);
+                self.step_agents::<STEP_LANES>(now, k, first);
                 k += STEP_LANES;
             } else {
-                self.step_agents::<1>(now, k, c);
+                self.step_agents::<1>(now, k, first);
                 k += 1;
             }
         }
-        self.corrections = corrections;
         if self.failure.is_some() {
             return;
         }
@@ -71,20 +69,22 @@ impl World<'_> {
         self.feature_event(now, None, &mut crate::metrics::NullSink); // a step records nothing
         self.refresh_positions();
         self.check_separation();
-        if now >= self.next_sample {
+        if now >= self.clock.next_sample {
             self.sched.schedule(now, Event::Sample);
         }
-        if now >= self.end {
+        if now >= self.clock.end {
             self.sched.schedule(now, Event::End);
         } else {
-            self.sched.schedule(now + self.dt, Event::PhysicsTick);
+            self.sched.schedule(now + self.clock.dt, Event::PhysicsTick);
         }
     }
 
     /// Steps agents `k..k + L` side by side and integrates their estimates (Eq. 16, the
     /// dead-reckoning part by the trapezoid rule), committing them in agent order up to the
-    /// first non-finite one, which records the failure.
-    pub(super) fn step_agents<const L: usize>(&mut self, now: SimTime, k: usize, corrections: &[V2]) {
+    /// first non-finite one, which records the failure. Agent k's correction is
+    /// `corrections[k - first]`.
+    pub(super) fn step_agents<const L: usize>(&mut self, now: SimTime, k: usize, first: usize) {
+        let corrections = &self.corrections[k - first..];
         let sc = self.sc;
         let dt = sc.physics_dt_s;
         let mut stepped: [State; L] = std::array::from_fn(|i| self.agents[k + i].state);
@@ -123,14 +123,7 @@ impl World<'_> {
 
     /// Separations after a physics step (the virtual leader takes no part).
     pub(super) fn check_separation(&mut self) {
-        match &mut self.beside {
-            Some(b) => b.check(&self.positions),
-            None => {
-                let first = self.sc.leader.is_virtual as usize;
-                self.rec
-                    .separation
-                    .check(self.grid.as_ref(), &self.positions, first);
-            }
-        }
+        let first = self.sc.leader.is_virtual as usize;
+        self.space.check_separation(&mut self.rec.separation, first);
     }
 }

@@ -18,11 +18,17 @@ impl World<'_> {
     /// their `RxEnd`; in network-only runs they are completed here.
     pub(super) fn settle(&mut self, to: usize, now: SimTime, sink: &mut impl Sink) {
         let b = self.link.budget;
-        let mut ended = std::mem::take(&mut self.link.ended);
-        let receptions = &self.link.receptions;
+        let LinkLayer {
+            receivers,
+            receptions,
+            ended,
+            ..
+        } = &mut self.link;
         let arrival = |key: u32| receptions[key as usize].arrival;
-        self.link.receivers[to].advance(now, b.noise, &b.decoder, arrival, &mut ended);
-        for (rx, end) in ended.drain(..) {
+        receivers[to].advance(now, b.noise, &b.decoder, arrival, ended);
+        // By index: completing a reception borrows the world, not the list (which it leaves alone).
+        for i in 0..self.link.ended.len() {
+            let (rx, end) = self.link.ended[i];
             let outcome = self.link.outcome(self.sc, rx as usize, end);
             if self.sc.network_only {
                 let r = self.link.receptions.remove(rx as usize);
@@ -31,7 +37,7 @@ impl World<'_> {
                 self.link.receptions[rx as usize].outcome = Some(outcome);
             }
         }
-        self.link.ended = ended;
+        self.link.ended.clear();
     }
 
     /// Settles every receiver (network-only runs: before samples, periodically, at the end).

@@ -11,13 +11,13 @@ impl World<'_> {
         self.settle_all(now, sink); // what has arrived by now counts for AoI and the graph
         let t = now.as_secs_f64();
         let period = SimTime::from_secs_f64(sc.sample_period_s);
-        self.next_sample = now + period;
+        self.clock.next_sample = now + period;
         if sc.network_only {
             // Without physics ticks, samples drive themselves.
             let next = now + period;
             self.sched.schedule(
-                next.min(self.end),
-                if next < self.end {
+                next.min(self.clock.end),
+                if next < self.clock.end {
                     Event::Sample
                 } else {
                     Event::End
@@ -83,8 +83,8 @@ impl World<'_> {
 
     pub(super) fn finish(mut self, sink: &mut impl Sink) -> Outcome {
         let sc = self.sc;
-        if let Some(b) = self.beside.take() {
-            self.rec.separation = b.finish();
+        if let Some(s) = self.space.finish_separation() {
+            self.rec.separation = s;
         }
         let nan = f64::NAN;
         let leader_pos = self.agents[0].state.position();
