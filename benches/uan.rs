@@ -25,7 +25,12 @@ fn uan(c: &mut Criterion) {
         let sc = shoal::scenario::load(&path, &set).expect("bundled scenario");
         let receptions = shoal::sim::run(&sc, &mut NullSink).summary.packets_sent;
         g.throughput(Throughput::Elements(receptions));
-        let id = format!("{}_nodes_{}_{}s", name, sc.agents.len(), sc.duration_s);
+        let id = format!(
+            "{}_nodes_{}_{}s",
+            name,
+            sc.agents.len(),
+            sc.duration.as_secs_f64()
+        );
         g.bench_function(id, |b| {
             b.iter(|| black_box(shoal::sim::run(&sc, &mut NullSink).summary.events))
         });

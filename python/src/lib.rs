@@ -69,7 +69,7 @@ impl Scenario {
     }
     #[getter]
     fn duration_s(&self) -> f64 {
-        self.sc.duration_s
+        self.sc.duration.as_secs_f64()
     }
     #[getter]
     fn agents(&self) -> usize {
@@ -88,7 +88,7 @@ impl Scenario {
             "<shoal.Scenario {} ({} agents, {} s, seed {})>",
             self.sc.name,
             self.sc.agents.len(),
-            self.sc.duration_s,
+            self.sc.duration.as_secs_f64(),
             self.sc.seed
         )
     }
@@ -186,13 +186,13 @@ fn run<'py>(
     let result = PyDict::new(py);
     let summary = match &out {
         Some(dir) => {
-            let done = watched_run(py, &watch, sc.duration_s, progress, || {
+            let done = watched_run(py, &watch, sc.duration.as_secs_f64(), progress, || {
                 shoal::output::run_to_dir(&scenario.path, sc, dir, Some(&watch))
             })?;
             done.map_err(|e| PyOSError::new_err(format!("writing {}: {e}", dir.display())))?
         }
         None => {
-            let (summary, tables) = watched_run(py, &watch, sc.duration_s, progress, || {
+            let (summary, tables) = watched_run(py, &watch, sc.duration.as_secs_f64(), progress, || {
                 let mut tables = TableSink::default();
                 let s = shoal::sim::World::new(sc).run_until_stopped(&mut tables, Some(&watch));
                 (s.summary, tables)

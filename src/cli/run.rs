@@ -55,7 +55,7 @@ pub(super) fn run_scenario(
             waiting.unpark(); // the command ends when the run does, not at the next look
             done
         });
-        show_progress(&watch, sc.duration_s, progress, || {
+        show_progress(&watch, sc.duration.as_secs_f64(), progress, || {
             finished.load(Ordering::Acquire)
         });
         run.join().expect("the run thread does not panic")

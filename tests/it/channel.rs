@@ -328,6 +328,6 @@ fn without_a_mac_deliveries_are_handed_over_in_arrival_order_and_all_counted() {
     assert!(arrived.is_sorted(), "deliveries out of order");
     assert_eq!(s.packets_delivered, sink.deliveries.len() as u64);
     assert!(arrived.last().is_some_and(|&t| t <= 60.0));
-    let ticks = (60.0 / sc.physics_dt_s) as u64;
+    let ticks = (60.0 / sc.physics_dt.as_secs_f64()) as u64;
     assert!(s.events > ticks + s.packets_delivered, "{} events", s.events);
 }

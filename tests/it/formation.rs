@@ -25,7 +25,7 @@ fn paper_formation_reaches_its_slots_without_collision() {
         "leader goal error {}",
         s.leader_goal_error_m
     );
-    assert!(s.settle_time_s.is_finite() && s.settle_time_s < sc.duration_s);
+    assert!(s.settle_time_s.is_finite() && s.settle_time_s < sc.duration.as_secs_f64());
     assert_eq!(s.pdr(), 1.0, "the ideal channel loses nothing");
 }
 

@@ -79,7 +79,7 @@ fn readme_block(golden: &str) -> String {
         let n = sc.agents.len();
         let airtime = sc.channel.airtime(sc.beacon.bits).as_secs_f64();
         // Pure ALOHA: G = (N − 1)·airtime/period packets overlapping a reception; success e^(−2G).
-        let g = (n - 1) as f64 * airtime / sc.beacon.period_s;
+        let g = (n - 1) as f64 * airtime / sc.beacon.period.as_secs_f64();
         text += &format!(
             "- `{}` ({n} nodes, {} s; {} payload bits and a {}-bit MAC header, {airtime:.2} s on the \
              air every {} s): {} attempts, **{} delivered** (pdr {:.4}), {} lost to collision, {} to \
@@ -87,10 +87,10 @@ fn readme_block(golden: &str) -> String {
              G = {g:.2} per receiver and its success e^(−2G) = {:.2e}; the threshold receiver's \
              capture lets more through.\n",
             sc.name,
-            sc.duration_s,
+            sc.duration.as_secs_f64(),
             sc.beacon.bits,
             sc.channel.mac_header_bits,
-            sc.beacon.period_s,
+            sc.beacon.period.as_secs_f64(),
             grouped(sent),
             grouped(delivered),
             delivered as f64 / sent as f64,

@@ -94,7 +94,7 @@ fn paper_formation_block() -> String {
          | closest approach | {} m (r = {} m), {} collisions |\n\
          | estimation error at the end | {} m |\n\
          | leader's distance from its destination | {} m |\n",
-        sc.duration_s,
+        sc.duration.as_secs_f64(),
         sig2(s.formation_error_final_m),
         sc.metrics.settle_threshold_m,
         s.settle_time_s,
@@ -300,7 +300,7 @@ fn paper_dpc_block() -> String {
         "On the ideal channel `cargo run --release -- run scenarios/paper-dpc.toml` brings every\n\
          agent to its Table 1 destination (the largest slot error at {} s is {} m, settled below\n\
          {} m by {} s) with {} collisions and a closest approach of {} m.\n",
-        sc.duration_s,
+        sc.duration.as_secs_f64(),
         sig2(s.formation_error_final_m),
         sc.metrics.settle_threshold_m,
         s.settle_time_s,
@@ -317,7 +317,7 @@ pub fn dpc_obstacles_block() -> String {
     let mut text = format!(
         "| planner | plan: sum of costs | makespan (steps) | π violations (pair-steps) | collisions | run: π broken | collisions | closest approach | slot error at {} s | leader from its goal |\n\
          |---|---|---|---|---|---|---|---|---|---|\n",
-        base.duration_s
+        base.duration.as_secs_f64()
     );
     let rows = [
         ("independent", "independent", "formation"),

@@ -396,7 +396,7 @@ fn pieces_block() -> String {
         g.t_k[1],
         obs.feature("observer_settle_s").unwrap(),
         sig2(obs.feature("observer_error_final_m").unwrap()),
-        sc.duration_s,
+        sc.duration.as_secs_f64(),
         obs_ctl.settle_time_s,
         ideal.settle_time_s,
     )

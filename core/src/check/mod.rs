@@ -24,7 +24,7 @@ pub fn report(sc: &Scenario) -> String {
         "scenario {} (seed {}, {} s, {} agents)",
         sc.name,
         sc.seed,
-        sc.duration_s,
+        sc.duration.as_secs_f64(),
         sc.agents.len()
     );
     let _ = writeln!(w, "agents:");
@@ -130,7 +130,7 @@ fn spectral(w: &mut String, sc: &Scenario) {
     );
     // Worst-case data delay: one beacon period of holding, airtime, and propagation at range.
     let reach = sc.channel.reach_m().min(max_start_distance(sc));
-    let tau = sc.beacon.period_s
+    let tau = sc.beacon.period.as_secs_f64()
         + sc.channel.airtime(sc.beacon.bits).as_secs_f64()
         + sc.channel.propagation(reach, 0.0, 0.0).as_secs_f64();
     let i0 = sc.estimator.gain;
@@ -175,9 +175,15 @@ fn spectral(w: &mut String, sc: &Scenario) {
                 g.t0_s
             );
             // Theorem 3 assumes |u0| <= u0_bar: what the reference asks of the leader.
-            let steps = (sc.duration_s / sc.physics_dt_s).ceil() as usize;
+            let steps = (sc.duration.as_secs_f64() / sc.physics_dt.as_secs_f64()).ceil() as usize;
             let a_ref = (0..=steps)
-                .map(|i| sc.leader.reference.at(i as f64 * sc.physics_dt_s).acc.norm())
+                .map(|i| {
+                    sc.leader
+                        .reference
+                        .at(i as f64 * sc.physics_dt.as_secs_f64())
+                        .acc
+                        .norm()
+                })
                 .fold(0.0, f64::max);
             let _ = writeln!(
                 w,

@@ -10,6 +10,12 @@ use std::collections::BinaryHeap;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, serde::Serialize)]
 pub struct SimTime(pub u64);
 
+/// A time written in seconds, as a configuration gives it: the resolved configuration (and
+/// its hash) reads as the file's numbers do.
+pub fn serialize_secs<S: serde::Serializer>(t: &SimTime, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(t.as_secs_f64())
+}
+
 impl SimTime {
     pub const ZERO: SimTime = SimTime(0);
     pub const NANOS_PER_SEC: u64 = 1_000_000_000;

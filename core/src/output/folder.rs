@@ -57,7 +57,7 @@ pub fn run_to_dir(
         "seed_derivation": "the scenario's `seed` (or --seed); each purpose and entity draws from ChaCha8 seeded by SplitMix64(seed ^ FNV-1a(purpose) ^ entity)",
         "shard": null,
         "events": s.events,
-        "sim_s_per_wall_s": sc.duration_s / wall_s.max(1e-9),
+        "sim_s_per_wall_s": sc.duration.as_secs_f64() / wall_s.max(1e-9),
         "status": s.status.as_str(),
         "error": s.error,
         "outputs": outputs,

@@ -179,7 +179,7 @@ mod tests {
         let names: Vec<&str> = t.timeseries.columns.iter().map(|c| c.0).collect();
         assert_eq!(names.join(","), TIMESERIES_HEADER);
         // One row per agent per sample, a topology row per sample, from 0 s to 20 s.
-        let samples = (20.0 / sc.sample_period_s) as usize + 1;
+        let samples = (20.0 / sc.sample_period.as_secs_f64()) as usize + 1;
         assert_eq!(t.topology.rows(), samples);
         assert_eq!(t.timeseries.rows(), sc.agents.len() * samples);
         assert!(t.links.rows() > 0 && t.latency.rows() > 0);

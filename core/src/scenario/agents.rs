@@ -139,7 +139,7 @@ pub(super) fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>,
             speed_mps: 1.0,
         },
         gains: LeaderGains { kp: 0.0, kd: 0.0 },
-        control_period_s: 1.0,
+        control_period: crate::engine::SimTime::from_secs_f64(1.0),
         is_virtual: false,
     };
     Ok((agents, leader))
@@ -181,7 +181,7 @@ pub(super) fn read_leader(cfg: &mut Config) -> Result<(AgentSpec, LeaderSpec), C
             kp: cfg.f64("leader.kp", Some(0.2), Range::closed(0.0, 1e3))?,
             kd: cfg.f64("leader.kd", Some(0.8), Range::closed(0.0, 1e3))?,
         },
-        control_period_s: cfg.f64("leader.control_period_s", Some(0.1), Range::duration(3600.0))?,
+        control_period: cfg.time("leader.control_period_s", Some(0.1), Range::duration(3600.0))?,
         is_virtual: cfg.bool("leader.virtual", false)?,
     };
     Ok((agent, spec))

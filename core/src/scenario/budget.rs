@@ -38,7 +38,10 @@ pub struct Estimate {
 /// The estimate for `sc` (see the module's comment).
 pub fn estimate(sc: &Scenario) -> Estimate {
     let n = sc.agents.len() as f64;
-    let run_s = (sc.duration_s / sc.physics_dt_s).ceil().max(1.0) * sc.physics_dt_s;
+    let run_s = (sc.duration.as_secs_f64() / sc.physics_dt.as_secs_f64())
+        .ceil()
+        .max(1.0)
+        * sc.physics_dt.as_secs_f64();
     let reach = sc.channel.reach_m();
     let neighbours = if reach.is_finite() {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -55,12 +58,14 @@ pub fn estimate(sc: &Scenario) -> Estimate {
         n - 1.0
     }
     .max(0.0);
-    let rate_hz = sc
-        .traffic
-        .rate_hz(sc.beacon.period_s, sc.agents.len(), sc.duration_s);
+    let rate_hz = sc.traffic.rate_hz(
+        sc.beacon.period.as_secs_f64(),
+        sc.agents.len(),
+        sc.duration.as_secs_f64(),
+    );
     let beacons = n * run_s * rate_hz;
     let receptions = beacons * neighbours;
-    let events = beacons + receptions + n * run_s / sc.physics_dt_s;
+    let events = beacons + receptions + n * run_s / sc.physics_dt.as_secs_f64();
     let depth = sc.agents.iter().map(|a| a.depth_m.abs()).fold(0.0, f64::max);
     let farthest = if reach.is_finite() { reach } else { 1e5 };
     let delay = farthest.hypot(depth) / sc.channel.sound_speed(depth, depth);

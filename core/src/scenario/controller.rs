@@ -5,6 +5,7 @@ pub use source::{Config, ConfigError, ErrorKind, Range};
 
 use super::{ControlInput, Controller, source};
 use crate::control::{Avoidance, AvoidanceInput, FormationGains};
+use crate::engine::SimTime;
 
 pub(super) fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigError> {
     let safe_m = cfg.f64("controller.safe_distance_m", Some(0.5), Range::positive(1e3))?;
@@ -30,14 +31,14 @@ pub(super) fn read_controller(cfg: &mut Config) -> Result<Controller, ConfigErro
         },
         avoidance: Avoidance { detect_m, safe_m },
         avoidance_input,
-        period_s: controller_period(cfg)?,
+        period: controller_period(cfg)?,
         input: cfg.choice("controller.input", Some(ControlInput::Acceleration))?,
     })
 }
 
 /// `controller.period_s`: 0 (update on arrivals only) or a period of at least
 /// [`source::RESOLUTION_S`].
-pub(super) fn controller_period(cfg: &mut Config) -> Result<f64, ConfigError> {
+pub(super) fn controller_period(cfg: &mut Config) -> Result<SimTime, ConfigError> {
     let key = "controller.period_s";
     let p = cfg.f64(key, Some(0.0), Range::closed(0.0, 3600.0))?;
     if p > 0.0 && p < source::RESOLUTION_S {
@@ -50,5 +51,5 @@ pub(super) fn controller_period(cfg: &mut Config) -> Result<f64, ConfigError> {
             },
         ));
     }
-    Ok(p)
+    Ok(SimTime::from_secs_f64(p))
 }

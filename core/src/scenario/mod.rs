@@ -90,11 +90,11 @@ fn read_all(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         Range::positive(1e6),
     )?;
     cfg.finish()?;
-    if scenario.duration_s < scenario.physics_dt_s {
+    if scenario.duration.as_secs_f64() < scenario.physics_dt.as_secs_f64() {
         let reason = format!(
             "`duration_s` = {} is shorter than one physics step (`physics.dt_s` = {}, {}): a run lasts whole steps",
-            scenario.duration_s,
-            scenario.physics_dt_s,
+            scenario.duration.as_secs_f64(),
+            scenario.physics_dt.as_secs_f64(),
             cfg.place("physics.dt_s")
         );
         return Err(cfg.error(
@@ -166,8 +166,8 @@ fn check_budget(cfg: &Config, sc: &Scenario, max_events: f64, max_memory_gb: f64
     let what = format!(
         "{} agents beaconing every {} s for {} s, each beacon heard by about {:.0}",
         sc.agents.len(),
-        sc.beacon.period_s,
-        sc.duration_s,
+        sc.beacon.period.as_secs_f64(),
+        sc.duration.as_secs_f64(),
         e.neighbours
     );
     if e.events > max_events {
@@ -199,9 +199,9 @@ fn check_budget(cfg: &Config, sc: &Scenario, max_events: f64, max_memory_gb: f64
 fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     let name = cfg.string("name", None)?;
     let seed = cfg.u64("seed", Some(1), i64::MAX as u64)?;
-    let duration_s = cfg.f64("duration_s", None, Range::positive(1e7))?;
-    let physics_dt_s = cfg.f64("physics.dt_s", Some(0.05), Range::duration(1.0))?;
-    let sample_period_s = cfg.f64("output.sample_period_s", Some(1.0), Range::duration(1e6))?;
+    let duration = cfg.time("duration_s", None, Range::positive(1e7))?;
+    let physics_dt = cfg.time("physics.dt_s", Some(0.05), Range::duration(1.0))?;
+    let sample_period = cfg.time("output.sample_period_s", Some(1.0), Range::duration(1e6))?;
     let timeseries_agents = cfg.u64(
         "output.timeseries_agents",
         Some(MAX_AGENTS as u64),
@@ -233,11 +233,11 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         return Err(cfg.error(key, ErrorKind::conflict(key, &a.name, reason)));
     }
     let mut beacon = Beacon {
-        period_s: cfg.f64("beacon.period_s", Some(1.0), Range::duration(3600.0))?,
-        jitter_s: cfg.f64("beacon.jitter_s", Some(0.0), Range::closed(0.0, 3600.0))?,
+        period: cfg.time("beacon.period_s", Some(1.0), Range::duration(3600.0))?,
+        jitter: cfg.time("beacon.jitter_s", Some(0.0), Range::closed(0.0, 3600.0))?,
         bits: cfg.count("beacon.bits", Some(256), 1, 1 << 20)? as u32,
     };
-    let (traffic, frame_bits) = traffic::read(cfg, agents.len(), duration_s)?;
+    let (traffic, frame_bits) = traffic::read(cfg, agents.len(), duration.as_secs_f64())?;
     if let Some(frame) = frame_bits {
         // A schedule's bits are on the air (transmissions.csv's): the payload is what the
         // MAC header leaves, and an explicit `beacon.bits` must agree with it.
@@ -260,11 +260,11 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         beacon.bits = payload;
     }
     // The shortest interval, period − jitter, must stay a period too.
-    if beacon.jitter_s > beacon.period_s - source::RESOLUTION_S {
+    if beacon.jitter.as_secs_f64() > beacon.period.as_secs_f64() - source::RESOLUTION_S {
         let reason = format!(
             "`beacon.jitter_s` = {} must be below `beacon.period_s` = {} (set at {}) by at least {} s",
-            beacon.jitter_s,
-            beacon.period_s,
+            beacon.jitter.as_secs_f64(),
+            beacon.period.as_secs_f64(),
             cfg.place("beacon.period_s"),
             source::RESOLUTION_S
         );
@@ -292,10 +292,10 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     };
     let finite_time = if cfg.bool("consensus.finite_time", false)? {
         Some(FiniteTimeSpec {
-            start_s: cfg.f64("consensus.start_s", Some(1.0), Range::closed(0.0, 1e7))?,
-            round_s: cfg.f64(
+            start: cfg.time("consensus.start_s", Some(1.0), Range::closed(0.0, 1e7))?,
+            round: cfg.time(
                 "consensus.round_s",
-                Some(2.0 * beacon.period_s),
+                Some(2.0 * beacon.period.as_secs_f64()),
                 Range::duration(1e6),
             )?,
         })
@@ -360,15 +360,15 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     Ok(Scenario {
         name,
         seed,
-        duration_s,
+        duration,
         timeseries_agents,
         links_output,
         transmissions_output,
         receptions_output,
         lambda2_max_agents,
         network_only,
-        physics_dt_s,
-        sample_period_s,
+        physics_dt,
+        sample_period,
         vehicle,
         agents,
         leader,

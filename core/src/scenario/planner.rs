@@ -130,11 +130,11 @@ pub(super) fn read_planner(
         max_iterations: cfg.u64("planner.max_iterations", Some(200), 100_000)? as usize,
         weight_step: cfg.f64("planner.weight_step", Some(1.0), Range::positive(1e6))?,
         speed_mps: cfg.f64("planner.speed_mps", Some(0.3), Range::positive(100.0))?,
-        round_period_s: cfg.f64("planner.round_period_s", Some(5.0), Range::duration(1e6))?,
-        horizon_s: cfg.f64("planner.horizon_s", Some(120.0), Range::positive(1e7))?,
+        round_period: cfg.time("planner.round_period_s", Some(5.0), Range::duration(1e6))?,
+        horizon: cfg.time("planner.horizon_s", Some(120.0), Range::positive(1e7))?,
         margin_m: cfg.f64("planner.margin_m", Some(10.0), Range::closed(0.0, 1e6))?,
         obstacles: cfg.boxes("planner.obstacles", Range::closed(-1e6, 1e6))?,
-        plan_timeout_s: cfg.f64("planner.plan_timeout_s", Some(10.0), Range::duration(1e7))?,
+        plan_timeout: cfg.time("planner.plan_timeout_s", Some(10.0), Range::duration(1e7))?,
         on_arrival: cfg.choice("planner.on_arrival", Some(OnArrival::Hold))?,
     }))
 }

@@ -7,6 +7,7 @@ use serde::Serialize;
 use super::traffic;
 use crate::acoustic::Channel;
 use crate::control::{Avoidance, AvoidanceInput, FormationGains, LeaderGains, Reference};
+use crate::engine::SimTime;
 use crate::planner::{Connectivity, PiGraph, PlannerKind};
 use crate::topology::Design;
 use crate::topology::policy::Policy;
@@ -28,16 +29,19 @@ pub struct AgentSpec {
 pub struct LeaderSpec {
     pub reference: Reference,
     pub gains: LeaderGains,
-    pub control_period_s: f64,
+    #[serde(rename = "control_period_s", serialize_with = "crate::engine::serialize_secs")]
+    pub control_period: SimTime,
     /// A virtual leader moves exactly along its reference and is no body to collide with.
     pub is_virtual: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Beacon {
-    pub period_s: f64,
-    /// Each interval is `period_s` plus a uniform draw in ±`jitter_s`.
-    pub jitter_s: f64,
+    #[serde(rename = "period_s", serialize_with = "crate::engine::serialize_secs")]
+    pub period: SimTime,
+    /// Each interval is `period` plus a uniform draw in ±`jitter`.
+    #[serde(rename = "jitter_s", serialize_with = "crate::engine::serialize_secs")]
+    pub jitter: SimTime,
     pub bits: u32,
 }
 
@@ -59,7 +63,8 @@ pub struct Controller {
     pub avoidance: Avoidance,
     pub avoidance_input: AvoidanceInput,
     /// Optional periodic update besides the update on every packet arrival (0 = none).
-    pub period_s: f64,
+    #[serde(rename = "period_s", serialize_with = "crate::engine::serialize_secs")]
+    pub period: SimTime,
     /// How the law's output drives the vehicle (left out of the resolved configuration when
     /// it is the default, so the configuration hashes of existing scenarios stay as they were).
     #[serde(skip_serializing_if = "ControlInput::is_acceleration")]
@@ -102,8 +107,10 @@ pub struct MetricsSpec {
 /// round, on the followers' estimated positions.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FiniteTimeSpec {
-    pub start_s: f64,
-    pub round_s: f64,
+    #[serde(rename = "start_s", serialize_with = "crate::engine::serialize_secs")]
+    pub start: SimTime,
+    #[serde(rename = "round_s", serialize_with = "crate::engine::serialize_secs")]
+    pub round: SimTime,
 }
 
 /// The fixed-time leader observer (Theorem 3).
@@ -150,16 +157,19 @@ pub struct PlannerSpec {
     /// Speed along the plan: one grid step takes cell_m / speed_mps seconds.
     pub speed_mps: f64,
     /// A DPC round every this many seconds (round 0, at t = 0, plans everyone alone).
-    pub round_period_s: f64,
+    #[serde(rename = "round_period_s", serialize_with = "crate::engine::serialize_secs")]
+    pub round_period: SimTime,
     /// Plans are sent for this long ahead; beyond it an agent is assumed to stay put.
-    pub horizon_s: f64,
+    #[serde(rename = "horizon_s", serialize_with = "crate::engine::serialize_secs")]
+    pub horizon: SimTime,
     /// Open water around the agents' starts and goals, m.
     pub margin_m: f64,
     /// Obstacles, as boxes [x0, y0, x1, y1] in metres: grid cells whose centre lies in one are
     /// blocked (the vehicles themselves pass through them; the plans keep them out).
     pub obstacles: Vec<[f64; 4]>,
     /// A received plan older than this (since its beacon was sent) is no longer used.
-    pub plan_timeout_s: f64,
+    #[serde(rename = "plan_timeout_s", serialize_with = "crate::engine::serialize_secs")]
+    pub plan_timeout: SimTime,
     /// What a follower does once its plan has brought it to its goal.
     pub on_arrival: OnArrival,
 }
@@ -189,7 +199,8 @@ impl PlannerSpec {
 pub struct Scenario {
     pub name: String,
     pub seed: u64,
-    pub duration_s: f64,
+    #[serde(rename = "duration_s", serialize_with = "crate::engine::serialize_secs")]
+    pub duration: SimTime,
     /// `timeseries.csv` covers agents 0..this (all by default).
     pub timeseries_agents: usize,
     /// Keep per-link counters and latencies for `links.csv` (memory grows with links and
@@ -204,8 +215,10 @@ pub struct Scenario {
     /// Nodes hold position and only beacon: no physics, estimator or controller (for
     /// checking the link layer against other simulators).
     pub network_only: bool,
-    pub physics_dt_s: f64,
-    pub sample_period_s: f64,
+    #[serde(rename = "physics_dt_s", serialize_with = "crate::engine::serialize_secs")]
+    pub physics_dt: SimTime,
+    #[serde(rename = "sample_period_s", serialize_with = "crate::engine::serialize_secs")]
+    pub sample_period: SimTime,
     pub vehicle: Model,
     /// Agent 0 is the leader, 1..N the followers.
     pub agents: Vec<AgentSpec>,

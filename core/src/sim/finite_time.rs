@@ -5,7 +5,7 @@
 //! run (`feature.rs`), in this one file and its line in `features.rs`.
 
 use crate::control::V2;
-use crate::engine::{Scheduler, SimTime};
+use crate::engine::Scheduler;
 use crate::metrics::{FeatureColumn, Summary, Value};
 use crate::scenario::Scenario;
 use crate::topology;
@@ -80,7 +80,7 @@ impl FiniteTime {
 impl Feature for FiniteTime {
     fn start(&self, sc: &Scenario, sched: &mut Scheduler<Event>) {
         if let Some(f) = &sc.finite_time {
-            sched.schedule(SimTime::from_secs_f64(f.start_s), self.id.event(ROUND));
+            sched.schedule(f.start, self.id.event(ROUND));
         }
     }
 
@@ -117,8 +117,7 @@ impl Feature for FiniteTime {
         if !self.done()
             && let Some(f) = &sc.finite_time
         {
-            cx.sched
-                .schedule_in(SimTime::from_secs_f64(f.round_s), self.id.event(ROUND));
+            cx.sched.schedule_in(f.round, self.id.event(ROUND));
         }
     }
 

@@ -483,14 +483,17 @@ impl World<'_> {
         let sc = self.sc;
         let rng = &mut self.streams[k].beacon;
         let due = match (&sc.traffic, last) {
-            (Traffic::Beacons, None) => SimTime::from_secs_f64(rng.random_range(0.0..sc.beacon.period_s)),
+            (Traffic::Beacons, None) => {
+                SimTime::from_secs_f64(rng.random_range(0.0..sc.beacon.period.as_secs_f64()))
+            }
             (Traffic::Beacons, Some(now)) => {
-                let jitter = if sc.beacon.jitter_s > 0.0 {
-                    rng.random_range(-sc.beacon.jitter_s..sc.beacon.jitter_s)
+                let jitter = if sc.beacon.jitter > SimTime::ZERO {
+                    let j = sc.beacon.jitter.as_secs_f64();
+                    rng.random_range(-j..j)
                 } else {
                     0.0
                 };
-                now + SimTime::from_secs_f64(sc.beacon.period_s + jitter)
+                now + SimTime::from_secs_f64(sc.beacon.period.as_secs_f64() + jitter)
             }
             (Traffic::Poisson { rate_hz }, last) => {
                 let gap: f64 = rng.sample(rand_distr::Exp::new(*rate_hz).expect("a positive rate"));

@@ -225,8 +225,8 @@ impl<'a> World<'a> {
             perception: Perception::new(sc),
             space,
             clock: Clock {
-                dt: SimTime::from_secs_f64(sc.physics_dt_s),
-                end: SimTime::from_secs_f64(sc.duration_s),
+                dt: sc.physics_dt,
+                end: sc.duration,
                 next_sample: SimTime::ZERO,
             },
             link: link::LinkLayer::new(sc, budget, ocean),
@@ -263,7 +263,7 @@ impl<'a> World<'a> {
             self.sched
                 .schedule(SimTime::ZERO, Event::ControlTick { agent: 0 });
         }
-        if sc.controller.period_s > 0.0 {
+        if sc.controller.period > SimTime::ZERO {
             for k in 1..self.agents.len() {
                 self.sched
                     .schedule(SimTime::ZERO, Event::ControlTick { agent: k as u32 });
@@ -337,11 +337,11 @@ impl<'a> World<'a> {
                     let k = agent as usize;
                     self.control(now, k);
                     let period = if k == 0 {
-                        self.sc.leader.control_period_s
+                        self.sc.leader.control_period
                     } else {
-                        self.sc.controller.period_s
+                        self.sc.controller.period
                     };
-                    self.sched.schedule_in(SimTime::from_secs_f64(period), event);
+                    self.sched.schedule_in(period, event);
                 }
                 Event::Sample => self.sample(now, sink),
                 Event::Feature { feature, what } => self.feature_event(now, Some((feature, what)), sink),

@@ -149,7 +149,7 @@ impl Feature for Observer {
                     nbrs.push((p + v * a, v));
                 }
             }
-            self.step(k, &nbrs, leader, sc.physics_dt_s);
+            self.step(k, &nbrs, leader, sc.physics_dt.as_secs_f64());
         }
         self.record(cx.now.as_secs_f64(), cx.agents[0].state.position());
     }

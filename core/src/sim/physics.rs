@@ -14,7 +14,7 @@ impl World<'_> {
     /// Eq. 14 over the last physics step: e_k = η_kd − η̂_k, T_k the held actuation.
     pub(super) fn accumulate_cost(&mut self, now: SimTime) {
         let sc = self.sc;
-        let dt = sc.physics_dt_s;
+        let dt = sc.physics_dt.as_secs_f64();
         let (q, f) = (sc.metrics.cost_q, sc.metrics.cost_f);
         let r0 = sc.leader.reference.at(now.as_secs_f64()).pos;
         let first = if sc.leader.is_virtual { 1 } else { 0 };
@@ -29,7 +29,7 @@ impl World<'_> {
 
     pub(super) fn physics_tick(&mut self, now: SimTime) {
         let sc = self.sc;
-        let dt = sc.physics_dt_s;
+        let dt = sc.physics_dt.as_secs_f64();
         let leader_vel = self.agents[0].vel;
         let first = if sc.leader.is_virtual {
             self.place_virtual_leader(now);
@@ -86,7 +86,7 @@ impl World<'_> {
     pub(super) fn step_agents<const L: usize>(&mut self, now: SimTime, k: usize, first: usize) {
         let corrections = &self.corrections[k - first..];
         let sc = self.sc;
-        let dt = sc.physics_dt_s;
+        let dt = sc.physics_dt.as_secs_f64();
         let mut stepped: [State; L] = std::array::from_fn(|i| self.agents[k + i].state);
         let vel = std::array::from_fn(|i| self.agents[k + i].vel);
         let act = std::array::from_fn(|i| self.agents[k + i].act);

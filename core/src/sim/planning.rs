@@ -54,7 +54,7 @@ pub struct Planning {
     /// Received plans older than this are not used.
     plan_timeout: SimTime,
     /// Each agent takes a turn this often.
-    round_period_s: f64,
+    round_period: SimTime,
     /// π in metres, if the run has a communication constraint.
     pi_m: Option<f64>,
     /// The time the true positions have broken π so far.
@@ -77,7 +77,7 @@ impl Planning {
                 .into_iter()
                 .map(V2::from)
                 .collect(),
-            horizon_steps: (ps.horizon_s / ps.step_s()).ceil().max(1.0) as usize,
+            horizon_steps: (ps.horizon.as_secs_f64() / ps.step_s()).ceil().max(1.0) as usize,
             kind: ps.kind,
             job,
             searcher: Searcher::default(),
@@ -86,8 +86,8 @@ impl Planning {
             weights: vec![HashMap::new(); n],
             in_formation: vec![false; n],
             on_arrival: ps.on_arrival,
-            plan_timeout: SimTime::from_secs_f64(ps.plan_timeout_s),
-            round_period_s: ps.round_period_s,
+            plan_timeout: ps.plan_timeout,
+            round_period: ps.round_period,
             pi_m: ps.pi_m,
             pi_broken_s: 0.0,
             id,
@@ -295,7 +295,8 @@ impl Planning {
         }
         cx.recontrol.extend(0..n);
         for k in 0..n {
-            let at = cx.now + SimTime::from_secs_f64(self.round_period_s * (1.0 + k as f64 / n as f64));
+            let at = cx.now
+                + SimTime::from_secs_f64(self.round_period.as_secs_f64() * (1.0 + k as f64 / n as f64));
             cx.sched.schedule(at, self.id.event(k as u32));
         }
     }
@@ -313,10 +314,7 @@ impl Planning {
         self.replan(k, now, cx.agents[k].est, &received);
         self.record(k, now, cx.sink);
         cx.recontrol.push(k);
-        cx.sched.schedule_in(
-            SimTime::from_secs_f64(self.round_period_s),
-            self.id.event(k as u32),
-        );
+        cx.sched.schedule_in(self.round_period, self.id.event(k as u32));
     }
 }
 
@@ -339,7 +337,7 @@ impl Feature for Planning {
         }
         let positions: Vec<V2> = cx.agents.iter().map(|a| a.state.position()).collect();
         if self.pi_broken(&positions) {
-            self.pi_broken_s += cx.sc.physics_dt_s;
+            self.pi_broken_s += cx.sc.physics_dt.as_secs_f64();
         }
     }
 

@@ -68,7 +68,7 @@ impl Recorder {
         s.formation_error_rms_m = vehicles(self.formation.rms());
         s.settle_time_s = vehicles(
             self.formation
-                .settle_time(sc.sample_period_s, sc.metrics.settle_threshold_m),
+                .settle_time(sc.sample_period.as_secs_f64(), sc.metrics.settle_threshold_m),
         );
         s.connected_fraction = self.graph.stats.connected_fraction();
         s.topology_switches = self.graph.stats.switches;

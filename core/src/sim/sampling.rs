@@ -10,7 +10,7 @@ impl World<'_> {
         let sc = self.sc;
         self.settle_all(now, sink); // what has arrived by now counts for AoI and the graph
         let t = now.as_secs_f64();
-        let period = SimTime::from_secs_f64(sc.sample_period_s);
+        let period = sc.sample_period;
         self.clock.next_sample = now + period;
         if sc.network_only {
             // Without physics ticks, samples drive themselves.
@@ -99,7 +99,7 @@ impl World<'_> {
                 .iter()
                 .map(|a| (a.est - a.state.position()).norm())
                 .fold(0.0, f64::max);
-            let goal = sc.leader.reference.at(sc.duration_s).pos;
+            let goal = sc.leader.reference.at(sc.duration.as_secs_f64()).pos;
             (formation, estimation, (leader_pos - goal).norm())
         };
         // Receptions still in flight at the end were neither delivered nor lost.
@@ -114,7 +114,7 @@ impl World<'_> {
         let mut summary = Summary {
             scenario: sc.name.clone(),
             seed: sc.seed,
-            duration_s: sc.duration_s,
+            duration_s: sc.duration.as_secs_f64(),
             agents: self.agents.len(),
             events: self.sched.processed(),
             formation_error_final_m: formation_final,

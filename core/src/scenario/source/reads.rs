@@ -6,6 +6,7 @@
 use toml_edit::{Item, Value};
 
 use super::{Config, Found, Range, kind, whole_nanoseconds};
+use crate::engine::SimTime;
 use crate::error::{ConfigError, ErrorKind};
 
 /// An enum a key chooses among, its names derived (strum's `EnumString`, `IntoStaticStr`
@@ -43,6 +44,12 @@ impl Config {
             }));
         }
         Ok(x)
+    }
+
+    /// A time (`key` in seconds, ending in `_s`) as the clock takes it: whole nanoseconds,
+    /// checked by [`Config::f64`].
+    pub fn time(&mut self, key: &str, default: Option<f64>, range: Range) -> Result<SimTime, ConfigError> {
+        self.f64(key, default, range).map(SimTime::from_secs_f64)
     }
 
     pub fn u64(&mut self, key: &str, default: Option<u64>, max: u64) -> Result<u64, ConfigError> {
