@@ -178,7 +178,7 @@ pub(super) enum Command {
         #[arg(long)]
         animate: bool,
         /// Figure width: column (3.5 in), page (7 in) or INCHES (2 to 20); text is 8-9 pt at that width.
-        #[arg(long, value_name = "column|page|INCHES", default_value = "column", value_parser = crate::plot::parse_width)]
+        #[arg(long, value_name = "column|page|INCHES", default_value = "column", value_parser = parse_width)]
         width: f64,
     },
     /// Write one self-contained HTML page that replays a run in a browser (positions,
@@ -220,25 +220,38 @@ pub(super) enum Command {
     },
 }
 
+/// A command-line value that its option does not take.
+#[derive(Debug, thiserror::Error)]
+#[error("`{value}` is not allowed (allowed: {allowed})")]
+pub(super) struct ValueError {
+    value: String,
+    allowed: &'static str,
+}
+
+fn refuse(value: &str, allowed: &'static str) -> ValueError {
+    ValueError {
+        value: value.to_string(),
+        allowed,
+    }
+}
+
 /// `--pi CELLS`: a finite number of cells at least 1 (NaN or ∞ would mean no constraint).
-pub(super) fn parse_pi(s: &str) -> Result<f64, String> {
+pub(super) fn parse_pi(s: &str) -> Result<f64, ValueError> {
     match s.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 1.0 => Ok(x),
-        _ => Err(format!(
-            "`{s}` is not allowed (allowed: a number of cells, 1 ≤ x < ∞)"
-        )),
+        _ => Err(refuse(s, "a number of cells, 1 ≤ x < ∞")),
     }
 }
 
 /// `--mark-x VALUE[=LABEL]`.
-pub(super) fn parse_mark(s: &str) -> Result<(f64, String), String> {
+pub(super) fn parse_mark(s: &str) -> Result<(f64, String), ValueError> {
     let (v, label) = s.split_once('=').unwrap_or((s, ""));
     let x: f64 = v
         .trim()
         .parse()
         .ok()
         .filter(|x: &f64| x.is_finite())
-        .ok_or_else(|| format!("`{v}` is not a finite number"))?;
+        .ok_or_else(|| refuse(v, "a finite number, then =LABEL if you like"))?;
     Ok((
         x,
         if label.is_empty() {
@@ -247,4 +260,18 @@ pub(super) fn parse_mark(s: &str) -> Result<(f64, String), String> {
             label.to_string()
         },
     ))
+}
+
+/// `--width`: `column` (3.5 in), `page` (7 in) or a width in inches, 2 to 20.
+pub(super) fn parse_width(s: &str) -> Result<f64, ValueError> {
+    use crate::plot::{COLUMN_IN, PAGE_IN};
+    match s {
+        "column" => Ok(COLUMN_IN),
+        "page" => Ok(PAGE_IN),
+        _ => s
+            .parse::<f64>()
+            .ok()
+            .filter(|w| (2.0..=20.0).contains(w))
+            .ok_or_else(|| refuse(s, "column, page or a width in inches, 2 to 20")),
+    }
 }

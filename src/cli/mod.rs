@@ -357,9 +357,10 @@ fn wrote(result: Result<Vec<PathBuf>, crate::plot::PlotError>) -> ExitCode {
         }
         Err(e) => {
             eprintln!("error: {e}");
-            match e {
-                crate::plot::PlotError::Input(_) => Exit::BadInput,
-                crate::plot::PlotError::Output(_) => Exit::RunFailed,
+            if e.is_input() {
+                Exit::BadInput
+            } else {
+                Exit::RunFailed
             }
             .into()
         }

@@ -10,18 +10,16 @@ use crate::check;
 use crate::scenario;
 
 /// `leader_accel_max_mps2` from a run folder's summary.csv.
-pub(super) fn leader_accel_of_run(dir: &Path) -> Result<f64, String> {
-    let path = dir.join("summary.csv");
-    let t = crate::plot::Table::read(&path)?;
-    let v = t
-        .numbers("leader_accel_max_mps2")
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    v.first().copied().filter(|a| a.is_finite()).ok_or_else(|| {
-        format!(
-            "{}: no leader_accel_max_mps2 value (not a run's summary?)",
-            path.display()
-        )
-    })
+pub(super) fn leader_accel_of_run(dir: &Path) -> Result<f64, crate::plot::PlotError> {
+    let t = crate::plot::Table::read(&dir.join("summary.csv"))?;
+    let v = t.numbers("leader_accel_max_mps2")?;
+    v.first()
+        .copied()
+        .filter(|a| a.is_finite())
+        .ok_or(crate::plot::PlotError::Empty {
+            table: t.path,
+            what: "no leader_accel_max_mps2 value (not a run's summary?)",
+        })
 }
 
 /// Runs one scenario with overrides into `dir` (default `results/<name>/`) and prints its

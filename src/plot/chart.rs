@@ -10,7 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::files::{Ink, write_files};
+use super::files::{Drawn, Ink, write_files};
 use super::text::{
     MARGIN_PT, ROW_PT, TEXT_PT, TITLE_PT, X_BAND_PT, text_pt, title_band, title_lines, x_ticks, y_band,
 };
@@ -343,8 +343,7 @@ fn draw_legend<DB: DrawingBackend>(
     title: &str,
     named: &[&Series],
     ink: Ink,
-) -> Result<(), String> {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+) -> Drawn {
     let (w, _) = la.dim_in_pixel();
     let (at, _) = legend_rows(title, named, ink.pt(w as f64));
     let text = ink
@@ -356,8 +355,7 @@ fn draw_legend<DB: DrawingBackend>(
             format!("{title}:"),
             (ink.px(MARGIN_PT), ink.px(ROW_PT / 2.0)),
             text.clone(),
-        ))
-        .map_err(e)?;
+        ))?;
     }
     for (s, (x, y)) in named.iter().zip(at) {
         let (x, y) = (x, y + ROW_PT / 2.0);
@@ -371,14 +369,12 @@ fn draw_legend<DB: DrawingBackend>(
                 vec![(ink.px(x), ink.px(y)), (ink.px(x + 12.0), ink.px(y))],
                 style,
             )),
-        }
-        .map_err(e)?;
+        }?;
         la.draw(&Text::new(
             s.name.clone(),
             (ink.px(x + 16.0), ink.px(y)),
             text.clone(),
-        ))
-        .map_err(e)?;
+        ))?;
     }
     Ok(())
 }
@@ -388,7 +384,7 @@ pub(super) fn titled<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     ink: Ink,
-) -> Result<DrawingArea<DB, Shift>, String> {
+) -> Drawn<DrawingArea<DB, Shift>> {
     let (w, _) = area.dim_in_pixel();
     let width = ink.pt(w as f64);
     if title.is_empty() {
@@ -401,19 +397,12 @@ pub(super) fn titled<DB: DrawingBackend>(
         .pos(Pos::new(HPos::Center, VPos::Top));
     for (i, line) in title_lines(title, width).into_iter().enumerate() {
         let y = 4.0 + i as f64 * (TITLE_PT + 2.0);
-        band.draw(&Text::new(line, (w as i32 / 2, ink.px(y)), style.clone()))
-            .map_err(|e| e.to_string())?;
+        band.draw(&Text::new(line, (w as i32 / 2, ink.px(y)), style.clone()))?;
     }
     Ok(rest)
 }
 
-fn draw_chart<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    c: &Chart,
-    f: &Frame,
-    ink: Ink,
-) -> Result<(), String> {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart, f: &Frame, ink: Ink) -> Drawn {
     let plot = titled(area, &c.title, ink)?;
     let (lx, ly) = (c.log_x, c.log_y);
     let mut chart = ChartBuilder::on(&plot)
@@ -423,8 +412,7 @@ fn draw_chart<DB: DrawingBackend>(
         .build_cartesian_2d(
             Ticked::new(f.x.0, f.x.1, f.x_ticks.0.clone()),
             Ticked::new(f.y.0, f.y.1, f.y_ticks.0.clone()),
-        )
-        .map_err(e)?;
+        )?;
     let desc = |label: &str, log: bool| {
         if log {
             format!("{label} (log scale)")
@@ -446,22 +434,17 @@ fn draw_chart<DB: DrawingBackend>(
         .set_all_tick_mark_size(ink.px(2.5))
         .label_style(ink.font(TEXT_PT))
         .axis_desc_style(ink.font(TEXT_PT))
-        .draw()
-        .map_err(e)?;
+        .draw()?;
     let (y0, y1) = f.y;
     for (x, label) in &c.marks_x {
         let x = axis(*x, lx);
         let style = ShapeStyle::from(&BLACK.mix(0.6)).stroke_width(ink.stroke(0.6));
-        chart
-            .draw_series(std::iter::once(PathElement::new(vec![(x, y0), (x, y1)], style)))
-            .map_err(e)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!(" {label}"),
-                (x, y1 - 0.04 * (y1 - y0)),
-                ink.font(TEXT_PT),
-            )))
-            .map_err(e)?;
+        chart.draw_series(std::iter::once(PathElement::new(vec![(x, y0), (x, y1)], style)))?;
+        chart.draw_series(std::iter::once(Text::new(
+            format!(" {label}"),
+            (x, y1 - 0.04 * (y1 - y0)),
+            ink.font(TEXT_PT),
+        )))?;
     }
     for s in scaled(c) {
         let col = color(s.series.color);
@@ -485,32 +468,24 @@ fn draw_chart<DB: DrawingBackend>(
                     )
                 }))
                 .map(|_| ()),
-        }
-        .map_err(e)?;
+        }?;
         if let Some(errs) = &s.err {
-            chart
-                .draw_series(
-                    s.points
-                        .iter()
-                        .zip(errs)
-                        .filter(|(p, (lo, hi))| finite(p) && lo.is_finite() && hi.is_finite())
-                        .map(|(p, &(lo, hi))| {
-                            ErrorBar::new_vertical(p.0, lo, p.1, hi, style, ink.px(3.0) as u32)
-                        }),
-                )
-                .map_err(e)?;
+            chart.draw_series(
+                s.points
+                    .iter()
+                    .zip(errs)
+                    .filter(|(p, (lo, hi))| finite(p) && lo.is_finite() && hi.is_finite())
+                    .map(|(p, &(lo, hi))| {
+                        ErrorBar::new_vertical(p.0, lo, p.1, hi, style, ink.px(3.0) as u32)
+                    }),
+            )?;
         }
     }
     Ok(())
 }
 
-fn draw_figure<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    f: &Figure,
-    l: &Layout,
-    ink: Ink,
-) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+fn draw_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure, l: &Layout, ink: Ink) -> Drawn {
+    root.fill(&WHITE)?;
     let cols = f.cols.max(1);
     let rows = f.charts.len().div_ceil(cols).max(1);
     let (grid, legend) = root.split_vertically(ink.px(l.panel.1 * rows as f64));
@@ -519,7 +494,7 @@ fn draw_figure<DB: DrawingBackend>(
         draw_chart(area, c, &frame(c, l.panel, l.band), ink)?;
     }
     draw_legend(&legend, legend_title(f), &legend_entries(&f.charts), ink)?;
-    root.present().map_err(|e| e.to_string())
+    Ok(root.present()?)
 }
 
 /// Writes `stem.svg`, `stem.png` and (feature `pdf`) `stem.pdf` into `dir`; returns the paths.
@@ -533,13 +508,12 @@ pub fn save(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::P
         |svg, ink| draw_figure(svg, f, &l, ink),
         |png, ink| draw_figure(png, f, &l, ink),
     )
-    .map_err(super::PlotError::Output)
 }
 
 /// Writes `frames` (figures of one layout: the first's) as an animated GIF at 96 dpi, each
 /// shown for `delay_cs` hundredths of a second, looping. Returns the path.
 pub fn save_gif(frames: &[Figure], path: &Path, delay_cs: u16) -> Result<PathBuf, super::PlotError> {
-    let out = |e: String| super::PlotError::Output(format!("{}: {e}", path.display()));
+    let out = |e: String| super::PlotError::output(path, e);
     let first = frames.first().ok_or_else(|| out("no frames".into()))?;
     super::files::register_font();
     let l = layout(first);
@@ -564,7 +538,7 @@ pub fn save_gif(frames: &[Figure], path: &Path, delay_cs: u16) -> Result<PathBuf
                 &l,
                 ink,
             )
-            .map_err(out)?;
+            .map_err(|e| out(e.to_string()))?;
             // Colour quantisation (NeuQuant) at speed 10: its documented default trade-off.
             let mut frame = gif::Frame::from_rgb_speed(gw, gh, &buf, 10);
             frame.delay = delay_cs;

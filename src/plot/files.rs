@@ -7,6 +7,8 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::PlotError;
+
 /// DejaVu Sans (Bitstream Vera licence, see assets/fonts/DejaVuSans-LICENSE.txt).
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -45,6 +47,20 @@ impl Ink {
     }
 }
 
+/// What plotters could not draw: its message (its error types are generic over the backend).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct DrawError(String);
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawError {
+    fn from(e: DrawingAreaErrorKind<E>) -> DrawError {
+        DrawError(e.to_string())
+    }
+}
+
+/// A drawing's result.
+pub(super) type Drawn<T = ()> = Result<T, DrawError>;
+
 pub(super) type Svg<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 pub(super) type Png<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
@@ -54,9 +70,11 @@ pub(super) fn write_files(
     size: (f64, f64),
     dir: &Path,
     stem: &str,
-    svg_draw: impl FnOnce(Svg<'_>, Ink) -> Result<(), String>,
-    png_draw: impl FnOnce(Png<'_>, Ink) -> Result<(), String>,
-) -> Result<Vec<PathBuf>, String> {
+    svg_draw: impl FnOnce(Svg<'_>, Ink) -> Drawn,
+    png_draw: impl FnOnce(Png<'_>, Ink) -> Drawn,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let svg_path = dir.join(format!("{stem}.svg"));
+    let png_path = dir.join(format!("{stem}.png"));
     register_font();
     let pixels = |ink: Ink| (ink.px(size.0) as u32, ink.px(size.1) as u32);
     let (sw, sh) = pixels(Ink::SVG);
@@ -64,7 +82,8 @@ pub(super) fn write_files(
     svg_draw(
         SVGBackend::with_string(&mut svg, (sw, sh)).into_drawing_area(),
         Ink::SVG,
-    )?;
+    )
+    .map_err(|e| PlotError::output(&svg_path, e))?;
     // The drawing's units stay pixels (its viewBox); its size on paper is in inches.
     let svg = svg.replacen(
         &format!("width=\"{sw}\" height=\"{sh}\""),
@@ -75,15 +94,15 @@ pub(super) fn write_files(
         ),
         1,
     );
-    let svg_path = dir.join(format!("{stem}.svg"));
-    crate::output::write_atomic(svg_path.clone(), &svg).map_err(|e| e.to_string())?;
+    crate::output::write_atomic(svg_path.clone(), &svg).map_err(|e| PlotError::output(&svg_path, e))?;
     let (w, h) = pixels(Ink::PNG);
     let mut buf = vec![0u8; (w * h * 3) as usize];
+    let png_error = |e: Box<dyn std::error::Error + Send + Sync>| PlotError::output(&png_path, e);
     png_draw(
         BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
         Ink::PNG,
-    )?;
-    let png_path = dir.join(format!("{stem}.png"));
+    )
+    .map_err(|e| png_error(e.into()))?;
     let mut bytes = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut bytes, w, h);
@@ -95,15 +114,19 @@ pub(super) fn write_files(
             yppu: DOTS_PER_METRE,
             unit: png::Unit::Meter,
         }));
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(&buf).map_err(|e| e.to_string())?;
+        let mut wr = enc.write_header().map_err(|e| png_error(e.into()))?;
+        wr.write_image_data(&buf).map_err(|e| png_error(e.into()))?;
     }
     #[cfg_attr(not(feature = "pdf"), expect(unused_mut))]
     let mut files = vec![(png_path, bytes)];
     #[cfg(feature = "pdf")]
-    files.push((dir.join(format!("{stem}.pdf")), to_pdf(&svg)?));
+    {
+        let pdf_path = dir.join(format!("{stem}.pdf"));
+        let pdf = to_pdf(&svg).map_err(|e| PlotError::output(&pdf_path, format!("SVG to PDF: {e}")))?;
+        files.push((pdf_path, pdf));
+    }
     for (path, bytes) in &files {
-        crate::output::write_atomic(path.clone(), bytes).map_err(|e| e.to_string())?;
+        crate::output::write_atomic(path.clone(), bytes).map_err(|e| PlotError::output(path, e))?;
     }
     Ok(std::iter::once(svg_path)
         .chain(files.into_iter().map(|(p, _)| p))
@@ -115,19 +138,19 @@ pub const DOTS_PER_METRE: u32 = 11_811;
 
 /// The SVG as a vector PDF (svg2pdf, feature `pdf`), its text set in the bundled font, embedded as a subset.
 #[cfg(feature = "pdf")]
-fn to_pdf(svg: &str) -> Result<Vec<u8>, String> {
+fn to_pdf(svg: &str) -> Result<Vec<u8>, Box<dyn std::error::Error + Send + Sync>> {
     use svg2pdf::usvg;
     let mut opt = usvg::Options::default();
     let db = opt.fontdb_mut();
     db.load_font_data(FONT.to_vec());
     db.set_sans_serif_family("DejaVu Sans");
-    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| format!("SVG to PDF: {e}"))?;
+    let tree = usvg::Tree::from_str(svg, &opt)?;
     let mut pdf = svg2pdf::to_pdf(
         &tree,
         svg2pdf::ConversionOptions::default(),
         svg2pdf::PageOptions::default(),
     )
-    .map_err(|e| format!("SVG to PDF: {e:?}"))?;
+    .map_err(|e| format!("{e:?}"))?;
     sort_resource_entries(&mut pdf);
     Ok(pdf)
 }

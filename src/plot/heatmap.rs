@@ -2,7 +2,7 @@
 //! colour bar, written as SVG, PNG and (feature `pdf`) PDF like every figure.
 
 use super::chart::{Heatmap, axis, titled};
-use super::files::{Ink, write_files};
+use super::files::{Drawn, Ink, write_files};
 use super::text::{MARGIN_PT, TEXT_PT, X_BAND_PT, fit, labels, text_pt, thinned, title_band};
 use super::ticks::{Ticked, significant, ticks};
 use plotters::coord::Shift;
@@ -49,13 +49,8 @@ fn heatmap_plot_height(h: &Heatmap) -> f64 {
     height - title_band(&h.title, width) - 2.0 * MARGIN_PT - X_BAND_PT
 }
 
-fn draw_heatmap<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    h: &Heatmap,
-    ink: Ink,
-) -> Result<(), String> {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
-    root.fill(&WHITE).map_err(e)?;
+fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap, ink: Ink) -> Drawn {
+    root.fill(&WHITE)?;
     let scaled = |v: f64| axis(v, h.log);
     let (lo, hi) = {
         let vals: Vec<f64> = h
@@ -109,8 +104,7 @@ fn draw_heatmap<DB: DrawingBackend>(
         .build_cartesian_2d(
             Ticked::new(0.0, nx as f64, centres(&xs)),
             Ticked::new(0.0, ny as f64, centres(&ys)),
-        )
-        .map_err(e)?;
+        )?;
     let at = |labels: &[String], v: f64| labels.get(v.floor() as usize).cloned().unwrap_or_default();
     chart
         .configure_mesh()
@@ -123,8 +117,7 @@ fn draw_heatmap<DB: DrawingBackend>(
         .set_all_tick_mark_size(ink.px(2.5))
         .label_style(ink.font(TEXT_PT))
         .axis_desc_style(ink.font(TEXT_PT))
-        .draw()
-        .map_err(e)?;
+        .draw()?;
     // Each cell's value, where every value fits its cell (the colour bar says it otherwise).
     let cell_label = |v: f64| {
         if v.is_finite() {
@@ -147,25 +140,21 @@ fn draw_heatmap<DB: DrawingBackend>(
                 RGBColor(220, 220, 220).filled()
             };
             let (x, y) = (i as f64, j as f64);
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(x, y), (x + 1.0, y + 1.0)],
-                    fill,
-                )))
-                .map_err(e)?;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(x, y), (x + 1.0, y + 1.0)],
+                fill,
+            )))?;
             if fits {
                 let ink_colour = if t(v) > 0.6 { BLACK } else { WHITE };
                 let style = ink
                     .font(TEXT_PT)
                     .color(&ink_colour)
                     .pos(Pos::new(HPos::Center, VPos::Center));
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        cell_label(v),
-                        (x + 0.5, y + 0.5),
-                        style,
-                    )))
-                    .map_err(e)?;
+                chart.draw_series(std::iter::once(Text::new(
+                    cell_label(v),
+                    (x + 0.5, y + 0.5),
+                    style,
+                )))?;
             }
         }
     }
@@ -179,8 +168,7 @@ fn draw_heatmap<DB: DrawingBackend>(
         bar.draw(&Rectangle::new(
             [(0, y(b)), (ink.px(8.0), y(a))],
             viridis((a + b) / 2.0).filled(),
-        ))
-        .map_err(e)?;
+        ))?;
     }
     let label_style = ink
         .font(TEXT_PT)
@@ -191,10 +179,8 @@ fn draw_heatmap<DB: DrawingBackend>(
         bar.draw(&PathElement::new(
             vec![(ink.px(8.0), y), (ink.px(11.0), y)],
             BLACK.stroke_width(ink.stroke(0.6)),
-        ))
-        .map_err(e)?;
-        bar.draw(&Text::new(label, (ink.px(12.0), y), label_style.clone()))
-            .map_err(e)?;
+        ))?;
+        bar.draw(&Text::new(label, (ink.px(12.0), y), label_style.clone()))?;
     }
     let name = if h.log {
         format!("{} (log scale)", h.value_label)
@@ -213,9 +199,8 @@ fn draw_heatmap<DB: DrawingBackend>(
             ink.px((top + bottom) / 2.0),
         ),
         along,
-    ))
-    .map_err(e)?;
-    root.present().map_err(|e| e.to_string())
+    ))?;
+    Ok(root.present()?)
 }
 
 /// [`save`] for a heatmap.
@@ -227,5 +212,4 @@ pub fn save_heatmap(h: &Heatmap, dir: &Path, stem: &str) -> Result<Vec<PathBuf>,
         |svg, ink| draw_heatmap(svg, h, ink),
         |png, ink| draw_heatmap(png, h, ink),
     )
-    .map_err(super::PlotError::Output)
 }

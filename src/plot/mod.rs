@@ -19,16 +19,21 @@ use sweep::sweep_figures;
 
 /// A CSV file as columns of text.
 pub struct Table {
+    pub path: PathBuf,
     pub header: Vec<String>,
     pub rows: Vec<Vec<String>>,
 }
 
 impl Table {
-    pub fn read(path: &Path) -> Result<Table, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn read(path: &Path) -> Result<Table, PlotError> {
+        let text = std::fs::read_to_string(path).map_err(|e| PlotError::Unreadable {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
         let mut records = crate::output::csv_records(&text).into_iter().map(|r| r.fields);
         let header = records.next().unwrap_or_default();
         Ok(Table {
+            path: path.to_path_buf(),
             header,
             rows: records.collect(),
         })
@@ -38,9 +43,17 @@ impl Table {
         self.header.iter().position(|h| h == name)
     }
 
+    /// Column `name`'s index, which the figures need.
+    pub fn need(&self, name: &str) -> Result<usize, PlotError> {
+        self.col(name).ok_or_else(|| PlotError::NoColumn {
+            table: self.path.clone(),
+            column: name.to_string(),
+        })
+    }
+
     /// Column `name` as numbers (NaN where not a number).
-    pub fn numbers(&self, name: &str) -> Result<Vec<f64>, String> {
-        let i = self.col(name).ok_or_else(|| format!("no column `{name}`"))?;
+    pub fn numbers(&self, name: &str) -> Result<Vec<f64>, PlotError> {
+        let i = self.need(name)?;
         Ok(self
             .rows
             .iter()
@@ -78,21 +91,6 @@ impl Default for Options {
             marks_x: Vec::new(),
             animate: false,
         }
-    }
-}
-
-/// `--width`: `column` (3.5 in), `page` (7 in) or a width in inches, 2 to 20.
-pub fn parse_width(s: &str) -> Result<f64, String> {
-    match s {
-        "column" => Ok(COLUMN_IN),
-        "page" => Ok(PAGE_IN),
-        _ => match s.parse::<f64>() {
-            Ok(w) if (2.0..=20.0).contains(&w) => Ok(w),
-            Ok(w) => Err(format!("{w} in is outside 2 to 20 inches")),
-            Err(_) => Err(format!(
-                "`{s}` is not column, page or a width in inches (2 to 20)"
-            )),
-        },
     }
 }
 
@@ -177,31 +175,42 @@ fn single(chart: Chart, aspect: f64, width_in: f64) -> Figure {
 /// A line chart's height over its width (the golden ratio's inverse, as in many journals).
 const LINE_ASPECT: f64 = 0.62;
 
-/// Why figures could not be drawn: the data (exit code 2) or writing them (exit code 1).
-#[derive(Debug, Clone, PartialEq)]
+/// Why figures (or a replay page) could not be made: the data (exit code 2, `is_input`) or
+/// drawing and writing them (exit code 1).
+#[derive(Debug, thiserror::Error)]
 pub enum PlotError {
-    Input(String),
-    Output(String),
+    /// A file of the folder cannot be read.
+    #[error("{}: {reason}", path.display())]
+    Unreadable { path: PathBuf, reason: String },
+    /// A table without a column the figures need.
+    #[error("{}: no column `{column}`", table.display())]
+    NoColumn { table: PathBuf, column: String },
+    /// A folder holding neither a run nor a sweep.
+    #[error("{}: neither a run (timeseries.csv) nor a sweep (runs.csv)", dir.display())]
+    NotAResult { dir: PathBuf },
+    /// A table with nothing to draw (`what` says what is missing).
+    #[error("{}: {what}", table.display())]
+    Empty { table: PathBuf, what: &'static str },
+    /// Drawing or writing the file at `path` failed.
+    #[error("{}: {source}", path.display())]
+    Output {
+        path: PathBuf,
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }
 
-impl std::fmt::Display for PlotError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            PlotError::Input(m) | PlotError::Output(m) => f.write_str(m),
+impl PlotError {
+    /// Whether the data is at fault (exit code 2), not the drawing or the disk.
+    pub fn is_input(&self) -> bool {
+        !matches!(self, PlotError::Output { .. })
+    }
+
+    /// Drawing or writing `path` failed with `e`.
+    pub fn output(path: &Path, e: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> PlotError {
+        PlotError::Output {
+            path: path.to_path_buf(),
+            source: e.into(),
         }
-    }
-}
-
-/// Errors in reading and checking the data.
-impl From<String> for PlotError {
-    fn from(m: String) -> PlotError {
-        PlotError::Input(m)
-    }
-}
-
-impl From<&str> for PlotError {
-    fn from(m: &str) -> PlotError {
-        PlotError::Input(m.to_string())
     }
 }
 
@@ -212,15 +221,14 @@ pub fn plot_dir(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     } else if dir.join("timeseries.csv").exists() {
         run_figures(dir, opts)
     } else {
-        Err(PlotError::Input(format!(
-            "{}: neither a run (timeseries.csv) nor a sweep (runs.csv)",
-            dir.display()
-        )))
+        Err(PlotError::NotAResult {
+            dir: dir.to_path_buf(),
+        })
     }
 }
 
 /// Per-agent (t, x, y, err_x, err_y, ref_x, ref_y) rows of a run's time series.
-fn by_agent(ts: &Table) -> Result<BTreeMap<usize, Vec<[f64; 7]>>, String> {
+fn by_agent(ts: &Table) -> Result<BTreeMap<usize, Vec<[f64; 7]>>, PlotError> {
     let cols = ["t_s", "x_m", "y_m", "err_x_m", "err_y_m", "ref_x_m", "ref_y_m"].map(|c| ts.numbers(c));
     let cols: Vec<Vec<f64>> = cols.into_iter().collect::<Result<_, _>>()?;
     let agent = ts.numbers("agent")?;

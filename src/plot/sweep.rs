@@ -56,21 +56,21 @@ const SWEEP_METRICS: [&str; 7] = [
 
 pub(super) fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     let t = Table::read(&dir.join("runs.csv"))?;
-    let (seed, status) = (
-        t.col("seed").ok_or("runs.csv has no seed column")?,
-        t.col("status").ok_or("runs.csv has no status column")?,
-    );
+    let (seed, status) = (t.need("seed")?, t.need("status")?);
     let swept: Vec<String> = t.header[seed + 1..status].to_vec();
     let x_key = opts
         .x
         .clone()
         .or_else(|| swept.first().cloned())
-        .ok_or("the sweep has no swept key")?;
+        .ok_or_else(|| PlotError::Empty {
+            table: t.path.clone(),
+            what: "the sweep has no swept key",
+        })?;
     let group_key = opts
         .group
         .clone()
         .or_else(|| swept.iter().find(|k| **k != x_key).cloned());
-    let xi = t.col(&x_key).ok_or_else(|| format!("no column `{x_key}`"))?;
+    let xi = t.need(&x_key)?;
     let gi = group_key.as_ref().and_then(|g| t.col(g));
     let metrics: Vec<String> = if opts.metrics.is_empty() {
         SWEEP_METRICS
@@ -83,7 +83,7 @@ pub(super) fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, 
     };
     let mut out = Vec::new();
     for metric in &metrics {
-        let mi = t.col(metric).ok_or_else(|| format!("no column `{metric}`"))?;
+        let mi = t.need(metric)?;
         // group → x → values (ok runs only; NaN values, such as never-settled, left out).
         let mut data: BTreeMap<String, BTreeMap<String, Vec<f64>>> = BTreeMap::new();
         for r in t

@@ -74,20 +74,10 @@ pub fn view_dir(dir: &Path, out: Option<&Path>) -> Result<Vec<PathBuf>, PlotErro
         write(&page, &data.title, "run", &data)?;
         Ok(vec![page])
     } else {
-        Err(PlotError::Input(format!(
-            "{}: neither a run (timeseries.csv) nor a sweep (runs.csv)",
-            dir.display()
-        )))
+        Err(PlotError::NotAResult {
+            dir: dir.to_path_buf(),
+        })
     }
-}
-
-fn read(path: &Path) -> Result<Table, PlotError> {
-    Table::read(path).map_err(PlotError::Input)
-}
-
-fn numbers(t: &Table, path: &Path, col: &str) -> Result<Vec<f64>, PlotError> {
-    t.numbers(col)
-        .map_err(|e| PlotError::Input(format!("{}: {e}", path.display())))
 }
 
 /// Sample times kept out of `all` so that `agents` tracks stay within MAX_POINTS.
@@ -109,17 +99,17 @@ fn slot_of(times: &[f64], t: f64) -> usize {
 
 fn run_data(dir: &Path) -> Result<RunData, PlotError> {
     let ts_path = dir.join("timeseries.csv");
-    let ts = read(&ts_path)?;
-    let col = |c: &str| numbers(&ts, &ts_path, c);
+    let ts = Table::read(&ts_path)?;
+    let col = |c: &str| ts.numbers(c);
     let (t, agent) = (col("t_s")?, col("agent")?);
     let fields = ["x_m", "y_m", "xhat_m", "yhat_m", "ref_x_m", "ref_y_m"].map(col);
     let fields: Vec<Vec<f64>> = fields.into_iter().collect::<Result<_, _>>()?;
     let n_agents = agent.iter().fold(0usize, |m, a| m.max(*a as usize + 1));
     if n_agents == 0 {
-        return Err(PlotError::Input(format!(
-            "{}: no samples to replay",
-            ts_path.display()
-        )));
+        return Err(PlotError::Empty {
+            table: ts_path,
+            what: "no samples to replay",
+        });
     }
     let mut all: Vec<f64> = t.clone();
     all.sort_by(f64::total_cmp);
@@ -271,8 +261,8 @@ fn topology_series(dir: &Path, times: &[f64]) -> Result<Vec<f64>, PlotError> {
     if !path.exists() {
         return Ok(vec![f64::NAN; times.len()]);
     }
-    let t = read(&path)?;
-    let (ts, l2) = (numbers(&t, &path, "t_s")?, numbers(&t, &path, "lambda2")?);
+    let t = Table::read(&path)?;
+    let (ts, l2) = (t.numbers("t_s")?, t.numbers("lambda2")?);
     let mut out = vec![f64::NAN; times.len()];
     for (t, v) in ts.iter().zip(l2) {
         let k = slot_of(times, *t);
@@ -296,12 +286,10 @@ fn receptions(dir: &Path, times: &[f64], notes: &mut Vec<String>) -> Result<Rece
     if !path.exists() {
         return Ok((None, None, None));
     }
-    let t = read(&path)?;
-    let col = |c: &str| numbers(&t, &path, c);
+    let t = Table::read(&path)?;
+    let col = |c: &str| t.numbers(c);
     let (from, to, sent, end) = (col("from")?, col("to")?, col("sent_s")?, col("end_s")?);
-    let outcome = t
-        .col("outcome")
-        .ok_or_else(|| PlotError::Input(format!("{}: no column `outcome`", path.display())))?;
+    let outcome = t.need("outcome")?;
     let mut counts: Vec<std::collections::BTreeMap<(u32, u32), [u32; 2]>> =
         vec![Default::default(); times.len()];
     let step = t.rows.len().div_ceil(MAX_PACKETS).max(1);
@@ -346,8 +334,8 @@ fn plans(dir: &Path) -> Result<Option<Vec<Plan>>, PlotError> {
     if !path.exists() {
         return Ok(None);
     }
-    let t = read(&path)?;
-    let col = |c: &str| numbers(&t, &path, c);
+    let t = Table::read(&path)?;
+    let col = |c: &str| t.numbers(c);
     let (round, agent, ts, x, y) = (
         col("round_t_s")?,
         col("agent")?,
@@ -374,17 +362,15 @@ fn summary_pairs(dir: &Path) -> Result<Vec<(String, String)>, PlotError> {
     if !path.exists() {
         return Ok(Vec::new());
     }
-    let t = read(&path)?;
+    let t = Table::read(&path)?;
     let row = t.rows.first().cloned().unwrap_or_default();
     Ok(t.header.into_iter().zip(row).collect())
 }
 
 /// A sweep's page: its runs.csv as a table; runs whose files were kept get a page each.
 fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    let runs = read(&dir.join("runs.csv"))?;
-    let id = runs
-        .col("run_id")
-        .ok_or_else(|| PlotError::Input(format!("{}: no column `run_id`", dir.join("runs.csv").display())))?;
+    let runs = Table::read(&dir.join("runs.csv"))?;
+    let id = runs.need("run_id")?;
     let mut written = Vec::new();
     let mut links = Vec::new();
     for row in &runs.rows {
@@ -427,7 +413,7 @@ fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, PlotError> {
 /// The page: the style, the data as JSON (`<` escaped so no text in it can close the
 /// script), and the viewer's script, which draws `kind` ("run" or "sweep").
 fn write(page: &Path, title: &str, kind: &str, data: &impl Serialize) -> Result<(), PlotError> {
-    let json = serde_json::to_string(data).map_err(|e| PlotError::Output(e.to_string()))?;
+    let json = serde_json::to_string(data).map_err(|e| PlotError::output(page, e))?;
     // NaN is not JSON: serde_json writes null, which the viewer reads as "no value".
     let json = json.replace('<', "\\u003c");
     let title = title.replace('&', "&amp;").replace('<', "&lt;");
@@ -436,8 +422,7 @@ fn write(page: &Path, title: &str, kind: &str, data: &impl Serialize) -> Result<
          <style>\n{STYLE}</style></head>\n<body>\n<script id=\"shoal-data\" type=\"application/json\" data-kind=\"{kind}\">{json}</script>\n\
          <script>\n{SCRIPT}</script>\n</body></html>\n"
     );
-    crate::output::write_atomic(page.to_path_buf(), html)
-        .map_err(|e| PlotError::Output(format!("{}: {e}", page.display())))
+    crate::output::write_atomic(page.to_path_buf(), html).map_err(|e| PlotError::output(page, e))
 }
 
 #[cfg(test)]
