@@ -21,12 +21,14 @@ use slab::Slab;
 
 use crate::acoustic::grid::Grid;
 use crate::acoustic::{Arrival, Budget, Cause, Channel, End, Fading, Loss, Mac, Meter, Receiver, State};
-use crate::engine::SimTime;
+use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{AgentEnergy, Sink, Transmission};
 use crate::scenario::Scenario;
 use crate::scenario::traffic::Traffic;
 
 use super::links::{Links, NO_LINK};
+use super::recorder::Recorder;
+use super::space::Space;
 use super::{Event, Payload, V2, World};
 
 /// The link layer's state in a run: packets in flight and their receptions, every agent's
@@ -290,6 +292,101 @@ impl LinkLayer {
             }
         }
     }
+
+    /// Sends packet `id` (agent k's `seq`-th) to every agent it may reach from `space`'s
+    /// positions: each one within reach gets a reception, filed on its receiver's timeline
+    /// or decided at once ([`LinkLayer::file`]); those beyond reach are range losses in
+    /// `rec`. A packet no one will receive is freed.
+    pub(super) fn broadcast(
+        &mut self,
+        sc: &Scenario,
+        now: SimTime,
+        (k, id, seq): (usize, u32, u64),
+        space: &Space,
+        rec: &mut Recorder,
+        sched: &mut Scheduler<Event>,
+    ) {
+        let ch = &sc.channel;
+        let budget = self.budget;
+        let interacting = interacting(ch);
+        let n = space.positions.len();
+        let cut = self.packets[id as usize].cut;
+        // Without links.csv an agent beyond reach in (x, y) is only a range loss, counted
+        // below with those the grid never visits; with it, each such link books its own.
+        let within = if sc.links_output {
+            f64::INFINITY
+        } else {
+            budget.reach_m + space.drift_m
+        };
+        // Without a MAC every path comes first, in a loop of its own: their square roots and
+        // divisions do not wait on one another, nor on the filing of receptions below (a
+        // measured gain there; with a MAC, where receptions cost more, it measured slower).
+        let up_front = !interacting;
+        let (grid, positions) = (space.grid(), &space.positions[..]);
+        self.find_candidates(ch, positions, grid, within, k, up_front);
+        // Every other agent is one attempt; those the grid never visits are out of reach.
+        rec.sent += n as u64 - 1;
+        let visited = self.candidates.iter().filter(|&&l| l as usize != k).count();
+        rec.lost[Cause::Range] += (n - 1 - visited) as u64;
+        let mut pending = 0;
+        for i in 0..self.candidates.len() {
+            let l = self.candidates[i];
+            if l as usize == k {
+                continue;
+            }
+            let link = if sc.links_output {
+                self.links.row(k as u32, l)
+            } else {
+                NO_LINK
+            };
+            let l = l as usize;
+            let path = if up_front {
+                self.candidate_paths[i]
+            } else {
+                self.path(ch, &space.positions, k, l)
+            };
+            let Some((delay, power)) = path else {
+                self.book_loss(rec, link, Cause::Range);
+                continue;
+            };
+            let power = power * self.fading.gain(sc.seed, k as u64, l as u64, seq);
+            if sc.receptions_output && self.ocean.is_some() {
+                let spread = self.spread(&space.positions, k, l);
+                self.spreads.insert(((id as u64) << 32) | l as u64, spread as f32);
+            }
+            pending += 1;
+            let start = now + delay;
+            let end = start + cut.unwrap_or(budget.airtime);
+            let erased = self.erased(sc, k as u32, l as u32, seq);
+            let reception = Reception {
+                packet: id,
+                to: l as u32,
+                link,
+                arrival: Arrival {
+                    key: u32::MAX, // its slab key, once it has one
+                    start,
+                    end,
+                    power,
+                    erased,
+                },
+                outcome: None,
+            };
+            self.file(sc, sched, reception, interacting);
+        }
+        if pending == 0 {
+            self.packets.remove(id as usize);
+        } else {
+            self.packets[id as usize].pending = pending;
+        }
+    }
+
+    /// Books a loss to `cause`: in the summary's counts and, with links.csv, on its link.
+    pub(super) fn book_loss(&mut self, rec: &mut Recorder, link: u32, cause: Cause) {
+        rec.lost[cause] += 1;
+        if link != NO_LINK {
+            self.links.count(link, Some(cause));
+        }
+    }
 }
 
 impl World<'_> {
@@ -305,7 +402,7 @@ impl World<'_> {
     /// Whether receptions interact at the receiver (any MAC), so that arrivals go through
     /// the receivers' timelines.
     pub(super) fn interacting(&self) -> bool {
-        !matches!(self.sc.channel.mac, Mac::None)
+        interacting(&self.sc.channel)
     }
 
     /// Agent k's packet is due: it goes now (ALOHA, TDMA at its slot, no MAC), or, under
@@ -404,77 +501,8 @@ impl World<'_> {
             cut,
         };
         let id = self.link.packets.insert(packet) as u32;
-        let n = self.agents.len();
-        // Without links.csv an agent beyond reach in (x, y) is only a range loss, counted
-        // below with those the grid never visits; with it, each such link books its own.
-        let within = if sc.links_output {
-            f64::INFINITY
-        } else {
-            budget.reach_m + self.space.drift_m
-        };
-        // Without a MAC every path comes first, in a loop of its own: their square roots and
-        // divisions do not wait on one another, nor on the filing of receptions below (a
-        // measured gain there; with a MAC, where receptions cost more, it measured slower).
-        let up_front = !interacting;
-        let (grid, positions) = (self.space.grid(), &self.space.positions[..]);
-        self.link
-            .find_candidates(ch, positions, grid, within, k, up_front);
-        // Every other agent is one attempt; those the grid never visits are out of reach.
-        self.rec.sent += n as u64 - 1;
-        let visited = self.link.candidates.iter().filter(|&&l| l as usize != k).count();
-        self.rec.lost[Cause::Range] += (n - 1 - visited) as u64;
-        let mut pending = 0;
-        for i in 0..self.link.candidates.len() {
-            let l = self.link.candidates[i];
-            if l as usize == k {
-                continue;
-            }
-            let link = if sc.links_output {
-                self.link.links.row(k as u32, l)
-            } else {
-                NO_LINK
-            };
-            let l = l as usize;
-            let path = if up_front {
-                self.link.candidate_paths[i]
-            } else {
-                self.link.path(ch, &self.space.positions, k, l)
-            };
-            let Some((delay, power)) = path else {
-                self.count_loss(link, Cause::Range);
-                continue;
-            };
-            let power = power * self.link.fading.gain(sc.seed, k as u64, l as u64, seq);
-            if sc.receptions_output && self.link.ocean.is_some() {
-                let spread = self.link.spread(&self.space.positions, k, l);
-                self.link
-                    .spreads
-                    .insert(((id as u64) << 32) | l as u64, spread as f32);
-            }
-            pending += 1;
-            let start = now + delay;
-            let end = start + cut.unwrap_or(budget.airtime);
-            let erased = self.link.erased(sc, k as u32, l as u32, seq);
-            let reception = Reception {
-                packet: id,
-                to: l as u32,
-                link,
-                arrival: Arrival {
-                    key: u32::MAX, // its slab key, once it has one
-                    start,
-                    end,
-                    power,
-                    erased,
-                },
-                outcome: None,
-            };
-            self.link.file(sc, &mut self.sched, reception, interacting);
-        }
-        if pending == 0 {
-            self.link.packets.remove(id as usize);
-        } else {
-            self.link.packets[id as usize].pending = pending;
-        }
+        let (link, space) = (&mut self.link, &self.space);
+        link.broadcast(sc, now, (k, id, seq), space, &mut self.rec, &mut self.sched);
     }
 
     /// Schedules agent k's next send after the one at `last` (`None`: its first), as the
@@ -537,6 +565,12 @@ impl World<'_> {
         }
         total
     }
+}
+
+/// Whether receptions on `ch` interact at the receiver (any MAC), so that arrivals go
+/// through the receivers' timelines.
+fn interacting(ch: &Channel) -> bool {
+    !matches!(ch.mac, Mac::None)
 }
 
 #[cfg(test)]
@@ -648,5 +682,67 @@ mod tests {
         assert_eq!(link.alone(&sc, &reception(whole, true)), Err(Cause::Channel));
         assert_eq!(link.alone(&sc, &reception(whole, false)), Ok(()));
         assert_eq!(link.alone(&sc, &reception(cut, false)), Err(Cause::Depleted));
+    }
+
+    #[test]
+    fn a_broadcast_files_a_reception_for_each_agent_within_reach_and_counts_the_rest_as_range_losses() {
+        for mac in ["none", "aloha"] {
+            let set = ["channel.range_m=22".to_string(), format!("channel.mac=\"{mac}\"")];
+            let sc = crate::scenario::bundled(
+                "paper-formation.toml",
+                &set.iter().map(String::as_str).collect::<Vec<_>>(),
+            );
+            let (mut link, p) = layer(&sc);
+            let reach = link.budget.reach_m;
+            let mut space = Space::new(&sc, reach);
+            space.refresh(p.iter().copied(), reach);
+            let mut rec = Recorder::new(&sc);
+            let mut sched = Scheduler::with_capacity(16);
+            let packet = Packet {
+                from: 0,
+                seq: 0,
+                sent: SimTime::ZERO,
+                est: V2::zeros(),
+                vel: V2::zeros(),
+                pending: 0,
+                payload: None,
+                cut: None,
+            };
+            let id = link.packets.insert(packet) as u32;
+            link.broadcast(&sc, SimTime::ZERO, (0, id, 0), &space, &mut rec, &mut sched);
+            let n = p.len();
+            let near: Vec<u32> = (1..n as u32)
+                .filter(|&l| link.distance(&p, 0, l as usize) <= 22.0)
+                .collect();
+            assert!(
+                !near.is_empty() && near.len() < n - 1,
+                "{mac}: the test needs both"
+            );
+            assert_eq!(rec.sent, n as u64 - 1, "{mac}: every other agent is an attempt");
+            assert_eq!(rec.lost[Cause::Range], (n - 1 - near.len()) as u64, "{mac}");
+            assert_eq!(link.packets[id as usize].pending as usize, near.len(), "{mac}");
+            // Without a MAC each reception is decided at once and waits for its end in `due`;
+            // with one it is on its receiver's timeline, its RxEnd scheduled.
+            let mut to: Vec<u32> = if mac == "none" {
+                assert!(link.receptions.is_empty());
+                link.due.iter().map(|d| d.to).collect()
+            } else {
+                assert!(link.due.is_empty());
+                let mut ends = Vec::new();
+                while let Some((t, e)) = sched.pop() {
+                    let Event::RxEnd { rx } = e else { panic!("{e:?}") };
+                    let r = &link.receptions[rx as usize];
+                    let d = link.distance(&p, 0, r.to as usize);
+                    let delay = sc
+                        .channel
+                        .propagation(d, link.depths[0], link.depths[r.to as usize]);
+                    assert_eq!(t, delay + link.budget.airtime, "{mac}: its end");
+                    ends.push(r.to);
+                }
+                ends
+            };
+            to.sort_unstable();
+            assert_eq!(to, near, "{mac}");
+        }
     }
 }

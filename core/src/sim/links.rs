@@ -121,10 +121,7 @@ pub(super) fn nearest_rank(sorted: &[u64], q: f64) -> f64 {
 
 impl World<'_> {
     pub(super) fn count_loss(&mut self, link: u32, cause: Cause) {
-        self.rec.lost[cause] += 1;
-        if link != NO_LINK {
-            self.link.links.count(link, Some(cause));
-        }
+        self.link.book_loss(&mut self.rec, link, cause);
     }
 
     /// Receptions still in flight at the end: neither delivered nor lost, so left out of the
