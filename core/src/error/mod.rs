@@ -283,4 +283,59 @@ mod tests {
             "s.toml:2:6: `bb` = -2 is out of range (allowed: 0 ≤ x ≤ 5)\n    2 | bb = -2\n      |      ^"
         );
     }
+
+    #[test]
+    fn each_kind_names_its_key_and_says_what_is_wrong() {
+        let few = ErrorKind::TooFew {
+            key: "nodes.positions".into(),
+            items: "positions",
+            min: 2,
+            found: 1,
+        };
+        assert_eq!(
+            few.to_string(),
+            "`nodes.positions` needs at least 2 positions, found 1"
+        );
+        assert_eq!(few.key(), Some("nodes.positions"));
+        let c = ErrorKind::conflict(
+            "beacon.jitter_s",
+            "beacon.period_s",
+            "the jitter must be below the period",
+        );
+        assert_eq!(c.to_string(), "the jitter must be below the period");
+        assert_eq!(c.key(), Some("beacon.jitter_s"));
+        let budget = ErrorKind::OverBudget {
+            key: "limits.max_events".into(),
+            needs: "the run would take about 2e9 events".into(),
+            budget: "1e9".into(),
+        };
+        assert_eq!(
+            budget.to_string(),
+            "the run would take about 2e9 events, over the budget `limits.max_events` = 1e9; \
+             raise it (--set limits.max_events=...) to run it anyway"
+        );
+        let cycle = ErrorKind::IncludeCycle {
+            chain: vec!["a.toml".into(), "b.toml".into(), "a.toml".into()],
+        };
+        assert_eq!(
+            cycle.to_string(),
+            "`file` includes form a cycle: a.toml → b.toml → a.toml"
+        );
+        assert_eq!(cycle.key(), None);
+        let inner = ConfigError::file(
+            "s.toml",
+            ErrorKind::Unreadable {
+                reason: "gone".into(),
+            },
+        );
+        let refused = ErrorKind::Refused {
+            what: "the sweep's scenario".into(),
+            source: Box::new(inner),
+        };
+        assert_eq!(
+            refused.to_string(),
+            "the sweep's scenario is refused: s.toml: cannot read: gone"
+        );
+        assert!(std::error::Error::source(&refused).is_some());
+    }
 }

@@ -239,13 +239,7 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
         vec![cfg.string(&at("key"), None)?]
     };
     if keys.is_empty() {
-        let kind = ErrorKind::TooFew {
-            key: at("keys"),
-            items: "keys",
-            min: 1,
-            found: 0,
-        };
-        return Err(cfg.error(&at("keys"), kind));
+        return Err(none(cfg, &at("keys"), "keys"));
     }
     let values: Vec<Vec<String>> = if cfg.has(&at("values")) {
         let raw = cfg.array(&at("values"))?.unwrap_or_default();
@@ -287,13 +281,7 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
             .collect()
     };
     if values.is_empty() {
-        let kind = ErrorKind::TooFew {
-            key: at("values"),
-            items: "values",
-            min: 1,
-            found: 0,
-        };
-        return Err(cfg.error(&at("values"), kind));
+        return Err(none(cfg, &at("values"), "values"));
     }
     // Two equal values would be one point under one id: refused, naming both (a range's
     // values are written to 1e-9, so a finer step collides here too).
@@ -318,6 +306,17 @@ fn read_axis(cfg: &mut Config, i: usize) -> Result<Axis, ConfigError> {
         }
     }
     Ok(Axis { keys, values })
+}
+
+/// An axis with no `items` at `key`.
+fn none(cfg: &Config, key: &str, items: &'static str) -> ConfigError {
+    let kind = ErrorKind::TooFew {
+        key: key.into(),
+        items,
+        min: 1,
+        found: 0,
+    };
+    cfg.error(key, kind)
 }
 
 fn refused(what: &str, e: ConfigError) -> ErrorKind {
