@@ -202,6 +202,10 @@ impl Constraints for Imposed<'_> {
     fn settle(&self) -> usize {
         self.settle
     }
+
+    fn whole(&self) -> bool {
+        self.distance_terms.is_empty()
+    }
 }
 
 /// The pair weights w_k,l by agent: for each agent the others it has a weight with. Built
