@@ -46,6 +46,19 @@ def arg(name, default):
     return sys.argv[sys.argv.index(name) + 1] if name in sys.argv else default
 
 
+def no_room(root, shoal):
+    """Why random-32-32-10 has no K = 800 row: MovingAI's list stops short, and `shoal scen`
+    (asked here) cannot place that many distinct starts and goals on the map."""
+    listed = sum(1 for _ in open(root / "mapf" / "random-32-32-10-random-1.scen")) - 1
+    with tempfile.TemporaryDirectory() as out:
+        r = subprocess.run([str(shoal), "scen", "--map", "mapf/random-32-32-10.map", "--agents", "800",
+                            "--pi", "1000", "--seed", "1", "--out", f"{out}/s.scen"],
+                           cwd=root, capture_output=True, text=True)
+    why = r.stderr.strip().removeprefix("error: ") if r.returncode != 0 else "it places them"
+    return (f"random-32-32-10 has no K = 800 row: MovingAI's list holds {listed} agents, and "
+            f"`shoal scen --map mapf/random-32-32-10.map --agents 800` refuses ({why}).")
+
+
 def shoal_row(root, shoal, m, k, scen, pi, planner, timeout):
     with tempfile.TemporaryDirectory() as out:
         cmd = [str(shoal), "plan", "--map", f"mapf/{m}.map", "--scen", f"mapf/{scen}", "--agents", str(k),
@@ -148,6 +161,7 @@ def main():
         "warehouse-10-20-10-2-1 with `mapf/warehouse-10-20-10-2-1-uniform-1.scen` (starts and goals uniform "
         "over the largest open region, see `mapf/README.md`). Every run is `shoal plan --map ... --scen ... "
         "--agents K --planner P`; a plan is solved with no collision. "
+        + no_room(root, shoal) + " "
         + ("EECBS (Li, Ruml & Koenig, AAAI 2021; bounded-suboptimal, w = 1.2, the solver most MAPF papers "
            f"compare against) ran each row right after DPC, built by `scripts/eecbs/build.sh` from {source} of "
            "its public repository and run as an external program with the same time limit; the last column is "
