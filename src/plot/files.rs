@@ -97,12 +97,11 @@ pub(super) fn write_files(
     crate::output::write_atomic(svg_path.clone(), &svg).map_err(|e| PlotError::output(&svg_path, e))?;
     let (w, h) = pixels(Ink::PNG);
     let mut buf = vec![0u8; (w * h * 3) as usize];
-    let png_error = |e: Box<dyn std::error::Error + Send + Sync>| PlotError::output(&png_path, e);
     png_draw(
         BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
         Ink::PNG,
     )
-    .map_err(|e| png_error(e.into()))?;
+    .map_err(|e| PlotError::output(&png_path, e))?;
     let mut bytes = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut bytes, w, h);
@@ -114,8 +113,9 @@ pub(super) fn write_files(
             yppu: DOTS_PER_METRE,
             unit: png::Unit::Meter,
         }));
-        let mut wr = enc.write_header().map_err(|e| png_error(e.into()))?;
-        wr.write_image_data(&buf).map_err(|e| png_error(e.into()))?;
+        let mut wr = enc.write_header().map_err(|e| PlotError::output(&png_path, e))?;
+        wr.write_image_data(&buf)
+            .map_err(|e| PlotError::output(&png_path, e))?;
     }
     #[cfg_attr(not(feature = "pdf"), expect(unused_mut))]
     let mut files = vec![(png_path, bytes)];
@@ -245,9 +245,9 @@ mod tests {
             width_in: 3.5,
         };
         let read = || std::fs::read(dir.join("f.pdf")).unwrap();
-        save(&fig, &dir, "f").unwrap();
+        save(&fig, dir, "f").unwrap();
         let first = read();
-        save(&fig, &dir, "f").unwrap();
+        save(&fig, dir, "f").unwrap();
         assert_eq!(first, read());
         assert!(first.starts_with(b"%PDF"));
         assert!(
