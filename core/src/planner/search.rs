@@ -194,8 +194,9 @@ struct Open {
 
 /// The open list: one heap of [`Open`] entries, or, where f takes few values (whole-number
 /// costs), buckets by f, each a heap by (g, state), so that each push and pop works on a
-/// small heap (measured: about 10 % off DPC at K = 200 on random-32-32-10, and 10 % slower
-/// with π's fractional costs, where every bucket holds a few states). Both give states in
+/// small heap (paired whole-process `shoal plan` runs against the one heap: 0.90 on
+/// random-32-32-10 at K = 200; 1.12 with π on room-32-32-4 at K = 100, whose fractional
+/// costs leave a few states per bucket, hence the one heap there). Both give states in
 /// the same order, so which one a search uses changes its speed, never its answer.
 #[derive(Default)]
 struct OpenList {

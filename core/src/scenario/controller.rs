@@ -42,13 +42,10 @@ pub(super) fn controller_period(cfg: &mut Config) -> Result<SimTime, ConfigError
     let key = "controller.period_s";
     let p = cfg.f64(key, Some(0.0), Range::closed(0.0, 3600.0))?;
     if p > 0.0 && p < source::RESOLUTION_S {
+        let allowed = format!("0, or {} ≤ x ≤ 3600", source::RESOLUTION_S);
         return Err(cfg.error(
             key,
-            ErrorKind::OutOfRange {
-                key: key.to_string(),
-                value: crate::error::number_text(p),
-                allowed: format!("0, or {} ≤ x ≤ 3600", source::RESOLUTION_S),
-            },
+            ErrorKind::out_of_range(key, crate::error::number_text(p), allowed),
         ));
     }
     Ok(SimTime::from_secs_f64(p))

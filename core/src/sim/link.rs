@@ -293,7 +293,7 @@ impl LinkLayer {
         }
     }
 
-    /// Sends packet `id` (agent k's `seq`-th) to every agent it may reach from `space`'s
+    /// Sends packet `id` (from its sender, `from`) to every agent it may reach from `space`'s
     /// positions: each one within reach gets a reception, filed on its receiver's timeline
     /// or decided at once ([`LinkLayer::file`]); those beyond reach are range losses in
     /// `rec`. A packet no one will receive is freed.
@@ -301,7 +301,7 @@ impl LinkLayer {
         &mut self,
         sc: &Scenario,
         now: SimTime,
-        (k, id, seq): (usize, u32, u64),
+        id: u32,
         space: &Space,
         rec: &mut Recorder,
         sched: &mut Scheduler<Event>,
@@ -310,7 +310,8 @@ impl LinkLayer {
         let budget = self.budget;
         let interacting = interacting(ch);
         let n = space.positions.len();
-        let cut = self.packets[id as usize].cut;
+        let p = &self.packets[id as usize];
+        let (k, seq, cut) = (p.from as usize, p.seq, p.cut);
         // Without links.csv an agent beyond reach in (x, y) is only a range loss, counted
         // below with those the grid never visits; with it, each such link books its own.
         let within = if sc.links_output {
@@ -502,7 +503,7 @@ impl World<'_> {
         };
         let id = self.link.packets.insert(packet) as u32;
         let (link, space) = (&mut self.link, &self.space);
-        link.broadcast(sc, now, (k, id, seq), space, &mut self.rec, &mut self.sched);
+        link.broadcast(sc, now, id, space, &mut self.rec, &mut self.sched);
     }
 
     /// Schedules agent k's next send after the one at `last` (`None`: its first), as the
@@ -514,13 +515,10 @@ impl World<'_> {
             (Traffic::Beacons, None) => {
                 SimTime::from_secs_f64(rng.random_range(0.0..sc.beacon.period.as_secs_f64()))
             }
+            (Traffic::Beacons, Some(now)) if sc.beacon.jitter == SimTime::ZERO => now + sc.beacon.period,
             (Traffic::Beacons, Some(now)) => {
-                let jitter = if sc.beacon.jitter > SimTime::ZERO {
-                    let j = sc.beacon.jitter.as_secs_f64();
-                    rng.random_range(-j..j)
-                } else {
-                    0.0
-                };
+                let j = sc.beacon.jitter.as_secs_f64();
+                let jitter = rng.random_range(-j..j);
                 now + SimTime::from_secs_f64(sc.beacon.period.as_secs_f64() + jitter)
             }
             (Traffic::Poisson { rate_hz }, last) => {
@@ -709,7 +707,7 @@ mod tests {
                 cut: None,
             };
             let id = link.packets.insert(packet) as u32;
-            link.broadcast(&sc, SimTime::ZERO, (0, id, 0), &space, &mut rec, &mut sched);
+            link.broadcast(&sc, SimTime::ZERO, id, &space, &mut rec, &mut sched);
             let n = p.len();
             let near: Vec<u32> = (1..n as u32)
                 .filter(|&l| link.distance(&p, 0, l as usize) <= 22.0)

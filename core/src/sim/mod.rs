@@ -105,13 +105,6 @@ struct Streams {
     backoff: ChaCha8Rng,
 }
 
-/// The run's clock: its physics step, its end, and when the next sample is due.
-struct Clock {
-    dt: SimTime,
-    end: SimTime,
-    next_sample: SimTime,
-}
-
 /// The result of a run.
 pub struct Outcome {
     pub summary: Summary,
@@ -125,7 +118,9 @@ pub struct World<'a> {
     perception: Perception,
     /// Where the agents are, and the grid that culls by range.
     space: space::Space,
-    clock: Clock,
+    /// When the next sample is due (the step and the end are the scenario's
+    /// `physics_dt` and `duration`).
+    next_sample: SimTime,
     /// Packets, receptions and receivers: the acoustic network inside the run.
     link: link::LinkLayer,
     /// What the run measures as it goes.
@@ -224,11 +219,7 @@ impl<'a> World<'a> {
             agents,
             perception: Perception::new(sc),
             space,
-            clock: Clock {
-                dt: sc.physics_dt,
-                end: sc.duration,
-                next_sample: SimTime::ZERO,
-            },
+            next_sample: SimTime::ZERO,
             link: link::LinkLayer::new(sc, budget, ocean),
             rec: Recorder::new(sc),
             corrections: Vec::new(),
@@ -255,7 +246,7 @@ impl<'a> World<'a> {
             }
             return; // nodes hold position: no physics, no control
         }
-        self.sched.schedule(self.clock.dt, Event::PhysicsTick);
+        self.sched.schedule(sc.physics_dt, Event::PhysicsTick);
         for f in &self.features {
             f.start(sc, &mut self.sched);
         }
@@ -329,7 +320,7 @@ impl<'a> World<'a> {
                 Event::Settle => {
                     self.settle_all(now, sink);
                     let next = now + SETTLE_PERIOD;
-                    if next < self.clock.end {
+                    if next < self.sc.duration {
                         self.sched.schedule(next, Event::Settle);
                     }
                 }

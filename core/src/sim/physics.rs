@@ -69,13 +69,13 @@ impl World<'_> {
         self.feature_event(now, None, &mut crate::metrics::NullSink); // a step records nothing
         self.refresh_positions();
         self.check_separation();
-        if now >= self.clock.next_sample {
+        if now >= self.next_sample {
             self.sched.schedule(now, Event::Sample);
         }
-        if now >= self.clock.end {
+        if now >= sc.duration {
             self.sched.schedule(now, Event::End);
         } else {
-            self.sched.schedule(now + self.clock.dt, Event::PhysicsTick);
+            self.sched.schedule(now + sc.physics_dt, Event::PhysicsTick);
         }
     }
 

@@ -11,13 +11,13 @@ impl World<'_> {
         self.settle_all(now, sink); // what has arrived by now counts for AoI and the graph
         let t = now.as_secs_f64();
         let period = sc.sample_period;
-        self.clock.next_sample = now + period;
+        self.next_sample = now + period;
         if sc.network_only {
             // Without physics ticks, samples drive themselves.
             let next = now + period;
             self.sched.schedule(
-                next.min(self.clock.end),
-                if next < self.clock.end {
+                next.min(sc.duration),
+                if next < sc.duration {
                     Event::Sample
                 } else {
                     Event::End

@@ -27,21 +27,20 @@ impl Config {
             return default.ok_or_else(|| self.missing(key, &format!("a number, {range}")));
         };
         let x = number(found.item).ok_or_else(|| found.wrong_type(key, format!("a number ({range})")))?;
+        let refused = |allowed: String| {
+            found.error(ErrorKind::out_of_range(
+                key,
+                crate::error::number_text(x),
+                allowed,
+            ))
+        };
         if !range.contains(x) {
-            return Err(found.error(ErrorKind::OutOfRange {
-                key: key.to_string(),
-                value: crate::error::number_text(x),
-                allowed: range.to_string(),
-            }));
+            return Err(refused(range.to_string()));
         }
         if key.ends_with("_s") && !whole_nanoseconds(x) {
-            return Err(found.error(ErrorKind::OutOfRange {
-                key: key.to_string(),
-                value: crate::error::number_text(x),
-                allowed: format!(
-                    "{range}, in whole nanoseconds (the clock's resolution; a time is never rounded)"
-                ),
-            }));
+            return Err(refused(format!(
+                "{range}, in whole nanoseconds (the clock's resolution; a time is never rounded)"
+            )));
         }
         Ok(x)
     }
@@ -69,11 +68,11 @@ impl Config {
         };
         match found.item.as_integer() {
             Some(i) if i >= min as i64 && i as u64 <= max => Ok(i as u64),
-            Some(i) => Err(found.error(ErrorKind::OutOfRange {
-                key: key.to_string(),
-                value: i.to_string(),
-                allowed: format!("{min} ≤ x ≤ {max}"),
-            })),
+            Some(i) => Err(found.error(ErrorKind::out_of_range(
+                key,
+                i.to_string(),
+                format!("{min} ≤ x ≤ {max}"),
+            ))),
             None => Err(found.wrong_type(key, format!("a whole number ({min} ≤ x ≤ {max})"))),
         }
     }
