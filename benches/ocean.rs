@@ -2,7 +2,9 @@
 //! delay spread over (source depth, receiver depth, range) for a 5 km × 200 m box at 25 kHz
 //! (the bundled summer profile) on every core, one lookup in it, and a network-only run of
 //! 1,000 nodes (bench-uan-200's setup, `scenarios/ocean-summer-swarm.toml` at 1,000 nodes
-//! for 60 s) through the rays against the same run on straight lines, the table built before.
+//! for 60 s) through the rays against the same run on straight lines, the table built before;
+//! and the table of a CTD cast of 10 points against one of 10,000 points of the same
+//! thermocline (issue 47: the fine cast is traced as its shape needs, `Profile::simplified`).
 //!
 //! cargo bench --bench ocean && python3 scripts/bench-readme.py ocean
 
@@ -40,7 +42,38 @@ fn ocean(c: &mut Criterion) {
             b.iter(|| black_box(shoal::sim::run(&sc, &mut NullSink).summary.events))
         });
     }
+    for n in [10, 10_000] {
+        let o = cast(n);
+        g.bench_function(format!("table_cast_{n}_points_5km_100m"), |b| {
+            b.iter(|| black_box(Table::build(&o, 25_000.0, 5_000.0, 100.0).tl_db.len()))
+        });
+    }
     g.finish();
+}
+
+/// An ocean of 100 m whose profile is a CTD cast of `n` points (°C, psu) through a
+/// thermocline (tanh), with 0.002 °C of sensor noise when fine, as the scenario reader takes it.
+fn cast(n: usize) -> shoal::acoustic::ocean::Ocean {
+    let rows: Vec<String> = (0..n)
+        .map(|i| {
+            let z = 100.0 * i as f64 / (n - 1) as f64;
+            let noise = if n > 10 {
+                0.002 * (((i * 7919) % 13) as f64 / 6.0 - 1.0)
+            } else {
+                0.0
+            };
+            format!(
+                "[{z:.6}, {:.5}, 35.0]",
+                16.0 - 4.0 * ((z - 30.0) / 10.0).tanh() + noise
+            )
+        })
+        .collect();
+    let text = format!(
+        "[ocean]\ndepth_m = 100.0\nsound_speed = [{}]\nbottom = {{ sound_speed_mps = 1600.0, density_kg_m3 = 1600.0 }}\n",
+        rows.join(", ")
+    );
+    let file = shoal::scenario::SourceFile::parse(Path::new("cast.toml"), text).unwrap();
+    shoal::scenario::ocean::read(&mut shoal::scenario::Config::new(file, &[]).unwrap(), "ocean").unwrap()
 }
 
 criterion_group!(benches, ocean);

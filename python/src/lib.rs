@@ -260,9 +260,20 @@ fn sweep(
 }
 
 /// Joins the shard folders `dirs` of one sweep into `out` (as `shoal merge`); returns the rows.
+/// Planned runs that no folder holds raise ValueError naming them, unless `partial`.
 #[pyfunction]
-fn merge(dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<usize> {
-    shoal::sweep::merge(&dirs, &out).map_err(|e| PyOSError::new_err(e.to_string()))
+#[pyo3(signature = (dirs, out, partial = false))]
+fn merge(dirs: Vec<PathBuf>, out: PathBuf, partial: bool) -> PyResult<usize> {
+    let m = shoal::sweep::merge(&dirs, &out).map_err(|e| PyOSError::new_err(e.to_string()))?;
+    if !m.missing.is_empty() && !partial {
+        return Err(PyValueError::new_err(format!(
+            "{} of {} planned runs missing ({}): the merge is incomplete (partial=True accepts it)",
+            m.missing.len(),
+            m.planned,
+            m.missing.join(", ")
+        )));
+    }
+    Ok(m.runs)
 }
 
 /// A summary as (column, value) pairs.
@@ -326,6 +337,8 @@ fn tl(
         receiver_depths_m: receiver_depths,
         ranges_m,
         frequency_hz,
+        max_ray_steps: shoal::tl::DEFAULT_MAX_RAY_STEPS,
+        max_memory_gb: shoal::tl::DEFAULT_MAX_MEMORY_GB,
     };
     py.detach(|| shoal::tl::compute(&channel, &req).and_then(|t| t.write(&out)))
         .map_err(|e| match e {

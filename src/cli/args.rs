@@ -96,7 +96,7 @@ pub(super) enum Command {
         /// scenario, planner.connectivity].
         #[arg(long, value_parser = ["4", "8"])]
         connectivity: Option<String>,
-        /// Communication constraint π in cells (finite, > 0), for the pairs `--pi-graph` names.
+        /// Communication constraint π in cells (finite, at least 1), for the pairs `--pi-graph` names.
         #[arg(long, value_parser = parse_pi)]
         pi: Option<f64>,
         /// Which pairs must stay within π: chain (agents k and k + 1) or connected (the whole
@@ -107,7 +107,8 @@ pub(super) enum Command {
         /// threads are not faster on every instance: docs/planning.md) [default: 1].
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
         threads: Option<u32>,
-        /// Output directory [default: results/<map or scenario name>/plan/<planner>/].
+        /// Output directory [default: results/<scenario name>/plan/<planner>/, or
+        /// results/<map stem>-<agents>/plan/<planner>/ for --map].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Override a key of the scenario, e.g. --set planner.pi_m=30 (repeatable; with a
@@ -154,6 +155,12 @@ pub(super) enum Command {
         /// Output folder [default: results/tl/<channel file name>/].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Refuse a request estimated to take more ray steps than this (about 20 ns each).
+        #[arg(long, default_value_t = tl::DEFAULT_MAX_RAY_STEPS, value_parser = positive)]
+        max_ray_steps: f64,
+        /// Refuse a request estimated to need more memory than this, GB.
+        #[arg(long, default_value_t = tl::DEFAULT_MAX_MEMORY_GB, value_parser = positive)]
+        max_memory_gb: f64,
     },
     /// Draw figures (SVG and PNG; PDF too in a build with `--features pdf`) of a run's or a sweep's output, beside the data.
     Plot {
@@ -198,6 +205,9 @@ pub(super) enum Command {
         /// Directory for the merged runs.csv.
         #[arg(long)]
         out: PathBuf,
+        /// Exit 0 even when planned runs are missing (the manifest still names them).
+        #[arg(long)]
+        partial: bool,
     },
     /// Validate a scenario and print its agents, graph spectrum and gain checks.
     Check {
@@ -240,6 +250,14 @@ pub(super) fn parse_pi(s: &str) -> Result<f64, ValueError> {
     match s.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 1.0 => Ok(x),
         _ => Err(refuse(s, "a number of cells, 1 ≤ x < ∞")),
+    }
+}
+
+/// A budget: a finite number above 0.
+pub(super) fn positive(s: &str) -> Result<f64, ValueError> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(refuse(s, "a number, 0 < x < ∞")),
     }
 }
 

@@ -169,6 +169,8 @@ fn dispatch(command: Command) -> ExitCode {
             ranges,
             frequency_hz,
             out,
+            max_ray_steps,
+            max_memory_gb,
         } => {
             if let Some(f) = frequency_hz.filter(|f| !(f.is_finite() && *f >= 10.0 && *f <= 1e6)) {
                 eprintln!("error: --frequency-hz {f}: allowed 10 ≤ f ≤ 1000000");
@@ -187,6 +189,8 @@ fn dispatch(command: Command) -> ExitCode {
                 receiver_depths_m: receiver_depths,
                 ranges_m: ranges,
                 frequency_hz,
+                max_ray_steps,
+                max_memory_gb,
             };
             let written = tl::compute(&channel, &req).and_then(|t| {
                 let mut files = t.write(&out)?;
@@ -240,10 +244,27 @@ fn dispatch(command: Command) -> ExitCode {
         Command::Merge { out, .. } if out.exists() && !out.is_dir() => {
             refuse_non_folder(&out).expect("a non-folder")
         }
-        Command::Merge { dirs, out } => match crate::sweep::merge(&dirs, &out) {
-            Ok(n) => {
-                println!("merged {n} runs into {}", out.display());
-                Exit::Ok.into()
+        Command::Merge { dirs, out, partial } => match crate::sweep::merge(&dirs, &out) {
+            Ok(m) => {
+                println!(
+                    "merged {} of {} planned runs into {}",
+                    m.runs,
+                    m.planned,
+                    out.display()
+                );
+                for id in &m.missing {
+                    eprintln!("missing: run {id} (in no directory given, or its row was dropped)");
+                }
+                if m.missing.is_empty() || partial {
+                    Exit::Ok.into()
+                } else {
+                    eprintln!(
+                        "error: {} of {} planned runs missing: the merge is incomplete (its manifest lists them; --partial accepts it)",
+                        m.missing.len(),
+                        m.planned
+                    );
+                    Exit::RunFailed.into()
+                }
             }
             Err(e) => sweep_error(e),
         },

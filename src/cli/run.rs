@@ -48,16 +48,24 @@ pub(super) fn run_scenario(
     let (waiting, finished) = (std::thread::current(), AtomicBool::new(false));
     let done = std::thread::scope(|s| {
         let run = s.spawn(|| {
-            let done = crate::output::run_to_dir(path, &sc, &dir, Some(&*watch));
-            finished.store(true, Ordering::Release);
-            waiting.unpark(); // the command ends when the run does, not at the next look
-            done
+            // Set when the run ends, by returning or by a panic: the progress line stops
+            // either way (a panic must not leave the command waiting).
+            let _finish = Finish(&finished, &waiting);
+            crate::output::run_to_dir(path, &sc, &dir, Some(&*watch))
         });
         show_progress(&watch, sc.duration.as_secs_f64(), progress, || {
             finished.load(Ordering::Acquire)
         });
-        run.join().expect("the run thread does not panic")
+        run.join()
     });
+    let done = match done {
+        Ok(done) => done,
+        Err(panic) => {
+            let why = crate::sweep::panic_message(&*panic);
+            eprintln!("error: run panicked: {why} (a bug: please report it with the scenario)");
+            return Exit::RunFailed.into();
+        }
+    };
     match done {
         Ok(summary) => {
             for (k, v) in summary.columns() {
@@ -81,6 +89,16 @@ pub(super) fn run_scenario(
             eprintln!("error: writing {}: {e}", dir.display());
             Exit::RunFailed.into()
         }
+    }
+}
+
+/// Marks a run finished and wakes the waiting thread when dropped (on return or on a panic).
+struct Finish<'a>(&'a AtomicBool, &'a std::thread::Thread);
+
+impl Drop for Finish<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
+        self.1.unpark(); // the command ends when the run does, not at the next look
     }
 }
 

@@ -70,6 +70,9 @@ pub struct Chart {
     /// Points the axes take in though nothing is drawn there: an animation's frames keep
     /// one extent.
     pub extent: Vec<(f64, f64)>,
+    /// Names of the x values 0, 1, 2, … (a swept key whose values are names): every one
+    /// labels its tick.
+    pub x_categories: Vec<String>,
 }
 
 /// A grid of coloured cells: `values[j][i]` at column `x[i]`, row `y[j]` (NaN: no data).
@@ -240,7 +243,12 @@ fn frame(c: &Chart, panel: (f64, f64), band: f64) -> Frame {
             f.y_ticks = ticks(f.y.0, f.y.1, y_max, c.log_y);
         }
     }
-    f.x_ticks = x_ticks(f.x.0, f.x.1, f.plot.0, c.log_x);
+    f.x_ticks = if c.x_categories.is_empty() {
+        x_ticks(f.x.0, f.x.1, f.plot.0, c.log_x)
+    } else {
+        f.x = (-0.5, c.x_categories.len() as f64 - 0.5);
+        ((0..c.x_categories.len()).map(|i| i as f64).collect(), 1.0)
+    };
     f
 }
 
@@ -425,7 +433,12 @@ fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart, f: &
         .configure_mesh()
         .x_desc(desc(&c.x_label, lx))
         .y_desc(desc(&c.y_label, ly))
-        .x_label_formatter(&|v| tick_label(*v, xstep, lx))
+        .x_label_formatter(&|v| match c.x_categories.get(v.round().max(0.0) as usize) {
+            Some(name) if !c.x_categories.is_empty() => {
+                super::text::fit(name, f.plot.0 / c.x_categories.len() as f64 - 4.0)
+            }
+            _ => tick_label(*v, xstep, lx),
+        })
         .y_label_formatter(&|v| tick_label(*v, ystep, ly))
         // A light major grid only: no minor lines competing with the data.
         .bold_line_style(BLACK.mix(0.12).stroke_width(ink.stroke(0.5)))
@@ -512,6 +525,27 @@ pub fn save(f: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::P
 
 /// Writes `frames` (figures of one layout: the first's) as an animated GIF at 96 dpi, each
 /// shown for `delay_cs` hundredths of a second, looping. Returns the path.
+/// An animation's one palette: the series' colours ([`color`], grey among them) each with
+/// its blends towards the white page (anti-aliased edges), and 16 greys for text and axes.
+/// Every vehicle keeps its own colour (a quantiser fitted to the frames merged the
+/// leader's blue with AUV2's bluish green).
+fn gif_palette() -> Vec<[u8; 3]> {
+    let mut p: Vec<[u8; 3]> = (0..=15u8).map(|g| [g * 17; 3]).collect();
+    for c in (0..8).chain([GREY]).map(color) {
+        for t in [1.0, 0.75, 0.5, 0.25] {
+            let blend = |v: u8| (t * v as f64 + (1.0 - t) * 255.0).round() as u8;
+            p.push([blend(c.0), blend(c.1), blend(c.2)]);
+        }
+    }
+    p
+}
+
+/// The index of the palette's entry nearest to the pixel `rgb` (squared RGB distance).
+fn closest(palette: &[[u8; 3]], rgb: &[u8]) -> u8 {
+    let d = |c: &[u8; 3]| (0..3).map(|i| (c[i] as i32 - rgb[i] as i32).pow(2)).sum::<i32>();
+    (0..palette.len()).min_by_key(|&i| d(&palette[i])).unwrap_or(0) as u8
+}
+
 pub fn save_gif(frames: &[Figure], path: &Path, delay_cs: u16) -> Result<PathBuf, super::PlotError> {
     let out = |e: String| super::PlotError::output(path, e);
     let first = frames.first().ok_or_else(|| out("no frames".into()))?;
@@ -530,6 +564,8 @@ pub fn save_gif(frames: &[Figure], path: &Path, delay_cs: u16) -> Result<PathBuf
         enc.set_repeat(gif::Repeat::Infinite)
             .map_err(|e| out(e.to_string()))?;
         let mut buf = vec![0u8; (w * h * 3) as usize];
+        let palette = gif_palette();
+        let mut nearest: std::collections::HashMap<[u8; 3], u8> = std::collections::HashMap::new();
         for f in frames {
             buf.fill(255);
             draw_figure(
@@ -539,8 +575,15 @@ pub fn save_gif(frames: &[Figure], path: &Path, delay_cs: u16) -> Result<PathBuf
                 ink,
             )
             .map_err(|e| out(e.to_string()))?;
-            // Colour quantisation (NeuQuant) at speed 10: its documented default trade-off.
-            let mut frame = gif::Frame::from_rgb_speed(gw, gh, &buf, 10);
+            let pixels: Vec<u8> = buf
+                .chunks_exact(3)
+                .map(|p| {
+                    *nearest
+                        .entry([p[0], p[1], p[2]])
+                        .or_insert_with(|| closest(&palette, p))
+                })
+                .collect();
+            let mut frame = gif::Frame::from_palette_pixels(gw, gh, pixels, palette.as_flattened(), None);
             frame.delay = delay_cs;
             enc.write_frame(&frame).map_err(|e| out(e.to_string()))?;
         }

@@ -88,7 +88,13 @@ fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &Heatmap, i
     let plot_w = width - bar_band - 2.0 * MARGIN_PT - y_band_pt;
     let plot_h = bar_len;
     let (cell_w, cell_h) = (plot_w / nx.max(1) as f64, plot_h / ny.max(1) as f64);
-    let xs = thinned(&h.x, cell_w, |l| text_pt(l, TEXT_PT) + 6.0);
+    // Numbers are thinned where they would run together (the rest can be read between
+    // them); names are every one shown, each cut to its column where it must be.
+    let xs = if h.x.iter().all(|l| l.parse::<f64>().is_ok()) {
+        thinned(&h.x, cell_w, |l| text_pt(l, TEXT_PT) + 6.0)
+    } else {
+        h.x.iter().map(|l| fit(l, cell_w - 6.0)).collect()
+    };
     let ys = thinned(&rows, cell_h, |_| TEXT_PT + 2.0);
     // Ticks at the labelled cells' centres only.
     let centres = |labels: &[String]| {

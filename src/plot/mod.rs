@@ -17,25 +17,49 @@ pub use heatmap::save_heatmap;
 pub use sweep::median_quartiles;
 use sweep::sweep_figures;
 
-/// A CSV file as columns of text.
+/// A CSV file of a run or sweep folder as columns of text: its complete rows, each with the
+/// line it starts on. A row cut short (a last line without its newline) or of another width
+/// than the header is skipped with a line on stderr naming it.
 pub struct Table {
     pub path: PathBuf,
     pub header: Vec<String>,
     pub rows: Vec<Vec<String>>,
+    pub lines: Vec<u64>,
 }
 
 impl Table {
     pub fn read(path: &Path) -> Result<Table, PlotError> {
-        let text = std::fs::read_to_string(path).map_err(|e| PlotError::Unreadable {
+        let text = crate::output::read_output(path).map_err(|e| PlotError::Unreadable {
             path: path.to_path_buf(),
             reason: e.to_string(),
         })?;
-        let mut records = crate::output::csv_records(&text).into_iter().map(|r| r.fields);
-        let header = records.next().unwrap_or_default();
+        let mut records = crate::output::csv_records(&text).into_iter();
+        let header = records.next().map(|r| r.fields).unwrap_or_default();
+        let (mut rows, mut lines) = (Vec::new(), Vec::new());
+        for r in records {
+            if r.fields.len() != header.len() || !r.raw.ends_with('\n') {
+                eprintln!(
+                    "warning: {}:{}: skipped a torn row ({} of {} fields{})",
+                    path.display(),
+                    r.line,
+                    r.fields.len(),
+                    header.len(),
+                    if r.raw.ends_with('\n') {
+                        ""
+                    } else {
+                        ", no line end"
+                    }
+                );
+                continue;
+            }
+            rows.push(r.fields);
+            lines.push(r.line);
+        }
         Ok(Table {
             path: path.to_path_buf(),
             header,
-            rows: records.collect(),
+            rows,
+            lines,
         })
     }
 
@@ -51,15 +75,57 @@ impl Table {
         })
     }
 
-    /// Column `name` as numbers (NaN where not a number).
+    /// Column `name` as numbers: an empty cell is NaN (no value, as the sinks write it), and
+    /// any other text that is not a number is refused with its line and column.
     pub fn numbers(&self, name: &str) -> Result<Vec<f64>, PlotError> {
         let i = self.need(name)?;
-        Ok(self
-            .rows
+        self.rows
             .iter()
-            .map(|r| r.get(i).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN))
-            .collect())
+            .enumerate()
+            .map(|(k, r)| match r[i].as_str() {
+                "" => Ok(f64::NAN),
+                v => v.parse().map_err(|_| self.bad_cell(k, i, "a number")),
+            })
+            .collect()
     }
+
+    /// Column `name` as indices below `bound` (the run's agents): whole numbers, refused with
+    /// their line and column otherwise, so that no index is taken as another or allocated for.
+    pub fn indices(&self, name: &str, bound: usize) -> Result<Vec<usize>, PlotError> {
+        let i = self.need(name)?;
+        let allowed = format!("an index 0 ≤ i < {bound} (the run's agents)");
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                r[i].parse::<usize>()
+                    .ok()
+                    .filter(|a| *a < bound)
+                    .ok_or_else(|| self.bad_cell(k, i, &allowed))
+            })
+            .collect()
+    }
+
+    fn bad_cell(&self, row: usize, col: usize, expected: &str) -> PlotError {
+        PlotError::BadCell {
+            table: self.path.clone(),
+            line: self.lines[row],
+            column: col + 1,
+            name: self.header[col].clone(),
+            value: self.rows[row][col].clone(),
+            expected: expected.to_string(),
+        }
+    }
+}
+
+/// How many agents the run in `dir` has (summary.csv's `agents`), or, without a summary, the
+/// rows of `table` (a run writes a row per agent and sample): the bound of its agent indices.
+pub fn agents_of_run(dir: &Path, table: &Table) -> usize {
+    Table::read(&dir.join("summary.csv"))
+        .ok()
+        .and_then(|s| s.numbers("agents").ok()?.first().copied())
+        .filter(|n| n.is_finite() && *n >= 1.0 && *n <= table.rows.len().max(1) as f64)
+        .map_or(table.rows.len(), |n| n as usize)
 }
 
 /// Options of `shoal plot`.
@@ -188,6 +254,19 @@ pub enum PlotError {
     /// A folder holding neither a run nor a sweep.
     #[error("{}: neither a run (timeseries.csv) nor a sweep (runs.csv)", dir.display())]
     NotAResult { dir: PathBuf },
+    /// A cell that is not what its column holds.
+    #[error("{}:{line}: column {column} (`{name}`) = `{value}`: expected {expected}", table.display())]
+    BadCell {
+        table: PathBuf,
+        line: u64,
+        column: usize,
+        name: String,
+        value: String,
+        expected: String,
+    },
+    /// A sweep's run id that is not a plain folder name.
+    #[error("{}: run id `{id}` is not a plain folder name: nothing is read outside the sweep", table.display())]
+    RunId { table: PathBuf, id: String },
     /// A table with nothing to draw (`what` says what is missing).
     #[error("{}: {what}", table.display())]
     Empty { table: PathBuf, what: &'static str },
@@ -228,13 +307,13 @@ pub fn plot_dir(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
 }
 
 /// Per-agent (t, x, y, err_x, err_y, ref_x, ref_y) rows of a run's time series.
-fn by_agent(ts: &Table) -> Result<BTreeMap<usize, Vec<[f64; 7]>>, PlotError> {
+fn by_agent(ts: &Table, agents: usize) -> Result<BTreeMap<usize, Vec<[f64; 7]>>, PlotError> {
     let cols = ["t_s", "x_m", "y_m", "err_x_m", "err_y_m", "ref_x_m", "ref_y_m"].map(|c| ts.numbers(c));
     let cols: Vec<Vec<f64>> = cols.into_iter().collect::<Result<_, _>>()?;
-    let agent = ts.numbers("agent")?;
+    let agent = ts.indices("agent", agents)?;
     let mut out: BTreeMap<usize, Vec<[f64; 7]>> = BTreeMap::new();
     for (i, a) in agent.iter().enumerate() {
-        out.entry(*a as usize)
+        out.entry(*a)
             .or_default()
             .push(std::array::from_fn(|c| cols[c][i]));
     }
@@ -328,7 +407,7 @@ pub fn animate(dir: &Path, agents: &BTreeMap<usize, Vec<[f64; 7]>>) -> Result<Pa
 
 fn run_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, PlotError> {
     let ts = Table::read(&dir.join("timeseries.csv"))?;
-    let agents = by_agent(&ts)?;
+    let agents = by_agent(&ts, agents_of_run(dir, &ts))?;
     let mut out = Vec::new();
     if opts.animate {
         out.push(animate(dir, &agents)?);

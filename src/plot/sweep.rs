@@ -81,6 +81,20 @@ pub(super) fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, 
     } else {
         opts.metrics.clone()
     };
+    // A key whose values are names (policies, modems) is drawn as categories, every one
+    // labelled, in the order the heatmap takes them.
+    let mut names: Vec<String> = t.rows.iter().map(|r| r[xi].clone()).collect();
+    names.sort_by(numeric_order);
+    names.dedup();
+    let categories = if names.iter().all(|x| x.parse::<f64>().is_ok()) {
+        Vec::new()
+    } else {
+        names
+    };
+    let x_of = |x: &str| match categories.iter().position(|c| c == x) {
+        Some(i) => Some(i as f64),
+        None => x.parse::<f64>().ok(),
+    };
     let mut out = Vec::new();
     for metric in &metrics {
         let mi = t.need(metric)?;
@@ -105,6 +119,7 @@ pub(super) fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, 
             y_label: with_unit(metric),
             marks_x: opts.marks_x.clone(),
             legend_title: group_key.as_deref().map(with_unit).unwrap_or_default(),
+            x_categories: categories.iter().map(|c| short(c)).collect(),
             ..Default::default()
         };
         for (i, (g, by_x)) in data.iter().enumerate() {
@@ -112,10 +127,7 @@ pub(super) fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, 
                 .iter()
                 .filter_map(|(x, v)| {
                     let (m, lo, hi) = median_quartiles(v);
-                    x.parse::<f64>()
-                        .ok()
-                        .filter(|_| m.is_finite())
-                        .map(|x| (x, m, lo, hi))
+                    x_of(x).filter(|_| m.is_finite()).map(|x| (x, m, lo, hi))
                 })
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -124,12 +136,24 @@ pub(super) fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, 
             } else {
                 String::new()
             };
-            let mut s = Series::new(label, pts.iter().map(|p| (p.0, p.1)).collect(), Kind::Line, i);
+            // Names have no order between them to draw a line along.
+            let kind = if categories.is_empty() {
+                Kind::Line
+            } else {
+                Kind::Points
+            };
+            let mut s = Series::new(label, pts.iter().map(|p| (p.0, p.1)).collect(), kind, i);
             s.err = Some(pts.iter().map(|p| (p.2, p.3)).collect());
             c.series.push(s);
         }
+        if c.series.iter().all(|s| s.points.is_empty()) {
+            // Never an empty figure: said, and the other metrics drawn.
+            eprintln!("note: no sweep_{metric}: no run with status ok has a value of `{metric}`");
+            continue;
+        }
         // Log axes where the data span decades (x: one and a half, y: three).
-        c.log_x = spans_decades(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), 1.5);
+        c.log_x = categories.is_empty()
+            && spans_decades(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), 1.5);
         c.log_y = spans_decades(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)), 3.0);
         out.extend(save(
             &single(c, LINE_ASPECT, opts.width_in),
@@ -140,7 +164,21 @@ pub(super) fn sweep_figures(dir: &Path, opts: &Options) -> Result<Vec<PathBuf>, 
             out.extend(heatmap(&data, &x_key, g, metric, opts.width_in, dir)?);
         }
     }
+    if out.is_empty() {
+        return Err(PlotError::Empty {
+            table: t.path.clone(),
+            what: "no run with status ok has a value of any metric asked for: nothing to draw",
+        });
+    }
     Ok(out)
+}
+
+/// Swept values in order: numbers by value, names (and a name beside a number) as text.
+fn numeric_order(a: &String, b: &String) -> std::cmp::Ordering {
+    match (a.parse::<f64>(), b.parse::<f64>()) {
+        (Ok(x), Ok(y)) => x.total_cmp(&y),
+        _ => a.cmp(b),
+    }
 }
 
 /// A sweep over two keys as a grid: x against the group key, each cell the median of the
@@ -153,10 +191,7 @@ fn heatmap(
     width_in: f64,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, PlotError> {
-    let numeric = |a: &String, b: &String| match (a.parse::<f64>(), b.parse::<f64>()) {
-        (Ok(x), Ok(y)) => x.total_cmp(&y),
-        _ => a.cmp(b),
-    };
+    let numeric = numeric_order;
     let mut xs: Vec<String> = data.values().flat_map(|m| m.keys().cloned()).collect();
     xs.sort_by(numeric);
     xs.dedup();

@@ -46,7 +46,7 @@ pub fn figures(
         x_label: "range (m)".into(),
         y_label: "depth (m)".into(),
         value_label: "TL (dB)".into(),
-        x: req.ranges_m.iter().map(|r| format!("{r:.0}")).collect(),
+        x: t.field_ranges_m.iter().map(|r| format!("{r:.0}")).collect(),
         // Rows from the bottom of the figure up: deepest first, so depth grows downwards.
         y: t.field_depths_m.iter().rev().map(|z| format!("{z:.0}")).collect(),
         values: t.field_db.iter().rev().cloned().collect(),

@@ -101,10 +101,11 @@ fn run_data(dir: &Path) -> Result<RunData, PlotError> {
     let ts_path = dir.join("timeseries.csv");
     let ts = Table::read(&ts_path)?;
     let col = |c: &str| ts.numbers(c);
-    let (t, agent) = (col("t_s")?, col("agent")?);
+    let bound = crate::plot::agents_of_run(dir, &ts);
+    let (t, agent) = (col("t_s")?, ts.indices("agent", bound)?);
     let fields = ["x_m", "y_m", "xhat_m", "yhat_m", "ref_x_m", "ref_y_m"].map(col);
     let fields: Vec<Vec<f64>> = fields.into_iter().collect::<Result<_, _>>()?;
-    let n_agents = agent.iter().fold(0usize, |m, a| m.max(*a as usize + 1));
+    let n_agents = agent.iter().fold(0usize, |m, a| m.max(a + 1));
     if n_agents == 0 {
         return Err(PlotError::Empty {
             table: ts_path,
@@ -137,7 +138,7 @@ fn run_data(dir: &Path) -> Result<RunData, PlotError> {
     for i in 0..t.len() {
         let k = slot_of(&times, t[i]);
         if (times[k] - t[i]).abs() < 1e-9 {
-            grid[agent[i] as usize][k] = std::array::from_fn(|c| fields[c][i]);
+            grid[agent[i]][k] = std::array::from_fn(|c| fields[c][i]);
         }
     }
     let formation_error = (0..times.len())
@@ -182,14 +183,14 @@ fn run_data(dir: &Path) -> Result<RunData, PlotError> {
         })
         .collect();
     let lambda2 = topology_series(dir, &times)?;
-    let (pdr, links, packets) = receptions(dir, &times, &mut notes)?;
+    let (pdr, links, packets) = receptions(dir, &times, bound, &mut notes)?;
     if pdr.is_none() {
         notes.push(
             "no links or packets: the run kept no receptions (run it with --set output.receptions=true)"
                 .into(),
         );
     }
-    let plans = plans(dir)?;
+    let plans = plans(dir, bound)?;
     let summary = summary_pairs(dir)?;
     let total = summary
         .iter()
@@ -233,7 +234,7 @@ fn run_data(dir: &Path) -> Result<RunData, PlotError> {
 
 /// A run's or a sweep's manifest.json (null where there is none: the page does without it).
 fn manifest(dir: &Path) -> serde_json::Value {
-    std::fs::read_to_string(dir.join("manifest.json"))
+    crate::output::read_output(&dir.join("manifest.json"))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
         .unwrap_or_default()
@@ -281,14 +282,20 @@ type Receptions = (
 
 /// From receptions.csv: the delivery ratio and each link's counts per kept sample interval,
 /// and the packets in flight (every k-th past MAX_PACKETS).
-fn receptions(dir: &Path, times: &[f64], notes: &mut Vec<String>) -> Result<Receptions, PlotError> {
+fn receptions(
+    dir: &Path,
+    times: &[f64],
+    agents: usize,
+    notes: &mut Vec<String>,
+) -> Result<Receptions, PlotError> {
     let path = dir.join("receptions.csv");
     if !path.exists() {
         return Ok((None, None, None));
     }
     let t = Table::read(&path)?;
     let col = |c: &str| t.numbers(c);
-    let (from, to, sent, end) = (col("from")?, col("to")?, col("sent_s")?, col("end_s")?);
+    let (from, to) = (t.indices("from", agents)?, t.indices("to", agents)?);
+    let (sent, end) = (col("sent_s")?, col("end_s")?);
     let outcome = t.need("outcome")?;
     let mut counts: Vec<std::collections::BTreeMap<(u32, u32), [u32; 2]>> =
         vec![Default::default(); times.len()];
@@ -329,7 +336,7 @@ fn receptions(dir: &Path, times: &[f64], notes: &mut Vec<String>) -> Result<Rece
     Ok((Some(pdr), Some(links), Some(packets)))
 }
 
-fn plans(dir: &Path) -> Result<Option<Vec<Plan>>, PlotError> {
+fn plans(dir: &Path, agents: usize) -> Result<Option<Vec<Plan>>, PlotError> {
     let path = dir.join("plan.csv");
     if !path.exists() {
         return Ok(None);
@@ -338,7 +345,7 @@ fn plans(dir: &Path) -> Result<Option<Vec<Plan>>, PlotError> {
     let col = |c: &str| t.numbers(c);
     let (round, agent, ts, x, y) = (
         col("round_t_s")?,
-        col("agent")?,
+        t.indices("agent", agents)?,
         col("t_s")?,
         col("x_m")?,
         col("y_m")?,
@@ -374,6 +381,12 @@ fn sweep_page(dir: &Path, page: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let mut written = Vec::new();
     let mut links = Vec::new();
     for row in &runs.rows {
+        if !crate::scenario::is_plain_name(&row[id]) {
+            return Err(PlotError::RunId {
+                table: runs.path.clone(),
+                id: row[id].clone(),
+            });
+        }
         let run = dir.join("runs").join(&row[id]);
         if run.join("timeseries.csv").exists() {
             let data = run_data(&run)?;

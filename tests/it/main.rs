@@ -8,6 +8,7 @@ mod cli;
 mod defects;
 mod formation;
 mod golden;
+mod hostile_input;
 mod keys;
 mod ns3_uan;
 mod ocean;

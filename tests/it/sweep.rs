@@ -135,7 +135,7 @@ fn three_shards_merged_equal_the_unsharded_sweep() {
         .output()
         .unwrap();
     assert_eq!(dup.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&dup.stderr).contains("more than one directory"));
+    assert!(String::from_utf8_lossy(&dup.stderr).contains("the same shard"));
     let other_dir = tempdir("sweep-shards-other");
     let other = sweep_file(&other_dir, "[0.5]", 1);
     sweep(&other, &other_dir.join("o"), &[]);

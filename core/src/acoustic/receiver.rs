@@ -270,6 +270,11 @@ impl Receiver {
         self.meter.depleted().is_none()
     }
 
+    /// Whether the node is still sending a packet at `now`: a modem has one transmitter.
+    pub fn is_sending(&self, now: SimTime) -> bool {
+        now < self.sending_until
+    }
+
     fn is_transmitting(&self, now: SimTime) -> bool {
         now < self.tx_until
     }

@@ -107,6 +107,12 @@ pub enum ErrorKind {
     /// A file a configuration names (a sweep's scenario, a `set` entry) is itself refused.
     #[error("{what} is refused: {source}")]
     Refused { what: String, source: Box<ConfigError> },
+    /// A key of the reference that the scenario's choices do not read (`channel.rician_k`
+    /// beside `fading = "rayleigh"`): the choice it needs.
+    #[error(
+        "`{key}` applies only with {needs}: this scenario does not use it (remove it, or make that choice)"
+    )]
+    NotApplicable { key: String, needs: String },
     /// A sweep's axis or `set` key that the scenario has no reader for, with every value.
     #[error("the scenario has no key `{key}`{hint}")]
     NotInScenario { key: String, hint: String },
@@ -132,7 +138,8 @@ impl ErrorKind {
             | ErrorKind::Conflict { key, .. }
             | ErrorKind::Duplicate { key, .. }
             | ErrorKind::OverBudget { key, .. }
-            | ErrorKind::NotInScenario { key, .. } => Some(key),
+            | ErrorKind::NotInScenario { key, .. }
+            | ErrorKind::NotApplicable { key, .. } => Some(key),
             ErrorKind::IncludeCycle { .. }
             | ErrorKind::Syntax { .. }
             | ErrorKind::Truncated { .. }

@@ -107,6 +107,39 @@ impl Write for AtomicFile {
     }
 }
 
+/// The largest file of a run or sweep folder read back (`shoal plot`, `view`, `check --run`,
+/// merge, resume): 4 GiB, four times the time series of scale-10000's 600 s (about 1 GB).
+pub const MAX_OUTPUT_BYTES: u64 = 4 << 30;
+
+/// The text of a file of a run or sweep folder, read as input: a file that is not a regular
+/// file (a folder, a pipe, a device) or is larger than [`MAX_OUTPUT_BYTES`] is refused before
+/// it is read (`InvalidData`, saying why).
+pub fn read_output(path: &Path) -> io::Result<String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path)?;
+    let refuse = |why: String| io::Error::new(io::ErrorKind::InvalidData, why);
+    if !meta.is_file() {
+        return Err(refuse("not a regular file".into()));
+    }
+    let too_large = || {
+        refuse(format!(
+            "larger than the {} MiB a run's file may have",
+            MAX_OUTPUT_BYTES >> 20
+        ))
+    };
+    if meta.len() > MAX_OUTPUT_BYTES {
+        return Err(too_large());
+    }
+    let mut text = String::new();
+    File::open(path)?
+        .take(MAX_OUTPUT_BYTES + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_OUTPUT_BYTES {
+        return Err(too_large());
+    }
+    Ok(text)
+}
+
 /// Writes a whole small file atomically.
 pub fn write_atomic(path: PathBuf, contents: impl AsRef<[u8]>) -> io::Result<()> {
     let mut f = AtomicFile::create(path)?;

@@ -79,6 +79,16 @@ pub(super) fn read_formation(
     Ok((agents, leader))
 }
 
+/// A depth band `[shallowest, deepest]` (default `[0, 0]`: at the surface), in order.
+fn depth_band(cfg: &mut Config, key: &str) -> Result<[f64; 2], ConfigError> {
+    let depth = cfg.point(key, Some([0.0, 0.0]), Range::closed(0.0, 11_000.0))?;
+    if depth[1] < depth[0] {
+        let value = format!("[{}, {}]", depth[0], depth[1]);
+        return Err(cfg.error(key, ErrorKind::out_of_range(key, value, "[shallowest, deepest]")));
+    }
+    Ok(depth)
+}
+
 /// Network-only scenarios: nodes at `nodes.positions`, or `count` nodes placed uniformly at
 /// random in an area and a depth band, from the run seed's "placement" stream.
 pub(super) fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>, LeaderSpec), ConfigError> {
@@ -118,7 +128,7 @@ pub(super) fn read_nodes(cfg: &mut Config, seed: u64) -> Result<(Vec<AgentSpec>,
             ));
         }
         let area = cfg.point("nodes.area_m", None, Range::positive(1e7))?;
-        let depth = cfg.point("nodes.depth_m", Some([0.0, 0.0]), depths)?;
+        let depth = depth_band(cfg, "nodes.depth_m")?;
         let mut rng = crate::seed::stream(seed, "placement", 0);
         (0..count)
             .map(|i| {
@@ -243,15 +253,7 @@ pub(super) fn read_swarm(
     let n = cfg.count("swarm.followers", None, 1, MAX_AGENTS as u64 - 1)? as usize;
     let spacing = cfg.f64("swarm.spacing_m", Some(10.0), Range::positive(1e5))?;
     let jitter = cfg.f64("swarm.jitter_m", Some(0.0), Range::closed(0.0, 1e5))?;
-    let depth = cfg.point("swarm.depth_m", Some([0.0, 0.0]), Range::closed(0.0, 11_000.0))?;
-    if depth[1] < depth[0] {
-        let value = format!("[{}, {}]", depth[0], depth[1]);
-        let allowed = "[shallowest, deepest]";
-        return Err(cfg.error(
-            "swarm.depth_m",
-            ErrorKind::out_of_range("swarm.depth_m", value, allowed),
-        ));
-    }
+    let depth = depth_band(cfg, "swarm.depth_m")?;
     // Depths from a stream of their own, so that placements without them stay as they were.
     let mut depths = crate::seed::stream(seed, "swarm-depth", 0);
     let m = ((n as f64 + 1.0).sqrt() / 2.0).ceil() as i64 + 1;

@@ -25,7 +25,7 @@ use planner::{check_obstacles, check_pi_feasible, check_planning_grid, read_plan
 pub use planner::{goals, planning_job};
 pub use source::{
     Config, ConfigError, ErrorKind, KeyRead, Location, MAX_INPUT_BYTES, Range, SourceFile, error_at,
-    read_text,
+    is_plain_name, read_text,
 };
 pub use spec::{
     AgentSpec, Beacon, ControlInput, Controller, Estimator, FiniteTimeSpec, LeaderSpec, MetricsSpec,
@@ -170,6 +170,29 @@ fn check_budget(cfg: &Config, sc: &Scenario, max_events: f64, max_memory_gb: f64
         sc.duration.as_secs_f64(),
         e.neighbours
     );
+    // Rays: the ocean's table is traced before the run starts.
+    if let (Some(o), crate::acoustic::Loss::Snr(snr)) = (&sc.ocean, &sc.channel.loss) {
+        use crate::acoustic::ocean::table;
+        let bound = table::range_bound(snr, sc.channel.range_m);
+        let steps = table::build_steps(o, bound);
+        if steps > max_events {
+            let key = "limits.max_events";
+            let needs = format!(
+                "tracing the ocean's table would take about {steps:.2e} ray steps (out to {bound:.0} m through {} m of water in {} layers)",
+                o.depth_m,
+                o.profile.z.len() - 1
+            );
+            let budget = format!("{max_events:.2e}");
+            return Err(cfg.error(
+                key,
+                ErrorKind::OverBudget {
+                    key: key.into(),
+                    needs,
+                    budget,
+                },
+            ));
+        }
+    }
     if e.events > max_events {
         let key = "limits.max_events";
         return Err(cfg.error(
@@ -197,7 +220,7 @@ fn check_budget(cfg: &Config, sc: &Scenario, max_events: f64, max_memory_gb: f64
 }
 
 fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
-    let name = cfg.string("name", None)?;
+    let name = cfg.folder_name("name")?;
     let seed = cfg.u64("seed", Some(1), i64::MAX as u64)?;
     let duration = cfg.time("duration_s", None, Range::positive(1e7))?;
     let physics_dt = cfg.time("physics.dt_s", Some(0.05), Range::duration(1.0))?;

@@ -2,9 +2,11 @@
 //! `channel-models/modems/` (compiled in, so a run needs no checkout), or `"PATH.toml"` a file
 //! of the user's, relative to the file that names it. The modem's keys become the lowest-
 //! priority source of `[channel]`: the channel file and the scenario override any of them,
-//! and a key the modem file has that no reader asks for is refused at its line.
+//! and a key of the reference the modem file sets that this channel does not read (a
+//! modem's `frequency_khz` on a channel without `loss = "snr"`) is ignored: it describes the
+//! device. A key the reference does not have is refused at its line.
 
-use super::source::{Config, ConfigError, SourceFile};
+use super::source::{Config, ConfigError, ErrorKind, SourceFile};
 
 /// Every bundled modem file, by name (a test checks this against the folder).
 pub const BUNDLED: &[(&str, &str)] = &[
@@ -55,7 +57,12 @@ pub(super) fn include(cfg: &mut Config) -> Result<(), ConfigError> {
         let shown = format!("channel-models/modems/{name}.toml");
         SourceFile::parse(std::path::Path::new(&shown), text.to_string())?
     };
-    cfg.include("channel", file);
+    // A modem file describes one device: it names no other (the line would be ignored).
+    if let Some(at) = file.position_of("modem") {
+        let reason = "a modem file describes one device and cannot name another modem: copy the other's keys here, or name it in the channel".to_string();
+        return Err(file.error(at, ErrorKind::conflict("modem", KEY, reason)));
+    }
+    cfg.include_device("channel", file);
     Ok(())
 }
 

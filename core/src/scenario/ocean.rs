@@ -10,6 +10,15 @@ use super::{Config, ConfigError, ErrorKind, Range};
 /// below 2e-6 s⁻¹/m, so linear segments of 10 m are within 0.03 m/s of it.
 const FORMULA_STEP_M: f64 = 10.0;
 
+/// A tabulated profile's nodes closer than this to the line through their neighbours are
+/// merged before tracing, m/s: below Mackenzie's (1981) equation's standard error of
+/// 0.070 m/s, and below what a CTD's temperature (±0.01 °C ≈ 0.03 m/s) resolves.
+pub const PROFILE_TOLERANCE_MPS: f64 = 0.05;
+
+/// The shallowest ocean, m: the rays bounce every depth / tan 80° metres, so water much
+/// shallower than a vehicle's length only costs time (a tank is a metre or two).
+const MIN_DEPTH_M: f64 = 1.0;
+
 /// A bottom given by name (not as a fluid half-space).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames)]
 #[strum(serialize_all = "kebab-case")]
@@ -25,7 +34,7 @@ enum BottomKind {
 /// `"vacuum"`).
 pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     let key = |k: &str| format!("{table}.{k}");
-    let depth_m = cfg.f64(&key("depth_m"), None, Range::positive(11_000.0))?;
+    let depth_m = cfg.f64(&key("depth_m"), None, Range::closed(MIN_DEPTH_M, 11_000.0))?;
     let ss = key("sound_speed");
     // A list of rows, or else the name of a formula (a string that is not a list).
     let rows = cfg.array(&ss).ok().flatten();
@@ -70,7 +79,9 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
             let reason = format!("the profile must start at depth 0 and end at `depth_m` = {depth_m}");
             return Err(cfg.error(&ss, ErrorKind::conflict(&ss, &key("depth_m"), reason)));
         }
-        Profile { z, c }
+        // What the rays trace (Profile::simplified): nodes within Mackenzie's own standard
+        // error of a line through their neighbours add layers, not water.
+        Profile { z, c }.simplified(PROFILE_TOLERANCE_MPS)
     } else {
         cfg.one_of(&ss, None, &["munk"])?;
         Profile::munk(depth_m, FORMULA_STEP_M)

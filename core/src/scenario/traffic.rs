@@ -91,7 +91,8 @@ fn schedule(
     let text = read_text(path)?;
     let at = |offset: usize, kind: ErrorKind| error_at(path, &text, offset, kind);
     let mut lines = text.split_inclusive('\n');
-    let header = lines.next().unwrap_or("").trim_end();
+    let first = lines.next().unwrap_or("");
+    let header = first.trim_end();
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let column = |name: &str| {
         names.iter().position(|n| *n == name).ok_or_else(|| {
@@ -109,7 +110,7 @@ fn schedule(
     let mut sends = vec![Vec::new(); agents];
     let mut bits: Option<u32> = None;
     let mut rows = 0;
-    let mut offset = header.len() + 1;
+    let mut offset = first.len();
     for line in lines {
         let start = offset;
         offset += line.len();

@@ -420,7 +420,13 @@ impl World<'_> {
             return;
         }
         let Mac::Cw { cw, slot_s } = self.sc.channel.mac else {
-            self.send(now, k, sink);
+            if self.link.receivers[k].is_sending(now) {
+                // One transmitter: a packet due while the last is on the air is dropped, as
+                // ns-3's UanPhyGen drops a send in its TX state (and TDMA's slot holds one).
+                self.rec.mac_dropped += 1;
+            } else {
+                self.send(now, k, sink);
+            }
             return self.schedule_send(k, Some(now));
         };
         self.schedule_send(k, Some(now));

@@ -5,7 +5,10 @@
 //! single-threaded simulation on a worker thread; the workers are given ([`Workers`]): the
 //! application's tokio runner with signals and a progress bar, or plain [`Threads`].
 
+mod merge;
 pub mod spec;
+
+pub use merge::{Merged, merge};
 
 use std::collections::BTreeMap;
 use std::fs::OpenOptions;
@@ -212,16 +215,17 @@ pub fn execute_limited(spec: &SweepSpec, run: &RunSpec, out: &Path) -> Finished 
             .then(|| Instant::now() + Duration::from_secs_f64(spec.time_limit_s)),
         ..sim::Watch::default()
     };
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| execute(spec, run, out, &watch))).unwrap_or_else(
-        |payload| {
-            let why = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            Finished::failed(RunError::Panicked(why))
-        },
-    )
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| execute(spec, run, out, &watch)))
+        .unwrap_or_else(|payload| Finished::failed(RunError::Panicked(panic_message(&*payload))))
+}
+
+/// The message a panic carried (its `&str` or `String`), or "" for another payload.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_default()
 }
 
 /// One run of a sweep, as the workers call it.
@@ -310,7 +314,7 @@ pub fn read_rows(
     want_header: &[String],
     check: impl Fn(&[String]) -> Result<(), RowProblem>,
 ) -> Result<BTreeMap<String, String>, SweepError> {
-    let text = std::fs::read_to_string(path)?;
+    let text = crate::output::read_output(path)?;
     let records = csv_records(&text);
     let header = records.first().map_or(&[][..], |r| &r.fields[..]);
     if header != want_header {
@@ -330,7 +334,12 @@ pub fn read_rows(
     let mut rows = BTreeMap::new();
     for r in records.iter().skip(1) {
         if !r.raw.ends_with('\n') {
-            break; // torn last line
+            eprintln!(
+                "{}:{}: torn last row dropped (no line end)",
+                path.display(),
+                r.line
+            );
+            break;
         }
         let fields = &r.fields;
         let verdict = if fields.len() != want_header.len() {
@@ -345,7 +354,7 @@ pub fn read_rows(
             Ok(()) => {
                 rows.entry(fields[0].clone()).or_insert_with(|| r.raw.to_string());
             }
-            Err(why) => eprintln!("{}:{}: row dropped and run again: {why}", path.display(), r.line),
+            Err(why) => eprintln!("{}:{}: row dropped: {why}", path.display(), r.line),
         }
     }
     Ok(rows)
@@ -487,65 +496,6 @@ fn write_manifest(spec: &SweepSpec, opts: &Options, r: &Report, started: u64) ->
     let text = output::manifest(m, started, r.wall_s);
     write_atomic(opts.out.join("manifest.json"), &text)?;
     Ok(())
-}
-
-/// Joins the `runs.csv` of several shard directories of one sweep into `out`. Refuses
-/// directories of different sweeps (fingerprint or header) and run ids found twice.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, SweepError> {
-    let mut fingerprint: Option<String> = None;
-    let mut header: Option<Vec<String>> = None;
-    let mut rows = BTreeMap::new();
-    let mut manifests = Vec::new();
-    for dir in dirs {
-        let mpath = dir.join("manifest.json");
-        let m: serde_json::Value = std::fs::read_to_string(&mpath)
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .ok_or_else(|| out_err(&mpath, "missing or unreadable sweep manifest"))?;
-        let fp = m["fingerprint"].as_str().unwrap_or_default().to_string();
-        match &fingerprint {
-            None => fingerprint = Some(fp),
-            Some(f) if *f != fp => {
-                return Err(out_err(dir, "belongs to a different sweep (fingerprint differs)"));
-            }
-            _ => {}
-        }
-        let rpath = dir.join("runs.csv");
-        let text =
-            std::fs::read_to_string(&rpath).map_err(|e| out_err(&rpath, format!("cannot read: {e}")))?;
-        let h = csv_records(&text)
-            .into_iter()
-            .next()
-            .map(|r| r.fields)
-            .unwrap_or_default();
-        if header.get_or_insert_with(|| h.clone()) != &h {
-            return Err(out_err(&rpath, "has a different header"));
-        }
-        for (id, line) in read_rows(&rpath, &h, |_| Ok(()))? {
-            if rows.insert(id.clone(), line).is_some() {
-                return Err(out_err(&rpath, format!("run {id} is in more than one directory")));
-            }
-        }
-        manifests.push(m);
-    }
-    let header = header.ok_or_else(|| out_err(out, "nothing to merge"))?;
-    std::fs::create_dir_all(out)?;
-    write_sorted(&out.join("runs.csv"), &header, &rows)?;
-    let planned: u64 = manifests
-        .iter()
-        .map(|m| m["runs_planned"].as_u64().unwrap_or(0))
-        .sum();
-    let mut m = manifests.first().cloned().unwrap_or_default();
-    m["shard"] = serde_json::Value::Null;
-    m["merged_from"] = serde_json::json!(dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>());
-    m["runs_planned"] = serde_json::json!(planned);
-    m["runs_done"] = serde_json::json!(rows.len());
-    m["complete"] = serde_json::json!(rows.len() as u64 == planned);
-    write_atomic(
-        out.join("manifest.json"),
-        &(serde_json::to_string_pretty(&m).expect("json") + "\n"),
-    )?;
-    Ok(rows.len())
 }
 
 #[cfg(test)]

@@ -92,7 +92,7 @@ pub fn key_reads(path: &Path, text: &str) -> Result<Vec<crate::scenario::KeyRead
 }
 
 fn read(cfg: &mut Config, path: &Path, sweep_text: &str) -> Result<SweepSpec, ConfigError> {
-    let name = cfg.string("name", None)?;
+    let name = cfg.folder_name("name")?;
     let scenario = cfg.string("scenario", None)?;
     let scenario = cfg.relative_path(&scenario);
     let replications = cfg.count("replications", Some(1), 1, 1_000_000)?;

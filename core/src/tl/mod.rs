@@ -17,7 +17,21 @@ pub struct Request {
     pub ranges_m: Vec<f64>,
     /// The channel file's `frequency_khz` when not given.
     pub frequency_hz: Option<f64>,
+    /// The budget: the request is refused before tracing when its estimate
+    /// ([`Request::estimate`]) needs more ray steps or memory than these.
+    pub max_ray_steps: f64,
+    pub max_memory_gb: f64,
 }
+
+/// `shoal tl`'s default budget: about five minutes of ray steps (some 20 ns each here), and
+/// the memory a run may take by default (`limits.max_memory_gb`).
+pub const DEFAULT_MAX_RAY_STEPS: f64 = 1e10;
+pub const DEFAULT_MAX_MEMORY_GB: f64 = crate::scenario::budget::DEFAULT_MAX_MEMORY_GB;
+
+/// Bytes an arrival holds while traced, and its row of arrivals.csv (at most).
+const ARRIVAL_BYTES: f64 = (std::mem::size_of::<Arrival>() + 160) as f64;
+/// Bytes a row of tl.csv takes (at most).
+const ROW_BYTES: f64 = 160.0;
 
 /// Why `shoal tl` stopped: its input is refused (exit 2: [`TlError::is_input`]) or an output
 /// could not be written (1).
@@ -29,8 +43,18 @@ pub enum TlError {
     NoFrequency { channel: String },
     #[error("--source-depth {z}: allowed 0 < z < {depth} (the water depth)")]
     SourceDepth { z: f64, depth: f64 },
-    #[error("--receiver-depths: {z} is outside the water (0 ≤ z ≤ {depth})")]
+    #[error(
+        "--receiver-depths: {z} is outside the water (allowed 0 < z < {depth}: at the surface and the seabed the field is the boundary's, not the water's)"
+    )]
     ReceiverDepth { z: f64, depth: f64 },
+    #[error(
+        "{needs}, more than the budget ({option} {budget:e}): trace fewer ranges or receiver depths, or raise {option}"
+    )]
+    OverBudget {
+        needs: String,
+        option: &'static str,
+        budget: f64,
+    },
     #[error("{path}: {message}")]
     Output { path: String, message: String },
 }
@@ -47,8 +71,10 @@ impl TlError {
 #[error("--ranges {0}: expected START:STOP:N or a list such as 100,200,500 (0 < r ≤ 1e6 m)")]
 pub struct RangesError(pub String);
 
-/// Rows of the TL field figure (depths from the surface to the seabed).
+/// Rows of the TL field figure (depths from the surface to the seabed), and its columns at
+/// most (evenly chosen among the request's ranges).
 const FIELD_DEPTHS: usize = 60;
+const FIELD_RANGES: usize = 400;
 
 /// Reads `ocean` and `frequency_khz` from a channel file; only the `[ocean]` table is checked
 /// for unknown keys (the rest of the file is the link layer's).
@@ -100,9 +126,10 @@ pub struct Tables {
     pub arrivals_csv: String,
     /// For each receiver depth: (range m, TL dB) where TL is finite.
     pub curves: Vec<(f64, Vec<(f64, f64)>)>,
-    /// The field's depths, m, from the surface down, and its incoherent TL, dB (capped at
-    /// 160), one row per depth and one value per range.
+    /// The field's depths, m, from the surface down, its ranges, m, and its incoherent TL,
+    /// dB (capped at 160), one row per depth and one value per range.
     pub field_depths_m: Vec<f64>,
+    pub field_ranges_m: Vec<f64>,
     pub field_db: Vec<Vec<f64>>,
 }
 
@@ -117,22 +144,34 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     if !(z > 0.0 && z < depth) {
         return Err(TlError::SourceDepth { z, depth });
     }
-    if let Some(&z) = req
-        .receiver_depths_m
-        .iter()
-        .find(|z| !(**z >= 0.0 && **z <= depth))
-    {
+    if let Some(&z) = req.receiver_depths_m.iter().find(|z| !(**z > 0.0 && **z < depth)) {
         return Err(TlError::ReceiverDepth { z, depth });
     }
     let field: Vec<f64> = (0..FIELD_DEPTHS)
         .map(|j| depth * (j as f64 + 0.5) / FIELD_DEPTHS as f64)
         .collect();
-    let depths: Vec<f64> = req.receiver_depths_m.iter().chain(&field).copied().collect();
+    let n_r = req.ranges_m.len();
+    let field_ranges: Vec<f64> = if n_r <= FIELD_RANGES {
+        req.ranges_m.clone()
+    } else {
+        (0..FIELD_RANGES)
+            .map(|i| req.ranges_m[i * (n_r - 1) / (FIELD_RANGES - 1)])
+            .collect()
+    };
+    req.check_budget(&ocean, &field_ranges)?;
     let all = ocean::arrivals(
         &ocean,
         req.source_depth_m,
-        &depths,
+        &req.receiver_depths_m,
         &req.ranges_m,
+        f,
+        Fan::default(),
+    );
+    let field_all = ocean::arrivals(
+        &ocean,
+        req.source_depth_m,
+        &field,
+        &field_ranges,
         f,
         Fan::default(),
     );
@@ -192,8 +231,10 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     }
     let field_db = (0..FIELD_DEPTHS)
         .map(|j| {
-            let row = &all[req.receiver_depths_m.len() + j];
-            row.iter().map(|a| ocean::tl_incoherent(a).min(160.0)).collect()
+            field_all[j]
+                .iter()
+                .map(|a| ocean::tl_incoherent(a).min(160.0))
+                .collect()
         })
         .collect();
     Ok(Tables {
@@ -202,8 +243,54 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
         arrivals_csv: arr_csv,
         curves,
         field_depths_m: field,
+        field_ranges_m: field_ranges,
         field_db,
     })
+}
+
+impl Request {
+    /// What tracing the request takes, before it is traced: ray steps (the receivers' trace
+    /// and the field's, [`Fan::steps_bound`]) and bytes (every arrival kept with its row of
+    /// arrivals.csv, [`Fan::arrivals_bound`], the field's while traced, and tl.csv).
+    pub fn estimate(&self, ocean: &Ocean, field_ranges: &[f64]) -> (f64, f64) {
+        let fan = Fan::default();
+        let last = |r: &[f64]| r.last().copied().unwrap_or(0.0);
+        let steps = fan.steps_bound(ocean, last(&self.ranges_m), self.ranges_m.len())
+            + fan.steps_bound(ocean, last(field_ranges), field_ranges.len());
+        let arrivals = |r: &[f64]| r.iter().map(|&r| fan.arrivals_bound(ocean, r)).sum::<f64>();
+        let points = (self.receiver_depths_m.len() * self.ranges_m.len()) as f64;
+        let bytes = self.receiver_depths_m.len() as f64 * arrivals(&self.ranges_m) * ARRIVAL_BYTES
+            + FIELD_DEPTHS as f64 * arrivals(field_ranges) * std::mem::size_of::<Arrival>() as f64
+            + points * ROW_BYTES;
+        (steps, bytes)
+    }
+
+    fn check_budget(&self, ocean: &Ocean, field_ranges: &[f64]) -> Result<(), TlError> {
+        let (steps, bytes) = self.estimate(ocean, field_ranges);
+        let what = format!(
+            "{} receiver depths × {} ranges out to {} m in {} m of water",
+            self.receiver_depths_m.len(),
+            self.ranges_m.len(),
+            self.ranges_m.last().copied().unwrap_or(0.0),
+            ocean.depth_m
+        );
+        if !(steps <= self.max_ray_steps) {
+            return Err(TlError::OverBudget {
+                needs: format!("tracing would take about {steps:.2e} ray steps ({what})"),
+                option: "--max-ray-steps",
+                budget: self.max_ray_steps,
+            });
+        }
+        let gb = bytes / 1e9;
+        if !(gb <= self.max_memory_gb) {
+            return Err(TlError::OverBudget {
+                needs: format!("the arrivals would need about {gb:.1} GB of memory ({what})"),
+                option: "--max-memory-gb",
+                budget: self.max_memory_gb,
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Tables {
@@ -236,6 +323,8 @@ mod tests {
             receiver_depths_m,
             ranges_m: vec![100.0],
             frequency_hz: None,
+            max_ray_steps: DEFAULT_MAX_RAY_STEPS,
+            max_memory_gb: DEFAULT_MAX_MEMORY_GB,
         };
         let depth = read_channel(&channel).unwrap().0.depth_m;
         let e = compute(&channel, &req(depth, vec![10.0])).unwrap_err();

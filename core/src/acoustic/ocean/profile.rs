@@ -29,6 +29,45 @@ impl Profile {
         Profile { z, c }
     }
 
+    /// The profile with the nodes dropped that the straight line between the nodes kept on
+    /// either side matches within `tolerance_mps` (Douglas–Peucker in c): a ray steps through
+    /// every layer, so a fine CTD cast (10,000 points) would cost a thousand times a coarse
+    /// one while its nodes differ from a line by less than its own error. The first and last
+    /// nodes, and every node further than the tolerance from the line, stay.
+    pub fn simplified(&self, tolerance_mps: f64) -> Profile {
+        let n = self.z.len();
+        let mut keep = vec![false; n];
+        keep[0] = true;
+        keep[n - 1] = true;
+        let mut spans = vec![(0usize, n - 1)];
+        while let Some((a, b)) = spans.pop() {
+            let line = |i: usize| {
+                self.c[a] + (self.c[b] - self.c[a]) * (self.z[i] - self.z[a]) / (self.z[b] - self.z[a])
+            };
+            let far = (a + 1..b)
+                .map(|i| (i, (self.c[i] - line(i)).abs()))
+                .max_by(|x, y| x.1.total_cmp(&y.1));
+            if let Some((i, off)) = far
+                && off > tolerance_mps
+            {
+                keep[i] = true;
+                spans.push((a, i));
+                spans.push((i, b));
+            }
+        }
+        let kept = |v: &[f64]| {
+            v.iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| *x)
+                .collect()
+        };
+        Profile {
+            z: kept(&self.z),
+            c: kept(&self.c),
+        }
+    }
+
     /// The layer holding depth `z`: index i with z[i] ≤ z ≤ z[i + 1] (clamped to the water).
     pub fn layer(&self, z: f64) -> usize {
         let i = self.z.partition_point(|&zi| zi <= z);
@@ -62,5 +101,46 @@ mod tests {
         assert_eq!(p.z.len(), 51);
         assert!((p.speed(1300.0) - 1500.0).abs() < 1e-9);
         assert!((p.speed(1350.0) - 0.5 * (munk(1300.0) + munk(1400.0))).abs() < 1e-9);
+    }
+
+    /// A cast of 10,001 points on two straight segments with ±0.02 m/s of noise keeps the
+    /// ends and the kink (within the tolerance, 0.05 m/s, everywhere); a kink the size of the
+    /// tolerance stays; a coarse profile is unchanged.
+    #[test]
+    fn a_fine_cast_simplifies_to_its_shape() {
+        let z: Vec<f64> = (0..=10_000).map(|i| i as f64 * 0.02).collect();
+        let shape = |z: f64| {
+            if z < 50.0 {
+                1520.0 - 0.6 * z
+            } else {
+                1490.0 + 0.01 * (z - 50.0)
+            }
+        };
+        let c: Vec<f64> = z
+            .iter()
+            .enumerate()
+            .map(|(i, &z)| shape(z) + 0.02 * ((i * 7919) % 13) as f64 / 6.0 - 0.02)
+            .collect();
+        let fine = Profile { z, c };
+        let s = fine.simplified(0.05);
+        assert!(s.z.len() <= 20, "{} nodes", s.z.len());
+        assert_eq!((s.z[0], *s.z.last().unwrap()), (0.0, 200.0));
+        for (z, c) in fine.z.iter().zip(&fine.c) {
+            assert!(
+                (s.speed(*z) - c).abs() <= 0.05 + 1e-9,
+                "{z} m: {} against {c}",
+                s.speed(*z)
+            );
+        }
+        let summer = Profile {
+            z: vec![0.0, 50.0, 200.0],
+            c: vec![1520.0, 1490.0, 1490.0],
+        };
+        assert_eq!(summer.simplified(0.05), summer);
+        let line = Profile {
+            z: vec![0.0, 10.0, 20.0],
+            c: vec![1500.0, 1501.0, 1502.0],
+        };
+        assert_eq!(line.simplified(0.05).z, [0.0, 20.0]);
     }
 }

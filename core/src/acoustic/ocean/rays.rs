@@ -63,6 +63,29 @@ impl Default for Fan {
     }
 }
 
+impl Fan {
+    /// An upper-bound-minded count of the steps tracing this fan to `max_range_m` takes in
+    /// `ocean`, crossing `ranges` receiver ranges: the steepest ray crosses the water column
+    /// every depth / tan(`max_deg`) metres of range, one step per layer of the profile, and
+    /// takes one more step at each range (a bounce that ends a ray early is not counted).
+    pub fn steps_bound(&self, ocean: &Ocean, max_range_m: f64, ranges: usize) -> f64 {
+        let layers = ocean.profile.z.len().saturating_sub(1).max(1) as f64;
+        self.rays as f64 * (self.crossings(ocean, max_range_m) * layers + ranges as f64)
+    }
+
+    /// An upper-bound-minded count of the arrivals at one point `range_m` away: two images
+    /// of the source (one down, one up) per crossing of the water column within the fan
+    /// (297 measured against 568 in the shallow-sand ocean at 5 km).
+    pub fn arrivals_bound(&self, ocean: &Ocean, range_m: f64) -> f64 {
+        2.0 * self.crossings(ocean, range_m)
+    }
+
+    /// How often the steepest ray crosses the water column out to `range_m`, plus one.
+    fn crossings(&self, ocean: &Ocean, range_m: f64) -> f64 {
+        range_m * self.max_deg.to_radians().tan() / ocean.depth_m + 1.0
+    }
+}
+
 /// Where one ray is as it crosses one receiver range.
 #[derive(Debug, Clone, Copy)]
 struct Sample {

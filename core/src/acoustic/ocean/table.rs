@@ -286,22 +286,35 @@ pub fn for_channel(
     range_m: Option<f64>,
     deepest_agent_m: f64,
 ) -> (Arc<Table>, f64) {
-    let bound = Snr {
+    let bound = range_bound(snr, range_m);
+    // Agents keep their depths: the table covers the water down to the deepest of them,
+    // rounded up to 50 m so that the runs of a sweep over placements share one table (the
+    // whole water column where it is shallower than that: a 40 m harbour).
+    let max_depth = ((deepest_agent_m / DEPTH_STEP_M).ceil() * DEPTH_STEP_M)
+        .max(DEPTH_STEP_M)
+        .min(ocean.depth_m);
+    let table = cached(ocean, snr.frequency_khz * 1e3, bound, max_depth);
+    let max_tl = snr.source_level_db - to_db(snr.noise_power()) - snr.cull_snr_db;
+    let reach = table.reach_m(max_tl);
+    (table, reach)
+}
+
+/// How far a run's table reaches (see [`for_channel`]).
+pub fn range_bound(snr: &Snr, range_m: Option<f64>) -> f64 {
+    Snr {
         spreading_k: 1.0,
         lossless: false,
         ..*snr
     }
     .cull_range_m()
     .min(2e5)
-    .min(range_m.unwrap_or(f64::INFINITY));
-    // Agents keep their depths: the table covers the water down to the deepest of them,
-    // rounded up to 50 m so that the runs of a sweep over placements share one table.
-    let max_depth =
-        ((deepest_agent_m / DEPTH_STEP_M).ceil() * DEPTH_STEP_M).clamp(DEPTH_STEP_M, ocean.depth_m);
-    let table = cached(ocean, snr.frequency_khz * 1e3, bound, max_depth);
-    let max_tl = snr.source_level_db - to_db(snr.noise_power()) - snr.cull_snr_db;
-    let reach = table.reach_m(max_tl);
-    (table, reach)
+    .min(range_m.unwrap_or(f64::INFINITY))
+}
+
+/// An upper-bound-minded count of the ray steps building a table out to `max_range_m` takes
+/// ([`Fan::steps_bound`] for each source depth), for a run's budget.
+pub fn build_steps(ocean: &Ocean, max_range_m: f64) -> f64 {
+    DEPTHS as f64 * TABLE_FAN.steps_bound(ocean, max_range_m, RANGES)
 }
 
 /// The step the deepest depth of a run's table is rounded up to.

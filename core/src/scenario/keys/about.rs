@@ -203,3 +203,65 @@ pub const ABOUT: &[(&str, &str)] = &[
     ("sweep:axes[].stop", "Last value of a numeric range (included when a whole number of steps away)."),
     ("sweep:axes[].step", "Step of a numeric range."),
 ];
+
+/// Keys read only under one choice of another, and that choice: a file that sets one without
+/// it is told so (`ErrorKind::NotApplicable`), not that the key is unknown. A key of the
+/// reference not listed here needs "another choice of the keys beside it".
+#[rustfmt::skip]
+pub const NEEDS: &[(&str, &str)] = &[
+    ("channel.p", "`channel.loss = \"bernoulli\"`"),
+    ("channel.p_gb", "`channel.loss = \"gilbert-elliott\"`"),
+    ("channel.p_bg", "`channel.loss = \"gilbert-elliott\"`"),
+    ("channel.loss_good", "`channel.loss = \"gilbert-elliott\"`"),
+    ("channel.loss_bad", "`channel.loss = \"gilbert-elliott\"`"),
+    ("channel.receiver", "`channel.loss = \"snr\"`"),
+    ("channel.acquisition_db", "`channel.loss = \"snr\"`"),
+    ("channel.decoding_db", "`channel.loss = \"snr\"`"),
+    ("channel.source_level_db", "`channel.loss = \"snr\"`"),
+    ("channel.frequency_khz", "`channel.loss = \"snr\"`"),
+    ("channel.bandwidth_khz", "`channel.loss = \"snr\"`"),
+    ("channel.spreading_k", "`channel.loss = \"snr\"`"),
+    ("channel.wind_mps", "`channel.loss = \"snr\"`"),
+    ("channel.shipping", "`channel.loss = \"snr\"`"),
+    ("channel.capture", "`channel.loss = \"snr\"`"),
+    ("channel.cull_snr_db", "`channel.loss = \"snr\"`"),
+    ("channel.fading", "`channel.loss = \"snr\"`"),
+    ("channel.rician_k", "`channel.fading = \"rician\"` (and `channel.loss = \"snr\"`)"),
+    ("channel.tdma_slots", "`channel.mac = \"tdma\"`"),
+    ("channel.cw_slots", "`channel.mac = \"cw\"`"),
+    ("channel.cw_slot_s", "`channel.mac = \"cw\"`"),
+    ("channel.temperature_c", "`channel.sound_speed = \"mackenzie\"`"),
+    ("channel.salinity_psu", "`channel.sound_speed = \"mackenzie\"`"),
+    ("channel.sound_speed_mps", "`channel.sound_speed = \"constant\"`"),
+    ("traffic.rate_hz", "`traffic.pattern = \"poisson\"`"),
+    ("traffic.file", "`traffic.pattern = \"file\"`"),
+];
+
+/// The reference's name of a dotted key: an array of tables' index written `[]`
+/// (`followers.2.start` → `followers[].start`).
+pub fn reference_name(key: &str) -> String {
+    let mut out = String::new();
+    for part in key.split('.') {
+        if !part.is_empty() && part.bytes().all(|b| b.is_ascii_digit()) {
+            out.push_str("[]");
+        } else {
+            if !out.is_empty() {
+                out.push('.');
+            }
+            out.push_str(part);
+        }
+    }
+    out
+}
+
+/// What a key of the reference that a file sets but its choices do not read needs, or
+/// `None` for a key the reference does not have (a typo).
+pub fn needs(key: &str) -> Option<String> {
+    let name = reference_name(key);
+    ABOUT.iter().any(|(k, _)| *k == name).then(|| {
+        NEEDS.iter().find(|(k, _)| *k == name).map_or_else(
+            || "another choice of the keys beside it".to_string(),
+            |(_, n)| n.to_string(),
+        )
+    })
+}

@@ -8,7 +8,7 @@ mod about;
 use std::collections::BTreeMap;
 
 use super::KeyRead;
-pub use about::ABOUT;
+pub use about::{ABOUT, NEEDS, needs, reference_name};
 
 /// Which kind of file a read came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

@@ -22,39 +22,10 @@ pub struct SourceFile {
     doc: Document<String>,
 }
 
-/// The largest input file read (scenarios, sweeps, channel and topology files, MovingAI
-/// maps and scenario lists): 64 MiB, four times the text of the largest map the planner takes.
-pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+mod input;
+mod unknown;
 
-/// The text of an input file, or an `Unreadable` error naming it: a file that is not a
-/// regular file (a device such as `/dev/zero`, a pipe, a folder) or is larger than
-/// [`MAX_INPUT_BYTES`] is refused before it is read.
-pub fn read_text(path: &Path) -> Result<String, ConfigError> {
-    use std::io::Read;
-    let unreadable =
-        |reason: String| ConfigError::file(path.display().to_string(), ErrorKind::Unreadable { reason });
-    let meta = std::fs::metadata(path).map_err(|e| unreadable(e.to_string()))?;
-    if !meta.is_file() {
-        return Err(unreadable("not a regular file".into()));
-    }
-    let too_large = || {
-        unreadable(format!(
-            "larger than the {} MiB an input file may have",
-            MAX_INPUT_BYTES >> 20
-        ))
-    };
-    if meta.len() > MAX_INPUT_BYTES {
-        return Err(too_large());
-    }
-    let mut text = String::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_INPUT_BYTES + 1).read_to_string(&mut text))
-        .map_err(|e| unreadable(e.to_string()))?;
-    if text.len() as u64 > MAX_INPUT_BYTES {
-        return Err(too_large());
-    }
-    Ok(text)
-}
+pub use input::{MAX_INPUT_BYTES, is_plain_name, read_text};
 
 impl SourceFile {
     pub fn load(path: &Path) -> Result<SourceFile, ConfigError> {
@@ -79,6 +50,11 @@ impl SourceFile {
     /// An error at byte `offset` of this file.
     pub fn error(&self, offset: usize, kind: impl Into<ErrorKind>) -> ConfigError {
         error_at(&self.path, &self.text, offset, kind)
+    }
+
+    /// Where top-level `key` is set in this file, if it is.
+    pub fn position_of(&self, key: &str) -> Option<usize> {
+        self.doc.get(key).map(|item| item.span().map_or(0, |s| s.start))
     }
 
     /// The string at top-level `key` (an included file's own `file`), with an error at its
@@ -193,6 +169,9 @@ pub struct Config {
     probed: BTreeSet<String>,
     /// Every read, when asked for ([`Config::record_reads`]); a run's load records nothing.
     reads: Option<Vec<KeyRead>>,
+    /// Included files that describe a device (a modem): a key of the reference they set that
+    /// this scenario does not read is ignored, not refused (a typo still is).
+    devices: Vec<PathBuf>,
 }
 
 /// What one read asked of a key: its type, its default and its allowed values, as the
@@ -228,6 +207,7 @@ impl Config {
         Ok(Config {
             main,
             includes: Vec::new(),
+            devices: Vec::new(),
             overrides: parsed,
             used: BTreeSet::new(),
             probed: BTreeSet::new(),
@@ -280,6 +260,13 @@ impl Config {
         self.includes.push((section.to_string(), file));
     }
 
+    /// [`Config::include`] for a file that describes a device (a modem file): the keys it
+    /// sets that the scenario's choices do not read are ignored.
+    pub fn include_device(&mut self, section: &str, file: SourceFile) {
+        self.devices.push(file.path.clone());
+        self.include(section, file);
+    }
+
     /// Resolves a path found at `key` relative to the scenario file's folder.
     pub fn relative_path(&self, relative: &str) -> PathBuf {
         self.main.path.parent().unwrap_or(Path::new(".")).join(relative)
@@ -313,12 +300,44 @@ impl Config {
         None
     }
 
+    /// A required key not found: blamed on a stray table near its own (`[leadr]` for
+    /// `leader.start`), an unknown key before a missing one; else at the table it belongs in,
+    /// where a file has that table (a channel file's `bottom = {…}`), else on the scenario.
     fn missing(&self, key: &str, what: &str) -> ConfigError {
+        if let Some(e) = self.stray_table_near(key) {
+            return e;
+        }
         let kind = ErrorKind::Missing {
             key: key.to_string(),
             expected: what.to_string(),
         };
+        let mut table = parent(key);
+        while !table.is_empty() {
+            if let Some(found) = self.find(table) {
+                return found.error(kind);
+            }
+            table = parent(table);
+        }
         ConfigError::file(self.main.path.display().to_string(), kind)
+    }
+
+    /// A top-level table of the main file that no read asks for and whose name is within
+    /// the typo distance of `key`'s section, as an unknown key.
+    fn stray_table_near(&self, key: &str) -> Option<ConfigError> {
+        let section = key.split('.').next()?;
+        let table = self.main.doc.as_table();
+        let (name, _) = table.iter().find(|(name, item)| {
+            item.is_table()
+                && *name != section
+                && !self.used.iter().any(|u| u.split('.').next() == Some(*name))
+                && strsim::damerau_levenshtein(name, section) <= (section.chars().count() / 3).max(1)
+        })?;
+        let at = table.key(name).and_then(|k| k.span()).map_or(0, |s| s.start);
+        let kind = ErrorKind::UnknownKey {
+            key: name.to_string(),
+            hint: format!(" (did you mean `{section}`?)"),
+        };
+        Some(self.main.error(at, kind))
     }
 
     /// Whether `key` is written anywhere, without making it a known key (a switch between
@@ -374,174 +393,6 @@ impl Config {
             None => ConfigError::file(self.main.path.display().to_string(), kind),
         }
     }
-
-    /// Fails on any key that no read asked for: in the files, and in the overrides.
-    pub fn finish(&self) -> Result<(), ConfigError> {
-        for (key, expr, _) in &self.overrides {
-            if !self.used.contains(key) {
-                if let Some(kind) = self.no_such_entry(key) {
-                    return Err(ConfigError::set(expr.clone(), kind));
-                }
-                let kind = ErrorKind::UnknownKey {
-                    key: key.clone(),
-                    hint: self.allowed_hint(key),
-                };
-                return Err(ConfigError::set(expr.clone(), kind));
-            }
-        }
-        self.check_unknown(&self.main, self.main.doc.as_item(), "")?;
-        for (section, file) in &self.includes {
-            self.check_unknown(file, file.doc.as_item(), section)?;
-        }
-        Ok(())
-    }
-
-    /// Fails on any key under the main file's table `table` that no read asked for (a file
-    /// read only in part, such as a channel file's `[ocean]` by `shoal tl`).
-    pub fn finish_table(&self, table: &str) -> Result<(), ConfigError> {
-        match lookup(self.main.doc.as_item(), table) {
-            Some(item) => self.check_unknown(&self.main, item, table),
-            None => Ok(()),
-        }
-    }
-
-    fn check_unknown(&self, src: &SourceFile, item: &Item, prefix: &str) -> Result<(), ConfigError> {
-        let join = |k: &str| {
-            if prefix.is_empty() {
-                k.to_string()
-            } else {
-                format!("{prefix}.{k}")
-            }
-        };
-        match item {
-            Item::Table(t) => {
-                for (k, v) in t.iter() {
-                    let path = join(k);
-                    self.check_key(src, &path, t.key(k).and_then(|k| k.span()), v)?;
-                }
-            }
-            Item::Value(Value::InlineTable(t)) => {
-                for (k, v) in t.iter() {
-                    let path = join(k);
-                    let span = t.key(k).and_then(|k| k.span());
-                    self.check_key(src, &path, span, &Item::Value(v.clone()))?;
-                }
-            }
-            Item::ArrayOfTables(a) => {
-                for (i, t) in a.iter().enumerate() {
-                    for (k, v) in t.iter() {
-                        let path = format!("{}.{i}.{k}", prefix);
-                        self.check_key(src, &path, t.key(k).and_then(|k| k.span()), v)?;
-                    }
-                }
-            }
-            _ => {}
-        }
-        Ok(())
-    }
-
-    fn check_key(
-        &self,
-        src: &SourceFile,
-        path: &str,
-        span: Option<std::ops::Range<usize>>,
-        item: &Item,
-    ) -> Result<(), ConfigError> {
-        let is_table = matches!(
-            item,
-            Item::Table(_) | Item::ArrayOfTables(_) | Item::Value(Value::InlineTable(_))
-        );
-        let known = self.used.contains(path)
-            || (is_table && self.used.iter().any(|u| u.starts_with(&format!("{path}."))));
-        if !known {
-            let at = span.or_else(|| item.span()).map(|s| s.start).unwrap_or(0);
-            let kind = ErrorKind::UnknownKey {
-                key: path.to_string(),
-                hint: self.allowed_hint(path),
-            };
-            return Err(src.error(at, kind));
-        }
-        if is_table {
-            self.check_unknown(src, item, path)?;
-        }
-        Ok(())
-    }
-
-    /// For `followers.9.start` where only `followers.0` to `followers.4` exist: the index is
-    /// out of range (the key itself is known), with the entries there are.
-    fn no_such_entry(&self, key: &str) -> Option<ErrorKind> {
-        let parts: Vec<&str> = key.split('.').collect();
-        let i = parts
-            .iter()
-            .position(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))?;
-        let (table, rest) = (parts[..i].join("."), parts[i + 1..].join("."));
-        let count = (0..)
-            .take_while(|j| {
-                let entry = format!("{table}.{j}");
-                self.used
-                    .iter()
-                    .any(|u| u.starts_with(&format!("{entry}.")) || *u == entry)
-            })
-            .count();
-        let known_elsewhere =
-            rest.is_empty() || (0..count).any(|j| self.used.contains(&format!("{table}.{j}.{rest}")));
-        (known_elsewhere && parts[i].parse::<usize>().is_ok_and(|n| n >= count)).then(|| {
-            ErrorKind::OutOfRange {
-                key: key.to_string(),
-                value: parts[i].to_string(),
-                allowed: match count {
-                    0 => format!("no entry: the scenario has no `{table}`"),
-                    n => format!(
-                        "an index 0 ≤ x ≤ {}: the scenario has {n} `{table}` entries",
-                        n - 1
-                    ),
-                },
-            }
-        })
-    }
-
-    /// " (did you mean `x.b`?); allowed here: a, b, c" from the keys read beside the unknown
-    /// `key`: the nearest one by edit distance (Damerau–Levenshtein, at most a third of the
-    /// name and at least 1), if any, and every one.
-    fn allowed_hint(&self, key: &str) -> String {
-        let parent = parent(key);
-        let strip_index = |p: &str| indices_as(p, "#");
-        let want = strip_index(parent);
-        let mut names: Vec<String> = self
-            .used
-            .iter()
-            .filter_map(|u| {
-                let u = strip_index(u);
-                let rest = if want.is_empty() {
-                    Some(u.as_str())
-                } else {
-                    u.strip_prefix(&format!("{want}."))
-                };
-                rest.map(|r| r.split('.').next().unwrap_or(r).to_string())
-            })
-            .filter(|n| n != "#")
-            .collect();
-        names.sort();
-        names.dedup();
-        if names.is_empty() {
-            return String::new();
-        }
-        let typed = key.rsplit('.').next().unwrap_or(key);
-        let nearest = names
-            .iter()
-            .map(|n| (strsim::damerau_levenshtein(typed, n), n))
-            .filter(|(d, _)| *d <= (typed.chars().count() / 3).max(1))
-            .min();
-        let mean = nearest.map_or(String::new(), |(_, n)| {
-            let full = if parent.is_empty() {
-                n.clone()
-            } else {
-                format!("{parent}.{n}")
-            };
-            format!(" (did you mean `{full}`?)")
-        });
-        format!("{mean}; allowed here: {}", names.join(", "))
-    }
 }
 
 /// Whether a time in seconds is a whole number of nanoseconds (to the precision of its f64
@@ -556,7 +407,7 @@ pub fn whole_nanoseconds(x: f64) -> bool {
 fn indices_as(path: &str, mark: &str) -> String {
     path.split('.')
         .map(|s| {
-            if s.bytes().all(|b| b.is_ascii_digit()) {
+            if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) {
                 mark
             } else {
                 s

@@ -102,6 +102,17 @@ impl Config {
             .ok_or_else(|| found.wrong_type(key, "a string".into()))
     }
 
+    /// A string that names an output folder (a scenario's or a sweep's `name`): a plain file
+    /// name, so that nothing is written outside the folder it goes in.
+    pub fn folder_name(&mut self, key: &str) -> Result<String, ConfigError> {
+        let v = self.string(key, None)?;
+        if super::is_plain_name(&v) {
+            return Ok(v);
+        }
+        let allowed = "a plain file name (it names the output folder): not empty, `.` or `..`, without `/`, `\\`, `:` or control characters";
+        Err(self.error(key, ErrorKind::out_of_range(key, format!("{v:?}"), allowed)))
+    }
+
     /// One of an enum's values, by its name: the names, in the order the key reference lists
     /// them, are the enum's (strum's `VariantNames`, kebab-case unless the enum says).
     pub fn choice<T: Choice>(&mut self, key: &str, default: Option<T>) -> Result<T, ConfigError> {
