@@ -420,9 +420,10 @@ impl World<'_> {
             return;
         }
         let Mac::Cw { cw, slot_s } = self.sc.channel.mac else {
-            if self.link.receivers[k].is_sending(now) {
+            if self.interacting() && self.link.receivers[k].is_sending(now) {
                 // One transmitter: a packet due while the last is on the air is dropped, as
                 // ns-3's UanPhyGen drops a send in its TX state (and TDMA's slot holds one).
+                // Without a MAC packets interact nowhere, the sender's modem included.
                 self.rec.mac_dropped += 1;
             } else {
                 self.send(now, k, sink);
