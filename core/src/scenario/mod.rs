@@ -243,6 +243,11 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     };
     let (topology_name, design, policy) = read_topology(cfg, agents.len())?;
     let (channel_name, channel, ocean) = read_channel(cfg, agents.len())?;
+    if ocean.as_ref().is_some_and(|o| o.bathymetry.is_some()) {
+        let key = "channel.ocean.bathymetry";
+        let reason = "a run's links are tabulated over a flat seabed; a section of seabed is traced by `shoal tl` (runs over a sloping seabed are issue 48's next step)";
+        return Err(cfg.error(key, ErrorKind::conflict(key, "channel.propagation", reason)));
+    }
     if let Some(o) = &ocean
         && let Some(a) = agents
             .iter()

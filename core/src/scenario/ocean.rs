@@ -1,7 +1,7 @@
 //! The `[ocean]` table of a channel file (issue 27), read and validated into an
 //! [`Ocean`] like every other table: line and column, and the allowed range, on refusal.
 
-use crate::acoustic::ocean::{Bottom, Ocean, Profile};
+use crate::acoustic::ocean::{Bathymetry, Bottom, Ocean, Profile};
 use crate::acoustic::propagation::mackenzie;
 
 use super::{Config, ConfigError, ErrorKind, Range};
@@ -31,7 +31,7 @@ enum BottomKind {
 /// scenario): `depth_m`, `sound_speed` as `[[depth, m/s], ...]`, `[[depth, °C, psu], ...]`
 /// (Mackenzie 1981) or `"munk"`, `surface = "vacuum"` and `bottom` (a fluid half-space
 /// `{ sound_speed_mps, density_kg_m3, attenuation_db_per_wavelength }`, or `"rigid"` or
-/// `"vacuum"`).
+/// `"vacuum"`), and `bathymetry` (a seabed that changes along the path, [`Bathymetry`]).
 pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     let key = |k: &str| format!("{table}.{k}");
     let depth_m = cfg.f64(&key("depth_m"), None, Range::closed(MIN_DEPTH_M, 11_000.0))?;
@@ -113,9 +113,43 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
             BottomKind::Vacuum => Bottom::Vacuum,
         }
     };
+    let bathymetry = read_bathymetry(cfg, &key("bathymetry"), depth_m)?;
     Ok(Ocean {
         depth_m,
         profile,
         bottom,
+        bathymetry,
     })
+}
+
+/// `bathymetry = [[range_m, depth_m], ...]`: the seabed along the path from the source,
+/// linear between points (Bellhop's 'L'), flat beyond the last; ranges increasing from 0,
+/// depths inside `depth_m` (the deepest point, where the profile ends). A seabed flat at
+/// `depth_m` is the flat ocean itself.
+fn read_bathymetry(cfg: &mut Config, key: &str, depth_m: f64) -> Result<Option<Bathymetry>, ConfigError> {
+    if !cfg.has(key) {
+        return Ok(None);
+    }
+    let points = cfg.points(key, 2, Range::closed(0.0, 1e7))?;
+    for (i, w) in points.iter().enumerate() {
+        let after = i.checked_sub(1).map(|j| points[j][0]);
+        let misplaced = match after {
+            None => w[0] != 0.0,
+            Some(previous) => !(w[0] > previous),
+        };
+        if misplaced || !(w[1] > 0.0 && w[1] <= depth_m) {
+            let allowed = format!(
+                "ranges increasing from 0, depths 0 < d ≤ `depth_m` = {depth_m} (the deepest point)"
+            );
+            let kind = ErrorKind::out_of_range(format!("{key}[{i}]"), format!("[{}, {}]", w[0], w[1]), allowed);
+            return Err(cfg.error(key, kind));
+        }
+    }
+    if points.iter().all(|p| p[1] == depth_m) {
+        return Ok(None);
+    }
+    Ok(Some(Bathymetry {
+        r: points.iter().map(|p| p[0]).collect(),
+        d: points.iter().map(|p| p[1]).collect(),
+    }))
 }

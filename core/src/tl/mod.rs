@@ -41,7 +41,7 @@ pub enum TlError {
     Channel(#[from] ConfigError),
     #[error("{channel}: no `frequency_khz`: give --frequency-hz")]
     NoFrequency { channel: String },
-    #[error("--source-depth {z}: allowed 0 < z < {depth} (the water depth)")]
+    #[error("--source-depth {z}: allowed 0 < z < {depth} (the water depth at the source)")]
     SourceDepth { z: f64, depth: f64 },
     #[error(
         "--receiver-depths: {z} is outside the water (allowed 0 < z < {depth}: at the surface and the seabed the field is the boundary's, not the water's)"
@@ -127,7 +127,7 @@ pub struct Tables {
     /// For each receiver depth: (range m, TL dB) where TL is finite.
     pub curves: Vec<(f64, Vec<(f64, f64)>)>,
     /// The field's depths, m, from the surface down, its ranges, m, and its incoherent TL,
-    /// dB (capped at 160), one row per depth and one value per range.
+    /// dB (capped at 160; NaN in the seabed), one row per depth and one value per range.
     pub field_depths_m: Vec<f64>,
     pub field_ranges_m: Vec<f64>,
     pub field_db: Vec<Vec<f64>>,
@@ -141,8 +141,11 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     })?;
     let depth = ocean.depth_m;
     let z = req.source_depth_m;
-    if !(z > 0.0 && z < depth) {
-        return Err(TlError::SourceDepth { z, depth });
+    if !(z > 0.0 && z < ocean.seabed(0.0)) {
+        return Err(TlError::SourceDepth {
+            z,
+            depth: ocean.seabed(0.0),
+        });
     }
     if let Some(&z) = req.receiver_depths_m.iter().find(|z| !(**z > 0.0 && **z < depth)) {
         return Err(TlError::ReceiverDepth { z, depth });
@@ -231,9 +234,15 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     }
     let field_db = (0..FIELD_DEPTHS)
         .map(|j| {
-            field_all[j]
-                .iter()
-                .map(|a| ocean::tl_incoherent(a).min(160.0))
+            // A cell in the seabed (under a bathymetry) has no value.
+            (field_all[j].iter().zip(&field_ranges))
+                .map(|(a, &r)| {
+                    if field[j] < ocean.seabed(r) {
+                        ocean::tl_incoherent(a).min(160.0)
+                    } else {
+                        f64::NAN
+                    }
+                })
                 .collect()
         })
         .collect();

@@ -1,11 +1,13 @@
-//! The ocean between the agents (issue 27): a flat seabed at `depth_m`, a depth-dependent
-//! sound-speed profile, a pressure-release surface and a seabed half-space; the rays traced
-//! through it ([`rays`]) and the transmission loss and arrivals they give.
+//! The ocean between the agents (issue 27): a seabed at `depth_m`, flat or sloping along the
+//! path ([`bathymetry`], issue 48), a depth-dependent sound-speed profile, a pressure-release
+//! surface and a seabed half-space; the rays traced through it ([`rays`]) and the
+//! transmission loss and arrivals they give.
 //!
 //! A channel file describes it in an `[ocean]` table beside `propagation = "rays"`
 //! (`channel-models/ocean-*.toml`, read by `scenario::ocean`); `shoal tl` draws what it does
 //! to sound.
 
+pub mod bathymetry;
 pub mod boundary;
 pub mod profile;
 pub mod rays;
@@ -13,15 +15,32 @@ pub mod table;
 
 use serde::Serialize;
 
+pub use bathymetry::Bathymetry;
 pub use boundary::Bottom;
 pub use profile::Profile;
 pub use rays::{Arrival, Fan, arrivals, tl_coherent, tl_incoherent};
 
-/// A range-independent ocean.
+/// An ocean: a sound-speed profile over a seabed, flat or sloping along the path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Ocean {
-    /// Water depth (a flat seabed), m.
+    /// Water depth, m: the seabed's where it is flat, its deepest point under a bathymetry
+    /// (the profile reaches down to it).
     pub depth_m: f64,
     pub profile: Profile,
     pub bottom: Bottom,
+    /// The seabed along the path, where it is not flat at `depth_m`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bathymetry: Option<Bathymetry>,
+}
+
+impl Ocean {
+    /// The seabed's depth at range `r` from the source, m.
+    pub fn seabed(&self, r: f64) -> f64 {
+        self.bathymetry.as_ref().map_or(self.depth_m, |b| b.depth(r))
+    }
+
+    /// The shallowest water along the path, m.
+    pub fn shallowest(&self) -> f64 {
+        self.bathymetry.as_ref().map_or(self.depth_m, Bathymetry::shallowest)
+    }
 }

@@ -53,12 +53,15 @@ pub struct Fan {
 impl Default for Fan {
     /// 2001 rays over ±80°: doubling the fan moves TL by less than 0.2 dB (median over three
     /// receiver depths and 25 ranges in the shallow-sand ocean at 10 kHz,
-    /// `tests::the_default_fan_has_converged`).
+    /// `tests::the_default_fan_has_converged`). A ray stops once its bounces have left it
+    /// less than 0.005 of its amplitude (46 dB), as Bellhop stops a ray: what it would still
+    /// carry is 46 dB below an unreflected path's, and in a shadow zone it would give a TL of
+    /// hundreds of dB where Bellhop's gives none.
     fn default() -> Fan {
         Fan {
             rays: 2001,
             max_deg: 80.0,
-            max_bounce_loss_db: f64::INFINITY,
+            max_bounce_loss_db: -20.0 * 0.005f64.log10(),
         }
     }
 }
@@ -82,7 +85,7 @@ impl Fan {
 
     /// How often the steepest ray crosses the water column out to `range_m`, plus one.
     fn crossings(&self, ocean: &Ocean, range_m: f64) -> f64 {
-        range_m * self.max_deg.to_radians().tan() / ocean.depth_m + 1.0
+        range_m * self.max_deg.to_radians().tan() / ocean.shallowest() + 1.0
     }
 }
 
@@ -134,6 +137,12 @@ fn arc_delay(theta_a: f64, gd_a: f64, theta_b: f64, sin_b: f64, s: f64, xi: f64)
 
 /// Traces one ray launched at grazing angle `theta0` from depth `zs` and hands `emit` where it
 /// crosses each of the increasing `ranges`, in order; returns how many it reached.
+///
+/// Under a bathymetry each arc is cut where it meets the seabed ([`seabed_hit`]) and reflected
+/// about the seabed's local slope α there: the grazing angle for the reflection coefficient is
+/// θ − α and the ray leaves at 2α − θ (Snell's invariant ξ is the new angle's). A ray that an
+/// upslope turns back towards the source (|2α − θ| ≥ 90°) stops, as its path back is no
+/// longer outward.
 fn trace(
     ocean: &Ocean,
     zs: f64,
@@ -144,7 +153,7 @@ fn trace(
 ) -> usize {
     let p = &ocean.profile;
     let depth = ocean.depth_m;
-    let xi = theta0.cos() / p.speed(zs);
+    let mut xi = theta0.cos() / p.speed(zs);
     let (mut r, mut z, mut theta) = (0.0f64, zs, theta0);
     let (mut delay, mut path) = (0.0f64, 0.0f64);
     let (mut surface, mut bottom) = (0u32, 0u32);
@@ -167,7 +176,7 @@ fn trace(
         let target = if down { p.z[layer + 1] } else { p.z[layer] };
         let c_target = p.at_in(layer, target).0;
         let cos_target = xi * c_target;
-        let (z_end, theta_end, turned) = if cos_target <= 1.0 {
+        let (mut z_end, mut theta_end, mut turned) = if cos_target <= 1.0 {
             let t = cos_target.acos();
             (target, if down { t } else { -t }, false)
         } else {
@@ -176,29 +185,46 @@ fn trace(
         };
         let d = theta - theta_end;
         let mid = 0.5 * (theta + theta_end);
-        let s = if turned && g != 0.0 {
+        let mut s = if turned && g != 0.0 {
             d / (xi * g)
         } else {
             (z_end - z) / (mid.sin() * sinc(0.5 * d))
         };
-        let r_end = r + s * mid.cos() * sinc(0.5 * d);
-        // Receiver ranges inside this arc.
+        let mut r_end = r + s * mid.cos() * sinc(0.5 * d);
+        // The point of this arc `dr` further on: sin θ, θ, arc length and depth there.
         let (sin_a, c_a) = (theta.sin(), p.c[layer] + g * (z - p.z[layer]));
-        let gd_a = sin_a.atanh();
-        while reached < ranges.len() && ranges[reached] <= r_end {
-            let dr = ranges[reached] - r;
+        let point = |dr: f64| {
             let sin_th = if g == 0.0 {
                 sin_a
             } else {
                 (sin_a - xi * g * dr).clamp(-1.0, 1.0)
             };
             let th = if g == 0.0 { theta } else { sin_th.asin() };
-            let dd = theta - th;
             let m = 0.5 * (theta + th);
-            let chord = sinc(0.5 * dd);
+            let chord = sinc(0.5 * (theta - th));
             let (m_sin, m_cos) = m.sin_cos();
             let ss = dr / (m_cos * chord);
-            let zz = z + ss * m_sin * chord;
+            (sin_th, th, ss, z + ss * m_sin * chord)
+        };
+        // Under a bathymetry, the arc ends where it meets the seabed, if it does; an arc down
+        // to the deepest point (the profile's end) meets it there.
+        let slope = ocean.bathymetry.as_ref().and_then(|b| {
+            // Where the arc's slope dz/dr = tan θ equals m (sin θ = m / √(1 + m²)).
+            let level = |m: f64| (g != 0.0).then(|| (sin_a - m / m.hypot(1.0)) / (xi * g));
+            match seabed_hit(b, r, r_end, |dr| point(dr).3, level) {
+                Some((hit, m)) => {
+                    let (_, th, ss, zz) = point(hit - r);
+                    (r_end, z_end, theta_end, s, turned) = (hit, zz, th, ss, false);
+                    Some(m)
+                }
+                None => (down && !turned && layer + 2 == p.z.len()).then(|| b.in_segment(b.segment(r_end), r_end).1),
+            }
+        });
+        // Receiver ranges inside this arc.
+        let gd_a = sin_a.atanh();
+        while reached < ranges.len() && ranges[reached] <= r_end {
+            let dr = ranges[reached] - r;
+            let (sin_th, th, ss, zz) = point(dr);
             let c = if g == 0.0 { c_a } else { c_a + g * (zz - z) };
             emit(
                 reached,
@@ -223,6 +249,24 @@ fn trace(
         r = r_end;
         z = z_end;
         theta = theta_end;
+        if let Some(m) = slope {
+            bottom += 1;
+            let alpha = m.atan();
+            let c = p.at_in(layer, z).0;
+            let rc = ocean.bottom.reflection((theta - alpha).abs(), c);
+            refl_abs *= rc.norm();
+            refl_arg = wrap(refl_arg + rc.arg());
+            theta = 2.0 * alpha - theta;
+            if refl_abs < min_refl || theta.abs() >= 0.5 * PI - 1e-9 {
+                break;
+            }
+            xi = theta.cos() / c;
+            // Just above the seabed, in the layer that holds it.
+            let seabed = ocean.seabed(r);
+            z = z.min(seabed - 1e-9 * (1.0 + seabed));
+            layer = p.layer(z).min(p.z.len() - 2);
+            continue;
+        }
         if turned {
             theta = if down { -1e-12 } else { 1e-12 };
             continue;
@@ -251,6 +295,47 @@ fn trace(
         }
     }
     reached
+}
+
+/// Where an arc from range `r0` to `r_end` first meets the seabed `b`, and the seabed's slope
+/// there: `depth_at(dr)` is the arc's depth `dr` beyond `r0` (monotonic along one arc), and
+/// `level(m)` the `dr` where the arc's slope is `m`. Between two points of the bathymetry the
+/// seabed is a line and the arc a circle, so their difference is convex or concave: its sign
+/// at the ends and at its extremum finds every crossing, then bisection the first to 10⁻⁹ m.
+fn seabed_hit(
+    b: &super::Bathymetry,
+    r0: f64,
+    r_end: f64,
+    depth_at: impl Fn(f64) -> f64,
+    level: impl Fn(f64) -> Option<f64>,
+) -> Option<(f64, f64)> {
+    let mut i = b.segment(r0);
+    let mut ra = r0;
+    while ra < r_end {
+        let rb = b.r.get(i + 1).map_or(r_end, |&next| next.min(r_end));
+        let (_, m) = b.in_segment(i, ra);
+        // Below the seabed where positive.
+        // The arc starts in the water (a reflected ray a nanometre above the seabed).
+        let f = |x: f64| depth_at(x - r0) - b.in_segment(i, x).0;
+        let mut xs = vec![ra];
+        if let Some(dr) = level(m).filter(|dr| *dr > ra - r0 && *dr < rb - r0) {
+            xs.push(r0 + dr);
+        }
+        xs.push(rb);
+        for w in xs.windows(2) {
+            if f(w[1]) >= 0.0 {
+                let (mut lo, mut hi) = (w[0], w[1]);
+                while hi - lo > 1e-9 * (1.0 + hi) {
+                    let mid = 0.5 * (lo + hi);
+                    if f(mid) >= 0.0 { hi = mid } else { lo = mid }
+                }
+                return Some((lo, m));
+            }
+        }
+        ra = rb;
+        i += 1;
+    }
+    None
 }
 
 /// Every arrival at each receiver depth and range, for a source at `zs` and `frequency_hz`
@@ -454,6 +539,7 @@ mod tests {
                 c: vec![1500.0, 1500.0],
             },
             bottom,
+            bathymetry: None,
         }
     }
 
@@ -507,6 +593,58 @@ mod tests {
         );
     }
 
+    /// Over a tilted rigid seabed (isovelocity water, the seabed from 100 m at the source to
+    /// 60 m at 2 km) the path with one bottom bounce is the source's image in the tilted plane:
+    /// its delay to 0.1 µs, its amplitude within 0.2 dB of spherical spreading from the image
+    /// (the tube is spread over the range from the source, as in Bellhop, not from the image),
+    /// and its arrival angle is the image path's.
+    #[test]
+    fn a_bounce_off_a_sloping_seabed_comes_from_the_image_in_its_plane() {
+        let mut ocean = isovelocity(100.0, Bottom::Rigid);
+        ocean.bathymetry = Some(crate::acoustic::ocean::Bathymetry {
+            r: vec![0.0, 2000.0],
+            d: vec![100.0, 60.0],
+        });
+        let (zs, zr) = (20.0, 30.0);
+        // The seabed z = 100 − 0.02 r; the source's image across it.
+        let (m, z0) = (-0.02f64, 100.0);
+        let (nr, nz) = (-m / m.hypot(1.0), 1.0 / m.hypot(1.0)); // the unit normal
+        let dist = (zs - z0) * nz; // the source's signed distance (r = 0) from the plane
+        let image = (-2.0 * dist * nr, zs - 2.0 * dist * nz);
+        for r in [600.0, 1100.0, 1700.0] {
+            let got = &arrivals(&ocean, zs, &[zr], &[r], 1000.0, Fan::default())[0][0];
+            let a = got
+                .iter()
+                .find(|a| a.surface_bounces == 0 && a.bottom_bounces == 1)
+                .unwrap_or_else(|| panic!("{r} m: no bottom bounce in {got:?}"));
+            let length = (r - image.0).hypot(zr - image.1);
+            assert!((a.delay_s - length / 1500.0).abs() < 1e-7, "{r} m: {} s against {} s", a.delay_s, length / 1500.0);
+            let db = 20.0 * (a.amplitude * length).log10() + thorp_db_per_km(1.0) * length / 1e3;
+            assert!(db.abs() < 0.2, "{r} m: {db:.3} dB from the image's spherical spreading");
+            let want = ((zr - image.1) / (r - image.0)).atan().to_degrees();
+            assert!((a.arrival_deg - want).abs() < 0.01, "{r} m: {} ° against {want} °", a.arrival_deg);
+        }
+    }
+
+    /// A seabed flat at `depth_m` traced as a bathymetry (bounces found by bisection, not at
+    /// the profile's end) gives the flat ocean's arrivals to a millionth of a dB. (The reader
+    /// makes a flat `bathymetry` the flat ocean itself: `tests/it/ocean.rs`.)
+    #[test]
+    fn a_flat_bathymetry_traces_as_the_flat_ocean() {
+        let flat = isovelocity(100.0, Bottom::Rigid);
+        let mut written = flat.clone();
+        written.bathymetry = Some(crate::acoustic::ocean::Bathymetry {
+            r: vec![0.0, 5000.0],
+            d: vec![100.0, 100.0],
+        });
+        let trace = |o: &Ocean| arrivals(o, 20.0, &[10.0, 60.0], &[300.0, 2000.0], 10_000.0, Fan::default());
+        let (a, b) = (trace(&flat), trace(&written));
+        for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+            assert_eq!(x.len(), y.len());
+            assert!((tl_incoherent(x) - tl_incoherent(y)).abs() < 1e-6);
+        }
+    }
+
     /// Snell's law: along a traced ray cos θ / c(z) keeps its launch value.
     #[test]
     fn snells_invariant_is_conserved_along_a_ray() {
@@ -514,6 +652,7 @@ mod tests {
             depth_m: 5000.0,
             profile: Profile::munk(5000.0, 50.0),
             bottom: Bottom::Vacuum,
+            bathymetry: None,
         };
         let ranges: Vec<f64> = (1..=200).map(|i| i as f64 * 500.0).collect();
         for theta0 in [-12.0f64, -3.0, 0.5, 7.0, 14.0] {

@@ -362,6 +362,7 @@ mod tests {
                 density_kg_m3: 1600.0,
                 attenuation_db_per_wavelength: 0.5,
             },
+            bathymetry: None,
         }
     }
 
@@ -415,6 +416,7 @@ mod tests {
                 c: vec![C_REF, C_REF],
             },
             bottom: Bottom::Rigid,
+            bathymetry: None,
         };
         let t = Table::build(&ocean, 25_000.0, 3_000.0, 100.0);
         for (zs, zr, r) in [

@@ -122,7 +122,8 @@ pub const ABOUT: &[(&str, &str)] = &[
     ("channel.sleep_power_w", "Power while asleep (default: the modem's, else ns-3's 0.0058 W)."),
     ("channel.battery_j", "Every modem's battery: when a modem has used this much it stops (sends and hears nothing), the time goes to agents.csv's depleted_s, and the run goes on (default: none, never runs out)."),
     // [channel.ocean]
-    ("channel.ocean.depth_m", "Water depth: the seabed is flat at this depth."),
+    ("channel.ocean.depth_m", "Water depth: the seabed is flat at this depth, or, under a `bathymetry`, its deepest point (the profile reaches down to it)."),
+    ("channel.ocean.bathymetry", "A seabed that changes along the path from the source (`shoal tl`): `[[range_m, depth_m], ...]`, ranges increasing from 0, depth linear between points (Bellhop's 'L'), flat beyond the last; each bounce reflects about the local slope. Runs over it are refused for now."),
     ("channel.ocean.sound_speed", "The sound-speed profile, required (default: none): `[[depth m, m/s], ...]`, `[[depth m, °C, psu], ...]` (Mackenzie 1981), or `\"munk\"` (the canonical Munk profile); from depth 0 to `depth_m`."),
     ("channel.ocean.surface", "The sea surface: a pressure-release (`vacuum`) boundary."),
     ("channel.ocean.bottom", "A seabed without fluid parameters: `rigid` or `vacuum`."),
