@@ -277,7 +277,15 @@ def main():
                      f"{r['p90_db']:.2f} dB | {r['max_db']:.1f} dB | {r['first_arrival_median_ms']:.4f} ms | "
                      f"{100 * r['first_arrival_within_0_1ms']:.0f} % | {r['first_arrival_max_ms']:.1f} ms | "
                      f"[{fig}]({fig}) |")
-    lines += ["", why(example)]
+    lines += ["", why(example), "",
+              "The upslope and the shelf break have a seabed that changes along the path (their `bathymetry`, "
+              "written to Bellhop as a piecewise-linear .bty file); both tracers reflect each bounce about the "
+              "local slope. Their largest differences: on the upslope, the receiver 5 m above the 50 m shelf "
+              "beyond 5 km, where shoal's fan loses eigenrays that graze the seabed (pairs of rays with "
+              "different bounce counts are not paired, issue 48's second part), so its TL there is 1–3 dB "
+              "higher; at the shelf break, the shadow the deepening seabed leaves under the summer "
+              "thermocline, where the last rays reaching a shallow receiver are the ones each tracer stops "
+              "differently (Bellhop's beams have a width)."]
     (results / "README.md").write_text("\n".join(lines) + "\n")
     readme = ROOT / "docs/cross-checks.md"
     text = replace_block(readme.read_text(), "bellhop", readme_block(rows))
