@@ -112,11 +112,16 @@ fn all_reads() -> Vec<(FileKind, KeyRead)> {
             let mut set = vec![format!("{key}=\"../{folder}/{file}\"")];
             // A sloping seabed is for `shoal tl` only (runs refuse it): read here flat at the
             // file's own depth, which its reader takes as no bathymetry.
-            if let Some(ocean) = read(&path).parse::<toml_edit::DocumentMut>().unwrap().get("ocean")
+            if let Some(ocean) = read(&path)
+                .parse::<toml_edit::DocumentMut>()
+                .unwrap()
+                .get("ocean")
                 && ocean.get("bathymetry").is_some()
             {
                 let depth = ocean["depth_m"].as_float().unwrap();
-                set.push(format!("channel.ocean.bathymetry=[[0.0, {depth}], [1.0, {depth}]]"));
+                set.push(format!(
+                    "channel.ocean.bathymetry=[[0.0, {depth}], [1.0, {depth}]]"
+                ));
             }
             reads.extend(load(base, &set));
         }

@@ -291,7 +291,15 @@ fn a_bathymetry_is_read_flat_as_flat_and_refused_where_it_cannot_be() {
         let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
             .arg("tl")
             .arg(channel)
-            .args(["--source-depth", "20", "--receiver-depths", "10,50,90", "--ranges", "100:5000:50", "--out"])
+            .args([
+                "--source-depth",
+                "20",
+                "--receiver-depths",
+                "10,50,90",
+                "--ranges",
+                "100:5000:50",
+                "--out",
+            ])
             .arg(dir.join(out))
             .output()
             .unwrap();
@@ -299,15 +307,33 @@ fn a_bathymetry_is_read_flat_as_flat_and_refused_where_it_cannot_be() {
     };
     let flat = with("flat", "[[0.0, 100.0], [3000.0, 100.0]]");
     assert_eq!(run_tl(&flat, "flat").0, Some(0));
-    assert_eq!(run_tl(&repo().join("channel-models/ocean-shallow-sand.toml"), "plain").0, Some(0));
+    assert_eq!(
+        run_tl(&repo().join("channel-models/ocean-shallow-sand.toml"), "plain").0,
+        Some(0)
+    );
     assert_eq!(read(&dir.join("flat/tl.csv")), read(&dir.join("plain/tl.csv")));
-    assert_eq!(read(&dir.join("flat/arrivals.csv")), read(&dir.join("plain/arrivals.csv")));
+    assert_eq!(
+        read(&dir.join("flat/arrivals.csv")),
+        read(&dir.join("plain/arrivals.csv"))
+    );
     for (name, points, want) in [
-        ("deeper", "[[0.0, 100.0], [3000.0, 120.0]]", "`ocean.bathymetry[1]` = [3000, 120] is out of range"),
-        ("backwards", "[[0.0, 100.0], [3000.0, 80.0], [2000.0, 60.0]]", "`ocean.bathymetry[2]`"),
+        (
+            "deeper",
+            "[[0.0, 100.0], [3000.0, 120.0]]",
+            "`ocean.bathymetry[1]` = [3000, 120] is out of range",
+        ),
+        (
+            "backwards",
+            "[[0.0, 100.0], [3000.0, 80.0], [2000.0, 60.0]]",
+            "`ocean.bathymetry[2]`",
+        ),
         ("late", "[[10.0, 100.0], [3000.0, 80.0]]", "`ocean.bathymetry[0]`"),
         ("one", "[[0.0, 100.0]]", "at least 2"),
-        ("shallow-source", "[[0.0, 15.0], [3000.0, 80.0]]", "--source-depth 20: allowed 0 < z < 15"),
+        (
+            "shallow-source",
+            "[[0.0, 15.0], [3000.0, 80.0]]",
+            "--source-depth 20: allowed 0 < z < 15",
+        ),
     ] {
         let (code, err) = run_tl(&with(name, points), name);
         assert_eq!(code, Some(2), "{name}: {err}");
@@ -317,7 +343,10 @@ fn a_bathymetry_is_read_flat_as_flat_and_refused_where_it_cannot_be() {
             assert!(err.contains(&format!("{name}.toml:{line}:")), "{name}: {err}");
         }
     }
-    let set = [format!("channel.file=\"{}\"", repo().join("channel-models/ocean-upslope.toml").display())];
+    let set = [format!(
+        "channel.file=\"{}\"",
+        repo().join("channel-models/ocean-upslope.toml").display()
+    )];
     let e = scenario::load(&repo().join("scenarios/ocean-formation.toml"), &set).unwrap_err();
     assert!(
         matches!(e.kind(), shoal::scenario::ErrorKind::Conflict { key, .. } if key == "channel.ocean.bathymetry"),

@@ -138,10 +138,10 @@ fn read_bathymetry(cfg: &mut Config, key: &str, depth_m: f64) -> Result<Option<B
             Some(previous) => !(w[0] > previous),
         };
         if misplaced || !(w[1] > 0.0 && w[1] <= depth_m) {
-            let allowed = format!(
-                "ranges increasing from 0, depths 0 < d ≤ `depth_m` = {depth_m} (the deepest point)"
-            );
-            let kind = ErrorKind::out_of_range(format!("{key}[{i}]"), format!("[{}, {}]", w[0], w[1]), allowed);
+            let allowed =
+                format!("ranges increasing from 0, depths 0 < d ≤ `depth_m` = {depth_m} (the deepest point)");
+            let kind =
+                ErrorKind::out_of_range(format!("{key}[{i}]"), format!("[{}, {}]", w[0], w[1]), allowed);
             return Err(cfg.error(key, kind));
         }
     }

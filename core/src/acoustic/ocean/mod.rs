@@ -41,6 +41,8 @@ impl Ocean {
 
     /// The shallowest water along the path, m.
     pub fn shallowest(&self) -> f64 {
-        self.bathymetry.as_ref().map_or(self.depth_m, Bathymetry::shallowest)
+        self.bathymetry
+            .as_ref()
+            .map_or(self.depth_m, Bathymetry::shallowest)
     }
 }

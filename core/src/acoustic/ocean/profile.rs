@@ -74,6 +74,16 @@ impl Profile {
         i.clamp(1, self.z.len() - 1) - 1
     }
 
+    /// Whether depth `z` is the node at the top of layer `i` and the speed is least there
+    /// (slower than the nodes above and below: the axis of a sound channel).
+    pub fn is_minimum(&self, i: usize, z: f64) -> bool {
+        i >= 1
+            && i + 1 < self.z.len()
+            && z == self.z[i]
+            && self.c[i] < self.c[i - 1]
+            && self.c[i] < self.c[i + 1]
+    }
+
     /// c(z) and dc/dz in the layer `i`.
     pub fn at_in(&self, i: usize, z: f64) -> (f64, f64) {
         let g = (self.c[i + 1] - self.c[i]) / (self.z[i + 1] - self.z[i]);

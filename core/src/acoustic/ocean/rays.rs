@@ -165,6 +165,32 @@ fn trace(
     let mut steps = 0usize;
     while r <= r_max && reached < ranges.len() && steps < 10_000_000 {
         steps += 1;
+        if theta == 0.0 && p.is_minimum(layer, z) {
+            // Horizontal on a sound-speed minimum at a node (a channel's axis): the ray stays
+            // on it, as one launched a millimetre off it stays within a millimetre (bending
+            // towards the slower water from either side, it would flip between the layers).
+            let c = p.c[layer];
+            for (k, &range) in ranges.iter().enumerate().skip(reached) {
+                let dr = range - r;
+                emit(
+                    k,
+                    Sample {
+                        z,
+                        theta: 0.0,
+                        sin: 0.0,
+                        cos: xi * c,
+                        c,
+                        delay_s: delay + dr / c,
+                        path_m: path + dr,
+                        surface,
+                        bottom,
+                        refl_abs,
+                        refl_arg,
+                    },
+                );
+            }
+            return ranges.len();
+        }
         if theta == 0.0 {
             // Horizontal at a layer boundary: it bends towards the slower water.
             let (_, g) = p.at_in(layer, z);
@@ -217,7 +243,8 @@ fn trace(
                     (r_end, z_end, theta_end, s, turned) = (hit, zz, th, ss, false);
                     Some(m)
                 }
-                None => (down && !turned && layer + 2 == p.z.len()).then(|| b.in_segment(b.segment(r_end), r_end).1),
+                None => (down && !turned && layer + 2 == p.z.len())
+                    .then(|| b.in_segment(b.segment(r_end), r_end).1),
             }
         });
         // Receiver ranges inside this arc.
@@ -422,7 +449,10 @@ pub fn arrivals_by_range(
                 }
                 let (lo, hi) = (a.z.min(b.z), a.z.max(b.z));
                 let from = sorted.partition_point(|&z| z < lo);
-                for &di in order[from..].iter().take_while(|&&di| receiver_depths[di] <= hi) {
+                // A receiver exactly at a ray's depth is that ray's and the next's, never also
+                // the pair's before (a horizontal ray on a channel's axis would count twice).
+                let receivers = order[from..].iter().take_while(|&&di| receiver_depths[di] <= hi);
+                for &di in receivers.filter(|&&di| receiver_depths[di] != b.z) {
                     at[di].push(eigenray(
                         a,
                         b,
@@ -618,11 +648,23 @@ mod tests {
                 .find(|a| a.surface_bounces == 0 && a.bottom_bounces == 1)
                 .unwrap_or_else(|| panic!("{r} m: no bottom bounce in {got:?}"));
             let length = (r - image.0).hypot(zr - image.1);
-            assert!((a.delay_s - length / 1500.0).abs() < 1e-7, "{r} m: {} s against {} s", a.delay_s, length / 1500.0);
+            assert!(
+                (a.delay_s - length / 1500.0).abs() < 1e-7,
+                "{r} m: {} s against {} s",
+                a.delay_s,
+                length / 1500.0
+            );
             let db = 20.0 * (a.amplitude * length).log10() + thorp_db_per_km(1.0) * length / 1e3;
-            assert!(db.abs() < 0.2, "{r} m: {db:.3} dB from the image's spherical spreading");
+            assert!(
+                db.abs() < 0.2,
+                "{r} m: {db:.3} dB from the image's spherical spreading"
+            );
             let want = ((zr - image.1) / (r - image.0)).atan().to_degrees();
-            assert!((a.arrival_deg - want).abs() < 0.01, "{r} m: {} ° against {want} °", a.arrival_deg);
+            assert!(
+                (a.arrival_deg - want).abs() < 0.01,
+                "{r} m: {} ° against {want} °",
+                a.arrival_deg
+            );
         }
     }
 
@@ -642,6 +684,41 @@ mod tests {
         for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
             assert_eq!(x.len(), y.len());
             assert!((tl_incoherent(x) - tl_incoherent(y)).abs() < 1e-6);
+        }
+    }
+
+    /// A source on the deep sound channel's axis, exactly on the profile's node there (Munk,
+    /// 1300 m), is traced as one a millimetre off it: TL within 0.1 dB and the first arrival
+    /// within a microsecond at receivers on the axis and off it (the horizontal ray used to
+    /// flip between the two layers, leaving a hole in the fan: 10 dB too much at 1 km).
+    #[test]
+    fn a_source_on_the_channel_axis_node_is_one_a_millimetre_off_it() {
+        let ocean = Ocean {
+            depth_m: 5000.0,
+            profile: Profile::munk(5000.0, 10.0),
+            bottom: Bottom::Vacuum,
+            bathymetry: None,
+        };
+        let (depths, ranges) = ([1300.0, 1000.0, 2000.0], [1000.0, 7000.0, 19_000.0, 43_000.0]);
+        let on = arrivals(&ocean, 1300.0, &depths, &ranges, 1000.0, Fan::default());
+        let off = arrivals(&ocean, 1300.001, &depths, &ranges, 1000.0, Fan::default());
+        let first = |a: &[Arrival]| a.iter().map(|x| x.delay_s).fold(f64::INFINITY, f64::min);
+        for (i, z) in depths.iter().enumerate() {
+            for (k, r) in ranges.iter().enumerate() {
+                let (a, b) = (&on[i][k], &off[i][k]);
+                assert!(
+                    (tl_incoherent(a) - tl_incoherent(b)).abs() < 0.1,
+                    "{z} m, {r} m: {} against {} dB",
+                    tl_incoherent(a),
+                    tl_incoherent(b)
+                );
+                assert!(
+                    (first(a) - first(b)).abs() < 1e-6,
+                    "{z} m, {r} m: {} against {} s",
+                    first(a),
+                    first(b)
+                );
+            }
         }
     }
 
