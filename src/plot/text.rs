@@ -78,8 +78,12 @@ pub(super) fn fit(label: &str, room: f64) -> String {
     label.chars().take(keep).chain(std::iter::once('…')).collect()
 }
 
-/// Labels of a heatmap's columns or rows, every `k`-th one where they would run together.
+/// Labels of a heatmap's columns or rows, every `k`-th one where they would run together
+/// (labels a caller left empty already say which cells go unlabelled: kept as they are).
 pub(super) fn thinned(labels: &[String], room_each: f64, size: impl Fn(&str) -> f64) -> Vec<String> {
+    if labels.iter().any(String::is_empty) {
+        return labels.to_vec();
+    }
     let need = labels.iter().map(|l| size(l)).fold(0.0, f64::max);
     let k = (need / room_each.max(1e-9)).ceil().max(1.0) as usize;
     labels

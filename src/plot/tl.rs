@@ -46,13 +46,66 @@ pub fn figures(
         x_label: "range (m)".into(),
         y_label: "depth (m)".into(),
         value_label: "TL (dB)".into(),
-        x: t.field_ranges_m.iter().map(|r| format!("{r:.0}")).collect(),
+        x: round_labels(&t.field_ranges_m, 6)
+            .unwrap_or_else(|| t.field_ranges_m.iter().map(|r| format!("{r:.0}")).collect()),
         // Rows from the bottom of the figure up: deepest first, so depth grows downwards.
-        y: t.field_depths_m.iter().rev().map(|z| format!("{z:.0}")).collect(),
+        y: round_labels(&t.field_depths_m, 8)
+            .expect("the field's depths are evenly spaced")
+            .into_iter()
+            .rev()
+            .collect(),
         values: t.field_db.iter().rev().cloned().collect(),
         log: false,
         width_in: chart::COLUMN_IN,
     };
     files.extend(super::save_heatmap(&heat, out, "tl_field")?);
     Ok(files)
+}
+
+/// Labels of a heatmap's cells centred at evenly spaced `centres` (increasing): at most `max`
+/// ticks on steps of 1, 2 or 5 × 10ⁿ (docs/outputs.md's rule), each on the cell that holds it,
+/// the other cells unlabelled; `None` where the centres are not evenly spaced (a list of
+/// ranges), which keep their own values.
+fn round_labels(centres: &[f64], max: usize) -> Option<Vec<String>> {
+    let (first, last) = (*centres.first()?, *centres.last()?);
+    let n = centres.len();
+    if n < 2 {
+        return None;
+    }
+    let cell = (last - first) / (n - 1) as f64;
+    let even = centres
+        .windows(2)
+        .all(|w| ((w[1] - w[0]) - cell).abs() <= 1e-6 * cell.abs().max(1.0));
+    if !even {
+        return None;
+    }
+    let (lo, hi) = (first - 0.5 * cell, last + 0.5 * cell);
+    let (ticks, step) = super::ticks::ticks(lo, hi, max, false);
+    let mut out = vec![String::new(); n];
+    for v in ticks {
+        let i = (((v - lo) / cell).floor() as usize).min(n - 1);
+        out[i] = super::ticks::tick_label(v, step, false);
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The TL field's depth rows (60 over 100 m, centred at 0.83, 2.5, …) labelled on round
+    /// depths (they read 12, 25, 38 m before), and a list of ranges keeps its own values.
+    #[test]
+    fn field_rows_are_labelled_on_round_depths() {
+        let centres: Vec<f64> = (0..60).map(|j| 100.0 * (j as f64 + 0.5) / 60.0).collect();
+        let labels = round_labels(&centres, 8).unwrap();
+        let shown: Vec<&str> = labels
+            .iter()
+            .filter(|l| !l.is_empty())
+            .map(String::as_str)
+            .collect();
+        assert_eq!(shown, ["0", "20", "40", "60", "80", "100"]);
+        assert_eq!(labels[12], "20"); // the row from 20 to 21.7 m holds 20 m
+        assert!(round_labels(&[100.0, 200.0, 5000.0], 6).is_none());
+    }
 }

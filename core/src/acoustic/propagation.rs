@@ -15,7 +15,10 @@ pub fn mackenzie(t_c: f64, s_psu: f64, depth_m: f64) -> f64 {
 }
 
 /// Thorp absorption α(f) in dB/km for f in kHz (valid above ~0.4 kHz):
-/// 0.11f²/(1+f²) + 44f²/(4100+f²) + 2.75e−4 f² + 0.003.
+/// 0.11f²/(1+f²) + 44f²/(4100+f²) + 2.75e−4 f² + 0.003, the form ns-3's UanPropModelThorp
+/// uses (so the link layer delivers what ns-3's does). Bellhop's `T` option ends in
+/// 3.0e−4 f² + 3.3e−3 instead: 0.0159 dB/km more at 25 kHz and 0.0903 dB/km at 60 kHz, what
+/// is left of the flat oceans' |ΔTL| against it (`tests::thorp_against_bellhops_form`).
 pub fn thorp_db_per_km(f_khz: f64) -> f64 {
     let f2 = f_khz * f_khz;
     0.11 * f2 / (1.0 + f2) + 44.0 * f2 / (4100.0 + f2) + 2.75e-4 * f2 + 0.003
@@ -146,6 +149,18 @@ pub fn per(ber: f64, bits: u32) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The difference from Bellhop's Thorp (its AttenMod.f90 `T` option: 3.3e−3 + 0.11 f²/(1+f²)
+    /// + 44 f²/(4100+f²) + 3.0e−4 f²), dB/km: 0.0159 at 25 kHz, 0.0903 at 60 kHz.
+    #[test]
+    fn thorp_against_bellhops_form() {
+        let bellhop = |f: f64| {
+            let f2 = f * f;
+            3.3e-3 + 0.11 * f2 / (1.0 + f2) + 44.0 * f2 / (4100.0 + f2) + 3.0e-4 * f2
+        };
+        assert!((bellhop(25.0) - thorp_db_per_km(25.0) - 0.015925).abs() < 1e-9);
+        assert!((bellhop(60.0) - thorp_db_per_km(60.0) - 0.0903).abs() < 1e-9);
+    }
 
     #[test]
     fn thorp_check_values() {

@@ -115,29 +115,7 @@ pub const MAX_OUTPUT_BYTES: u64 = 4 << 30;
 /// file (a folder, a pipe, a device) or is larger than [`MAX_OUTPUT_BYTES`] is refused before
 /// it is read (`InvalidData`, saying why).
 pub fn read_output(path: &Path) -> io::Result<String> {
-    use std::io::Read;
-    let meta = std::fs::metadata(path)?;
-    let refuse = |why: String| io::Error::new(io::ErrorKind::InvalidData, why);
-    if !meta.is_file() {
-        return Err(refuse("not a regular file".into()));
-    }
-    let too_large = || {
-        refuse(format!(
-            "larger than the {} MiB a run's file may have",
-            MAX_OUTPUT_BYTES >> 20
-        ))
-    };
-    if meta.len() > MAX_OUTPUT_BYTES {
-        return Err(too_large());
-    }
-    let mut text = String::new();
-    File::open(path)?
-        .take(MAX_OUTPUT_BYTES + 1)
-        .read_to_string(&mut text)?;
-    if text.len() as u64 > MAX_OUTPUT_BYTES {
-        return Err(too_large());
-    }
-    Ok(text)
+    crate::scenario::read_bounded(path, MAX_OUTPUT_BYTES, "a run's file")
 }
 
 /// Writes a whole small file atomically.

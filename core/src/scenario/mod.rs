@@ -25,7 +25,7 @@ use planner::{check_obstacles, check_pi_feasible, check_planning_grid, read_plan
 pub use planner::{goals, planning_job};
 pub use source::{
     Config, ConfigError, ErrorKind, KeyRead, Location, MAX_INPUT_BYTES, Range, SourceFile, error_at,
-    is_plain_name, read_text,
+    is_plain_name, read_bounded, read_text,
 };
 pub use spec::{
     AgentSpec, Beacon, ControlInput, Controller, Estimator, FiniteTimeSpec, LeaderSpec, MetricsSpec,
