@@ -158,6 +158,10 @@ pub(super) enum Command {
         /// Refuse a request estimated to take more ray steps than this (about 20 ns each).
         #[arg(long, default_value_t = tl::DEFAULT_MAX_RAY_STEPS, value_parser = positive)]
         max_ray_steps: f64,
+        /// Write Bellhop's files for this request into DIR instead of tracing it: NAME.env
+        /// (incoherent TL), NAME-arrivals.env and, under a bathymetry, their .bty.
+        #[arg(long, value_name = "DIR")]
+        write_env: Option<PathBuf>,
         /// Refuse a request estimated to need more memory than this, GB.
         #[arg(long, default_value_t = tl::DEFAULT_MAX_MEMORY_GB, value_parser = positive)]
         max_memory_gb: f64,

@@ -171,6 +171,7 @@ fn dispatch(command: Command) -> ExitCode {
             out,
             max_ray_steps,
             max_memory_gb,
+            write_env,
         } => {
             if let Some(f) = frequency_hz.filter(|f| !(f.is_finite() && *f >= 10.0 && *f <= 1e6)) {
                 eprintln!("error: --frequency-hz {f}: allowed 10 ≤ f ≤ 1000000");
@@ -192,15 +193,19 @@ fn dispatch(command: Command) -> ExitCode {
                 max_ray_steps,
                 max_memory_gb,
             };
-            let written = tl::compute(&channel, &req).and_then(|t| {
-                let mut files = t.write(&out)?;
-                let figures = crate::plot::tl::figures(&channel, &req, &t, &out);
-                files.extend(figures.map_err(|e| tl::TlError::Output {
-                    path: out.display().to_string(),
-                    message: e.to_string(),
-                })?);
-                Ok(files)
-            });
+            let written = if let Some(dir) = write_env {
+                tl::write_env(&channel, &req, &dir)
+            } else {
+                tl::compute(&channel, &req).and_then(|t| {
+                    let mut files = t.write(&out)?;
+                    let figures = crate::plot::tl::figures(&channel, &req, &t, &out);
+                    files.extend(figures.map_err(|e| tl::TlError::Output {
+                        path: out.display().to_string(),
+                        message: e.to_string(),
+                    })?);
+                    Ok(files)
+                })
+            };
             match written {
                 Ok(files) => {
                     for f in files {

@@ -353,3 +353,50 @@ fn a_bathymetry_is_read_flat_as_flat_and_refused_where_it_cannot_be() {
         "{e}"
     );
 }
+
+/// `shoal tl --write-env DIR` writes Bellhop's files for the request (the upslope's with their
+/// .bty) and traces nothing; scripts/bellhop/compare.py runs Bellhop on exactly these.
+#[test]
+fn tl_writes_bellhops_own_files_for_a_request() {
+    let dir = tempdir("write-env");
+    let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .arg("tl")
+        .arg(repo().join("channel-models/ocean-upslope.toml"))
+        .args([
+            "--source-depth",
+            "20",
+            "--receiver-depths",
+            "10,45",
+            "--ranges",
+            "100,8000",
+            "--write-env",
+        ])
+        .arg(dir.join("env"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut files: Vec<String> = std::fs::read_dir(dir.join("env"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(
+        files,
+        [
+            "ocean-upslope-arrivals.bty",
+            "ocean-upslope-arrivals.env",
+            "ocean-upslope.bty",
+            "ocean-upslope.env"
+        ]
+    );
+    let env = read(&dir.join("env/ocean-upslope.env"));
+    assert!(
+        env.contains("'A*' 0.0\n200 1600 0.0 1.6 0.5 /") && env.contains("'IG'"),
+        "{env}"
+    );
+    assert!(read(&dir.join("env/ocean-upslope-arrivals.env")).contains("'AG'"));
+    assert_eq!(
+        read(&dir.join("env/ocean-upslope.bty")),
+        "'L'\n3\n0 200\n5 50\n10 50\n"
+    );
+}

@@ -6,6 +6,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+pub mod bellhop;
+
 use crate::acoustic::ocean::{self, Arrival, Fan, Ocean};
 use crate::output::write_atomic;
 use crate::scenario::{Config, ConfigError, Range, SourceFile};
@@ -133,8 +135,9 @@ pub struct Tables {
     pub field_db: Vec<Vec<f64>>,
 }
 
-/// Traces the request through the channel file's ocean.
-pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
+/// The channel file's ocean and the frequency of the request, its depths checked: the
+/// source above the seabed at its range, the receivers inside the water.
+fn prepare(channel: &Path, req: &Request) -> Result<(Ocean, f64), TlError> {
     let (ocean, file_f) = read_channel(channel)?;
     let f = req.frequency_hz.or(file_f).ok_or_else(|| TlError::NoFrequency {
         channel: channel.display().to_string(),
@@ -150,6 +153,44 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     if let Some(&z) = req.receiver_depths_m.iter().find(|z| !(**z > 0.0 && **z < depth)) {
         return Err(TlError::ReceiverDepth { z, depth });
     }
+    Ok((ocean, f))
+}
+
+/// Writes Bellhop's files for the request into `dir` instead of tracing it: `NAME.env`
+/// (incoherent TL) and `NAME-arrivals.env` (the arrivals), each with its `.bty` under a
+/// bathymetry, NAME being the channel file's stem ([`bellhop`]); returns the files written.
+pub fn write_env(channel: &Path, req: &Request, dir: &Path) -> Result<Vec<PathBuf>, TlError> {
+    let (ocean, f) = prepare(channel, req)?;
+    let io = |e: std::io::Error| TlError::Output {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let name = channel
+        .file_stem()
+        .map_or_else(|| "shoal".into(), |s| s.to_string_lossy().into_owned());
+    let beyond = 1.02 * req.ranges_m.last().copied().unwrap_or(0.0);
+    let mut written = Vec::new();
+    for (root, run) in [
+        (name.clone(), bellhop::RunType::Incoherent),
+        (format!("{name}-arrivals"), bellhop::RunType::Arrivals),
+    ] {
+        let env = dir.join(format!("{root}.env"));
+        write_atomic(env.clone(), bellhop::env_text(&name, &ocean, req, f, run)).map_err(io)?;
+        written.push(env);
+        if let Some(bty) = bellhop::bty_text(&ocean, beyond) {
+            let path = dir.join(format!("{root}.bty"));
+            write_atomic(path.clone(), bty).map_err(io)?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
+/// Traces the request through the channel file's ocean.
+pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
+    let (ocean, f) = prepare(channel, req)?;
+    let depth = ocean.depth_m;
     let field: Vec<f64> = (0..FIELD_DEPTHS)
         .map(|j| depth * (j as f64 + 0.5) / FIELD_DEPTHS as f64)
         .collect();
