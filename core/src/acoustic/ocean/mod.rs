@@ -9,6 +9,7 @@
 
 pub mod bathymetry;
 pub mod boundary;
+mod eigenrays;
 pub mod profile;
 pub mod rays;
 pub mod table;

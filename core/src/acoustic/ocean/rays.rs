@@ -22,22 +22,9 @@ use std::f64::consts::{PI, TAU};
 use nalgebra::Complex;
 
 use super::Ocean;
+pub use super::eigenrays::Arrival;
+use super::eigenrays::{Sample, Tube, across_a_bounce, eigenray};
 use crate::acoustic::propagation::thorp_db_per_km;
-
-/// One path from the source to a receiver.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Arrival {
-    pub delay_s: f64,
-    /// Pressure amplitude relative to that at 1 m from the source (linear).
-    pub amplitude: f64,
-    /// Phase of the bounces' reflection coefficients, and −π/2 past a caustic, radians.
-    pub phase_rad: f64,
-    /// Grazing angles at the source and at the receiver, degrees (positive downwards).
-    pub launch_deg: f64,
-    pub arrival_deg: f64,
-    pub surface_bounces: u32,
-    pub bottom_bounces: u32,
-}
 
 /// How many rays, over which angles.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,24 +74,6 @@ impl Fan {
     fn crossings(&self, ocean: &Ocean, range_m: f64) -> f64 {
         range_m * self.max_deg.to_radians().tan() / ocean.shallowest() + 1.0
     }
-}
-
-/// Where one ray is as it crosses one receiver range.
-#[derive(Debug, Clone, Copy)]
-struct Sample {
-    z: f64,
-    theta: f64,
-    /// sin θ, cos θ and c(z) there (cos θ = ξ c by Snell's law).
-    sin: f64,
-    cos: f64,
-    c: f64,
-    delay_s: f64,
-    path_m: f64,
-    surface: u32,
-    bottom: u32,
-    /// |R| and arg R of the product of the bounces' reflection coefficients so far.
-    refl_abs: f64,
-    refl_arg: f64,
 }
 
 /// An angle brought back into [−π, π) after adding one in [−π, π].
@@ -443,8 +412,20 @@ pub fn arrivals_by_range(
             let row = &by_range[k * n..(k + 1) * n];
             for (i, pair) in row.windows(2).enumerate() {
                 let (a, b) = (&pair[0], &pair[1]);
-                // Rays with other bounces are other paths (other images of the source).
-                if a.surface != b.surface || a.bottom != b.bottom || !(a.z != b.z) {
+                let launches = (launch[i], launch[i + 1], step);
+                if a.surface != b.surface || a.bottom != b.bottom {
+                    // One bounce apart: the pair straddles a boundary near this range.
+                    let tube = Tube {
+                        launches,
+                        cs,
+                        range,
+                        absorption_per_m,
+                    };
+                    let receivers = (receiver_depths, speeds.as_slice(), floors.as_slice());
+                    across_a_bounce(a, b, ocean.seabed(range), tube, receivers, &mut at);
+                    continue;
+                }
+                if !(a.z != b.z) {
                     continue;
                 }
                 let (lo, hi) = (a.z.min(b.z), a.z.max(b.z));
@@ -456,7 +437,7 @@ pub fn arrivals_by_range(
                     at[di].push(eigenray(
                         a,
                         b,
-                        (launch[i], launch[i + 1], step),
+                        launches,
                         receiver_depths[di],
                         speeds[di],
                         cs,
@@ -479,65 +460,6 @@ thread_local! {
     /// several sources per thread, and a fresh buffer each time cost more in page faults than
     /// the tracing itself.
     static SAMPLES: std::cell::RefCell<Vec<Sample>> = const { std::cell::RefCell::new(Vec::new()) };
-}
-
-/// The eigenray to depth `zr` at `range` that rays `a` and `b` (launched at `launch.0` and
-/// `launch.1`, `launch.2` apart) bracket.
-#[allow(clippy::too_many_arguments)]
-fn eigenray(
-    a: &Sample,
-    b: &Sample,
-    launch: (f64, f64, f64),
-    zr: f64,
-    cr: f64,
-    cs: f64,
-    range: f64,
-    floor: f64,
-    absorption_per_m: f64,
-) -> Arrival {
-    let w = (zr - a.z) / (b.z - a.z);
-    let lerp = |x: f64, y: f64| x + w * (y - x);
-    let theta0 = lerp(launch.0, launch.1);
-    let dz_dtheta = (b.z - a.z) / launch.2;
-    let spread = dz_dtheta.abs().max(floor);
-    // cos θ₀ = ξ c_s and cos θ_r = ξ c_r on the eigenray (ξ interpolated between the two).
-    let (cos0, cos_r) = (
-        lerp(a.cos / a.c, b.cos / b.c) * cs,
-        lerp(a.cos / a.c, b.cos / b.c) * cr,
-    );
-    let intensity = (cr / cs) * cos0 / (range * spread * cos_r);
-    let (refl_abs, refl_arg) = if w < 0.5 {
-        (a.refl_abs, a.refl_arg)
-    } else {
-        (b.refl_abs, b.refl_arg)
-    };
-    let absorbed = (-absorption_per_m * lerp(a.path_m, b.path_m)).exp();
-    // Each bounce turns the tube over (∂z/∂θ₀ changes sign), and so does each caustic: a
-    // tube turned over more often than it bounced passed an odd number of caustics.
-    let flipped = (dz_dtheta < 0.0) != ((a.surface + a.bottom) % 2 == 1);
-    let caustic = if flipped {
-        -std::f64::consts::FRAC_PI_2
-    } else {
-        0.0
-    };
-    // At a fixed range the delay grows with depth as the vertical slowness sin θ / c, which
-    // varies about linearly across the tube: each ray's delay is carried to the receiver's
-    // depth by the trapezoid rule, then the two averaged.
-    let (sa, sb) = (a.sin / a.c, b.sin / b.c);
-    let s_r = lerp(sa, sb);
-    let carried = |x: &Sample, sx: f64| x.delay_s + (zr - x.z) * 0.5 * (sx + s_r);
-    // arg R is kept in [−π, π) along the ray (see `trace`).
-    let phase = refl_arg + caustic;
-    let phase = if phase < -PI { phase + TAU } else { phase };
-    Arrival {
-        delay_s: lerp(carried(a, sa), carried(b, sb)),
-        amplitude: (intensity * absorbed).sqrt() * refl_abs,
-        phase_rad: phase,
-        launch_deg: theta0.to_degrees(),
-        arrival_deg: lerp(a.theta, b.theta).to_degrees(),
-        surface_bounces: a.surface,
-        bottom_bounces: a.bottom,
-    }
 }
 
 /// Incoherent transmission loss of a set of arrivals: −10 log10 Σ A², dB (∞ with none).
@@ -718,6 +640,29 @@ mod tests {
                     first(a),
                     first(b)
                 );
+            }
+        }
+    }
+
+    /// A receiver half a metre above a rigid seabed, 3 km out, closer to it than the fan's rays
+    /// are to each other there (about 4 m): every image path still arrives, with its delay
+    /// and amplitude, paired across the bounce as Bellhop's beams reach it (it lost paths, and
+    /// dB, before).
+    #[test]
+    fn a_receiver_near_the_seabed_keeps_every_image_path() {
+        let (depth, zs, zr, r) = (100.0, 20.0, 99.5, 3000.0);
+        let got = &arrivals(&isovelocity(depth, Bottom::Rigid), zs, &[zr], &[r], 1000.0, Fan::default())[0][0];
+        let alpha_db_per_m = thorp_db_per_km(1.0) / 1e3;
+        for m in -2i32..=2 {
+            for side in [1.0, -1.0] {
+                let zi = 2.0 * m as f64 * depth + side * zs;
+                let length = (r * r + (zr - zi) * (zr - zi)).sqrt();
+                let a = got
+                    .iter()
+                    .find(|a| (a.delay_s - length / 1500.0).abs() < 1e-6)
+                    .unwrap_or_else(|| panic!("no arrival for the image at {zi} m in {got:?}"));
+                let db = 20.0 * (a.amplitude * length).log10() + alpha_db_per_m * length;
+                assert!(db.abs() < 0.05, "image at {zi} m: {db:.3} dB");
             }
         }
     }
