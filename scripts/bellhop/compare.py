@@ -248,13 +248,12 @@ def main():
                      f"[{fig}]({fig}) |")
     lines += ["", why(example), "",
               "The upslope and the shelf break have a seabed that changes along the path (their `bathymetry`, "
-              "written to Bellhop as a piecewise-linear .bty file); both tracers reflect each bounce about the "
-              "local slope. Their largest differences: on the upslope, the receiver 5 m above the 50 m shelf "
-              "beyond 5 km, where shoal's fan loses eigenrays that graze the seabed (pairs of rays with "
-              "different bounce counts are not paired, issue 48's second part), so its TL there is 1–3 dB "
-              "higher; at the shelf break, the shadow the deepening seabed leaves under the summer "
-              "thermocline, where the last rays reaching a shallow receiver are the ones each tracer stops "
-              "differently (Bellhop's beams have a width)."]
+              "written to Bellhop as a piecewise-linear .bty file by `shoal tl --write-env`); both tracers reflect "
+              "each bounce about the local slope, and shoal pairs neighbouring rays across a bounce (as Bellhop's "
+              "beams reach a receiver nearer a boundary than the rays' spacing), so the receiver 5 m above the "
+              "upslope's 50 m shelf agrees to tenths of a dB. The shelf break's largest differences sit in the "
+              "shadow the deepening seabed leaves under the summer thermocline, where the last rays reaching a "
+              "shallow receiver are the ones each tracer stops differently (Bellhop's beams have a width)."]
     (results / "README.md").write_text("\n".join(lines) + "\n")
     readme = ROOT / "docs/cross-checks.md"
     text = replace_block(readme.read_text(), "bellhop", readme_block(rows))
