@@ -47,6 +47,17 @@ pub(super) struct Tube {
     pub(super) absorption_per_m: f64,
 }
 
+/// The receivers of a fan: their depths, the sound speed and the caustic floor at each, and
+/// their indices in order of depth (`sorted` holds the depths in that order).
+#[derive(Clone, Copy)]
+pub(super) struct Receivers<'a> {
+    pub(super) depths: &'a [f64],
+    pub(super) speeds: &'a [f64],
+    pub(super) floors: &'a [f64],
+    pub(super) sorted: &'a [f64],
+    pub(super) order: &'a [usize],
+}
+
 /// The eigenrays two neighbouring rays one bounce apart bracket (as Bellhop's beams reach a
 /// receiver closer to a boundary than the rays' spacing): unfolded about the boundary (the
 /// surface, or the seabed at `seabed` m), the one that bounced continues the other's tube, so a
@@ -58,7 +69,7 @@ pub(super) fn across_a_bounce(
     b: &Sample,
     seabed: f64,
     tube: Tube,
-    (depths, speeds, floors): (&[f64], &[f64], &[f64]),
+    r: Receivers,
     at: &mut [Vec<Arrival>],
 ) {
     let (ds, db) = (
@@ -87,36 +98,47 @@ pub(super) fn across_a_bounce(
         bottom: fewer.bottom,
         ..*more
     };
-    // A receiver on the boundary itself (a table's surface row) hears nothing from the pair.
-    for (di, &zr) in depths.iter().enumerate().filter(|(_, z)| **z != boundary) {
-        for (image, before) in [(zr, true), (2.0 * boundary - zr, false)] {
-            let family = if before { fewer } else { more };
-            let with = |x: &Sample| Sample {
-                refl_abs: family.refl_abs,
-                refl_arg: family.refl_arg,
-                ..*x
-            };
-            let (pa, pb) = if a_fewer {
-                (with(fewer), with(&unfolded))
-            } else {
-                (with(&unfolded), with(fewer))
-            };
-            let (lo, hi) = (pa.z.min(pb.z), pa.z.max(pb.z));
-            if !(image >= lo && image < hi) {
+    let (lo, hi) = (fewer.z.min(unfolded.z), fewer.z.max(unfolded.z));
+    if !(lo < hi) {
+        return;
+    }
+    // The receivers inside the unfolded pair (before the bounce), and those whose mirror image
+    // is (after it), found in the depths' sorted order; one on the boundary itself (a table's
+    // surface row) hears nothing from the pair.
+    let (sorted, order) = (r.sorted, r.order);
+    let before = sorted.partition_point(|&z| z < lo)..sorted.partition_point(|&z| z < hi);
+    let after = sorted.partition_point(|&z| z <= 2.0 * boundary - hi)
+        ..sorted.partition_point(|&z| z <= 2.0 * boundary - lo);
+    for (span, is_before) in [(before, true), (after, false)] {
+        let family = if is_before { fewer } else { more };
+        let with = |x: &Sample| Sample {
+            refl_abs: family.refl_abs,
+            refl_arg: family.refl_arg,
+            ..*x
+        };
+        let (pa, pb) = if a_fewer {
+            (with(fewer), with(&unfolded))
+        } else {
+            (with(&unfolded), with(fewer))
+        };
+        for &di in &order[span] {
+            let zr = r.depths[di];
+            if zr == boundary {
                 continue;
             }
+            let image = if is_before { zr } else { 2.0 * boundary - zr };
             let mut e = eigenray(
                 &pa,
                 &pb,
                 tube.launches,
                 image,
-                speeds[di],
+                r.speeds[di],
                 tube.cs,
                 tube.range,
-                floors[di],
+                r.floors[di],
                 tube.absorption_per_m,
             );
-            if !before {
+            if !is_before {
                 e.surface_bounces = more.surface;
                 e.bottom_bounces = more.bottom;
                 e.arrival_deg = -e.arrival_deg;

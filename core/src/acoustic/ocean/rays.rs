@@ -23,7 +23,7 @@ use nalgebra::Complex;
 
 use super::Ocean;
 pub use super::eigenrays::Arrival;
-use super::eigenrays::{Sample, Tube, across_a_bounce, eigenray};
+use super::eigenrays::{Receivers, Sample, Tube, across_a_bounce, eigenray};
 use crate::acoustic::propagation::thorp_db_per_km;
 
 /// How many rays, over which angles.
@@ -421,7 +421,13 @@ pub fn arrivals_by_range(
                         range,
                         absorption_per_m,
                     };
-                    let receivers = (receiver_depths, speeds.as_slice(), floors.as_slice());
+                    let receivers = Receivers {
+                        depths: receiver_depths,
+                        speeds: &speeds,
+                        floors: &floors,
+                        sorted: &sorted,
+                        order: &order,
+                    };
                     across_a_bounce(a, b, ocean.seabed(range), tube, receivers, &mut at);
                     continue;
                 }
@@ -651,7 +657,14 @@ mod tests {
     #[test]
     fn a_receiver_near_the_seabed_keeps_every_image_path() {
         let (depth, zs, zr, r) = (100.0, 20.0, 99.5, 3000.0);
-        let got = &arrivals(&isovelocity(depth, Bottom::Rigid), zs, &[zr], &[r], 1000.0, Fan::default())[0][0];
+        let got = &arrivals(
+            &isovelocity(depth, Bottom::Rigid),
+            zs,
+            &[zr],
+            &[r],
+            1000.0,
+            Fan::default(),
+        )[0][0];
         let alpha_db_per_m = thorp_db_per_km(1.0) / 1e3;
         for m in -2i32..=2 {
             for side in [1.0, -1.0] {
