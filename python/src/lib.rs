@@ -337,6 +337,7 @@ fn tl(
         receiver_depths_m: receiver_depths,
         ranges_m,
         frequency_hz,
+        mode: shoal::tl::Mode::Incoherent,
         max_ray_steps: shoal::tl::DEFAULT_MAX_RAY_STEPS,
         max_memory_gb: shoal::tl::DEFAULT_MAX_MEMORY_GB,
     };

@@ -158,8 +158,13 @@ pub(super) enum Command {
         /// Refuse a request estimated to take more ray steps than this (about 20 ns each).
         #[arg(long, default_value_t = tl::DEFAULT_MAX_RAY_STEPS, value_parser = positive)]
         max_ray_steps: f64,
+        /// How a point's arrivals sum into TL: coherent (their phases), incoherent (their
+        /// powers) or semicoherent (powers with the source's Lloyd-mirror pattern), as
+        /// Bellhop's run types C, I and S.
+        #[arg(long, default_value = "incoherent", value_parser = parse_mode)]
+        mode: tl::Mode,
         /// Write Bellhop's files for this request into DIR instead of tracing it: NAME.env
-        /// (incoherent TL), NAME-arrivals.env and, under a bathymetry, their .bty.
+        /// (TL in --mode's run type), NAME-arrivals.env and, under a bathymetry, their .bty.
         #[arg(long, value_name = "DIR")]
         write_env: Option<PathBuf>,
         /// Refuse a request estimated to need more memory than this, GB.
@@ -255,6 +260,12 @@ pub(super) fn parse_pi(s: &str) -> Result<f64, ValueError> {
         Ok(x) if x.is_finite() && x >= 1.0 => Ok(x),
         _ => Err(refuse(s, "a number of cells, 1 ≤ x < ∞")),
     }
+}
+
+/// `shoal tl --mode`: one of the modes' names.
+pub(super) fn parse_mode(s: &str) -> Result<tl::Mode, ValueError> {
+    s.parse()
+        .map_err(|_| refuse(s, "coherent, incoherent or semicoherent"))
 }
 
 /// A budget: a finite number above 0.

@@ -172,6 +172,7 @@ fn dispatch(command: Command) -> ExitCode {
             max_ray_steps,
             max_memory_gb,
             write_env,
+            mode,
         } => {
             if let Some(f) = frequency_hz.filter(|f| !(f.is_finite() && *f >= 10.0 && *f <= 1e6)) {
                 eprintln!("error: --frequency-hz {f}: allowed 10 ≤ f ≤ 1000000");
@@ -190,6 +191,7 @@ fn dispatch(command: Command) -> ExitCode {
                 receiver_depths_m: receiver_depths,
                 ranges_m: ranges,
                 frequency_hz,
+                mode,
                 max_ray_steps,
                 max_memory_gb,
             };

@@ -400,3 +400,59 @@ fn tl_writes_bellhops_own_files_for_a_request() {
         "'L'\n3\n0 200\n5 50\n10 50\n"
     );
 }
+
+/// `shoal tl --mode`: Bellhop's three sums; a coherent TL swings around the incoherent one,
+/// an unknown mode is refused (exit 2), and `--write-env` names the mode's run type.
+#[test]
+fn tl_sums_arrivals_in_the_mode_asked_for() {
+    let dir = tempdir("tl-mode");
+    let tl_in = |mode: &str, out: &str| {
+        Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .arg("tl")
+            .arg(repo().join("channel-models/ocean-shallow-sand.toml"))
+            .args([
+                "--source-depth",
+                "20",
+                "--receiver-depths",
+                "50",
+                "--ranges",
+                "100:5000:50",
+                "--mode",
+                mode,
+            ])
+            .args(if out == "env" {
+                vec!["--write-env"]
+            } else {
+                vec!["--out"]
+            })
+            .arg(dir.join(out))
+            .output()
+            .unwrap()
+    };
+    let tl_db = |out: &str| -> Vec<f64> {
+        read(&dir.join(out).join("tl.csv"))
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+            .collect()
+    };
+    for mode in ["coherent", "incoherent", "semicoherent"] {
+        assert_eq!(tl_in(mode, mode).status.code(), Some(0), "{mode}");
+    }
+    let (c, i, s) = (tl_db("coherent"), tl_db("incoherent"), tl_db("semicoherent"));
+    let mean = |v: &[f64], w: &[f64]| v.iter().zip(w).map(|(a, b)| a - b).sum::<f64>() / v.len() as f64;
+    assert!(
+        c.iter().zip(&i).any(|(a, b)| (a - b).abs() > 3.0),
+        "coherent TL has its interference"
+    );
+    assert!(
+        mean(&c, &i).abs() < 3.0 && mean(&s, &i).abs() < 3.0,
+        "{} {}",
+        mean(&c, &i),
+        mean(&s, &i)
+    );
+    assert_ne!(s, i);
+    assert_eq!(tl_in("bogus", "bogus").status.code(), Some(2));
+    assert_eq!(tl_in("coherent", "env").status.code(), Some(0));
+    assert!(read(&dir.join("env/ocean-shallow-sand.env")).contains("'CG'"));
+}

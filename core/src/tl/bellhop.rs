@@ -128,6 +128,7 @@ mod tests {
             receiver_depths_m: vec![10.0, 50.0],
             ranges_m: vec![500.0, 1000.0],
             frequency_hz: None,
+            mode: super::super::Mode::Incoherent,
             max_ray_steps: 1.0,
             max_memory_gb: 1.0,
         };

@@ -19,10 +19,38 @@ pub struct Request {
     pub ranges_m: Vec<f64>,
     /// The channel file's `frequency_khz` when not given.
     pub frequency_hz: Option<f64>,
+    /// How the arrivals' pressures sum into TL (Bellhop's three run types).
+    pub mode: Mode,
     /// The budget: the request is refused before tracing when its estimate
     /// ([`Request::estimate`]) needs more ray steps or memory than these.
     pub max_ray_steps: f64,
     pub max_memory_gb: f64,
+}
+
+/// How `shoal tl` sums a point's arrivals into TL, as Bellhop's run types `C`, `I` and `S`:
+/// coherently (their phases, [`ocean::tl_coherent`]), incoherently (their powers), or
+/// semi-coherently (their powers, each weighted by the source's Lloyd-mirror pattern,
+/// [`ocean::tl_semicoherent`]).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, strum::EnumString, strum::IntoStaticStr, strum::VariantNames,
+)]
+#[strum(serialize_all = "lowercase")]
+pub enum Mode {
+    Coherent,
+    #[default]
+    Incoherent,
+    SemiCoherent,
+}
+
+impl Mode {
+    /// TL of `arrivals` at `frequency_hz` from a source at `source_depth_m` (speed `cs` there).
+    pub fn tl(self, arrivals: &[Arrival], frequency_hz: f64, source_depth_m: f64, cs: f64) -> f64 {
+        match self {
+            Mode::Coherent => ocean::tl_coherent(arrivals, frequency_hz),
+            Mode::Incoherent => ocean::tl_incoherent(arrivals),
+            Mode::SemiCoherent => ocean::tl_semicoherent(arrivals, frequency_hz, source_depth_m, cs),
+        }
+    }
 }
 
 /// `shoal tl`'s default budget: about five minutes of ray steps (some 20 ns each here), and
@@ -157,7 +185,7 @@ fn prepare(channel: &Path, req: &Request) -> Result<(Ocean, f64), TlError> {
 }
 
 /// Writes Bellhop's files for the request into `dir` instead of tracing it: `NAME.env`
-/// (incoherent TL) and `NAME-arrivals.env` (the arrivals), each with its `.bty` under a
+/// (TL in the request's mode) and `NAME-arrivals.env` (the arrivals), each with its `.bty` under a
 /// bathymetry, NAME being the channel file's stem ([`bellhop`]); returns the files written.
 pub fn write_env(channel: &Path, req: &Request, dir: &Path) -> Result<Vec<PathBuf>, TlError> {
     let (ocean, f) = prepare(channel, req)?;
@@ -171,8 +199,13 @@ pub fn write_env(channel: &Path, req: &Request, dir: &Path) -> Result<Vec<PathBu
         .map_or_else(|| "shoal".into(), |s| s.to_string_lossy().into_owned());
     let beyond = 1.02 * req.ranges_m.last().copied().unwrap_or(0.0);
     let mut written = Vec::new();
+    let tl_run = match req.mode {
+        Mode::Coherent => bellhop::RunType::Coherent,
+        Mode::Incoherent => bellhop::RunType::Incoherent,
+        Mode::SemiCoherent => bellhop::RunType::SemiCoherent,
+    };
     for (root, run) in [
-        (name.clone(), bellhop::RunType::Incoherent),
+        (name.clone(), tl_run),
         (format!("{name}-arrivals"), bellhop::RunType::Arrivals),
     ] {
         let env = dir.join(format!("{root}.env"));
@@ -191,6 +224,7 @@ pub fn write_env(channel: &Path, req: &Request, dir: &Path) -> Result<Vec<PathBu
 pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     let (ocean, f) = prepare(channel, req)?;
     let depth = ocean.depth_m;
+    let cs = ocean.profile.speed(req.source_depth_m);
     let field: Vec<f64> = (0..FIELD_DEPTHS)
         .map(|j| depth * (j as f64 + 0.5) / FIELD_DEPTHS as f64)
         .collect();
@@ -233,7 +267,7 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
         let mut points = Vec::new();
         for (k, &r) in req.ranges_m.iter().enumerate() {
             let a: &[Arrival] = &all[di][k];
-            let tl = ocean::tl_incoherent(a);
+            let tl = req.mode.tl(a, f, req.source_depth_m, cs);
             let first = a.iter().map(|x| x.delay_s).fold(f64::NAN, f64::min);
             let strongest = a
                 .iter()
@@ -279,7 +313,7 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
             (field_all[j].iter().zip(&field_ranges))
                 .map(|(a, &r)| {
                     if field[j] < ocean.seabed(r) {
-                        ocean::tl_incoherent(a).min(160.0)
+                        req.mode.tl(a, f, req.source_depth_m, cs).min(160.0)
                     } else {
                         f64::NAN
                     }
@@ -373,6 +407,7 @@ mod tests {
             receiver_depths_m,
             ranges_m: vec![100.0],
             frequency_hz: None,
+            mode: Mode::Incoherent,
             max_ray_steps: DEFAULT_MAX_RAY_STEPS,
             max_memory_gb: DEFAULT_MAX_MEMORY_GB,
         };

@@ -19,7 +19,7 @@ use serde::Serialize;
 pub use bathymetry::Bathymetry;
 pub use boundary::Bottom;
 pub use profile::Profile;
-pub use rays::{Arrival, Fan, arrivals, tl_coherent, tl_incoherent};
+pub use rays::{Arrival, Fan, arrivals, tl_coherent, tl_incoherent, tl_semicoherent};
 
 /// An ocean: a sound-speed profile over a seabed, flat or sloping along the path.
 #[derive(Debug, Clone, PartialEq, Serialize)]

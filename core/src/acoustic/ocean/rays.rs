@@ -474,6 +474,25 @@ pub fn tl_incoherent(arrivals: &[Arrival]) -> f64 {
     -10.0 * power.log10()
 }
 
+/// Semi-coherent transmission loss, as Bellhop's run type `S`: the arrivals' powers, each
+/// times the Lloyd-mirror pattern of a source `source_depth_m` below the pressure-release
+/// surface, 2 sin²(ω z_s sin θ₀ / c_s), dB: the surface's interference near the source kept,
+/// the paths' phases further out averaged away.
+pub fn tl_semicoherent(arrivals: &[Arrival], frequency_hz: f64, source_depth_m: f64, cs: f64) -> f64 {
+    let k = 2.0 * PI * frequency_hz / cs;
+    let power: f64 = arrivals
+        .iter()
+        .map(|a| {
+            let lloyd = 2.0
+                * (k * source_depth_m * a.launch_deg.to_radians().sin())
+                    .sin()
+                    .powi(2);
+            a.amplitude * a.amplitude * lloyd
+        })
+        .sum();
+    -10.0 * power.log10()
+}
+
 /// Coherent transmission loss: −20 log10 |Σ A e^{i(ω τ + φ)}|, dB.
 pub fn tl_coherent(arrivals: &[Arrival], frequency_hz: f64) -> f64 {
     let omega = 2.0 * std::f64::consts::PI * frequency_hz;
@@ -613,6 +632,31 @@ mod tests {
             assert_eq!(x.len(), y.len());
             assert!((tl_incoherent(x) - tl_incoherent(y)).abs() < 1e-6);
         }
+    }
+
+    /// The three sums of `shoal tl --mode`: one arrival's coherent and incoherent TL agree;
+    /// semi-coherently a horizontal launch is cancelled by its surface image (no power) and a
+    /// launch where the source's image path is half a wavelength longer doubles it (−3.01 dB).
+    #[test]
+    fn the_three_sums_of_a_points_arrivals() {
+        let a = Arrival {
+            delay_s: 1.0,
+            amplitude: 1e-3,
+            phase_rad: 0.0,
+            launch_deg: 0.0,
+            arrival_deg: 0.0,
+            surface_bounces: 0,
+            bottom_bounces: 0,
+        };
+        assert!((tl_coherent(&[a], 1000.0) - tl_incoherent(&[a])).abs() < 1e-12);
+        assert_eq!(tl_semicoherent(&[a], 1000.0, 20.0, 1500.0), f64::INFINITY);
+        // k z_s sin θ₀ = π / 2 at 1 kHz, 1500 m/s, 20 m: sin θ₀ = 1500 / (4 · 1000 · 20).
+        let steep = Arrival {
+            launch_deg: (1500.0f64 / 80_000.0).asin().to_degrees(),
+            ..a
+        };
+        let gain = tl_incoherent(&[steep]) - tl_semicoherent(&[steep], 1000.0, 20.0, 1500.0);
+        assert!((gain - 10.0 * 2f64.log10()).abs() < 1e-9, "{gain}");
     }
 
     /// A source on the deep sound channel's axis, exactly on the profile's node there (Munk,
