@@ -191,12 +191,11 @@ fn heatmap(
     width_in: f64,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, PlotError> {
-    let numeric = numeric_order;
     let mut xs: Vec<String> = data.values().flat_map(|m| m.keys().cloned()).collect();
-    xs.sort_by(numeric);
+    xs.sort_by(numeric_order);
     xs.dedup();
     let mut ys: Vec<String> = data.keys().cloned().collect();
-    ys.sort_by(numeric);
+    ys.sort_by(numeric_order);
     let values: Vec<Vec<f64>> = ys
         .iter()
         .map(|y| {

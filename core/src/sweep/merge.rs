@@ -4,8 +4,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::{RunSpec, SweepError, expand, load, out_err, read_rows, verify_row, write_sorted};
-use crate::output::{csv_records, write_atomic};
+use super::{RunSpec, SweepError, expand, header, load, out_err, read_rows, verify_row, write_sorted};
+use crate::output::write_atomic;
 
 /// What [`merge`] joined: the runs found, the runs the sweep plans, and the planned runs no
 /// directory holds (a shard not given, a run not finished, a torn row).
@@ -23,9 +23,8 @@ pub struct Merged {
 /// another width, another seed), naming each on stderr. The manifest's `runs_planned` is the
 /// plan's, `runs_missing` names the planned runs not found and `complete` says whether none is.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
-    let mut header: Option<Vec<String>> = None;
     let mut rows = BTreeMap::new();
-    let mut manifests: Vec<serde_json::Value> = Vec::new();
+    let mut first: Option<serde_json::Value> = None;
     // (shard index, count) of each directory: a whole sweep is shard 0 of 1.
     let mut shards: Vec<(u64, u64, &PathBuf)> = Vec::new();
     for dir in dirs {
@@ -34,7 +33,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok())
             .ok_or_else(|| out_err(&mpath, "missing or unreadable sweep manifest"))?;
-        if let Some(first) = manifests.first()
+        if let Some(first) = &first
             && first["fingerprint"] != m["fingerprint"]
         {
             return Err(out_err(dir, "belongs to a different sweep (fingerprint differs)"));
@@ -59,11 +58,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
             ));
         }
         shards.push((index, count, dir));
-        manifests.push(m);
+        first.get_or_insert(m);
     }
-    let first = manifests
-        .first()
-        .ok_or_else(|| out_err(out, "nothing to merge"))?;
+    let first = first.ok_or_else(|| out_err(out, "nothing to merge"))?;
     let sweep_file = first["sweep_file"].as_str().unwrap_or_default();
     let spec = load(Path::new(sweep_file)).map_err(|e| {
         out_err(
@@ -83,25 +80,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
     }
     let plan = expand(&spec);
     let by_id: BTreeMap<&str, &RunSpec> = plan.iter().map(|r| (r.run_id.as_str(), r)).collect();
+    // Every shard's runs.csv has the plan's header (read_rows refuses another, naming its column).
+    let header = header(&spec);
     for dir in dirs {
         let rpath = dir.join("runs.csv");
-        let text =
-            crate::output::read_output(&rpath).map_err(|e| out_err(&rpath, format!("cannot read: {e}")))?;
-        let h = csv_records(&text)
-            .into_iter()
-            .next()
-            .map(|r| r.fields)
-            .unwrap_or_default();
-        if header.get_or_insert_with(|| h.clone()) != &h {
-            return Err(out_err(&rpath, "has a different header"));
-        }
-        for (id, line) in read_rows(&rpath, &h, |f| verify_row(&h, &by_id, f))? {
+        for (id, line) in read_rows(&rpath, &header, |f| verify_row(&header, &by_id, f))? {
             if rows.insert(id.clone(), line).is_some() {
                 return Err(out_err(&rpath, format!("run {id} is in more than one directory")));
             }
         }
     }
-    let header = header.ok_or_else(|| out_err(out, "nothing to merge"))?;
     let missing: Vec<String> = plan
         .iter()
         .filter(|r| !rows.contains_key(&r.run_id))
@@ -109,7 +97,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
         .collect();
     std::fs::create_dir_all(out)?;
     write_sorted(&out.join("runs.csv"), &header, &rows)?;
-    let mut m = first.clone();
+    let mut m = first;
     m["shard"] = serde_json::Value::Null;
     m["merged_from"] = serde_json::json!(dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>());
     m["runs_planned"] = serde_json::json!(plan.len());

@@ -314,7 +314,7 @@ pub fn read_rows(
     want_header: &[String],
     check: impl Fn(&[String]) -> Result<(), RowProblem>,
 ) -> Result<BTreeMap<String, String>, SweepError> {
-    let text = crate::output::read_output(path)?;
+    let text = crate::output::read_output(path).map_err(|e| out_err(path, format!("cannot read: {e}")))?;
     let records = csv_records(&text);
     let header = records.first().map_or(&[][..], |r| &r.fields[..]);
     if header != want_header {

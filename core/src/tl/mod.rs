@@ -237,22 +237,22 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
             .collect()
     };
     req.check_budget(&ocean, &field_ranges)?;
-    let all = ocean::arrivals(
-        &ocean,
-        req.source_depth_m,
-        &req.receiver_depths_m,
-        &req.ranges_m,
-        f,
-        Fan::default(),
-    );
-    let field_all = ocean::arrivals(
-        &ocean,
-        req.source_depth_m,
-        &field,
-        &field_ranges,
-        f,
-        Fan::default(),
-    );
+    // One trace of the fan for the receivers and the field where they share their ranges (at
+    // most FIELD_RANGES of them), else a second one for the field's.
+    let trace = |depths: &[f64], ranges: &[f64]| {
+        ocean::arrivals(&ocean, req.source_depth_m, depths, ranges, f, Fan::default())
+    };
+    let (all, field_all) = if field_ranges.len() == n_r {
+        let depths: Vec<f64> = req.receiver_depths_m.iter().chain(&field).copied().collect();
+        let mut all = trace(&depths, &req.ranges_m);
+        let field_all = all.split_off(req.receiver_depths_m.len());
+        (all, field_all)
+    } else {
+        (
+            trace(&req.receiver_depths_m, &req.ranges_m),
+            trace(&field, &field_ranges),
+        )
+    };
     let (mut tl_csv, mut arr_csv) = (
         String::from(
             "source_depth_m,receiver_depth_m,range_m,tl_db,first_arrival_s,strongest_arrival_s,arrivals\n",
@@ -333,14 +333,16 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
 }
 
 impl Request {
-    /// What tracing the request takes, before it is traced: ray steps (the receivers' trace
-    /// and the field's, [`Fan::steps_bound`]) and bytes (every arrival kept with its row of
+    /// What tracing the request takes, before it is traced: ray steps (the receivers' trace,
+    /// and the field's where it has ranges of its own, [`Fan::steps_bound`]) and bytes (every arrival kept with its row of
     /// arrivals.csv, [`Fan::arrivals_bound`], the field's while traced, and tl.csv).
     pub fn estimate(&self, ocean: &Ocean, field_ranges: &[f64]) -> (f64, f64) {
         let fan = Fan::default();
         let last = |r: &[f64]| r.last().copied().unwrap_or(0.0);
-        let steps = fan.steps_bound(ocean, last(&self.ranges_m), self.ranges_m.len())
-            + fan.steps_bound(ocean, last(field_ranges), field_ranges.len());
+        let mut steps = fan.steps_bound(ocean, last(&self.ranges_m), self.ranges_m.len());
+        if field_ranges.len() != self.ranges_m.len() {
+            steps += fan.steps_bound(ocean, last(field_ranges), field_ranges.len()); // traced apart
+        }
         let arrivals = |r: &[f64]| r.iter().map(|&r| fan.arrivals_bound(ocean, r)).sum::<f64>();
         let points = (self.receiver_depths_m.len() * self.ranges_m.len()) as f64;
         let bytes = self.receiver_depths_m.len() as f64 * arrivals(&self.ranges_m) * ARRIVAL_BYTES

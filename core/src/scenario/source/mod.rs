@@ -321,25 +321,6 @@ impl Config {
         ConfigError::file(self.main.path.display().to_string(), kind)
     }
 
-    /// A top-level table of the main file that no read asks for and whose name is within
-    /// the typo distance of `key`'s section, as an unknown key.
-    fn stray_table_near(&self, key: &str) -> Option<ConfigError> {
-        let section = key.split('.').next()?;
-        let table = self.main.doc.as_table();
-        let (name, _) = table.iter().find(|(name, item)| {
-            item.is_table()
-                && *name != section
-                && !self.used.iter().any(|u| u.split('.').next() == Some(*name))
-                && strsim::damerau_levenshtein(name, section) <= (section.chars().count() / 3).max(1)
-        })?;
-        let at = table.key(name).and_then(|k| k.span()).map_or(0, |s| s.start);
-        let kind = ErrorKind::UnknownKey {
-            key: name.to_string(),
-            hint: format!(" (did you mean `{section}`?)"),
-        };
-        Some(self.main.error(at, kind))
-    }
-
     /// Whether `key` is written anywhere, without making it a known key (a switch between
     /// two forms of one value, each of whose keys is read after).
     pub fn is_set(&self, key: &str) -> bool {

@@ -6,6 +6,25 @@ use toml_edit::{Item, Value};
 use super::{Config, ConfigError, ErrorKind, SourceFile, indices_as, lookup, parent};
 
 impl Config {
+    /// A top-level table of the main file that no read asks for and whose name is within
+    /// the typo distance of `key`'s section, as an unknown key.
+    pub(super) fn stray_table_near(&self, key: &str) -> Option<ConfigError> {
+        let section = key.split('.').next()?;
+        let table = self.main.doc.as_table();
+        let (name, _) = table.iter().find(|(name, item)| {
+            item.is_table()
+                && *name != section
+                && !self.used.iter().any(|u| u.split('.').next() == Some(*name))
+                && strsim::damerau_levenshtein(name, section) <= (section.chars().count() / 3).max(1)
+        })?;
+        let at = table.key(name).and_then(|k| k.span()).map_or(0, |s| s.start);
+        let kind = ErrorKind::UnknownKey {
+            key: name.to_string(),
+            hint: format!(" (did you mean `{section}`?)"),
+        };
+        Some(self.main.error(at, kind))
+    }
+
     /// Fails on any key that no read asked for: in the files, and in the overrides.
     pub fn finish(&self) -> Result<(), ConfigError> {
         for (key, expr, _) in &self.overrides {
