@@ -277,7 +277,8 @@ fn fading_is_seeded_and_changes_the_outcomes() {
 }
 
 /// `[ocean] bathymetry` (issue 48): a seabed flat at `depth_m` is the flat ocean, byte for byte;
-/// bad points are refused at the key with their line; a run refuses a sloping seabed for now.
+/// bad points are refused at the key with their line; a run over it loads, and refuses a
+/// vehicle below the seabed under its start.
 #[test]
 fn a_bathymetry_is_read_flat_as_flat_and_refused_where_it_cannot_be() {
     let dir = tempdir("bathymetry");
@@ -343,15 +344,89 @@ fn a_bathymetry_is_read_flat_as_flat_and_refused_where_it_cannot_be() {
             assert!(err.contains(&format!("{name}.toml:{line}:")), "{name}: {err}");
         }
     }
-    let set = [format!(
+    // A run over the section (along x) loads; a vehicle below the seabed under its start
+    // (53 m at x = 4.9 km) is refused there.
+    let upslope = format!(
         "channel.file=\"{}\"",
         repo().join("channel-models/ocean-upslope.toml").display()
-    )];
-    let e = scenario::load(&repo().join("scenarios/ocean-formation.toml"), &set).unwrap_err();
+    );
+    let formation = repo().join("scenarios/ocean-formation.toml");
+    scenario::load(&formation, std::slice::from_ref(&upslope)).unwrap();
+    let below = [
+        upslope,
+        "leader.start=[4900.0, 20.0]".into(),
+        "leader.depth_m=60.0".into(),
+    ];
+    let e = scenario::load(&formation, &below).unwrap_err();
     assert!(
         matches!(e.kind(), shoal::scenario::ErrorKind::Conflict { key, .. } if key == "channel.ocean.bathymetry"),
         "{e}"
     );
+    assert!(
+        e.to_string()
+            .contains("0 < depth < 53 m (the seabed under its start (4900, 20))"),
+        "{e}"
+    );
+}
+
+/// `bathymetry = "FILE.csv"` (issue 48): the bundled ridge is the formula
+/// scripts/bathymetry/make-grids.py writes; a grid with a bad row is refused by `shoal run`
+/// with its file, line and column (exit 2), and a node placed below the ridge is refused.
+#[test]
+fn a_grid_bathymetry_is_read_and_refused_where_it_is_bad() {
+    let ridge = repo().join("scenarios/ocean-ridge-swarm.toml");
+    let sc = scenario::load(&ridge, &[]).unwrap();
+    let o = sc.ocean.as_ref().unwrap();
+    let g = o.grid.as_ref().unwrap();
+    assert_eq!((g.nx, g.ny, g.dx, g.dy), (41, 41, 50.0, 50.0));
+    let formula = |x: f64| 200.0 - 150.0 * (-((x - 1000.0) / 150.0f64).powi(2)).exp();
+    for x in [0.0, 950.0, 1000.0, 1250.0] {
+        // At the nodes, the formula to the file's three decimals.
+        let at = o.floor_at(x, 700.0);
+        assert!((at - formula(x)).abs() < 1e-3, "{x}: {at}");
+    }
+    // Between them, the line between the nodes either side.
+    let between = 0.4 * formula(1200.0) + 0.6 * formula(1250.0);
+    assert!((o.floor_at(1230.0, 712.5) - between).abs() < 1e-3);
+    let deep = scenario::load(&ridge, &["nodes.depth_m=[5.0, 120.0]".into()]).unwrap_err();
+    assert!(deep.to_string().contains("the seabed under its start"), "{deep}");
+    let dir = tempdir("grid");
+    std::fs::write(
+        dir.join("g.csv"),
+        "x_m,y_m,depth_m\n0,0,200\n2000,0,200\n0,2000,200\n2000,2000,-3\n",
+    )
+    .unwrap();
+    let channel = read(&repo().join("channel-models/ocean-ridge.toml")).replace("ridge.csv", "g.csv");
+    std::fs::write(dir.join("ocean-bad.toml"), channel).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .arg("run")
+        .arg(&ridge)
+        .arg("--set")
+        .arg(format!(
+            "channel.file=\"{}\"",
+            dir.join("ocean-bad.toml").display()
+        ))
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("g.csv:5:11") && err.contains("`depth_m` = -3 is out of range"),
+        "{err}"
+    );
+    // `shoal tl` traces a section, and says so of a grid.
+    let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .arg("tl")
+        .arg(repo().join("channel-models/ocean-ridge.toml"))
+        .args(["--source-depth", "20", "--receiver-depths", "10", "--ranges", "100,200", "--out"])
+        .arg(dir.join("tl"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("`shoal tl` traces one section"), "{err}");
 }
 
 /// `shoal tl --write-env DIR` writes Bellhop's files for the request (the upslope's with their

@@ -7,6 +7,7 @@ mod agents;
 pub mod budget;
 mod channel;
 mod controller;
+mod grid;
 pub mod keys;
 pub mod modem;
 pub mod ocean;
@@ -243,21 +244,27 @@ fn read(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     };
     let (topology_name, design, policy) = read_topology(cfg, agents.len())?;
     let (channel_name, channel, ocean) = read_channel(cfg, agents.len())?;
-    if ocean.as_ref().is_some_and(|o| o.bathymetry.is_some()) {
-        let key = "channel.ocean.bathymetry";
-        let reason = "a run's links are tabulated over a flat seabed; a section of seabed is traced by `shoal tl` (runs over a sloping seabed are issue 48's next step)";
-        return Err(cfg.error(key, ErrorKind::conflict(key, "channel.propagation", reason)));
-    }
     if let Some(o) = &ocean
-        && let Some(a) = agents
-            .iter()
-            .find(|a| !(a.depth_m > 0.0 && a.depth_m < o.depth_m))
+        && let Some(a) = agents.iter().find(|a| {
+            let floor = o.floor_at(a.start[0], a.start[1]);
+            !(a.depth_m > 0.0 && a.depth_m < floor)
+        })
     {
+        let floor = o.floor_at(a.start[0], a.start[1]);
+        let under = if o.is_flat() {
+            String::new()
+        } else {
+            format!(" (the seabed under its start ({}, {}))", a.start[0], a.start[1])
+        };
         let reason = format!(
-            "{} is at depth {} m: with `propagation = \"rays\"` every agent must be inside the water, 0 < depth < {} m (set the agents' `depth_m`)",
-            a.name, a.depth_m, o.depth_m
+            "{} is at depth {} m: with `propagation = \"rays\"` every agent must be inside the water, 0 < depth < {floor} m{under} (set the agents' `depth_m`)",
+            a.name, a.depth_m
         );
-        let key = "channel.ocean.depth_m";
+        let key = if o.is_flat() {
+            "channel.ocean.depth_m"
+        } else {
+            "channel.ocean.bathymetry"
+        };
         return Err(cfg.error(key, ErrorKind::conflict(key, &a.name, reason)));
     }
     let mut beacon = Beacon {

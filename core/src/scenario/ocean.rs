@@ -31,7 +31,8 @@ enum BottomKind {
 /// scenario): `depth_m`, `sound_speed` as `[[depth, m/s], ...]`, `[[depth, °C, psu], ...]`
 /// (Mackenzie 1981) or `"munk"`, `surface = "vacuum"` and `bottom` (a fluid half-space
 /// `{ sound_speed_mps, density_kg_m3, attenuation_db_per_wavelength }`, or `"rigid"` or
-/// `"vacuum"`), and `bathymetry` (a seabed that changes along the path, [`Bathymetry`]).
+/// `"vacuum"`), and `bathymetry` (a seabed that changes along the path, [`Bathymetry`], or
+/// the name of a CSV grid of it in the plane, [`super::grid`]).
 pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     let key = |k: &str| format!("{table}.{k}");
     let depth_m = cfg.f64(&key("depth_m"), None, Range::closed(MIN_DEPTH_M, 11_000.0))?;
@@ -113,12 +114,26 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
             BottomKind::Vacuum => Bottom::Vacuum,
         }
     };
-    let bathymetry = read_bathymetry(cfg, &key("bathymetry"), depth_m)?;
+    let bk = key("bathymetry");
+    // A file's name (a grid in the plane), or else a section (a list of points).
+    let grid = match cfg.array(&bk) {
+        Err(_) if cfg.has(&bk) => {
+            let name = cfg.string(&bk, None)?;
+            let path = cfg.folder_of(&bk).join(&name);
+            Some(super::grid::read(&path, &name, depth_m)?)
+        }
+        _ => None,
+    };
+    let bathymetry = match grid {
+        Some(_) => None,
+        None => read_bathymetry(cfg, &bk, depth_m)?,
+    };
     Ok(Ocean {
         depth_m,
         profile,
         bottom,
         bathymetry,
+        grid,
     })
 }
 

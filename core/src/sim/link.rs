@@ -40,7 +40,7 @@ pub(super) struct LinkLayer {
     pub budget: Budget,
     /// The ocean's table when the channel traces rays (`propagation = "rays"`): each path's
     /// TL and first-arrival delay come from it instead of straight-line Thorp.
-    pub ocean: Option<std::sync::Arc<crate::acoustic::ocean::table::Table>>,
+    pub ocean: Option<crate::acoustic::ocean::paths::Paths>,
     /// Scratch: receptions a receiver has just resolved.
     pub ended: Vec<(u32, End)>,
     /// (delay, power) of every pair k·n + l, for nodes that never move (empty otherwise).
@@ -88,7 +88,7 @@ impl LinkLayer {
     pub fn new(
         sc: &Scenario,
         budget: Budget,
-        ocean: Option<std::sync::Arc<crate::acoustic::ocean::table::Table>>,
+        ocean: Option<crate::acoustic::ocean::paths::Paths>,
     ) -> LinkLayer {
         let n = sc.agents.len();
         LinkLayer {
@@ -204,6 +204,11 @@ impl Reception {
     }
 }
 
+/// A point of the plane as the ocean's paths take it.
+fn xy(p: V2) -> [f64; 2] {
+    [p.x, p.y]
+}
+
 /// A pair whose path has not been computed yet (see [`World::path`]); a negative power
 /// marks one beyond reach.
 pub(super) const UNKNOWN_PATH: SimTime = SimTime(u64::MAX);
@@ -237,11 +242,11 @@ impl LinkLayer {
         let d = self.distance(positions, k, l);
         let (zk, zl) = (self.depths[k], self.depths[l]);
         let path = (d <= self.budget.reach_m)
-            .then(|| match &self.ocean {
+            .then(|| match &mut self.ocean {
                 None => Some((ch.propagation(d, zk, zl), self.budget.rx_power(d))),
                 // Through the ocean: the first arrival's delay and the arrivals' summed power
                 // at the horizontal range (no arrival at all: nothing is heard, as beyond reach).
-                Some(t) => t.path(zk, zl, (positions[k] - positions[l]).norm()).map(|p| {
+                Some(t) => t.path(xy(positions[k]), xy(positions[l]), zk, zl).map(|p| {
                     (
                         SimTime::from_secs_f64(p.first_s),
                         self.budget.rx_power_tl(p.tl_db),
@@ -257,10 +262,9 @@ impl LinkLayer {
 
     /// The RMS delay spread of the arrivals from k to l through the ocean's table, s (0 on
     /// straight lines: one path).
-    fn spread(&self, positions: &[V2], k: usize, l: usize) -> f64 {
-        let Some(t) = &self.ocean else { return 0.0 };
-        let r = (positions[k] - positions[l]).norm();
-        t.path(self.depths[k], self.depths[l], r)
+    fn spread(&mut self, positions: &[V2], k: usize, l: usize) -> f64 {
+        let Some(t) = &mut self.ocean else { return 0.0 };
+        t.path(xy(positions[k]), xy(positions[l]), self.depths[k], self.depths[l])
             .map_or(0.0, |p| p.spread_s)
     }
 
@@ -284,6 +288,19 @@ impl LinkLayer {
             }
         }
         self.candidate_paths.clear();
+        // Over a floor that changes in the plane, the rows these paths read are built at
+        // once, on every core.
+        if let Some(t) = &mut self.ocean {
+            let reach = self.budget.reach_m;
+            let from = positions[k];
+            let depths = &self.depths;
+            let near = self
+                .candidates
+                .iter()
+                .map(|&l| (positions[l as usize], depths[l as usize]));
+            let near = near.filter(|(p, _)| *p != from && (p - from).norm() <= reach);
+            t.prepare(xy(from), depths[k], near.map(|(p, z)| (xy(p), z)));
+        }
         if paths {
             for i in 0..self.candidates.len() {
                 let l = self.candidates[i] as usize;

@@ -196,9 +196,9 @@ impl<'a> World<'a> {
         // Rays through the ocean: its table, and the reach it gives.
         let ocean = match (&sc.ocean, &sc.channel.loss) {
             (Some(o), crate::acoustic::Loss::Snr(snr)) => {
-                let deepest = sc.agents.iter().map(|a| a.depth_m).fold(0.0, f64::max);
+                let depths: Vec<f64> = sc.agents.iter().map(|a| a.depth_m).collect();
                 let (table, reach) =
-                    crate::acoustic::ocean::table::for_channel(o, snr, sc.channel.range_m, deepest);
+                    crate::acoustic::ocean::paths::for_channel(o, snr, sc.channel.range_m, &depths);
                 budget.reach_m = reach;
                 Some(table)
             }

@@ -122,6 +122,7 @@ mod tests {
                 r: vec![0.0, 2000.0],
                 d: vec![100.0, 40.0],
             }),
+            grid: None,
         };
         let req = Request {
             source_depth_m: 20.0,

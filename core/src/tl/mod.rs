@@ -10,7 +10,7 @@ pub mod bellhop;
 
 use crate::acoustic::ocean::{self, Arrival, Fan, Ocean};
 use crate::output::write_atomic;
-use crate::scenario::{Config, ConfigError, Range, SourceFile};
+use crate::scenario::{Config, ConfigError, ErrorKind, Range, SourceFile};
 
 /// What `shoal tl` computes.
 pub struct Request {
@@ -112,6 +112,11 @@ const FIELD_RANGES: usize = 400;
 pub fn read_channel(path: &Path) -> Result<(Ocean, Option<f64>), ConfigError> {
     let mut cfg = Config::new(SourceFile::load(path)?, &[])?;
     let o = crate::scenario::ocean::read(&mut cfg, "ocean")?;
+    if o.grid.is_some() {
+        let key = "ocean.bathymetry";
+        let reason = "`shoal tl` traces one section from its source: give it as `bathymetry = [[range_m, depth_m], ...]` (a grid in the plane is for runs, which trace the section under each link)";
+        return Err(cfg.error(key, ErrorKind::conflict(key, "shoal tl", reason)));
+    }
     let f = if cfg.has("frequency_khz") {
         Some(cfg.f64("frequency_khz", None, Range::positive(1e4))? * 1e3)
     } else {

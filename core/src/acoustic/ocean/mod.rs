@@ -1,5 +1,5 @@
 //! The ocean between the agents (issue 27): a seabed at `depth_m`, flat or sloping along the
-//! path ([`bathymetry`], issue 48), a depth-dependent sound-speed profile, a pressure-release
+//! path ([`bathymetry`], issue 48) or in the plane under a swarm ([`terrain`]), a depth-dependent sound-speed profile, a pressure-release
 //! surface and a seabed half-space; the rays traced through it ([`rays`]) and the
 //! transmission loss and arrivals they give.
 //!
@@ -10,9 +10,12 @@
 pub mod bathymetry;
 pub mod boundary;
 mod eigenrays;
+pub mod paths;
 pub mod profile;
 pub mod rays;
+pub mod sectors;
 pub mod table;
+pub mod terrain;
 
 use serde::Serialize;
 
@@ -20,6 +23,7 @@ pub use bathymetry::Bathymetry;
 pub use boundary::Bottom;
 pub use profile::Profile;
 pub use rays::{Arrival, Fan, arrivals, tl_coherent, tl_incoherent, tl_semicoherent};
+pub use terrain::Grid;
 
 /// An ocean: a sound-speed profile over a seabed, flat or sloping along the path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -32,6 +36,9 @@ pub struct Ocean {
     /// The seabed along the path, where it is not flat at `depth_m`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bathymetry: Option<Bathymetry>,
+    /// The sea floor under a run's plane, where it is given as a grid ([`terrain`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grid: Option<Grid>,
 }
 
 impl Ocean {

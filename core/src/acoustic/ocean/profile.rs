@@ -35,26 +35,7 @@ impl Profile {
     /// one while its nodes differ from a line by less than its own error. The first and last
     /// nodes, and every node further than the tolerance from the line, stay.
     pub fn simplified(&self, tolerance_mps: f64) -> Profile {
-        let n = self.z.len();
-        let mut keep = vec![false; n];
-        keep[0] = true;
-        keep[n - 1] = true;
-        let mut spans = vec![(0usize, n - 1)];
-        while let Some((a, b)) = spans.pop() {
-            let line = |i: usize| {
-                self.c[a] + (self.c[b] - self.c[a]) * (self.z[i] - self.z[a]) / (self.z[b] - self.z[a])
-            };
-            let far = (a + 1..b)
-                .map(|i| (i, (self.c[i] - line(i)).abs()))
-                .max_by(|x, y| x.1.total_cmp(&y.1));
-            if let Some((i, off)) = far
-                && off > tolerance_mps
-            {
-                keep[i] = true;
-                spans.push((a, i));
-                spans.push((i, b));
-            }
-        }
+        let keep = douglas_peucker(&self.z, &self.c, tolerance_mps);
         let kept = |v: &[f64]| {
             v.iter()
                 .zip(&keep)
@@ -94,6 +75,31 @@ impl Profile {
     pub fn speed(&self, z: f64) -> f64 {
         self.at_in(self.layer(z), z).0
     }
+}
+
+/// The points of the polyline (x, y) (x increasing) to keep so that the line between kept
+/// neighbours matches every dropped point within `tolerance` in y (Douglas–Peucker): the
+/// first and last, and each further than the tolerance from the line through its span's.
+pub fn douglas_peucker(x: &[f64], y: &[f64], tolerance: f64) -> Vec<bool> {
+    let n = x.len();
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    let mut spans = vec![(0usize, n - 1)];
+    while let Some((a, b)) = spans.pop() {
+        let line = |i: usize| y[a] + (y[b] - y[a]) * (x[i] - x[a]) / (x[b] - x[a]);
+        let far = (a + 1..b)
+            .map(|i| (i, (y[i] - line(i)).abs()))
+            .max_by(|p, q| p.1.total_cmp(&q.1));
+        if let Some((i, off)) = far
+            && off > tolerance
+        {
+            keep[i] = true;
+            spans.push((a, i));
+            spans.push((i, b));
+        }
+    }
+    keep
 }
 
 #[cfg(test)]

@@ -12,13 +12,17 @@ use std::sync::{Arc, Mutex};
 use super::Ocean;
 use super::rays::{self, Fan};
 use crate::acoustic::Snr;
-use crate::acoustic::propagation::{thorp_db_per_km, to_db};
+use crate::acoustic::propagation::thorp_db_per_km;
 
-/// A tabulated ocean: `values[(s · n_z + r) · n_r + i]` for source depth `depths[s]`,
-/// receiver depth `depths[r]` and range `ranges[i]`.
+/// A tabulated ocean: `values[(s · n_z + r) · n_r + i]` for source depth `sources[s]`,
+/// receiver depth `receivers[r]` (`n_z` of them) and range `ranges[i]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
-    pub depths: Vec<f64>,
+    /// Source and receiver depths, increasing: the same evenly spaced nodes for a run's
+    /// table over a flat seabed, one source over a sea floor that changes in the plane
+    /// (`sectors.rs`).
+    pub sources: Vec<f64>,
+    pub receivers: Vec<f64>,
     pub ranges: Vec<f64>,
     /// Incoherent TL, dB (∞ where no ray arrives), first-arrival delay and RMS delay spread,
     /// s. The delay is kept as its excess over the straight slant path at [`C_REF`], which
@@ -54,7 +58,7 @@ pub const RANGES: usize = 500;
 /// 60 dB from it: a path that weak adds nothing a link could hear next to the paths that
 /// reach the same point (the same test measured no difference), and the steep rays that
 /// die on the seabed stop costing anything (a 5 km × 200 m table builds in half the time).
-const TABLE_FAN: Fan = Fan {
+pub(super) const TABLE_FAN: Fan = Fan {
     rays: 1001,
     max_deg: 80.0,
     max_bounce_loss_db: 60.0,
@@ -78,45 +82,70 @@ impl Table {
         let depths: Vec<f64> = (0..DEPTHS)
             .map(|j| deepest * j as f64 / (DEPTHS - 1) as f64)
             .collect();
-        let step = max_range_m / RANGES as f64;
-        let ranges: Vec<f64> = (1..=RANGES).map(|i| i as f64 * step).collect();
+        Table::build_at(ocean, frequency_hz, &depths, &depths, &ranges_to(max_range_m))
+    }
+
+    /// Tabulates `ocean` for sources at `sources` and receivers at `receivers` (both
+    /// increasing), at `ranges` (evenly spaced from one step: [`ranges_to`]), the sources
+    /// traced on both cores.
+    pub fn build_at(
+        ocean: &Ocean,
+        frequency_hz: f64,
+        sources: &[f64],
+        receivers: &[f64],
+        ranges: &[f64],
+    ) -> Table {
         // Sources at the surface and the seabed radiate nothing into a pressure-release
         // boundary: they are traced from just inside the water.
-        let inside = |z: f64| z.clamp(1e-3 * ocean.depth_m, 0.999 * ocean.depth_m);
+        let seabed = ocean.seabed(0.0);
+        let inside = |z: f64| z.clamp(1e-3 * seabed, 0.999 * seabed);
+        let ns = sources.len();
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
-            .min(DEPTHS);
-        let mut parts: Vec<Vec<(f32, f32, f32)>> = vec![Vec::new(); DEPTHS];
-        std::thread::scope(|scope| {
-            let chunks: Vec<_> = (0..threads)
-                .map(|t| {
-                    let (depths, ranges) = (&depths, &ranges);
-                    scope.spawn(move || {
-                        (t..DEPTHS)
-                            .step_by(threads)
-                            .map(|s| {
-                                (
-                                    s,
-                                    one_source(ocean, inside(depths[s]), depths, ranges, frequency_hz),
-                                )
-                            })
-                            .collect::<Vec<_>>()
+            .min(ns);
+        let mut parts: Vec<Vec<(f32, f32, f32)>> = vec![Vec::new(); ns];
+        // One source is traced on the calling thread, which keeps its buffers (see
+        // `rays::arrivals_by_range`): a fresh thread would fault them in again.
+        if ns == 1 {
+            parts[0] = one_source(ocean, inside(sources[0]), receivers, ranges, frequency_hz);
+        } else {
+            std::thread::scope(|scope| {
+                let chunks: Vec<_> = (0..threads)
+                    .map(|t| {
+                        scope.spawn(move || {
+                            (t..ns)
+                                .step_by(threads)
+                                .map(|s| {
+                                    (
+                                        s,
+                                        one_source(
+                                            ocean,
+                                            inside(sources[s]),
+                                            receivers,
+                                            ranges,
+                                            frequency_hz,
+                                        ),
+                                    )
+                                })
+                                .collect::<Vec<_>>()
+                        })
                     })
-                })
-                .collect();
-            for c in chunks {
-                for (s, v) in c.join().expect("a table thread does not panic") {
-                    parts[s] = v;
+                    .collect();
+                for c in chunks {
+                    for (s, v) in c.join().expect("a table thread does not panic") {
+                        parts[s] = v;
+                    }
                 }
-            }
-        });
+            });
+        }
         let all: Vec<(f32, f32, f32)> = parts.into_iter().flatten().collect();
+        let (nz, nr) = (receivers.len(), ranges.len());
         let first_excess_s = all
             .iter()
             .enumerate()
             .map(|(j, v)| {
-                let (s, d, i) = (j / (DEPTHS * RANGES), j / RANGES % DEPTHS, j % RANGES);
-                (v.1 as f64 - slant_s(depths[s], depths[d], ranges[i])) as f32
+                let (s, d, i) = (j / (nz * nr), j / nr % nz, j % nr);
+                (v.1 as f64 - slant_s(sources[s], receivers[d], ranges[i])) as f32
             })
             .collect();
         Table {
@@ -125,9 +154,16 @@ impl Table {
             tl_db: all.iter().map(|v| v.0).collect(),
             first_excess_s,
             spread_s: all.iter().map(|v| v.2).collect(),
-            depths,
-            ranges,
+            sources: sources.to_vec(),
+            receivers: receivers.to_vec(),
+            ranges: ranges.to_vec(),
         }
+    }
+
+    /// The table's size in memory, bytes.
+    pub fn bytes(&self) -> usize {
+        self.tl_db.len() * 3 * std::mem::size_of::<f32>()
+            + (self.sources.len() + self.receivers.len() + self.ranges.len()) * std::mem::size_of::<f64>()
     }
 
     /// The largest range to which any depth pair's TL stays below `max_tl_db`.
@@ -179,12 +215,6 @@ impl Table {
 
     fn interpolated(&self, zs: f64, zr: f64, r: f64) -> Option<Path> {
         let n_r = self.ranges.len();
-        let cell = |z: f64| {
-            let x = (z / self.depths[self.depths.len() - 1] * (self.depths.len() - 1) as f64)
-                .clamp(0.0, (self.depths.len() - 1) as f64);
-            let i = (x.floor() as usize).min(self.depths.len() - 2);
-            (i, x - i as f64)
-        };
         // The ranges are step, 2·step, …: the first is the step.
         let (step, first) = (self.ranges[0], self.ranges[0]);
         let (ri, wr, log_w) = if r <= first {
@@ -196,13 +226,13 @@ impl Table {
             let (a, b) = (self.ranges[i], self.ranges[i + 1]);
             (i, x - i as f64, Some((r / a).ln() / (b / a).ln()))
         };
-        let ((si, ws), (di, wd)) = (cell(zs), cell(zr));
-        let at = |s: usize, d: usize, i: usize| (s * self.depths.len() + d) * n_r + i;
+        let ((si, si1, ws), (di, di1, wd)) = (cell(&self.sources, zs), cell(&self.receivers, zr));
+        let at = |s: usize, d: usize, i: usize| (s * self.receivers.len() + d) * n_r + i;
         let corners = [
             (si, di, (1.0 - ws) * (1.0 - wd)),
-            (si + 1, di, ws * (1.0 - wd)),
-            (si, di + 1, (1.0 - ws) * wd),
-            (si + 1, di + 1, ws * wd),
+            (si1, di, ws * (1.0 - wd)),
+            (si, di1, (1.0 - ws) * wd),
+            (si1, di1, ws * wd),
         ];
         let mut out = Path {
             tl_db: 0.0,
@@ -247,6 +277,30 @@ impl Table {
     }
 }
 
+/// The nodes around depth `z` (clamped to the first and last) and the weight of the upper
+/// one: arithmetic where the nodes are evenly spaced from 0 (a run's table), by bisection
+/// otherwise.
+fn cell(nodes: &[f64], z: f64) -> (usize, usize, f64) {
+    let n = nodes.len();
+    if n == 1 {
+        return (0, 0, 0.0);
+    }
+    if nodes[0] == 0.0 && n == DEPTHS {
+        let x = (z / nodes[n - 1] * (n - 1) as f64).clamp(0.0, (n - 1) as f64);
+        let i = (x.floor() as usize).min(n - 2);
+        return (i, i + 1, x - i as f64);
+    }
+    let i = nodes.partition_point(|&v| v <= z).clamp(1, n - 1) - 1;
+    let w = ((z - nodes[i]) / (nodes[i + 1] - nodes[i])).clamp(0.0, 1.0);
+    (i, i + 1, w)
+}
+
+/// `RANGES` ranges evenly spaced up to `max_range_m`, from one step.
+pub fn ranges_to(max_range_m: f64) -> Vec<f64> {
+    let step = max_range_m / RANGES as f64;
+    (1..=RANGES).map(|i| i as f64 * step).collect()
+}
+
 /// One source depth's row of the table: for each receiver depth and range, (TL, first
 /// arrival, RMS spread).
 fn one_source(ocean: &Ocean, zs: f64, depths: &[f64], ranges: &[f64], f: f64) -> Vec<(f32, f32, f32)> {
@@ -276,29 +330,6 @@ fn one_source(ocean: &Ocean, zs: f64, depths: &[f64], ranges: &[f64], f: f64) ->
     out
 }
 
-/// The table of a run's channel and the reach it gives: the farthest range at which some
-/// pair of depths still hears a beacon above the culling SNR (TL ≤ SL − noise − cull). The
-/// table extends to where straight-line cylindrical spreading (k = 1, the least loss a
-/// waveguide gives) would fall below that SNR, at most 200 km, and to `range_m` if shorter.
-pub fn for_channel(
-    ocean: &Ocean,
-    snr: &Snr,
-    range_m: Option<f64>,
-    deepest_agent_m: f64,
-) -> (Arc<Table>, f64) {
-    let bound = range_bound(snr, range_m);
-    // Agents keep their depths: the table covers the water down to the deepest of them,
-    // rounded up to 50 m so that the runs of a sweep over placements share one table (the
-    // whole water column where it is shallower than that: a 40 m harbour).
-    let max_depth = ((deepest_agent_m / DEPTH_STEP_M).ceil() * DEPTH_STEP_M)
-        .max(DEPTH_STEP_M)
-        .min(ocean.depth_m);
-    let table = cached(ocean, snr.frequency_khz * 1e3, bound, max_depth);
-    let max_tl = snr.source_level_db - to_db(snr.noise_power()) - snr.cull_snr_db;
-    let reach = table.reach_m(max_tl);
-    (table, reach)
-}
-
 /// How far a run's table reaches (see [`for_channel`]).
 pub fn range_bound(snr: &Snr, range_m: Option<f64>) -> f64 {
     Snr {
@@ -318,7 +349,7 @@ pub fn build_steps(ocean: &Ocean, max_range_m: f64) -> f64 {
 }
 
 /// The step the deepest depth of a run's table is rounded up to.
-const DEPTH_STEP_M: f64 = 50.0;
+pub(super) const DEPTH_STEP_M: f64 = 50.0;
 
 type Key = (String, u64, u64, u64);
 
@@ -363,6 +394,7 @@ mod tests {
                 attenuation_db_per_wavelength: 0.5,
             },
             bathymetry: None,
+            grid: None,
         }
     }
 
@@ -417,6 +449,7 @@ mod tests {
             },
             bottom: Bottom::Rigid,
             bathymetry: None,
+            grid: None,
         };
         let t = Table::build(&ocean, 25_000.0, 3_000.0, 100.0);
         for (zs, zr, r) in [

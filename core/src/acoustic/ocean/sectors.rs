@@ -1,0 +1,339 @@
+//! The paths of a run over a sea floor that changes in the plane (issue 48): each link is
+//! traced in the vertical plane between its two vehicles over the section of the floor under
+//! it ([`Ocean::plane`], N×2D). Tracing every link at its exact positions would cost a fan
+//! per link and per move; instead a table row is traced per (source cell, bearing sector,
+//! source depth): from the centre of the [`CELL_M`] square that holds the source, along the
+//! middle of the [`SECTORS`]-th of the circle that holds the receiver's bearing, to every
+//! receiver depth of the run and every range. A link reads its row at its own range (so
+//! delays keep their geometry); what it does not see exactly is the floor's section between
+//! its true line and the row's (the source up to 7 m from the cell's centre, the receiver up
+//! to 12 m from the row's line at 2 km), measured in `tests`.
+//!
+//! By acoustic reciprocity a link and its reverse read one row. Rows are built when first
+//! needed — those a broadcast needs together on both cores — and kept up to [`MAX_BYTES`],
+//! the least recently used going first. A row is a function of its
+//! key alone, so what the cache holds changes the time a run takes, never its outputs.
+
+use std::collections::HashMap;
+use std::f64::consts::TAU;
+use std::sync::{Arc, Mutex, OnceLock, mpsc};
+
+use super::Ocean;
+use super::table::{Path, Table};
+
+/// The side of a source cell, m: on a slope of 30° (a ridge's flank) the seabed under a
+/// source moves by 3 m within one (`tests` measure what larger cells cost).
+pub const CELL_M: f64 = 10.0;
+/// Bearing sectors around a source (0.7° each): at 2 km a receiver is at most 12 m from its
+/// row's line.
+pub const SECTORS: u32 = 512;
+/// The rows' memory at most, bytes.
+pub const MAX_BYTES: usize = 1 << 30;
+
+/// Rows reach `reach / 2^k` for k < SPANS: a link reads the shortest that covers it, so a
+/// swarm 2 km across does not trace to a reach of 6 km (and a row, its span being a function
+/// of the link's range, stays a function of its key).
+const SPANS: u8 = 5;
+
+/// A row's key: the source's cell, the receiver's bearing sector, the source depth's bits,
+/// and the row's span (k above).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Key {
+    cx: i64,
+    cy: i64,
+    sector: u32,
+    zs: u64,
+    span: u8,
+}
+
+/// The rows of a run (see the module's text).
+#[derive(Debug, Clone)]
+pub struct Sectors {
+    ocean: Ocean,
+    frequency_hz: f64,
+    reach_m: f64,
+    receivers: Arc<[f64]>,
+    rows: HashMap<Key, (Arc<Table>, u64)>,
+    /// Lookups so far (the rows' last use, for eviction), the rows' bytes and rows built.
+    clock: u64,
+    bytes: usize,
+    pub built: u64,
+}
+
+impl Sectors {
+    /// Rows of `ocean` at `frequency_hz` out to `reach_m`, for receivers at `receivers`
+    /// (increasing).
+    pub fn new(ocean: &Ocean, frequency_hz: f64, reach_m: f64, receivers: Vec<f64>) -> Sectors {
+        Sectors {
+            ocean: ocean.clone(),
+            frequency_hz,
+            reach_m: reach_m.max(1.0),
+            receivers: receivers.into(),
+            rows: HashMap::new(),
+            clock: 0,
+            bytes: 0,
+            built: 0,
+        }
+    }
+
+    /// The row a path from `from` (at depth `zs`) to `to` reads.
+    pub fn key(&self, from: [f64; 2], to: [f64; 2], zs: f64) -> Key {
+        let bearing = (to[1] - from[1]).atan2(to[0] - from[0]).rem_euclid(TAU);
+        let r = distance(from, to);
+        let span = (1..SPANS)
+            .take_while(|&k| self.reach_m / f64::from(1u32 << k) >= r)
+            .last()
+            .unwrap_or(0);
+        Key {
+            cx: (from[0] / CELL_M).floor() as i64,
+            cy: (from[1] / CELL_M).floor() as i64,
+            sector: ((bearing / TAU * SECTORS as f64) as u32).min(SECTORS - 1),
+            zs: zs.to_bits(),
+            span,
+        }
+    }
+
+    /// What tracing the row of `key` takes: the plane from its cell's centre along its
+    /// sector's middle.
+    fn job(&self, key: Key) -> Job {
+        let (x, y) = ((key.cx as f64 + 0.5) * CELL_M, (key.cy as f64 + 0.5) * CELL_M);
+        let bearing = (key.sector as f64 + 0.5) * TAU / SECTORS as f64;
+        let last = self.reach_m / f64::from(1u32 << key.span);
+        Job {
+            plane: self.ocean.plane(x, y, bearing, last),
+            zs: f64::from_bits(key.zs),
+            receivers: self.receivers.clone(),
+            last,
+            frequency_hz: self.frequency_hz,
+        }
+    }
+
+    /// Builds the rows of `keys` not yet kept, on both cores.
+    pub fn prepare(&mut self, keys: &[Key]) {
+        let mut missing: Vec<Key> = keys
+            .iter()
+            .copied()
+            .filter(|k| !self.rows.contains_key(k))
+            .collect();
+        missing.sort();
+        missing.dedup();
+        if missing.is_empty() {
+            return;
+        }
+        let jobs: Vec<Job> = missing.iter().map(|&k| self.job(k)).collect();
+        for (k, t) in missing.into_iter().zip(on_both_cores(jobs)) {
+            self.insert(k, t);
+        }
+    }
+
+    fn insert(&mut self, key: Key, table: Table) {
+        self.built += 1;
+        self.bytes += table.bytes();
+        self.rows.insert(key, (Arc::new(table), self.clock));
+        while self.bytes > MAX_BYTES && self.rows.len() > 1 {
+            let oldest = *self
+                .rows
+                .iter()
+                .filter(|(k, _)| **k != key)
+                .min_by_key(|(_, (_, used))| *used)
+                .expect("another row")
+                .0;
+            if let Some((t, _)) = self.rows.remove(&oldest) {
+                self.bytes -= t.bytes();
+            }
+        }
+    }
+
+    /// The path from `from` at depth `zs` to `to` at depth `zr` (see [`Table::path`]).
+    pub fn path(&mut self, from: [f64; 2], to: [f64; 2], zs: f64, zr: f64) -> Option<Path> {
+        let key = self.key(from, to, zs);
+        if !self.rows.contains_key(&key) {
+            let t = self.job(key).run();
+            self.insert(key, t);
+        }
+        self.clock += 1;
+        let (row, used) = self.rows.get_mut(&key).expect("built above");
+        *used = self.clock;
+        row.path(zs, zr, distance(from, to))
+    }
+
+    /// The rows' memory, bytes.
+    pub fn bytes(&self) -> usize {
+        self.bytes
+    }
+}
+
+/// The horizontal range between two points (as `nalgebra`'s norm sums it).
+pub(super) fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    (dx * dx + dy * dy).sqrt()
+}
+
+/// A row to trace, owning what it needs (a second core's thread outlives any run).
+struct Job {
+    plane: Ocean,
+    zs: f64,
+    receivers: Arc<[f64]>,
+    last: f64,
+    frequency_hz: f64,
+}
+
+impl Job {
+    fn run(&self) -> Table {
+        let ranges = super::table::ranges_to(self.last);
+        Table::build_at(
+            &self.plane,
+            self.frequency_hz,
+            &[self.zs],
+            &self.receivers,
+            &ranges,
+        )
+    }
+}
+
+type Channels = (mpsc::Sender<Vec<Job>>, mpsc::Receiver<Vec<Table>>);
+
+/// A second thread kept for the process, so that its buffers stay faulted in between
+/// broadcasts (a fresh thread per broadcast spent a third of its time faulting in 44 MB).
+static HELPER: OnceLock<Option<Mutex<Channels>>> = OnceLock::new();
+
+/// The rows of `jobs`, in order: every other one traced on the helper thread where the
+/// machine has a second core and no other run holds it (the runs of a sweep are
+/// themselves spread over the cores), the rest here.
+fn on_both_cores(mut jobs: Vec<Job>) -> Vec<Table> {
+    let helper = HELPER.get_or_init(|| {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        (cores > 1).then(|| {
+            let (to_helper, jobs_in) = mpsc::channel::<Vec<Job>>();
+            let (rows_out, from_helper) = mpsc::channel::<Vec<Table>>();
+            std::thread::spawn(move || {
+                for batch in jobs_in {
+                    if rows_out.send(batch.iter().map(Job::run).collect()).is_err() {
+                        break;
+                    }
+                }
+            });
+            Mutex::new((to_helper, from_helper))
+        })
+    });
+    let held = helper
+        .as_ref()
+        .filter(|_| jobs.len() > 1)
+        .and_then(|m| m.try_lock().ok());
+    let Some(channels) = held else {
+        return jobs.iter().map(Job::run).collect();
+    };
+    let theirs = jobs.split_off(jobs.len() / 2);
+    let n_theirs = theirs.len();
+    if channels.0.send(theirs).is_err() {
+        unreachable!("the helper thread lives as long as the process");
+    }
+    let mut rows: Vec<Table> = jobs.iter().map(Job::run).collect();
+    let more = channels.1.recv().expect("the helper thread answers every batch");
+    debug_assert_eq!(more.len(), n_theirs);
+    rows.extend(more);
+    rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::acoustic::ocean::paths::Paths;
+    use crate::acoustic::ocean::table::TABLE_FAN;
+    use crate::acoustic::ocean::{Bottom, Grid, Profile, rays};
+
+    /// Summer water (channel-models/ocean-summer.toml) over sand, 200 m deep, with a ridge
+    /// along y at x = 1 km rising to 50 m (the bundled channel-models/ridge.csv's shape).
+    fn ridge() -> Ocean {
+        let (nx, ny, step) = (41, 41, 50.0);
+        let depth = (0..nx * ny)
+            .map(|n| {
+                let x = (n % nx) as f64 * step;
+                200.0 - 150.0 * (-((x - 1000.0) / 150.0).powi(2)).exp()
+            })
+            .collect();
+        Ocean {
+            depth_m: 200.0,
+            profile: Profile {
+                z: vec![0.0, 50.0, 200.0],
+                c: vec![1520.0, 1490.0, 1490.0],
+            },
+            bottom: Bottom::Fluid {
+                sound_speed_mps: 1600.0,
+                density_kg_m3: 1600.0,
+                attenuation_db_per_wavelength: 0.5,
+            },
+            bathymetry: None,
+            grid: Some(Grid {
+                file: "ridge.csv".into(),
+                x0: 0.0,
+                y0: 0.0,
+                dx: step,
+                dy: step,
+                nx,
+                ny,
+                depth,
+            }),
+        }
+    }
+
+    /// The rows against tracing each link at its exact positions (the plane from the source
+    /// itself along the link's own bearing, the same fan), half of them read from the
+    /// receiver's row (reciprocity): 200 links of 100 m to 2 km over the
+    /// ridge, across it and along it, between vehicles at 10, 30 and 45 m. The issue's bounds:
+    /// median ≤ 0.5 dB, 90th percentile ≤ 1 dB (measured 0.02 and 0.76 dB; 0.53 dB at the 90th
+    /// percentile with every link read from its own source's row). The first arrival
+    /// (the earliest with 1 % of the power) is within 0.1 ms for most links and 0.5 ms for 90 %
+    /// of them (measured 0.39 ms): a few metres can move a path across that threshold. Larger
+    /// cells cost more on the ridge's flanks, where 25 m of source position moves the seabed
+    /// under it by 15 m: 25 m cells and 256 sectors gave 1.72 dB at the 90th percentile.
+    #[test]
+    fn rows_per_sector_stay_close_to_tracing_each_link_exactly() {
+        let ocean = ridge();
+        let depths = vec![10.0, 30.0, 45.0];
+        let f = 25_000.0;
+        let mut rows = Paths::Sectors(Box::new(Sectors::new(&ocean, f, 2_000.0, depths.clone())));
+        let (mut diffs, mut delays) = (Vec::new(), Vec::new());
+        for i in 0..200u32 {
+            // A low-discrepancy walk over sources, bearings and ranges.
+            let u = |k: u32| {
+                ((i as f64 + 0.5) * [0.618_034, 0.414_214, 0.732_051, 0.236_068][k as usize]).fract()
+            };
+            let from = [200.0 + 1600.0 * u(0), 200.0 + 1600.0 * u(1)];
+            let bearing = TAU * u(2);
+            let r = 100.0 + 1900.0 * u(3);
+            let to = [from[0] + r * bearing.cos(), from[1] + r * bearing.sin()];
+            let (zs, zr) = (depths[i as usize % 3], depths[i as usize / 3 % 3]);
+            let Some(p) = rows.path(from, to, zs, zr) else {
+                continue;
+            };
+            let plane = ocean.plane(from[0], from[1], bearing, r + 1.0);
+            let exact = &rays::arrivals(&plane, zs, &[zr], &[r], f, TABLE_FAN)[0][0];
+            let tl = rays::tl_incoherent(exact);
+            if tl.is_finite() && p.tl_db.is_finite() {
+                diffs.push((p.tl_db - tl).abs());
+                // The table's first arrival: the earliest with 1 % of the power or more.
+                let total: f64 = exact.iter().map(|a| a.amplitude * a.amplitude).sum();
+                let first = exact
+                    .iter()
+                    .filter(|a| a.amplitude * a.amplitude >= 0.01 * total)
+                    .map(|a| a.delay_s)
+                    .fold(f64::INFINITY, f64::min);
+                delays.push((p.first_s - first).abs());
+            }
+        }
+        let q = |d: &mut Vec<f64>, p: usize| {
+            d.sort_by(f64::total_cmp);
+            d[d.len() * p / 100]
+        };
+        let (median, p90) = (q(&mut diffs, 50), q(&mut diffs, 90));
+        let (delay_median, delay_p90) = (q(&mut delays, 50), q(&mut delays, 90));
+        assert!(diffs.len() >= 180, "{} links compared", diffs.len());
+        assert!(
+            median <= 0.5 && p90 <= 1.0 && delay_median <= 1e-4 && delay_p90 <= 0.5e-3,
+            "median {median:.2} dB, 90th percentile {p90:.2} dB; first arrivals {:.3} ms, 90th percentile {:.3} ms",
+            delay_median * 1e3,
+            delay_p90 * 1e3,
+        );
+    }
+}
