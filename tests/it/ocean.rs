@@ -420,7 +420,15 @@ fn a_grid_bathymetry_is_read_and_refused_where_it_is_bad() {
     let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
         .arg("tl")
         .arg(repo().join("channel-models/ocean-ridge.toml"))
-        .args(["--source-depth", "20", "--receiver-depths", "10", "--ranges", "100,200", "--out"])
+        .args([
+            "--source-depth",
+            "20",
+            "--receiver-depths",
+            "10",
+            "--ranges",
+            "100,200",
+            "--out",
+        ])
         .arg(dir.join("tl"))
         .output()
         .unwrap();

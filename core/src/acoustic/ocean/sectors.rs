@@ -29,11 +29,13 @@ pub const CELL_M: f64 = 10.0;
 pub const SECTORS: u32 = 512;
 /// The rows' memory at most, bytes.
 pub const MAX_BYTES: usize = 1 << 30;
+/// What a key that shares a row over a flat floor is counted as, bytes (its map entry).
+const ALIAS_BYTES: usize = 64;
 
 /// Rows reach `reach / 2^k` for k < SPANS: a link reads the shortest that covers it, so a
-/// swarm 2 km across does not trace to a reach of 6 km (and a row, its span being a function
-/// of the link's range, stays a function of its key).
-const SPANS: u8 = 5;
+/// formation 50 m across does not trace to a reach of 15 km, nor over a ridge 1 km away
+/// (and a row, its span being a function of the link's range, stays a function of its key).
+const SPANS: u8 = 10;
 
 /// A row's key: the source's cell, the receiver's bearing sector, the source depth's bits,
 /// and the row's span (k above).
@@ -46,6 +48,9 @@ pub struct Key {
     span: u8,
 }
 
+/// A row over a flat floor's key: the source depth's bits and the span.
+type Level = (u64, u8);
+
 /// The rows of a run (see the module's text).
 #[derive(Debug, Clone)]
 pub struct Sectors {
@@ -53,7 +58,10 @@ pub struct Sectors {
     frequency_hz: f64,
     reach_m: f64,
     receivers: Arc<[f64]>,
-    rows: HashMap<Key, (Arc<Table>, u64)>,
+    /// Each key's row, its last use and the bytes it is counted as.
+    rows: HashMap<Key, (Arc<Table>, u64, usize)>,
+    /// The rows over a flat floor, by source depth and span (the same under every key).
+    level: HashMap<Level, Arc<Table>>,
     /// Lookups so far (the rows' last use, for eviction), the rows' bytes and rows built.
     clock: u64,
     bytes: usize,
@@ -70,6 +78,7 @@ impl Sectors {
             reach_m: reach_m.max(1.0),
             receivers: receivers.into(),
             rows: HashMap::new(),
+            level: HashMap::new(),
             clock: 0,
             bytes: 0,
             built: 0,
@@ -108,7 +117,9 @@ impl Sectors {
         }
     }
 
-    /// Builds the rows of `keys` not yet kept, on both cores.
+    /// Builds the rows of `keys` not yet kept, on both cores. A row whose plane has a flat
+    /// floor at `depth_m` is the same wherever it lies: it is traced once per source depth
+    /// and span, and kept for the run.
     pub fn prepare(&mut self, keys: &[Key]) {
         let mut missing: Vec<Key> = keys
             .iter()
@@ -117,29 +128,61 @@ impl Sectors {
             .collect();
         missing.sort();
         missing.dedup();
-        if missing.is_empty() {
+        // The keys each job's row serves, and the level key of a flat one.
+        let mut jobs: Vec<(Vec<Key>, Option<Level>, Job)> = Vec::new();
+        for k in missing {
+            let job = self.job(k);
+            let level = job.plane.is_flat().then_some((k.zs, k.span));
+            if let Some(l) = level {
+                if let Some(t) = self.level.get(&l) {
+                    let t = t.clone();
+                    self.keep(k, t, ALIAS_BYTES);
+                    continue;
+                }
+                if let Some(j) = jobs.iter_mut().find(|j| j.1 == level) {
+                    j.0.push(k);
+                    continue;
+                }
+            }
+            jobs.push((vec![k], level, job));
+        }
+        if jobs.is_empty() {
             return;
         }
-        let jobs: Vec<Job> = missing.iter().map(|&k| self.job(k)).collect();
-        for (k, t) in missing.into_iter().zip(on_both_cores(jobs)) {
-            self.insert(k, t);
+        let (served, tables): (Vec<_>, Vec<_>) = jobs.into_iter().map(|(ks, l, j)| ((ks, l), j)).unzip();
+        for ((ks, level), t) in served.into_iter().zip(on_both_cores(tables)) {
+            self.built += 1;
+            let t = Arc::new(t);
+            match level {
+                Some(l) => {
+                    self.bytes += t.bytes();
+                    self.level.insert(l, t.clone());
+                    for k in ks {
+                        self.keep(k, t.clone(), ALIAS_BYTES);
+                    }
+                }
+                None => {
+                    let bytes = t.bytes();
+                    self.keep(ks[0], t, bytes);
+                }
+            }
         }
     }
 
-    fn insert(&mut self, key: Key, table: Table) {
-        self.built += 1;
-        self.bytes += table.bytes();
-        self.rows.insert(key, (Arc::new(table), self.clock));
+    /// Keeps the row of `key`, counted as `bytes`, making room: the least recently used go.
+    fn keep(&mut self, key: Key, table: Arc<Table>, bytes: usize) {
+        self.bytes += bytes;
+        self.rows.insert(key, (table, self.clock, bytes));
         while self.bytes > MAX_BYTES && self.rows.len() > 1 {
             let oldest = *self
                 .rows
                 .iter()
                 .filter(|(k, _)| **k != key)
-                .min_by_key(|(_, (_, used))| *used)
+                .min_by_key(|(_, (_, used, _))| *used)
                 .expect("another row")
                 .0;
-            if let Some((t, _)) = self.rows.remove(&oldest) {
-                self.bytes -= t.bytes();
+            if let Some((_, _, b)) = self.rows.remove(&oldest) {
+                self.bytes -= b;
             }
         }
     }
@@ -148,11 +191,10 @@ impl Sectors {
     pub fn path(&mut self, from: [f64; 2], to: [f64; 2], zs: f64, zr: f64) -> Option<Path> {
         let key = self.key(from, to, zs);
         if !self.rows.contains_key(&key) {
-            let t = self.job(key).run();
-            self.insert(key, t);
+            self.prepare(&[key]);
         }
         self.clock += 1;
-        let (row, used) = self.rows.get_mut(&key).expect("built above");
+        let (row, used, _) = self.rows.get_mut(&key).expect("built above");
         *used = self.clock;
         row.path(zs, zr, distance(from, to))
     }
