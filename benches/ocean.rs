@@ -42,6 +42,24 @@ fn ocean(c: &mut Criterion) {
             b.iter(|| black_box(shoal::sim::run(&sc, &mut NullSink).summary.events))
         });
     }
+    // Fifty nodes over the ridge (a grid bathymetry: each link traced over the section under
+    // it, its rows built in the run, as every run builds them) against the same nodes over
+    // the flat summer ocean (its table built before) and on straight lines.
+    for (name, set) in [
+        ("ridge_rows_nodes_50_600s", None),
+        (
+            "ridge_flat_nodes_50_600s",
+            Some("channel.file=\"../channel-models/ocean-summer.toml\""),
+        ),
+        ("ridge_thorp_nodes_50_600s", Some("channel.propagation=\"thorp\"")),
+    ] {
+        let set: Vec<String> = set.into_iter().map(String::from).collect();
+        let sc = shoal::scenario::load(&root.join("scenarios/ocean-ridge-swarm.toml"), &set).unwrap();
+        shoal::sim::run(&sc, &mut NullSink);
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(shoal::sim::run(&sc, &mut NullSink).summary.events))
+        });
+    }
     for n in [10, 10_000] {
         let o = cast(n);
         g.bench_function(format!("table_cast_{n}_points_5km_100m"), |b| {

@@ -212,6 +212,16 @@ for s in formation swarm; do
     --test pdr --test estimation_error_final_m --test formation_error_final_m --test formation_error_rms_m
 done
 
+# What the sea floor does to a swarm (issue 48): fifty nodes over the ridge against the same
+# nodes over a flat seabed, paired by seed.
+experiment bathymetry bathymetry-ridge-sweep ridge \
+  --x channel.file --metric pdr --metric lost_range --metric lost_collision -- \
+  --by channel.file --metric "pdr=delivery ratio" --metric "lost_range=receptions out of reach" \
+  --metric "lost_collision=receptions lost to collisions" --metric "latency_p50_s=median latency, s" \
+  --metric "connected_fraction=time connected" --metric "mean_lambda2=mean algebraic connectivity" \
+  --compare channel.file=../channel-models/ocean-summer.toml \
+  --test pdr --test lost_range --test lost_collision --test connected_fraction --test mean_lambda2
+
 if $check; then echo "results/ experiments are current"
 elif $plots; then echo "redrew the figures in results/"
 elif $tables; then echo "rewrote the tables in results/"

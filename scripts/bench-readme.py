@@ -146,6 +146,9 @@ def ocean(target, rev):
     rays, thorp = found.get("rays_nodes_1000_60s"), found.get("thorp_nodes_1000_60s")
     if rays and thorp:
         out.append(f"| 1,000 nodes, rays against straight lines (table built) | **{rays / thorp:.2f}×** the straight-line time | `cargo bench --bench ocean` |")
+    rows, flat, straight = (found.get(f"ridge_{k}_nodes_50_600s") for k in ("rows", "flat", "thorp"))
+    if rows and flat and straight:
+        out.append(f"| 50 nodes over the ridge, rows built in the run, against the flat ocean's table (built before) | **{rows / flat:.1f}×** the flat time, **{rows / straight:.1f}×** the straight-line time | `cargo bench --bench ocean -- ridge` |")
     return out
 
 

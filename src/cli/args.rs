@@ -139,16 +139,21 @@ pub(super) enum Command {
     /// rays): tl.csv, arrivals.csv, the TL field and TL against range.
     Tl {
         /// A channel file with an [ocean] table (channel-models/ocean-*.toml).
-        channel: PathBuf,
+        #[arg(required_unless_present = "bellhop")]
+        channel: Option<PathBuf>,
+        /// Trace an Acoustics Toolbox environment file instead (ENV.env, with its .bty):
+        /// its ocean, source, receivers, ranges, frequency and run type (C, I, S or A).
+        #[arg(long, value_name = "ENV", conflicts_with_all = ["channel", "source_depth", "receiver_depths", "ranges", "frequency_hz", "mode"])]
+        bellhop: Option<PathBuf>,
         /// Source depth, m (inside the water).
-        #[arg(long)]
-        source_depth: f64,
+        #[arg(long, required_unless_present = "bellhop")]
+        source_depth: Option<f64>,
         /// Receiver depths, m, comma-separated.
-        #[arg(long, value_delimiter = ',', required = true)]
+        #[arg(long, value_delimiter = ',', required_unless_present = "bellhop")]
         receiver_depths: Vec<f64>,
         /// Horizontal ranges, m: START:STOP:N (N values, linear, both ends) or a list.
-        #[arg(long, value_parser = tl::parse_ranges)]
-        ranges: std::vec::Vec<f64>,
+        #[arg(long, value_parser = tl::parse_ranges, required_unless_present = "bellhop")]
+        ranges: Option<std::vec::Vec<f64>>,
         /// Frequency, Hz [default: the channel file's frequency_khz].
         #[arg(long)]
         frequency_hz: Option<f64>,
@@ -161,8 +166,8 @@ pub(super) enum Command {
         /// How a point's arrivals sum into TL: coherent (their phases), incoherent (their
         /// powers) or semicoherent (powers with the source's Lloyd-mirror pattern), as
         /// Bellhop's run types C, I and S.
-        #[arg(long, default_value = "incoherent", value_parser = parse_mode)]
-        mode: tl::Mode,
+        #[arg(long, value_parser = parse_mode)]
+        mode: Option<tl::Mode>,
         /// Write Bellhop's files for this request into DIR instead of tracing it: NAME.env
         /// (TL in --mode's run type), NAME-arrivals.env and, under a bathymetry, their .bty.
         #[arg(long, value_name = "DIR")]

@@ -164,6 +164,7 @@ fn dispatch(command: Command) -> ExitCode {
         } => scen_cmd(&map, agents as usize, pi, seed, out.as_deref()),
         Command::Tl {
             channel,
+            bellhop,
             source_depth,
             receiver_depths,
             ranges,
@@ -178,6 +179,39 @@ fn dispatch(command: Command) -> ExitCode {
                 eprintln!("error: --frequency-hz {f}: allowed 10 ≤ f ≤ 1000000");
                 return Exit::BadInput.into();
             }
+            // The request: the options', or the environment file's.
+            let (channel, req) = match bellhop {
+                Some(env) => match tl::env::read(&env) {
+                    Ok((_, e)) => {
+                        let req = tl::Request {
+                            source_depth_m: e.source_depth_m,
+                            receiver_depths_m: e.receiver_depths_m,
+                            ranges_m: e.ranges_m,
+                            frequency_hz: Some(e.frequency_hz),
+                            mode: e.mode,
+                            max_ray_steps,
+                            max_memory_gb,
+                        };
+                        (env, req)
+                    }
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return Exit::BadInput.into();
+                    }
+                },
+                None => {
+                    let req = tl::Request {
+                        source_depth_m: source_depth.expect("clap requires it without --bellhop"),
+                        receiver_depths_m: receiver_depths,
+                        ranges_m: ranges.expect("clap requires it without --bellhop"),
+                        frequency_hz,
+                        mode: mode.unwrap_or(tl::Mode::Incoherent),
+                        max_ray_steps,
+                        max_memory_gb,
+                    };
+                    (channel.expect("clap requires it without --bellhop"), req)
+                }
+            };
             let stem = channel
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
@@ -186,15 +220,6 @@ fn dispatch(command: Command) -> ExitCode {
             if let Some(code) = refuse_non_folder(&out) {
                 return code;
             }
-            let req = tl::Request {
-                source_depth_m: source_depth,
-                receiver_depths_m: receiver_depths,
-                ranges_m: ranges,
-                frequency_hz,
-                mode,
-                max_ray_steps,
-                max_memory_gb,
-            };
             let written = if let Some(dir) = write_env {
                 tl::write_env(&channel, &req, &dir)
             } else {

@@ -484,6 +484,58 @@ fn tl_writes_bellhops_own_files_for_a_request() {
     );
 }
 
+/// `shoal tl --bellhop ENV` (issue 48): the environment `--write-env` wrote traces to the same
+/// tables as the channel file it came from, request and all; an option shoal does not model
+/// is refused at its line and column (exit 2), and --bellhop stands alone.
+#[test]
+fn tl_reads_bellhops_own_files_back() {
+    let dir = tempdir("read-env");
+    let shoal = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .arg("tl")
+            .args(args)
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let channel = repo().join("channel-models/ocean-upslope.toml");
+    let channel = channel.to_str().unwrap();
+    let request = [
+        "--source-depth",
+        "20",
+        "--receiver-depths",
+        "10,45",
+        "--ranges",
+        "500,1000,4000",
+    ];
+    let path = |p: &str| dir.join(p).to_str().unwrap().to_string();
+    let (env, a, b) = (path("env"), path("a"), path("b"));
+    assert_eq!(
+        shoal(&[&[channel][..], &request, &["--write-env", &env]].concat()).0,
+        Some(0)
+    );
+    assert_eq!(
+        shoal(&[&[channel][..], &request, &["--out", &a]].concat()).0,
+        Some(0)
+    );
+    let env_file = path("env/ocean-upslope.env");
+    let (code, err) = shoal(&["--bellhop", &env_file, "--out", &b]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(read(&dir.join("a/tl.csv")), read(&dir.join("b/tl.csv")));
+    assert_eq!(
+        read(&dir.join("a/arrivals.csv")),
+        read(&dir.join("b/arrivals.csv"))
+    );
+    let bad = read(&dir.join("env/ocean-upslope.env")).replace("'CVWT'", "'CVW '");
+    std::fs::write(dir.join("env/bad.env"), bad).unwrap();
+    let (code, err) = shoal(&["--bellhop", &path("env/bad.env"), "--out", &b]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("bad.env:4:5") && err.contains("Thorp"), "{err}");
+    let (code, err) = shoal(&["--bellhop", &env_file, "--source-depth", "30", "--out", &b]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("cannot be used with"), "{err}");
+}
+
 /// `shoal tl --mode`: Bellhop's three sums; a coherent TL swings around the incoherent one,
 /// an unknown mode is refused (exit 2), and `--write-env` names the mode's run type.
 #[test]

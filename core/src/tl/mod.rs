@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 pub mod bellhop;
+pub mod env;
 
 use crate::acoustic::ocean::{self, Arrival, Fan, Ocean};
 use crate::output::write_atomic;
@@ -107,9 +108,12 @@ pub struct RangesError(pub String);
 const FIELD_DEPTHS: usize = 60;
 const FIELD_RANGES: usize = 400;
 
-/// Reads `ocean` and `frequency_khz` from a channel file; only the `[ocean]` table is checked
+/// Reads `ocean` and `frequency_khz` from a channel file (or a Bellhop `.env`, [`env`]); only the `[ocean]` table is checked
 /// for unknown keys (the rest of the file is the link layer's).
 pub fn read_channel(path: &Path) -> Result<(Ocean, Option<f64>), ConfigError> {
+    if path.extension().is_some_and(|e| e == "env") {
+        return env::read(path).map(|(o, req)| (o, Some(req.frequency_hz)));
+    }
     let mut cfg = Config::new(SourceFile::load(path)?, &[])?;
     let o = crate::scenario::ocean::read(&mut cfg, "ocean")?;
     if o.grid.is_some() {

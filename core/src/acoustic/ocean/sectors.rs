@@ -2,17 +2,17 @@
 //! traced in the vertical plane between its two vehicles over the section of the floor under
 //! it ([`Ocean::plane`], N×2D). Tracing every link at its exact positions would cost a fan
 //! per link and per move; instead a table row is traced per (source cell, bearing sector,
-//! source depth): from the centre of the [`CELL_M`] square that holds the source, along the
+//! source depth, span): from the centre of the [`CELL_M`] square that holds the source, along the
 //! middle of the [`SECTORS`]-th of the circle that holds the receiver's bearing, to every
-//! receiver depth of the run and every range. A link reads its row at its own range (so
+//! receiver depth of the run and every range out to the span. A link reads its row at its own range (so
 //! delays keep their geometry); what it does not see exactly is the floor's section between
 //! its true line and the row's (the source up to 7 m from the cell's centre, the receiver up
 //! to 12 m from the row's line at 2 km), measured in `tests`.
 //!
 //! By acoustic reciprocity a link and its reverse read one row. Rows are built when first
 //! needed — those a broadcast needs together on both cores — and kept up to [`MAX_BYTES`],
-//! the least recently used going first. A row is a function of its
-//! key alone, so what the cache holds changes the time a run takes, never its outputs.
+//! the least recently used going first. A row is a function of its key alone, so what the
+//! cache holds changes the time a run takes, never its outputs.
 
 use std::collections::HashMap;
 use std::f64::consts::TAU;
@@ -22,7 +22,7 @@ use super::Ocean;
 use super::table::{Path, Table};
 
 /// The side of a source cell, m: on a slope of 30° (a ridge's flank) the seabed under a
-/// source moves by 3 m within one (`tests` measure what larger cells cost).
+/// source is within 4 m of the seabed under the cell's centre (`tests` measure what larger cells cost).
 pub const CELL_M: f64 = 10.0;
 /// Bearing sectors around a source (0.7° each): at 2 km a receiver is at most 12 m from its
 /// row's line.
