@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use super::source::{ConfigError, ErrorKind, error_at, read_text};
+use super::source::{ConfigError, ErrorKind, csv_columns, csv_rows, error_at, field_at, read_text};
 use crate::acoustic::ocean::Grid;
 
 /// A grid larger than this many nodes is refused (8 MB of depths; 2,000 × 2,000 at 2.5 m
@@ -18,39 +18,12 @@ const MAX_NODES: usize = 4_000_000;
 pub(super) fn read(path: &Path, file: &str, depth_m: f64) -> Result<Grid, ConfigError> {
     let text = read_text(path)?;
     let at = |offset: usize, kind: ErrorKind| error_at(path, &text, offset, kind);
-    let mut lines = text.split_inclusive('\n');
-    let header = lines.next().unwrap_or("").trim_end();
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    let column = |name: &str| {
-        names.iter().position(|n| *n == name).ok_or_else(|| {
-            let expected = "a header with the columns x_m, y_m and depth_m".into();
-            at(
-                0,
-                ErrorKind::Syntax {
-                    expected,
-                    found: format!("`{header}`"),
-                },
-            )
-        })
-    };
-    let columns = [column("x_m")?, column("y_m")?, column("depth_m")?];
+    let expected = "a header with the columns x_m, y_m and depth_m";
+    let columns = csv_columns(path, &text, ["x_m", "y_m", "depth_m"], expected)?;
     // Each row's values and the byte offsets of their fields.
     let mut rows: Vec<([f64; 3], [usize; 3])> = Vec::new();
-    let mut offset = header.len() + 1;
-    for line in lines {
-        let start = offset;
-        offset += line.len();
-        if line.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.trim_end().split(',').collect();
-        let field_at = |i: usize| {
-            start
-                + fields[..i.min(fields.len())]
-                    .iter()
-                    .map(|f| f.len() + 1)
-                    .sum::<usize>()
-        };
+    for (start, fields) in csv_rows(&text) {
+        let field_at = |i: usize| field_at(start, &fields, i);
         let mut values = [0.0; 3];
         let mut offsets = [0; 3];
         for (k, (&c, name)) in columns.iter().zip(["x_m", "y_m", "depth_m"]).enumerate() {
@@ -89,7 +62,7 @@ pub(super) fn read(path: &Path, file: &str, depth_m: f64) -> Result<Grid, Config
     }
     if rows.is_empty() {
         let expected = "a row after the header (the grid has none)".into();
-        return Err(at(offset, ErrorKind::Truncated { expected }));
+        return Err(at(text.len(), ErrorKind::Truncated { expected }));
     }
     let axis = |k: usize| -> Result<(f64, f64, usize), ConfigError> {
         let mut v: Vec<f64> = rows.iter().map(|r| r.0[k]).collect();
@@ -140,7 +113,7 @@ pub(super) fn read(path: &Path, file: &str, depth_m: f64) -> Result<Grid, Config
             x0 + i as f64 * dx,
             y0 + j as f64 * dy
         );
-        return Err(at(offset, ErrorKind::Truncated { expected }));
+        return Err(at(text.len(), ErrorKind::Truncated { expected }));
     }
     Ok(Grid {
         file: file.to_string(),

@@ -7,7 +7,9 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::source::{Config, ConfigError, ErrorKind, Range, error_at, read_text};
+use super::source::{
+    Config, ConfigError, ErrorKind, Range, csv_columns, csv_rows, error_at, field_at, read_text,
+};
 use crate::engine::SimTime;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -90,36 +92,14 @@ fn schedule(
 ) -> Result<(Vec<Vec<SimTime>>, usize, u32), ConfigError> {
     let text = read_text(path)?;
     let at = |offset: usize, kind: ErrorKind| error_at(path, &text, offset, kind);
-    let mut lines = text.split_inclusive('\n');
-    let first = lines.next().unwrap_or("");
-    let header = first.trim_end();
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    let column = |name: &str| {
-        names.iter().position(|n| *n == name).ok_or_else(|| {
-            let expected = "a header with the columns t_s, agent and bits (transmissions.csv's)".into();
-            at(
-                0,
-                ErrorKind::Syntax {
-                    expected,
-                    found: format!("`{header}`"),
-                },
-            )
-        })
-    };
-    let (ct, ca, cb) = (column("t_s")?, column("agent")?, column("bits")?);
+    let expected = "a header with the columns t_s, agent and bits (transmissions.csv's)";
+    let [ct, ca, cb] = csv_columns(path, &text, ["t_s", "agent", "bits"], expected)?;
     let mut sends = vec![Vec::new(); agents];
     let mut bits: Option<u32> = None;
     let mut rows = 0;
-    let mut offset = first.len();
-    for line in lines {
-        let start = offset;
-        offset += line.len();
-        if line.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.trim_end().split(',').collect();
+    for (start, fields) in csv_rows(&text) {
         // The byte offset of field i, for the message's column.
-        let field_at = |i: usize| start + fields[..i].iter().map(|f| f.len() + 1).sum::<usize>();
+        let field_at = |i: usize| field_at(start, &fields, i);
         let get = |i: usize, what: &str| {
             fields.get(i).map(|f| f.trim()).ok_or_else(|| {
                 let expected = format!("column {} of the row", i + 1);
@@ -176,7 +156,7 @@ fn schedule(
     }
     let Some(bits) = bits else {
         let expected = "a row after the header (the schedule has none)".into();
-        return Err(at(offset, ErrorKind::Truncated { expected }));
+        return Err(at(text.len(), ErrorKind::Truncated { expected }));
     };
     for s in &mut sends {
         s.sort_unstable();

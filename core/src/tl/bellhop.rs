@@ -3,7 +3,7 @@
 //! the same water as shoal traces — the same profile nodes (c-linear, `C`), a pressure-release
 //! surface (`V`), attenuation in dB per wavelength (`W`) and Thorp's volume attenuation (`T`),
 //! the same seabed, source, receivers and ranges, and the same fan (2001 geometric beams over
-//! ±80°). `scripts/bellhop/compare.py` runs Bellhop on them.
+//! ±80°, widened as shoal widens it for a steep receiver: `Fan::covering`). `scripts/bellhop/compare.py` runs Bellhop on them.
 
 use std::fmt::Write as _;
 
@@ -76,7 +76,15 @@ pub fn env_text(title: &str, ocean: &Ocean, request: &Request, frequency_hz: f64
         list(zr, 1.0)
     );
     let _ = writeln!(t, "{}\n{} /", r.len(), list(r, 1e-3));
-    let _ = writeln!(t, "'{}'\n2001\n-80.0 80.0 /", run.letters());
+    let fan = request.fan(ocean);
+    let _ = writeln!(
+        t,
+        "'{}'\n{}\n-{:.1} {:.1} /",
+        run.letters(),
+        fan.rays,
+        fan.max_deg,
+        fan.max_deg
+    );
     // Bellhop's step: a five-hundredth of the depth (its default, a tenth, integrates travel
     // time too coarsely along curved rays to compare delays to 0.1 ms); the box a little
     // beyond the water and the last range.

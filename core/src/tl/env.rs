@@ -499,21 +499,11 @@ mod tests {
 
     fn upslope() -> Ocean {
         Ocean {
-            depth_m: 200.0,
-            profile: Profile {
-                z: vec![0.0, 50.0, 200.0],
-                c: vec![1520.0, 1490.0, 1490.0],
-            },
-            bottom: Bottom::Fluid {
-                sound_speed_mps: 1600.0,
-                density_kg_m3: 1600.0,
-                attenuation_db_per_wavelength: 0.5,
-            },
             bathymetry: Some(Bathymetry {
                 r: vec![0.0, 5000.0],
                 d: vec![200.0, 50.0],
             }),
-            grid: None,
+            ..crate::acoustic::ocean::summer()
         }
     }
 

@@ -250,7 +250,7 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
     // One trace of the fan for the receivers and the field where they share their ranges (at
     // most FIELD_RANGES of them), else a second one for the field's.
     let trace = |depths: &[f64], ranges: &[f64]| {
-        ocean::arrivals(&ocean, req.source_depth_m, depths, ranges, f, Fan::default())
+        ocean::arrivals(&ocean, req.source_depth_m, depths, ranges, f, req.fan(&ocean))
     };
     let (all, field_all) = if field_ranges.len() == n_r {
         let depths: Vec<f64> = req.receiver_depths_m.iter().chain(&field).copied().collect();
@@ -343,11 +343,22 @@ pub fn compute(channel: &Path, req: &Request) -> Result<Tables, TlError> {
 }
 
 impl Request {
+    /// The fan traced: the default, widened where a receiver needs steeper rays
+    /// ([`Fan::covering`]).
+    pub fn fan(&self, ocean: &Ocean) -> Fan {
+        Fan::covering(
+            ocean,
+            self.source_depth_m,
+            &self.receiver_depths_m,
+            &self.ranges_m,
+        )
+    }
+
     /// What tracing the request takes, before it is traced: ray steps (the receivers' trace,
     /// and the field's where it has ranges of its own, [`Fan::steps_bound`]) and bytes (every arrival kept with its row of
     /// arrivals.csv, [`Fan::arrivals_bound`], the field's while traced, and tl.csv).
     pub fn estimate(&self, ocean: &Ocean, field_ranges: &[f64]) -> (f64, f64) {
-        let fan = Fan::default();
+        let fan = self.fan(ocean);
         let last = |r: &[f64]| r.last().copied().unwrap_or(0.0);
         let mut steps = fan.steps_bound(ocean, last(&self.ranges_m), self.ranges_m.len());
         if field_ranges.len() != self.ranges_m.len() {

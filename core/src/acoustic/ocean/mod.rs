@@ -54,3 +54,23 @@ impl Ocean {
             .map_or(self.depth_m, Bathymetry::shallowest)
     }
 }
+
+/// The bundled summer ocean (channel-models/ocean-summer.toml: 200 m, 1520 m/s at the surface
+/// slowing to 1490 m/s at 50 m, over sand), flat, for tests.
+#[cfg(test)]
+pub(crate) fn summer() -> Ocean {
+    Ocean {
+        depth_m: 200.0,
+        profile: Profile {
+            z: vec![0.0, 50.0, 200.0],
+            c: vec![1520.0, 1490.0, 1490.0],
+        },
+        bottom: Bottom::Fluid {
+            sound_speed_mps: 1600.0,
+            density_kg_m3: 1600.0,
+            attenuation_db_per_wavelength: 0.5,
+        },
+        bathymetry: None,
+        grid: None,
+    }
+}

@@ -36,16 +36,9 @@ impl Profile {
     /// nodes, and every node further than the tolerance from the line, stay.
     pub fn simplified(&self, tolerance_mps: f64) -> Profile {
         let keep = douglas_peucker(&self.z, &self.c, tolerance_mps);
-        let kept = |v: &[f64]| {
-            v.iter()
-                .zip(&keep)
-                .filter(|(_, k)| **k)
-                .map(|(x, _)| *x)
-                .collect()
-        };
         Profile {
-            z: kept(&self.z),
-            c: kept(&self.c),
+            z: kept(&self.z, &keep),
+            c: kept(&self.c, &keep),
         }
     }
 
@@ -100,6 +93,11 @@ pub fn douglas_peucker(x: &[f64], y: &[f64], tolerance: f64) -> Vec<bool> {
         }
     }
     keep
+}
+
+/// The values of `v` that `keep` keeps.
+pub fn kept(v: &[f64], keep: &[bool]) -> Vec<f64> {
+    v.iter().zip(keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
 }
 
 #[cfg(test)]

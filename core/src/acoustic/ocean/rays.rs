@@ -53,7 +53,38 @@ impl Default for Fan {
     }
 }
 
+/// The steepest fan [`Fan::covering`] launches, degrees from the horizontal: a ray closer to
+/// the vertical advances less than 2 cm in range per metre of depth.
+const STEEPEST_DEG: f64 = 89.0;
+
 impl Fan {
+    /// The default fan, widened where a receiver needs steeper rays (issue 48: a near-vertical
+    /// link got no arrival, or lost its reflected path): its edge a degree beyond the steepest
+    /// path with at most one bounce (direct, off the surface, off the seabed under the source)
+    /// from `zs` to any receiver at the shortest of `ranges`, at most [`STEEPEST_DEG`], with
+    /// the default's spacing between rays. Where no path is steeper than 79° it is the default.
+    pub fn covering(ocean: &Ocean, zs: f64, receiver_depths: &[f64], ranges: &[f64]) -> Fan {
+        let fan = Fan::default();
+        let (Some(&r), Some(seabed)) = (ranges.first(), Some(ocean.seabed(0.0))) else {
+            return fan;
+        };
+        let steepest = receiver_depths
+            .iter()
+            .flat_map(|&zr| [(zr - zs).abs(), zs + zr, 2.0 * seabed - zs - zr])
+            .map(|dz| dz.atan2(r).to_degrees())
+            .fold(0.0, f64::max);
+        if steepest + 1.0 <= fan.max_deg {
+            return fan;
+        }
+        let max_deg = (steepest + 1.0).min(STEEPEST_DEG);
+        let step = 2.0 * fan.max_deg / (fan.rays - 1) as f64;
+        Fan {
+            rays: (2.0 * max_deg / step).round() as usize + 1,
+            max_deg,
+            ..fan
+        }
+    }
+
     /// An upper-bound-minded count of the steps tracing this fan to `max_range_m` takes in
     /// `ocean`, crossing `ranges` receiver ranges: the steepest ray crosses the water column
     /// every depth / tan(`max_deg`) metres of range, one step per layer of the profile, and
@@ -519,6 +550,40 @@ mod tests {
             bathymetry: None,
             grid: None,
         }
+    }
+
+    /// A receiver almost under the source (issue 48: no arrival at all with the ±80° fan):
+    /// the widened fan reaches it, and its direct, surface and seabed paths are the images'
+    /// (delays to 1 µs, amplitudes to 2 %), in isovelocity water over a rigid seabed. A
+    /// request no steeper than the default fan's keeps the default.
+    #[test]
+    fn a_near_vertical_link_gets_its_direct_and_reflected_paths() {
+        let ocean = isovelocity(100.0, Bottom::Rigid);
+        let (zs, zr, r) = (10.0, 90.0, 5.0);
+        let narrow = &arrivals(&ocean, zs, &[zr], &[r], 1000.0, Fan::default())[0][0];
+        assert!(
+            narrow.iter().all(|a| (a.delay_s - 80.16 / 1500.0).abs() > 1e-4),
+            "the ±80° fan has no direct path"
+        );
+        let fan = Fan::covering(&ocean, zs, &[zr], &[r]);
+        assert!(fan.max_deg > 88.0 && fan.rays > 2001, "{fan:?}");
+        let got = &arrivals(&ocean, zs, &[zr], &[r], 1000.0, fan)[0][0];
+        let alpha = thorp_db_per_km(1.0) / 1e3;
+        // The source's images: itself, across the surface (−zs), across the seabed (2D − zs).
+        for zi in [zs, -zs, 200.0 - zs] {
+            let length = (r * r + (zr - zi) * (zr - zi)).sqrt();
+            let a = got
+                .iter()
+                .find(|a| (a.delay_s - length / 1500.0).abs() < 1e-6)
+                .unwrap_or_else(|| panic!("no arrival for the image at {zi} m"));
+            let want = 10f64.powf(-alpha * length / 20.0) / length;
+            assert!(
+                (a.amplitude / want - 1.0).abs() < 0.02,
+                "image at {zi} m: {} against {want}",
+                a.amplitude
+            );
+        }
+        assert_eq!(Fan::covering(&ocean, 20.0, &[60.0], &[1000.0]), Fan::default());
     }
 
     /// The image method (Jensen et al. §3.6 / Fig. 1.4), computed independently: in

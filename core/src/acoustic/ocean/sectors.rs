@@ -282,7 +282,7 @@ mod tests {
     use super::*;
     use crate::acoustic::ocean::paths::Paths;
     use crate::acoustic::ocean::table::TABLE_FAN;
-    use crate::acoustic::ocean::{Bottom, Grid, Profile, rays};
+    use crate::acoustic::ocean::{Grid, rays, summer};
 
     /// Summer water (channel-models/ocean-summer.toml) over sand, 200 m deep, with a ridge
     /// along y at x = 1 km rising to 50 m (the bundled channel-models/ridge.csv's shape).
@@ -295,17 +295,6 @@ mod tests {
             })
             .collect();
         Ocean {
-            depth_m: 200.0,
-            profile: Profile {
-                z: vec![0.0, 50.0, 200.0],
-                c: vec![1520.0, 1490.0, 1490.0],
-            },
-            bottom: Bottom::Fluid {
-                sound_speed_mps: 1600.0,
-                density_kg_m3: 1600.0,
-                attenuation_db_per_wavelength: 0.5,
-            },
-            bathymetry: None,
             grid: Some(Grid {
                 file: "ridge.csv".into(),
                 x0: 0.0,
@@ -316,6 +305,7 @@ mod tests {
                 ny,
                 depth,
             }),
+            ..summer()
         }
     }
 

@@ -379,24 +379,7 @@ pub fn cached(ocean: &Ocean, frequency_hz: f64, max_range_m: f64, max_depth_m: f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::acoustic::ocean::{Bottom, Profile};
-
-    fn summer() -> Ocean {
-        Ocean {
-            depth_m: 200.0,
-            profile: Profile {
-                z: vec![0.0, 50.0, 200.0],
-                c: vec![1520.0, 1490.0, 1490.0],
-            },
-            bottom: Bottom::Fluid {
-                sound_speed_mps: 1600.0,
-                density_kg_m3: 1600.0,
-                attenuation_db_per_wavelength: 0.5,
-            },
-            bathymetry: None,
-            grid: None,
-        }
-    }
+    use crate::acoustic::ocean::{Bottom, Profile, summer};
 
     /// The table read between its nodes against the arrivals computed at the point itself:
     /// 300 points off every node of the bundled summer profile, at 25 kHz out to 3 km. What

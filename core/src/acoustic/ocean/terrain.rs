@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 
-use super::profile::douglas_peucker;
+use super::profile::{douglas_peucker, kept};
 use super::{Bathymetry, Ocean};
 
 /// The points of a section under a link closer than this to the line through their
@@ -126,14 +126,7 @@ impl Ocean {
         // Each point costs every ray a step: those a line through their neighbours matches
         // within SEABED_TOLERANCE_M go (a grid's flat floor away from a feature).
         let keep = douglas_peucker(&s, &d, SEABED_TOLERANCE_M);
-        let kept = |v: &[f64]| {
-            v.iter()
-                .zip(&keep)
-                .filter(|(_, k)| **k)
-                .map(|(v, _)| *v)
-                .collect()
-        };
-        let (s, d) = (kept(&s), kept(&d));
+        let (s, d) = (kept(&s, &keep), kept(&d, &keep));
         Ocean {
             grid: None,
             bathymetry: (!flat).then_some(Bathymetry { r: s, d }),

@@ -49,6 +49,53 @@ pub fn read_bounded(path: &Path, max: u64, what: &str) -> std::io::Result<String
 /// Whether `s` may name a folder inside another: a plain file name, not empty, `.` or `..`,
 /// without a path separator, a drive or a control character (a scenario's `name`, a sweep's
 /// run id).
+/// The columns `names` in the header (first line) of the CSV `text` read from `path`, by
+/// name, or an error at the header saying it must have them (`expected`).
+pub fn csv_columns<const N: usize>(
+    path: &Path,
+    text: &str,
+    names: [&str; N],
+    expected: &str,
+) -> Result<[usize; N], ConfigError> {
+    let header = text.lines().next().unwrap_or("").trim_end();
+    let found: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut columns = [0; N];
+    for (c, name) in columns.iter_mut().zip(names) {
+        *c = found.iter().position(|n| *n == name).ok_or_else(|| {
+            let kind = ErrorKind::Syntax {
+                expected: expected.to_string(),
+                found: format!("`{header}`"),
+            };
+            super::error_at(path, text, 0, kind)
+        })?;
+    }
+    Ok(columns)
+}
+
+/// The rows after the header of the CSV `text`: each non-blank line's byte offset and its
+/// fields (split at commas, not trimmed).
+pub fn csv_rows(text: &str) -> impl Iterator<Item = (usize, Vec<&str>)> {
+    let mut offset = 0;
+    text.split_inclusive('\n')
+        .map(move |line| {
+            let start = offset;
+            offset += line.len();
+            (start, line)
+        })
+        .skip(1)
+        .filter(|(_, line)| !line.trim().is_empty())
+        .map(|(start, line)| (start, line.trim_end().split(',').collect()))
+}
+
+/// The byte offset of field `i` of a row at `start` (the row's end past its last field).
+pub fn field_at(start: usize, fields: &[&str], i: usize) -> usize {
+    start
+        + fields[..i.min(fields.len())]
+            .iter()
+            .map(|f| f.len() + 1)
+            .sum::<usize>()
+}
+
 pub fn is_plain_name(s: &str) -> bool {
     !s.is_empty()
         && s != "."

@@ -25,7 +25,7 @@ pub struct SourceFile {
 mod input;
 mod unknown;
 
-pub use input::{MAX_INPUT_BYTES, is_plain_name, read_bounded, read_text};
+pub use input::{MAX_INPUT_BYTES, csv_columns, csv_rows, field_at, is_plain_name, read_bounded, read_text};
 
 impl SourceFile {
     pub fn load(path: &Path) -> Result<SourceFile, ConfigError> {
