@@ -340,6 +340,7 @@ fn tl(
         mode: shoal::tl::Mode::Incoherent,
         max_ray_steps: shoal::tl::DEFAULT_MAX_RAY_STEPS,
         max_memory_gb: shoal::tl::DEFAULT_MAX_MEMORY_GB,
+        plane: None,
     };
     py.detach(|| shoal::tl::compute(&channel, &req).and_then(|t| t.write(&out)))
         .map_err(|e| match e {

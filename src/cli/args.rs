@@ -136,7 +136,7 @@ pub(super) enum Command {
         out: Option<PathBuf>,
     },
     /// Transmission loss and arrivals through a channel file's ocean (`[ocean]`, traced with
-    /// rays): tl.csv, arrivals.csv, the TL field and TL against range.
+    /// rays) or a Bellhop `.env` (`--bellhop`): tl.csv, arrivals.csv, the TL field and TL against range.
     Tl {
         /// A channel file with an [ocean] table (channel-models/ocean-*.toml).
         #[arg(required_unless_present = "bellhop")]
@@ -154,6 +154,13 @@ pub(super) enum Command {
         /// Horizontal ranges, m: START:STOP:N (N values, linear, both ends) or a list.
         #[arg(long, value_parser = tl::parse_ranges, required_unless_present = "bellhop")]
         ranges: Option<std::vec::Vec<f64>>,
+        /// Under a grid bathymetry: the source's point X,Y in the plane, m; the section traced
+        /// runs from it along --bearing (a section `bathymetry` lies along x, as in a run).
+        #[arg(long, value_name = "X,Y", value_parser = parse_point, requires = "bearing", conflicts_with = "bellhop")]
+        from: Option<[f64; 2]>,
+        /// With --from: the bearing traced, degrees from the x axis (counter-clockwise).
+        #[arg(long, requires = "from")]
+        bearing: Option<f64>,
         /// Frequency, Hz [default: the channel file's frequency_khz].
         #[arg(long)]
         frequency_hz: Option<f64>,
@@ -264,6 +271,14 @@ pub(super) fn parse_pi(s: &str) -> Result<f64, ValueError> {
     match s.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 1.0 => Ok(x),
         _ => Err(refuse(s, "a number of cells, 1 ≤ x < ∞")),
+    }
+}
+
+/// `shoal tl --from`: `X,Y`, two finite numbers.
+pub(super) fn parse_point(s: &str) -> Result<[f64; 2], ValueError> {
+    match s.split(',').map(|v| v.trim().parse::<f64>()).collect::<Vec<_>>()[..] {
+        [Ok(x), Ok(y)] if x.is_finite() && y.is_finite() => Ok([x, y]),
+        _ => Err(refuse(s, "X,Y: two finite numbers, m")),
     }
 }
 

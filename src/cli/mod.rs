@@ -174,6 +174,8 @@ fn dispatch(command: Command) -> ExitCode {
             max_memory_gb,
             write_env,
             mode,
+            from,
+            bearing,
         } => {
             if let Some(f) = frequency_hz.filter(|f| !(f.is_finite() && *f >= 10.0 && *f <= 1e6)) {
                 eprintln!("error: --frequency-hz {f}: allowed 10 ≤ f ≤ 1000000");
@@ -191,6 +193,7 @@ fn dispatch(command: Command) -> ExitCode {
                             mode: e.mode,
                             max_ray_steps,
                             max_memory_gb,
+                            plane: None,
                         };
                         (env, req)
                     }
@@ -208,6 +211,7 @@ fn dispatch(command: Command) -> ExitCode {
                         mode: mode.unwrap_or(tl::Mode::Incoherent),
                         max_ray_steps,
                         max_memory_gb,
+                        plane: from.zip(bearing),
                     };
                     (channel.expect("clap requires it without --bellhop"), req)
                 }

@@ -416,25 +416,54 @@ fn a_grid_bathymetry_is_read_and_refused_where_it_is_bad() {
         err.contains("g.csv:5:11") && err.contains("`depth_m` = -3 is out of range"),
         "{err}"
     );
-    // `shoal tl` traces a section, and says so of a grid.
-    let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .arg("tl")
-        .arg(repo().join("channel-models/ocean-ridge.toml"))
-        .args([
-            "--source-depth",
-            "20",
-            "--receiver-depths",
-            "10",
-            "--ranges",
-            "100,200",
-            "--out",
-        ])
-        .arg(dir.join("tl"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("`shoal tl` traces one section"), "{err}");
+    // `shoal tl` traces one section of a grid: without --from and --bearing it says so; a
+    // section of it over flat floor (west of the ridge, the grid's edge continuing) traces as
+    // the flat summer ocean itself, byte for byte; one across the ridge casts its shadow.
+    let tl = |channel: &str, extra: &[&str], out: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .arg("tl")
+            .arg(repo().join(channel))
+            .args([
+                "--source-depth",
+                "20",
+                "--receiver-depths",
+                "10,40",
+                "--ranges",
+                "100:1900:19",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.join(out))
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (code, err) = tl("channel-models/ocean-ridge.toml", &[], "tl");
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("`shoal tl` traces one section") && err.contains("--from X,Y --bearing DEG"),
+        "{err}"
+    );
+    let west = ["--from", "300,700", "--bearing", "180"];
+    assert_eq!(tl("channel-models/ocean-ridge.toml", &west, "west").0, Some(0));
+    assert_eq!(tl("channel-models/ocean-summer.toml", &[], "summer").0, Some(0));
+    assert_eq!(read(&dir.join("west/tl.csv")), read(&dir.join("summer/tl.csv")));
+    let east = ["--from", "300,700", "--bearing", "0"];
+    assert_eq!(tl("channel-models/ocean-ridge.toml", &east, "east").0, Some(0));
+    let tl_at = |out: &str| -> Vec<f64> {
+        read(&dir.join(out).join("tl.csv"))
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').nth(1) == Some("40"))
+            .map(|l| l.split(',').nth(3).unwrap().parse().unwrap_or(f64::INFINITY))
+            .collect()
+    };
+    // 1.9 km east, past the crest at 0.7 km: the deep receiver loses more than over flat water.
+    let (flat, ridge) = (tl_at("summer"), tl_at("east"));
+    assert!(
+        ridge.last().unwrap() > flat.last().unwrap(),
+        "{ridge:?} against {flat:?}"
+    );
 }
 
 /// `shoal tl --write-env DIR` writes Bellhop's files for the request (the upslope's with their

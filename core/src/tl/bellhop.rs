@@ -140,6 +140,7 @@ mod tests {
             mode: super::super::Mode::Incoherent,
             max_ray_steps: 1.0,
             max_memory_gb: 1.0,
+            plane: None,
         };
         let env = env_text("sand", &ocean, &req, 25_000.0, RunType::Incoherent);
         assert_eq!(

@@ -147,7 +147,7 @@ impl<'a> Records<'a> {
             rec,
             0,
             &format!("the number of {what}"),
-            |v| v >= 1.0 && v <= 1e5 && v.fract() == 0.0,
+            |v| (1.0..=1e5).contains(&v) && v.fract() == 0.0,
             "a whole number 1 to 100000",
         )? as usize;
         let rec = self.record(&format!("the {what}"))?;
@@ -441,7 +441,7 @@ fn read_bty(path: &Path, depth_m: f64) -> Result<Option<Bathymetry>, ConfigError
         rec,
         0,
         "the number of points",
-        |v| v >= 1.0 && v <= 1e6 && v.fract() == 0.0,
+        |v| (1.0..=1e6).contains(&v) && v.fract() == 0.0,
         "a whole number 1 to 1000000",
     )? as usize;
     let (mut ranges, mut depths) = (Vec::new(), Vec::new());
@@ -520,6 +520,7 @@ mod tests {
             mode: Mode::Coherent,
             max_ray_steps: 1e10,
             max_memory_gb: 8.0,
+            plane: None,
         };
         let env = dir.path().join("u.env");
         std::fs::write(&env, env_text("u", &ocean, &req, 25_000.0, RunType::Coherent)).unwrap();

@@ -11,7 +11,7 @@ pub mod env;
 
 use crate::acoustic::ocean::{self, Arrival, Fan, Ocean};
 use crate::output::write_atomic;
-use crate::scenario::{Config, ConfigError, ErrorKind, Range, SourceFile};
+use crate::scenario::{Config, ConfigError, Range, SourceFile};
 
 /// What `shoal tl` computes.
 pub struct Request {
@@ -26,6 +26,10 @@ pub struct Request {
     /// ([`Request::estimate`]) needs more ray steps or memory than these.
     pub max_ray_steps: f64,
     pub max_memory_gb: f64,
+    /// Under a grid bathymetry (or a section laid along x, as a run lays it): the point of the
+    /// plane the source is at and the bearing traced (degrees from the x axis), `--from` and
+    /// `--bearing`.
+    pub plane: Option<([f64; 2], f64)>,
 }
 
 /// How `shoal tl` sums a point's arrivals into TL, as Bellhop's run types `C`, `I` and `S`:
@@ -89,6 +93,10 @@ pub enum TlError {
     },
     #[error("{path}: {message}")]
     Output { path: String, message: String },
+    #[error(
+        "{channel}: `shoal tl` traces one section from its source: under a grid bathymetry give the source's point and the bearing traced, --from X,Y --bearing DEG"
+    )]
+    NoPlane { channel: String },
 }
 
 impl TlError {
@@ -116,11 +124,6 @@ pub fn read_channel(path: &Path) -> Result<(Ocean, Option<f64>), ConfigError> {
     }
     let mut cfg = Config::new(SourceFile::load(path)?, &[])?;
     let o = crate::scenario::ocean::read(&mut cfg, "ocean")?;
-    if o.grid.is_some() {
-        let key = "ocean.bathymetry";
-        let reason = "`shoal tl` traces one section from its source: give it as `bathymetry = [[range_m, depth_m], ...]` (a grid in the plane is for runs, which trace the section under each link)";
-        return Err(cfg.error(key, ErrorKind::conflict(key, "shoal tl", reason)));
-    }
     let f = if cfg.has("frequency_khz") {
         Some(cfg.f64("frequency_khz", None, Range::positive(1e4))? * 1e3)
     } else {
@@ -177,6 +180,20 @@ pub struct Tables {
 /// source above the seabed at its range, the receivers inside the water.
 fn prepare(channel: &Path, req: &Request) -> Result<(Ocean, f64), TlError> {
     let (ocean, file_f) = read_channel(channel)?;
+    // The vertical plane traced: from the point along the bearing, to a little beyond the
+    // last range (as the .bty written for Bellhop reaches).
+    let ocean = match req.plane {
+        Some(([x, y], deg)) => {
+            let last = req.ranges_m.last().copied().unwrap_or(0.0);
+            ocean.plane(x, y, deg.to_radians(), 1.02 * last)
+        }
+        None if ocean.grid.is_some() => {
+            return Err(TlError::NoPlane {
+                channel: channel.display().to_string(),
+            });
+        }
+        None => ocean,
+    };
     let f = req.frequency_hz.or(file_f).ok_or_else(|| TlError::NoFrequency {
         channel: channel.display().to_string(),
     })?;
@@ -433,6 +450,7 @@ mod tests {
             mode: Mode::Incoherent,
             max_ray_steps: DEFAULT_MAX_RAY_STEPS,
             max_memory_gb: DEFAULT_MAX_MEMORY_GB,
+            plane: None,
         };
         let depth = read_channel(&channel).unwrap().0.depth_m;
         let e = compute(&channel, &req(depth, vec![10.0])).unwrap_err();
