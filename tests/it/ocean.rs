@@ -388,6 +388,18 @@ fn a_grid_bathymetry_is_read_and_refused_where_it_is_bad() {
     // Between them, the line between the nodes either side.
     let between = 0.4 * formula(1200.0) + 0.6 * formula(1250.0);
     assert!((o.floor_at(1230.0, 712.5) - between).abs() < 1e-3);
+    // A grid flat at `depth_m` is the flat ocean itself: the same ocean as ocean-summer's.
+    let flat_dir = tempdir("flat-grid");
+    let flat: String = std::iter::once("x_m,y_m,depth_m\n".to_string())
+        .chain((0..4).map(|n| format!("{},{},200\n", n % 2 * 100, n / 2 * 100)))
+        .collect();
+    std::fs::write(flat_dir.join("flat.csv"), flat).unwrap();
+    let channel = read(&repo().join("channel-models/ocean-ridge.toml")).replace("ridge.csv", "flat.csv");
+    std::fs::write(flat_dir.join("ocean-flat.toml"), channel).unwrap();
+    let set = |file: &std::path::Path| vec![format!("channel.file=\"{}\"", file.display())];
+    let over_flat_grid = scenario::load(&ridge, &set(&flat_dir.join("ocean-flat.toml"))).unwrap();
+    let summer = scenario::load(&ridge, &set(&repo().join("channel-models/ocean-summer.toml"))).unwrap();
+    assert_eq!(over_flat_grid.ocean, summer.ocean);
     let deep = scenario::load(&ridge, &["nodes.depth_m=[5.0, 120.0]".into()]).unwrap_err();
     assert!(deep.to_string().contains("the seabed under its start"), "{deep}");
     let dir = tempdir("grid");

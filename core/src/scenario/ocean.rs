@@ -116,17 +116,13 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     };
     let bk = key("bathymetry");
     // A file's name (a grid in the plane), or else a section (a list of points).
-    let grid = match cfg.array(&bk) {
-        Err(_) if cfg.has(&bk) => {
-            let name = cfg.string(&bk, None)?;
-            let path = cfg.folder_of(&bk).join(&name);
-            Some(super::grid::read(&path, &name, depth_m)?)
-        }
-        _ => None,
-    };
-    let bathymetry = match grid {
-        Some(_) => None,
-        None => read_bathymetry(cfg, &bk, depth_m)?,
+    let (grid, bathymetry) = if cfg.array(&bk).is_err() && cfg.has(&bk) {
+        let name = cfg.string(&bk, None)?;
+        let grid = super::grid::read(&cfg.folder_of(&bk).join(&name), &name, depth_m)?;
+        // A grid flat at `depth_m` is the flat ocean itself, as a flat section is.
+        (grid.depth.iter().any(|&d| d != depth_m).then_some(grid), None)
+    } else {
+        (None, read_bathymetry(cfg, &bk, depth_m)?)
     };
     Ok(Ocean {
         depth_m,
