@@ -47,11 +47,13 @@ impl Ocean {
         self.bathymetry.as_ref().map_or(self.depth_m, |b| b.depth(r))
     }
 
-    /// The shallowest water along the path, m.
+    /// The shallowest water along the path, or anywhere on a grid, m.
     pub fn shallowest(&self) -> f64 {
-        self.bathymetry
-            .as_ref()
-            .map_or(self.depth_m, Bathymetry::shallowest)
+        match (&self.grid, &self.bathymetry) {
+            (Some(g), _) => g.shallowest(),
+            (None, Some(b)) => b.shallowest(),
+            (None, None) => self.depth_m,
+        }
     }
 }
 

@@ -76,7 +76,7 @@ pub fn for_channel(ocean: &Ocean, snr: &Snr, range_m: Option<f64>, depths: &[f64
         grid: None,
         ..ocean.clone()
     };
-    let reach = [ocean.depth_m, ocean.shallowest_anywhere()]
+    let reach = [ocean.depth_m, ocean.shallowest()]
         .into_iter()
         .map(|d| cached(&level(d), f, bound, max_depth.min(d)).reach_m(max_tl))
         .fold(0.0, f64::max);

@@ -62,10 +62,9 @@ pub struct Sectors {
     rows: HashMap<Key, (Arc<Table>, u64, usize)>,
     /// The rows over a flat floor, by source depth and span (the same under every key).
     level: HashMap<Level, Arc<Table>>,
-    /// Lookups so far (the rows' last use, for eviction), the rows' bytes and rows built.
+    /// Lookups so far (the rows' last use, for eviction) and the rows' bytes.
     clock: u64,
     bytes: usize,
-    pub built: u64,
 }
 
 impl Sectors {
@@ -81,7 +80,6 @@ impl Sectors {
             level: HashMap::new(),
             clock: 0,
             bytes: 0,
-            built: 0,
         }
     }
 
@@ -151,7 +149,6 @@ impl Sectors {
         }
         let (served, tables): (Vec<_>, Vec<_>) = jobs.into_iter().map(|(ks, l, j)| ((ks, l), j)).unzip();
         for ((ks, level), t) in served.into_iter().zip(on_both_cores(tables)) {
-            self.built += 1;
             let t = Arc::new(t);
             match level {
                 Some(l) => {
@@ -198,11 +195,6 @@ impl Sectors {
         *used = self.clock;
         row.path(zs, zr, distance(from, to))
     }
-
-    /// The rows' memory, bytes.
-    pub fn bytes(&self) -> usize {
-        self.bytes
-    }
 }
 
 /// The horizontal range between two points (as `nalgebra`'s norm sums it).
@@ -236,7 +228,8 @@ impl Job {
 type Channels = (mpsc::Sender<Vec<Job>>, mpsc::Receiver<Vec<Table>>);
 
 /// A second thread kept for the process, so that its buffers stay faulted in between
-/// broadcasts (a fresh thread per broadcast spent a third of its time faulting in 44 MB).
+/// broadcasts: with a fresh thread per broadcast, a fifth of the ridge swarm's samples (perf)
+/// were the kernel faulting in each thread's 40 MB of ray samples.
 static HELPER: OnceLock<Option<Mutex<Channels>>> = OnceLock::new();
 
 /// The rows of `jobs`, in order: every other one traced on the helper thread where the

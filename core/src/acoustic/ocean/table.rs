@@ -23,6 +23,8 @@ pub struct Table {
     /// (`sectors.rs`).
     pub sources: Vec<f64>,
     pub receivers: Vec<f64>,
+    /// Whether the sources, and the receivers, are evenly spaced from 0 (read by arithmetic).
+    even: (bool, bool),
     pub ranges: Vec<f64>,
     /// Incoherent TL, dB (∞ where no ray arrives), first-arrival delay and RMS delay spread,
     /// s. The delay is kept as its excess over the straight slant path at [`C_REF`], which
@@ -154,6 +156,7 @@ impl Table {
             tl_db: all.iter().map(|v| v.0).collect(),
             first_excess_s,
             spread_s: all.iter().map(|v| v.2).collect(),
+            even: (evenly_from_zero(sources), evenly_from_zero(receivers)),
             sources: sources.to_vec(),
             receivers: receivers.to_vec(),
             ranges: ranges.to_vec(),
@@ -226,7 +229,10 @@ impl Table {
             let (a, b) = (self.ranges[i], self.ranges[i + 1]);
             (i, x - i as f64, Some((r / a).ln() / (b / a).ln()))
         };
-        let ((si, si1, ws), (di, di1, wd)) = (cell(&self.sources, zs), cell(&self.receivers, zr));
+        let ((si, si1, ws), (di, di1, wd)) = (
+            cell(&self.sources, self.even.0, zs),
+            cell(&self.receivers, self.even.1, zr),
+        );
         let at = |s: usize, d: usize, i: usize| (s * self.receivers.len() + d) * n_r + i;
         let corners = [
             (si, di, (1.0 - ws) * (1.0 - wd)),
@@ -277,15 +283,23 @@ impl Table {
     }
 }
 
+/// Whether `nodes` are `last · j / (n − 1)` for j = 0 … n − 1 (to rounding), as
+/// [`Table::build`] makes them.
+fn evenly_from_zero(nodes: &[f64]) -> bool {
+    let n = nodes.len();
+    let last = nodes[n - 1];
+    n > 1 && (0..n).all(|j| (nodes[j] - last * j as f64 / (n - 1) as f64).abs() <= 1e-9 * last)
+}
+
 /// The nodes around depth `z` (clamped to the first and last) and the weight of the upper
-/// one: arithmetic where the nodes are evenly spaced from 0 (a run's table), by bisection
-/// otherwise.
-fn cell(nodes: &[f64], z: f64) -> (usize, usize, f64) {
+/// one: arithmetic where the nodes are evenly spaced from 0 (`even`: a run's table), by
+/// bisection otherwise.
+fn cell(nodes: &[f64], even: bool, z: f64) -> (usize, usize, f64) {
     let n = nodes.len();
     if n == 1 {
         return (0, 0, 0.0);
     }
-    if nodes[0] == 0.0 && n == DEPTHS {
+    if even {
         let x = (z / nodes[n - 1] * (n - 1) as f64).clamp(0.0, (n - 1) as f64);
         let i = (x.floor() as usize).min(n - 2);
         return (i, i + 1, x - i as f64);

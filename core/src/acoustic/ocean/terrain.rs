@@ -50,7 +50,8 @@ impl Grid {
             + wy * ((1.0 - wx) * d(i0, j1) + wx * d(i1, j1))
     }
 
-    fn shallowest(&self) -> f64 {
+    /// The shallowest node, m.
+    pub(super) fn shallowest(&self) -> f64 {
         self.depth.iter().copied().fold(f64::INFINITY, f64::min)
     }
 }
@@ -68,13 +69,6 @@ impl Ocean {
     /// Whether the sea floor is flat at `depth_m` everywhere.
     pub fn is_flat(&self) -> bool {
         self.grid.is_none() && self.bathymetry.is_none()
-    }
-
-    /// The shallowest water anywhere, m.
-    pub fn shallowest_anywhere(&self) -> f64 {
-        self.grid
-            .as_ref()
-            .map_or_else(|| self.shallowest(), Grid::shallowest)
     }
 
     /// The ocean in the vertical plane from `(x, y)` along `bearing_rad` (from the x axis)
