@@ -141,7 +141,7 @@ pub(super) enum Command {
         /// A channel file with an [ocean] table (channel-models/ocean-*.toml).
         #[arg(required_unless_present = "bellhop")]
         channel: Option<PathBuf>,
-        /// Trace an Acoustics Toolbox environment file instead (ENV.env, with its .bty):
+        /// Trace an Acoustics Toolbox environment file instead (ENV.env, with its .bty, .ssp):
         /// its ocean, source, receivers, ranges, frequency and run type (C, I, S or A).
         #[arg(long, value_name = "ENV", conflicts_with_all = ["channel", "source_depth", "receiver_depths", "ranges", "frequency_hz", "mode"])]
         bellhop: Option<PathBuf>,
@@ -155,7 +155,8 @@ pub(super) enum Command {
         #[arg(long, value_parser = tl::parse_ranges, required_unless_present = "bellhop")]
         ranges: Option<std::vec::Vec<f64>>,
         /// Under a grid bathymetry: the source's point X,Y in the plane, m; the section traced
-        /// runs from it along --bearing (a section `bathymetry` lies along x, as in a run).
+        /// runs from it along --bearing (a section `bathymetry`, and `[[ocean.profiles]]`, lie
+        /// along x, as in a run).
         #[arg(long, value_name = "X,Y", value_parser = parse_point, requires = "bearing", conflicts_with = "bellhop")]
         from: Option<[f64; 2]>,
         /// With --from: the bearing traced, degrees from the x axis (counter-clockwise).
@@ -176,7 +177,8 @@ pub(super) enum Command {
         #[arg(long, value_parser = parse_mode)]
         mode: Option<tl::Mode>,
         /// Write Bellhop's files for this request into DIR instead of tracing it: NAME.env
-        /// (TL in --mode's run type), NAME-arrivals.env and, under a bathymetry, their .bty.
+        /// (TL in --mode's run type), NAME-arrivals.env and, under a bathymetry, their .bty
+        /// (in water that changes with range, their .ssp).
         #[arg(long, value_name = "DIR")]
         write_env: Option<PathBuf>,
         /// Refuse a request estimated to need more memory than this, GB.

@@ -632,3 +632,95 @@ fn tl_sums_arrivals_in_the_mode_asked_for() {
     assert_eq!(tl_in("coherent", "env").status.code(), Some(0));
     assert!(read(&dir.join("env/ocean-shallow-sand.env")).contains("'CG'"));
 }
+
+/// `[[ocean.profiles]]` (issue 48): water that changes with range. Profiles all alike are
+/// the one profile; `sound_speed` beside them, or ranges that do not increase, are refused at
+/// the key with file and line (exit 2). ocean-front.toml's water is summer water out to
+/// 2 km: `shoal tl` there gives ocean-summer.toml's numbers byte for byte, and beyond the
+/// front its own.
+#[test]
+fn water_that_changes_with_range_is_read_and_refused_where_it_cannot_be() {
+    let dir = tempdir("profiles");
+    let front = read(&repo().join("channel-models/ocean-front.toml"));
+    let write = |name: &str, text: String| {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let summer_rows = "sound_speed = [[0.0, 1520.0], [50.0, 1490.0], [200.0, 1490.0]]";
+    let alike = write(
+        "alike",
+        front.replace("[[0.0, 1495.0], [200.0, 1498.0]]", &summer_rows[14..]),
+    );
+    let formation = repo().join("scenarios/ocean-formation.toml");
+    let load = |channel: &std::path::Path| {
+        scenario::load(&formation, &[format!("channel.file=\"{}\"", channel.display())])
+    };
+    let summer = load(&repo().join("channel-models/ocean-summer.toml")).unwrap();
+    assert_eq!(load(&alike).unwrap().ocean, summer.ocean);
+    let both = write(
+        "both",
+        front.replace("[ocean]\n", &format!("[ocean]\n{summer_rows}\n")),
+    );
+    let backwards = write("backwards", front.replace("range_m = 3000.0", "range_m = 1000.0"));
+    for (path, key, line) in [
+        (&both, "`sound_speed` and `[[profiles]]`", 21),
+        (&backwards, "range_m", 34),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .arg("run")
+            .arg(&formation)
+            .arg("--set")
+            .arg(format!("channel.file=\"{}\"", path.display()))
+            .arg("--out")
+            .arg(dir.join("out"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        let name = path.file_name().unwrap().to_string_lossy();
+        assert!(
+            err.contains(key) && err.contains(&format!("{name}:{line}:")),
+            "{err}"
+        );
+    }
+    let tl = |channel: &str, out: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .arg("tl")
+            .arg(repo().join(channel))
+            .args([
+                "--source-depth",
+                "20",
+                "--receiver-depths",
+                "10,50,150",
+                "--ranges",
+                "200:6000:30",
+            ])
+            .arg("--out")
+            .arg(dir.join(out))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        read(&dir.join(out).join("tl.csv"))
+            .lines()
+            .skip(1)
+            .map(|l| {
+                (
+                    l.split(',').nth(2).unwrap().parse::<f64>().unwrap(),
+                    l.to_string(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let (in_front, in_summer) = (
+        tl("channel-models/ocean-front.toml", "front"),
+        tl("channel-models/ocean-summer.toml", "summer"),
+    );
+    for ((r, a), (_, b)) in in_front.iter().zip(&in_summer) {
+        if *r < 2000.0 {
+            assert_eq!(a, b);
+        } else if *r > 3000.0 {
+            assert_ne!(a, b);
+        }
+    }
+}

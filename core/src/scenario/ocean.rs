@@ -1,7 +1,7 @@
 //! The `[ocean]` table of a channel file (issue 27), read and validated into an
 //! [`Ocean`] like every other table: line and column, and the allowed range, on refusal.
 
-use crate::acoustic::ocean::{Bathymetry, Bottom, Ocean, Profile};
+use crate::acoustic::ocean::{Bathymetry, Bottom, Ocean, Profile, Profiles};
 use crate::acoustic::propagation::mackenzie;
 
 use super::{Config, ConfigError, ErrorKind, Range};
@@ -29,64 +29,15 @@ enum BottomKind {
 
 /// Reads the ocean table at `table` (`ocean` in a channel file, `channel.ocean` in a
 /// scenario): `depth_m`, `sound_speed` as `[[depth, m/s], ...]`, `[[depth, °C, psu], ...]`
-/// (Mackenzie 1981) or `"munk"`, `surface = "vacuum"` and `bottom` (a fluid half-space
+/// (Mackenzie 1981) or `"munk"` (or `[[profiles]]` that change with range, [`read_water`]),
+/// `surface = "vacuum"` and `bottom` (a fluid half-space
 /// `{ sound_speed_mps, density_kg_m3, attenuation_db_per_wavelength }`, or `"rigid"` or
 /// `"vacuum"`), and `bathymetry` (a seabed that changes along the path, [`Bathymetry`], or
 /// the name of a CSV grid of it in the plane, [`super::grid`]).
 pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     let key = |k: &str| format!("{table}.{k}");
     let depth_m = cfg.f64(&key("depth_m"), None, Range::closed(MIN_DEPTH_M, 11_000.0))?;
-    let ss = key("sound_speed");
-    // A list of rows, or else the name of a formula (a string that is not a list).
-    let rows = cfg.array(&ss).ok().flatten();
-    let profile = if let Some(rows) = rows {
-        let mut z = Vec::new();
-        let mut c = Vec::new();
-        for (i, row) in rows.iter().enumerate() {
-            let at = format!("{ss}[{i}]");
-            let nums: Option<Vec<f64>> = row.as_array().map(|a| {
-                a.iter()
-                    .filter_map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
-                    .collect()
-            });
-            let point = match nums.as_deref() {
-                Some(&[d, s]) if row.as_array().is_some_and(|a| a.len() == 2) => (d, s),
-                Some(&[d, t, s]) if row.as_array().is_some_and(|a| a.len() == 3) => {
-                    if !(-2.0..=40.0).contains(&t) || !(0.0..=45.0).contains(&s) {
-                        let allowed = "Mackenzie's range, −2–40 °C and 0–45 psu";
-                        let kind = ErrorKind::out_of_range(at, format!("[{d}, {t}, {s}]"), allowed);
-                        return Err(cfg.error(&ss, kind));
-                    }
-                    (d, mackenzie(t, s, d))
-                }
-                _ => {
-                    return Err(cfg.error(&ss, ErrorKind::shape(&at, "[depth m, m/s] or [depth m, °C, psu]")));
-                }
-            };
-            let previous = z.last().copied().unwrap_or(-1.0);
-            // Written so that a NaN depth fails the comparisons and is refused.
-            #[allow(clippy::nonminimal_bool)]
-            let misplaced = !(point.0 > previous && point.0 <= depth_m);
-            if misplaced || !(1300.0..=1800.0).contains(&point.1) {
-                let value = format!("depth {} and speed {} m/s", point.0, point.1);
-                let allowed =
-                    format!("depths increasing from 0 to `depth_m` = {depth_m}, speeds 1300–1800 m/s");
-                return Err(cfg.error(&ss, ErrorKind::out_of_range(at, value, allowed)));
-            }
-            z.push(point.0);
-            c.push(point.1);
-        }
-        if z.first() != Some(&0.0) || z.last() != Some(&depth_m) {
-            let reason = format!("the profile must start at depth 0 and end at `depth_m` = {depth_m}");
-            return Err(cfg.error(&ss, ErrorKind::conflict(&ss, &key("depth_m"), reason)));
-        }
-        // What the rays trace (Profile::simplified): nodes within Mackenzie's own standard
-        // error of a line through their neighbours add layers, not water.
-        Profile { z, c }.simplified(PROFILE_TOLERANCE_MPS)
-    } else {
-        cfg.one_of(&ss, None, &["munk"])?;
-        Profile::munk(depth_m, FORMULA_STEP_M)
-    };
+    let (profile, profiles) = read_water(cfg, table, depth_m)?;
     cfg.one_of(&key("surface"), Some("vacuum"), &["vacuum"])?;
     let bk = key("bottom");
     let bottom = if cfg.is_set(&format!("{bk}.sound_speed_mps")) || cfg.is_set(&format!("{bk}.density_kg_m3"))
@@ -127,9 +78,110 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     Ok(Ocean {
         depth_m,
         profile,
+        profiles,
         bottom,
         bathymetry,
         grid,
+    })
+}
+
+/// The water: `sound_speed` (the same at every range), or `[[profiles]]` entries, each a
+/// `range_m` from the source and a `sound_speed`, interpolated between them in range
+/// ([`Profiles`], Bellhop's 'Q'). Giving both is refused.
+fn read_water(
+    cfg: &mut Config,
+    table: &str,
+    depth_m: f64,
+) -> Result<(Profile, Option<Profiles>), ConfigError> {
+    let depth_key = format!("{table}.depth_m");
+    let ss = format!("{table}.sound_speed");
+    let pk = format!("{table}.profiles");
+    let n = cfg.table_count(&pk)?;
+    if n == 0 {
+        return Ok((read_profile(cfg, &ss, &depth_key, depth_m)?, None));
+    }
+    if cfg.has(&ss) {
+        let reason = "`sound_speed` and `[[profiles]]` both give the water: give it as one profile or as profiles at ranges, not both";
+        return Err(cfg.error(&ss, ErrorKind::conflict(&ss, &pk, reason)));
+    }
+    let (mut range_m, mut profiles) = (Vec::new(), Vec::new());
+    for i in 0..n {
+        let rk = format!("{pk}.{i}.range_m");
+        let r = cfg.f64(&rk, None, Range::closed(0.0, 1e7))?;
+        if let Some(&previous) = range_m.last()
+            && !(r > previous)
+        {
+            let allowed =
+                format!("ranges increasing from one entry to the next (the one before: {previous})");
+            return Err(cfg.error(&rk, ErrorKind::out_of_range(&rk, r.to_string(), allowed)));
+        }
+        range_m.push(r);
+        profiles.push(read_profile(
+            cfg,
+            &format!("{pk}.{i}.sound_speed"),
+            &depth_key,
+            depth_m,
+        )?);
+    }
+    let first = profiles[0].clone();
+    if profiles.iter().all(|p| *p == first) {
+        return Ok((first, None));
+    }
+    Ok((first, Some(Profiles { range_m, profiles })))
+}
+
+/// One profile at `ss`: `[[depth, m/s], ...]`, `[[depth, °C, psu], ...]` (Mackenzie 1981) or
+/// `"munk"`, from the surface to `depth_m`.
+fn read_profile(cfg: &mut Config, ss: &str, depth_key: &str, depth_m: f64) -> Result<Profile, ConfigError> {
+    // A list of rows, or else the name of a formula (a string that is not a list).
+    let rows = cfg.array(ss).ok().flatten();
+    Ok(if let Some(rows) = rows {
+        let mut z = Vec::new();
+        let mut c = Vec::new();
+        for (i, row) in rows.iter().enumerate() {
+            let at = format!("{ss}[{i}]");
+            let nums: Option<Vec<f64>> = row.as_array().map(|a| {
+                a.iter()
+                    .filter_map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+                    .collect()
+            });
+            let point = match nums.as_deref() {
+                Some(&[d, s]) if row.as_array().is_some_and(|a| a.len() == 2) => (d, s),
+                Some(&[d, t, s]) if row.as_array().is_some_and(|a| a.len() == 3) => {
+                    if !(-2.0..=40.0).contains(&t) || !(0.0..=45.0).contains(&s) {
+                        let allowed = "Mackenzie's range, −2–40 °C and 0–45 psu";
+                        let kind = ErrorKind::out_of_range(at, format!("[{d}, {t}, {s}]"), allowed);
+                        return Err(cfg.error(ss, kind));
+                    }
+                    (d, mackenzie(t, s, d))
+                }
+                _ => {
+                    return Err(cfg.error(ss, ErrorKind::shape(&at, "[depth m, m/s] or [depth m, °C, psu]")));
+                }
+            };
+            let previous = z.last().copied().unwrap_or(-1.0);
+            // Written so that a NaN depth fails the comparisons and is refused.
+            #[allow(clippy::nonminimal_bool)]
+            let misplaced = !(point.0 > previous && point.0 <= depth_m);
+            if misplaced || !(1300.0..=1800.0).contains(&point.1) {
+                let value = format!("depth {} and speed {} m/s", point.0, point.1);
+                let allowed =
+                    format!("depths increasing from 0 to `depth_m` = {depth_m}, speeds 1300–1800 m/s");
+                return Err(cfg.error(ss, ErrorKind::out_of_range(at, value, allowed)));
+            }
+            z.push(point.0);
+            c.push(point.1);
+        }
+        if z.first() != Some(&0.0) || z.last() != Some(&depth_m) {
+            let reason = format!("the profile must start at depth 0 and end at `depth_m` = {depth_m}");
+            return Err(cfg.error(ss, ErrorKind::conflict(ss, depth_key, reason)));
+        }
+        // What the rays trace (Profile::simplified): nodes within Mackenzie's own standard
+        // error of a line through their neighbours add layers, not water.
+        Profile { z, c }.simplified(PROFILE_TOLERANCE_MPS)
+    } else {
+        cfg.one_of(ss, None, &["munk"])?;
+        Profile::munk(depth_m, FORMULA_STEP_M)
     })
 }
 

@@ -13,6 +13,7 @@ const REGISTERED: &[Registration] = &[
     super::planning::REGISTRATION,
     super::finite_time::REGISTRATION,
     super::paper::REGISTRATION,
+    super::seabed::REGISTRATION,
 ];
 
 /// The features a scenario asks for, in the order their hooks run; each knows its place.

@@ -26,6 +26,7 @@ mod planning;
 mod reception;
 mod recorder;
 mod sampling;
+mod seabed;
 mod separation;
 mod space;
 

@@ -1,5 +1,6 @@
 //! Bellhop's own files for a `shoal tl` request (issue 48): the Acoustics Toolbox's
-//! environment file (`.env`) and, under a bathymetry, its piecewise-linear `.bty`, describing
+//! environment file (`.env`), under a bathymetry its piecewise-linear `.bty` and in water that
+//! changes with range its `.ssp` (Bellhop's 'Q'), describing
 //! the same water as shoal traces — the same profile nodes (c-linear, `C`), a pressure-release
 //! surface (`V`), attenuation in dB per wavelength (`W`) and Thorp's volume attenuation (`T`),
 //! the same seabed, source, receivers and ranges, and the same fan (2001 geometric beams over
@@ -8,7 +9,7 @@
 use std::fmt::Write as _;
 
 use super::Request;
-use crate::acoustic::ocean::{Bottom, Ocean};
+use crate::acoustic::ocean::{Bottom, Ocean, Profile};
 
 /// Bellhop's run types: TL summed coherently, incoherently or semi-coherently, and the arrivals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,9 +36,14 @@ impl RunType {
 pub fn env_text(title: &str, ocean: &Ocean, request: &Request, frequency_hz: f64, run: RunType) -> String {
     let depth = ocean.depth_m;
     let mut t = String::new();
-    let _ = writeln!(t, "'{title}'\n{frequency_hz}\n1\n'CVWT'\n0 0.0 {depth}");
-    for (z, c) in ocean.profile.z.iter().zip(&ocean.profile.c) {
-        let _ = writeln!(t, "{z} {c} /");
+    // Water that changes with range is read from the .ssp beside ('Q'), on the nodes here.
+    let interpolation = if ocean.profiles.is_some() { 'Q' } else { 'C' };
+    let _ = writeln!(
+        t,
+        "'{title}'\n{frequency_hz}\n1\n'{interpolation}VWT'\n0 0.0 {depth}"
+    );
+    for z in nodes(ocean) {
+        let _ = writeln!(t, "{z} {} /", ocean.profile.speed(z));
     }
     // The seabed: `*` reads the bathymetry from the .bty file beside.
     let bty = if ocean.bathymetry.is_some() { "*" } else { "" };
@@ -92,6 +98,42 @@ pub fn env_text(title: &str, ocean: &Ocean, request: &Request, frequency_hz: f64
     t
 }
 
+/// The depths of the profile's nodes, or of every profile's where the water changes with
+/// range (each profile, linear between its own nodes, is linear between these too).
+fn nodes(ocean: &Ocean) -> Vec<f64> {
+    let Some(ps) = &ocean.profiles else {
+        return ocean.profile.z.clone();
+    };
+    let mut z: Vec<f64> = ps.profiles.iter().flat_map(|p| p.z.iter().copied()).collect();
+    z.sort_by(f64::total_cmp);
+    z.dedup();
+    z
+}
+
+/// The `.ssp` text of water that changes with range (Bellhop's 'Q': the number of profiles,
+/// their ranges in km, then a row of speeds per node of the `.env`'s profile), with the
+/// first profile's water from range 0 and the last's out to `beyond_m` where they do not
+/// reach (shoal's water beyond its end profiles; Bellhop refuses a ray outside the .ssp).
+pub fn ssp_text(ocean: &Ocean, beyond_m: f64) -> Option<String> {
+    let ps = ocean.profiles.as_ref()?;
+    let mut columns: Vec<(f64, &Profile)> = ps.range_m.iter().copied().zip(&ps.profiles).collect();
+    if columns[0].0 > 0.0 {
+        columns.insert(0, (0.0, columns[0].1));
+    }
+    let &(last_r, last) = columns.last()?;
+    if last_r < beyond_m {
+        columns.push((beyond_m, last));
+    }
+    let mut t = format!("{}\n", columns.len());
+    let ranges: Vec<String> = columns.iter().map(|(r, _)| format!("{}", r / 1000.0)).collect();
+    let _ = writeln!(t, "{}", ranges.join(" "));
+    for z in nodes(ocean) {
+        let row: Vec<String> = columns.iter().map(|(_, p)| format!("{}", p.speed(z))).collect();
+        let _ = writeln!(t, "{}", row.join(" "));
+    }
+    Some(t)
+}
+
 /// The `.bty` text of the ocean's bathymetry ('L': linear between points, range in km),
 /// extended flat to `beyond_m` if it ends before (Bellhop refuses a ray outside it).
 pub fn bty_text(ocean: &Ocean, beyond_m: f64) -> Option<String> {
@@ -131,6 +173,7 @@ mod tests {
                 d: vec![100.0, 40.0],
             }),
             grid: None,
+            profiles: None,
         };
         let req = Request {
             source_depth_m: 20.0,

@@ -1,8 +1,8 @@
-//! Reading an Acoustics Toolbox environment file (`.env`, with its `.bty` beside it), so that
+//! Reading an Acoustics Toolbox environment file (`.env`, with its `.bty` and `.ssp` beside it), so that
 //! users of Bellhop bring their environments to `shoal tl --bellhop ENV` unchanged (issue
 //! 48). What shoal models is read; what it does not is refused at its line and column with
-//! the option named: more than one medium, a profile interpolated other than c-linear (`C`)
-//! or given per range (`Q`), a surface other than pressure release (`V`) or with altimetry,
+//! the option named: more than one medium, a profile interpolated other than c-linear (`C`,
+//! or `Q` per range from the `.ssp` beside), a surface other than pressure release (`V`) or with altimetry,
 //! no Thorp volume attenuation (shoal always applies it: `T`), a seabed other than a fluid
 //! half-space (`A`, no shear), rigid (`R`) or vacuum (`V`), several source depths, and run
 //! types other than TL (`C`, `I`, `S`) and arrivals (`A`, traced incoherently).
@@ -14,7 +14,7 @@
 use std::path::Path;
 
 use super::Mode;
-use crate::acoustic::ocean::{Bathymetry, Bottom, Ocean, Profile};
+use crate::acoustic::ocean::{Bathymetry, Bottom, Ocean, Profile, Profiles};
 use crate::scenario::{ConfigError, ErrorKind, error_at};
 
 /// What an environment file asks for besides its ocean.
@@ -226,13 +226,13 @@ pub fn read(path: &Path) -> Result<(Ocean, EnvRequest), ConfigError> {
     )?;
     let (at, top) = r.options("the top options, e.g. 'CVWT'")?;
     let c: Vec<char> = top.chars().collect();
-    if c[0] != 'C' {
+    if c[0] != 'C' && c[0] != 'Q' {
         return Err(r.refuse(
             at,
             "the profile's interpolation",
             c[0],
-            "'C' (c-linear)",
-            "shoal traces arcs through c-linear layers; a range-dependent 'Q' profile is not read yet",
+            "'C' (c-linear) or 'Q' (c-linear in depth and range, from the .ssp beside)",
+            "shoal traces arcs through c-linear layers",
         ));
     }
     if c[1] != 'V' {
@@ -361,6 +361,10 @@ pub fn read(path: &Path) -> Result<(Ocean, EnvRequest), ConfigError> {
         '*' | '~' => read_bty(&path.with_extension("bty"), depth_m)?,
         _ => None,
     };
+    let (profile, profiles) = match c[0] {
+        'Q' => read_ssp(&path.with_extension("ssp"), &z)?,
+        _ => (Profile { z, c: cs }, None),
+    };
     let sources = r.list("source depths", 1.0, |v| v > 0.0 && v < depth_m, "0 < z < Z_MAX")?;
     if sources.len() > 1 {
         let kind = ErrorKind::out_of_range(
@@ -404,10 +408,11 @@ pub fn read(path: &Path) -> Result<(Ocean, EnvRequest), ConfigError> {
     Ok((
         Ocean {
             depth_m,
-            profile: Profile { z, c: cs },
+            profile,
             bottom,
             bathymetry,
             grid: None,
+            profiles,
         },
         EnvRequest {
             frequency_hz,
@@ -417,6 +422,67 @@ pub fn read(path: &Path) -> Result<(Ocean, EnvRequest), ConfigError> {
             mode,
         },
     ))
+}
+
+/// A `.ssp` file (Bellhop's 'Q'): the number of profiles, their ranges in km (increasing),
+/// then for each depth `z` of the `.env`'s profile the speeds there in every profile, read as
+/// one stream of values (Fortran's list-directed reads cross lines). The water before range
+/// 0 is cut at the source, as a `.bty`'s is: the profile there, and the profiles from there
+/// on (`None` where they are all the same).
+fn read_ssp(path: &Path, z: &[f64]) -> Result<(Profile, Option<Profiles>), ConfigError> {
+    let text = crate::scenario::read_text(path)?;
+    let mut r = Records::new(path, &text);
+    let rec = r.record("the number of profiles")?;
+    let n = r.number(
+        rec,
+        0,
+        "the number of profiles",
+        |v| (1.0..=1e5).contains(&v) && v.fract() == 0.0,
+        "a whole number 1 to 100000",
+    )? as usize;
+    // The values that follow, in order, with their records.
+    let mut values = Vec::new();
+    let mut next = |r: &mut Records<'_>, what: &str| -> Result<(usize, usize), ConfigError> {
+        while values.is_empty() {
+            let rec = r.record(what)?;
+            values.extend((0..r.values(rec).len()).rev().map(|i| (rec, i)));
+        }
+        Ok(values.pop().expect("filled above"))
+    };
+    let mut ranges: Vec<f64> = Vec::new();
+    for _ in 0..n {
+        let after = ranges.last().copied().unwrap_or(f64::NEG_INFINITY);
+        let (rec, i) = next(&mut r, "the profiles' ranges, km")?;
+        ranges.push(r.number(rec, i, "range", |v| v * 1e3 > after, "ranges increasing, km")? * 1e3);
+    }
+    let mut speeds = vec![Vec::with_capacity(z.len()); n];
+    for &zi in z {
+        for column in speeds.iter_mut() {
+            let (rec, i) = next(&mut r, &format!("the speeds at {zi} m, one per profile"))?;
+            column.push(r.number(
+                rec,
+                i,
+                "c",
+                |v| (1300.0..=1800.0).contains(&v),
+                "1300 ≤ c ≤ 1800 m/s",
+            )?);
+        }
+    }
+    let all = Profiles {
+        profiles: speeds.into_iter().map(|c| Profile { z: z.to_vec(), c }).collect(),
+        range_m: ranges,
+    };
+    // From the source on: the water at range 0, then the profiles beyond it.
+    let beyond = all.range_m.partition_point(|&x| x <= 0.0);
+    let mut cut = Profiles {
+        range_m: vec![0.0],
+        profiles: vec![all.at(0.0)],
+    };
+    cut.range_m.extend(&all.range_m[beyond..]);
+    cut.profiles.extend(all.profiles[beyond..].iter().cloned());
+    let at_source = cut.profiles[0].clone();
+    let changes = cut.profiles.iter().any(|p| *p != at_source);
+    Ok((at_source, changes.then_some(cut)))
 }
 
 /// A `.bty` file: `'L'` (linear; `'C'`, curvilinear, is read as linear between its points),
@@ -494,6 +560,7 @@ fn read_bty(path: &Path, depth_m: f64) -> Result<Option<Bathymetry>, ConfigError
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::acoustic::ocean::{Profile, Profiles};
     use crate::tl::Request;
     use crate::tl::bellhop::{RunType, bty_text, env_text};
 
@@ -593,5 +660,64 @@ mod tests {
                 "{to}: {e}"
             );
         }
+    }
+
+    /// Water that changes with range goes to Bellhop as 'Q' and its `.ssp` (the profiles on
+    /// the nodes of them all, the last one's water carried out past the box) and reads back
+    /// as the same water; a `.ssp` with a speed out of range is refused at its line and
+    /// column, one with too few speeds where they end.
+    #[test]
+    fn water_that_changes_with_range_reads_back_from_its_ssp() {
+        let dir = tempfile::tempdir().unwrap();
+        let summer = crate::acoustic::ocean::summer();
+        let winter = Profile {
+            z: vec![0.0, 200.0],
+            c: vec![1495.0, 1498.0],
+        };
+        let ocean = Ocean {
+            profiles: Some(Profiles {
+                range_m: vec![0.0, 2000.0, 3000.0],
+                profiles: vec![summer.profile.clone(), summer.profile.clone(), winter.clone()],
+            }),
+            ..summer
+        };
+        let req = Request {
+            source_depth_m: 20.0,
+            receiver_depths_m: vec![10.0],
+            ranges_m: vec![500.0, 5000.0],
+            frequency_hz: None,
+            mode: Mode::Incoherent,
+            max_ray_steps: 1e10,
+            max_memory_gb: 8.0,
+            plane: None,
+        };
+        let env = dir.path().join("f.env");
+        let text = env_text("f", &ocean, &req, 25_000.0, RunType::Incoherent);
+        assert!(text.contains("'QVWT'"), "{text}");
+        let ssp = crate::tl::bellhop::ssp_text(&ocean, 5200.0).unwrap();
+        assert_eq!(ssp.lines().take(2).collect::<Vec<_>>(), ["4", "0 2 3 5.2"]);
+        std::fs::write(&env, &text).unwrap();
+        let e = read(&env).unwrap_err().to_string();
+        assert!(e.contains("f.ssp: cannot read"), "{e}");
+        std::fs::write(dir.path().join("f.ssp"), &ssp).unwrap();
+        let (o, _) = read(&env).unwrap();
+        assert_eq!(o.profile, ocean.profile);
+        let got = o.profiles.unwrap();
+        assert_eq!(got.range_m, [0.0, 2000.0, 3000.0, 5200.0]);
+        for r in [0.0, 1000.0, 2500.0, 3000.0, 9000.0] {
+            for z in [0.0, 30.0, 50.0, 120.0, 200.0] {
+                let (a, b) = (
+                    got.at(r).speed(z),
+                    ocean.profiles.as_ref().unwrap().at(r).speed(z),
+                );
+                assert!((a - b).abs() < 1e-9, "{r} m, {z} m: {a} against {b}");
+            }
+        }
+        std::fs::write(dir.path().join("f.ssp"), ssp.replacen("1498", "3000", 1)).unwrap();
+        let e = read(&env).unwrap_err().to_string();
+        assert!(e.contains("f.ssp:5:") && e.contains("1300 ≤ c ≤ 1800"), "{e}");
+        std::fs::write(dir.path().join("f.ssp"), "2\n0 5\n1500 1500\n1490\n").unwrap();
+        let e = read(&env).unwrap_err().to_string();
+        assert!(e.contains("f.ssp:") && e.contains("the speeds at 50 m"), "{e}");
     }
 }

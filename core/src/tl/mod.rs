@@ -213,7 +213,7 @@ fn prepare(channel: &Path, req: &Request) -> Result<(Ocean, f64), TlError> {
 
 /// Writes Bellhop's files for the request into `dir` instead of tracing it: `NAME.env`
 /// (TL in the request's mode) and `NAME-arrivals.env` (the arrivals), each with its `.bty` under a
-/// bathymetry, NAME being the channel file's stem ([`bellhop`]); returns the files written.
+/// bathymetry and its `.ssp` in water that changes with range, NAME being the channel file's stem ([`bellhop`]); returns the files written.
 pub fn write_env(channel: &Path, req: &Request, dir: &Path) -> Result<Vec<PathBuf>, TlError> {
     let (ocean, f) = prepare(channel, req)?;
     let io = |e: std::io::Error| TlError::Output {
@@ -238,10 +238,16 @@ pub fn write_env(channel: &Path, req: &Request, dir: &Path) -> Result<Vec<PathBu
         let env = dir.join(format!("{root}.env"));
         write_atomic(env.clone(), bellhop::env_text(&name, &ocean, req, f, run)).map_err(io)?;
         written.push(env);
-        if let Some(bty) = bellhop::bty_text(&ocean, beyond) {
-            let path = dir.join(format!("{root}.bty"));
-            write_atomic(path.clone(), bty).map_err(io)?;
-            written.push(path);
+        let beside = [
+            ("bty", bellhop::bty_text(&ocean, beyond)),
+            ("ssp", bellhop::ssp_text(&ocean, 1.05 * beyond)),
+        ];
+        for (ext, text) in beside {
+            if let Some(text) = text {
+                let path = dir.join(format!("{root}.{ext}"));
+                write_atomic(path.clone(), text).map_err(io)?;
+                written.push(path);
+            }
         }
     }
     Ok(written)

@@ -21,7 +21,7 @@ use serde::Serialize;
 
 pub use bathymetry::Bathymetry;
 pub use boundary::Bottom;
-pub use profile::Profile;
+pub use profile::{Profile, Profiles};
 pub use rays::{Arrival, Fan, arrivals, tl_coherent, tl_incoherent, tl_semicoherent};
 pub use terrain::Grid;
 
@@ -31,7 +31,11 @@ pub struct Ocean {
     /// Water depth, m: the seabed's where it is flat, its deepest point under a bathymetry
     /// (the profile reaches down to it).
     pub depth_m: f64,
+    /// The sound speed at the source (at range 0); the whole water where `profiles` is none.
     pub profile: Profile,
+    /// Sound speed that changes with range along the path ([`Profiles`]), where it does.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profiles: Option<Profiles>,
     pub bottom: Bottom,
     /// The seabed along the path, where it is not flat at `depth_m`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -45,6 +49,12 @@ impl Ocean {
     /// The seabed's depth at range `r` from the source, m.
     pub fn seabed(&self, r: f64) -> f64 {
         self.bathymetry.as_ref().map_or(self.depth_m, |b| b.depth(r))
+    }
+
+    /// Whether the ocean is the same at every range and bearing: a flat floor under one
+    /// profile (one table serves every link).
+    pub fn is_uniform(&self) -> bool {
+        self.is_flat() && self.profiles.is_none()
     }
 
     /// The shallowest water along the path, or anywhere on a grid, m.
@@ -74,5 +84,6 @@ pub(crate) fn summer() -> Ocean {
         },
         bathymetry: None,
         grid: None,
+        profiles: None,
     }
 }

@@ -34,7 +34,11 @@ impl Paths {
     /// of `to` (a point and a depth) read.
     pub fn prepare(&mut self, from: [f64; 2], zs: f64, to: impl Iterator<Item = ([f64; 2], f64)>) {
         if let Paths::Sectors(s) = self {
+            if !s.in_water(from, zs) {
+                return;
+            }
             let keys: Vec<Key> = to
+                .filter(|&(p, zr)| s.in_water(p, zr))
                 .map(|(p, zr)| match (p[0], p[1], zr) < (from[0], from[1], zs) {
                     true => s.key(p, from, zr),
                     false => s.key(from, p, zs),
@@ -50,10 +54,10 @@ impl Paths {
 /// table extends to where straight-line cylindrical spreading (k = 1, the least loss a
 /// waveguide gives) would fall below that SNR, at most 200 km, and to `range_m` if shorter.
 ///
-/// Over a floor that changes in the plane the paths are rows per sector
+/// Over a floor (or water) that changes in the plane the paths are rows per sector
 /// ([`super::sectors`]) to the receivers at the agents' depths (`depths`; evenly spaced nodes
 /// where there are more than [`DEPTHS`] of them), out to the farther of the reaches of the
-/// flat oceans at the deepest and the shallowest water.
+/// flat oceans at the deepest and the shallowest water (in each of the water's profiles).
 pub fn for_channel(ocean: &Ocean, snr: &Snr, range_m: Option<f64>, depths: &[f64]) -> (Paths, f64) {
     let deepest_agent_m = depths.iter().copied().fold(0.0, f64::max);
     let bound = range_bound(snr, range_m);
@@ -65,20 +69,27 @@ pub fn for_channel(ocean: &Ocean, snr: &Snr, range_m: Option<f64>, depths: &[f64
         .min(ocean.depth_m);
     let f = snr.frequency_khz * 1e3;
     let max_tl = snr.source_level_db - to_db(snr.noise_power()) - snr.cull_snr_db;
-    if ocean.is_flat() {
+    if ocean.is_uniform() {
         let table = cached(ocean, f, bound, max_depth);
         let reach = table.reach_m(max_tl);
         return (Paths::Flat(table), reach);
     }
-    let level = |depth_m: f64| Ocean {
+    let level = |depth_m: f64, profile: &super::Profile| Ocean {
         depth_m,
+        profile: profile.clone(),
         bathymetry: None,
         grid: None,
+        profiles: None,
         ..ocean.clone()
     };
+    let waters = ocean
+        .profiles
+        .as_ref()
+        .map_or(std::slice::from_ref(&ocean.profile), |p| &p.profiles);
     let reach = [ocean.depth_m, ocean.shallowest()]
         .into_iter()
-        .map(|d| cached(&level(d), f, bound, max_depth.min(d)).reach_m(max_tl))
+        .flat_map(|d| waters.iter().map(move |p| (d, p)))
+        .map(|(d, p)| cached(&level(d, p), f, bound, max_depth.min(d)).reach_m(max_tl))
         .fold(0.0, f64::max);
     let mut receivers: Vec<f64> = depths.to_vec();
     receivers.sort_by(f64::total_cmp);

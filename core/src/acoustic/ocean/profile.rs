@@ -70,6 +70,101 @@ impl Profile {
     }
 }
 
+/// Sound speed that changes with range (issue 48): profiles at increasing ranges from the
+/// source, c linear in range between two neighbours at every depth (Bellhop's 'Q'
+/// interpolation, bilinear in each cell), the first's before it and the last's beyond it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Profiles {
+    pub range_m: Vec<f64>,
+    pub profiles: Vec<Profile>,
+}
+
+/// The most a ray's water changes from one step in range to the next, m/s (see
+/// [`Profiles::steps`]): the smallest difference a profile keeps between its nodes (a cast
+/// is simplified to 0.05 m/s, below Mackenzie's standard error: `scenario::ocean`).
+pub const STEP_MPS: f64 = 0.05;
+
+/// The water a ray crosses, step by step in range: `profiles[k]` from `walls[k − 1]` to
+/// `walls[k]` (the first from the source, the last to any range).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Steps {
+    pub walls: Vec<f64>,
+    pub profiles: Vec<Profile>,
+}
+
+impl Steps {
+    /// The step holding range `r` (a wall belongs to the step after it).
+    pub fn at(&self, r: f64) -> usize {
+        self.walls.partition_point(|&w| w <= r)
+    }
+
+    /// Where step `k` ends (∞ for the last).
+    pub fn wall(&self, k: usize) -> f64 {
+        self.walls.get(k).copied().unwrap_or(f64::INFINITY)
+    }
+}
+
+impl Profiles {
+    /// The profile at range `r`: the two around it blended at every node of either.
+    pub fn at(&self, r: f64) -> Profile {
+        let i = self.range_m.partition_point(|&x| x <= r);
+        if i == 0 {
+            return self.profiles[0].clone();
+        }
+        if i == self.range_m.len() {
+            return self.profiles[i - 1].clone();
+        }
+        let (a, b) = (&self.profiles[i - 1], &self.profiles[i]);
+        let w = (r - self.range_m[i - 1]) / (self.range_m[i] - self.range_m[i - 1]);
+        let mut z: Vec<f64> = a.z.iter().chain(&b.z).copied().collect();
+        z.sort_by(f64::total_cmp);
+        z.dedup();
+        let c = z
+            .iter()
+            .map(|&z| (1.0 - w) * a.speed(z) + w * b.speed(z))
+            .collect();
+        Profile { z, c }
+    }
+
+    /// The steps a ray takes through this water out to `reach_m`: between two profiles,
+    /// steps of equal length, as many as keep the change from one step to the next within
+    /// [`STEP_MPS`] at every depth, each step's water the profile at its middle (exact at the
+    /// middle, its mean over the step: c is linear in range there).
+    pub fn steps(&self, reach_m: f64) -> Steps {
+        let mut walls = Vec::new();
+        let mut profiles = vec![self.profiles[0].clone()];
+        for (i, w) in self.range_m.windows(2).enumerate() {
+            if w[0] >= reach_m {
+                break;
+            }
+            let (a, b) = (&self.profiles[i], &self.profiles[i + 1]);
+            let change =
+                a.z.iter()
+                    .chain(&b.z)
+                    .map(|&z| (a.speed(z) - b.speed(z)).abs())
+                    .fold(0.0, f64::max);
+            let n = ((change / STEP_MPS).ceil() as usize).max(1);
+            let dr = (w[1] - w[0]) / n as f64;
+            for j in 0..n {
+                walls.push(w[0] + j as f64 * dr);
+                profiles.push(self.at(w[0] + (j as f64 + 0.5) * dr));
+            }
+        }
+        // Beyond the last profile (or past the reach), the last step's water stays.
+        let last = self.range_m.len() - 1;
+        if self.range_m[last] < reach_m {
+            walls.push(self.range_m[last]);
+            profiles.push(self.profiles[last].clone());
+        }
+        // A first wall at range 0 (a first profile at the source) leaves an empty first step.
+        if walls.first() == Some(&0.0) {
+            walls.remove(0);
+            profiles.remove(0);
+        }
+        Steps { walls, profiles }
+    }
+}
+
 /// The points of the polyline (x, y) (x increasing) to keep so that the line between kept
 /// neighbours matches every dropped point within `tolerance` in y (Douglas–Peucker): the
 /// first and last, and each further than the tolerance from the line through its span's.
@@ -156,5 +251,48 @@ mod tests {
             c: vec![1500.0, 1501.0, 1502.0],
         };
         assert_eq!(line.simplified(0.05).z, [0.0, 20.0]);
+    }
+
+    /// Bellhop's 'Q' at a point between two profiles is the line between them in range at
+    /// every depth (nodes of either kept); the steps keep each change within 0.05 m/s and
+    /// take the water at each step's middle.
+    #[test]
+    fn profiles_are_linear_in_range_and_stepped_finely() {
+        let a = Profile {
+            z: vec![0.0, 100.0],
+            c: vec![1500.0, 1500.0],
+        };
+        let b = Profile {
+            z: vec![0.0, 50.0, 100.0],
+            c: vec![1510.0, 1490.0, 1500.0],
+        };
+        let ps = Profiles {
+            range_m: vec![1000.0, 2000.0],
+            profiles: vec![a.clone(), b.clone()],
+        };
+        assert_eq!(ps.at(0.0), a);
+        assert_eq!(ps.at(5000.0), b);
+        let mid = ps.at(1250.0);
+        assert_eq!(mid.z, [0.0, 50.0, 100.0]);
+        assert_eq!(mid.c, [1502.5, 1497.5, 1500.0]);
+        let steps = ps.steps(10_000.0);
+        // 10 m/s apart at most: 200 steps of 5 m between the profiles, the first's water
+        // from the source to 1 km, the last's beyond 2 km.
+        assert_eq!(steps.walls.len(), 201);
+        assert_eq!(
+            (steps.walls[0], steps.walls[1], steps.walls[200]),
+            (1000.0, 1005.0, 2000.0)
+        );
+        assert_eq!(steps.profiles[0], a);
+        assert_eq!(steps.profiles[1], ps.at(1002.5));
+        assert_eq!(*steps.profiles.last().unwrap(), b);
+        assert_eq!((steps.at(999.0), steps.at(1000.0), steps.at(1e6)), (0, 1, 201));
+        assert_eq!(steps.wall(201), f64::INFINITY);
+        // From the source's own profile there is no empty first step.
+        let at_source = Profiles {
+            range_m: vec![0.0, 1000.0],
+            ..ps
+        };
+        assert_eq!(at_source.steps(500.0).walls[0], 5.0);
     }
 }

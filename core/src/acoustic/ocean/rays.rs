@@ -24,6 +24,7 @@ use nalgebra::Complex;
 use super::Ocean;
 pub use super::eigenrays::Arrival;
 use super::eigenrays::{Receivers, Sample, Tube, across_a_bounce, eigenray};
+use super::profile::{Profile, Steps};
 use crate::acoustic::propagation::thorp_db_per_km;
 
 /// How many rays, over which angles.
@@ -88,10 +89,18 @@ impl Fan {
     /// An upper-bound-minded count of the steps tracing this fan to `max_range_m` takes in
     /// `ocean`, crossing `ranges` receiver ranges: the steepest ray crosses the water column
     /// every depth / tan(`max_deg`) metres of range, one step per layer of the profile, and
-    /// takes one more step at each range (a bounce that ends a ray early is not counted).
+    /// takes one more step at each range and at each step of water that changes with range
+    /// (a bounce that ends a ray early is not counted).
     pub fn steps_bound(&self, ocean: &Ocean, max_range_m: f64, ranges: usize) -> f64 {
-        let layers = ocean.profile.z.len().saturating_sub(1).max(1) as f64;
-        self.rays as f64 * (self.crossings(ocean, max_range_m) * layers + ranges as f64)
+        let (nodes, walls) = match &ocean.profiles {
+            Some(p) => (
+                p.profiles.iter().map(|p| p.z.len()).max().unwrap_or(2),
+                p.steps(max_range_m).walls.len(),
+            ),
+            None => (ocean.profile.z.len(), 0),
+        };
+        let layers = nodes.saturating_sub(1).max(1) as f64;
+        self.rays as f64 * (self.crossings(ocean, max_range_m) * layers + (ranges + walls) as f64)
     }
 
     /// An upper-bound-minded count of the arrivals at one point `range_m` away: two images
@@ -145,13 +154,20 @@ fn arc_delay(theta_a: f64, gd_a: f64, theta_b: f64, sin_b: f64, s: f64, xi: f64)
 /// longer outward.
 fn trace(
     ocean: &Ocean,
+    water: Option<&Steps>,
     zs: f64,
     theta0: f64,
     ranges: &[f64],
     min_refl: f64,
     mut emit: impl FnMut(usize, Sample),
 ) -> usize {
-    let p = &ocean.profile;
+    let (walls, profiles): (&[f64], &[Profile]) = match water {
+        Some(w) => (&w.walls, &w.profiles),
+        None => (&[], std::slice::from_ref(&ocean.profile)),
+    };
+    let mut step = 0;
+    let mut p = &profiles[0];
+    let mut wall = walls.first().copied().unwrap_or(f64::INFINITY);
     let depth = ocean.depth_m;
     let mut xi = theta0.cos() / p.speed(zs);
     let (mut r, mut z, mut theta) = (0.0f64, zs, theta0);
@@ -165,12 +181,32 @@ fn trace(
     let mut steps = 0usize;
     while r <= r_max && reached < ranges.len() && steps < 10_000_000 {
         steps += 1;
+        if r >= wall {
+            // Into the next step of range-dependent water, across a vertical interface:
+            // the vertical slowness sin θ / c carries over (Snell's law).
+            step += 1;
+            let next = &profiles[step];
+            let sin_next = theta.sin() * next.speed(z) / p.speed(z);
+            if sin_next.abs() >= 1.0 {
+                break; // turned back towards the source
+            }
+            theta = sin_next.asin();
+            xi = theta.cos() / next.speed(z);
+            (p, layer, wall) = (
+                next,
+                next.layer(z),
+                walls.get(step).copied().unwrap_or(f64::INFINITY),
+            );
+        }
         if theta == 0.0 && p.is_minimum(layer, z) {
             // Horizontal on a sound-speed minimum at a node (a channel's axis): the ray stays
             // on it, as one launched a millimetre off it stays within a millimetre (bending
             // towards the slower water from either side, it would flip between the layers).
             let c = p.c[layer];
             for (k, &range) in ranges.iter().enumerate().skip(reached) {
+                if range > wall {
+                    break;
+                }
                 let dr = range - r;
                 emit(
                     k,
@@ -188,8 +224,14 @@ fn trace(
                         refl_arg,
                     },
                 );
+                reached = k + 1;
             }
-            return ranges.len();
+            if wall.is_infinite() {
+                return ranges.len();
+            }
+            // On to the next step of the water, where the axis may lie elsewhere.
+            (delay, path, r) = (delay + (wall - r) / c, path + wall - r, wall);
+            continue;
         }
         if theta == 0.0 {
             // Horizontal at a layer boundary: it bends towards the slower water.
@@ -232,6 +274,12 @@ fn trace(
             let ss = dr / (m_cos * chord);
             (sin_th, th, ss, z + ss * m_sin * chord)
         };
+        // In range-dependent water the arc ends at the end of its step.
+        let mut crossing = r_end > wall;
+        if crossing {
+            let (_, th, ss, zz) = point(wall - r);
+            (r_end, z_end, theta_end, s, turned) = (wall, zz, th, ss, false);
+        }
         // Under a bathymetry, the arc ends where it meets the seabed, if it does; an arc down
         // to the deepest point (the profile's end) meets it there.
         let slope = ocean.bathymetry.as_ref().and_then(|b| {
@@ -240,10 +288,10 @@ fn trace(
             match seabed_hit(b, r, r_end, |dr| point(dr).3, level) {
                 Some((hit, m)) => {
                     let (_, th, ss, zz) = point(hit - r);
-                    (r_end, z_end, theta_end, s, turned) = (hit, zz, th, ss, false);
+                    (r_end, z_end, theta_end, s, turned, crossing) = (hit, zz, th, ss, false, false);
                     Some(m)
                 }
-                None => (down && !turned && layer + 2 == p.z.len())
+                None => (down && !turned && !crossing && layer + 2 == p.z.len())
                     .then(|| b.in_segment(b.segment(r_end), r_end).1),
             }
         });
@@ -292,6 +340,9 @@ fn trace(
             let seabed = ocean.seabed(r);
             z = z.min(seabed - 1e-9 * (1.0 + seabed));
             layer = p.layer(z).min(p.z.len() - 2);
+            continue;
+        }
+        if crossing {
             continue;
         }
         if turned {
@@ -420,8 +471,12 @@ pub fn arrivals_by_range(
         by_range.clear();
         by_range.resize(n * ranges.len(), missing);
         let min_refl = 10f64.powf(-fan.max_bounce_loss_db / 20.0);
+        let water = ocean
+            .profiles
+            .as_ref()
+            .map(|p| p.steps(ranges.last().copied().unwrap_or(0.0)));
         for (i, &t) in launch.iter().enumerate() {
-            trace(ocean, zs, t, ranges, min_refl, |k, sample| {
+            trace(ocean, water.as_ref(), zs, t, ranges, min_refl, |k, sample| {
                 by_range[k * n + i] = sample
             });
         }
@@ -432,13 +487,19 @@ pub fn arrivals_by_range(
         let mut order: Vec<usize> = (0..receiver_depths.len()).collect();
         order.sort_by(|&a, &b| receiver_depths[a].total_cmp(&receiver_depths[b]));
         let sorted: Vec<f64> = order.iter().map(|&i| receiver_depths[i]).collect();
-        let speeds: Vec<f64> = receiver_depths.iter().map(|&z| ocean.profile.speed(z)).collect();
-        let wavelength2: Vec<f64> = speeds.iter().map(|c| (c / frequency_hz).powi(2)).collect();
+        let mut speeds: Vec<f64> = receiver_depths.iter().map(|&z| ocean.profile.speed(z)).collect();
         let mut floors = vec![0.0; receiver_depths.len()];
         let mut at: Vec<Vec<Arrival>> = vec![Vec::new(); receiver_depths.len()];
         for (k, &range) in ranges.iter().enumerate() {
-            for (f, l2) in floors.iter_mut().zip(&wavelength2) {
-                *f = (l2 * range).cbrt();
+            if let Some(w) = &water {
+                // The water at the receivers' range.
+                let p = &w.profiles[w.at(range)];
+                for (c, &z) in speeds.iter_mut().zip(receiver_depths) {
+                    *c = p.speed(z);
+                }
+            }
+            for (f, c) in floors.iter_mut().zip(&speeds) {
+                *f = ((c / frequency_hz).powi(2) * range).cbrt();
             }
             let row = &by_range[k * n..(k + 1) * n];
             for (i, pair) in row.windows(2).enumerate() {
@@ -537,7 +598,7 @@ pub fn tl_coherent(arrivals: &[Arrival], frequency_hz: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::acoustic::ocean::{Bottom, Profile};
+    use crate::acoustic::ocean::{Bottom, Profile, Profiles};
 
     fn isovelocity(depth: f64, bottom: Bottom) -> Ocean {
         Ocean {
@@ -549,6 +610,7 @@ mod tests {
             bottom,
             bathymetry: None,
             grid: None,
+            profiles: None,
         }
     }
 
@@ -737,6 +799,7 @@ mod tests {
             bottom: Bottom::Vacuum,
             bathymetry: None,
             grid: None,
+            profiles: None,
         };
         let (depths, ranges) = ([1300.0, 1000.0, 2000.0], [1000.0, 7000.0, 19_000.0, 43_000.0]);
         let on = arrivals(&ocean, 1300.0, &depths, &ranges, 1000.0, Fan::default());
@@ -800,12 +863,13 @@ mod tests {
             bottom: Bottom::Vacuum,
             bathymetry: None,
             grid: None,
+            profiles: None,
         };
         let ranges: Vec<f64> = (1..=200).map(|i| i as f64 * 500.0).collect();
         for theta0 in [-12.0f64, -3.0, 0.5, 7.0, 14.0] {
             let t0 = theta0.to_radians();
             let xi = t0.cos() / ocean.profile.speed(1000.0);
-            trace(&ocean, 1000.0, t0, &ranges, 0.0, |_, s| {
+            trace(&ocean, None, 1000.0, t0, &ranges, 0.0, |_, s| {
                 let got = s.theta.cos() / ocean.profile.speed(s.z);
                 assert!((got - xi).abs() < 1e-12 * xi, "{theta0}°: {got} against {xi}");
             });
@@ -870,5 +934,56 @@ mod tests {
             "median |ΔTL| {}",
             diff[diff.len() / 2]
         );
+    }
+
+    /// Range-dependent water (issue 48) in a deep isovelocity column whose speed rises
+    /// linearly with range, c(r) = c₀ + a r, the same at every depth (1500 m/s at the source,
+    /// 1530 m/s at 10 km): a horizontal ray stays horizontal (its vertical slowness is 0 at
+    /// every interface), so the direct path to a receiver at the source's depth arrives after
+    /// ∫ dr / c = ln(c(R) / c₀) / a (to 1 ns); and water given at two ranges but the same at
+    /// both traces as the range-independent water does (delays to 1 ps, amplitudes to 1e-9).
+    #[test]
+    fn range_dependent_water_takes_the_time_its_speeds_give() {
+        let flat = |c: f64| Profile {
+            z: vec![0.0, 4000.0],
+            c: vec![c, c],
+        };
+        let ocean = Ocean {
+            profiles: Some(Profiles {
+                range_m: vec![0.0, 10_000.0],
+                profiles: vec![flat(1500.0), flat(1530.0)],
+            }),
+            ..isovelocity(4000.0, Bottom::Vacuum)
+        };
+        let (z, ranges) = (2000.0, [2_000.0, 5_000.0, 10_000.0]);
+        let got = arrivals(&ocean, z, &[z], &ranges, 1000.0, Fan::default());
+        let a = 30.0 / 10_000.0;
+        for (k, &r) in ranges.iter().enumerate() {
+            let want = ((1500.0 + a * r) / 1500.0).ln() / a;
+            let first = got[0][k].iter().map(|x| x.delay_s).fold(f64::INFINITY, f64::min);
+            assert!((first - want).abs() < 1e-9, "{r} m: {first} against {want}");
+        }
+        let summer = crate::acoustic::ocean::summer();
+        let twice = Ocean {
+            profiles: Some(Profiles {
+                range_m: vec![500.0, 1500.0],
+                profiles: vec![summer.profile.clone(), summer.profile.clone()],
+            }),
+            ..summer.clone()
+        };
+        let ranges: Vec<f64> = (1..=20).map(|i| i as f64 * 150.0).collect();
+        let (one, two) = (
+            arrivals(&summer, 30.0, &[10.0, 80.0], &ranges, 10e3, Fan::default()),
+            arrivals(&twice, 30.0, &[10.0, 80.0], &ranges, 10e3, Fan::default()),
+        );
+        for (a, b) in one.iter().flatten().zip(two.iter().flatten()) {
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(b) {
+                assert!(
+                    (x.delay_s - y.delay_s).abs() < 1e-12
+                        && (x.amplitude - y.amplitude).abs() < 1e-9 * x.amplitude
+                );
+            }
+        }
     }
 }

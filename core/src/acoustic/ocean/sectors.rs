@@ -130,7 +130,8 @@ impl Sectors {
         let mut jobs: Vec<(Vec<Key>, Option<Level>, Job)> = Vec::new();
         for k in missing {
             let job = self.job(k);
-            let level = job.plane.is_flat().then_some((k.zs, k.span));
+            // (Not where the water changes in the plane: a flat floor's row differs there.)
+            let level = (self.ocean.profiles.is_none() && job.plane.is_flat()).then_some((k.zs, k.span));
             if let Some(l) = level {
                 if let Some(t) = self.level.get(&l) {
                     let t = t.clone();
@@ -185,7 +186,17 @@ impl Sectors {
     }
 
     /// The path from `from` at depth `zs` to `to` at depth `zr` (see [`Table::path`]).
+    /// Whether depth `z` at point `p` is above the floor under it.
+    pub fn in_water(&self, p: [f64; 2], z: f64) -> bool {
+        z < self.ocean.floor_at(p[0], p[1])
+    }
+
+    /// A vehicle in the seabed (at or below the floor under it: it drove into a ridge,
+    /// `seabed_contacts`) neither sends nor hears.
     pub fn path(&mut self, from: [f64; 2], to: [f64; 2], zs: f64, zr: f64) -> Option<Path> {
+        if !(self.in_water(from, zs) && self.in_water(to, zr)) {
+            return None;
+        }
         let key = self.key(from, to, zs);
         if !self.rows.contains_key(&key) {
             self.prepare(&[key]);
@@ -275,7 +286,7 @@ mod tests {
     use super::*;
     use crate::acoustic::ocean::paths::Paths;
     use crate::acoustic::ocean::table::TABLE_FAN;
-    use crate::acoustic::ocean::{Grid, rays, summer};
+    use crate::acoustic::ocean::{Grid, Profile, Profiles, rays, summer};
 
     /// Summer water (channel-models/ocean-summer.toml) over sand, 200 m deep, with a ridge
     /// along y at x = 1 km rising to 50 m (the bundled channel-models/ridge.csv's shape).
@@ -359,6 +370,59 @@ mod tests {
             "median {median:.2} dB, 90th percentile {p90:.2} dB; first arrivals {:.3} ms, 90th percentile {:.3} ms",
             delay_median * 1e3,
             delay_p90 * 1e3,
+        );
+    }
+
+    /// Water that changes with range lies along x in a run (issue 48), as a section does:
+    /// a link eastwards from x = 100 m to 5.1 km across ocean-front.toml's front (summer
+    /// water to 2 km, winter water beyond 3 km) reads the front's first arrival and TL traced
+    /// at its exact positions (to 0.5 ms and 1 dB), which differ from the summer water's
+    /// (its first arrival 24 ms later); a link along the front (northwards at x = 4 km) sees
+    /// winter water only, the same row as the flat winter ocean's.
+    #[test]
+    fn a_runs_water_changes_along_x() {
+        let summer = summer();
+        let winter = Profile {
+            z: vec![0.0, 200.0],
+            c: vec![1495.0, 1498.0],
+        };
+        let front = Ocean {
+            profiles: Some(Profiles {
+                range_m: vec![0.0, 2000.0, 3000.0],
+                profiles: vec![summer.profile.clone(), summer.profile.clone(), winter.clone()],
+            }),
+            ..summer.clone()
+        };
+        let f = 25_000.0;
+        let first = |o: &Ocean, r: f64| {
+            let a = &rays::arrivals(o, 20.0, &[10.0], &[r], f, TABLE_FAN)[0][0];
+            let total: f64 = a.iter().map(|a| a.amplitude * a.amplitude).sum();
+            let t = a
+                .iter()
+                .filter(|a| a.amplitude * a.amplitude >= 0.01 * total)
+                .map(|a| a.delay_s)
+                .fold(f64::INFINITY, f64::min);
+            (t, rays::tl_incoherent(a))
+        };
+        let mut rows = Paths::Sectors(Box::new(Sectors::new(&front, f, 6_000.0, vec![10.0, 20.0])));
+        let p = rows.path([100.0, 0.0], [5100.0, 0.0], 20.0, 10.0).unwrap();
+        let (exact, tl) = first(&front.plane(100.0, 0.0, 0.0, 5100.0), 5000.0);
+        assert!(
+            (p.first_s - exact).abs() < 0.5e-3 && (p.tl_db - tl).abs() < 1.0,
+            "{p:?}: {exact} s, {tl} dB"
+        );
+        let (in_summer, _) = first(&summer, 5000.0);
+        assert!(in_summer - exact > 0.02, "{in_summer} s against {exact} s");
+        let along = rows.path([4000.0, 0.0], [4000.0, 3000.0], 20.0, 10.0).unwrap();
+        let flat_winter = Ocean {
+            profile: winter,
+            ..summer
+        };
+        let (t, _) = first(&flat_winter, 3000.0);
+        assert!(
+            (along.first_s - t).abs() < 1e-4,
+            "{} s against {t} s",
+            along.first_s
         );
     }
 }

@@ -447,6 +447,7 @@ mod tests {
             bottom: Bottom::Rigid,
             bathymetry: None,
             grid: None,
+            profiles: None,
         };
         let t = Table::build(&ocean, 25_000.0, 3_000.0, 100.0);
         for (zs, zr, r) in [

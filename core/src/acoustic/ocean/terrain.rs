@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 
-use super::profile::{douglas_peucker, kept};
+use super::profile::{Profile, Profiles, douglas_peucker, kept};
 use super::{Bathymetry, Ocean};
 
 /// The points of a section under a link closer than this to the line through their
@@ -101,8 +101,16 @@ impl Ocean {
                     })
                     .collect()
             }
-            (None, None) => return self.clone(),
+            (None, None) => Vec::new(),
         };
+        let water = self.water_along(x, cos, reach_m);
+        if self.is_flat() {
+            return Ocean {
+                profile: water.0,
+                profiles: water.1,
+                ..self.clone()
+            };
+        }
         s.push(0.0);
         s.push(reach_m);
         s.sort_by(f64::total_cmp);
@@ -124,8 +132,35 @@ impl Ocean {
         Ocean {
             grid: None,
             bathymetry: (!flat).then_some(Bathymetry { r: s, d }),
+            profile: water.0,
+            profiles: water.1,
             ..self.clone()
         }
+    }
+
+    /// The water in the plane from x along a bearing of cosine `cos`, out to `reach_m`:
+    /// the profile at the source, and where it changes along the line, the profiles where
+    /// the line crosses those of a run's plane (laid along x from x = 0, as a section is) —
+    /// exact between them, c being linear in x there and x in the distance along the line.
+    fn water_along(&self, x: f64, cos: f64, reach_m: f64) -> (Profile, Option<Profiles>) {
+        let Some(ps) = &self.profiles else {
+            return (self.profile.clone(), None);
+        };
+        let mut s: Vec<f64> = ps
+            .range_m
+            .iter()
+            .map(|&r| (r - x) / cos)
+            .filter(|d| cos.abs() > 1e-12 && *d > 0.0 && *d < reach_m)
+            .collect();
+        s.push(0.0);
+        s.sort_by(f64::total_cmp);
+        s.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+        let profiles: Vec<Profile> = s.iter().map(|&d| ps.at(x + d * cos)).collect();
+        let first = profiles[0].clone();
+        if profiles.len() == 1 {
+            return (first, None);
+        }
+        (first, Some(Profiles { range_m: s, profiles }))
     }
 }
 
@@ -167,6 +202,7 @@ mod tests {
                 z: vec![0.0, 120.0],
                 c: vec![1500.0, 1500.0],
             },
+            profiles: None,
             bottom: Bottom::Rigid,
             bathymetry,
             grid,

@@ -124,7 +124,10 @@ pub const ABOUT: &[(&str, &str)] = &[
     // [channel.ocean]
     ("channel.ocean.depth_m", "Water depth: the seabed is flat at this depth, or, under a `bathymetry`, its deepest point (the profile reaches down to it)."),
     ("channel.ocean.bathymetry", "The seabed where it is not flat at `depth_m`: a section `[[range_m, depth_m], ...]` (ranges increasing from 0, depth linear between points as Bellhop's 'L', flat beyond the last; `shoal tl` traces it from its source, a run lays it along the x axis from x = 0), or the name of a CSV grid with columns `x_m, y_m, depth_m` (regular, bilinear between nodes, its edge continuing beyond it; relative to the file that names it), over which a run traces each link in the vertical plane between its vehicles. Each bounce reflects about the local slope; every vehicle must start above the seabed under it."),
-    ("channel.ocean.sound_speed", "The sound-speed profile, required (default: none): `[[depth m, m/s], ...]`, `[[depth m, °C, psu], ...]` (Mackenzie 1981), or `\"munk\"` (the canonical Munk profile); from depth 0 to `depth_m`."),
+    ("channel.ocean.sound_speed", "The sound-speed profile, required unless `profiles` gives the water per range (default: none): `[[depth m, m/s], ...]`, `[[depth m, °C, psu], ...]` (Mackenzie 1981), or `\"munk\"` (the canonical Munk profile); from depth 0 to `depth_m`."),
+    ("channel.ocean.profiles", "Water that changes with range, instead of `sound_speed`: one table per profile, in order of range, each a `range_m` and a `sound_speed`; c is linear in range between two profiles at every depth (Bellhop's 'Q'), the first's before it and the last's beyond. `shoal tl` traces it from its source, a run lays it along the x axis from x = 0 (as a section bathymetry)."),
+    ("channel.ocean.profiles[].range_m", "The profile's range from the source (in a run, its x), increasing from one profile to the next."),
+    ("channel.ocean.profiles[].sound_speed", "The profile at that range, in any form `sound_speed` takes, from depth 0 to `depth_m`."),
     ("channel.ocean.surface", "The sea surface: a pressure-release (`vacuum`) boundary."),
     ("channel.ocean.bottom", "A seabed without fluid parameters: `rigid` or `vacuum`."),
     ("channel.ocean.bottom.sound_speed_mps", "Fluid seabed: its sound speed (Rayleigh reflection coefficient)."),
