@@ -724,3 +724,54 @@ fn water_that_changes_with_range_is_read_and_refused_where_it_cannot_be() {
         }
     }
 }
+
+/// Profiles placed at `x_m, y_m` (issue 48): `shoal tl` needs a plane through them (exit 2
+/// without, naming --from), traces one with it, and a run loads them; an entry with a
+/// `range_m` among placed ones is refused at its key.
+#[test]
+fn profiles_placed_in_the_plane_need_a_plane_and_are_read() {
+    let dir = tempdir("placed");
+    let front = read(&repo().join("channel-models/ocean-front.toml"));
+    let placed = front
+        .replace("range_m = 0.0", "x_m = 0.0\ny_m = 0.0")
+        .replace("range_m = 2000.0", "x_m = 2000.0\ny_m = 0.0")
+        .replace("range_m = 3000.0", "x_m = 3000.0\ny_m = 500.0");
+    let path = dir.join("placed.toml");
+    std::fs::write(&path, &placed).unwrap();
+    let tl = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .arg("tl")
+            .arg(&path)
+            .args([
+                "--source-depth",
+                "20",
+                "--receiver-depths",
+                "10,50",
+                "--ranges",
+                "200:4000:20",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.join("tl"))
+            .output()
+            .unwrap()
+    };
+    let o = tl(&[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--from X,Y --bearing DEG"));
+    let o = tl(&["--from", "0,0", "--bearing", "0"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read(&dir.join("tl/tl.csv")).lines().count(), 41);
+    let formation = repo().join("scenarios/ocean-formation.toml");
+    let set = |p: &std::path::Path| vec![format!("channel.file=\"{}\"", p.display())];
+    let sc = scenario::load(&formation, &set(&path)).unwrap();
+    assert_eq!(sc.ocean.unwrap().placed.unwrap().points.len(), 3);
+    let mixed = dir.join("mixed.toml");
+    std::fs::write(
+        &mixed,
+        placed.replacen("x_m = 2000.0\ny_m = 0.0", "range_m = 2000.0", 1),
+    )
+    .unwrap();
+    let e = scenario::load(&formation, &set(&mixed)).unwrap_err().to_string();
+    assert!(e.contains("x_m") && e.contains("mixed.toml:"), "{e}");
+}

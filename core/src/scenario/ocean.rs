@@ -1,7 +1,7 @@
 //! The `[ocean]` table of a channel file (issue 27), read and validated into an
 //! [`Ocean`] like every other table: line and column, and the allowed range, on refusal.
 
-use crate::acoustic::ocean::{Bathymetry, Bottom, Ocean, Profile, Profiles};
+use crate::acoustic::ocean::{Bathymetry, Bottom, Ocean, Placed, Profile, Profiles};
 use crate::acoustic::propagation::mackenzie;
 
 use super::{Config, ConfigError, ErrorKind, Range};
@@ -37,7 +37,7 @@ enum BottomKind {
 pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
     let key = |k: &str| format!("{table}.{k}");
     let depth_m = cfg.f64(&key("depth_m"), None, Range::closed(MIN_DEPTH_M, 11_000.0))?;
-    let (profile, profiles) = read_water(cfg, table, depth_m)?;
+    let (profile, profiles, placed) = read_water(cfg, table, depth_m)?;
     cfg.one_of(&key("surface"), Some("vacuum"), &["vacuum"])?;
     let bk = key("bottom");
     let bottom = if cfg.is_set(&format!("{bk}.sound_speed_mps")) || cfg.is_set(&format!("{bk}.density_kg_m3"))
@@ -79,6 +79,7 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
         depth_m,
         profile,
         profiles,
+        placed,
         bottom,
         bathymetry,
         grid,
@@ -86,26 +87,43 @@ pub fn read(cfg: &mut Config, table: &str) -> Result<Ocean, ConfigError> {
 }
 
 /// The water: `sound_speed` (the same at every range), or `[[profiles]]` entries, each a
-/// `range_m` from the source and a `sound_speed`, interpolated between them in range
-/// ([`Profiles`], Bellhop's 'Q'). Giving both is refused.
-fn read_water(
-    cfg: &mut Config,
-    table: &str,
-    depth_m: f64,
-) -> Result<(Profile, Option<Profiles>), ConfigError> {
+/// `sound_speed` and either a `range_m` from the source (interpolated between them in range,
+/// [`Profiles`], Bellhop's 'Q') or a point `x_m, y_m` in a run's plane (blended by inverse
+/// distance, [`Placed`]), all entries alike. Giving both `sound_speed` and entries is refused.
+fn read_water(cfg: &mut Config, table: &str, depth_m: f64) -> Result<Water, ConfigError> {
     let depth_key = format!("{table}.depth_m");
     let ss = format!("{table}.sound_speed");
     let pk = format!("{table}.profiles");
     let n = cfg.table_count(&pk)?;
     if n == 0 {
-        return Ok((read_profile(cfg, &ss, &depth_key, depth_m)?, None));
+        return Ok((read_profile(cfg, &ss, &depth_key, depth_m)?, None, None));
     }
     if cfg.has(&ss) {
         let reason = "`sound_speed` and `[[profiles]]` both give the water: give it as one profile or as profiles at ranges, not both";
         return Err(cfg.error(&ss, ErrorKind::conflict(&ss, &pk, reason)));
     }
-    let (mut range_m, mut profiles) = (Vec::new(), Vec::new());
+    let (mut range_m, mut points, mut profiles) = (Vec::new(), Vec::new(), Vec::new());
+    // Placed in the plane where the first entry gives a point.
+    let placed = cfg.has(&format!("{pk}.0.x_m")) || cfg.has(&format!("{pk}.0.y_m"));
     for i in 0..n {
+        let sk = format!("{pk}.{i}.sound_speed");
+        if placed {
+            let at = |k: &str| format!("{pk}.{i}.{k}");
+            let p = [
+                cfg.f64(&at("x_m"), None, Range::closed(-1e7, 1e7))?,
+                cfg.f64(&at("y_m"), None, Range::closed(-1e7, 1e7))?,
+            ];
+            if let Some(j) = points.iter().position(|q| *q == p) {
+                let reason = format!("entry {j} is placed at ({}, {}) too", p[0], p[1]);
+                return Err(cfg.error(
+                    &at("x_m"),
+                    ErrorKind::conflict(&at("x_m"), &format!("{pk}.{j}.x_m"), reason),
+                ));
+            }
+            points.push(p);
+            profiles.push(read_profile(cfg, &sk, &depth_key, depth_m)?);
+            continue;
+        }
         let rk = format!("{pk}.{i}.range_m");
         let r = cfg.f64(&rk, None, Range::closed(0.0, 1e7))?;
         if let Some(&previous) = range_m.last()
@@ -116,19 +134,23 @@ fn read_water(
             return Err(cfg.error(&rk, ErrorKind::out_of_range(&rk, r.to_string(), allowed)));
         }
         range_m.push(r);
-        profiles.push(read_profile(
-            cfg,
-            &format!("{pk}.{i}.sound_speed"),
-            &depth_key,
-            depth_m,
-        )?);
+        profiles.push(read_profile(cfg, &sk, &depth_key, depth_m)?);
     }
     let first = profiles[0].clone();
     if profiles.iter().all(|p| *p == first) {
-        return Ok((first, None));
+        return Ok((first, None, None));
     }
-    Ok((first, Some(Profiles { range_m, profiles })))
+    if placed {
+        // A run's water is the blend at each point; `shoal tl` takes a plane's.
+        let placed = Placed::new(points, profiles);
+        return Ok((placed.at(0.0, 0.0), None, Some(placed)));
+    }
+    Ok((first, Some(Profiles { range_m, profiles }), None))
 }
+
+/// The water as `read_water` gives it: the profile at the source (or at the plane's
+/// origin), and the profiles at ranges or in the plane where it changes.
+type Water = (Profile, Option<Profiles>, Option<Placed>);
 
 /// One profile at `ss`: `[[depth, m/s], ...]`, `[[depth, °C, psu], ...]` (Mackenzie 1981) or
 /// `"munk"`, from the surface to `depth_m`.

@@ -174,6 +174,7 @@ mod tests {
             }),
             grid: None,
             profiles: None,
+            placed: None,
         };
         let req = Request {
             source_depth_m: 20.0,

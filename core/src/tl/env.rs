@@ -413,6 +413,7 @@ pub fn read(path: &Path) -> Result<(Ocean, EnvRequest), ConfigError> {
             bathymetry,
             grid: None,
             profiles,
+            placed: None,
         },
         EnvRequest {
             frequency_hz,

@@ -94,7 +94,7 @@ pub enum TlError {
     #[error("{path}: {message}")]
     Output { path: String, message: String },
     #[error(
-        "{channel}: `shoal tl` traces one section from its source: under a grid bathymetry give the source's point and the bearing traced, --from X,Y --bearing DEG"
+        "{channel}: `shoal tl` traces one section from its source: under a grid bathymetry, or in profiles placed at x_m, y_m, give the source's point and the bearing traced, --from X,Y --bearing DEG"
     )]
     NoPlane { channel: String },
 }
@@ -187,7 +187,7 @@ fn prepare(channel: &Path, req: &Request) -> Result<(Ocean, f64), TlError> {
             let last = req.ranges_m.last().copied().unwrap_or(0.0);
             ocean.plane(x, y, deg.to_radians(), 1.02 * last)
         }
-        None if ocean.grid.is_some() => {
+        None if ocean.grid.is_some() || ocean.placed.is_some() => {
             return Err(TlError::NoPlane {
                 channel: channel.display().to_string(),
             });

@@ -23,7 +23,7 @@ pub use bathymetry::Bathymetry;
 pub use boundary::Bottom;
 pub use profile::{Profile, Profiles};
 pub use rays::{Arrival, Fan, arrivals, tl_coherent, tl_incoherent, tl_semicoherent};
-pub use terrain::Grid;
+pub use terrain::{Grid, Placed};
 
 /// An ocean: a sound-speed profile over a seabed, flat or sloping along the path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -36,6 +36,10 @@ pub struct Ocean {
     /// Sound speed that changes with range along the path ([`Profiles`]), where it does.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub profiles: Option<Profiles>,
+    /// Profiles placed in a run's plane ([`terrain::Placed`]), where they are: each link's
+    /// plane takes its `profiles` from them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub placed: Option<terrain::Placed>,
     pub bottom: Bottom,
     /// The seabed along the path, where it is not flat at `depth_m`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -54,7 +58,21 @@ impl Ocean {
     /// Whether the ocean is the same at every range and bearing: a flat floor under one
     /// profile (one table serves every link).
     pub fn is_uniform(&self) -> bool {
-        self.is_flat() && self.profiles.is_none()
+        self.is_flat() && self.water_is_uniform()
+    }
+
+    /// Whether the water is one profile everywhere (under any floor).
+    pub fn water_is_uniform(&self) -> bool {
+        self.profiles.is_none() && self.placed.is_none()
+    }
+
+    /// Every profile the water is made of (one where it is uniform).
+    pub fn waters(&self) -> &[Profile] {
+        match (&self.placed, &self.profiles) {
+            (Some(p), _) => &p.profiles,
+            (None, Some(p)) => &p.profiles,
+            (None, None) => std::slice::from_ref(&self.profile),
+        }
     }
 
     /// The shallowest water along the path, or anywhere on a grid, m.
@@ -85,5 +103,6 @@ pub(crate) fn summer() -> Ocean {
         bathymetry: None,
         grid: None,
         profiles: None,
+        placed: None,
     }
 }

@@ -80,12 +80,10 @@ pub fn for_channel(ocean: &Ocean, snr: &Snr, range_m: Option<f64>, depths: &[f64
         bathymetry: None,
         grid: None,
         profiles: None,
+        placed: None,
         ..ocean.clone()
     };
-    let waters = ocean
-        .profiles
-        .as_ref()
-        .map_or(std::slice::from_ref(&ocean.profile), |p| &p.profiles);
+    let waters = ocean.waters();
     let reach = [ocean.depth_m, ocean.shallowest()]
         .into_iter()
         .flat_map(|d| waters.iter().map(move |p| (d, p)))

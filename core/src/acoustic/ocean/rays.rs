@@ -611,6 +611,7 @@ mod tests {
             bathymetry: None,
             grid: None,
             profiles: None,
+            placed: None,
         }
     }
 
@@ -800,6 +801,7 @@ mod tests {
             bathymetry: None,
             grid: None,
             profiles: None,
+            placed: None,
         };
         let (depths, ranges) = ([1300.0, 1000.0, 2000.0], [1000.0, 7000.0, 19_000.0, 43_000.0]);
         let on = arrivals(&ocean, 1300.0, &depths, &ranges, 1000.0, Fan::default());
@@ -864,6 +866,7 @@ mod tests {
             bathymetry: None,
             grid: None,
             profiles: None,
+            placed: None,
         };
         let ranges: Vec<f64> = (1..=200).map(|i| i as f64 * 500.0).collect();
         for theta0 in [-12.0f64, -3.0, 0.5, 7.0, 14.0] {

@@ -131,7 +131,7 @@ impl Sectors {
         for k in missing {
             let job = self.job(k);
             // (Not where the water changes in the plane: a flat floor's row differs there.)
-            let level = (self.ocean.profiles.is_none() && job.plane.is_flat()).then_some((k.zs, k.span));
+            let level = (self.ocean.water_is_uniform() && job.plane.is_flat()).then_some((k.zs, k.span));
             if let Some(l) = level {
                 if let Some(t) = self.level.get(&l) {
                     let t = t.clone();

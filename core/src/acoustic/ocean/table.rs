@@ -448,6 +448,7 @@ mod tests {
             bathymetry: None,
             grid: None,
             profiles: None,
+            placed: None,
         };
         let t = Table::build(&ocean, 25_000.0, 3_000.0, 100.0);
         for (zs, zr, r) in [

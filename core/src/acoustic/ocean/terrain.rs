@@ -56,6 +56,63 @@ impl Grid {
     }
 }
 
+/// Sound-speed profiles placed in the plane (issue 48), at `x_m, y_m`: the water at a point is
+/// their inverse-distance blend (Shepard's, weights 1/d², a profile's own water at its own
+/// point), depth by depth on the nodes of them all.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Placed {
+    pub points: Vec<[f64; 2]>,
+    pub profiles: Vec<Profile>,
+    /// The depths of every profile's nodes.
+    nodes: Vec<f64>,
+}
+
+/// Along a link's plane the water of placed profiles is taken this often, m, linear between:
+/// an inverse-distance field bends on the scale of the distance between profiles (hundreds
+/// of metres to kilometres for CTD casts from a survey).
+const PLACED_STEP_M: f64 = 50.0;
+
+impl Placed {
+    pub fn new(points: Vec<[f64; 2]>, profiles: Vec<Profile>) -> Placed {
+        let mut nodes: Vec<f64> = profiles.iter().flat_map(|p| p.z.iter().copied()).collect();
+        nodes.sort_by(f64::total_cmp);
+        nodes.dedup();
+        Placed {
+            points,
+            profiles,
+            nodes,
+        }
+    }
+
+    /// The water at (x, y).
+    pub fn at(&self, x: f64, y: f64) -> Profile {
+        if let Some(i) = self.points.iter().position(|p| *p == [x, y]) {
+            return self.profiles[i].clone();
+        }
+        let w: Vec<f64> = self
+            .points
+            .iter()
+            .map(|p| 1.0 / ((p[0] - x).powi(2) + (p[1] - y).powi(2)))
+            .collect();
+        let total: f64 = w.iter().sum();
+        let c = self
+            .nodes
+            .iter()
+            .map(|&z| {
+                w.iter()
+                    .zip(&self.profiles)
+                    .map(|(w, p)| w * p.speed(z))
+                    .sum::<f64>()
+                    / total
+            })
+            .collect();
+        Profile {
+            z: self.nodes.clone(),
+            c,
+        }
+    }
+}
+
 impl Ocean {
     /// The seabed's depth under the point (x, y) of a run's plane, m.
     pub fn floor_at(&self, x: f64, y: f64) -> f64 {
@@ -103,11 +160,12 @@ impl Ocean {
             }
             (None, None) => Vec::new(),
         };
-        let water = self.water_along(x, cos, reach_m);
+        let water = self.water_along([x, y], [cos, sin], reach_m);
         if self.is_flat() {
             return Ocean {
                 profile: water.0,
                 profiles: water.1,
+                placed: None,
                 ..self.clone()
             };
         }
@@ -138,30 +196,48 @@ impl Ocean {
         }
     }
 
-    /// The water in the plane from x along a bearing of cosine `cos`, out to `reach_m`:
-    /// the profile at the source, and where it changes along the line, the profiles where
-    /// the line crosses those of a run's plane (laid along x from x = 0, as a section is) —
-    /// exact between them, c being linear in x there and x in the distance along the line.
-    fn water_along(&self, x: f64, cos: f64, reach_m: f64) -> (Profile, Option<Profiles>) {
-        let Some(ps) = &self.profiles else {
-            return (self.profile.clone(), None);
+    /// The water in the plane from `from` along the unit vector `dir`, out to `reach_m`:
+    /// the profile at the source, and where it changes along the line, profiles along it.
+    /// Profiles placed in the plane are taken every [`PLACED_STEP_M`]; profiles at ranges
+    /// (laid along x from x = 0, as a section is) where the line crosses their x — exact
+    /// between them, c being linear in x there and x in the distance along the line.
+    fn water_along(&self, from: [f64; 2], dir: [f64; 2], reach_m: f64) -> (Profile, Option<Profiles>) {
+        let ([x, y], [cos, sin]) = (from, dir);
+        let (s, profiles): (Vec<f64>, Vec<Profile>) = match (&self.placed, &self.profiles) {
+            (Some(placed), _) => {
+                let n = (reach_m / PLACED_STEP_M).ceil().max(1.0) as usize;
+                (0..=n)
+                    .map(|i| {
+                        let d = reach_m * i as f64 / n as f64;
+                        (d, placed.at(x + d * cos, y + d * sin))
+                    })
+                    .unzip()
+            }
+            (None, Some(ps)) => crossing_x(ps, x, cos, reach_m),
+            (None, None) => return (self.profile.clone(), None),
         };
-        let mut s: Vec<f64> = ps
-            .range_m
-            .iter()
-            .map(|&r| (r - x) / cos)
-            .filter(|d| cos.abs() > 1e-12 && *d > 0.0 && *d < reach_m)
-            .collect();
-        s.push(0.0);
-        s.sort_by(f64::total_cmp);
-        s.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
-        let profiles: Vec<Profile> = s.iter().map(|&d| ps.at(x + d * cos)).collect();
         let first = profiles[0].clone();
-        if profiles.len() == 1 {
+        if profiles.iter().all(|p| *p == first) {
             return (first, None);
         }
         (first, Some(Profiles { range_m: s, profiles }))
     }
+}
+
+/// The profiles at ranges `ps` (along x) where a line from x with cosine `cos` crosses
+/// them, and at its start.
+fn crossing_x(ps: &Profiles, x: f64, cos: f64, reach_m: f64) -> (Vec<f64>, Vec<Profile>) {
+    let mut s: Vec<f64> = ps
+        .range_m
+        .iter()
+        .map(|&r| (r - x) / cos)
+        .filter(|d| cos.abs() > 1e-12 && *d > 0.0 && *d < reach_m)
+        .collect();
+    s.push(0.0);
+    s.sort_by(f64::total_cmp);
+    s.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    let profiles = s.iter().map(|&d| ps.at(x + d * cos)).collect();
+    (s, profiles)
 }
 
 #[cfg(test)]
@@ -203,6 +279,7 @@ mod tests {
                 c: vec![1500.0, 1500.0],
             },
             profiles: None,
+            placed: None,
             bottom: Bottom::Rigid,
             bathymetry,
             grid,
@@ -251,5 +328,43 @@ mod tests {
             .bathymetry
             .unwrap();
         assert!(p.d.iter().all(|&d| (d - 75.0).abs() < 1e-9));
+    }
+
+    /// Profiles placed in the plane blend by inverse distance (1/d²): a profile's own water
+    /// at its point, the mean of two halfway between them (on the nodes of both), and a
+    /// plane between them takes that water every 50 m or closer, from the source's point.
+    #[test]
+    fn placed_profiles_blend_by_inverse_distance_along_a_plane() {
+        let a = Profile {
+            z: vec![0.0, 120.0],
+            c: vec![1500.0, 1500.0],
+        };
+        let b = Profile {
+            z: vec![0.0, 60.0, 120.0],
+            c: vec![1520.0, 1490.0, 1490.0],
+        };
+        let placed = Placed::new(vec![[0.0, 0.0], [1000.0, 0.0]], vec![a.clone(), b.clone()]);
+        assert_eq!(placed.at(0.0, 0.0), a);
+        assert_eq!(placed.at(1000.0, 0.0), b);
+        let close = |p: &Profile, c: &[f64]| {
+            p.z == [0.0, 60.0, 120.0] && p.c.iter().zip(c).all(|(a, b)| (a - b).abs() < 1e-9)
+        };
+        let mid = placed.at(500.0, 0.0);
+        assert!(close(&mid, &[1510.0, 1495.0, 1495.0]), "{mid:?}");
+        // A quarter of the way: weights 1/250² and 1/750², 9 : 1.
+        assert!((placed.at(250.0, 0.0).speed(0.0) - (9.0 * 1500.0 + 1520.0) / 10.0).abs() < 1e-9);
+        let o = Ocean {
+            placed: Some(placed.clone()),
+            ..ocean(None, None)
+        };
+        let p = o.plane(0.0, 0.0, 0.0, 1000.0);
+        assert!(p.placed.is_none() && p.profile == a);
+        let along = p.profiles.unwrap();
+        assert_eq!((along.range_m.len(), along.range_m[1]), (21, 50.0));
+        assert!(close(&along.at(500.0), &mid.c));
+        // Along y from halfway, every point is as far from one as from the other: the mean.
+        let across = o.plane(500.0, 0.0, std::f64::consts::FRAC_PI_2, 1000.0);
+        let along_y = across.profiles.map_or(vec![across.profile], |p| p.profiles);
+        assert!(along_y.iter().all(|p| close(p, &mid.c)));
     }
 }
