@@ -89,10 +89,17 @@ def read_shd(path):
         return -20.0 * np.log10(np.abs(p))
 
 
+def first_strong(arrivals):
+    """The earliest delay among arrivals (delay s, amplitude dB, ...) carrying 1 % or more of
+    the point's power: the first arrival shoal's link layer reads (acoustic/ocean/table.rs)."""
+    power = [10 ** (a[1] / 10) for a in arrivals]
+    return min(a[0] for a, p in zip(arrivals, power) if p >= 0.01 * sum(power))
+
+
 def read_first_arrivals(path, nrz, nrr):
     """From Bellhop's ASCII arrivals file, per receiver depth and range: the earliest
-    arrival as (delay s, amplitude dB, surface bounces, bottom bounces), and the strongest
-    arrival's amplitude in dB."""
+    arrival as (delay s, amplitude dB, surface bounces, bottom bounces), the strongest
+    arrival's amplitude in dB, and the first strong arrival's delay (first_strong)."""
     tok = Path(path).read_text().split()
     i = 2  # '2D', the frequency
     for _ in range(3):  # source depths, receiver depths, ranges
@@ -106,7 +113,7 @@ def read_first_arrivals(path, nrz, nrr):
                     int(tok[i + 8 * a + 6]), int(tok[i + 8 * a + 7])) for a in range(narr)]
             i += 8 * narr
             if arr:
-                first[irz][irr] = (min(arr), max(a[1] for a in arr))
+                first[irz][irr] = (min(arr), max(a[1] for a in arr), first_strong(arr))
     return first
 
 
@@ -121,20 +128,21 @@ def shoal(name, f, zs, zr, ranges, option, out, extra=()):
 
 
 def shoal_tl(name, f, zs, zr, ranges, out, extra=()):
-    """`shoal tl` on the same geometry: TL [depth][range] and the earliest arrival per point,
-    as read_first_arrivals gives Bellhop's."""
+    """`shoal tl` on the same geometry: TL [depth][range] and per point the earliest arrival
+    and the first strong arrival's delay, as read_first_arrivals gives Bellhop's."""
     shoal(name, f, zs, zr, ranges, "--out", out, extra)
     def index(row):
         return (zr.index(float(row["receiver_depth_m"])), int(np.argmin(np.abs(ranges - float(row["range_m"])))))
     tl = np.full((len(zr), len(ranges)), np.nan)
     for row in csv.DictReader(open(out / "tl.csv")):
         tl[index(row)] = float(row["tl_db"])
-    first = [[None] * len(ranges) for _ in zr]
+    every = [[[] for _ in ranges] for _ in zr]
     for row in csv.DictReader(open(out / "arrivals.csv")):  # in order of delay per point
         i, k = index(row)
-        if first[i][k] is None:
-            first[i][k] = (float(row["delay_s"]), float(row["amplitude_db"]), int(row["surface_bounces"]),
-                           int(row["bottom_bounces"]))
+        every[i][k].append((float(row["delay_s"]), float(row["amplitude_db"]), int(row["surface_bounces"]),
+                            int(row["bottom_bounces"])))
+    first = [[(a[0][0], a[0][1], a[0][2], a[0][3], first_strong(a)) if a else None for a in by_range]
+             for by_range in every]
     return tl, first
 
 
@@ -149,8 +157,8 @@ def why(example):
             "weak arrival where no ray of shoal's fan arrives, so shoal's first arrival is a later path.")
     if example is None:
         return text
-    (bd, ba, bs, bb), strongest = example["bellhop"]
-    sd, sa, ss, sb = example["shoal"]
+    (bd, ba, bs, bb), strongest, _ = example["bellhop"]
+    sd, sa, ss, sb, _ = example["shoal"]
     return text + (f" The largest case: {example['ocean']}, {example['f'] / 1e3:g} kHz, receiver at "
                    f"{example['zr']:g} m, {example['r']:g} m out: Bellhop's first arrival comes at {bd:.4f} s "
                    f"({ba:.1f} dB re 1 m, {strongest - ba:.1f} dB below its strongest arrival there) after "
@@ -163,10 +171,12 @@ def readme_block(rows):
     med = [r["median_db"] for r in rows]
     p90 = [r["p90_db"] for r in rows]
     within = [r["first_arrival_within_0_1ms"] for r in rows]
+    strong = [r["first_strong_within_0_1ms"] for r in rows]
     return (f"Over {len(rows)} cases ({sum(r['points'] for r in rows)} points) the median |ΔTL| per case is "
             f"{min(med):.2f}–{max(med):.2f} dB and its 90th percentile at most {max(p90):.2f} dB; "
             f"{100 * min(within):.0f}–{100 * max(within):.0f} % of the points per case have their first "
-            f"arrivals within 0.1 ms.")
+            f"arrivals within 0.1 ms, {100 * min(strong):.0f}–{100 * max(strong):.0f} % their first strong "
+            f"arrivals (1 % of the power or more).")
 
 
 def replace_block(text, name, body):
@@ -210,6 +220,7 @@ def main():
             pairs = [(abs(first_s[i][k][0] - first_b[i][k][0][0]), i, k) for i in range(len(zr))
                      for k in range(len(ranges)) if first_s[i][k] and first_b[i][k]]
             dt = np.array([p[0] for p in pairs])
+            strong = np.array([abs(first_s[i][k][4] - first_b[i][k][2]) for _, i, k in pairs])
             worst = max(pairs)
             if worst[0] > 1e-4 and (example is None or worst[0] > example["dt"]):
                 _, i, k = worst
@@ -219,7 +230,8 @@ def main():
                              p90_db=np.percentile(d, 90), max_db=d.max(),
                              first_arrival_median_ms=1e3 * np.median(dt),
                              first_arrival_within_0_1ms=np.mean(dt <= 1e-4),
-                             first_arrival_max_ms=1e3 * dt.max()))
+                             first_arrival_max_ms=1e3 * dt.max(),
+                             first_strong_within_0_1ms=np.mean(strong <= 1e-4)))
             fig, axes = plt.subplots(1, len(zr), figsize=(7, 2.6), sharey=True, constrained_layout=True)
             for i, ax in enumerate(axes):
                 ax.plot(ranges / 1e3, tl_b[i], color="#0072B2", label="Bellhop")
@@ -246,15 +258,17 @@ def main():
              f"with Bellhop from the `{WHEEL}` wheel run as an external program. Incoherent TL, geometric "
              "beams, 2001 beams over ±80° in both; the same profile nodes, seabed half-space and Thorp "
              "attenuation. |ΔTL| over every receiver depth and range of the case; first arrival: the "
-             "largest difference of the earliest delay. Raw rows: [runs.csv](runs.csv). Targets (issue 27): "
+             "largest difference of the earliest delay; first strong arrival: the earliest carrying 1 % or more "
+             "of the point's power in each, the one shoal's link layer reads as a link's delay. Raw rows: [runs.csv](runs.csv). Targets (issue 27): "
              "median ≤ 1 dB, 90th percentile ≤ 3 dB, first arrival within 0.1 ms.", "",
-             "| ocean | frequency | points | median \\|ΔTL\\| | 90th pct | max | first arrival: median Δ | within 0.1 ms | max Δ | figure |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| ocean | frequency | points | median \\|ΔTL\\| | 90th pct | max | first arrival: median Δ | within 0.1 ms | max Δ | first strong arrival within 0.1 ms | figure |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         fig = f"{r['ocean'].replace('@', '-')}-{int(r['frequency_hz'])}.png"
         lines.append(f"| {r['ocean']} | {r['frequency_hz'] / 1e3:g} kHz | {r['points']} | {r['median_db']:.2f} dB | "
                      f"{r['p90_db']:.2f} dB | {r['max_db']:.1f} dB | {r['first_arrival_median_ms']:.4f} ms | "
                      f"{100 * r['first_arrival_within_0_1ms']:.0f} % | {r['first_arrival_max_ms']:.1f} ms | "
+                     f"{100 * r['first_strong_within_0_1ms']:.0f} % | "
                      f"[{fig}]({fig}) |")
     lines += ["", why(example), "",
               "The upslope and the shelf break have a seabed that changes along the path (their `bathymetry`, "
@@ -267,8 +281,11 @@ def main():
               "The front's water changes with range (`[[ocean.profiles]]`, written to Bellhop as 'Q' with a .ssp "
               "file): Bellhop integrates c(r, z) bilinear in each cell, shoal crosses it in steps of range, each "
               "the profile at its middle, keeping sin θ / c across each step's end. The seamount's largest "
-              "differences sit where paths graze its crest or meet its near flank steeply: a ray coming down "
-              "at 52° or more leaves the 19° flank backwards, which shoal stops and Bellhop traces back."]
+              "differences sit at the shadow edges its corners cast: rays launched either side of 23.715° "
+              "from 1000 m meet the floor either side of the foot of the flank (10 km) and reach 23 km 150 m "
+              "apart in depth, with no ray of shoal's between (a receiver at 200 m there gets a later path), "
+              "while Bellhop's beams, having a width, fill the gap. A ray coming down onto the 19° near flank "
+              "at 52° or more leaves it backwards, which shoal stops and Bellhop traces back."]
     (results / "README.md").write_text("\n".join(lines) + "\n")
     readme = ROOT / "docs/cross-checks.md"
     text = replace_block(readme.read_text(), "bellhop", readme_block(rows))
