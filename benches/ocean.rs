@@ -3,6 +3,7 @@
 //! (the bundled summer profile) on every core, one lookup in it, and a network-only run of
 //! 1,000 nodes (bench-uan-200's setup, `scenarios/ocean-summer-swarm.toml` at 1,000 nodes
 //! for 60 s) through the rays against the same run on straight lines, the table built before;
+//! the Munk ocean's table over 5 km at 25 kHz;
 //! and the table of a CTD cast of 10 points against one of 10,000 points of the same
 //! thermocline (issue 47: the fine cast is traced as its shape needs, `Profile::simplified`).
 //!
@@ -24,6 +25,15 @@ fn ocean(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("table_summer_5km_200m_25khz", |b| {
         b.iter(|| black_box(Table::build(&o, 25_000.0, 5_000.0, 200.0).tl_db.len()))
+    });
+    // The Munk ocean's table (channel-models/ocean-munk.toml) over 5 km of range and its
+    // whole 5000 m of water, at 25 kHz (issue 48's bound: 1 s).
+    let munk = {
+        let cfg = shoal::scenario::SourceFile::load(&root.join("channel-models/ocean-munk.toml")).unwrap();
+        shoal::scenario::ocean::read(&mut shoal::scenario::Config::new(cfg, &[]).unwrap(), "ocean").unwrap()
+    };
+    g.bench_function("table_munk_5km_5000m_25khz", |b| {
+        b.iter(|| black_box(Table::build(&munk, 25_000.0, 5_000.0, 5_000.0).tl_db.len()))
     });
     let t = Table::build(&o, 25_000.0, 5_000.0, 200.0);
     g.bench_function("path_lookup", |b| {

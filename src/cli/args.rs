@@ -168,7 +168,7 @@ pub(super) enum Command {
         /// Output folder [default: results/tl/<channel file name>/].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Refuse a request estimated to take more ray steps than this (the Munk ocean to 60 km: 6.9e7).
+        /// Refuse a request estimated to take more ray steps than this (the Munk ocean to 60 km: 1.2e7).
         #[arg(long, default_value_t = tl::DEFAULT_MAX_RAY_STEPS, value_parser = positive)]
         max_ray_steps: f64,
         /// How a point's arrivals sum into TL: coherent (their phases), incoherent (their

@@ -6,9 +6,12 @@ use crate::acoustic::propagation::mackenzie;
 
 use super::{Config, ConfigError, ErrorKind, Range};
 
-/// Spacing of the nodes of a profile given by a formula (`"munk"`), m: Munk's curvature is
-/// below 2e-6 s⁻¹/m, so linear segments of 10 m are within 0.03 m/s of it.
-const FORMULA_STEP_M: f64 = 10.0;
+/// Spacing at which a profile given by a formula (`"munk"`) is sampled before it is
+/// simplified as a cast is (to [`PROFILE_TOLERANCE_MPS`], its axis kept), m: Munk's
+/// curvature is below 2e-4 s⁻¹/m, so segments of 1 m are within 3e-5 m/s of it; the nodes
+/// kept, within 0.05 m/s, lie every 30 m near the surface and up to a kilometre apart in the
+/// deep, where it is almost straight (44 nodes for 5000 m of water instead of 501 at 10 m).
+const FORMULA_STEP_M: f64 = 1.0;
 
 /// A tabulated profile's nodes closer than this to the line through their neighbours are
 /// merged before tracing, m/s: below Mackenzie's (1981) equation's standard error of
@@ -203,7 +206,7 @@ fn read_profile(cfg: &mut Config, ss: &str, depth_key: &str, depth_m: f64) -> Re
         Profile { z, c }.simplified(PROFILE_TOLERANCE_MPS)
     } else {
         cfg.one_of(ss, None, &["munk"])?;
-        Profile::munk(depth_m, FORMULA_STEP_M)
+        Profile::munk_simplified(depth_m, FORMULA_STEP_M, PROFILE_TOLERANCE_MPS)
     })
 }
 

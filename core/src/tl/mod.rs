@@ -58,8 +58,8 @@ impl Mode {
     }
 }
 
-/// `shoal tl`'s default budget: 1e10 estimated ray steps, 144 times the bundled Munk ocean's
-/// to 60 km (6.9e7, traced in 0.9 s here for 3 depths × 60 ranges), and the memory a run may
+/// `shoal tl`'s default budget: 1e10 estimated ray steps, 860 times the bundled Munk ocean's
+/// to 60 km (1.2e7, traced in 0.1 s here for 3 depths × 60 ranges), and the memory a run may
 /// take by default (`limits.max_memory_gb`).
 pub const DEFAULT_MAX_RAY_STEPS: f64 = 1e10;
 pub const DEFAULT_MAX_MEMORY_GB: f64 = crate::scenario::budget::DEFAULT_MAX_MEMORY_GB;

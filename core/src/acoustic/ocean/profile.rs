@@ -7,9 +7,12 @@ use serde::Serialize;
 /// 2nd ed., Eq. 5.98): c(z) = 1500 (1 + ε (η − 1 + e^(−η))), η = 2 (z − 1300) / 1300,
 /// ε = 0.00737.
 pub fn munk(z_m: f64) -> f64 {
-    let eta = 2.0 * (z_m - 1300.0) / 1300.0;
+    let eta = 2.0 * (z_m - MUNK_AXIS_M) / MUNK_AXIS_M;
     1500.0 * (1.0 + 0.00737 * (eta - 1.0 + (-eta).exp()))
 }
+
+/// The depth of the Munk profile's axis, its minimum, m.
+pub const MUNK_AXIS_M: f64 = 1300.0;
 
 /// A piecewise-linear profile from the surface (z = 0) to the seabed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -27,6 +30,32 @@ impl Profile {
         let z: Vec<f64> = (0..=n).map(|i| (i as f64 * step_m).min(depth_m)).collect();
         let c = z.iter().map(|&z| munk(z)).collect();
         Profile { z, c }
+    }
+
+    /// The Munk profile down to `depth_m` as the rays trace it: sampled every `step_m` and
+    /// [`Profile::simplified`] to `tolerance_mps` on either side of its axis (1300 m), which
+    /// stays a node, so that a source on the axis is one on the profile's minimum (issue 48).
+    pub fn munk_simplified(depth_m: f64, step_m: f64, tolerance_mps: f64) -> Profile {
+        let fine = Profile::munk(depth_m, step_m);
+        let Some(axis) = fine
+            .z
+            .iter()
+            .position(|&z| z == MUNK_AXIS_M)
+            .filter(|&i| i + 1 < fine.z.len())
+        else {
+            return fine.simplified(tolerance_mps);
+        };
+        let part = |r: std::ops::RangeInclusive<usize>| {
+            Profile {
+                z: fine.z[r.clone()].to_vec(),
+                c: fine.c[r].to_vec(),
+            }
+            .simplified(tolerance_mps)
+        };
+        let (mut upper, lower) = (part(0..=axis), part(axis..=fine.z.len() - 1));
+        upper.z.extend(&lower.z[1..]);
+        upper.c.extend(&lower.c[1..]);
+        upper
     }
 
     /// The profile with the nodes dropped that the straight line between the nodes kept on
@@ -294,5 +323,24 @@ mod tests {
             ..ps
         };
         assert_eq!(at_source.steps(500.0).walls[0], 5.0);
+    }
+
+    /// Munk as the rays trace it: within 0.05 m/s of the formula everywhere (checked every
+    /// 0.5 m), its axis a node, and 44 nodes for 5000 m of water.
+    #[test]
+    fn munk_is_traced_as_its_shape_needs_with_its_axis_a_node() {
+        let p = Profile::munk_simplified(5000.0, 1.0, 0.05);
+        assert_eq!(p.z.len(), 44);
+        let axis = p.z.iter().position(|&z| z == MUNK_AXIS_M).unwrap();
+        assert!(p.is_minimum(axis, MUNK_AXIS_M));
+        for i in 0..=10_000 {
+            let z = i as f64 * 0.5;
+            assert!((p.speed(z) - munk(z)).abs() <= 0.05 + 1e-9, "{z} m");
+        }
+        // Shallower than the axis, the profile is simplified whole.
+        assert_eq!(
+            Profile::munk_simplified(1000.0, 1.0, 0.05).z.last(),
+            Some(&1000.0)
+        );
     }
 }
