@@ -45,6 +45,8 @@ pub(super) struct Tube {
     pub(super) cs: f64,
     pub(super) range: f64,
     pub(super) absorption_per_m: f64,
+    /// How often the pair's tube has turned over (its caustics) up to this range.
+    pub(super) caustics: u32,
 }
 
 /// The receivers of a fan: their depths, the sound speed and the caustic floor at each, and
@@ -137,6 +139,7 @@ pub(super) fn across_a_bounce(
                 tube.range,
                 r.floors[di],
                 tube.absorption_per_m,
+                tube.caustics,
             );
             if !is_before {
                 e.surface_bounces = more.surface;
@@ -149,7 +152,7 @@ pub(super) fn across_a_bounce(
 }
 
 /// The eigenray to depth `zr` at `range` that rays `a` and `b` (launched at `launch.0` and
-/// `launch.1`, `launch.2` apart) bracket.
+/// `launch.1`, `launch.2` apart) bracket, their tube having passed `caustics` caustics.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn eigenray(
     a: &Sample,
@@ -161,6 +164,7 @@ pub(super) fn eigenray(
     range: f64,
     floor: f64,
     absorption_per_m: f64,
+    caustics: u32,
 ) -> Arrival {
     let w = (zr - a.z) / (b.z - a.z);
     let lerp = |x: f64, y: f64| x + w * (y - x);
@@ -180,20 +184,24 @@ pub(super) fn eigenray(
     };
     let absorbed = (-absorption_per_m * lerp(a.path_m, b.path_m)).exp();
     // Each bounce turns the tube over (∂z/∂θ₀ changes sign), and so does each caustic: a
-    // tube turned over more often than it bounced passed an odd number of caustics.
+    // tube turned over more often than it bounced passed an odd number of caustics. Each
+    // caustic takes π/2 from the phase (Jensen et al. §3.3.2); the count of the pair's
+    // caustics, taken range by range, keeps the parity the tube has here.
     let flipped = (dz_dtheta < 0.0) != ((a.surface + a.bottom) % 2 == 1);
-    let caustic = if flipped {
-        -std::f64::consts::FRAC_PI_2
+    let count = if (caustics % 2 == 1) == flipped {
+        caustics
     } else {
-        0.0
+        caustics + 1
     };
+    let caustic = -std::f64::consts::FRAC_PI_2 * f64::from(count % 4);
     // At a fixed range the delay grows with depth as the vertical slowness sin θ / c, which
     // varies about linearly across the tube: each ray's delay is carried to the receiver's
     // depth by the trapezoid rule, then the two averaged.
     let (sa, sb) = (a.sin / a.c, b.sin / b.c);
     let s_r = lerp(sa, sb);
     let carried = |x: &Sample, sx: f64| x.delay_s + (zr - x.z) * 0.5 * (sx + s_r);
-    // arg R is kept in [−π, π) along the ray (see `trace`).
+    // arg R is kept in [−π, π) along the ray (see `trace`), and the caustics take at most
+    // 3π/2: one turn brings the phase back there.
     let phase = refl_arg + caustic;
     let phase = if phase < -PI { phase + TAU } else { phase };
     Arrival {

@@ -36,6 +36,9 @@ pub struct Fan {
     /// A ray stops once its bounces have taken more than this from it (dB of power, 20 log10
     /// of the product of |R|); ∞ traces every ray to the last range.
     pub max_bounce_loss_db: f64,
+    /// Whether the arrivals' phases count every caustic their paths passed (coherent TL;
+    /// a few per cent of a table's time) or only their parity.
+    pub caustics: bool,
 }
 
 impl Default for Fan {
@@ -50,6 +53,7 @@ impl Default for Fan {
             rays: 2001,
             max_deg: 80.0,
             max_bounce_loss_db: -20.0 * 0.005f64.log10(),
+            caustics: true,
         }
     }
 }
@@ -490,6 +494,11 @@ pub fn arrivals_by_range(
         let mut speeds: Vec<f64> = receiver_depths.iter().map(|&z| ocean.profile.speed(z)).collect();
         let mut floors = vec![0.0; receiver_depths.len()];
         let mut at: Vec<Vec<Arrival>> = vec![Vec::new(); receiver_depths.len()];
+        // Per pair of neighbouring rays: how often its tube, unfolded about the bounces, has
+        // turned over so far (launched, the steeper ray is the deeper) — once at each
+        // caustic, counted range by range, its parity whether it is turned over now (issue
+        // 48: a path past two caustics gets −π, not the 0 its parity gives).
+        let mut tubes: Vec<u32> = vec![0; if fan.caustics { n - 1 } else { 0 }];
         for (k, &range) in ranges.iter().enumerate() {
             if let Some(w) = &water {
                 // The water at the receivers' range.
@@ -505,13 +514,20 @@ pub fn arrivals_by_range(
             for (i, pair) in row.windows(2).enumerate() {
                 let (a, b) = (&pair[0], &pair[1]);
                 let launches = (launch[i], launch[i + 1], step);
-                if a.surface != b.surface || a.bottom != b.bottom {
+                let same = a.surface == b.surface && a.bottom == b.bottom;
+                if fan.caustics && same && a.z != b.z {
+                    let over = (b.z < a.z) as u32 ^ ((a.surface + a.bottom) & 1);
+                    tubes[i] += over ^ (tubes[i] & 1);
+                }
+                let caustics = tubes.get(i).copied().unwrap_or(0);
+                if !same {
                     // One bounce apart: the pair straddles a boundary near this range.
                     let tube = Tube {
                         launches,
                         cs,
                         range,
                         absorption_per_m,
+                        caustics,
                     };
                     let receivers = Receivers {
                         depths: receiver_depths,
@@ -542,6 +558,7 @@ pub fn arrivals_by_range(
                         range,
                         floors[di],
                         absorption_per_m,
+                        caustics,
                     ));
                 }
             }
@@ -987,6 +1004,40 @@ mod tests {
                         && (x.amplitude - y.amplitude).abs() < 1e-9 * x.amplitude
                 );
             }
+        }
+    }
+
+    /// In the deep sound channel a refracted path passes a caustic at every turn of its
+    /// family's envelope (issue 48): counted range by range, paths that never touched a
+    /// boundary reach 60 km with −π/2 per caustic: one past one, and one past two (−π), which
+    /// the tube's parity alone would give as 0.
+    #[test]
+    fn refracted_paths_count_every_caustic_they_pass() {
+        let ocean = Ocean {
+            profile: Profile::munk(5000.0, 10.0),
+            ..isovelocity(5000.0, Bottom::Vacuum)
+        };
+        let ranges: Vec<f64> = (1..=120).map(|i| i as f64 * 500.0).collect();
+        let got = arrivals(&ocean, 1000.0, &[1000.0], &ranges, 1000.0, Fan::default());
+        let refracted: Vec<f64> = got[0]
+            .last()
+            .unwrap()
+            .iter()
+            .filter(|a| a.surface_bounces + a.bottom_bounces == 0)
+            .map(|a| a.phase_rad)
+            .collect();
+        let quarter = std::f64::consts::FRAC_PI_2;
+        assert!(
+            refracted
+                .iter()
+                .all(|p| (p / quarter - (p / quarter).round()).abs() < 1e-9),
+            "{refracted:?}"
+        );
+        for want in [-quarter, -PI] {
+            assert!(
+                refracted.iter().any(|p| (p - want).abs() < 1e-9),
+                "no phase {want}: {refracted:?}"
+            );
         }
     }
 }

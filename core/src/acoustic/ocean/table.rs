@@ -64,6 +64,8 @@ pub(super) const TABLE_FAN: Fan = Fan {
     rays: 1001,
     max_deg: 80.0,
     max_bounce_loss_db: 60.0,
+    // A run's links sum their arrivals' powers: no phase is read.
+    caustics: false,
 };
 /// The sound speed the first-arrival delays are referred to, m/s (any constant would do).
 pub const C_REF: f64 = 1500.0;
