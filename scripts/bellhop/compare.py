@@ -56,6 +56,8 @@ CASES = {
     # (300, 700) due east crosses (`shoal tl --from --bearing`), the crest 50 m deep 700 m out.
     "ocean-ridge@across": (20.0, [10.0, 30.0, 45.0], np.linspace(100, 1900, 37), [10_000.0, 25_000.0],
                            ["--from", "300,700", "--bearing", "0"]),
+    # A surface duct: trapped and leaking rays side by side (issue 48's phantom arrivals).
+    "ocean-duct": (20.0, [10.0, 40.0, 100.0], np.linspace(100, 6000, 60), [10_000.0, 25_000.0]),
     # Water that changes with range (a front from summer to winter water, 2-3 km; .ssp, 'Q').
     "ocean-front": (20.0, [10.0, 50.0, 150.0], np.linspace(100, 6000, 60), [10_000.0, 25_000.0]),
     "ocean-seamount": (1000.0, [200.0, 1000.0, 3000.0], np.linspace(1000, 60_000, 60), [1_000.0, 10_000.0]),
@@ -294,7 +296,13 @@ def main():
               "from 1000 m meet the floor either side of the foot of the flank (10 km) and reach 23 km 150 m "
               "apart in depth, with no ray of shoal's between (a receiver at 200 m there gets a later path), "
               "while Bellhop's beams, having a width, fill the gap. A ray coming down onto the 19° near flank "
-              "at 52° or more leaves it backwards, which shoal stops and Bellhop traces back."]
+              "at 52° or more leaves it backwards, which shoal stops and Bellhop traces back.", "",
+              "The surface duct keeps its shallow rays in the mixed layer and lets the steeper ones leak into "
+              "the thermocline. TL agrees to tenths of a dB; below the duct shoal's earliest arrivals are weak "
+              "paths (some 20 dB under the point's power) up to 27 ms before Bellhop's earliest, which has no "
+              "such path, while the first strong arrivals agree (91 %). Rays whose turning points differ by "
+              "two or more (one trapped, one leaked) are not the pairs that give them: refusing those pairs "
+              "changed no arrival here."]
     (results / "README.md").write_text("\n".join(lines) + "\n")
     readme = ROOT / "docs/cross-checks.md"
     text = replace_block(readme.read_text(), "bellhop", readme_block(rows))

@@ -39,6 +39,47 @@ impl Bathymetry {
     pub fn shallowest(&self) -> f64 {
         self.d.iter().copied().fold(f64::INFINITY, f64::min)
     }
+
+    /// Where an arc from range `r0` to `r_end` first meets this seabed, and the seabed's slope
+    /// there: `depth_at(dr)` is the arc's depth `dr` beyond `r0` (monotonic along one arc), and
+    /// `level(m)` the `dr` where the arc's slope is `m`. Between two points of the bathymetry the
+    /// seabed is a line and the arc a circle, so their difference is convex or concave: its sign
+    /// at the ends and at its extremum finds every crossing, then bisection the first to 10⁻⁹ m.
+    pub(super) fn first_hit(
+        &self,
+        r0: f64,
+        r_end: f64,
+        depth_at: impl Fn(f64) -> f64,
+        level: impl Fn(f64) -> Option<f64>,
+    ) -> Option<(f64, f64)> {
+        let mut i = self.segment(r0);
+        let mut ra = r0;
+        while ra < r_end {
+            let rb = self.r.get(i + 1).map_or(r_end, |&next| next.min(r_end));
+            let (_, m) = self.in_segment(i, ra);
+            // Below the seabed where positive.
+            // The arc starts in the water (a reflected ray a nanometre above the seabed).
+            let f = |x: f64| depth_at(x - r0) - self.in_segment(i, x).0;
+            let mut xs = vec![ra];
+            if let Some(dr) = level(m).filter(|dr| *dr > ra - r0 && *dr < rb - r0) {
+                xs.push(r0 + dr);
+            }
+            xs.push(rb);
+            for w in xs.windows(2) {
+                if f(w[1]) >= 0.0 {
+                    let (mut lo, mut hi) = (w[0], w[1]);
+                    while hi - lo > 1e-9 * (1.0 + hi) {
+                        let mid = 0.5 * (lo + hi);
+                        if f(mid) >= 0.0 { hi = mid } else { lo = mid }
+                    }
+                    return Some((lo, m));
+                }
+            }
+            ra = rb;
+            i += 1;
+        }
+        None
+    }
 }
 
 #[cfg(test)]

@@ -6,7 +6,9 @@
 //! ξ = cos θ / c and its grazing angle θ (positive downwards) turns at the constant rate
 //! dθ/ds = −ξ g: it is an arc of a circle, traced here exactly from layer boundary to layer
 //! boundary, turning point or bounce, never by small steps. The surface reflects with −1, the
-//! seabed with its plane-wave coefficient ([`Bottom::reflection`]).
+//! seabed with its plane-wave coefficient ([`Bottom::reflection`]). Water that changes with
+//! range is crossed in steps of range, each a depth-dependent ocean
+//! ([`Profiles::steps`](super::profile::Profiles::steps)).
 //!
 //! Arrivals at a receiver come from a fan of rays: two neighbouring rays that reach the
 //! receiver's range with the same bounces on either side of its depth bracket an eigenray.
@@ -149,9 +151,11 @@ fn arc_delay(theta_a: f64, gd_a: f64, theta_b: f64, sin_b: f64, s: f64, xi: f64)
 }
 
 /// Traces one ray launched at grazing angle `theta0` from depth `zs` and hands `emit` where it
-/// crosses each of the increasing `ranges`, in order; returns how many it reached.
+/// crosses each of the increasing `ranges`, in order; returns how many it reached. In water
+/// that changes with range (`water`) each arc also ends at its step's end, where the ray
+/// enters the next step's profile keeping sin θ / c (a ray that would turn back stops).
 ///
-/// Under a bathymetry each arc is cut where it meets the seabed ([`seabed_hit`]) and reflected
+/// Under a bathymetry each arc is cut where it meets the seabed ([`Bathymetry::first_hit`](super::Bathymetry::first_hit)) and reflected
 /// about the seabed's local slope α there: the grazing angle for the reflection coefficient is
 /// θ − α and the ray leaves at 2α − θ (Snell's invariant ξ is the new angle's). A ray that an
 /// upslope turns back towards the source (|2α − θ| ≥ 90°) stops, as its path back is no
@@ -289,7 +293,7 @@ fn trace(
         let slope = ocean.bathymetry.as_ref().and_then(|b| {
             // Where the arc's slope dz/dr = tan θ equals m (sin θ = m / √(1 + m²)).
             let level = |m: f64| (g != 0.0).then(|| (sin_a - m / m.hypot(1.0)) / (xi * g));
-            match seabed_hit(b, r, r_end, |dr| point(dr).3, level) {
+            match b.first_hit(r, r_end, |dr| point(dr).3, level) {
                 Some((hit, m)) => {
                     let (_, th, ss, zz) = point(hit - r);
                     (r_end, z_end, theta_end, s, turned, crossing) = (hit, zz, th, ss, false, false);
@@ -377,47 +381,6 @@ fn trace(
         }
     }
     reached
-}
-
-/// Where an arc from range `r0` to `r_end` first meets the seabed `b`, and the seabed's slope
-/// there: `depth_at(dr)` is the arc's depth `dr` beyond `r0` (monotonic along one arc), and
-/// `level(m)` the `dr` where the arc's slope is `m`. Between two points of the bathymetry the
-/// seabed is a line and the arc a circle, so their difference is convex or concave: its sign
-/// at the ends and at its extremum finds every crossing, then bisection the first to 10⁻⁹ m.
-fn seabed_hit(
-    b: &super::Bathymetry,
-    r0: f64,
-    r_end: f64,
-    depth_at: impl Fn(f64) -> f64,
-    level: impl Fn(f64) -> Option<f64>,
-) -> Option<(f64, f64)> {
-    let mut i = b.segment(r0);
-    let mut ra = r0;
-    while ra < r_end {
-        let rb = b.r.get(i + 1).map_or(r_end, |&next| next.min(r_end));
-        let (_, m) = b.in_segment(i, ra);
-        // Below the seabed where positive.
-        // The arc starts in the water (a reflected ray a nanometre above the seabed).
-        let f = |x: f64| depth_at(x - r0) - b.in_segment(i, x).0;
-        let mut xs = vec![ra];
-        if let Some(dr) = level(m).filter(|dr| *dr > ra - r0 && *dr < rb - r0) {
-            xs.push(r0 + dr);
-        }
-        xs.push(rb);
-        for w in xs.windows(2) {
-            if f(w[1]) >= 0.0 {
-                let (mut lo, mut hi) = (w[0], w[1]);
-                while hi - lo > 1e-9 * (1.0 + hi) {
-                    let mid = 0.5 * (lo + hi);
-                    if f(mid) >= 0.0 { hi = mid } else { lo = mid }
-                }
-                return Some((lo, m));
-            }
-        }
-        ra = rb;
-        i += 1;
-    }
-    None
 }
 
 /// Every arrival at each receiver depth and range, for a source at `zs` and `frequency_hz`

@@ -288,6 +288,16 @@ mod tests {
     use crate::acoustic::ocean::table::TABLE_FAN;
     use crate::acoustic::ocean::{Grid, Profile, Profiles, rays, summer};
 
+    /// The table's first arrival: the earliest with 1 % of the power or more.
+    fn first_strong(arrivals: &[rays::Arrival]) -> f64 {
+        let total: f64 = arrivals.iter().map(|a| a.amplitude * a.amplitude).sum();
+        arrivals
+            .iter()
+            .filter(|a| a.amplitude * a.amplitude >= 0.01 * total)
+            .map(|a| a.delay_s)
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Summer water (channel-models/ocean-summer.toml) over sand, 200 m deep, with a ridge
     /// along y at x = 1 km rising to 50 m (the bundled channel-models/ridge.csv's shape).
     fn ridge() -> Ocean {
@@ -348,14 +358,7 @@ mod tests {
             let tl = rays::tl_incoherent(exact);
             if tl.is_finite() && p.tl_db.is_finite() {
                 diffs.push((p.tl_db - tl).abs());
-                // The table's first arrival: the earliest with 1 % of the power or more.
-                let total: f64 = exact.iter().map(|a| a.amplitude * a.amplitude).sum();
-                let first = exact
-                    .iter()
-                    .filter(|a| a.amplitude * a.amplitude >= 0.01 * total)
-                    .map(|a| a.delay_s)
-                    .fold(f64::INFINITY, f64::min);
-                delays.push((p.first_s - first).abs());
+                delays.push((p.first_s - first_strong(exact)).abs());
             }
         }
         let q = |d: &mut Vec<f64>, p: usize| {
@@ -396,13 +399,7 @@ mod tests {
         let f = 25_000.0;
         let first = |o: &Ocean, r: f64| {
             let a = &rays::arrivals(o, 20.0, &[10.0], &[r], f, TABLE_FAN)[0][0];
-            let total: f64 = a.iter().map(|a| a.amplitude * a.amplitude).sum();
-            let t = a
-                .iter()
-                .filter(|a| a.amplitude * a.amplitude >= 0.01 * total)
-                .map(|a| a.delay_s)
-                .fold(f64::INFINITY, f64::min);
-            (t, rays::tl_incoherent(a))
+            (first_strong(a), rays::tl_incoherent(a))
         };
         let mut rows = Paths::Sectors(Box::new(Sectors::new(&front, f, 6_000.0, vec![10.0, 20.0])));
         let p = rows.path([100.0, 0.0], [5100.0, 0.0], 20.0, 10.0).unwrap();
