@@ -81,7 +81,37 @@ function ratioColour(r) {
   return `hsl(${h}, 80%, 40%)`;
 }
 
-const api = { indexAt, linkRatios, packetsAt, plansAt, bounds, scaleBar, ratioColour };
+// The sea floor's depth at (x, y): bilinear between the page's nodes (`shoal view`'s
+// Seabed), the edge continuing beyond them, as a grid bathymetry is read.
+function floorAt(seabed, x, y) {
+  const { x0, y0, dx, dy, n, depth } = seabed;
+  const axis = (v, v0, dv) => {
+    const u = Math.max(0, Math.min(n - 1, (v - v0) / dv)), i = Math.min(n - 2, Math.floor(u));
+    return [i, u - i];
+  };
+  const [i, wx] = axis(x, x0, dx), [j, wy] = axis(y, y0, dy);
+  const d = (a, b) => depth[b * n + a];
+  return (1 - wy) * ((1 - wx) * d(i, j) + wx * d(i + 1, j)) + wy * ((1 - wx) * d(i, j + 1) + wx * d(i + 1, j + 1));
+}
+
+// The sea floor along the line from point a to point b, at k + 1 evenly spaced points:
+// [[distance from a, depth], ...].
+function section(seabed, a, b, k) {
+  const len = Math.hypot(b[0] - a[0], b[1] - a[1]), out = [];
+  for (let s = 0; s <= k; s++) {
+    const f = s / k;
+    out.push([f * len, floorAt(seabed, a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))]);
+  }
+  return out;
+}
+
+// Light (shallow) to dark (deep) blue, for a depth between the shallowest and the deepest.
+function depthColour(d, lo, hi) {
+  const f = hi > lo ? (d - lo) / (hi - lo) : 0;
+  return `hsl(205, 45%, ${Math.round(88 - 40 * Math.max(0, Math.min(1, f)))}%)`;
+}
+
+const api = { indexAt, linkRatios, packetsAt, plansAt, bounds, scaleBar, ratioColour, floorAt, section, depthColour };
 if (typeof module !== "undefined" && module.exports) module.exports = api;
 
 // ---------------------------------------------------------------------------------------
@@ -109,6 +139,16 @@ function runPage(data) {
   if (!trails) notes.push(`trails hidden: ${data.agents.length} agents`);
 
   const map = element("canvas", { id: "map", width: 720, height: 720 });
+  // The side view: the sea floor between the leader and a chosen vehicle, and their depths.
+  const seabed = data.seabed && data.agents.every((a) => a.depth_m !== null) ? data.seabed : null;
+  const side = element("canvas", { id: "side", width: 720, height: 180 });
+  const sideAgent = element("select", { id: "side-agent" });
+  data.agents.slice(1).forEach((a, k) => sideAgent.append(element("option", { value: k + 1 }, a.name)));
+  sideAgent.value = String(data.agents.length - 1);
+  sideAgent.addEventListener("change", () => draw());
+  const depths = seabed ? seabed.depth.filter(isFinite) : [];
+  const [shallowest, deepest] = [Math.min(...depths), Math.max(...depths)];
+  if (seabed) notes.push(`sea floor shaded from ${fmt(shallowest, 0)} m (light) to ${fmt(deepest, 0)} m (dark)`);
   const charts = [
     ["formation error, m", data.formation_error, 3],
     ["λ2 of the graph in use", data.lambda2, 3],
@@ -131,10 +171,11 @@ function runPage(data) {
     element("h1", {}, data.title),
     element("p", { id: "notes", class: "notes" }, notes.join("; ")),
     element("div", { class: "controls" }, play, element("label", {}, "speed ", speed), slider, clock),
-    element("div", { class: "main" }, element("div", { class: "mapbox" }, map, tip),
+    element("div", { class: "main" }, element("div", { class: "mapbox" }, map, tip,
+      ...(seabed ? [element("div", { class: "sidebox" }, element("label", {}, "side view: the leader and ", sideAgent), side)] : [])),
       element("div", { class: "side" }, ...charts.map((c) => element("figure", {}, element("figcaption", {}, c.label), c.canvas)),
         element("details", {}, element("summary", {}, "summary.csv"), summary))),
-    element("p", { class: "legend" }, "● true position   ○ estimate (Eq. 16)   + formation slot   — link in use (red: lost, green: delivered)   · packet in flight   ┄ DPC plan   ▭ obstacle"));
+    element("p", { class: "legend" }, "● true position   ○ estimate (Eq. 16)   + formation slot   — link in use (red: lost, green: delivered)   · packet in flight   ┄ DPC plan   ▭ obstacle   blue shading: the sea floor, darker deeper"));
 
   const box = bounds(data);
   const scale = Math.min(map.width / (box[2] - box[0]), map.height / (box[3] - box[1]));
@@ -143,6 +184,17 @@ function runPage(data) {
   function drawMap() {
     const g = map.getContext("2d"), i = state.index, t = data.times[i];
     g.clearRect(0, 0, map.width, map.height);
+    if (seabed) {
+      // Each cell of the sea floor shaded by the depth at its middle.
+      for (let j = 0; j + 1 < seabed.n; j++) {
+        for (let k = 0; k + 1 < seabed.n; k++) {
+          const x = seabed.x0 + (k + 0.5) * seabed.dx, y = seabed.y0 + (j + 0.5) * seabed.dy;
+          const [u0, v0] = px(x - 0.5 * seabed.dx, y - 0.5 * seabed.dy), [u1, v1] = px(x + 0.5 * seabed.dx, y + 0.5 * seabed.dy);
+          g.fillStyle = depthColour(floorAt(seabed, x, y), shallowest, deepest);
+          g.fillRect(Math.min(u0, u1), Math.min(v0, v1), Math.abs(u1 - u0) + 1, Math.abs(v1 - v0) + 1);
+        }
+      }
+    }
     g.fillStyle = "#ddd";
     for (const [ax, ay, bx, by] of data.obstacles) {
       const [u0, v0] = px(ax, ay), [u1, v1] = px(bx, by);
@@ -230,8 +282,30 @@ function runPage(data) {
     tip.style.display = "block";
   }
 
+  function drawSide() {
+    const g = side.getContext("2d"), w = side.width, h = side.height, i = state.index;
+    const lead = data.agents[0], other = data.agents[+sideAgent.value];
+    const a = [lead.x[i], lead.y[i]], b = [other.x[i], other.y[i]];
+    const floor = section(seabed, a, b, 100), len = floor[floor.length - 1][0];
+    const bottom = Math.max(...floor.map(([, d]) => d), lead.depth_m, other.depth_m) * 1.1;
+    const u = (s) => 40 + (w - 60) * s / Math.max(len, 1e-9), v = (d) => 10 + (h - 35) * d / bottom;
+    g.clearRect(0, 0, w, h);
+    g.fillStyle = "#eef6fb"; g.fillRect(u(0), v(0), u(len) - u(0), v(bottom) - v(0));
+    g.fillStyle = "#b9a27f"; g.beginPath(); g.moveTo(u(0), v(bottom));
+    for (const [s, d] of floor) g.lineTo(u(s), v(d));
+    g.lineTo(u(len), v(bottom)); g.closePath(); g.fill();
+    for (const [s, ag, colour] of [[0, lead, "#c60"], [len, other, "#246"]]) {
+      g.fillStyle = colour; g.beginPath(); g.arc(u(s), v(ag.depth_m), 4, 0, 2 * Math.PI); g.fill();
+      g.fillText(ag.name, Math.min(u(s) + 6, w - 60), v(ag.depth_m) - 6);
+    }
+    g.fillStyle = "#000"; g.font = "11px sans-serif";
+    g.fillText("0 m", 0, v(0) + 4); g.fillText(`${fmt(bottom, 0)} m`, 0, v(bottom));
+    g.fillText(`${fmt(len, 0)} m from the leader, depth downwards`, w - 280, h - 6);
+  }
+
   function draw() {
     drawMap();
+    if (seabed) drawSide();
     charts.forEach(drawChart);
     slider.value = String(state.index);
     clock.textContent = `t = ${data.times[state.index].toFixed(1)} s of ${t1} s`;
@@ -280,6 +354,8 @@ function runPage(data) {
     // What is drawn now: each agent's true position, estimate and slot at the current time.
     drawn: () => data.agents.map((a) => ({ id: a.id, name: a.name, x: a.x[state.index], y: a.y[state.index], xhat: a.xhat[state.index], yhat: a.yhat[state.index] })),
     notes: () => notes.slice(),
+    seabed: () => seabed,
+    side: () => (seabed ? { agent: +sideAgent.value, floor: section(seabed, [data.agents[0].x[state.index], data.agents[0].y[state.index]], [data.agents[+sideAgent.value].x[state.index], data.agents[+sideAgent.value].y[state.index]], 100) } : null),
   };
   setIndex(0);
 }

@@ -26,6 +26,8 @@ RUNS = [
     ("dpc-obstacles", "scenarios/dpc-obstacles.toml", ["output.receptions=true"]),
     # Every one of the 1,000 agents recorded: the page draws them all.
     ("scale-1000", "scenarios/scale-1000.toml", ["output.timeseries_agents=1000"]),
+    # Over a ridge: the sea floor shaded under the map, and the side view.
+    ("ocean-ridge-swarm", "scenarios/ocean-ridge-swarm.toml", []),
 ]
 SWEEP = """name = "viewer-sweep"
 scenario = "{root}/scenarios/paper-formation.toml"
@@ -84,6 +86,17 @@ def check_run(browser, run_dir, shots, name, errors):
             if abs(d["x"] - x) > tol or abs(d["y"] - y) > tol or abs(d["xhat"] - xhat) > tol or abs(d["yhat"] - yhat) > tol:
                 errors.append(f"{name}: agent {k} at t = {t}: drawn {d}, timeseries.csv {want[k]}")
         checked += len(drawn)
+    seabed = page.evaluate("window.shoalView.seabed()")
+    if seabed is not None:
+        # The side view's floor, from the leader to the chosen vehicle, lies on the page's floor.
+        side = page.evaluate("window.shoalView.side()")
+        depths = [d for _, d in side["floor"]]
+        if len(depths) != 101 or not min(seabed["depth"]) <= min(depths) <= max(depths) <= max(seabed["depth"]):
+            errors.append(f"{name}: the side view's floor {depths[:3]}... is not the page's sea floor")
+        page.locator("#side-agent").select_option("1")
+        if page.evaluate("window.shoalView.side().agent") != 1:
+            errors.append(f"{name}: choosing the side view's vehicle did not take")
+        print(f"{name}: sea floor {min(seabed['depth']):.0f}-{max(seabed['depth']):.0f} m under the map, side view drawn")
     page.locator("#slider").fill("0")
     before = page.evaluate("window.shoalView.time()")
     page.locator("#play").click()

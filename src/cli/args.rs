@@ -212,7 +212,8 @@ pub(super) enum Command {
         width: f64,
     },
     /// Write one self-contained HTML page that replays a run in a browser (positions,
-    /// estimates, slots, links, packets, plans, with a timeline), or lists a sweep's runs.
+    /// estimates, slots, links, packets, plans, the sea floor, with a timeline), or lists a
+    /// sweep's runs.
     View {
         /// A run's output directory (timeseries.csv, ...) or a sweep's (runs.csv).
         dir: PathBuf,

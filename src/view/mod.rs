@@ -32,6 +32,71 @@ struct Track {
     yhat: Vec<f32>,
     slot_x: Vec<f32>,
     slot_y: Vec<f32>,
+    /// The agent's depth, m, from the run's scenario (null where it was not found).
+    depth_m: Option<f32>,
+}
+
+/// The sea floor under the map (issue 48), where the run's ocean has one that is not flat:
+/// depths at `n` × `n` nodes over the box of the agents' tracks, `depth[j · n + i]` at
+/// (x0 + i·dx, y0 + j·dy), bilinear between them as a grid bathymetry is.
+#[derive(Serialize)]
+struct Seabed {
+    x0: f64,
+    y0: f64,
+    dx: f64,
+    dy: f64,
+    n: usize,
+    depth: Vec<f32>,
+}
+
+/// Nodes per side of the sea floor a page carries (64 cells: a 2 km ridge in 31 m cells).
+const SEABED_NODES: usize = 65;
+
+impl Seabed {
+    fn under(ocean: &crate::acoustic::ocean::Ocean, agents: &[Track]) -> Option<Seabed> {
+        if ocean.is_flat() {
+            return None;
+        }
+        let finite = |v: &[f32]| {
+            v.iter()
+                .filter(|x| x.is_finite())
+                .map(|&x| f64::from(x))
+                .collect::<Vec<_>>()
+        };
+        let (xs, ys): (Vec<f64>, Vec<f64>) = (
+            agents.iter().flat_map(|a| finite(&a.x)).collect(),
+            agents.iter().flat_map(|a| finite(&a.y)).collect(),
+        );
+        let span = |v: &[f64]| {
+            (
+                v.iter().copied().fold(f64::INFINITY, f64::min),
+                v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            )
+        };
+        let ((x0, x1), (y0, y1)) = (span(&xs), span(&ys));
+        if !(x0.is_finite() && y0.is_finite()) {
+            return None;
+        }
+        // The tracks' box with a tenth on every side (the map shows a twentieth).
+        let m = 0.1 * (x1 - x0).max(y1 - y0).max(1.0);
+        let (x0, y0, w, h) = (x0 - m, y0 - m, x1 - x0 + 2.0 * m, y1 - y0 + 2.0 * m);
+        let cells = (SEABED_NODES - 1) as f64;
+        let (dx, dy) = (w / cells, h / cells);
+        let depth = (0..SEABED_NODES * SEABED_NODES)
+            .map(|k| {
+                let (i, j) = ((k % SEABED_NODES) as f64, (k / SEABED_NODES) as f64);
+                ocean.floor_at(x0 + i * dx, y0 + j * dy) as f32
+            })
+            .collect();
+        Some(Seabed {
+            x0,
+            y0,
+            dx,
+            dy,
+            n: SEABED_NODES,
+            depth,
+        })
+    }
 }
 
 /// A packet in flight: from, to, sent_s, end_s, delivered (1) or lost (0).
@@ -57,6 +122,7 @@ struct RunData {
     /// Every DPC plan of every round.
     plans: Option<Vec<Plan>>,
     obstacles: Vec<[f64; 4]>,
+    seabed: Option<Seabed>,
     summary: Vec<(String, String)>,
     /// What was left out, said on screen (empty when nothing was).
     notes: Vec<String>,
@@ -179,9 +245,13 @@ fn run_data(dir: &Path) -> Result<RunData, PlotError> {
                 yhat: f(3),
                 slot_x: f(4),
                 slot_y: f(5),
+                depth_m: scenario
+                    .as_ref()
+                    .and_then(|s| s.agents.get(a))
+                    .map(|s| s.depth_m as f32),
             }
         })
-        .collect();
+        .collect::<Vec<_>>();
     let lambda2 = topology_series(dir, &times)?;
     let (pdr, links, packets) = receptions(dir, &times, bound, &mut notes)?;
     if pdr.is_none() {
@@ -213,6 +283,10 @@ fn run_data(dir: &Path) -> Result<RunData, PlotError> {
         .and_then(|s| s.planner.as_ref())
         .map(|p| p.obstacles.clone())
         .unwrap_or_default();
+    let seabed = scenario
+        .as_ref()
+        .and_then(|s| s.ocean.as_ref())
+        .and_then(|o| Seabed::under(o, &agents));
     if scenario.is_none() && plans.is_some() {
         notes.push("obstacles not shown: the run's scenario file was not found from here".into());
     }
@@ -227,6 +301,7 @@ fn run_data(dir: &Path) -> Result<RunData, PlotError> {
         packets,
         plans,
         obstacles,
+        seabed,
         summary,
         notes,
     })

@@ -131,3 +131,53 @@ fn a_folder_without_a_run_is_refused_with_exit_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no samples to replay"));
 }
+
+/// A run over a sea floor that is not flat (issue 48): the page carries the floor under the
+/// tracks (65 × 65 nodes, the grid's depths there) and every agent's depth, for the shading
+/// and the side view; over a flat floor it carries none.
+#[test]
+fn a_run_page_over_a_ridge_carries_the_sea_floor_and_the_depths() {
+    let dir = tempdir("view-ridge");
+    let d = dir.to_str().unwrap();
+    let run = |set: &[&str]| {
+        let args = [
+            &[
+                "run",
+                "scenarios/ocean-ridge-swarm.toml",
+                "--out",
+                d,
+                "--quiet",
+                "--set",
+                "duration_s=20",
+            ][..],
+            set,
+        ]
+        .concat();
+        assert!(shoal(&args).status.success());
+        assert!(shoal(&["view", d]).status.success());
+        data_of(&read(&dir.join("view.html")))
+    };
+    let data = run(&[]);
+    let seabed = &data["seabed"];
+    assert_eq!(seabed["n"], 65);
+    let depth: Vec<f64> = seabed["depth"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(depth.len(), 65 * 65);
+    // The ridge's crest (50 m) and the flat floor beside it (200 m) are both under the map.
+    let (lo, hi) = depth
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+    assert!(lo < 60.0 && hi > 199.0, "{lo} – {hi} m");
+    let agents = data["agents"].as_array().unwrap();
+    assert!(
+        agents
+            .iter()
+            .all(|a| a["depth_m"].as_f64().is_some_and(|z| (5.0..=45.0).contains(&z)))
+    );
+    let flat = run(&["--set", "channel.file=\"../channel-models/ocean-summer.toml\""]);
+    assert!(flat["seabed"].is_null());
+}

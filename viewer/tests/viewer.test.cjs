@@ -55,3 +55,16 @@ test("ratioColour runs from red to green", () => {
   assert.equal(v.ratioColour(1), "hsl(120, 80%, 40%)");
   assert.equal(v.ratioColour(7), "hsl(120, 80%, 40%)");
 });
+
+test("the sea floor is bilinear between its nodes, continues past its edge, and is cut along a line", () => {
+  // Two by two cells of 10 m: 100 m deep at x = 0, 50 m at x = 20 (a slope in x).
+  const seabed = { x0: 0, y0: 0, dx: 10, dy: 10, n: 3, depth: [100, 75, 50, 100, 75, 50, 100, 75, 50] };
+  assert.equal(v.floorAt(seabed, 0, 0), 100);
+  assert.equal(v.floorAt(seabed, 5, 13), 87.5);
+  assert.equal(v.floorAt(seabed, -40, 5), 100);
+  assert.equal(v.floorAt(seabed, 90, 90), 50);
+  assert.deepEqual(v.section(seabed, [0, 10], [20, 10], 2), [[0, 100], [10, 75], [20, 50]]);
+  assert.equal(v.depthColour(50, 50, 100), "hsl(205, 45%, 88%)");
+  assert.equal(v.depthColour(100, 50, 100), "hsl(205, 45%, 48%)");
+  assert.equal(v.depthColour(70, 70, 70), "hsl(205, 45%, 88%)");
+});
