@@ -432,22 +432,13 @@ fn a_grid_bathymetry_is_read_and_refused_where_it_is_bad() {
     // section of it over flat floor (west of the ridge, the grid's edge continuing) traces as
     // the flat summer ocean itself, byte for byte; one across the ridge casts its shadow.
     let tl = |channel: &str, extra: &[&str], out: &str| {
-        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
-            .arg("tl")
-            .arg(repo().join(channel))
-            .args([
-                "--source-depth",
-                "20",
-                "--receiver-depths",
-                "10,40",
-                "--ranges",
-                "100:1900:19",
-            ])
-            .args(extra)
-            .arg("--out")
-            .arg(dir.join(out))
-            .output()
-            .unwrap();
+        let o = shoal_tl(
+            &repo().join(channel),
+            "10,40",
+            "100:1900:19",
+            extra,
+            &dir.join(out),
+        );
         (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
     };
     let (code, err) = tl("channel-models/ocean-ridge.toml", &[], "tl");
@@ -685,21 +676,13 @@ fn water_that_changes_with_range_is_read_and_refused_where_it_cannot_be() {
         );
     }
     let tl = |channel: &str, out: &str| {
-        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
-            .arg("tl")
-            .arg(repo().join(channel))
-            .args([
-                "--source-depth",
-                "20",
-                "--receiver-depths",
-                "10,50,150",
-                "--ranges",
-                "200:6000:30",
-            ])
-            .arg("--out")
-            .arg(dir.join(out))
-            .output()
-            .unwrap();
+        let o = shoal_tl(
+            &repo().join(channel),
+            "10,50,150",
+            "200:6000:30",
+            &[],
+            &dir.join(out),
+        );
         assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
         read(&dir.join(out).join("tl.csv"))
             .lines()
@@ -738,24 +721,7 @@ fn profiles_placed_in_the_plane_need_a_plane_and_are_read() {
         .replace("range_m = 3000.0", "x_m = 3000.0\ny_m = 500.0");
     let path = dir.join("placed.toml");
     std::fs::write(&path, &placed).unwrap();
-    let tl = |extra: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_shoal"))
-            .arg("tl")
-            .arg(&path)
-            .args([
-                "--source-depth",
-                "20",
-                "--receiver-depths",
-                "10,50",
-                "--ranges",
-                "200:4000:20",
-            ])
-            .args(extra)
-            .arg("--out")
-            .arg(dir.join("tl"))
-            .output()
-            .unwrap()
-    };
+    let tl = |extra: &[&str]| shoal_tl(&path, "10,50", "200:4000:20", extra, &dir.join("tl"));
     let o = tl(&[]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--from X,Y --bearing DEG"));
@@ -774,4 +740,30 @@ fn profiles_placed_in_the_plane_need_a_plane_and_are_read() {
     .unwrap();
     let e = scenario::load(&formation, &set(&mixed)).unwrap_err().to_string();
     assert!(e.contains("x_m") && e.contains("mixed.toml:"), "{e}");
+}
+
+/// `shoal tl CHANNEL` from a source at 20 m to `depths` over `ranges`, with `extra`, into `out`.
+fn shoal_tl(
+    channel: &std::path::Path,
+    depths: &str,
+    ranges: &str,
+    extra: &[&str],
+    out: &std::path::Path,
+) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .arg("tl")
+        .arg(channel)
+        .args([
+            "--source-depth",
+            "20",
+            "--receiver-depths",
+            depths,
+            "--ranges",
+            ranges,
+        ])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
 }
