@@ -282,11 +282,16 @@ function runPage(data) {
     tip.style.display = "block";
   }
 
+  // The sea floor from the leader to the vehicle the side view shows, now.
+  function sideFloor() {
+    const i = state.index, lead = data.agents[0], other = data.agents[+sideAgent.value];
+    return section(seabed, [lead.x[i], lead.y[i]], [other.x[i], other.y[i]], 100);
+  }
+
   function drawSide() {
-    const g = side.getContext("2d"), w = side.width, h = side.height, i = state.index;
+    const g = side.getContext("2d"), w = side.width, h = side.height;
     const lead = data.agents[0], other = data.agents[+sideAgent.value];
-    const a = [lead.x[i], lead.y[i]], b = [other.x[i], other.y[i]];
-    const floor = section(seabed, a, b, 100), len = floor[floor.length - 1][0];
+    const floor = sideFloor(), len = floor[floor.length - 1][0];
     const bottom = Math.max(...floor.map(([, d]) => d), lead.depth_m, other.depth_m) * 1.1;
     const u = (s) => 40 + (w - 60) * s / Math.max(len, 1e-9), v = (d) => 10 + (h - 35) * d / bottom;
     g.clearRect(0, 0, w, h);
@@ -355,7 +360,7 @@ function runPage(data) {
     drawn: () => data.agents.map((a) => ({ id: a.id, name: a.name, x: a.x[state.index], y: a.y[state.index], xhat: a.xhat[state.index], yhat: a.yhat[state.index] })),
     notes: () => notes.slice(),
     seabed: () => seabed,
-    side: () => (seabed ? { agent: +sideAgent.value, floor: section(seabed, [data.agents[0].x[state.index], data.agents[0].y[state.index]], [data.agents[+sideAgent.value].x[state.index], data.agents[+sideAgent.value].y[state.index]], 100) } : null),
+    side: () => (seabed ? { agent: +sideAgent.value, floor: sideFloor() } : null),
   };
   setIndex(0);
 }

@@ -6,7 +6,7 @@ use shoal::acoustic::Cause;
 use shoal::scenario;
 use std::process::Command;
 
-use crate::{read, repo, tempdir};
+use crate::{read, repo, shoal, tempdir};
 
 const CASES: [(&str, &str, &str, &str); 3] = [
     ("ocean-shallow-sand", "20", "10,50,90", "500,1000,2000,5000"),
@@ -410,18 +410,16 @@ fn a_grid_bathymetry_is_read_and_refused_where_it_is_bad() {
     .unwrap();
     let channel = read(&repo().join("channel-models/ocean-ridge.toml")).replace("ridge.csv", "g.csv");
     std::fs::write(dir.join("ocean-bad.toml"), channel).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .arg("run")
-        .arg(&ridge)
-        .arg("--set")
-        .arg(format!(
-            "channel.file=\"{}\"",
-            dir.join("ocean-bad.toml").display()
-        ))
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .unwrap();
+    let set = format!("channel.file=\"{}\"", dir.join("ocean-bad.toml").display());
+    let out = dir.join("out");
+    let o = shoal(&[
+        "run",
+        ridge.to_str().unwrap(),
+        "--set",
+        &set,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
@@ -522,12 +520,8 @@ fn tl_writes_bellhops_own_files_for_a_request() {
 #[test]
 fn tl_reads_bellhops_own_files_back() {
     let dir = tempdir("read-env");
-    let shoal = |args: &[&str]| {
-        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
-            .arg("tl")
-            .args(args)
-            .output()
-            .unwrap();
+    let tl = |args: &[&str]| {
+        let o = shoal(&[&["tl"][..], args].concat());
         (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
     };
     let channel = repo().join("channel-models/ocean-upslope.toml");
@@ -543,15 +537,15 @@ fn tl_reads_bellhops_own_files_back() {
     let path = |p: &str| dir.join(p).to_str().unwrap().to_string();
     let (env, a, b) = (path("env"), path("a"), path("b"));
     assert_eq!(
-        shoal(&[&[channel][..], &request, &["--write-env", &env]].concat()).0,
+        tl(&[&[channel][..], &request, &["--write-env", &env]].concat()).0,
         Some(0)
     );
     assert_eq!(
-        shoal(&[&[channel][..], &request, &["--out", &a]].concat()).0,
+        tl(&[&[channel][..], &request, &["--out", &a]].concat()).0,
         Some(0)
     );
     let env_file = path("env/ocean-upslope.env");
-    let (code, err) = shoal(&["--bellhop", &env_file, "--out", &b]);
+    let (code, err) = tl(&["--bellhop", &env_file, "--out", &b]);
     assert_eq!(code, Some(0), "{err}");
     assert_eq!(read(&dir.join("a/tl.csv")), read(&dir.join("b/tl.csv")));
     assert_eq!(
@@ -560,10 +554,10 @@ fn tl_reads_bellhops_own_files_back() {
     );
     let bad = read(&dir.join("env/ocean-upslope.env")).replace("'CVWT'", "'CVW '");
     std::fs::write(dir.join("env/bad.env"), bad).unwrap();
-    let (code, err) = shoal(&["--bellhop", &path("env/bad.env"), "--out", &b]);
+    let (code, err) = tl(&["--bellhop", &path("env/bad.env"), "--out", &b]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("bad.env:4:5") && err.contains("Thorp"), "{err}");
-    let (code, err) = shoal(&["--bellhop", &env_file, "--source-depth", "30", "--out", &b]);
+    let (code, err) = tl(&["--bellhop", &env_file, "--source-depth", "30", "--out", &b]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("cannot be used with"), "{err}");
 }
@@ -658,15 +652,16 @@ fn water_that_changes_with_range_is_read_and_refused_where_it_cannot_be() {
         (&both, "`sound_speed` and `[[profiles]]`", 21),
         (&backwards, "range_m", 34),
     ] {
-        let o = Command::new(env!("CARGO_BIN_EXE_shoal"))
-            .arg("run")
-            .arg(&formation)
-            .arg("--set")
-            .arg(format!("channel.file=\"{}\"", path.display()))
-            .arg("--out")
-            .arg(dir.join("out"))
-            .output()
-            .unwrap();
+        let set = format!("channel.file=\"{}\"", path.display());
+        let out = dir.join("out");
+        let o = shoal(&[
+            "run",
+            formation.to_str().unwrap(),
+            "--set",
+            &set,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
         let name = path.file_name().unwrap().to_string_lossy();
@@ -750,20 +745,16 @@ fn shoal_tl(
     extra: &[&str],
     out: &std::path::Path,
 ) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_shoal"))
-        .arg("tl")
-        .arg(channel)
-        .args([
-            "--source-depth",
-            "20",
-            "--receiver-depths",
-            depths,
-            "--ranges",
-            ranges,
-        ])
-        .args(extra)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap()
+    let (channel, out) = (channel.to_str().unwrap(), out.to_str().unwrap());
+    let request = [
+        "tl",
+        channel,
+        "--source-depth",
+        "20",
+        "--receiver-depths",
+        depths,
+        "--ranges",
+        ranges,
+    ];
+    shoal(&[&request[..], extra, &["--out", out]].concat())
 }
