@@ -274,8 +274,8 @@ def write(readme, name, text, check):
         return
     git = lambda *args: subprocess.run(["git", *args], capture_output=True, text=True).stdout.strip()  # noqa: E731
     commit = git("rev-parse", "--short", "HEAD") or "unknown"
-    if git("status", "--porcelain", "--untracked-files=no", "src", "scenarios"):
-        commit += " with uncommitted changes to src/ or scenarios/"
+    if git("status", "--porcelain", "--untracked-files=no", "src", "core", "scenarios"):
+        commit += " with uncommitted changes to src/, core/ or scenarios/"
     block.write(readme, name, text + f"\nMade at commit {commit} on {platform.machine()} ({platform.system()}).\n")
 
 

@@ -48,6 +48,12 @@ impl PlannerKind {
     pub fn name(self) -> &'static str {
         self.into()
     }
+
+    /// Whether this planner plans against the others' plans (Independent does not, so in a
+    /// run it has nothing to wait for).
+    pub fn uses_plans(self) -> bool {
+        self != PlannerKind::Independent
+    }
 }
 
 /// Which pairs must stay within π (`--pi-graph`, `planner.pi_graph`).

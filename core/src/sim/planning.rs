@@ -88,7 +88,7 @@ impl Planning {
         let partners = (0..n)
             .map(|k| {
                 (0..n)
-                    .filter(|&l| l != k && ps.pi_m.is_some() && bound(k, l))
+                    .filter(|&l| l != k && ps.pi_m.is_some() && ps.kind.uses_plans() && bound(k, l))
                     .collect()
             })
             .collect();
@@ -247,7 +247,7 @@ impl Planning {
         let goal = self.job.problem.tasks[k].goal;
         let mut paths: Vec<Vec<Cell>> = vec![vec![start]; n];
         let mut weights = Vec::new();
-        if self.kind != PlannerKind::Independent {
+        if self.kind.uses_plans() {
             let mine = self.shifted(&self.own[k], now);
             paths[k] = mine;
             for (l, plan) in received {
