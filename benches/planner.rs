@@ -2,7 +2,7 @@
 //! random-32-32-10 with its random-1 scenario and no communication constraint, k = 50, 100
 //! and 200; and with π = 10 binding (the chain k, k + 1) on the π-keeping instances of the
 //! three bundled maps at k = 50 and 100, and of random-32-32-10 at k = 200; and two of them on
-//! one and on two threads.
+//! one and on two threads; and DPC on the channel's reach with 1-9 depth layers.
 //!
 //! cargo bench --bench planner && python3 scripts/bench-readme.py
 
@@ -96,5 +96,26 @@ fn threads(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, dpc, threads);
+/// DPC on the channel's reach in depth (scenarios/dpc-channel-depth.toml, issue 49): the
+/// team's plan before launch with 1, 2, 3, 5 and 9 depth layers between 10 and 90 m (the
+/// reach table built with the job, outside the timing).
+fn layers(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/dpc-channel-depth.toml");
+    let mut g = c.benchmark_group("dpc_layers");
+    g.sample_size(10);
+    for n in [1usize, 2, 3, 5, 9] {
+        let depths: Vec<String> = (0..n)
+            .map(|i| format!("{:.1}", 10.0 + 80.0 * i as f64 / (n - 1).max(1) as f64))
+            .collect();
+        let set = vec![format!("planner.depth_layers_m=[{}]", depths.join(", "))];
+        let sc = shoal::scenario::load(&path, &set).expect("the bundled scenario");
+        let job = shoal::plan::scenario_job(&sc).expect("a planner section");
+        g.bench_function(format!("layers{n}"), |b| {
+            b.iter(|| black_box(planner::plan(&job.map, &job.problem, PlannerKind::Dpc).iterations))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, dpc, threads, layers);
 criterion_main!(benches);

@@ -71,7 +71,7 @@ def main():
     plans = [f"<!-- begin:bench-planner (written by `python3 scripts/bench-readme.py` after `cargo bench --bench planner`; commit {rev}, {machine()}) -->",
              "| bench | time per plan (95 % interval) | command |", "|---|---|---|"]
     threads = {}
-    for group in ("dpc_random_32_32_10", "dpc_pi10", "dpc_threads"):
+    for group in ("dpc_random_32_32_10", "dpc_pi10", "dpc_threads", "dpc_layers"):
         for bench in sorted((target / "criterion" / group).glob("*/new")):
             mean, lo, hi, _ = estimate(bench)
             name = json.load(open(bench / "benchmark.json"))["function_id"]

@@ -15,6 +15,7 @@ mod ns3_uan;
 mod ocean;
 mod paper_extras;
 mod planner;
+mod planning_blocks;
 mod plot;
 mod readme;
 mod reproduction;

@@ -309,9 +309,28 @@ fn paper_dpc_block() -> String {
     )
 }
 
+/// A scenario's plan made before launch by its planner, the plan's violations, and its run.
+pub fn plan_and_run(
+    sc: &shoal::scenario::Scenario,
+) -> (
+    shoal::planner::Job,
+    shoal::planner::Plan,
+    std::collections::HashMap<(usize, usize), shoal::planner::PairViolation>,
+    shoal::metrics::Summary,
+) {
+    let job = shoal::plan::scenario_job(sc).expect("a planner section");
+    let kind = sc.planner.as_ref().expect("a planner").kind;
+    let p = shoal::planner::plan(&job.map, &job.problem, kind);
+    let v = shoal::planner::violations(&job.map, &job.problem, &p.paths)
+        .into_iter()
+        .collect();
+    let (s, _) = crate::run(sc);
+    (job, p, v, s)
+}
+
 /// scenarios/dpc-obstacles.toml: each planner's plan made before launch, and the run.
 pub fn dpc_obstacles_block() -> String {
-    use shoal::planner::{self, PlannerKind};
+    use shoal::planner;
     let base = scenario("dpc-obstacles.toml", &[]);
     let pi = base.planner.as_ref().and_then(|p| p.pi_m).unwrap_or(f64::NAN);
     let mut text = format!(
@@ -330,15 +349,10 @@ pub fn dpc_obstacles_block() -> String {
             format!("planner.kind=\"{kind}\""),
             format!("planner.on_arrival=\"{arrival}\""),
         ];
-        let sc = scenario("dpc-obstacles.toml", &[set[0].as_str(), set[1].as_str()]);
-        let job = shoal::plan::scenario_job(&sc).expect("a planner section");
-        let p = planner::plan(
-            &job.map,
-            &job.problem,
-            kind.parse::<PlannerKind>().expect("a planner"),
-        );
-        let v = planner::violations(&job.map, &job.problem, &p.paths);
-        let (s, _) = crate::run(&sc);
+        let (job, p, v, s) = plan_and_run(&scenario(
+            "dpc-obstacles.toml",
+            &[set[0].as_str(), set[1].as_str()],
+        ));
         text += &format!(
             "| {label} | {} m | {} | {} | {} | {} s | {} | {} m | {} m | {} m |\n",
             sig2(planner::sum_of_costs(&job.map, &job.problem.moves, &p.paths) * job.map.cell_m),
@@ -500,6 +514,7 @@ fn readme_blocks_match_the_code() {
                 ("planner-random", planner_block()),
                 ("paper-dpc", paper_dpc_block()),
                 ("dpc-obstacles", dpc.clone()),
+                ("dpc-channel-depth", crate::planning_blocks::dpc_channel_block()),
             ],
         ),
         (

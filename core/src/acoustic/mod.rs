@@ -9,6 +9,7 @@ pub mod energy;
 pub mod fading;
 pub mod grid;
 pub mod loss;
+pub mod mean_snr;
 pub mod ocean;
 pub mod propagation;
 pub mod receiver;

@@ -51,7 +51,7 @@ pub fn mapf_job(
         problem: Problem {
             tasks,
             moves,
-            pi_cells: pi,
+            pi: pi.map(planner::Pi::Cells),
             contact,
             connected: pi_graph == PiGraph::Connected,
             r_safe_cells: 0.0,

@@ -267,7 +267,7 @@ fn improve(
     paths: &mut [Vec<Cell>],
     shortest: &[f64],
 ) {
-    if p.pi_cells.is_some() {
+    if p.pi.is_some() {
         return;
     }
     let k = paths.len();
@@ -346,6 +346,7 @@ pub fn makespan(paths: &[Vec<Cell>]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::Pi;
     use crate::planner::search::Alone;
     use crate::planner::untangle::in_turn;
 
@@ -360,7 +361,7 @@ mod tests {
         Problem {
             tasks,
             moves: Moves::MAPF,
-            pi_cells: None,
+            pi: None,
             contact: vec![],
             connected: false,
             r_safe_cells: 0.0,
@@ -482,7 +483,7 @@ mod tests {
             unit_cost: false,
             wait_cost: 0.5,
         };
-        p.pi_cells = Some(3.0);
+        p.pi = Some(Pi::Cells(3.0));
         p.contact = vec![(0, 1)];
         let comm = |paths: &[Vec<Cell>]| violations(&map, &p, paths).values().map(|v| v.comm).sum::<u32>();
         let ind = plan(&map, &p, PlannerKind::Independent);
@@ -495,6 +496,52 @@ mod tests {
         assert!(d.solved, "{:?}", d.paths);
         assert_eq!(comm(&d.paths), 0);
         assert!(violations(&map, &p, &d.paths).is_empty());
+    }
+
+    /// π by the channel in two layers: the link fades at 3–5 cells (a shadow zone) unless both
+    /// ends are in the deeper layer. Agent 0 crosses the shadow in the
+    /// deep layer; agent 1, which starts and ends shallow at x = 0, keeps its link only by
+    /// climbing down to agent 0's layer while it passes, and DPC finds that plan.
+    #[test]
+    fn dpc_changes_layers_to_keep_a_channel_link() {
+        let shadow = |la: usize, lb: usize, d2: usize| {
+            if (la, lb) != (1, 1) && (9..=25).contains(&d2) {
+                -5.0
+            } else {
+                10.0
+            }
+        };
+        let reach = std::sync::Arc::new(super::super::Reach::new(2, 200, shadow));
+        let run = |climb: bool| {
+            let map = GridMap::open(9, 1, 1.0).with_layers(&[0.0, 1.0], climb);
+            let mut p = problem(vec![
+                Task {
+                    start: map.cell_in(1, 0, 1),
+                    goal: map.cell_in(8, 0, 1),
+                },
+                Task {
+                    start: map.cell_in(0, 0, 0),
+                    goal: map.cell_in(0, 0, 0),
+                },
+            ]);
+            p.pi = Some(Pi::Channel(reach.clone()));
+            p.contact = vec![(0, 1)];
+            let d = plan(&map, &p, PlannerKind::Dpc);
+            let broken = violations(&map, &p, &d.paths)
+                .values()
+                .map(|v| v.comm)
+                .sum::<u32>();
+            (
+                broken,
+                d.paths[1].iter().map(|&c| map.layer(c)).collect::<Vec<_>>(),
+            )
+        };
+        let (broken, layers) = run(true);
+        assert_eq!(broken, 0, "agent 1's layers {layers:?}");
+        assert!(layers.contains(&1) && layers.last() == Some(&0), "{layers:?}");
+        // Held in its layer, agent 1 cannot keep the link while agent 0 crosses the shadow.
+        let (broken, layers) = run(false);
+        assert!(broken > 0 && !layers.contains(&1), "{broken} {layers:?}");
     }
 
     #[test]
@@ -515,7 +562,7 @@ mod tests {
             task(&map, (2, 0), (2, 4)),
             task(&map, (9, 0), (3, 4)),
         ]);
-        p.pi_cells = Some(3.0);
+        p.pi = Some(Pi::Cells(3.0));
         p.contact = vec![(0, 1), (1, 2)];
         // Agent 2 starts 7 cells from agent 1: the pair (1, 2) cannot be kept.
         assert_eq!(infeasible_pairs(&map, &p), vec![(1, 2, 7.0, 1.0)]);
@@ -523,7 +570,7 @@ mod tests {
         p.contact.clear();
         p.connected = true;
         assert_eq!(infeasible_pairs(&map, &p), vec![(1, 2, 7.0, 1.0)]);
-        p.pi_cells = Some(8.0);
+        p.pi = Some(Pi::Cells(8.0));
         assert!(infeasible_pairs(&map, &p).is_empty());
     }
 
@@ -544,7 +591,7 @@ mod tests {
             unit_cost: false,
             wait_cost: 0.5,
         };
-        p.pi_cells = Some(2.5);
+        p.pi = Some(Pi::Cells(2.5));
         p.connected = true;
         assert!(infeasible_pairs(&map, &p).is_empty());
         let comm = |paths: &[Vec<Cell>]| violations(&map, &p, paths).values().map(|v| v.comm).sum::<u32>();

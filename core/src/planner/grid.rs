@@ -6,6 +6,8 @@ use std::path::Path;
 use crate::error::{ConfigError, ErrorKind, error_at};
 
 /// A 4- or 8-connected occupancy grid; cell (x, y) is column x, row y, origin top left.
+/// A map may have several layers in depth (issue 49: planning in (x, y, depth)), each a copy
+/// of the plane: cell (x, y) of layer j is `j · width · height + y · width + x`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridMap {
     pub width: usize,
@@ -13,6 +15,11 @@ pub struct GridMap {
     /// Side of a cell in metres (1 for MovingAI maps).
     pub cell_m: f64,
     free: Vec<bool>,
+    /// Each layer's depth in cells (one layer, at 0, on a planar map).
+    layer_z: Vec<f64>,
+    /// Whether an agent may move between layers (a step up or down at the same (x, y)); if
+    /// not, each agent keeps the layer it starts in (vehicles at fixed depths).
+    pub climb: bool,
 }
 
 pub type Cell = usize;
@@ -39,15 +46,77 @@ impl GridMap {
             height,
             cell_m,
             free: vec![true; width * height],
+            layer_z: vec![0.0],
+            climb: false,
         }
     }
 
+    /// This map's plane repeated at each of `depths_m` (increasing), its obstacles in every
+    /// layer; `climb`: whether agents may move between them.
+    pub fn with_layers(mut self, depths_m: &[f64], climb: bool) -> GridMap {
+        let plane = self.plane();
+        self.free = self.free[..plane].repeat(depths_m.len());
+        self.layer_z = depths_m.iter().map(|d| d / self.cell_m).collect();
+        self.climb = climb;
+        self
+    }
+
     pub fn cells(&self) -> usize {
+        self.free.len()
+    }
+
+    /// Cells in one layer.
+    pub fn plane(&self) -> usize {
         self.width * self.height
     }
 
+    pub fn layers(&self) -> usize {
+        self.layer_z.len()
+    }
+
+    /// Cell (x, y) of the first layer.
     pub fn cell(&self, x: usize, y: usize) -> Cell {
         y * self.width + x
+    }
+
+    /// Cell (x, y) of layer `layer`.
+    pub fn cell_in(&self, x: usize, y: usize, layer: usize) -> Cell {
+        layer * self.plane() + y * self.width + x
+    }
+
+    /// The layer a cell is in.
+    #[inline]
+    pub fn layer(&self, c: Cell) -> usize {
+        if self.layer_z.len() == 1 {
+            0
+        } else {
+            c / self.plane()
+        }
+    }
+
+    /// A cell's depth in cells (0 on a planar map).
+    #[inline]
+    pub fn z(&self, c: Cell) -> f64 {
+        self.layer_z[self.layer(c)]
+    }
+
+    /// The layer whose depth is nearest `depth_m` (ties to the shallower).
+    pub fn nearest_layer(&self, depth_m: f64) -> usize {
+        let z = depth_m / self.cell_m;
+        (0..self.layers())
+            .min_by(|&a, &b| {
+                (self.layer_z[a] - z)
+                    .abs()
+                    .total_cmp(&(self.layer_z[b] - z).abs())
+            })
+            .unwrap_or(0)
+    }
+
+    /// The squared horizontal distance between two cells' centres, in cells² (a whole
+    /// number).
+    pub fn planar_d2(&self, a: Cell, b: Cell) -> usize {
+        let ((ax, ay), (bx, by)) = (self.xy(a), self.xy(b));
+        ax.abs_diff(bx).pow(2) + ay.abs_diff(by).pow(2)
     }
 
     /// The cell whose centre is nearest to `p`, for a map whose cell (0, 0) is centred on
@@ -62,7 +131,14 @@ impl GridMap {
         self.cell(ix, iy)
     }
 
+    /// A cell's column and row (in whichever layer it is).
+    #[inline]
     pub fn xy(&self, c: Cell) -> (usize, usize) {
+        let c = if self.layer_z.len() == 1 {
+            c
+        } else {
+            c % self.plane()
+        };
         (c % self.width, c / self.width)
     }
 
@@ -90,13 +166,52 @@ impl GridMap {
         x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height
     }
 
-    /// Euclidean distance between cell centres, in cells.
+    /// Euclidean distance between cell centres, in cells (through depth too, between layers).
+    #[inline]
     pub fn dist(&self, a: Cell, b: Cell) -> f64 {
-        let ((ax, ay), (bx, by)) = (self.xy(a), self.xy(b));
-        let (dx, dy) = (ax as f64 - bx as f64, ay as f64 - by as f64);
+        if self.layer_z.len() != 1 {
+            return self.dist_layered(a, b);
+        }
+        self.planar_dist(a, b)
+    }
+
+    /// [`GridMap::dist`] on a planar map.
+    #[inline]
+    pub fn planar_dist(&self, a: Cell, b: Cell) -> f64 {
+        let w = self.width;
+        let (dx, dy) = ((a % w) as f64 - (b % w) as f64, (a / w) as f64 - (b / w) as f64);
         // dx² + dy² is an exact integer, so its root is correctly rounded (and `hypot`,
         // which guards against overflow no grid needs, is several times slower).
         (dx * dx + dy * dy).sqrt()
+    }
+
+    /// A cell's centre (column, row, depth), in cells: for [`GridMap::dist_to`], which
+    /// measures from one cell to many without working out its coordinates each time.
+    #[inline]
+    pub fn centre(&self, c: Cell) -> [f64; 3] {
+        let (x, y) = self.xy(c);
+        [x as f64, y as f64, self.z(c)]
+    }
+
+    /// [`GridMap::dist`] from a cell's centre `p` to cell `c` (the same value, bit for bit).
+    #[inline]
+    pub fn dist_to(&self, p: [f64; 3], c: Cell) -> f64 {
+        let (x, y) = self.xy(c);
+        let (dx, dy) = (p[0] - x as f64, p[1] - y as f64);
+        if self.layer_z.len() == 1 {
+            return (dx * dx + dy * dy).sqrt();
+        }
+        let dz = p[2] - self.z(c);
+        (dx * dx + dy * dy + dz * dz).sqrt()
+    }
+
+    /// [`GridMap::dist`] on a map with layers (out of line: the plane's is the hot one).
+    #[inline(never)]
+    fn dist_layered(&self, a: Cell, b: Cell) -> f64 {
+        let ((ax, ay), (bx, by)) = (self.xy(a), self.xy(b));
+        let (dx, dy) = (ax as f64 - bx as f64, ay as f64 - by as f64);
+        let dz = self.z(a) - self.z(b);
+        (dx * dx + dy * dy + dz * dz).sqrt()
     }
 
     /// Parses a MovingAI map: `type`, `height H`, `width W`, `map`, then H rows of W
@@ -185,6 +300,8 @@ impl GridMap {
             height,
             cell_m: 1.0,
             free,
+            layer_z: vec![0.0],
+            climb: false,
         })
     }
 }

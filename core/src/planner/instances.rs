@@ -147,7 +147,7 @@ fn bfs_length(map: &GridMap, from: Cell, to: Cell) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::{Problem, infeasible_pairs, parse_scen, search::Moves};
+    use crate::planner::{Pi, Problem, infeasible_pairs, parse_scen, search::Moves};
 
     #[test]
     fn generated_instances_keep_pi_at_both_ends_and_read_back() {
@@ -171,7 +171,7 @@ mod tests {
         let p = Problem {
             tasks: read,
             moves: Moves::MAPF,
-            pi_cells: Some(2.0),
+            pi: Some(Pi::Cells(2.0)),
             contact: (0..7).map(|k| (k, k + 1)).collect(),
             connected: false,
             r_safe_cells: 0.0,

@@ -7,6 +7,7 @@ pub mod grid;
 pub mod instances;
 mod others;
 mod problem;
+pub mod reach;
 pub mod reservations;
 mod responses;
 pub mod search;
@@ -20,6 +21,8 @@ pub use dpc::{
     sum_of_costs, violations, weight_step,
 };
 pub use grid::{Cell, GridMap, Task, parse_scen};
+pub use problem::Pi;
+pub use reach::Reach;
 pub use reservations::Reservations;
 pub use search::Searcher;
 pub use search::{Connectivity, Moves};

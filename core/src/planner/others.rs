@@ -27,6 +27,10 @@ pub(super) struct Imposed<'a> {
     /// The agents whose distance can cost something (all with a safety radius, else the
     /// contact pairs), with their weights, in `weights` order.
     distance_terms: Vec<(usize, f64)>,
+    /// π as a distance in cells on a planar map: the distance terms' fast path (else
+    /// [`Imposed::distance_cost`] weighs depth and the channel's reach).
+    planar_pi: Option<f64>,
+    planar: bool,
     pub(super) settle: usize,
     /// The agents that count at (a, t + 1), each with its cell at t, for the last (a, t) a
     /// cost was asked from: the swap test of every move out of one state, looked up once.
@@ -76,7 +80,7 @@ impl<'a> Imposed<'a> {
         let distance_terms = weights
             .iter()
             .copied()
-            .filter(|&(l, _)| problem.r_safe_cells > 0.0 || (problem.pi_cells.is_some() && contact[l]))
+            .filter(|&(l, _)| problem.r_safe_cells > 0.0 || (problem.pi.is_some() && contact[l]))
             .collect();
         Imposed {
             map,
@@ -87,6 +91,8 @@ impl<'a> Imposed<'a> {
             contact,
             weight_of,
             distance_terms,
+            planar_pi: problem.pi_cells(),
+            planar: map.layers() == 1 && !matches!(problem.pi, Some(crate::planner::Pi::Channel(_))),
             settle,
             entering: RefCell::new(((usize::MAX, 0), Vec::new())),
             looked_up: None,
@@ -157,6 +163,31 @@ fn weighted(w: f64, amount: f64) -> f64 {
     }
 }
 
+impl Imposed<'_> {
+    /// The distance terms of a move to `b` at t + 1 where depth or the channel's reach count:
+    /// closer than r_safe through depth, and how far each contact pair falls short of π.
+    #[inline(never)]
+    fn distance_cost(&self, b: Cell, t: usize) -> f64 {
+        let p = self.problem;
+        let here = self.map.centre(b);
+        let mut c = 0.0;
+        for &(l, w) in &self.distance_terms {
+            let other = at(&self.paths[l], t + 1);
+            let d = self.map.dist_to(here, other);
+            if d > 0.0 && d < p.r_safe_cells {
+                c += weighted(w, p.r_safe_cells - d);
+            }
+            if self.contact[l] {
+                let short = p.shortfall(self.map, b, other, d);
+                if short > 0.0 {
+                    c += weighted(w, short);
+                }
+            }
+        }
+        c
+    }
+}
+
 impl Constraints for Imposed<'_> {
     fn cost(&self, a: Cell, b: Cell, t: usize) -> f64 {
         let mut c = 0.0;
@@ -181,13 +212,15 @@ impl Constraints for Imposed<'_> {
             }
         }
         let p = self.problem;
-        if p.r_safe_cells > 0.0 || p.pi_cells.is_some() {
+        if !self.planar {
+            c += self.distance_cost(b, t);
+        } else if p.r_safe_cells > 0.0 || self.planar_pi.is_some() {
             for &(l, w) in &self.distance_terms {
-                let d = self.map.dist(b, at(&self.paths[l], t + 1));
+                let d = self.map.planar_dist(b, at(&self.paths[l], t + 1));
                 if d > 0.0 && d < p.r_safe_cells {
                     c += weighted(w, p.r_safe_cells - d);
                 }
-                if let Some(pi) = p.pi_cells
+                if let Some(pi) = self.planar_pi
                     && self.contact[l]
                     && d > pi
                 {

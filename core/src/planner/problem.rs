@@ -1,15 +1,28 @@
 //! A planning problem: the agents' tasks, how they move, and the pairwise constraints.
 
-use super::grid::Task;
+use std::sync::Arc;
+
+use super::grid::{Cell, GridMap, Task};
+use super::reach::Reach;
 use super::search::Moves;
+
+/// The communication constraint π_kl (paper Eq. 6).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pi {
+    /// A distance, in cells (the paper's π).
+    Cells(f64),
+    /// The channel's reach at the cells' depths (`planner.pi = "channel"`): a dB of SNR
+    /// short weighs as a cell beyond π.
+    Channel(Arc<Reach>),
+}
 
 /// A planning problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
     pub tasks: Vec<Task>,
     pub moves: Moves,
-    /// π in cells for the pairs in `contact` (None: no communication constraint).
-    pub pi_cells: Option<f64>,
+    /// π for the pairs in `contact` (None: no communication constraint).
+    pub pi: Option<Pi>,
     /// Pairs (k, l), k < l, that must stay within π.
     pub contact: Vec<(usize, usize)>,
     /// The range graph of the whole team (edges within π) must stay connected at every step
@@ -24,4 +37,25 @@ pub struct Problem {
     /// Threads DPC's best responses may use (1: the caller's alone). The plan is the same
     /// for any count (responses.rs).
     pub threads: usize,
+}
+
+impl Problem {
+    /// How far cells `a` and `b`, `d` cells apart, fall short of π: cells beyond a distance
+    /// π, or dB below the channel's; 0 where π holds or there is none.
+    #[inline]
+    pub fn shortfall(&self, map: &GridMap, a: Cell, b: Cell, d: f64) -> f64 {
+        match &self.pi {
+            Some(Pi::Cells(pi)) if d > *pi => d - pi,
+            Some(Pi::Channel(reach)) => reach.shortfall_db(map, a, b),
+            _ => 0.0,
+        }
+    }
+
+    /// π as a distance in cells, if it is one.
+    pub fn pi_cells(&self) -> Option<f64> {
+        match self.pi {
+            Some(Pi::Cells(pi)) => Some(pi),
+            _ => None,
+        }
+    }
 }

@@ -186,7 +186,7 @@ impl Ask<'_> {
     /// Whether answers computed ahead can hold: not if every agent's cost counts its distance
     /// to every other (a safety radius; π over a connected team's tree of weighed pairs).
     fn independent(&self) -> bool {
-        self.p.r_safe_cells == 0.0 && !(self.p.pi_cells.is_some() && self.p.connected)
+        self.p.r_safe_cells == 0.0 && !(self.p.pi.is_some() && self.p.connected)
     }
 
     /// One thread's part of a sweep: answers places of the order against its own copy of
@@ -258,6 +258,7 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     use super::*;
+    use crate::planner::Pi;
     use crate::planner::dpc::{PlannerKind, plan};
     use crate::planner::grid::Task;
     use crate::planner::instances::generate;
@@ -297,7 +298,7 @@ mod tests {
                 } else {
                     vec![]
                 },
-                pi_cells: pi.then_some(4.0),
+                pi: pi.then_some(Pi::Cells(4.0)),
                 tasks,
                 moves: Moves::MAPF,
                 connected: false,

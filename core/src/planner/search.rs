@@ -58,18 +58,56 @@ impl Moves {
         }
     }
 
-    /// The neighbour of (x, y) by (dx, dy) if the agent may go there: in bounds, free, and
-    /// for a diagonal without cutting a blocked corner.
-    pub fn neighbour(&self, map: &GridMap, x: usize, y: usize, dx: i64, dy: i64) -> Option<Cell> {
+    /// The neighbour by (dx, dy) of cell `c` at (x, y), in its layer, if the agent may go
+    /// there: in bounds, free, and for a diagonal without cutting a blocked corner.
+    #[inline]
+    pub fn neighbour(&self, map: &GridMap, c: Cell, x: usize, y: usize, dx: i64, dy: i64) -> Option<Cell> {
         let (nx, ny) = (x as i64 + dx, y as i64 + dy);
         if !map.in_bounds(nx, ny) {
             return None;
         }
-        let next = map.cell(nx as usize, ny as usize);
+        // The first cell of c's layer (0 on a planar map).
+        let layer = c - map.cell(x, y);
+        let next = layer + map.cell(nx as usize, ny as usize);
         let corner_ok = dx == 0
             || dy == 0
-            || (map.is_free(map.cell(nx as usize, y)) && map.is_free(map.cell(x, ny as usize)));
+            || (map.is_free(layer + map.cell(nx as usize, y))
+                && map.is_free(layer + map.cell(x, ny as usize)));
         (map.is_free(next) && corner_ok).then_some(next)
+    }
+
+    /// The free cells straight above and below `c` (the layers next to its own), where the
+    /// map lets agents climb.
+    #[inline]
+    pub fn climbs(&self, map: &GridMap, c: Cell) -> impl Iterator<Item = Cell> {
+        let (plane, layer) = (map.plane(), map.layer(c));
+        let up = (map.climb && layer > 0).then(|| c - plane);
+        let down = (map.climb && layer + 1 < map.layers()).then(|| c + plane);
+        up.into_iter().chain(down).filter(|&n| map.is_free(n))
+    }
+
+    /// Cost of a step between layers from `a` to `b` (same column and row): 1 in unit mode,
+    /// else the depth between them in cells.
+    fn climb_cost(&self, map: &GridMap, a: Cell, b: Cell) -> f64 {
+        if self.unit_cost {
+            1.0
+        } else {
+            (map.z(a) - map.z(b)).abs()
+        }
+    }
+
+    /// The part of the heuristic from `a` to `b` in depth: layers apart in unit mode, else
+    /// depth in cells (0 on a planar map). Moves change either the plane or the layer, so it
+    /// adds to the planar estimate.
+    #[inline]
+    fn heuristic_z(&self, map: &GridMap, a: Cell, b: Cell) -> f64 {
+        if map.layers() == 1 {
+            0.0
+        } else if self.unit_cost {
+            map.layer(a).abs_diff(map.layer(b)) as f64
+        } else {
+            (map.z(a) - map.z(b)).abs()
+        }
     }
 
     /// Whether any path of these moves leads from `from` to `to` on `map` (a flood fill
@@ -83,10 +121,11 @@ impl Moves {
                 return true;
             }
             let (x, y) = map.xy(c);
-            for &(dx, dy) in &self.offsets()[1..] {
-                if let Some(n) = self.neighbour(map, x, y, dx, dy)
-                    && !std::mem::replace(&mut seen[n], true)
-                {
+            let planar = self.offsets()[1..]
+                .iter()
+                .filter_map(|&(dx, dy)| self.neighbour(map, c, x, y, dx, dy));
+            for n in planar.chain(self.climbs(map, c)) {
+                if !std::mem::replace(&mut seen[n], true) {
                     stack.push(n);
                 }
             }
@@ -96,6 +135,9 @@ impl Moves {
 
     /// The search's own cost of one step from `a` to `b`: waiting at the goal is free.
     pub fn edge_cost(&self, map: &GridMap, a: Cell, b: Cell, goal: Cell) -> f64 {
+        if map.layer(a) != map.layer(b) {
+            return self.climb_cost(map, a, b);
+        }
         let ((ax, ay), (bx, by)) = (map.xy(a), map.xy(b));
         self.offset_cost(a, goal, bx as i64 - ax as i64, by as i64 - ay as i64)
     }
@@ -110,7 +152,7 @@ impl Moves {
 
     /// Admissible estimate of the cost from `a` to `b`: Manhattan, Chebyshev or octile.
     pub fn heuristic(&self, map: &GridMap, a: Cell, b: Cell) -> f64 {
-        self.heuristic_xy(map.xy(a), map.xy(b))
+        self.heuristic_xy(map.xy(a), map.xy(b)) + self.heuristic_z(map, a, b)
     }
 
     /// [`Moves::heuristic`] between cells given by their coordinates.
@@ -132,6 +174,8 @@ impl Moves {
                 let ((ax, ay), (bx, by)) = (map.xy(w[0]), map.xy(w[1]));
                 if w[0] == w[1] {
                     self.wait_cost
+                } else if map.layer(w[0]) != map.layer(w[1]) {
+                    self.climb_cost(map, w[0], w[1])
                 } else {
                     self.step_cost(bx as i64 - ax as i64, by as i64 - ay as i64)
                 }
@@ -316,34 +360,62 @@ impl Searcher {
             }
             // Coordinates from the offsets: no division per successor.
             let (x, y) = map.xy(cell);
+            let hz = moves.heuristic_z(map, cell, goal);
             for &(dx, dy) in moves.offsets() {
-                let Some(next) = moves.neighbour(map, x, y, dx, dy) else {
+                let Some(next) = moves.neighbour(map, cell, x, y, dx, dy) else {
                     continue;
                 };
                 let base = moves.offset_cost(cell, goal, dx, dy);
-                let ns = (t + 1) * n + next;
-                let seen = self.stamp[ns] == generation;
-                if seen && g + base >= self.g[ns] {
-                    // No extra cost (never negative) could make this way better: the answer
-                    // does not depend on what the others impose here, so it is not looked up.
-                    continue;
-                }
-                let extra = c.cost(cell, next, t);
-                if !extra.is_finite() {
-                    continue;
-                }
-                let ng = g + base + extra;
-                if !seen || ng < self.g[ns] {
-                    self.stamp[ns] = generation;
-                    self.g[ns] = ng;
-                    self.parent[ns] = state;
-                    let xy = ((x as i64 + dx) as usize, (y as i64 + dy) as usize);
-                    self.open
-                        .push(ng + moves.heuristic_xy(xy, goal_xy), ng, ns as u32);
+                let h =
+                    || moves.heuristic_xy(((x as i64 + dx) as usize, (y as i64 + dy) as usize), goal_xy) + hz;
+                self.relax(c, state, g, t, n, cell, next, base, h);
+            }
+            if map.climb {
+                for next in moves.climbs(map, cell) {
+                    let base = moves.climb_cost(map, cell, next);
+                    let h = || moves.heuristic_xy((x, y), goal_xy) + moves.heuristic_z(map, next, goal);
+                    self.relax(c, state, g, t, n, cell, next, base, h);
                 }
             }
         }
         None
+    }
+
+    /// Offers state (`next`, t + 1), reached from `state` (`cell` at t, cost so far `g`) by a
+    /// move costing `base` plus what the others impose, to the open list with heuristic `h`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn relax(
+        &mut self,
+        c: &impl Constraints,
+        state: u32,
+        g: f64,
+        t: usize,
+        n: usize,
+        cell: Cell,
+        next: Cell,
+        base: f64,
+        h: impl FnOnce() -> f64,
+    ) {
+        let generation = self.generation;
+        let ns = (t + 1) * n + next;
+        let seen = self.stamp[ns] == generation;
+        if seen && g + base >= self.g[ns] {
+            // No extra cost (never negative) could make this way better: the answer
+            // does not depend on what the others impose here, so it is not looked up.
+            return;
+        }
+        let extra = c.cost(cell, next, t);
+        if !extra.is_finite() {
+            return;
+        }
+        let ng = g + base + extra;
+        if !seen || ng < self.g[ns] {
+            self.stamp[ns] = generation;
+            self.g[ns] = ng;
+            self.parent[ns] = state;
+            self.open.push(ng + h(), ng, ns as u32);
+        }
     }
 
     fn unwind(&self, mut s: usize, n: usize) -> Vec<Cell> {
@@ -401,12 +473,15 @@ mod tests {
                 return;
             }
             let (x, y) = map.xy(cell);
-            for &(dx, dy) in moves.offsets() {
-                if let Some(next) = moves.neighbour(map, x, y, dx, dy) {
-                    path.push(next);
-                    go(map, goal, moves, c, path, depth, best);
-                    path.pop();
-                }
+            let planar = moves
+                .offsets()
+                .iter()
+                .filter_map(|&(dx, dy)| moves.neighbour(map, cell, x, y, dx, dy));
+            let next: Vec<Cell> = planar.chain(moves.climbs(map, cell)).collect();
+            for next in next {
+                path.push(next);
+                go(map, goal, moves, c, path, depth, best);
+                path.pop();
             }
         }
         let mut best = f64::INFINITY;
@@ -459,6 +534,39 @@ mod tests {
         let p = s.plan(&map, 0, 15, &m8, 10, &Alone).unwrap();
         assert!((p.cost - 3.0 * std::f64::consts::SQRT_2).abs() < 1e-12);
         assert_eq!(p.path.len(), 4);
+    }
+
+    /// In three layers (0, 1 and 3 cells deep) with a wall in each: the search climbs
+    /// between layers at their depth's cost, and matches brute force.
+    #[test]
+    fn layered_astar_matches_brute_force() {
+        let plane = GridMap::parse_map(
+            std::path::Path::new("t"),
+            "type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n",
+        )
+        .unwrap();
+        let map = plane.with_layers(&[0.0, 1.0, 3.0], true);
+        let m8 = Moves {
+            connectivity: Connectivity::Eight,
+            unit_cost: false,
+            wait_cost: 0.5,
+        };
+        let mut s = Searcher::default();
+        let (top, bottom) = (map.cell_in(0, 0, 0), map.cell_in(2, 0, 2));
+        for (start, goal, tolls) in [
+            (top, bottom, vec![]),
+            (top, map.cell_in(0, 0, 2), vec![]),
+            (bottom, top, vec![(map.cell_in(2, 1, 2), 1, 9.0)]),
+        ] {
+            let c = Tolls(tolls);
+            let got = s.plan(&map, start, goal, &m8, 7, &c).expect("reachable").cost;
+            assert!((got - brute(&map, start, goal, &m8, 7, &c)).abs() < 1e-9);
+        }
+        // Straight down from layer 0 to layer 2: 3 cells of depth.
+        let p = s.plan(&map, top, map.cell_in(0, 0, 2), &m8, 7, &Alone).unwrap();
+        assert_eq!(p.cost, 3.0);
+        assert_eq!(m8.path_cost(&map, &p.path), 3.0);
+        assert!(m8.reachable(&map, top, bottom));
     }
 
     #[test]

@@ -173,18 +173,21 @@ fn joint(
         if t == horizon {
             continue;
         }
-        // Each agent's moves on their own, with their costs against the others (≤ 9 each).
+        // Each agent's moves on their own, with their costs against the others (≤ 9 in the
+        // plane, 2 between layers).
         let steps = |c: Cell, goal: Cell, others: &Imposed| {
             let (x, y) = map.xy(c);
-            let mut out = [(0, 0.0); 9];
+            let mut out = [(0, 0.0); 11];
             let mut n = 0;
-            for &(dx, dy) in moves.offsets() {
-                if let Some(next) = moves.neighbour(map, x, y, dx, dy) {
-                    let cost = moves.edge_cost(map, c, next, goal) + others.cost(c, next, t);
-                    if cost.is_finite() {
-                        out[n] = (next, cost);
-                        n += 1;
-                    }
+            let planar = moves
+                .offsets()
+                .iter()
+                .filter_map(|&(dx, dy)| moves.neighbour(map, c, x, y, dx, dy));
+            for next in planar.chain(moves.climbs(map, c)) {
+                let cost = moves.edge_cost(map, c, next, goal) + others.cost(c, next, t);
+                if cost.is_finite() {
+                    out[n] = (next, cost);
+                    n += 1;
                 }
             }
             (out, n)

@@ -73,7 +73,7 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
                 }
             }
         }
-        if let Some(pi) = p.pi_cells.filter(|_| p.connected) {
+        if let Some(pi) = p.pi_cells().filter(|_| p.connected) {
             let cells: Vec<Cell> = paths.iter().map(|q| at(q, t)).collect();
             for (k, l, d) in spanning_tree(map, &cells) {
                 if d > pi {
@@ -84,12 +84,11 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
             }
         }
         let comm = |k: usize, l: usize, d: f64, out: &mut HashMap<(usize, usize), PairViolation>| {
-            if let Some(pi) = p.pi_cells
-                && d > pi
-            {
+            let short = p.shortfall(map, at(&paths[k], t), at(&paths[l], t), d);
+            if short > 0.0 {
                 let v = out.entry((k, l)).or_default();
                 v.comm += 1;
-                v.amount += d - pi;
+                v.amount += short;
             }
         };
         if p.r_safe_cells > 0.0 {
@@ -106,7 +105,7 @@ pub fn violations(map: &GridMap, p: &Problem, paths: &[Vec<Cell>]) -> HashMap<(u
                     }
                 }
             }
-        } else if p.pi_cells.is_some() {
+        } else if p.pi.is_some() {
             // No safety radius: only the contact pairs can be violated by a distance.
             for &(k, l) in &contact {
                 comm(k, l, map.dist(at(&paths[k], t), at(&paths[l], t)), &mut out);
@@ -158,9 +157,10 @@ pub fn spanning_tree(map: &GridMap, cells: &[Cell]) -> Vec<(usize, usize, f64)> 
 /// a connected team, the spanning-tree edges too long at the start or the goal), as
 /// (k, l, distance at the start, distance at the goal) in cells.
 pub fn infeasible_pairs(map: &GridMap, p: &Problem) -> Vec<(usize, usize, f64, f64)> {
-    let Some(pi) = p.pi_cells else {
+    if p.pi.is_none() {
         return Vec::new();
-    };
+    }
+    let pi = p.pi_cells().unwrap_or(f64::INFINITY);
     let starts: Vec<Cell> = p.tasks.iter().map(|t| t.start).collect();
     let goals: Vec<Cell> = p.tasks.iter().map(|t| t.goal).collect();
     let mut pairs: Vec<(usize, usize)> = p.contact.clone();
@@ -178,7 +178,11 @@ pub fn infeasible_pairs(map: &GridMap, p: &Problem) -> Vec<(usize, usize, f64, f
     pairs.dedup();
     pairs
         .into_iter()
+        .filter(|&(k, l)| {
+            [&starts, &goals]
+                .iter()
+                .any(|c| p.shortfall(map, c[k], c[l], map.dist(c[k], c[l])) > 0.0)
+        })
         .map(|(k, l)| (k, l, map.dist(starts[k], starts[l]), map.dist(goals[k], goals[l])))
-        .filter(|&(_, _, ds, dg)| ds > pi || dg > pi)
         .collect()
 }

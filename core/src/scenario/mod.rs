@@ -22,15 +22,15 @@ use std::path::{Path, PathBuf};
 use agents::{check_distinct, read_formation, read_nodes, read_vehicle};
 use channel::read_channel;
 use controller::read_controller;
-use planner::{check_obstacles, check_pi_feasible, check_planning_grid, read_planner};
-pub use planner::{goals, planning_job};
+use planner::{check_obstacles, check_pi_feasible, check_planner_depth, check_planning_grid, read_planner};
+pub use planner::{goals, plan_layers, planning_job};
 pub use source::{
     Config, ConfigError, ErrorKind, KeyRead, Location, MAX_INPUT_BYTES, Range, SourceFile, error_at,
     is_plain_name, read_bounded, read_text,
 };
 pub use spec::{
     AgentSpec, Beacon, ControlInput, Controller, DepthSpec, Estimator, FiniteTimeSpec, LeaderSpec,
-    MetricsSpec, ObserverSpec, OnArrival, PlannerSpec, Scenario,
+    MetricsSpec, ObserverSpec, OnArrival, PiKind, PlannerSpec, Scenario,
 };
 use topology::read_topology;
 
@@ -108,8 +108,9 @@ fn read_all(cfg: &mut Config) -> Result<Scenario, ConfigError> {
     if let Some(ps) = scenario
         .planner
         .as_ref()
-        .filter(|p| !p.obstacles.is_empty() || p.pi_m.is_some())
+        .filter(|p| !p.obstacles.is_empty() || p.has_pi())
     {
+        check_planner_depth(cfg, &scenario, ps)?;
         let job = planning_job(&scenario, ps);
         check_obstacles(cfg, &scenario, ps, &job)?;
         check_pi_feasible(cfg, &scenario, ps, &job)?;

@@ -4,9 +4,12 @@
 
 pub use source::{Config, ConfigError, ErrorKind, Range};
 
-use super::{AgentSpec, Controller, OnArrival, PlannerSpec, Scenario, source};
+use std::sync::Arc;
+
+use super::{AgentSpec, Controller, OnArrival, PiKind, PlannerSpec, Scenario, source};
+use crate::acoustic::mean_snr::{MeanSnr, NoSnr};
 use crate::control::Reference;
-use crate::planner::{Connectivity, Job, Moves, PiGraph, PlannerKind, Problem};
+use crate::planner::{Connectivity, GridMap, Job, Moves, Pi, PiGraph, PlannerKind, Problem, Reach};
 
 /// No agent may start or end in an obstacle: refused at `planner.obstacles`, naming it.
 pub(super) fn check_obstacles(
@@ -41,7 +44,7 @@ pub(super) fn check_pi_feasible(
     ps: &PlannerSpec,
     job: &Job,
 ) -> Result<(), ConfigError> {
-    if ps.pi_m.is_none() {
+    if !ps.has_pi() {
         return Ok(());
     }
     let broken = crate::planner::infeasible_pairs(&job.map, &job.problem);
@@ -61,21 +64,34 @@ pub(super) fn check_pi_feasible(
             )
         })
         .collect();
-    let reason = format!(
-        "`planner.pi_m` = {}{} cannot be kept by {} pairs of the {:?} graph: {}",
-        ps.pi_m.unwrap_or(0.0),
-        if ps.pi_margin_m > 0.0 {
+    let (key, pi) = match ps.pi {
+        PiKind::Distance => (
+            "planner.pi_m",
+            format!("`planner.pi_m` = {}", ps.pi_m.unwrap_or(0.0)),
+        ),
+        PiKind::Channel => (
+            "planner.pi_snr_db",
+            format!("the channel's reach at `planner.pi_snr_db` = {} dB", ps.pi_snr_db),
+        ),
+    };
+    let margin = match ps.pi {
+        PiKind::Distance if ps.pi_margin_m > 0.0 => {
             format!(" less `planner.pi_margin_m` = {}", ps.pi_margin_m)
-        } else {
-            String::new()
-        },
+        }
+        PiKind::Channel if ps.pi_margin_db > 0.0 => {
+            format!(" plus `planner.pi_margin_db` = {}", ps.pi_margin_db)
+        }
+        _ => String::new(),
+    };
+    let reason = format!(
+        "{pi}{margin} cannot be kept by {} pairs of the {:?} graph: {}",
         broken.len(),
         ps.pi_graph,
         pairs.join("; ")
     );
     Err(cfg.error(
-        "planner.pi_m",
-        ErrorKind::conflict("planner.pi_m", "the agents' starts and goals", reason),
+        key,
+        ErrorKind::conflict(key, "the agents' starts and goals", reason),
     ))
 }
 
@@ -100,11 +116,21 @@ pub(super) fn read_planner(
         let kind = ErrorKind::out_of_range("planner.connectivity", conn.to_string(), "4, 8");
         return Err(cfg.error("planner.connectivity", kind));
     }
+    let pi = cfg.choice("planner.pi", Some(PiKind::Distance))?;
+    if pi == PiKind::Channel && cfg.has("planner.pi_m") {
+        let reason =
+            "`planner.pi = \"channel\"` takes π from the channel: give `planner.pi_snr_db`, not a distance";
+        return Err(cfg.error(
+            "planner.pi_m",
+            ErrorKind::conflict("planner.pi_m", "planner.pi", reason),
+        ));
+    }
     let pi_m = if cfg.has("planner.pi_m") {
         Some(cfg.f64("planner.pi_m", None, Range::positive(1e6))?)
     } else {
         None
     };
+    let channel = pi == PiKind::Channel;
     let pi_margin_m = cfg.f64(
         "planner.pi_margin_m",
         Some(0.0),
@@ -122,6 +148,16 @@ pub(super) fn read_planner(
         wait_cost: cfg.f64("planner.wait_cost", Some(0.5), Range::closed(0.0, 100.0))?,
         pi_margin_m,
         pi_m,
+        pi,
+        pi_snr_db: match channel {
+            true => cfg.f64("planner.pi_snr_db", Some(10.0), Range::closed(-50.0, 100.0))?,
+            false => 10.0,
+        },
+        pi_margin_db: match channel {
+            true => cfg.f64("planner.pi_margin_db", Some(0.0), Range::closed(0.0, 60.0))?,
+            false => 0.0,
+        },
+        depth_layers_m: cfg.increasing("planner.depth_layers_m", Range::closed(0.0, 12_000.0))?,
         pi_graph: cfg.choice("planner.pi_graph", Some(PiGraph::Designed))?,
         r_safe_m: cfg.f64(
             "planner.r_safe_m",
@@ -156,14 +192,31 @@ pub fn goals(agents: &[AgentSpec], reference: &Reference) -> Vec<[f64; 2]> {
 }
 
 /// The planning job for a scenario's agents: open water around starts and goals
-/// ([`crate::planner::open_water`]), its constraints from the `[planner]` table and the
-/// designed graph.
+/// ([`crate::planner::open_water`]), in depth layers where the plans use them
+/// ([`plan_layers`]), its constraints from the `[planner]` table and the designed graph.
+/// With π by the channel, the reach between every two layers at every distance of the grid
+/// ([`channel_reach`]).
 pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
     let starts: Vec<[f64; 2]> = sc.agents.iter().map(|a| a.start).collect();
     let goals = goals(&sc.agents, &sc.leader.reference);
     // The size was checked at load (scenario::MAX_PLAN_CELLS).
-    let (map, origin, tasks) =
+    let (mut map, origin, mut tasks) =
         crate::planner::open_water(&starts, &goals, ps.margin_m, ps.cell_m, &ps.obstacles);
+    let (layers, climb) = plan_layers(sc, ps);
+    if !layers.is_empty() {
+        map = map.with_layers(&layers, climb);
+        let plane = map.plane();
+        for (k, t) in tasks.iter_mut().enumerate() {
+            let first = map.nearest_layer(sc.agents[k].depth_m);
+            let last = if climb {
+                map.nearest_layer(sc.desired_depth(k, 1e12))
+            } else {
+                first
+            };
+            t.start += first * plane;
+            t.goal += last * plane;
+        }
+    }
     let d = &sc.design;
     let contact: Vec<(usize, usize)> = match ps.pi_graph {
         PiGraph::Designed => {
@@ -175,6 +228,10 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
         PiGraph::Chain => (1..sc.agents.len()).map(|k| (k - 1, k)).collect(),
         PiGraph::Connected => Vec::new(),
     };
+    let pi = match ps.pi {
+        PiKind::Distance => ps.pi_m.map(|pi| Pi::Cells((pi - ps.pi_margin_m) / ps.cell_m)),
+        PiKind::Channel => Some(Pi::Channel(Arc::new(channel_reach(sc, ps, &map, &layers)))),
+    };
     Job {
         problem: Problem {
             tasks,
@@ -183,7 +240,7 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
                 unit_cost: false,
                 wait_cost: ps.wait_cost,
             },
-            pi_cells: ps.pi_m.map(|pi| (pi - ps.pi_margin_m) / ps.cell_m),
+            pi,
             contact,
             connected: ps.pi_graph == PiGraph::Connected,
             r_safe_cells: ps.r_safe_m / ps.cell_m,
@@ -195,6 +252,94 @@ pub fn planning_job(sc: &Scenario, ps: &PlannerSpec) -> Job {
         origin,
         step_s: ps.step_s(),
     }
+}
+
+/// The depths the plans are made in, and whether vehicles may climb between them:
+/// `planner.depth_layers_m`; or, with π by the channel and vehicles at fixed depths, each
+/// vehicle's own depth (it keeps its layer); or none (the plane).
+pub fn plan_layers(sc: &Scenario, ps: &PlannerSpec) -> (Vec<f64>, bool) {
+    if !ps.depth_layers_m.is_empty() {
+        return (ps.depth_layers_m.clone(), true);
+    }
+    if ps.pi != PiKind::Channel {
+        return (Vec::new(), false);
+    }
+    let mut depths: Vec<f64> = sc.agents.iter().map(|a| a.depth_m).collect();
+    depths.sort_by(f64::total_cmp);
+    depths.dedup();
+    (depths, false)
+}
+
+/// The channel's reach on the plan's grid: the mean SNR margin (SNR less `planner.pi_snr_db`
+/// and `planner.pi_margin_db`) between every two layers at every whole squared distance
+/// between cell centres, out to the channel's reach. The channel was checked at load.
+fn channel_reach(sc: &Scenario, ps: &PlannerSpec, map: &GridMap, layers: &[f64]) -> Reach {
+    let deepest = layers.iter().copied().fold(0.0, f64::max);
+    let snr = MeanSnr::new(&sc.channel, sc.ocean.as_ref(), deepest).expect("planner.pi checked at load");
+    let across = ((map.width - 1).pow(2) + (map.height - 1).pow(2)) as f64;
+    let reach = (snr.reach_m() / map.cell_m).powi(2).ceil();
+    let d2_max = across.min(reach) as usize;
+    let need = ps.pi_snr_db + ps.pi_margin_db;
+    Reach::new(layers.len(), d2_max, |la, lb, d2| {
+        snr.snr_db((d2 as f64).sqrt() * map.cell_m, layers[la], layers[lb]) - need
+    })
+}
+
+/// Planning in depth and on the channel's reach, checked before the job is built: π by the
+/// channel needs an SNR channel over a flat seabed (refused at `planner.pi`, saying why) and
+/// a designed or chain graph; depth layers need vehicles that move in depth and lie within
+/// their depth limits and the water (refused at `planner.depth_layers_m`); vehicles that
+/// move in depth with π by the channel plan in layers.
+pub(super) fn check_planner_depth(cfg: &Config, sc: &Scenario, ps: &PlannerSpec) -> Result<(), ConfigError> {
+    let conflict =
+        |key: &str, other: &str, reason: String| Err(cfg.error(key, ErrorKind::conflict(key, other, reason)));
+    let layers = &ps.depth_layers_m;
+    if ps.pi == PiKind::Channel {
+        match MeanSnr::new(
+            &sc.channel,
+            sc.ocean.as_ref(),
+            layers.last().copied().unwrap_or(0.0),
+        ) {
+            Err(NoSnr::Erasure) => {
+                let reason =
+                    "π by the channel reads the link's mean SNR: it needs `channel.loss = \"snr\"`".into();
+                return conflict("planner.pi", "channel.loss", reason);
+            }
+            Err(NoSnr::RangeDependent) => {
+                let reason = "π by the channel is planned on one table of the water's reach: not yet over a seabed or water that changes in the plane (bathymetry, ocean.profiles)".into();
+                return conflict("planner.pi", "ocean", reason);
+            }
+            Ok(_) => {}
+        }
+        if ps.pi_graph == PiGraph::Connected {
+            let reason = "π by the channel binds the pairs of a `designed` or `chain` graph".into();
+            return conflict("planner.pi_graph", "planner.pi", reason);
+        }
+        if sc.depth.is_some() && layers.is_empty() {
+            let reason = "vehicles that move in depth (`vehicle.heave`) plan on the channel's reach in depth: give `planner.depth_layers_m`".into();
+            return conflict("planner.pi", "vehicle.heave", reason);
+        }
+    }
+    if layers.is_empty() {
+        return Ok(());
+    }
+    let Some(depth) = &sc.depth else {
+        let reason =
+            "plans in depth are followed by vehicles that move in depth: set `vehicle.heave = true`".into();
+        return conflict("planner.depth_layers_m", "vehicle.heave", reason);
+    };
+    let (lo, hi) = (depth.heave.min_depth_m, depth.heave.max_depth_m);
+    let water = sc.ocean.as_ref().map_or(f64::INFINITY, |o| o.depth_m);
+    if let Some(z) = layers.iter().find(|&&z| z < lo || z > hi || z >= water) {
+        let allowed = format!(
+            "within `vehicle.min_depth_m` .. `vehicle.max_depth_m` = {lo} .. {hi} m and above the seabed at {water} m"
+        );
+        return Err(cfg.error(
+            "planner.depth_layers_m",
+            ErrorKind::out_of_range("planner.depth_layers_m", crate::error::number_text(*z), allowed),
+        ));
+    }
+    Ok(())
 }
 
 /// The planner's grid (`planner::grid_around` every start and goal, as the run builds it)

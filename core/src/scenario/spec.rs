@@ -165,8 +165,17 @@ pub struct PlannerSpec {
     pub connectivity: Connectivity,
     /// Cost of a wait, in cells of travel.
     pub wait_cost: f64,
-    /// π_kl, m (None: no communication constraint), for the pairs `pi_graph` names.
+    /// π_kl, m (None: no communication constraint, or π by the channel), for the pairs
+    /// `pi_graph` names.
     pub pi_m: Option<f64>,
+    /// What π is: a distance (`pi_m`) or the channel's reach (issue 49).
+    pub pi: PiKind,
+    /// With `pi = "channel"`: a bound pair keeps a link whose mean SNR is at least this, dB.
+    pub pi_snr_db: f64,
+    /// Plans keep the SNR this far above `pi_snr_db`, dB (as `pi_margin_m` for a distance).
+    pub pi_margin_db: f64,
+    /// Depths the plans may use (a grid in (x, y, depth), issue 49); empty: the plane.
+    pub depth_layers_m: Vec<f64>,
     /// Plans keep the bound pairs within π − this margin, so that vehicles tracking them a
     /// little off still keep π, m.
     pub pi_margin_m: f64,
@@ -197,6 +206,26 @@ pub struct PlannerSpec {
     pub plan_timeout: SimTime,
     /// What a follower does once its plan has brought it to its goal.
     pub on_arrival: OnArrival,
+}
+
+impl PlannerSpec {
+    /// Whether the plans keep a communication constraint π.
+    pub fn has_pi(&self) -> bool {
+        self.pi_m.is_some() || self.pi == PiKind::Channel
+    }
+}
+
+/// What the planner's π_kl is (`planner.pi`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, strum::EnumString, strum::IntoStaticStr, strum::VariantNames,
+)]
+#[strum(serialize_all = "kebab-case")]
+#[serde(rename_all = "kebab-case")]
+pub enum PiKind {
+    /// A distance, `planner.pi_m` (the paper's).
+    Distance,
+    /// The channel's reach: the mean SNR of the link at the plan's positions and depths.
+    Channel,
 }
 
 /// A planned follower's law once its plan has ended at its goal.

@@ -106,7 +106,9 @@ impl World<'_> {
             f.before_control(k, now);
         }
         self.build_views(now, k);
-        let depth_target = self.depth_views(now, k);
+        let depth_target = self
+            .depth_views(now, k)
+            .map(|consensus| self.planned_depth(k, now).or(consensus));
         let agent = &self.agents[k];
         let vel = agent.vel;
         // A reference to track, for the leader and for followers a feature steers; otherwise

@@ -130,6 +130,14 @@ impl World<'_> {
         })
     }
 
+    /// The depth a feature (a plan in depth layers) has k command now: its depth T ahead, which
+    /// a first-order autopilot follows without lag on a steady climb.
+    pub(super) fn planned_depth(&self, k: usize, now: SimTime) -> Option<f64> {
+        let lead = self.depth.as_ref()?.spec.heave.time_constant_s;
+        let at = now + SimTime::from_secs_f64(lead);
+        self.features.iter().find_map(|f| f.depth_reference(k, at))
+    }
+
     /// Holds k's depth command after its controller update: `target` from
     /// [`World::depth_views`] (k's last command if none) plus T · `climb`, the potential's
     /// push in depth from the command made with those views, within the depth limits.

@@ -84,6 +84,11 @@ pub(super) trait Feature {
         None
     }
 
+    /// The depth agent k is to be at, at `at`, instead of the consensus depth (runs in depth).
+    fn depth_reference(&self, _k: usize, _at: SimTime) -> Option<f64> {
+        None
+    }
+
     /// Adds the feature's part to what agent k's beacon carries.
     fn carry(&self, _k: usize, _c: &mut Payload) {}
 

@@ -13,11 +13,12 @@
 
 use std::collections::HashMap;
 
+use crate::acoustic::mean_snr::MeanSnr;
 use crate::control::{RefPoint, V2};
 use crate::engine::{Scheduler, SimTime};
 use crate::metrics::{FeatureColumn, PlanPoint, Sink, Summary, Value};
 use crate::planner::{self, Cell, Job, PlannerKind, Problem, Reservations, Searcher};
-use crate::scenario::{OnArrival, PlannerSpec, Scenario};
+use crate::scenario::{OnArrival, PiKind, PlannerSpec, Scenario};
 
 use super::Event;
 use super::feature::{Cx, Feature, FeatureId, Registration};
@@ -72,8 +73,12 @@ pub struct Planning {
     plan_timeout: SimTime,
     /// Each agent takes a turn this often.
     round_period: SimTime,
-    /// π in metres, if the run has a communication constraint.
+    /// π in metres, if the run has a communication constraint as a distance.
     pi_m: Option<f64>,
+    /// π by the channel: its mean SNR and the SNR a bound pair needs, dB.
+    pi_snr: Option<(MeanSnr, f64)>,
+    /// Each agent's goal depth (its slot's at the leader's end), for plans in depth layers.
+    goal_depths: Vec<f64>,
     /// The time the true positions have broken π so far.
     pi_broken_s: f64,
     id: FeatureId,
@@ -88,7 +93,7 @@ impl Planning {
         let partners = (0..n)
             .map(|k| {
                 (0..n)
-                    .filter(|&l| l != k && ps.pi_m.is_some() && ps.kind.uses_plans() && bound(k, l))
+                    .filter(|&l| l != k && ps.has_pi() && ps.kind.uses_plans() && bound(k, l))
                     .collect()
             })
             .collect();
@@ -119,6 +124,16 @@ impl Planning {
             plan_timeout: ps.plan_timeout,
             round_period: ps.round_period,
             pi_m: ps.pi_m,
+            pi_snr: (ps.pi == PiKind::Channel).then(|| {
+                let (layers, _) = crate::scenario::plan_layers(sc, ps);
+                let deepest = layers
+                    .iter()
+                    .chain(sc.depth.as_ref().map(|d| &d.heave.max_depth_m))
+                    .copied();
+                let snr = MeanSnr::new(&sc.channel, sc.ocean.as_ref(), deepest.fold(0.0, f64::max));
+                (snr.expect("planner.pi checked at load"), ps.pi_snr_db)
+            }),
+            goal_depths: (0..n).map(|k| sc.desired_depth(k, 1e12)).collect(),
             pi_broken_s: 0.0,
             id,
         }
@@ -144,14 +159,23 @@ impl Planning {
         plan.at_goal_from < plan.cells.len() && now.as_secs_f64() >= ends
     }
 
-    /// Whether the true `positions` break the communication constraint: a bound pair farther
-    /// apart than π, or (for a connected team) a range graph within π that falls apart;
-    /// never without a constraint.
-    fn pi_broken(&self, positions: &[V2]) -> bool {
-        let Some(pi) = self.pi_m else { return false };
-        let far = |k: usize, l: usize| (positions[k] - positions[l]).norm() > pi;
+    /// Whether the true `positions` and `depths` break the communication constraint: a bound
+    /// pair farther apart than π (through depth where plans are made in depth layers) or,
+    /// with π by the channel, whose link's mean SNR is below `planner.pi_snr_db`; or (for a
+    /// connected team) a range graph within π that falls apart; never without a constraint.
+    fn pi_broken(&self, positions: &[V2], depths: &[f64]) -> bool {
+        let layered = self.job.map.layers() > 1;
+        let broken = |k: usize, l: usize| {
+            let r = (positions[k] - positions[l]).norm();
+            match (&self.pi_snr, self.pi_m) {
+                (Some((snr, need)), _) => snr.snr_db(r, depths[k], depths[l]) < *need,
+                (None, Some(pi)) if layered => (r * r + (depths[k] - depths[l]).powi(2)).sqrt() > pi,
+                (None, Some(pi)) => r > pi,
+                (None, None) => false,
+            }
+        };
         if !self.job.problem.connected {
-            return self.job.problem.contact.iter().any(|&(k, l)| far(k, l));
+            return self.job.problem.contact.iter().any(|&(k, l)| broken(k, l));
         }
         // Connected: grow the component of agent 0 over links within π.
         let n = positions.len();
@@ -160,13 +184,33 @@ impl Planning {
         reached[0] = true;
         while let Some(k) = stack.pop() {
             for (l, r) in reached.iter_mut().enumerate() {
-                if !*r && !far(k, l) {
+                if !*r && !broken(k, l) {
                     *r = true;
                     stack.push(l);
                 }
             }
         }
         reached.contains(&false)
+    }
+
+    /// Agent k's depth on its plan at `at`, where plans are made in depth layers: its
+    /// cells' layer depths, linear between steps, its goal depth from the step it reaches its
+    /// goal for good.
+    fn plan_depth(&self, k: usize, at: SimTime) -> Option<f64> {
+        if !self.job.map.climb || self.in_formation(k) {
+            return None;
+        }
+        let p = &self.own[k];
+        let depth = |i: usize| {
+            let i = i.min(p.cells.len() - 1);
+            match i >= p.at_goal_from {
+                true => self.goal_depths[k],
+                false => self.job.map.z(p.cells[i]) * self.job.map.cell_m,
+            }
+        };
+        let s = at.saturating_sub(p.start).as_secs_f64() / self.job.step_s;
+        let i = s.floor() as usize;
+        Some(depth(i) + (depth(i + 1) - depth(i)) * (s - s.floor()))
     }
 
     fn centre(&self, c: Cell) -> V2 {
@@ -236,13 +280,18 @@ impl Planning {
 
     /// A follower that has handed over to the formation law keeps its last plan, which shows
     /// the others that it has arrived.
-    fn replan(&mut self, k: usize, now: SimTime, est: V2, received: &[(usize, SharedPlan)]) {
+    fn replan(&mut self, k: usize, now: SimTime, est: V2, depth: f64, received: &[(usize, SharedPlan)]) {
         if self.in_formation[k] {
             return;
         }
         let n = self.own.len();
         // An agent pushed into an obstacle plans its way out from the nearest free cell.
-        let near = self.job.map.nearest_cell(self.job.origin, [est.x, est.y]);
+        let map = &self.job.map;
+        let layer = match map.climb {
+            true => map.nearest_layer(depth),
+            false => map.layer(self.job.problem.tasks[k].start),
+        };
+        let near = map.nearest_cell(self.job.origin, [est.x, est.y]) + layer * map.plane();
         let start = self.job.map.nearest_free(near).unwrap_or(near);
         let goal = self.job.problem.tasks[k].goal;
         let mut paths: Vec<Vec<Cell>> = vec![vec![start]; n];
@@ -381,7 +430,7 @@ impl Planning {
             cx.sched.schedule_in(self.poll, self.id.event(k as u32));
             return;
         }
-        self.replan(k, now, cx.agents[k].est, &received);
+        self.replan(k, now, cx.agents[k].est, cx.depths[k], &received);
         self.record(k, now, cx.sink);
         cx.recontrol.push(k);
         self.due[k] = self.due[k] + self.round_period;
@@ -403,11 +452,11 @@ impl Feature for Planning {
 
     /// Adds the physics step to the time π is broken, if it is.
     fn after_step(&mut self, cx: &mut Cx<'_>) {
-        if self.pi_m.is_none() {
+        if self.pi_m.is_none() && self.pi_snr.is_none() {
             return;
         }
         let positions: Vec<V2> = cx.agents.iter().map(|a| a.state.position()).collect();
-        if self.pi_broken(&positions) {
+        if self.pi_broken(&positions, cx.depths) {
             self.pi_broken_s += cx.sc.physics_dt.as_secs_f64();
         }
     }
@@ -451,12 +500,16 @@ impl Feature for Planning {
         })
     }
 
+    fn depth_reference(&self, k: usize, at: SimTime) -> Option<f64> {
+        self.plan_depth(k, at)
+    }
+
     fn carry(&self, k: usize, c: &mut Payload) {
         c.plan = Some(self.own[k].clone());
     }
 
     fn fill(&self, s: &mut Summary) {
-        if self.pi_m.is_some() {
+        if self.pi_m.is_some() || self.pi_snr.is_some() {
             s.set_feature("pi_broken_s", Value::Real(self.pi_broken_s));
         }
     }

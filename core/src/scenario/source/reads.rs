@@ -196,6 +196,33 @@ impl Config {
             .collect()
     }
 
+    /// A list of numbers `[a, b, ...]`, each in `range`, strictly increasing (empty if absent).
+    pub fn increasing(&mut self, key: &str, range: Range) -> Result<Vec<f64>, ConfigError> {
+        self.note(
+            key,
+            "[x, ...]",
+            || Some("[]".into()),
+            || format!("each {range}, increasing"),
+        );
+        let Some(found) = self.find(key) else {
+            return Ok(Vec::new());
+        };
+        let shape = || found.error(ErrorKind::shape(key, "a list of numbers [x, ...]"));
+        let a = found.item.as_array().ok_or_else(shape)?;
+        let xs: Vec<f64> = a
+            .iter()
+            .map(|v| value_number(v).ok_or_else(shape))
+            .collect::<Result<_, _>>()?;
+        if let Some(x) = xs.iter().find(|x| !range.contains(**x)) {
+            return Err(found.error(ErrorKind::out_of_range(key, text_of(*x), range.to_string())));
+        }
+        if let Some(w) = xs.windows(2).find(|w| w[1] <= w[0]) {
+            let value = format!("{} after {}", text_of(w[1]), text_of(w[0]));
+            return Err(found.error(ErrorKind::out_of_range(key, value, "increasing values")));
+        }
+        Ok(xs)
+    }
+
     /// A list of axis-aligned boxes `[[x0, y0, x1, y1], ...]` with x0 < x1, y0 < y1 and every
     /// coordinate in `range` (empty if absent).
     pub fn boxes(&mut self, key: &str, range: Range) -> Result<Vec<[f64; 4]>, ConfigError> {
@@ -492,6 +519,10 @@ fn points_of<'f>(
         }));
     }
     Ok(arr)
+}
+
+fn text_of(x: f64) -> String {
+    crate::error::number_text(x)
 }
 
 /// A point and, where it has one, its depth.
