@@ -28,6 +28,7 @@ pub mod planner;
 pub mod scenario;
 pub mod seed;
 pub mod sim;
+pub mod stats;
 pub mod sweep;
 pub mod tl;
 pub mod topology;

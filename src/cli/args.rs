@@ -211,6 +211,29 @@ pub(super) enum Command {
         #[arg(long, value_name = "column|page|INCHES", default_value = "column", value_parser = parse_width)]
         width: f64,
     },
+    /// A sweep's comparison table: for each value of a swept key against a baseline, every
+    /// metric's median [IQR], the difference of medians with its bootstrap 95 % interval, the
+    /// paired (Wilcoxon, McNemar) or unpaired (Mann–Whitney, Fisher) test, Holm over the table.
+    Table {
+        /// A sweep's output directory (runs.csv).
+        dir: PathBuf,
+        /// The swept key whose values are compared (the others group the rows).
+        #[arg(long)]
+        by: String,
+        /// The value of --by the others are compared against [default: the first in runs.csv].
+        #[arg(long)]
+        against: Option<String>,
+        /// Metrics, comma-separated; NAME>X compares the runs where NAME exceeds X [default:
+        /// every metric that varies].
+        #[arg(long, value_delimiter = ',')]
+        metrics: Vec<String>,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "markdown")]
+        format: crate::table::Format,
+        /// Write the table to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Write one self-contained HTML page that replays a run in a browser (positions,
     /// estimates, slots, links, packets, plans, the sea floor, with a timeline), or lists a
     /// sweep's runs.

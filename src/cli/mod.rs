@@ -79,6 +79,7 @@ pub fn main() -> ExitCode {
         Command::Plan { .. }
             | Command::Plot { .. }
             | Command::View { .. }
+            | Command::Table { .. }
             | Command::Check { .. }
             | Command::Scen { .. }
             | Command::Tl { .. }
@@ -277,6 +278,29 @@ fn dispatch(command: Command) -> ExitCode {
             },
         ),
         Command::View { dir, out } => wrote(crate::view::view_dir(&dir, out.as_deref())),
+        Command::Table {
+            dir,
+            by,
+            against,
+            metrics,
+            format,
+            out,
+        } => {
+            let options = crate::table::Options {
+                by,
+                against,
+                metrics,
+                format,
+            };
+            match crate::table::table(&dir, &options, out.as_deref()) {
+                Ok((_, Some(path))) => wrote(Ok(vec![path])),
+                Ok((text, None)) => {
+                    print!("{text}");
+                    Exit::Ok.into()
+                }
+                Err(e) => wrote(Err(e)),
+            }
+        }
         Command::Merge { out, .. } if out.exists() && !out.is_dir() => {
             refuse_non_folder(&out).expect("a non-folder")
         }

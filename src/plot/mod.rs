@@ -267,6 +267,9 @@ pub enum PlotError {
     /// A sweep's run id that is not a plain folder name.
     #[error("{}: run id `{id}` is not a plain folder name: nothing is read outside the sweep", table.display())]
     RunId { table: PathBuf, id: String },
+    /// A request the table cannot answer (`shoal table`'s flags), saying why.
+    #[error("{}: {what}", table.display())]
+    Refused { table: PathBuf, what: String },
     /// A table with nothing to draw (`what` says what is missing).
     #[error("{}: {what}", table.display())]
     Empty { table: PathBuf, what: &'static str },

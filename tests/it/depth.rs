@@ -235,3 +235,28 @@ fn the_mean_snr_on_straight_lines_is_the_power_budget() {
         f64::NEG_INFINITY
     );
 }
+
+/// Plans in depth layers write each step's depth into plan.csv (`depth_m`, one of the
+/// layers'); plans in the plane keep their columns.
+#[test]
+fn plans_in_depth_write_their_depths() {
+    let dir = tempdir("plan-depth");
+    let d = dir.to_str().unwrap();
+    let o = shoal(&["plan", "scenarios/dpc-channel-depth.toml", "--out", d]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan = read(&dir.join("plan.csv"));
+    let mut lines = plan.lines();
+    assert_eq!(lines.next(), Some("round_t_s,agent,step,t_s,x_m,y_m,depth_m"));
+    let depths: Vec<f64> = lines
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        depths.iter().all(|z| [10.0, 50.0, 90.0].contains(z)),
+        "{depths:?}"
+    );
+    assert!(depths.contains(&10.0) && depths.contains(&90.0));
+    let o = shoal(&["plan", "scenarios/dpc-obstacles.toml", "--out", d]);
+    assert!(o.status.success());
+    let plan = read(&dir.join("plan.csv"));
+    assert_eq!(plan.lines().next(), Some("round_t_s,agent,step,t_s,x_m,y_m"));
+}

@@ -20,6 +20,7 @@ mod plot;
 mod readme;
 mod reproduction;
 mod sweep;
+mod table;
 mod topology;
 mod view;
 

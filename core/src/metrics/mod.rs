@@ -112,6 +112,9 @@ pub struct PlanPoint {
     pub t_s: f64,
     pub x_m: f64,
     pub y_m: f64,
+    /// The step's depth, m, for plans made in depth layers (`planner.depth_layers_m`, or π by
+    /// the channel at fixed depths); `None` for plans in the plane.
+    pub depth_m: Option<f64>,
 }
 
 /// Where the core sends records. CSV writers, plots and tests implement it.

@@ -223,19 +223,32 @@ pub struct CsvSink {
 
 pub const PLAN_HEADER: &str = "round_t_s,agent,step,t_s,x_m,y_m";
 
-/// One `plan.csv` row, in [`PLAN_HEADER`]'s columns.
+/// `plan.csv`'s header: [`PLAN_HEADER`], and `depth_m` for plans in depth (as `p` is).
+fn plan_header(p: Option<&PlanPoint>) -> String {
+    match p.and_then(|p| p.depth_m) {
+        Some(_) => format!("{PLAN_HEADER},depth_m"),
+        None => PLAN_HEADER.into(),
+    }
+}
+
+/// One `plan.csv` row, in [`plan_header`]'s columns.
 fn plan_row<'r>(row: &'r mut Row, p: &PlanPoint) -> &'r mut Row {
-    row.fixed(p.round_t_s)
+    let row = row
+        .fixed(p.round_t_s)
         .int(p.agent)
         .int(p.step)
         .fixed(p.t_s)
         .fixed(p.x_m)
-        .fixed(p.y_m)
+        .fixed(p.y_m);
+    match p.depth_m {
+        Some(z) => row.fixed(z),
+        None => row,
+    }
 }
 
 /// `plan.csv` text of `points` (the schema a planning run's sink writes).
 pub fn plan_csv(points: &[PlanPoint]) -> String {
-    let mut out = format!("{PLAN_HEADER}\n").into_bytes();
+    let mut out = format!("{}\n", plan_header(points.first())).into_bytes();
     let mut row = Row::default();
     for p in points {
         plan_row(&mut row, p)
@@ -356,7 +369,7 @@ impl Sink for CsvSink {
             &mut self.plan,
             &self.dir,
             "plan.csv",
-            PLAN_HEADER,
+            &plan_header(Some(p)),
             &mut self.error,
         ) else {
             return;

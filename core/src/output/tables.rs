@@ -173,8 +173,14 @@ impl Sink for TableSink {
     }
 
     fn plan_point(&mut self, p: &PlanPoint) {
-        self.plan
-            .push(&[p.round_t_s, p.agent as f64, p.step as f64, p.t_s, p.x_m, p.y_m]);
+        if p.depth_m.is_some() && self.plan.rows() == 0 {
+            self.plan.columns.push(("depth_m", Column::F64(Vec::new())));
+        }
+        let row = [p.round_t_s, p.agent as f64, p.step as f64, p.t_s, p.x_m, p.y_m];
+        match p.depth_m {
+            Some(z) => self.plan.push(&[&row[..], &[z]].concat()),
+            None => self.plan.push(&row),
+        }
     }
 }
 

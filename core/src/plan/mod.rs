@@ -124,6 +124,7 @@ pub fn solve(job: &Job, kind: PlannerKind) -> Solved {
                 t_s: step as f64 * job.step_s,
                 x_m: job.origin[0] + x as f64 * job.map.cell_m,
                 y_m: job.origin[1] + y as f64 * job.map.cell_m,
+                depth_m: job.depth_m(c),
             });
         }
     }

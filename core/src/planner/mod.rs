@@ -36,3 +36,10 @@ pub struct Job {
     pub origin: [f64; 2],
     pub step_s: f64,
 }
+
+impl Job {
+    /// A cell's depth, m, on a grid with depth layers (`None` in the plane).
+    pub fn depth_m(&self, c: Cell) -> Option<f64> {
+        (self.map.layers() > 1 || self.map.climb).then(|| self.map.z(c) * self.map.cell_m)
+    }
+}

@@ -359,9 +359,14 @@ impl Planning {
             .collect()
     }
 
-    /// Agent k's plan as made at `now`, into plan.csv.
+    /// Agent k's plan as made at `now`, into plan.csv (with each step's depth, in layers).
     fn record(&self, k: usize, now: SimTime, sink: &mut dyn Sink) {
+        let plan = &self.own[k];
         for (step, (t_s, p)) in self.plan_points(k).into_iter().enumerate() {
+            let depth_m = match step >= plan.at_goal_from && self.job.map.climb {
+                true => Some(self.goal_depths[k]),
+                false => self.job.depth_m(plan.cells[step]),
+            };
             sink.plan_point(&PlanPoint {
                 round_t_s: now.as_secs_f64(),
                 agent: k,
@@ -369,6 +374,7 @@ impl Planning {
                 t_s,
                 x_m: p.x,
                 y_m: p.y,
+                depth_m,
             });
         }
     }

@@ -1,0 +1,135 @@
+"""`shoal table`'s statistics against SciPy's on the same runs (issue 52): every p value to
+1e-6, every median and quartile to 1e-12 (relative), on the sweeps kept in results/ and on
+synthetic sweeps that reach each of SciPy's branches (exact and asymptotic signed-rank and U
+tests, the exhaustive sign-flip test of small samples with ties, McNemar, Fisher).
+
+    python3 scripts/table-vs-scipy.py [SHOAL]     # SHOAL: the binary (default: the release build)
+
+Needs numpy and scipy (results/requirements.txt). Exits 1 naming the first disagreement.
+"""
+
+import csv
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+ROOT = Path(__file__).resolve().parent.parent
+SHOAL = sys.argv[1] if len(sys.argv) > 1 else str(Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "release" / "shoal")
+
+
+def shoal_table(folder, by, metrics):
+    out = subprocess.run([SHOAL, "table", str(folder), "--by", by, "--metrics", ",".join(metrics), "--format", "csv"],
+                         capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"shoal table {folder} --by {by}: exit {out.returncode}: {out.stderr}")
+    return list(csv.DictReader(out.stdout.splitlines()))
+
+
+def runs_of(rows, by, group, value):
+    """The runs of (group, value) that ended ok, by replication."""
+    keep = [r for r in rows if r["status"] == "ok" and r[by] == value and all(r[k] == v for k, v in group.items())]
+    return sorted(keep, key=lambda r: int(r["rep"]))
+
+
+def num(r, m):
+    return float(r[m]) if r[m] != "" else math.nan
+
+
+def scipy_p(x, y, paired, event):
+    if event is not None:
+        a = [not math.isnan(v) and v > event for v in x]
+        b = [not math.isnan(v) and v > event for v in y]
+        if paired:
+            only_a = sum(1 for u, v in zip(a, b) if u and not v)
+            only_b = sum(1 for u, v in zip(a, b) if v and not u)
+            return 1.0 if only_a + only_b == 0 else stats.binomtest(only_a, only_a + only_b, 0.5).pvalue
+        return stats.fisher_exact([[sum(a), len(a) - sum(a)], [sum(b), len(b) - sum(b)]]).pvalue
+    if paired:
+        keep = [(u, v) for u, v in zip(x, y) if not (math.isnan(u) or math.isnan(v))]
+        u, v = np.array([k[0] for k in keep]), np.array([k[1] for k in keep])
+        if np.all(u == v):
+            return 1.0
+        return stats.wilcoxon(u, v).pvalue
+    u, v = np.array([a for a in x if not math.isnan(a)]), np.array([b for b in y if not math.isnan(b)])
+    return stats.mannwhitneyu(u, v).pvalue
+
+
+def check(folder, by, metrics):
+    rows = list(csv.DictReader(open(folder / "runs.csv")))
+    header = list(rows[0].keys())
+    swept = header[header.index("seed") + 1:header.index("status")]
+    groups = [k for k in swept if k != by]
+    table = shoal_table(folder, by, metrics)
+    # The baseline's rows are the ones compared with nothing.
+    baseline = next(t[by] for t in table if t["test"] == "")
+    checked = 0
+    for t in table:
+        group = {k: t[k] for k in groups}
+        value = t[by]
+        name, _, event = t["metric"].removeprefix("runs with ").partition(" > ")
+        event = float(event) if event else None
+        x = [num(r, name) for r in runs_of(rows, by, group, value)]
+        y = [num(r, name) for r in runs_of(rows, by, group, baseline)]
+        if event is None:
+            finite = [v for v in x if not math.isnan(v)]
+            want = np.percentile(finite, [50, 25, 75]) if finite else [math.nan] * 3
+            for col, w in zip(("median", "q1", "q3"), want):
+                got = float(t[col]) if t[col] else math.nan
+                if not (math.isnan(got) and math.isnan(w)) and abs(got - w) > 1e-12 * max(1.0, abs(w)):
+                    sys.exit(f"{folder} {by}={value} {group} {name}: {col} {got} against numpy's {w}")
+        if t["p"] == "":
+            continue
+        paired = t["test"] in ("wilcoxon", "mcnemar")
+        want = scipy_p(x, y, paired, event)
+        got = float(t["p"])
+        if not abs(got - want) <= 1e-6:
+            sys.exit(f"{folder} {by}={value} {group} {t['metric']} ({t['test']}): p {got} against SciPy's {want}")
+        checked += 1
+    print(f"{folder.relative_to(ROOT) if folder.is_relative_to(ROOT) else folder.name} --by {by}: {checked} p values agree with SciPy's")
+    return checked
+
+
+def synthetic(folder, paired, reps, points, rng, ties):
+    """A sweep's runs.csv with one axis `arm` of `points` values and a second `site` of two,
+    paired by seed or not, whose metric `m` draws ties (rounded) or not, and `c` counts."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / "runs.csv", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["run_id", "point_id", "rep", "seed", "site", "arm", "status", "error", "m", "c"])
+        run = 0
+        for site in ("a", "b"):
+            for arm in range(points):
+                for rep in range(reps):
+                    seed = 1000 * (site == "b") + rep if paired else run
+                    v = rng.gauss(arm * 0.3, 1.0)
+                    v = round(v, 0) if ties else v
+                    if rng.random() < 0.05:
+                        v = ""  # a run that did not reach it (NaN)
+                    c = int(rng.random() < 0.2 + 0.2 * arm)
+                    w.writerow([f"r{run}", f"p{site}{arm}", rep, seed, site, arm, "ok", "", v, c])
+                    run += 1
+
+
+def main():
+    checked = 0
+    checked += check(ROOT / "results/dpc/loss", "planner.kind", ["pi_broken_s", "min_separation_m", "collisions>0"])
+    checked += check(ROOT / "results/dpc/loss", "channel.p", ["formation_error_final_m", "pi_broken_s>0"])
+    rng = random.Random(52)
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, (paired, reps, ties) in enumerate([(True, 30, False), (True, 30, True), (True, 10, True), (True, 12, False),
+                                                  (False, 30, False), (False, 30, True), (False, 6, False), (False, 7, True)]):
+            folder = Path(tmp) / f"s{i}"
+            synthetic(folder, paired, reps, 3, rng, ties)
+            checked += check(folder, "arm", ["m", "c>0"])
+    print(f"all {checked} p values agree with SciPy's to 1e-6")
+
+
+if __name__ == "__main__":
+    main()

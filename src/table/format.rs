@@ -1,0 +1,272 @@
+//! `shoal table`'s output: Markdown (the default, as results/ tables read), CSV (one row per
+//! comparison, for scripts) or LaTeX (booktabs, numbers in siunitx's `\num{}`).
+
+use super::{Cell, Comparisons};
+use shoal_core::stats::ALPHA;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Markdown,
+    Csv,
+    Latex,
+}
+
+/// Three significant digits, plain below 10⁶ and above 10⁻³ (else scientific); NaN as "–".
+pub fn number(x: f64) -> String {
+    if x.is_nan() {
+        return "–".into();
+    }
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-3..6).contains(&e) {
+        return format!("{x:.2e}");
+    }
+    let decimals = (2 - e).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// A p value as tables print it.
+fn p_text(p: f64) -> String {
+    match p {
+        p if p.is_nan() => "–".into(),
+        p if p < 0.001 => "< 0.001".into(),
+        p => format!("{p:.3}"),
+    }
+}
+
+/// The text of the table in `format`.
+pub fn write(c: &Comparisons, format: Format) -> String {
+    match format {
+        Format::Csv => csv(c),
+        Format::Markdown => grid(c, false),
+        Format::Latex => grid(c, true),
+    }
+}
+
+/// One line per (row, metric): the row's keys, the metric, its summary and its comparison,
+/// with full precision.
+fn csv(c: &Comparisons) -> String {
+    let mut out: Vec<String> = c.group_keys.clone();
+    out.push(c.by.clone());
+    out.extend(
+        [
+            "runs",
+            "metric",
+            "median",
+            "q1",
+            "q3",
+            "with_event",
+            "difference",
+            "ci_low",
+            "ci_high",
+            "test",
+            "p",
+            "p_holm",
+        ]
+        .map(String::from),
+    );
+    let mut text = out.join(",") + "\n";
+    let f = |x: f64| if x.is_nan() { String::new() } else { format!("{x}") };
+    for r in &c.rows {
+        for (m, cell) in c.metrics.iter().zip(&r.cells) {
+            let mut line: Vec<String> = r.group.iter().map(|(_, v)| v.clone()).collect();
+            line.push(r.value.clone());
+            line.push(r.runs.to_string());
+            line.push(m.label());
+            let (summary, test) = match cell {
+                Cell::Values { median, q1, q3, .. } => (
+                    [f(*median), f(*q1), f(*q3), String::new()],
+                    if c.paired { "wilcoxon" } else { "mann-whitney" },
+                ),
+                Cell::Events { with, .. } => (
+                    [String::new(), String::new(), String::new(), with.to_string()],
+                    if c.paired { "mcnemar" } else { "fisher" },
+                ),
+            };
+            line.extend(summary);
+            match cell.against() {
+                Some(a) => {
+                    let (lo, hi) = a.interval.unwrap_or((f64::NAN, f64::NAN));
+                    line.extend([f(a.difference), f(lo), f(hi), test.into(), f(a.p), f(a.holm)]);
+                }
+                None => line.extend(["", "", "", "", "", ""].map(String::from)),
+            }
+            text += &(line.join(",") + "\n");
+        }
+    }
+    text
+}
+
+/// Markdown or LaTeX: a row per (group, value), a column per metric's summary and one per
+/// its comparison with the baseline; then what the tests find.
+fn grid(c: &Comparisons, latex: bool) -> String {
+    let num = |x: f64| match latex && x.is_finite() {
+        true => format!("\\num{{{}}}", number(x)),
+        false => number(x),
+    };
+    let mut head: Vec<String> = c.group_keys.clone();
+    head.push(c.by.clone());
+    head.push("runs".into());
+    for m in &c.metrics {
+        match m.event_above {
+            None => head.push(format!("{} (median [IQR])", m.name)),
+            Some(_) => head.push(m.label()),
+        }
+        head.push(format!("{}: against {} = {}", m.label(), c.by, c.baseline));
+    }
+    let mut lines: Vec<Vec<String>> = Vec::new();
+    for r in &c.rows {
+        let mut line: Vec<String> = r.group.iter().map(|(_, v)| v.clone()).collect();
+        line.push(r.value.clone());
+        line.push(r.runs.to_string());
+        for cell in &r.cells {
+            line.push(match cell {
+                Cell::Values { median, q1, q3, .. } => {
+                    format!("{} [{} – {}]", num(*median), num(*q1), num(*q3))
+                }
+                Cell::Events { with, of, .. } => format!("{with}/{of}"),
+            });
+            line.push(match cell.against() {
+                None => "(baseline)".into(),
+                Some(a) => {
+                    let interval = a
+                        .interval
+                        .map(|(lo, hi)| format!(" [{}, {}]", num(lo), num(hi)))
+                        .unwrap_or_default();
+                    format!(
+                        "Δ {}{interval}, p {}, Holm {}",
+                        num(a.difference),
+                        p_text(a.p),
+                        p_text(a.holm)
+                    )
+                }
+            });
+        }
+        lines.push(line);
+    }
+    let design = match c.paired {
+        true => "runs paired by seed: Wilcoxon signed-rank test, exact McNemar test for runs with an event",
+        false => "independent runs: Mann–Whitney U test, Fisher's exact test for runs with an event",
+    };
+    let mut notes = format!(
+        "Against {} = {} ({design}; Δ: the difference of medians, or of the fractions of runs with the event, with its bootstrap 95 % interval; Holm over the table's {} p values, α = {ALPHA}).",
+        c.by,
+        c.baseline,
+        c.rows
+            .iter()
+            .flat_map(|r| &r.cells)
+            .filter(|x| x.against().is_some())
+            .count()
+    );
+    if c.failed > 0 {
+        notes += &format!(" {} runs that did not end ok are left out.", c.failed);
+    }
+    let verdicts = verdicts(c);
+    if latex {
+        let mut t = format!("\\begin{{tabular}}{{{}}}\n\\toprule\n", "l".repeat(head.len()));
+        t += &(head.iter().map(|h| tex(h)).collect::<Vec<_>>().join(" & ") + " \\\\\n\\midrule\n");
+        for l in &lines {
+            t += &(l.iter().map(|x| tex_cell(x)).collect::<Vec<_>>().join(" & ") + " \\\\\n");
+        }
+        t += "\\bottomrule\n\\end{tabular}\n\n";
+        t += &tex(&notes);
+        t += "\n";
+        for v in verdicts {
+            t += &format!("\n{}\n", tex(&v));
+        }
+        return t;
+    }
+    let mut t = format!("| {} |\n|{}\n", head.join(" | "), "---|".repeat(head.len()));
+    for l in &lines {
+        t += &format!("| {} |\n", l.join(" | "));
+    }
+    t += &format!("\n{notes}\n");
+    if !verdicts.is_empty() {
+        t += "\n";
+    }
+    for v in verdicts {
+        t += &format!("- {v}\n");
+    }
+    t
+}
+
+/// One line per comparison whose Holm-adjusted p is below α: which way it goes, where.
+fn verdicts(c: &Comparisons) -> Vec<String> {
+    let mut out = Vec::new();
+    for r in &c.rows {
+        for (m, cell) in c.metrics.iter().zip(&r.cells) {
+            let Some(a) = cell.against().filter(|a| a.holm < ALPHA) else {
+                continue;
+            };
+            let way = match (m.event_above.is_some(), a.difference > 0.0) {
+                (false, true) => format!("{} higher", m.name),
+                (false, false) => format!("{} lower", m.name),
+                (true, true) => format!("more {}", m.label()),
+                (true, false) => format!("fewer {}", m.label()),
+            };
+            let at: Vec<String> = r.group.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            let at = if at.is_empty() {
+                String::new()
+            } else {
+                format!(" at {}", at.join(", "))
+            };
+            out.push(format!(
+                "{} = {}: {way} than at {} = {}{at} (Holm p {})",
+                c.by,
+                r.value,
+                c.by,
+                c.baseline,
+                p_text(a.holm)
+            ));
+        }
+    }
+    out
+}
+
+/// Text for LaTeX: its special characters escaped.
+fn tex(s: &str) -> String {
+    s.replace('\\', "\\textbackslash{}")
+        .replace('_', "\\_")
+        .replace('%', "\\%")
+        .replace('&', "\\&")
+        .replace('#', "\\#")
+        .replace('Δ', "$\\Delta$")
+        .replace('α', "$\\alpha$")
+        .replace('–', "--")
+        .replace('<', "$<$")
+        .replace('>', "$>$")
+}
+
+/// A cell's text for LaTeX, keeping its `\num{}`.
+fn tex_cell(s: &str) -> String {
+    s.split("\\num{")
+        .enumerate()
+        .map(|(i, part)| match i {
+            0 => tex(part),
+            _ => match part.split_once('}') {
+                Some((n, rest)) => format!("\\num{{{n}}}{}", tex(rest)),
+                None => tex(part),
+            },
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_keep_three_significant_digits() {
+        assert_eq!(number(0.0123456), "0.0123");
+        assert_eq!(number(123.456), "123");
+        assert_eq!(number(1.5), "1.50");
+        assert_eq!(number(1234567.0), "1.23e6");
+        assert_eq!(number(f64::NAN), "–");
+        assert_eq!(
+            tex_cell("\\num{1.50} [\\num{0.100} – x_y]"),
+            "\\num{1.50} [\\num{0.100} -- x\\_y]"
+        );
+    }
+}
