@@ -39,7 +39,7 @@
 // The simulation core (core/), under the names it has always had here.
 pub use shoal_core::{
     acoustic, check, control, engine, error, metrics, output, plan, planner, scenario, seed, sim, stats,
-    sweep, tl, topology, vehicle,
+    sweep, table, tl, topology, vehicle,
 };
 
 #[cfg(feature = "cli")]
@@ -48,7 +48,5 @@ pub mod cli;
 pub mod plot;
 #[cfg(feature = "runner")]
 pub mod runner;
-#[cfg(feature = "cli")]
-pub mod table;
 #[cfg(feature = "plot")]
 pub mod view;

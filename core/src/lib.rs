@@ -30,6 +30,7 @@ pub mod seed;
 pub mod sim;
 pub mod stats;
 pub mod sweep;
+pub mod table;
 pub mod tl;
 pub mod topology;
 pub mod vehicle;

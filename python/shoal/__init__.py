@@ -23,7 +23,7 @@ import pandas as pd
 from . import _shoal
 from ._shoal import ConfigError, Scenario
 
-__all__ = ["ConfigError", "Scenario", "Result", "load", "run", "sweep", "plan", "tl"]
+__all__ = ["ConfigError", "Scenario", "Result", "load", "run", "sweep", "plan", "tl", "table"]
 
 _TABLES = ("timeseries", "topology", "links", "latency", "plan", "agents")
 
@@ -194,3 +194,21 @@ def tl(
         _shoal.tl(str(channel), float(source_depth), [float(z) for z in receiver_depths], ranges, str(folder),
                   frequency_hz)
         return pd.read_csv(folder / "tl.csv"), pd.read_csv(folder / "arrivals.csv")
+
+
+def table(
+    folder: Union[str, os.PathLike],
+    by: str,
+    against: Optional[str] = None,
+    metrics: Optional[list] = None,
+    format: str = "dataframe",
+):
+    """A sweep's comparison table, as `shoal table FOLDER --by BY` makes it (docs/sweeps.md):
+    a DataFrame of `--format csv`'s columns (one row per comparison), or with format
+    "markdown", "latex" or "csv" the text. `metrics`: names, or "NAME>X" for the runs where
+    NAME exceeds X; `against`: the baseline value of `by` (default: the first)."""
+    import io
+
+    text = _shoal.table(str(folder), by, None if against is None else str(against), list(metrics or []),
+                        "csv" if format == "dataframe" else format)
+    return pd.read_csv(io.StringIO(text)) if format == "dataframe" else text

@@ -351,6 +351,36 @@ fn tl(
     Ok(())
 }
 
+/// `shoal table DIR --by KEY [--against V] [--metrics ...] --format F`: the table's text.
+#[pyfunction]
+#[pyo3(signature = (dir, by, against = None, metrics = Vec::new(), format = "csv"))]
+fn table(
+    dir: PathBuf,
+    by: String,
+    against: Option<String>,
+    metrics: Vec<String>,
+    format: &str,
+) -> PyResult<String> {
+    let format = format.parse().map_err(|_| {
+        PyValueError::new_err(format!(
+            "format={format:?}: one of {}",
+            shoal::table::Format::NAMES.join(", ")
+        ))
+    })?;
+    let o = shoal::table::Options {
+        by,
+        against,
+        metrics,
+        format,
+    };
+    shoal::table::table(&dir, &o, None)
+        .map(|(text, _)| text)
+        .map_err(|e| match e.is_input() {
+            true => PyValueError::new_err(e.to_string()),
+            false => PyOSError::new_err(e.to_string()),
+        })
+}
+
 #[pymodule]
 fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ConfigError", m.py().get_type::<ConfigError>())?;
@@ -361,5 +391,6 @@ fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(tl, m)?)?;
+    m.add_function(wrap_pyfunction!(table, m)?)?;
     Ok(())
 }

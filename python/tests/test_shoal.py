@@ -4,6 +4,7 @@ Run from the repository root after installing the wheel (docs/python.md):
     SHOAL_BIN=target/release/shoal python -m pytest python/tests
 """
 
+import io
 import math
 import os
 import subprocess
@@ -117,6 +118,17 @@ def test_tl_gives_the_cli_tables(tmp_path):
     pd.testing.assert_frame_equal(got_arrivals, pd.read_csv(tmp_path / "arrivals.csv"))
     assert list(got_tl.columns) == ["source_depth_m", "receiver_depth_m", "range_m", "tl_db", "first_arrival_s",
                                     "strongest_arrival_s", "arrivals"]
+
+
+def test_table_gives_the_cli_table():
+    folder = ROOT / "results" / "dpc" / "loss"
+    args = ["--by", "planner.kind", "--metrics", "pi_broken_s,collisions>0"]
+    want = cli("table", str(folder), *args, "--format", "csv").stdout
+    got = shoal.table(folder, "planner.kind", metrics=["pi_broken_s", "collisions>0"])
+    pd.testing.assert_frame_equal(got, pd.read_csv(io.StringIO(want)))
+    assert shoal.table(folder, "planner.kind", metrics=["pi_broken_s"], format="markdown").startswith("| channel.p |")
+    with pytest.raises(ValueError, match="not a swept key"):
+        shoal.table(folder, "nope")
 
 
 def test_ctrl_c_stops_a_long_run():

@@ -227,8 +227,8 @@ pub(super) enum Command {
         /// every metric that varies].
         #[arg(long, value_delimiter = ',')]
         metrics: Vec<String>,
-        /// Output format.
-        #[arg(long, value_enum, default_value = "markdown")]
+        /// Output format: markdown, csv or latex.
+        #[arg(long, default_value = "markdown", value_parser = parse_format)]
         format: crate::table::Format,
         /// Write the table to this file instead of standard output.
         #[arg(long)]
@@ -353,4 +353,10 @@ pub(super) fn parse_width(s: &str) -> Result<f64, ValueError> {
             .filter(|w| (2.0..=20.0).contains(w))
             .ok_or_else(|| refuse(s, "column, page or a width in inches, 2 to 20")),
     }
+}
+
+/// `--format` of `shoal table`.
+fn parse_format(s: &str) -> Result<crate::table::Format, String> {
+    s.parse()
+        .map_err(|_| format!("`{s}`: one of {}", crate::table::Format::NAMES.join(", ")))
 }

@@ -22,6 +22,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 use crate::metrics::RunStatus;
+use crate::plot::PlotError;
 use crate::scenario;
 
 /// The one map from outcome to exit code, which every command follows.
@@ -238,23 +239,7 @@ fn dispatch(command: Command) -> ExitCode {
                     Ok(files)
                 })
             };
-            match written {
-                Ok(files) => {
-                    for f in files {
-                        println!("wrote {}", f.display());
-                    }
-                    Exit::Ok.into()
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    if e.is_input() {
-                        Exit::BadInput
-                    } else {
-                        Exit::RunFailed
-                    }
-                    .into()
-                }
-            }
+            wrote(written, tl::TlError::is_input)
         }
         Command::Plot {
             dir,
@@ -277,7 +262,7 @@ fn dispatch(command: Command) -> ExitCode {
                 animate,
             },
         ),
-        Command::View { dir, out } => wrote(crate::view::view_dir(&dir, out.as_deref())),
+        Command::View { dir, out } => wrote(crate::view::view_dir(&dir, out.as_deref()), PlotError::is_input),
         Command::Table {
             dir,
             by,
@@ -292,14 +277,13 @@ fn dispatch(command: Command) -> ExitCode {
                 metrics,
                 format,
             };
-            match crate::table::table(&dir, &options, out.as_deref()) {
-                Ok((_, Some(path))) => wrote(Ok(vec![path])),
-                Ok((text, None)) => {
+            let written = crate::table::table(&dir, &options, out.as_deref()).map(|(text, path)| {
+                if path.is_none() {
                     print!("{text}");
-                    Exit::Ok.into()
                 }
-                Err(e) => wrote(Err(e)),
-            }
+                path.into_iter().collect()
+            });
+            wrote(written, crate::table::TableError::is_input)
         }
         Command::Merge { out, .. } if out.exists() && !out.is_dir() => {
             refuse_non_folder(&out).expect("a non-folder")
@@ -424,11 +408,11 @@ fn bad_input(e: scenario::ConfigError) -> ExitCode {
 
 /// Draws the figures of a run's or a sweep's directory and names each file.
 fn plot_cmd(dir: &Path, options: &crate::plot::Options) -> ExitCode {
-    wrote(crate::plot::plot_dir(dir, options))
+    wrote(crate::plot::plot_dir(dir, options), PlotError::is_input)
 }
 
 /// Names each file written, or says why none could be: bad data (2) or writing (1).
-fn wrote(result: Result<Vec<PathBuf>, crate::plot::PlotError>) -> ExitCode {
+fn wrote<E: std::fmt::Display>(result: Result<Vec<PathBuf>, E>, is_input: impl Fn(&E) -> bool) -> ExitCode {
     match result {
         Ok(files) => {
             for f in files {
@@ -438,7 +422,7 @@ fn wrote(result: Result<Vec<PathBuf>, crate::plot::PlotError>) -> ExitCode {
         }
         Err(e) => {
             eprintln!("error: {e}");
-            if e.is_input() {
+            if is_input(&e) {
                 Exit::BadInput
             } else {
                 Exit::RunFailed

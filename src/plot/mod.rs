@@ -29,37 +29,23 @@ pub struct Table {
 
 impl Table {
     pub fn read(path: &Path) -> Result<Table, PlotError> {
-        let text = crate::output::read_output(path).map_err(|e| PlotError::Unreadable {
+        let t = crate::output::CsvTable::read(path).map_err(|e| PlotError::Unreadable {
             path: path.to_path_buf(),
             reason: e.to_string(),
         })?;
-        let mut records = crate::output::csv_records(&text).into_iter();
-        let header = records.next().map(|r| r.fields).unwrap_or_default();
-        let (mut rows, mut lines) = (Vec::new(), Vec::new());
-        for r in records {
-            if r.fields.len() != header.len() || !r.raw.ends_with('\n') {
-                eprintln!(
-                    "warning: {}:{}: skipped a torn row ({} of {} fields{})",
-                    path.display(),
-                    r.line,
-                    r.fields.len(),
-                    header.len(),
-                    if r.raw.ends_with('\n') {
-                        ""
-                    } else {
-                        ", no line end"
-                    }
-                );
-                continue;
-            }
-            rows.push(r.fields);
-            lines.push(r.line);
+        for &(line, fields, ended) in &t.torn {
+            let end = if ended { "" } else { ", no line end" };
+            eprintln!(
+                "warning: {}:{line}: skipped a torn row ({fields} of {} fields{end})",
+                path.display(),
+                t.header.len()
+            );
         }
         Ok(Table {
             path: path.to_path_buf(),
-            header,
-            rows,
-            lines,
+            header: t.header,
+            rows: t.rows,
+            lines: t.lines,
         })
     }
 
@@ -267,9 +253,6 @@ pub enum PlotError {
     /// A sweep's run id that is not a plain folder name.
     #[error("{}: run id `{id}` is not a plain folder name: nothing is read outside the sweep", table.display())]
     RunId { table: PathBuf, id: String },
-    /// A request the table cannot answer (`shoal table`'s flags), saying why.
-    #[error("{}: {what}", table.display())]
-    Refused { table: PathBuf, what: String },
     /// A table with nothing to draw (`what` says what is missing).
     #[error("{}: {what}", table.display())]
     Empty { table: PathBuf, what: &'static str },

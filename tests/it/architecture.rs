@@ -13,7 +13,7 @@ const SOURCES: [&str; 2] = ["src", "core/src"];
 
 /// Modules of the application, above the core (the tokio sweep runner, figures, the replay
 /// viewer, the command line).
-const APPLICATION: [&str; 5] = ["runner", "plot", "view", "table", "cli"];
+const APPLICATION: [&str; 4] = ["runner", "plot", "view", "cli"];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for e in std::fs::read_dir(dir).expect("readable source folder") {

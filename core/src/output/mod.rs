@@ -4,7 +4,10 @@
 //! into place when complete, so a reader never sees a partial file as a finished one.
 
 mod folder;
+mod reading;
 pub mod tables;
+
+pub use reading::{CsvRecord, CsvTable, csv_records};
 
 pub use folder::run_to_dir;
 
@@ -497,44 +500,6 @@ pub fn summary_csv(summary: &Summary) -> String {
     let header: Vec<&str> = cols.iter().map(|(k, _)| *k).collect();
     let row: Vec<&str> = cols.iter().map(|(_, v)| v.as_str()).collect();
     csv_line(&header) + &csv_line(&row)
-}
-
-/// One record of a CSV text as the `csv` crate reads it (RFC 4180: quoted fields, doubled
-/// quotes, newlines inside quotes): its fields, its raw text with its line end (none on a
-/// last line cut short), and the line it starts on (1-based).
-#[derive(Debug, Clone, PartialEq)]
-pub struct CsvRecord<'t> {
-    pub fields: Vec<String>,
-    pub raw: &'t str,
-    pub line: u64,
-}
-
-/// Every record of `text`, header included, rows of any width.
-pub fn csv_records(text: &str) -> Vec<CsvRecord<'_>> {
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .from_reader(text.as_bytes());
-    let mut starts = Vec::new();
-    let mut fields = Vec::new();
-    for record in reader.records() {
-        // Only invalid UTF-8 is an error here, and `text` is a `str`.
-        let Ok(r) = record else { break };
-        let pos = r.position().map_or((0, 1), |p| (p.byte() as usize, p.line()));
-        starts.push(pos);
-        fields.push(r.iter().map(str::to_string).collect());
-    }
-    let ends = starts.iter().skip(1).map(|s| s.0).chain([text.len()]);
-    starts
-        .iter()
-        .zip(ends)
-        .zip(fields)
-        .map(|((&(start, line), end), fields)| CsvRecord {
-            fields,
-            raw: &text[start..end],
-            line,
-        })
-        .collect()
 }
 
 /// One CSV line (with its newline) of `fields`, quoted where needed (the `csv` crate: a

@@ -4,16 +4,79 @@
 //! the test the design calls for (Wilcoxon signed-rank when the runs are paired by seed,
 //! Mann–Whitney otherwise; for a metric given as `NAME>X`, the runs where it exceeds X, by the
 //! exact McNemar or Fisher test), Holm over the table, and the verdicts. The statistics are
-//! `shoal_core::stats`; this module reads the file and writes the text.
+//! [`crate::stats`]; this module reads the file and writes the text (the command line and
+//! Python share it).
 
 mod format;
 
+use std::io;
 use std::path::{Path, PathBuf};
 
-use crate::plot::{PlotError, Table};
-use shoal_core::stats;
+use crate::stats;
 
 pub use format::Format;
+
+/// Why a table cannot be made: the data (exit 2) or the disk (exit 1).
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    #[error("{}: {source}", path.display())]
+    Unreadable { path: PathBuf, source: io::Error },
+    #[error("{}: no column `{column}`", path.display())]
+    NoColumn { path: PathBuf, column: String },
+    #[error("{}:{line}: column {column} (`{name}`) = `{value}`: expected a number", path.display())]
+    BadCell {
+        path: PathBuf,
+        line: u64,
+        column: usize,
+        name: String,
+        value: String,
+    },
+    /// A request the sweep cannot answer (`--by`, `--against`, `--metrics`), saying why.
+    #[error("{}: {what}", path.display())]
+    Refused { path: PathBuf, what: String },
+    #[error("{}: {source}", path.display())]
+    Output { path: PathBuf, source: io::Error },
+}
+
+impl TableError {
+    /// Whether the data or the request is at fault (exit 2), not the disk.
+    pub fn is_input(&self) -> bool {
+        !matches!(self, TableError::Output { .. })
+    }
+}
+
+/// A sweep's runs.csv, read.
+struct Table {
+    path: PathBuf,
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+    lines: Vec<u64>,
+    torn: usize,
+}
+
+impl Table {
+    fn read(path: &Path) -> Result<Table, TableError> {
+        let t = crate::output::CsvTable::read(path).map_err(|source| TableError::Unreadable {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(Table {
+            path: path.to_path_buf(),
+            header: t.header,
+            rows: t.rows,
+            lines: t.lines,
+            torn: t.torn.len(),
+        })
+    }
+
+    fn col(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+
+    fn need(&self, name: &str) -> Result<usize, TableError> {
+        self.col(name).ok_or_else(|| no_column(self, name))
+    }
+}
 
 /// What `shoal table` is asked for.
 pub struct Options {
@@ -96,27 +159,28 @@ pub struct Comparisons {
     pub group_keys: Vec<String>,
     pub metrics: Vec<Metric>,
     pub rows: Vec<Row>,
-    /// Runs left out because they did not end `ok`.
+    /// Runs left out because they did not end `ok`, and torn rows of runs.csv left out.
     pub failed: usize,
+    pub torn: usize,
 }
 
-fn no_column(t: &Table, column: &str) -> PlotError {
-    PlotError::NoColumn {
-        table: t.path.clone(),
+fn no_column(t: &Table, column: &str) -> TableError {
+    TableError::NoColumn {
+        path: t.path.clone(),
         column: column.to_string(),
     }
 }
 
-/// A request the file cannot answer (exit 2), said at `--flag`.
-fn refused(t: &Table, what: String) -> PlotError {
-    PlotError::Refused {
-        table: t.path.clone(),
+/// A request the file cannot answer (exit 2), said at its flag.
+fn refused(t: &Table, what: String) -> TableError {
+    TableError::Refused {
+        path: t.path.clone(),
         what,
     }
 }
 
 /// Reads `dir/runs.csv` and builds the table `o` asks for.
-pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, PlotError> {
+pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
     let t = Table::read(&dir.join("runs.csv"))?;
     let (seed, status) = (t.need("seed")?, t.need("status")?);
     let error = t.need("error")?;
@@ -215,7 +279,7 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, PlotError> {
             let mut cells = Vec::new();
             for m in &metrics {
                 let col = t.need(&m.name)?;
-                let read = |rs: &[usize]| -> Result<Vec<f64>, PlotError> {
+                let read = |rs: &[usize]| -> Result<Vec<f64>, TableError> {
                     rs.iter().map(|&i| number(&t, i, col)).collect()
                 };
                 let (x, y) = (read(&rs)?, read(&base)?);
@@ -239,6 +303,7 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, PlotError> {
         metrics,
         rows,
         failed,
+        torn: t.torn,
     })
 }
 
@@ -256,23 +321,27 @@ fn same_value(v: &str, a: &str) -> bool {
 }
 
 /// Cell (row, col) of `t` as a number (empty: NaN), refused with its line otherwise.
-fn number(t: &Table, row: usize, col: usize) -> Result<f64, PlotError> {
+fn number(t: &Table, row: usize, col: usize) -> Result<f64, TableError> {
     match t.rows[row][col].as_str() {
         "" => Ok(f64::NAN),
-        s => s.parse().map_err(|_| PlotError::BadCell {
-            table: t.path.clone(),
+        s => s.parse().map_err(|_| TableError::BadCell {
+            path: t.path.clone(),
             line: t.lines[row],
             column: col + 1,
             name: t.header[col].clone(),
             value: s.to_string(),
-            expected: "a number".into(),
         }),
     }
 }
 
 /// The metrics asked for (each a column after `error`), or every numeric metric that varies
 /// over the runs that ended ok.
-fn choose_metrics(t: &Table, error: usize, ok: &[usize], asked: &[String]) -> Result<Vec<Metric>, PlotError> {
+fn choose_metrics(
+    t: &Table,
+    error: usize,
+    ok: &[usize],
+    asked: &[String],
+) -> Result<Vec<Metric>, TableError> {
     let metric_cols = &t.header[error + 1..];
     if !asked.is_empty() {
         return asked
@@ -402,12 +471,16 @@ impl Cell {
 }
 
 /// Writes the table `o` asks for from `dir`'s runs.csv to `out` (or returns its text).
-pub fn table(dir: &Path, o: &Options, out: Option<&Path>) -> Result<(String, Option<PathBuf>), PlotError> {
+pub fn table(dir: &Path, o: &Options, out: Option<&Path>) -> Result<(String, Option<PathBuf>), TableError> {
     let c = comparisons(dir, o)?;
     let text = format::write(&c, o.format);
     if let Some(path) = out {
-        shoal_core::output::write_atomic(path.to_path_buf(), text.clone())
-            .map_err(|e| PlotError::output(path, e))?;
+        crate::output::write_atomic(path.to_path_buf(), text.clone()).map_err(|source| {
+            TableError::Output {
+                path: path.to_path_buf(),
+                source,
+            }
+        })?;
         return Ok((text, Some(path.to_path_buf())));
     }
     Ok((text, None))

@@ -2,13 +2,20 @@
 //! comparison, for scripts) or LaTeX (booktabs, numbers in siunitx's `\num{}`).
 
 use super::{Cell, Comparisons};
-use shoal_core::stats::ALPHA;
+use crate::stats::ALPHA;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+/// `--format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumString, strum::IntoStaticStr, strum::VariantNames)]
+#[strum(serialize_all = "kebab-case")]
 pub enum Format {
     Markdown,
     Csv,
     Latex,
+}
+
+impl Format {
+    /// Every format's name, as `--format` takes it.
+    pub const NAMES: &'static [&'static str] = <Format as strum::VariantNames>::VARIANTS;
 }
 
 /// Three significant digits, plain below 10⁶ and above 10⁻³ (else scientific); NaN as "–".
@@ -162,6 +169,9 @@ fn grid(c: &Comparisons, latex: bool) -> String {
     );
     if c.failed > 0 {
         notes += &format!(" {} runs that did not end ok are left out.", c.failed);
+    }
+    if c.torn > 0 {
+        notes += &format!(" {} torn rows of runs.csv are left out.", c.torn);
     }
     let verdicts = verdicts(c);
     if latex {
