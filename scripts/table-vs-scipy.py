@@ -44,12 +44,14 @@ def num(r, m):
 
 def scipy_p(x, y, paired, event):
     if event is not None:
-        a = [not math.isnan(v) and v > event for v in x]
-        b = [not math.isnan(v) and v > event for v in y]
+        # Over the runs with a value (paired: the pairs with both).
         if paired:
-            only_a = sum(1 for u, v in zip(a, b) if u and not v)
-            only_b = sum(1 for u, v in zip(a, b) if v and not u)
+            pairs = [(u > event, v > event) for u, v in zip(x, y) if not (math.isnan(u) or math.isnan(v))]
+            only_a = sum(1 for u, v in pairs if u and not v)
+            only_b = sum(1 for u, v in pairs if v and not u)
             return 1.0 if only_a + only_b == 0 else stats.binomtest(only_a, only_a + only_b, 0.5).pvalue
+        a = [v > event for v in x if not math.isnan(v)]
+        b = [v > event for v in y if not math.isnan(v)]
         return stats.fisher_exact([[sum(a), len(a) - sum(a)], [sum(b), len(b) - sum(b)]]).pvalue
     if paired:
         keep = [(u, v) for u, v in zip(x, y) if not (math.isnan(u) or math.isnan(v))]
@@ -75,8 +77,17 @@ def check(folder, by, metrics):
         value = t[by]
         name, _, event = t["metric"].removeprefix("runs with ").partition(" > ")
         event = float(event) if event else None
-        x = [num(r, name) for r in runs_of(rows, by, group, value)]
-        y = [num(r, name) for r in runs_of(rows, by, group, baseline)]
+        paired = t["test"] in ("wilcoxon", "mcnemar", "")
+        if paired:
+            # By replication: a run that did not end ok leaves a NaN on its side.
+            reps = sorted({int(r["rep"]) for r in rows if r[by] == baseline and all(r[k] == v for k, v in group.items())})
+            def aligned(v):
+                got = {int(r["rep"]): num(r, name) for r in runs_of(rows, by, group, v)}
+                return [got.get(k, math.nan) for k in reps]
+            x, y = aligned(value), aligned(baseline)
+        else:
+            x = [num(r, name) for r in runs_of(rows, by, group, value)]
+            y = [num(r, name) for r in runs_of(rows, by, group, baseline)]
         if event is None:
             finite = [v for v in x if not math.isnan(v)]
             want = np.percentile(finite, [50, 25, 75]) if finite else [math.nan] * 3
@@ -86,7 +97,6 @@ def check(folder, by, metrics):
                     sys.exit(f"{folder} {by}={value} {group} {name}: {col} {got} against numpy's {w}")
         if t["p"] == "":
             continue
-        paired = t["test"] in ("wilcoxon", "mcnemar")
         want = scipy_p(x, y, paired, event)
         got = float(t["p"])
         if not abs(got - want) <= 1e-6:
@@ -112,8 +122,9 @@ def synthetic(folder, paired, reps, points, rng, ties):
                     v = round(v, 0) if ties else v
                     if rng.random() < 0.05:
                         v = ""  # a run that did not reach it (NaN)
-                    c = int(rng.random() < 0.2 + 0.2 * arm)
-                    w.writerow([f"r{run}", f"p{site}{arm}", rep, seed, site, arm, "ok", "", v, c])
+                    c = int(rng.random() < 0.2 + 0.2 * arm) if rng.random() > 0.05 else ""
+                    status = "diverged" if rng.random() < 0.03 else "ok"
+                    w.writerow([f"r{run}", f"p{site}{arm}", rep, seed, site, arm, status, "", v, c])
                     run += 1
 
 

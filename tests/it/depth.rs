@@ -212,6 +212,14 @@ fn plans_on_the_channel_or_in_depth_that_cannot_be_made_are_refused() {
         ),
     ];
     refused_at_their_key("dpc-channel-bad", "dpc-channel-depth.toml", &cases);
+    // Layers for vehicles that keep their depths, in a plan with neither π nor obstacles.
+    let layers: [(&str, &str, &str, &[&str]); 1] = [(
+        "pi_m = 42.0",
+        "depth_layers_m = [5.0, 10.0]",
+        "depth_layers_m",
+        &["set `vehicle.heave = true`"],
+    )];
+    refused_at_their_key("dpc-layers-bad", "paper-dpc.toml", &layers);
 }
 
 /// On straight lines the mean SNR planning reads is the budget's SL − TL(d) − NL − 10 log10 B

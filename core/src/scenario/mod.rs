@@ -104,13 +104,15 @@ fn read_all(cfg: &mut Config) -> Result<Scenario, ConfigError> {
         ));
     }
     check_budget(cfg, &scenario, max_events, max_memory_gb)?;
+    if let Some(ps) = &scenario.planner {
+        check_planner_depth(cfg, &scenario, ps)?;
+    }
     // The planning job is built once for both checks, and only when one has work to do.
     if let Some(ps) = scenario
         .planner
         .as_ref()
         .filter(|p| !p.obstacles.is_empty() || p.has_pi())
     {
-        check_planner_depth(cfg, &scenario, ps)?;
         let job = planning_job(&scenario, ps);
         check_obstacles(cfg, &scenario, ps, &job)?;
         check_pi_feasible(cfg, &scenario, ps, &job)?;

@@ -247,32 +247,35 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
             .ok_or_else(|| refused(&t, "no run ended ok".into()))?,
     };
     let rep = t.need("rep")?;
-    // Paired by seed: within each group, replication k of every value ran on one seed.
-    let runs_of = |g: &[String], v: &str| -> Vec<usize> {
-        let mut rs: Vec<usize> = ok
-            .iter()
-            .copied()
+    let rep_of = |i: usize| t.rows[i][rep].parse::<u64>().unwrap_or(u64::MAX);
+    // The runs of a group and value (every status, or those that ended ok), by replication.
+    let runs_of = |g: &[String], v: &str, only_ok: bool| -> Vec<usize> {
+        let mut rs: Vec<usize> = (0..t.rows.len())
+            .filter(|&i| !only_ok || t.rows[i][status] == "ok")
             .filter(|&i| t.rows[i][by] == v && group_cols.iter().zip(g).all(|(&c, x)| t.rows[i][c] == *x))
             .collect();
-        rs.sort_by_key(|&i| t.rows[i][rep].parse::<u64>().unwrap_or(u64::MAX));
+        rs.sort_by_key(|&i| rep_of(i));
         rs
     };
+    // Paired by seed: within each group, replication k of every value ran on one seed.
     let paired = groups.iter().all(|g| {
-        let base = runs_of(g, &baseline);
+        let base = runs_of(g, &baseline, false);
         values.iter().all(|v| {
-            let rs = runs_of(g, v);
+            let rs = runs_of(g, v, false);
             rs.len() == base.len()
                 && rs
                     .iter()
                     .zip(&base)
-                    .all(|(&a, &b)| t.rows[a][seed] == t.rows[b][seed])
+                    .all(|(&a, &b)| t.rows[a][seed] == t.rows[b][seed] && rep_of(a) == rep_of(b))
         })
     });
     let mut rows = Vec::new();
     for g in &groups {
-        let base = runs_of(g, &baseline);
+        let base = runs_of(g, &baseline, true);
+        // Paired, a run that did not end ok leaves its pair out (NaN on its side).
+        let reps: Vec<u64> = runs_of(g, &baseline, false).into_iter().map(rep_of).collect();
         for v in &values {
-            let rs = runs_of(g, v);
+            let rs = runs_of(g, v, true);
             if rs.is_empty() {
                 continue;
             }
@@ -280,7 +283,17 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
             for m in &metrics {
                 let col = t.need(&m.name)?;
                 let read = |rs: &[usize]| -> Result<Vec<f64>, TableError> {
-                    rs.iter().map(|&i| number(&t, i, col)).collect()
+                    match paired {
+                        false => rs.iter().map(|&i| number(&t, i, col)).collect(),
+                        true => reps
+                            .iter()
+                            .map(|&k| {
+                                rs.iter()
+                                    .find(|&&i| rep_of(i) == k)
+                                    .map_or(Ok(f64::NAN), |&i| number(&t, i, col))
+                            })
+                            .collect(),
+                    }
                 };
                 let (x, y) = (read(&rs)?, read(&base)?);
                 let compare = *v != baseline;
@@ -410,20 +423,23 @@ fn cell(m: &Metric, x: &[f64], y: &[f64], compare: bool, paired: bool) -> Cell {
             }
         }
         Some(limit) => {
-            let event = |v: &f64| !v.is_nan() && *v > limit;
+            // Over the runs with a value (paired: the pairs with both).
+            let event = |v: &f64| *v > limit;
+            let known = |v: &[f64]| v.iter().filter(|a| !a.is_nan()).count();
             let with = x.iter().filter(|v| event(v)).count();
             let against = compare.then(|| {
                 let base = y.iter().filter(|v| event(v)).count();
                 let p = if paired {
-                    let only_x = x.iter().zip(y).filter(|(a, b)| event(a) && !event(b)).count();
-                    let only_y = x.iter().zip(y).filter(|(a, b)| !event(a) && event(b)).count();
+                    let both = || x.iter().zip(y).filter(|(a, b)| !(a.is_nan() || b.is_nan()));
+                    let only_x = both().filter(|(a, b)| event(a) && !event(b)).count();
+                    let only_y = both().filter(|(a, b)| !event(a) && event(b)).count();
                     stats::mcnemar_exact(only_x as u64, only_y as u64)
                 } else {
                     let (a, c) = (with as u64, base as u64);
-                    stats::fisher_exact(a, x.len() as u64 - a, c, y.len() as u64 - c)
+                    stats::fisher_exact(a, known(x) as u64 - a, c, known(y) as u64 - c)
                 };
                 Comparison {
-                    difference: with as f64 / x.len() as f64 - base as f64 / y.len().max(1) as f64,
+                    difference: with as f64 / known(x).max(1) as f64 - base as f64 / known(y).max(1) as f64,
                     interval: None,
                     p,
                     holm: f64::NAN,
@@ -431,7 +447,7 @@ fn cell(m: &Metric, x: &[f64], y: &[f64], compare: bool, paired: bool) -> Cell {
             });
             Cell::Events {
                 with,
-                of: x.len(),
+                of: known(x),
                 against,
             }
         }
