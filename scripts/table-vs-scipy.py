@@ -1,7 +1,10 @@
-"""`shoal table`'s statistics against SciPy's on the same runs (issue 52): every p value to
-1e-6, every median and quartile to 1e-12 (relative), on the sweeps kept in results/ and on
-synthetic sweeps that reach each of SciPy's branches (exact and asymptotic signed-rank and U
-tests, the exhaustive sign-flip test of small samples with ties, McNemar, Fisher).
+"""`shoal table`'s statistics against SciPy's on the same runs (issues 52, 53): every p value
+to 1e-6 (the difference tests, and the two one-sided tests of equivalence within the table's
+δ), every median and quartile to 1e-12 (relative), with a time that never came censored at the
+end of its group's longest run, and the intervals' Bonferroni level, on the sweeps kept in
+results/ and on synthetic sweeps that reach each of SciPy's branches (exact and asymptotic
+signed-rank and U tests, one- and two-sided, the exhaustive sign-flip test of small samples
+with ties, McNemar, Fisher).
 
     python3 scripts/table-vs-scipy.py [SHOAL]     # SHOAL: the binary (default: the release build)
 
@@ -38,8 +41,25 @@ def runs_of(rows, by, group, value):
     return sorted(keep, key=lambda r: int(r["rep"]))
 
 
-def num(r, m):
-    return float(r[m]) if r[m] != "" else math.nan
+# The metrics whose NaN means "never came" (as core/src/metrics/effects.rs declares them).
+CENSORED = {"settle_time_s", "observer_settle_s"}
+
+
+def num(r, m, end=math.nan):
+    v = float(r[m]) if r[m] != "" else math.nan
+    return end if math.isnan(v) and m in CENSORED else v
+
+
+def tost(x, y, paired, delta):
+    """Schuirmann's two one-sided tests with SciPy's rank tests."""
+    if paired:
+        keep = [(u, v) for u, v in zip(x, y) if not (math.isnan(u) or math.isnan(v))]
+        d = np.array([u for u, _ in keep]) - np.array([v for _, v in keep])
+        one = lambda e, alt: 1.0 if np.all(e == 0) else stats.wilcoxon(e, alternative=alt).pvalue  # noqa: E731
+        return max(one(d - delta, "less"), one(d + delta, "greater"))
+    u, v = np.array([a for a in x if not math.isnan(a)]), np.array([b for b in y if not math.isnan(b)])
+    return max(stats.mannwhitneyu(u - delta, v, alternative="less").pvalue,
+               stats.mannwhitneyu(u + delta, v, alternative="greater").pvalue)
 
 
 def scipy_p(x, y, paired, event):
@@ -63,6 +83,10 @@ def scipy_p(x, y, paired, event):
     return stats.mannwhitneyu(u, v).pvalue
 
 
+def name_of(t):
+    return t["metric"].removeprefix("runs with ").partition(" > ")[0]
+
+
 def check(folder, by, metrics):
     rows = list(csv.DictReader(open(folder / "runs.csv")))
     header = list(rows[0].keys())
@@ -71,10 +95,14 @@ def check(folder, by, metrics):
     table = shoal_table(folder, by, metrics)
     # The baseline's rows are the ones compared with nothing.
     baseline = next(t[by] for t in table if t["test"] == "")
+    tests = sum(1 for t in table if t["p"] != "")
     checked = 0
     for t in table:
         group = {k: t[k] for k in groups}
         value = t[by]
+        # Where a time that never came is censored: the group's longest run that ended ok.
+        end = max((float(r["duration_s"]) for r in rows if r["status"] == "ok" and all(r[k] == v for k, v in group.items())),
+                  default=math.nan) if name_of(t) in CENSORED else math.nan
         name, _, event = t["metric"].removeprefix("runs with ").partition(" > ")
         event = float(event) if event else None
         paired = t["test"] in ("wilcoxon", "mcnemar", "")
@@ -82,12 +110,12 @@ def check(folder, by, metrics):
             # By replication: a run that did not end ok leaves a NaN on its side.
             reps = sorted({int(r["rep"]) for r in rows if r[by] == baseline and all(r[k] == v for k, v in group.items())})
             def aligned(v):
-                got = {int(r["rep"]): num(r, name) for r in runs_of(rows, by, group, v)}
+                got = {int(r["rep"]): num(r, name, end) for r in runs_of(rows, by, group, v)}
                 return [got.get(k, math.nan) for k in reps]
             x, y = aligned(value), aligned(baseline)
         else:
-            x = [num(r, name) for r in runs_of(rows, by, group, value)]
-            y = [num(r, name) for r in runs_of(rows, by, group, baseline)]
+            x = [num(r, name, end) for r in runs_of(rows, by, group, value)]
+            y = [num(r, name, end) for r in runs_of(rows, by, group, baseline)]
         if event is None:
             finite = [v for v in x if not math.isnan(v)]
             want = np.percentile(finite, [50, 25, 75]) if finite else [math.nan] * 3
@@ -102,6 +130,14 @@ def check(folder, by, metrics):
         if not abs(got - want) <= 1e-6:
             sys.exit(f"{folder} {by}={value} {group} {t['metric']} ({t['test']}): p {got} against SciPy's {want}")
         checked += 1
+        if t["ci_level"] != "" and abs(float(t["ci_level"]) - (1 - 0.05 / tests)) > 1e-15:
+            sys.exit(f"{folder} {by}={value} {group} {name}: interval at {t['ci_level']}, not 1 - 0.05/{tests}")
+        if t["p_equivalence"] != "":
+            want = tost(x, y, paired, float(t["delta"]))
+            got = float(t["p_equivalence"])
+            if not abs(got - want) <= 1e-6:
+                sys.exit(f"{folder} {by}={value} {group} {name}: TOST p {got} against SciPy's {want} (δ {t['delta']})")
+            checked += 1
     print(f"{folder.relative_to(ROOT) if folder.is_relative_to(ROOT) else folder.name} --by {by}: {checked} p values agree with SciPy's")
     return checked
 
@@ -112,7 +148,8 @@ def synthetic(folder, paired, reps, points, rng, ties):
     folder.mkdir(parents=True, exist_ok=True)
     with open(folder / "runs.csv", "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
-        w.writerow(["run_id", "point_id", "rep", "seed", "site", "arm", "status", "error", "m", "c"])
+        w.writerow(["run_id", "point_id", "rep", "seed", "site", "arm", "status", "error", "duration_s", "m", "c",
+                    "settle_time_s"])
         run = 0
         for site in ("a", "b"):
             for arm in range(points):
@@ -124,7 +161,10 @@ def synthetic(folder, paired, reps, points, rng, ties):
                         v = ""  # a run that did not reach it (NaN)
                     c = int(rng.random() < 0.2 + 0.2 * arm) if rng.random() > 0.05 else ""
                     status = "diverged" if rng.random() < 0.03 else "ok"
-                    w.writerow([f"r{run}", f"p{site}{arm}", rep, seed, site, arm, status, "", v, c])
+                    # A settle time, never come in some runs (NaN: censored at the end, 100 s).
+                    t = round(rng.uniform(20, 60) + 5 * arm, 0 if ties else 6)
+                    t = "nan" if rng.random() < 0.15 + 0.1 * arm else t
+                    w.writerow([f"r{run}", f"p{site}{arm}", rep, seed, site, arm, status, "", 100, v, c, t])
                     run += 1
 
 
@@ -132,13 +172,14 @@ def main():
     checked = 0
     checked += check(ROOT / "results/dpc/loss", "planner.kind", ["pi_broken_s", "min_separation_m", "collisions>0"])
     checked += check(ROOT / "results/dpc/loss", "channel.p", ["formation_error_final_m", "pi_broken_s>0"])
+    checked += check(ROOT / "results/channel/loss", "topology.policy", ["settle_time_s", "formation_error_final_m", "pdr"])
     rng = random.Random(52)
     with tempfile.TemporaryDirectory() as tmp:
         for i, (paired, reps, ties) in enumerate([(True, 30, False), (True, 30, True), (True, 10, True), (True, 12, False),
                                                   (False, 30, False), (False, 30, True), (False, 6, False), (False, 7, True)]):
             folder = Path(tmp) / f"s{i}"
             synthetic(folder, paired, reps, 3, rng, ties)
-            checked += check(folder, "arm", ["m", "c>0"])
+            checked += check(folder, "arm", ["m", "c>0", "settle_time_s"])
     print(f"all {checked} p values agree with SciPy's to 1e-6")
 
 

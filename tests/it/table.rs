@@ -49,17 +49,21 @@ fn a_paired_sweep_becomes_a_table_in_markdown_csv_and_latex() {
     let f: Vec<&str> = row.split(',').collect();
     assert_eq!(
         (
-            f[11],
-            f[12].parse::<f64>().unwrap(),
-            f[13].parse::<f64>().unwrap()
+            f[13],
+            f[14].parse::<f64>().unwrap(),
+            f[15].parse::<f64>().unwrap()
         ),
         ("wilcoxon", 0.03125, 0.125)
     );
+    // m has no declared smallest effect: 1 % of the baseline's median; the interval is at
+    // 1 − 0.05/4 (Bonferroni over the table's four tests).
+    assert_eq!(f[12].parse::<f64>().unwrap(), 1.0 - 0.05 / 4.0);
+    assert!(f[16].parse::<f64>().unwrap() > 0.0 && f[19].is_empty(), "{row}");
     let ev = csv
         .lines()
         .find(|l| l.starts_with("south,b,6,runs with c > 0,"))
         .expect(&csv);
-    assert!(ev.contains(",6,1,,,mcnemar,0.03125,0.125"), "{ev}");
+    assert!(ev.contains(",6,1,,,,mcnemar,0.03125,0.125,,,,"), "{ev}");
     let out = dir.join("t.tex");
     let o = shoal(&[
         "table",
@@ -108,4 +112,74 @@ fn requests_the_sweep_cannot_answer_are_refused() {
         assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
         assert!(err.contains(says), "{a:?}: {says:?} in {err}");
     }
+}
+
+/// A formation that never settles is censored at the run's end, not left out: arm b never
+/// settles in 4 of 8 paired runs (a 100 s run) and settles 1 s later in the rest, so every
+/// one of the 8 differences is positive (exact signed-rank p = 2/256) and b's median rests on
+/// a censored run; arm c settles within 0.2 s of a in every run, so it is equivalent within
+/// the 1 s that settle times declare (TOST: every d − 1 negative and d + 1 positive, exact
+/// p = 1/256), and so is arm d, 0.3 s later in every run (a difference that holds, p = 2/256,
+/// but within 1 s); arm e is later by 0.2 to 1.8 s, a difference that holds but whose
+/// equivalence within 1 s does not (TOST p = 57/256): no finding either way.
+#[test]
+fn never_settled_runs_are_censored_and_small_differences_are_equivalent() {
+    let dir = tempdir("table-censored");
+    let mut text = String::from("run_id,point_id,rep,seed,arm,status,error,duration_s,settle_time_s\n");
+    let late = [0.2, 0.4, 1.5, 0.6, 0.3, 1.8, 0.5, 1.1];
+    for (k, arm) in ["a", "b", "c", "d", "e"].iter().enumerate() {
+        for (rep, late) in late.iter().enumerate() {
+            let a = 40.0 + 3.0 * rep as f64;
+            let v = match k {
+                1 if rep % 2 == 0 => "nan".to_string(),
+                1 => format!("{}", a + 1.0),
+                2 => format!("{}", a + 0.2 - 0.05 * rep as f64),
+                3 => format!("{}", a + 0.3 + 0.01 * rep as f64),
+                4 => format!("{}", a + late),
+                _ => format!("{a}"),
+            };
+            text += &format!("r{k}{rep},p{k},{rep},{rep},{arm},ok,,100,{v}\n");
+        }
+    }
+    std::fs::write(dir.join("runs.csv"), text).unwrap();
+    let d = dir.to_str().unwrap();
+    let o = shoal(&["table", d, "--by", "arm", "--format", "csv"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = String::from_utf8(o.stdout).unwrap();
+    let field = |arm: &str, i: usize| -> String {
+        let l = csv
+            .lines()
+            .find(|l| l.starts_with(&format!("{arm},8,")))
+            .expect(&csv);
+        l.split(',').nth(i).unwrap().to_string()
+    };
+    // arm, runs, metric, median, q1, q3, censored, with_event, difference, ci_low, ci_high,
+    // ci_level, test, p, p_holm, delta, p_equivalence, p_equivalence_holm, verdict.
+    assert_eq!(field("b", 6), "4");
+    assert_eq!(field("b", 13).parse::<f64>().unwrap(), 2.0 / 256.0);
+    assert_eq!(field("b", 18), "higher");
+    assert_eq!(field("b", 16), "");
+    assert_eq!(field("c", 16).parse::<f64>().unwrap(), 1.0 / 256.0);
+    assert_eq!(field("c", 18), "equivalent");
+    assert_eq!(field("d", 13).parse::<f64>().unwrap(), 2.0 / 256.0);
+    assert_eq!(field("d", 18), "equivalent");
+    assert_eq!(field("e", 18), "");
+    let o = shoal(&["table", d, "--by", "arm"]);
+    let md = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        md.contains("(4 of 8 never)") && md.contains("| b | 8 | ≥ "),
+        "{md}"
+    );
+    assert!(
+        md.contains("settle_time_s: a run where it never came (4 of 40)"),
+        "{md}"
+    );
+    assert!(
+        md.contains("arm = c: settle_time_s within ±1.00 of arm = a"),
+        "{md}"
+    );
+    assert!(
+        md.contains("arm = e: settle_time_s differs from arm = a by 0.450, less than its smallest effect 1.00 (no finding"),
+        "{md}"
+    );
 }

@@ -3,6 +3,10 @@
 //! Owns the accumulation of metrics during a run and the summary row at its end. Records go
 //! out through the [`Sink`] trait; this module never formats a file.
 
+mod effects;
+
+pub use effects::{SmallestEffect, censored_at_end, smallest_effect};
+
 use crate::acoustic::{ByCause, Cause};
 
 /// One agent's state at a sample instant: a row of `timeseries.csv`.

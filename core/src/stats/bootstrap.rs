@@ -1,5 +1,6 @@
 //! Percentile-bootstrap intervals of a difference of medians (as results/stats.py draws them
-//! with SciPy: 9,999 resamples, 95 %, the percentile method), from a fixed seed of their own,
+//! with SciPy: 9,999 resamples, the percentile method, at the level asked for: a table asks
+//! for 1 − α/m over its m tests, Bonferroni's), from a fixed seed of their own,
 //! so that a table is the same each time it is written. The resamples are not NumPy's, so an
 //! interval may differ from SciPy's in its last digits; the p values do not.
 
@@ -12,17 +13,17 @@ use super::{median, quantile_sorted};
 const RESAMPLES: usize = 9999;
 const SEED: u64 = 28;
 
-/// A 95 % interval.
+/// An interval at the level it was asked for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BootstrapInterval {
     pub low: f64,
     pub high: f64,
 }
 
-/// median(x) − median(y) and its percentile-bootstrap 95 % interval. `paired`: x[i] and y[i]
-/// come from one seed and are resampled together (pairs with a NaN left out); else each
-/// sample is resampled on its own (NaNs left out). NaN without values.
-pub fn difference_interval(x: &[f64], y: &[f64], paired: bool) -> (f64, BootstrapInterval) {
+/// median(x) − median(y) and its percentile-bootstrap interval at `level` (0.95: 95 %).
+/// `paired`: x[i] and y[i] come from one seed and are resampled together (pairs with a NaN
+/// left out); else each sample is resampled on its own (NaNs left out). NaN without values.
+pub fn difference_interval(x: &[f64], y: &[f64], paired: bool, level: f64) -> (f64, BootstrapInterval) {
     let (x, y): (Vec<f64>, Vec<f64>) = if paired {
         x.iter()
             .zip(y)
@@ -66,8 +67,8 @@ pub fn difference_interval(x: &[f64], y: &[f64], paired: bool) -> (f64, Bootstra
     (
         d,
         BootstrapInterval {
-            low: quantile_sorted(&stats, 0.025),
-            high: quantile_sorted(&stats, 0.975),
+            low: quantile_sorted(&stats, (1.0 - level) / 2.0),
+            high: quantile_sorted(&stats, (1.0 + level) / 2.0),
         },
     )
 }
@@ -82,10 +83,16 @@ mod tests {
     fn a_constant_shift_is_found_with_its_interval() {
         let x: Vec<f64> = (0..30).map(|i| (i * 7 % 11) as f64).collect();
         let y: Vec<f64> = x.iter().map(|v| v - 1.0).collect();
-        let (d, ci) = difference_interval(&x, &y, true);
+        let (d, ci) = difference_interval(&x, &y, true, 0.95);
         assert_eq!((d, ci.low, ci.high), (1.0, 1.0, 1.0));
-        let (d, ci) = difference_interval(&x, &y, false);
+        let (d, ci) = difference_interval(&x, &y, false, 0.95);
         assert_eq!(d, 1.0);
         assert!(ci.low < 1.0 && ci.high > 1.0, "{ci:?}");
+        // A Bonferroni level over 10 tests (99.5 %) widens it.
+        let (_, wide) = difference_interval(&x, &y, false, 1.0 - 0.05 / 10.0);
+        assert!(
+            wide.low <= ci.low && wide.high >= ci.high && wide != ci,
+            "{wide:?}"
+        );
     }
 }

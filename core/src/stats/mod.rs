@@ -1,24 +1,37 @@
 //! The statistics of a comparison table (issue 52, `shoal table`): medians and quartiles,
 //! the rank tests SciPy 1.17 runs for them (Wilcoxon's signed-rank test for runs paired by
 //! seed, the Mann–Whitney U test otherwise; the exact McNemar and Fisher tests for counts of
-//! runs with an event), percentile-bootstrap intervals of a difference of medians, and Holm's
-//! correction. Each p value follows SciPy's own choice of method (exact or asymptotic) on the
+//! runs with an event), percentile-bootstrap intervals of a difference of medians (at a level
+//! the table adjusts for its number of tests), the two one-sided tests of equivalence within
+//! a smallest effect, and Holm's correction. Each p value follows SciPy's own choice of method (exact or asymptotic) on the
 //! same data, so that a table agrees with one made by results/stats.py; a test checks them
 //! against SciPy to 1e-6 where it is installed (tests/it/table.rs).
 
 mod bootstrap;
+mod equivalence;
 mod exact;
 mod ranks;
 mod signed_rank;
 mod u_test;
 
 pub use bootstrap::{BootstrapInterval, difference_interval};
+pub use equivalence::equivalence;
 pub use exact::{fisher_exact, mcnemar_exact};
-pub use signed_rank::wilcoxon;
-pub use u_test::mann_whitney;
+pub use signed_rank::{signed_rank, wilcoxon};
+pub use u_test::{mann_whitney, u_test};
 
 /// Two-sided tests at this level, after Holm's correction.
 pub const ALPHA: f64 = 0.05;
+
+/// The alternative hypothesis of a rank test, as SciPy's `alternative` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Alternative {
+    TwoSided,
+    /// The first sample (or the differences) tends lower.
+    Less,
+    /// The first sample (or the differences) tends higher.
+    Greater,
+}
 
 /// The `q`-th quantile (0–1) of sorted `x`, linear between order statistics (NumPy's default
 /// `percentile`); NaN if empty.

@@ -1,22 +1,33 @@
-//! Wilcoxon's signed-rank test of paired samples, two-sided, as SciPy 1.17's
-//! `scipy.stats.wilcoxon(x, y)` computes it (zero differences dropped, no continuity
+//! Wilcoxon's signed-rank test of paired samples, as SciPy 1.17's
+//! `scipy.stats.wilcoxon(x, y, alternative=...)` computes it (zero differences dropped, no continuity
 //! correction, method "auto"): the exact null distribution of R⁺ when there are at most 50
 //! pairs and neither ties nor zeros; with ties or zeros, every sign flip enumerated at 13 pairs
 //! or fewer (SciPy's permutation test, exhaustive there), else the normal approximation with
 //! the tie correction.
 
-use super::normal_sf;
 use super::ranks::average_ranks;
+use super::{Alternative, normal_sf};
 
 /// The two-sided p value of the signed-rank test of `x` against `y` (pairs with a NaN left
 /// out); 1 when every difference is zero, NaN without pairs.
 pub fn wilcoxon(x: &[f64], y: &[f64]) -> f64 {
-    let d: Vec<f64> = x
-        .iter()
+    signed_rank(&differences(x, y), Alternative::TwoSided)
+}
+
+/// x − y over the pairs without a NaN.
+pub fn differences(x: &[f64], y: &[f64]) -> Vec<f64> {
+    x.iter()
         .zip(y)
         .filter(|(a, b)| !(a.is_nan() || b.is_nan()))
         .map(|(a, b)| a - b)
-        .collect();
+        .collect()
+}
+
+/// The p value of the signed-rank test that the differences `d` (NaN left out) are centred
+/// on zero, against `alternative` (`Less`: centred below); 1 when every difference is zero,
+/// NaN without differences.
+pub fn signed_rank(d: &[f64], alternative: Alternative) -> f64 {
+    let d: Vec<f64> = d.iter().copied().filter(|v| !v.is_nan()).collect();
     if d.is_empty() {
         return f64::NAN;
     }
@@ -34,14 +45,19 @@ pub fn wilcoxon(x: &[f64], y: &[f64]) -> f64 {
     let zeros = d.len() - nonzero.len();
     let n = nonzero.len() as f64;
     if d.len() <= 50 && ties == 0.0 && zeros == 0 {
-        return exact(nonzero.len(), r_plus);
+        return exact(nonzero.len(), r_plus, alternative);
     }
     if d.len() <= 13 {
-        return every_sign(&nonzero, &ranks, r_plus);
+        return every_sign(&nonzero, &ranks, r_plus, alternative);
     }
     let mean = n * (n + 1.0) / 4.0;
     let se = ((n * (n + 1.0) * (2.0 * n + 1.0) - ties / 2.0) / 24.0).sqrt();
-    (2.0 * normal_sf(((r_plus - mean) / se).abs())).min(1.0)
+    let z = (r_plus - mean) / se;
+    match alternative {
+        Alternative::TwoSided => (2.0 * normal_sf(z.abs())).min(1.0),
+        Alternative::Less => normal_sf(-z),
+        Alternative::Greater => normal_sf(z),
+    }
 }
 
 /// P(R⁺ = r) for r = 0 ..= n(n + 1)/2 under the null (each rank's sign a fair coin).
@@ -58,8 +74,9 @@ fn null_distribution(n: usize) -> Vec<f64> {
     c
 }
 
-/// 2 min(P(R⁺ ≥ r), P(R⁺ ≤ r)), at most 1, by the exact distribution (r a whole number here).
-fn exact(n: usize, r_plus: f64) -> f64 {
+/// P(R⁺ ≤ r) (`Less`), P(R⁺ ≥ r) (`Greater`) or 2 min of the two, at most 1, by the exact
+/// distribution (r a whole number here).
+fn exact(n: usize, r_plus: f64, alternative: Alternative) -> f64 {
     let pmf = null_distribution(n);
     let mean = n as f64 * (n as f64 + 1.0) / 4.0;
     let (lo, hi) = (r_plus.ceil() as usize, r_plus.floor() as usize);
@@ -72,13 +89,18 @@ fn exact(n: usize, r_plus: f64) -> f64 {
         true => pmf[k..].iter().sum::<f64>(),
         false => 1.0 - pmf[..k].iter().sum::<f64>(),
     };
-    (2.0 * sf(hi).min(cdf(lo))).clamp(0.0, 1.0)
+    match alternative {
+        Alternative::TwoSided => (2.0 * sf(hi).min(cdf(lo))).clamp(0.0, 1.0),
+        Alternative::Less => cdf(lo).clamp(0.0, 1.0),
+        Alternative::Greater => sf(hi).clamp(0.0, 1.0),
+    }
 }
 
 /// The p value over all 2ⁿ sign assignments of the differences (SciPy's exhaustive
-/// permutation test): twice the smaller share of R⁺ values at or beyond the observed one, at
-/// most 1 (with SciPy's relative tolerance of 100 ε on the comparison).
-fn every_sign(nonzero: &[f64], ranks: &[f64], observed: f64) -> f64 {
+/// permutation test): the share of R⁺ values at or below (`Less`) or at or above (`Greater`)
+/// the observed one, or twice the smaller, at most 1 (with SciPy's relative tolerance of
+/// 100 ε on the comparison).
+fn every_sign(nonzero: &[f64], ranks: &[f64], observed: f64, alternative: Alternative) -> f64 {
     // Zero differences flip to zero: they only multiply both counts by 2 each, which cancels.
     let n = nonzero.len();
     let gamma = (observed * 100.0 * f64::EPSILON).abs();
@@ -92,7 +114,11 @@ fn every_sign(nonzero: &[f64], ranks: &[f64], observed: f64) -> f64 {
         above += (r >= observed - gamma) as u64;
     }
     let total = (1u64 << n) as f64;
-    (2.0 * (below.min(above) as f64) / total).min(1.0)
+    match alternative {
+        Alternative::TwoSided => (2.0 * (below.min(above) as f64) / total).min(1.0),
+        Alternative::Less => below as f64 / total,
+        Alternative::Greater => above as f64 / total,
+    }
 }
 
 #[cfg(test)]
@@ -107,5 +133,11 @@ mod tests {
         let p = wilcoxon(&x, &[0.0; 5]);
         assert!((p - 14.0 / 32.0).abs() < 1e-15, "{p}");
         assert_eq!(wilcoxon(&[1.0, 2.0], &[1.0, 2.0]), 1.0);
+        // One-sided: P(R⁺ ≥ 11) = 7/32, P(R⁺ ≤ 11) = 1 − P(R⁺ ≥ 12) = 1 − 5/32 (the sets
+        // {}, {1}, {2}, {3}, {1, 2} have R⁻ ≤ 3).
+        let p = signed_rank(&x, Alternative::Greater);
+        assert!((p - 7.0 / 32.0).abs() < 1e-15, "{p}");
+        let p = signed_rank(&x, Alternative::Less);
+        assert!((p - 27.0 / 32.0).abs() < 1e-15, "{p}");
     }
 }

@@ -1,7 +1,8 @@
 //! `shoal table`'s output: Markdown (the default, as results/ tables read), CSV (one row per
 //! comparison, for scripts) or LaTeX (booktabs, numbers in siunitx's `\num{}`).
 
-use super::{Cell, Comparisons};
+use super::{Cell, Comparison, Comparisons, Verdict};
+use crate::metrics::censored_at_end;
 use crate::stats::ALPHA;
 
 /// `--format`.
@@ -64,13 +65,19 @@ fn csv(c: &Comparisons) -> String {
             "median",
             "q1",
             "q3",
+            "censored",
             "with_event",
             "difference",
             "ci_low",
             "ci_high",
+            "ci_level",
             "test",
             "p",
             "p_holm",
+            "delta",
+            "p_equivalence",
+            "p_equivalence_holm",
+            "verdict",
         ]
         .map(String::from),
     );
@@ -83,12 +90,24 @@ fn csv(c: &Comparisons) -> String {
             line.push(r.runs.to_string());
             line.push(m.label());
             let (summary, test) = match cell {
-                Cell::Values { median, q1, q3, .. } => (
-                    [f(*median), f(*q1), f(*q3), String::new()],
+                Cell::Values {
+                    median,
+                    q1,
+                    q3,
+                    censored,
+                    ..
+                } => (
+                    [f(*median), f(*q1), f(*q3), censored.to_string(), String::new()],
                     if c.paired { "wilcoxon" } else { "mann-whitney" },
                 ),
                 Cell::Events { with, .. } => (
-                    [String::new(), String::new(), String::new(), with.to_string()],
+                    [
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                        with.to_string(),
+                    ],
                     if c.paired { "mcnemar" } else { "fisher" },
                 ),
             };
@@ -96,14 +115,45 @@ fn csv(c: &Comparisons) -> String {
             match cell.against() {
                 Some(a) => {
                     let (lo, hi) = a.interval.unwrap_or((f64::NAN, f64::NAN));
-                    line.extend([f(a.difference), f(lo), f(hi), test.into(), f(a.p), f(a.holm)]);
+                    let level = if a.interval.is_some() {
+                        f(c.level)
+                    } else {
+                        String::new()
+                    };
+                    line.extend([
+                        f(a.difference),
+                        f(lo),
+                        f(hi),
+                        level,
+                        test.into(),
+                        f(a.p),
+                        f(a.holm),
+                    ]);
+                    line.extend([f(a.delta), f(a.equivalence), f(a.equivalence_holm)]);
+                    line.push(verdict_word(a.verdict()).into());
                 }
-                None => line.extend(["", "", "", "", "", ""].map(String::from)),
+                None => line.extend(std::iter::repeat_n(String::new(), 11)),
             }
             text += &(line.join(",") + "\n");
         }
     }
     text
+}
+
+/// A verdict as the CSV names it.
+fn verdict_word(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Higher => "higher",
+        Verdict::Lower => "lower",
+        Verdict::Equivalent => "equivalent",
+        Verdict::None => "",
+    }
+}
+
+/// The interval's level as a percentage, to 4 decimals without trailing zeros: 95, 99.9667.
+fn level_text(level: f64) -> String {
+    let t = format!("{:.4}", level * 100.0);
+    t.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// Markdown or LaTeX: a row per (group, value), a column per metric's summary and one per
@@ -130,8 +180,29 @@ fn grid(c: &Comparisons, latex: bool) -> String {
         line.push(r.runs.to_string());
         for cell in &r.cells {
             line.push(match cell {
-                Cell::Values { median, q1, q3, .. } => {
-                    format!("{} [{} – {}]", num(*median), num(*q1), num(*q3))
+                Cell::Values {
+                    median,
+                    q1,
+                    q3,
+                    censored,
+                    bounds,
+                    ..
+                } => {
+                    // A quantile resting on a censored run is a lower bound.
+                    let q = |x: f64, bound: bool| match bound {
+                        true => format!("≥ {}", num(x)),
+                        false => num(x),
+                    };
+                    let never = match censored {
+                        0 => String::new(),
+                        k => format!(" ({k} of {} never)", r.runs),
+                    };
+                    format!(
+                        "{} [{} – {}]{never}",
+                        q(*median, bounds[0]),
+                        q(*q1, bounds[1]),
+                        q(*q3, bounds[2])
+                    )
                 }
                 Cell::Events { with, of, .. } => format!("{with}/{of}"),
             });
@@ -142,8 +213,12 @@ fn grid(c: &Comparisons, latex: bool) -> String {
                         .interval
                         .map(|(lo, hi)| format!(" [{}, {}]", num(lo), num(hi)))
                         .unwrap_or_default();
+                    let within = match a.delta.is_nan() {
+                        true => String::new(),
+                        false => format!("; within ±{}: Holm {}", num(a.delta), p_text(a.equivalence_holm)),
+                    };
                     format!(
-                        "Δ {}{interval}, p {}, Holm {}",
+                        "Δ {}{interval}, p {}, Holm {}{within}",
                         num(a.difference),
                         p_text(a.p),
                         p_text(a.holm)
@@ -157,16 +232,39 @@ fn grid(c: &Comparisons, latex: bool) -> String {
         true => "runs paired by seed: Wilcoxon signed-rank test, exact McNemar test for runs with an event",
         false => "independent runs: Mann–Whitney U test, Fisher's exact test for runs with an event",
     };
+    let tests = c
+        .rows
+        .iter()
+        .flat_map(|r| &r.cells)
+        .filter(|x| x.against().is_some())
+        .count();
     let mut notes = format!(
-        "Against {} = {} ({design}; Δ: the difference of medians, or of the fractions of runs with the event, with its bootstrap 95 % interval; Holm over the table's {} p values, α = {ALPHA}).",
+        "Against {} = {} ({design}; Δ: the difference of medians, or of the fractions of runs with the event, with its percentile-bootstrap {} % interval, Bonferroni-adjusted over the table's tests; Holm over the table's {tests} p values, α = {ALPHA}; a difference is a finding only when it holds and is at least the metric's smallest effect δ, and \"within ±δ\" is the two one-sided tests of equivalence (TOST) with the same rank test, Holm over the table).",
         c.by,
         c.baseline,
-        c.rows
-            .iter()
-            .flat_map(|r| &r.cells)
-            .filter(|x| x.against().is_some())
-            .count()
+        level_text(c.level),
     );
+    for m in c
+        .metrics
+        .iter()
+        .filter(|m| m.event_above.is_none() && censored_at_end(&m.name))
+    {
+        let never: usize = c
+            .rows
+            .iter()
+            .filter_map(
+                |r| match &r.cells[c.metrics.iter().position(|x| x == m).unwrap_or(0)] {
+                    Cell::Values { censored, .. } => Some(*censored),
+                    Cell::Events { .. } => None,
+                },
+            )
+            .sum();
+        let runs: usize = c.rows.iter().map(|r| r.runs).sum();
+        notes += &format!(
+            " {}: a run where it never came ({never} of {runs}) counts as censored at the end of the group's longest run and ranks last; a quantile marked ≥ rests on one.",
+            m.name
+        );
+    }
     if c.failed > 0 {
         notes += &format!(" {} runs that did not end ok are left out.", c.failed);
     }
@@ -202,37 +300,49 @@ fn grid(c: &Comparisons, latex: bool) -> String {
     t
 }
 
-/// One line per comparison whose Holm-adjusted p is below α: which way it goes, where.
+/// One line per comparison with a verdict (a finding, or equivalence within ±δ), and per
+/// difference that holds but is smaller than δ: which way it goes, where.
 fn verdicts(c: &Comparisons) -> Vec<String> {
     let mut out = Vec::new();
     for r in &c.rows {
         for (m, cell) in c.metrics.iter().zip(&r.cells) {
-            let Some(a) = cell.against().filter(|a| a.holm < ALPHA) else {
-                continue;
-            };
-            let way = match (m.event_above.is_some(), a.difference > 0.0) {
-                (false, true) => format!("{} higher", m.name),
-                (false, false) => format!("{} lower", m.name),
-                (true, true) => format!("more {}", m.label()),
-                (true, false) => format!("fewer {}", m.label()),
-            };
+            let Some(a) = cell.against() else { continue };
             let at: Vec<String> = r.group.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-            let at = if at.is_empty() {
-                String::new()
-            } else {
-                format!(" at {}", at.join(", "))
+            let at = match at.is_empty() {
+                true => String::new(),
+                false => format!(" at {}", at.join(", ")),
             };
-            out.push(format!(
-                "{} = {}: {way} than at {} = {}{at} (Holm p {})",
-                c.by,
-                r.value,
-                c.by,
-                c.baseline,
-                p_text(a.holm)
-            ));
+            let base = format!("{} = {}{at}", c.by, c.baseline);
+            let (event, name, delta) = (m.event_above.is_some(), &m.name, number(a.delta));
+            let said = match (a.verdict(), event) {
+                (Verdict::Higher, false) => format!("{name} higher than at {base}"),
+                (Verdict::Lower, false) => format!("{name} lower than at {base}"),
+                (Verdict::Higher, true) => format!("more {} than at {base}", m.label()),
+                (Verdict::Lower, true) => format!("fewer {} than at {base}", m.label()),
+                (Verdict::Equivalent, _) => format!(
+                    "{name} within ±{delta} of {base} (equivalent: TOST Holm p {})",
+                    p_text(a.equivalence_holm)
+                ),
+                (Verdict::None, _) if small_but_holds(a) => format!(
+                    "{name} differs from {base} by {}, less than its smallest effect {delta} (no finding",
+                    number(a.difference)
+                ),
+                (Verdict::None, _) => continue,
+            };
+            let holm = match a.verdict() {
+                Verdict::Equivalent => String::new(),
+                Verdict::None => format!("; Holm p {})", p_text(a.holm)),
+                _ => format!(" (Holm p {})", p_text(a.holm)),
+            };
+            out.push(format!("{} = {}: {said}{holm}", c.by, r.value));
         }
     }
     out
+}
+
+/// A difference that holds after Holm but is smaller than the metric's smallest effect.
+fn small_but_holds(a: &Comparison) -> bool {
+    a.holm < ALPHA && a.difference.abs() < a.delta
 }
 
 /// Text for LaTeX: its special characters escaped.

@@ -1,17 +1,24 @@
 //! `shoal table` (issue 52): a sweep's runs.csv as a paper's comparison table. For each
 //! setting of the other swept keys, each value of `--by` against the baseline (`--against`):
-//! median [IQR] of every metric, the difference of medians with its bootstrap 95 % interval,
-//! the test the design calls for (Wilcoxon signed-rank when the runs are paired by seed,
-//! Mann–Whitney otherwise; for a metric given as `NAME>X`, the runs where it exceeds X, by the
-//! exact McNemar or Fisher test), Holm over the table, and the verdicts. The statistics are
+//! median [IQR] of every metric, the difference of medians with its bootstrap interval
+//! (Bonferroni-adjusted over the table's tests, so that an interval and a Holm verdict do not
+//! disagree by construction), the test the design calls for (Wilcoxon signed-rank when the
+//! runs are paired by seed, Mann–Whitney otherwise; for a metric given as `NAME>X`, the runs
+//! where it exceeds X, by the exact McNemar or Fisher test), Holm over the table, the test of
+//! equivalence within the metric's smallest effect (TOST, [`crate::metrics::smallest_effect`]),
+//! and the verdicts: a difference is a finding only when it holds and is at least that
+//! effect. A time that never came (a formation that never settled) counts as censored at the
+//! run's end and ranks last ([`crate::metrics::censored_at_end`]). The statistics are
 //! [`crate::stats`]; this module reads the file and writes the text (the command line and
 //! Python share it).
 
+mod compare;
 mod format;
 
 use std::io;
 use std::path::{Path, PathBuf};
 
+use crate::metrics::censored_at_end;
 use crate::stats;
 
 pub use format::Format;
@@ -121,6 +128,8 @@ pub struct Row {
     pub group: Vec<(String, String)>,
     pub value: String,
     pub runs: usize,
+    /// Where a time that never came is censored: the longest run of the group, s.
+    pub end_s: f64,
     /// Per metric: (median, q1, q3), or for an event (runs with it, runs).
     pub cells: Vec<Cell>,
 }
@@ -131,6 +140,10 @@ pub enum Cell {
         median: f64,
         q1: f64,
         q3: f64,
+        /// Runs censored at the end (a time that never came), and which of median, q1 and
+        /// q3 rest on one (a lower bound).
+        censored: usize,
+        bounds: [bool; 3],
         /// Against the baseline (none on the baseline's own row).
         against: Option<Comparison>,
     },
@@ -143,12 +156,42 @@ pub enum Cell {
 
 /// A row's metric against the baseline's.
 pub struct Comparison {
-    /// Difference of medians (for events: of the fractions of runs), its 95 % interval
-    /// (values only), p, and p after Holm over the table.
+    /// Difference of medians (for events: of the fractions of runs), its interval at the
+    /// table's level (values only), p, and p after Holm over the table.
     pub difference: f64,
     pub interval: Option<(f64, f64)>,
     pub p: f64,
     pub holm: f64,
+    /// The smallest effect worth reporting (values only; NaN for events), the TOST p of
+    /// equivalence within ±δ, and that after Holm over the table's equivalence tests.
+    pub delta: f64,
+    pub equivalence: f64,
+    pub equivalence_holm: f64,
+}
+
+/// What a comparison finds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Holds after Holm, and the difference is at least the smallest effect.
+    Higher,
+    Lower,
+    /// Equivalent within ±δ (TOST, after Holm).
+    Equivalent,
+    /// Neither.
+    None,
+}
+
+impl Comparison {
+    pub fn verdict(&self) -> Verdict {
+        let holds = self.holm < stats::ALPHA;
+        let large = self.delta.is_nan() || self.difference.abs() >= self.delta;
+        match () {
+            _ if holds && large && self.difference > 0.0 => Verdict::Higher,
+            _ if holds && large && self.difference < 0.0 => Verdict::Lower,
+            _ if self.equivalence_holm < stats::ALPHA => Verdict::Equivalent,
+            _ => Verdict::None,
+        }
+    }
 }
 
 /// The whole table.
@@ -159,6 +202,8 @@ pub struct Comparisons {
     pub group_keys: Vec<String>,
     pub metrics: Vec<Metric>,
     pub rows: Vec<Row>,
+    /// The level of every interval: 1 − α/m over the table's m tests (Bonferroni).
+    pub level: f64,
     /// Runs left out because they did not end `ok`, and torn rows of runs.csv left out.
     pub failed: usize,
     pub torn: usize,
@@ -269,9 +314,25 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
                     .all(|(&a, &b)| t.rows[a][seed] == t.rows[b][seed] && rep_of(a) == rep_of(b))
         })
     });
+    let censoring = metrics.iter().any(|m| censored_at_end(&m.name));
+    let duration = match censoring {
+        true => Some(t.need("duration_s")?),
+        false => None,
+    };
     let mut rows = Vec::new();
+    // Per comparison of values: its row and cell, and the two samples (for the interval).
+    let mut samples: Vec<(usize, usize, Vec<f64>, Vec<f64>)> = Vec::new();
     for g in &groups {
         let base = runs_of(g, &baseline, true);
+        // The group's longest run ended ok: where a time that never came is censored.
+        let mut end_s = f64::NAN;
+        if let Some(c) = duration {
+            for v in &values {
+                for i in runs_of(g, v, true) {
+                    end_s = end_s.max(number(&t, i, c)?);
+                }
+            }
+        }
         // Paired, a run that did not end ok leaves its pair out (NaN on its side).
         let reps: Vec<u64> = runs_of(g, &baseline, false).into_iter().map(rep_of).collect();
         for v in &values {
@@ -282,32 +343,59 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
             let mut cells = Vec::new();
             for m in &metrics {
                 let col = t.need(&m.name)?;
+                let censored = censored_at_end(&m.name);
+                // A run's value; a time that never came at the group's end.
+                let value = |i: usize| -> Result<f64, TableError> {
+                    let x = number(&t, i, col)?;
+                    Ok(if censored && x.is_nan() { end_s } else { x })
+                };
                 let read = |rs: &[usize]| -> Result<Vec<f64>, TableError> {
                     match paired {
-                        false => rs.iter().map(|&i| number(&t, i, col)).collect(),
+                        false => rs.iter().map(|&i| value(i)).collect(),
                         true => reps
                             .iter()
                             .map(|&k| {
                                 rs.iter()
                                     .find(|&&i| rep_of(i) == k)
-                                    .map_or(Ok(f64::NAN), |&i| number(&t, i, col))
+                                    .map_or(Ok(f64::NAN), |&i| value(i))
                             })
                             .collect(),
                     }
                 };
                 let (x, y) = (read(&rs)?, read(&base)?);
+                let never = |rs: &[usize]| match censored {
+                    true => rs
+                        .iter()
+                        .filter(|&&i| matches!(number(&t, i, col), Ok(v) if v.is_nan()))
+                        .count(),
+                    false => 0,
+                };
                 let compare = *v != baseline;
-                cells.push(cell(m, &x, &y, compare, paired));
+                let c = compare::cell(m, &x, &y, compare, paired, [never(&rs), never(&base)]);
+                if compare && m.event_above.is_none() {
+                    samples.push((rows.len(), cells.len(), x, y));
+                }
+                cells.push(c);
             }
             rows.push(Row {
                 group: group_keys.iter().cloned().zip(g.iter().cloned()).collect(),
                 value: v.clone(),
                 runs: rs.len(),
+                end_s,
                 cells,
             });
         }
     }
-    holm_over(&mut rows);
+    let tests = compare::holm_over(&mut rows);
+    // Bonferroni over the table's tests: an interval that excludes 0 at 1 − α/m is a test
+    // that holds at α/m, which Holm's first step holds to.
+    let level = 1.0 - stats::ALPHA / tests.max(1) as f64;
+    for (r, c, x, y) in samples {
+        if let Some(a) = rows[r].cells[c].against_mut() {
+            let (_, ci) = stats::difference_interval(&x, &y, paired, level);
+            a.interval = Some((ci.low, ci.high));
+        }
+    }
     Ok(Comparisons {
         by: o.by.clone(),
         baseline,
@@ -315,6 +403,7 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
         group_keys,
         metrics,
         rows,
+        level,
         failed,
         torn: t.torn,
     })
@@ -395,95 +484,6 @@ fn choose_metrics(
         return Err(no_column(t, "a metric that varies"));
     }
     Ok(out)
-}
-
-/// One metric of a row: its summary, and with `compare` the comparison with the baseline.
-fn cell(m: &Metric, x: &[f64], y: &[f64], compare: bool, paired: bool) -> Cell {
-    match m.event_above {
-        None => {
-            let (median, q1, q3) = stats::summary(x);
-            let against = compare.then(|| {
-                let (difference, ci) = stats::difference_interval(x, y, paired);
-                let p = match paired {
-                    true => stats::wilcoxon(x, y),
-                    false => stats::mann_whitney(x, y),
-                };
-                Comparison {
-                    difference,
-                    interval: Some((ci.low, ci.high)),
-                    p,
-                    holm: f64::NAN,
-                }
-            });
-            Cell::Values {
-                median,
-                q1,
-                q3,
-                against,
-            }
-        }
-        Some(limit) => {
-            // Over the runs with a value (paired: the pairs with both).
-            let event = |v: &f64| *v > limit;
-            let known = |v: &[f64]| v.iter().filter(|a| !a.is_nan()).count();
-            let with = x.iter().filter(|v| event(v)).count();
-            let against = compare.then(|| {
-                let base = y.iter().filter(|v| event(v)).count();
-                let p = if paired {
-                    let both = || x.iter().zip(y).filter(|(a, b)| !(a.is_nan() || b.is_nan()));
-                    let only_x = both().filter(|(a, b)| event(a) && !event(b)).count();
-                    let only_y = both().filter(|(a, b)| !event(a) && event(b)).count();
-                    stats::mcnemar_exact(only_x as u64, only_y as u64)
-                } else {
-                    let (a, c) = (with as u64, base as u64);
-                    stats::fisher_exact(a, known(x) as u64 - a, c, known(y) as u64 - c)
-                };
-                Comparison {
-                    difference: with as f64 / known(x).max(1) as f64 - base as f64 / known(y).max(1) as f64,
-                    interval: None,
-                    p,
-                    holm: f64::NAN,
-                }
-            });
-            Cell::Events {
-                with,
-                of: known(x),
-                against,
-            }
-        }
-    }
-}
-
-/// Holm's correction over every p value of the table.
-fn holm_over(rows: &mut [Row]) {
-    let ps: Vec<f64> = rows
-        .iter()
-        .flat_map(|r| &r.cells)
-        .filter_map(Cell::against)
-        .map(|a| a.p)
-        .collect();
-    let mut adjusted = stats::holm(&ps).into_iter();
-    for a in rows
-        .iter_mut()
-        .flat_map(|r| r.cells.iter_mut())
-        .filter_map(Cell::against_mut)
-    {
-        a.holm = adjusted.next().expect("one adjusted p per p");
-    }
-}
-
-impl Cell {
-    pub fn against(&self) -> Option<&Comparison> {
-        match self {
-            Cell::Values { against, .. } | Cell::Events { against, .. } => against.as_ref(),
-        }
-    }
-
-    fn against_mut(&mut self) -> Option<&mut Comparison> {
-        match self {
-            Cell::Values { against, .. } | Cell::Events { against, .. } => against.as_mut(),
-        }
-    }
 }
 
 /// Writes the table `o` asks for from `dir`'s runs.csv to `out` (or returns its text).
