@@ -29,7 +29,7 @@ check=false full=false plots=false tables=false
 # scripts this one calls build the same binary (SHOAL_FEATURES).
 $check || export SHOAL_FEATURES=pdf
 cargo build --quiet --release ${SHOAL_FEATURES:+--features "$SHOAL_FEATURES"}
-# The tables' statistics need SciPy (results/stats.py; versions in results/requirements.txt).
+# The tables are shoal table's (results/sweep_table.py lays them out; no SciPy needed).
 py="${PYTHON:-python3}"
 bin="${CARGO_TARGET_DIR:-target}/release/shoal"
 
@@ -73,18 +73,18 @@ experiment() {
   if $plots; then
     "$bin" plot "$kept" "${plot[@]}" >/dev/null
   elif $tables; then
-    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" "$@"
+    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" --bin "$bin" "$@"
   elif $check; then
     out="$(mktemp -d)"
     rerun "$sweep" "$kept" "$out"
-    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" --check "$@"
+    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" --bin "$bin" --check "$@"
     rm -rf "$out"
   else
     rm -rf "$kept"
     "$bin" sweep "scenarios/$sweep.toml" --out "$kept" --quiet
     "$bin" plot "$kept" "${plot[@]}" >/dev/null
     rm -f "$kept/manifest.json"   # wall-clock times: regenerate rather than commit
-    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" "$@"
+    "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" --bin "$bin" "$@"
   fi
 }
 

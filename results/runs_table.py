@@ -1,10 +1,10 @@
 """Writes a table of one scenario run once per seed for each row of overrides into a README
 block (between `<!-- begin:NAME` and `<!-- end:NAME -->`): each metric as median [IQR] over
-the seeds, and every row tested against the first (the same seeds, so paired: Wilcoxon
-signed-rank, exact McNemar for runs with an event; Holm within the table), as
-results/sweep_table.py writes a sweep's.
+the seeds, and every row tested against the first (the same seeds, so paired), as
+results/sweep_table.py writes a sweep's: the runs go into a runs.csv with one swept key,
+`overrides`, for `shoal table`.
 
-    python3 results/runs_table.py --bin SHOAL SCENARIO README.md NAME [--seeds N] [--set KEY=VALUE ...] \\
+    python3 results/runs_table.py [--bin SHOAL] SCENARIO README.md NAME [--seeds N] [--set KEY=VALUE ...] \\
         --metric COLUMN[=LABEL] ... [--test COLUMN ...] [--off COLUMNS=LIMIT[=LABEL] ...] [--check] < ROWS
 
 Each line of ROWS is a set of space-separated key=value overrides (--set) for one row, or
@@ -38,7 +38,6 @@ def run(binary, scenario, common, overrides, seed, tmp):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--bin", required=True)
     ap.add_argument("scenario")
     sweep_table.arguments(ap)
     ap.add_argument("--seeds", type=int, default=30)
@@ -49,9 +48,18 @@ def main():
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(os.cpu_count()) as pool:
         jobs = [(r, s) for r in rows for s in range(1, a.seeds + 1)]
         runs = list(pool.map(lambda j: run(a.bin, a.scenario, a.set, j[0], j[1], tmp), jobs))
-    text = sweep_table.table(
-        runs, ["overrides"], metrics, offs, [("overrides", rows[0])], a.test, order=[(r,) for r in rows]
-    )
+        # The runs as a sweep's runs.csv (one swept key, `overrides`; replication k on seed
+        # k + 1 in every row, so paired), for shoal table.
+        metric_cols = [c for c in runs[0] if c not in ("scenario", "seed", "status", "error", "overrides")]
+        with open(os.path.join(tmp, "runs.csv"), "w", newline="") as f:
+            w = csv.writer(f, lineterminator="\n")
+            w.writerow(["run_id", "point_id", "rep", "seed", "overrides", "status", "error", *metric_cols])
+            for (r, s), run_row in zip(jobs, runs):
+                point = rows.index(r)
+                w.writerow([f"{point}-{s}", point, s - 1, s, r, run_row["status"], run_row["error"],
+                            *(run_row[c] for c in metric_cols)])
+        text = sweep_table.table(a.bin, tmp, ["overrides"], metrics, offs, [("overrides", rows[0])], a.test,
+                                 order=[(r,) for r in rows])
     sweep_table.write(a.readme, a.name, text, a.check)
 
 

@@ -1,10 +1,11 @@
 """`shoal table`'s statistics against SciPy's on the same runs (issues 52, 53): every p value
 to 1e-6 (the difference tests, and the two one-sided tests of equivalence within the table's
 δ), every median and quartile to 1e-12 (relative), with a time that never came censored at the
-end of its group's longest run, and the intervals' Bonferroni level, on the sweeps kept in
-results/ and on synthetic sweeps that reach each of SciPy's branches (exact and asymptotic
-signed-rank and U tests, one- and two-sided, the exhaustive sign-flip test of small samples
-with ties, McNemar, Fisher).
+end of its group's longest run, the intervals' Bonferroni level and Holm over the whole table
+(several comparisons as one family), on the sweeps kept in results/ (events over two columns,
+and against another column) and on synthetic sweeps that reach each of SciPy's branches
+(exact and asymptotic signed-rank and U tests, one- and two-sided, the exhaustive sign-flip
+test of small samples with ties, McNemar, Fisher).
 
     python3 scripts/table-vs-scipy.py [SHOAL]     # SHOAL: the binary (default: the release build)
 
@@ -27,11 +28,14 @@ ROOT = Path(__file__).resolve().parent.parent
 SHOAL = sys.argv[1] if len(sys.argv) > 1 else str(Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "release" / "shoal")
 
 
-def shoal_table(folder, by, metrics):
-    out = subprocess.run([SHOAL, "table", str(folder), "--by", by, "--metrics", ",".join(metrics), "--format", "csv"],
-                         capture_output=True, text=True)
+def shoal_table(folder, comparisons, metrics):
+    """shoal table's CSV rows for [(by, against or None)] and the metrics."""
+    args = [SHOAL, "table", str(folder), "--metrics", ",".join(metrics), "--format", "csv"]
+    for by, against in comparisons:
+        args += ["--by", by] + (["--against", against] if against is not None else [])
+    out = subprocess.run(args, capture_output=True, text=True)
     if out.returncode != 0:
-        sys.exit(f"shoal table {folder} --by {by}: exit {out.returncode}: {out.stderr}")
+        sys.exit(f"{' '.join(args)}: exit {out.returncode}: {out.stderr}")
     return list(csv.DictReader(out.stdout.splitlines()))
 
 
@@ -83,46 +87,63 @@ def scipy_p(x, y, paired, event):
     return stats.mannwhitneyu(u, v).pvalue
 
 
-def name_of(t):
-    return t["metric"].removeprefix("runs with ").partition(" > ")[0]
+def holm(ps):
+    """Holm's step-down adjustment, in the order given."""
+    order = sorted((p, i) for i, p in enumerate(ps))
+    out, running = list(ps), 0.0
+    for rank, (p, i) in enumerate(order):
+        running = max(running, min(1.0, (len(ps) - rank) * p))
+        out[i] = running
+    return out
 
 
-def check(folder, by, metrics):
+def check(folder, comparisons, metrics):
+    """Every row of shoal table's CSV for `comparisons` [(by, against)] against SciPy's and
+    NumPy's values on the same runs, and Holm over the whole table."""
     rows = list(csv.DictReader(open(folder / "runs.csv")))
     header = list(rows[0].keys())
     swept = header[header.index("seed") + 1:header.index("status")]
-    groups = [k for k in swept if k != by]
-    table = shoal_table(folder, by, metrics)
-    # The baseline's rows are the ones compared with nothing.
-    baseline = next(t[by] for t in table if t["test"] == "")
+    table = shoal_table(folder, comparisons, metrics)
     tests = sum(1 for t in table if t["p"] != "")
     checked = 0
     for t in table:
-        group = {k: t[k] for k in groups}
-        value = t[by]
+        by, baseline, value = t["by"], t["against"], t[t["by"]]
+        group = {k: t[k] for k in swept if k != by}
         # Where a time that never came is censored: the group's longest run that ended ok.
         end = max((float(r["duration_s"]) for r in rows if r["status"] == "ok" and all(r[k] == v for k, v in group.items())),
-                  default=math.nan) if name_of(t) in CENSORED else math.nan
-        name, _, event = t["metric"].removeprefix("runs with ").partition(" > ")
-        event = float(event) if event else None
+                  default=math.nan) if "duration_s" in header else math.nan
+        names, _, limit = t["metric"].removeprefix("runs with ").partition(" > ")
+        event = limit != ""
+
+        def value_of(r):
+            """The run's value; for an event 1, 0 or NaN (any column above the limit)."""
+            if not event:
+                return num(r, names, end)
+            bound = num(r, limit, end) if limit in r else float(limit)
+            vs = [num(r, c, end) for c in names.split("|")]
+            if any(v > bound for v in vs):
+                return 1.0
+            return 0.0 if any(not (math.isnan(v) or math.isnan(bound)) for v in vs) else math.nan
         paired = t["test"] in ("wilcoxon", "mcnemar", "")
         if paired:
             # By replication: a run that did not end ok leaves a NaN on its side.
             reps = sorted({int(r["rep"]) for r in rows if r[by] == baseline and all(r[k] == v for k, v in group.items())})
             def aligned(v):
-                got = {int(r["rep"]): num(r, name, end) for r in runs_of(rows, by, group, v)}
+                got = {int(r["rep"]): value_of(r) for r in runs_of(rows, by, group, v)}
                 return [got.get(k, math.nan) for k in reps]
             x, y = aligned(value), aligned(baseline)
         else:
-            x = [num(r, name, end) for r in runs_of(rows, by, group, value)]
-            y = [num(r, name, end) for r in runs_of(rows, by, group, baseline)]
-        if event is None:
+            x = [value_of(r) for r in runs_of(rows, by, group, value)]
+            y = [value_of(r) for r in runs_of(rows, by, group, baseline)]
+        name = names
+        if not event:
             finite = [v for v in x if not math.isnan(v)]
             want = np.percentile(finite, [50, 25, 75]) if finite else [math.nan] * 3
             for col, w in zip(("median", "q1", "q3"), want):
                 got = float(t[col]) if t[col] else math.nan
                 if not (math.isnan(got) and math.isnan(w)) and abs(got - w) > 1e-12 * max(1.0, abs(w)):
                     sys.exit(f"{folder} {by}={value} {group} {name}: {col} {got} against numpy's {w}")
+        event = 0.5 if event else None
         if t["p"] == "":
             continue
         want = scipy_p(x, y, paired, event)
@@ -138,7 +159,13 @@ def check(folder, by, metrics):
             if not abs(got - want) <= 1e-6:
                 sys.exit(f"{folder} {by}={value} {group} {name}: TOST p {got} against SciPy's {want} (δ {t['delta']})")
             checked += 1
-    print(f"{folder.relative_to(ROOT) if folder.is_relative_to(ROOT) else folder.name} --by {by}: {checked} p values agree with SciPy's")
+    # Holm over every p value of the table, every comparison's together.
+    ps = [float(t["p"]) for t in table if t["p"] != ""]
+    for t, h in zip([t for t in table if t["p"] != ""], holm(ps)):
+        if abs(float(t["p_holm"]) - h) > 1e-12:
+            sys.exit(f"{folder} {t['by']}={t[t['by']]} {t['metric']}: Holm {t['p_holm']} against {h}")
+    where = folder.relative_to(ROOT) if folder.is_relative_to(ROOT) else folder.name
+    print(f"{where} --by {' --by '.join(b for b, _ in comparisons)}: {checked} p values agree with SciPy's")
     return checked
 
 
@@ -170,16 +197,22 @@ def synthetic(folder, paired, reps, points, rng, ties):
 
 def main():
     checked = 0
-    checked += check(ROOT / "results/dpc/loss", "planner.kind", ["pi_broken_s", "min_separation_m", "collisions>0"])
-    checked += check(ROOT / "results/dpc/loss", "channel.p", ["formation_error_final_m", "pi_broken_s>0"])
-    checked += check(ROOT / "results/channel/loss", "topology.policy", ["settle_time_s", "formation_error_final_m", "pdr"])
+    checked += check(ROOT / "results/dpc/loss", [("planner.kind", None)], ["pi_broken_s", "min_separation_m", "collisions>0"])
+    checked += check(ROOT / "results/dpc/loss", [("channel.p", None)], ["formation_error_final_m", "pi_broken_s>0"])
+    # Two comparisons as one family, and an event over two columns.
+    checked += check(ROOT / "results/dpc/loss", [("planner.kind", "independent"), ("channel.p", "0.0")],
+                     ["pi_broken_s", "formation_error_final_m|leader_goal_error_m>1"])
+    checked += check(ROOT / "results/channel/loss", [("topology.policy", None)], ["settle_time_s", "formation_error_final_m", "pdr"])
+    # An event whose limit is another column (the observer's error above 1 cm after T0).
+    checked += check(ROOT / "results/observer/t0", [("observer.initial_error_m", "1.0")],
+                     ["observer_settle_s", "observer_settle_s>observer_t0_s"])
     rng = random.Random(52)
     with tempfile.TemporaryDirectory() as tmp:
         for i, (paired, reps, ties) in enumerate([(True, 30, False), (True, 30, True), (True, 10, True), (True, 12, False),
                                                   (False, 30, False), (False, 30, True), (False, 6, False), (False, 7, True)]):
             folder = Path(tmp) / f"s{i}"
             synthetic(folder, paired, reps, 3, rng, ties)
-            checked += check(folder, "arm", ["m", "c>0", "settle_time_s"])
+            checked += check(folder, [("arm", None)], ["m", "c>0", "settle_time_s"])
     print(f"all {checked} p values agree with SciPy's to 1e-6")
 
 

@@ -198,17 +198,22 @@ def tl(
 
 def table(
     folder: Union[str, os.PathLike],
-    by: str,
-    against: Optional[str] = None,
+    by,
+    against=None,
     metrics: Optional[list] = None,
     format: str = "dataframe",
 ):
     """A sweep's comparison table, as `shoal table FOLDER --by BY` makes it (docs/sweeps.md):
     a DataFrame of `--format csv`'s columns (one row per comparison), or with format
     "markdown", "latex" or "csv" the text. `metrics`: names, or "NAME>X" for the runs where
-    NAME exceeds X; `against`: the baseline value of `by` (default: the first)."""
+    NAME exceeds X (X a number or a metric; "A|B>X": any of them); `against`: the baseline
+    value of `by` (default: the first). Several comparisons tested as one table: `by` and
+    `against` as lists of the same length."""
     import io
 
-    text = _shoal.table(str(folder), by, None if against is None else str(against), list(metrics or []),
+    def listed(v):
+        return [] if v is None else [str(x) for x in v] if isinstance(v, (list, tuple)) else [str(v)]
+
+    text = _shoal.table(str(folder), listed(by), listed(against), list(metrics or []),
                         "csv" if format == "dataframe" else format)
     return pd.read_csv(io.StringIO(text)) if format == "dataframe" else text

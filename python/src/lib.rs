@@ -351,13 +351,14 @@ fn tl(
     Ok(())
 }
 
-/// `shoal table DIR --by KEY [--against V] [--metrics ...] --format F`: the table's text.
+/// `shoal table DIR --by KEY [--against V] ... [--metrics ...] --format F`: the table's text
+/// (`by` and `against` one entry per comparison).
 #[pyfunction]
-#[pyo3(signature = (dir, by, against = None, metrics = Vec::new(), format = "csv"))]
+#[pyo3(signature = (dir, by, against = Vec::new(), metrics = Vec::new(), format = "csv"))]
 fn table(
     dir: PathBuf,
-    by: String,
-    against: Option<String>,
+    by: Vec<String>,
+    against: Vec<String>,
     metrics: Vec<String>,
     format: &str,
 ) -> PyResult<String> {

@@ -129,6 +129,12 @@ def test_table_gives_the_cli_table():
     assert shoal.table(folder, "planner.kind", metrics=["pi_broken_s"], format="markdown").startswith("| channel.p |")
     with pytest.raises(ValueError, match="not a swept key"):
         shoal.table(folder, "nope")
+    # Two comparisons, one family: as the command line's repeated --by/--against.
+    both = shoal.table(folder, ["planner.kind", "channel.p"], ["independent", "0.0"], metrics=["pi_broken_s"])
+    want = cli("table", str(folder), "--by", "planner.kind", "--against", "independent", "--by", "channel.p",
+               "--against", "0.0", "--metrics", "pi_broken_s", "--format", "csv").stdout
+    pd.testing.assert_frame_equal(both, pd.read_csv(io.StringIO(want)))
+    assert set(both["by"]) == {"planner.kind", "channel.p"}
 
 
 def test_ctrl_c_stops_a_long_run():

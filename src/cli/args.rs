@@ -212,19 +212,24 @@ pub(super) enum Command {
         width: f64,
     },
     /// A sweep's comparison table: for each value of a swept key against a baseline, every
-    /// metric's median [IQR], the difference of medians with its bootstrap 95 % interval, the
-    /// paired (Wilcoxon, McNemar) or unpaired (Mann–Whitney, Fisher) test, Holm over the table.
+    /// metric's median [IQR], the difference of medians with its Bonferroni-adjusted bootstrap
+    /// interval, the paired (Wilcoxon, McNemar) or unpaired (Mann–Whitney, Fisher) test, Holm
+    /// over the table, equivalence within each metric's smallest effect (TOST), and times
+    /// that never came censored at the run's end (docs/sweeps.md).
     Table {
         /// A sweep's output directory (runs.csv).
         dir: PathBuf,
-        /// The swept key whose values are compared (the others group the rows).
+        /// The swept key whose values are compared (the others group the rows); repeat it,
+        /// each with its --against, for several comparisons tested as one table.
+        #[arg(long, required = true)]
+        by: Vec<String>,
+        /// The value of --by the others are compared against [default: the first in
+        /// runs.csv]; one per --by when --by is repeated.
         #[arg(long)]
-        by: String,
-        /// The value of --by the others are compared against [default: the first in runs.csv].
-        #[arg(long)]
-        against: Option<String>,
-        /// Metrics, comma-separated; NAME>X compares the runs where NAME exceeds X [default:
-        /// every metric that varies].
+        against: Vec<String>,
+        /// Metrics, comma-separated; NAME>X compares the runs where NAME exceeds X (a number
+        /// or another metric; A|B>X: where any of them does) [default: every metric that
+        /// varies].
         #[arg(long, value_delimiter = ',')]
         metrics: Vec<String>,
         /// Output format: markdown, csv or latex.

@@ -108,8 +108,8 @@ fn paper_formation_block() -> String {
     )
 }
 
-/// Median and quartiles of sorted values, interpolated between order statistics as numpy's
-/// default and results/stats.py's `summary` take them.
+/// Median and quartiles of sorted values, interpolated between order statistics as NumPy's
+/// default percentile and `shoal::stats::summary` take them.
 fn median_iqr(v: &[f64]) -> (f64, f64, f64) {
     let q = |p: f64| {
         let h = p * (v.len() - 1) as f64;

@@ -45,23 +45,26 @@ fn a_paired_sweep_becomes_a_table_in_markdown_csv_and_latex() {
     assert!(!md.contains("\n- arm = b"), "{md}");
     let o = shoal(&["table", d, "--by", "arm", "--metrics", "m,c>0", "--format", "csv"]);
     let csv = String::from_utf8(o.stdout).unwrap();
-    let row = csv.lines().find(|l| l.starts_with("south,b,6,m,")).expect(&csv);
+    let row = csv
+        .lines()
+        .find(|l| l.starts_with("south,b,arm,a,6,m,"))
+        .expect(&csv);
     let f: Vec<&str> = row.split(',').collect();
     assert_eq!(
         (
-            f[13],
-            f[14].parse::<f64>().unwrap(),
-            f[15].parse::<f64>().unwrap()
+            f[15],
+            f[16].parse::<f64>().unwrap(),
+            f[17].parse::<f64>().unwrap()
         ),
         ("wilcoxon", 0.03125, 0.125)
     );
     // m has no declared smallest effect: 1 % of the baseline's median; the interval is at
     // 1 − 0.05/4 (Bonferroni over the table's four tests).
-    assert_eq!(f[12].parse::<f64>().unwrap(), 1.0 - 0.05 / 4.0);
-    assert!(f[16].parse::<f64>().unwrap() > 0.0 && f[19].is_empty(), "{row}");
+    assert_eq!(f[14].parse::<f64>().unwrap(), 1.0 - 0.05 / 4.0);
+    assert!(f[18].parse::<f64>().unwrap() > 0.0 && f[21].is_empty(), "{row}");
     let ev = csv
         .lines()
-        .find(|l| l.starts_with("south,b,6,runs with c > 0,"))
+        .find(|l| l.starts_with("south,b,arm,a,6,runs with c > 0,"))
         .expect(&csv);
     assert!(ev.contains(",6,1,,,,mcnemar,0.03125,0.125,,,,"), "{ev}");
     let out = dir.join("t.tex");
@@ -101,9 +104,17 @@ fn requests_the_sweep_cannot_answer_are_refused() {
         ),
         (
             vec!["--by", "arm", "--metrics", "nope"],
-            "--metrics nope: no such metric",
+            "--metrics nope: no metric nope in runs.csv",
         ),
-        (vec!["--by", "arm", "--metrics", "m>x"], "NAME or NAME>X"),
+        (
+            vec!["--by", "arm", "--metrics", "m>x"],
+            "--metrics m>x: no metric x in runs.csv",
+        ),
+        (vec!["--by", "arm", "--metrics", "m>"], "NAME, or NAME>X"),
+        (
+            vec!["--by", "arm", "--by", "site", "--against", "a"],
+            "give one --against per --by",
+        ),
     ] {
         let mut a = vec!["table", d];
         a.extend(args);
@@ -149,21 +160,22 @@ fn never_settled_runs_are_censored_and_small_differences_are_equivalent() {
     let field = |arm: &str, i: usize| -> String {
         let l = csv
             .lines()
-            .find(|l| l.starts_with(&format!("{arm},8,")))
+            .find(|l| l.starts_with(&format!("{arm},arm,a,8,")))
             .expect(&csv);
         l.split(',').nth(i).unwrap().to_string()
     };
-    // arm, runs, metric, median, q1, q3, censored, with_event, difference, ci_low, ci_high,
-    // ci_level, test, p, p_holm, delta, p_equivalence, p_equivalence_holm, verdict.
-    assert_eq!(field("b", 6), "4");
-    assert_eq!(field("b", 13).parse::<f64>().unwrap(), 2.0 / 256.0);
-    assert_eq!(field("b", 18), "higher");
-    assert_eq!(field("b", 16), "");
-    assert_eq!(field("c", 16).parse::<f64>().unwrap(), 1.0 / 256.0);
-    assert_eq!(field("c", 18), "equivalent");
-    assert_eq!(field("d", 13).parse::<f64>().unwrap(), 2.0 / 256.0);
-    assert_eq!(field("d", 18), "equivalent");
-    assert_eq!(field("e", 18), "");
+    // arm, by, against, runs, metric, median, q1, q3, censored, with_event, difference,
+    // ci_low, ci_high, ci_level, test, p, p_holm, delta, p_equivalence, p_equivalence_holm,
+    // verdict.
+    assert_eq!(field("b", 8), "4");
+    assert_eq!(field("b", 15).parse::<f64>().unwrap(), 2.0 / 256.0);
+    assert_eq!(field("b", 20), "higher");
+    assert_eq!(field("b", 18), "");
+    assert_eq!(field("c", 18).parse::<f64>().unwrap(), 1.0 / 256.0);
+    assert_eq!(field("c", 20), "equivalent");
+    assert_eq!(field("d", 15).parse::<f64>().unwrap(), 2.0 / 256.0);
+    assert_eq!(field("d", 20), "equivalent");
+    assert_eq!(field("e", 20), "");
     let o = shoal(&["table", d, "--by", "arm"]);
     let md = String::from_utf8(o.stdout).unwrap();
     assert!(

@@ -1,5 +1,5 @@
-//! Percentile-bootstrap intervals of a difference of medians (as results/stats.py draws them
-//! with SciPy: 9,999 resamples, the percentile method, at the level asked for: a table asks
+//! Percentile-bootstrap intervals of a difference of medians (as SciPy's `bootstrap` draws
+//! them: 9,999 resamples, the percentile method, at the level asked for: a table asks
 //! for 1 − α/m over its m tests, Bonferroni's), from a fixed seed of their own,
 //! so that a table is the same each time it is written. The resamples are not NumPy's, so an
 //! interval may differ from SciPy's in its last digits; the p values do not.

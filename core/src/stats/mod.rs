@@ -4,7 +4,7 @@
 //! runs with an event), percentile-bootstrap intervals of a difference of medians (at a level
 //! the table adjusts for its number of tests), the two one-sided tests of equivalence within
 //! a smallest effect, and Holm's correction. Each p value follows SciPy's own choice of method (exact or asymptotic) on the
-//! same data, so that a table agrees with one made by results/stats.py; a test checks them
+//! same data, so that a table agrees with one made with SciPy; a script checks them
 //! against SciPy to 1e-6 where it is installed (tests/it/table.rs).
 
 mod bootstrap;

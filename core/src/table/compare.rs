@@ -15,8 +15,8 @@ pub(super) fn cell(m: &Metric, x: &[f64], y: &[f64], compare: bool, paired: bool
         let n = v.iter().filter(|a| !a.is_nan()).count();
         k > 0 && ((n.max(1) - 1) as f64 * q).ceil() as usize >= n.saturating_sub(k)
     };
-    match m.event_above {
-        None => {
+    match m.is_event() {
+        false => {
             let (median, q1, q3) = stats::summary(x);
             let against = compare.then(|| {
                 // Paired, over the pairs with both values.
@@ -33,7 +33,7 @@ pub(super) fn cell(m: &Metric, x: &[f64], y: &[f64], compare: bool, paired: bool
                     true => stats::wilcoxon(x, y),
                     false => stats::mann_whitney(x, y),
                 };
-                let delta = smallest_effect(&m.name).against(stats::median(&ys));
+                let delta = smallest_effect(m.name()).against(stats::median(&ys));
                 let bounded = on_censored(x, never[0], 0.5) || on_censored(y, never[1], 0.5);
                 Comparison {
                     difference,
@@ -58,9 +58,10 @@ pub(super) fn cell(m: &Metric, x: &[f64], y: &[f64], compare: bool, paired: bool
                 against,
             }
         }
-        Some(limit) => {
-            // Over the runs with a value (paired: the pairs with both).
-            let event = |v: &f64| *v > limit;
+        true => {
+            // x, y: 1 for a run with the event, 0 without, NaN unknown; over the runs with
+            // a value (paired: the pairs with both).
+            let event = |v: &f64| *v > 0.5;
             let known = |v: &[f64]| v.iter().filter(|a| !a.is_nan()).count();
             let with = x.iter().filter(|v| event(v)).count();
             let against = compare.then(|| {
@@ -93,39 +94,20 @@ pub(super) fn cell(m: &Metric, x: &[f64], y: &[f64], compare: bool, paired: bool
     }
 }
 
-/// Holm's correction over every p value of the table, and apart over its equivalence tests;
-/// the number of p values (the family of the differences).
-pub(super) fn holm_over(rows: &mut [Row]) -> usize {
-    let comparisons = |rows: &[Row]| -> Vec<(f64, f64)> {
-        rows.iter()
-            .flat_map(|r| &r.cells)
-            .filter_map(Cell::against)
-            .map(|a| (a.p, a.equivalence))
-            .collect()
-    };
-    let (ps, es): (Vec<f64>, Vec<f64>) = comparisons(rows).into_iter().unzip();
-    let adjusted = stats::holm(&ps).into_iter().zip(stats::holm(&es));
-    for (a, (h, e)) in rows
-        .iter_mut()
+/// Holm's correction over every p value of the table's rows, and apart over their
+/// equivalence tests; the number of p values (the family of the differences).
+pub(super) fn holm_over<'a>(rows: impl Iterator<Item = &'a mut Row>) -> usize {
+    let mut tests: Vec<&mut Comparison> = rows
         .flat_map(|r| r.cells.iter_mut())
         .filter_map(Cell::against_mut)
-        .zip(adjusted)
+        .collect();
+    let ps: Vec<f64> = tests.iter().map(|a| a.p).collect();
+    let es: Vec<f64> = tests.iter().map(|a| a.equivalence).collect();
+    for (a, (h, e)) in tests
+        .iter_mut()
+        .zip(stats::holm(&ps).into_iter().zip(stats::holm(&es)))
     {
         (a.holm, a.equivalence_holm) = (h, e);
     }
     ps.iter().filter(|p| !p.is_nan()).count()
-}
-
-impl Cell {
-    pub fn against(&self) -> Option<&Comparison> {
-        match self {
-            Cell::Values { against, .. } | Cell::Events { against, .. } => against.as_ref(),
-        }
-    }
-
-    pub(super) fn against_mut(&mut self) -> Option<&mut Comparison> {
-        match self {
-            Cell::Values { against, .. } | Cell::Events { against, .. } => against.as_mut(),
-        }
-    }
 }

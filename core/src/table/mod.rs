@@ -14,6 +14,7 @@
 
 mod compare;
 mod format;
+mod model;
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -22,6 +23,7 @@ use crate::metrics::censored_at_end;
 use crate::stats;
 
 pub use format::Format;
+pub use model::{Cell, Comparison, Comparisons, Limit, Metric, Part, Row, Verdict};
 
 /// Why a table cannot be made: the data (exit 2) or the disk (exit 1).
 #[derive(Debug, thiserror::Error)]
@@ -85,128 +87,13 @@ impl Table {
     }
 }
 
-/// What `shoal table` is asked for.
+/// What `shoal table` is asked for: one comparison per `by` (with several, one `against`
+/// each, in order).
 pub struct Options {
-    pub by: String,
-    pub against: Option<String>,
+    pub by: Vec<String>,
+    pub against: Vec<String>,
     pub metrics: Vec<String>,
     pub format: Format,
-}
-
-/// A metric of the table: a column's values, or whether they exceed a threshold (an event).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Metric {
-    pub name: String,
-    pub event_above: Option<f64>,
-}
-
-impl Metric {
-    /// `NAME` or `NAME>X`.
-    fn parse(s: &str) -> Option<Metric> {
-        match s.split_once('>') {
-            Some((name, x)) => Some(Metric {
-                name: name.trim().to_string(),
-                event_above: Some(x.trim().parse().ok().filter(|v: &f64| v.is_finite())?),
-            }),
-            None => Some(Metric {
-                name: s.trim().to_string(),
-                event_above: None,
-            }),
-        }
-    }
-
-    pub fn label(&self) -> String {
-        match self.event_above {
-            Some(x) => format!("runs with {} > {}", self.name, format::number(x)),
-            None => self.name.clone(),
-        }
-    }
-}
-
-/// One row of the table: a setting of the other swept keys and a value of `--by`.
-pub struct Row {
-    pub group: Vec<(String, String)>,
-    pub value: String,
-    pub runs: usize,
-    /// Where a time that never came is censored: the longest run of the group, s.
-    pub end_s: f64,
-    /// Per metric: (median, q1, q3), or for an event (runs with it, runs).
-    pub cells: Vec<Cell>,
-}
-
-/// One metric of one row.
-pub enum Cell {
-    Values {
-        median: f64,
-        q1: f64,
-        q3: f64,
-        /// Runs censored at the end (a time that never came), and which of median, q1 and
-        /// q3 rest on one (a lower bound).
-        censored: usize,
-        bounds: [bool; 3],
-        /// Against the baseline (none on the baseline's own row).
-        against: Option<Comparison>,
-    },
-    Events {
-        with: usize,
-        of: usize,
-        against: Option<Comparison>,
-    },
-}
-
-/// A row's metric against the baseline's.
-pub struct Comparison {
-    /// Difference of medians (for events: of the fractions of runs), its interval at the
-    /// table's level (values only), p, and p after Holm over the table.
-    pub difference: f64,
-    pub interval: Option<(f64, f64)>,
-    pub p: f64,
-    pub holm: f64,
-    /// The smallest effect worth reporting (values only; NaN for events), the TOST p of
-    /// equivalence within ±δ, and that after Holm over the table's equivalence tests.
-    pub delta: f64,
-    pub equivalence: f64,
-    pub equivalence_holm: f64,
-}
-
-/// What a comparison finds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
-    /// Holds after Holm, and the difference is at least the smallest effect.
-    Higher,
-    Lower,
-    /// Equivalent within ±δ (TOST, after Holm).
-    Equivalent,
-    /// Neither.
-    None,
-}
-
-impl Comparison {
-    pub fn verdict(&self) -> Verdict {
-        let holds = self.holm < stats::ALPHA;
-        let large = self.delta.is_nan() || self.difference.abs() >= self.delta;
-        match () {
-            _ if holds && large && self.difference > 0.0 => Verdict::Higher,
-            _ if holds && large && self.difference < 0.0 => Verdict::Lower,
-            _ if self.equivalence_holm < stats::ALPHA => Verdict::Equivalent,
-            _ => Verdict::None,
-        }
-    }
-}
-
-/// The whole table.
-pub struct Comparisons {
-    pub by: String,
-    pub baseline: String,
-    pub paired: bool,
-    pub group_keys: Vec<String>,
-    pub metrics: Vec<Metric>,
-    pub rows: Vec<Row>,
-    /// The level of every interval: 1 − α/m over the table's m tests (Bonferroni).
-    pub level: f64,
-    /// Runs left out because they did not end `ok`, and torn rows of runs.csv left out.
-    pub failed: usize,
-    pub torn: usize,
 }
 
 fn no_column(t: &Table, column: &str) -> TableError {
@@ -224,33 +111,127 @@ fn refused(t: &Table, what: String) -> TableError {
     }
 }
 
-/// Reads `dir/runs.csv` and builds the table `o` asks for.
+/// Reads `dir/runs.csv` and builds the table `o` asks for: one comparison per `--by`, tested
+/// as one family.
 pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
     let t = Table::read(&dir.join("runs.csv"))?;
     let (seed, status) = (t.need("seed")?, t.need("status")?);
     let error = t.need("error")?;
     // runs.csv: run_id, point_id, rep, seed, the swept keys, status, error, the metrics.
     let swept: Vec<String> = t.header[seed + 1..status].to_vec();
-    if !swept.contains(&o.by) {
+    let asked = match (o.by.len(), o.against.len()) {
+        (0, _) => return Err(refused(&t, "--by: give the swept key to compare".into())),
+        (1, 0) => vec![(o.by[0].clone(), None)],
+        (b, a) if a == b => {
+            o.by.iter()
+                .cloned()
+                .zip(o.against.iter().cloned().map(Some))
+                .collect()
+        }
+        (b, a) => {
+            return Err(refused(
+                &t,
+                format!(
+                    "--by given {b} times and --against {a}: give one --against per --by (--by K1 --against V1 --by K2 --against V2)"
+                ),
+            ));
+        }
+    };
+    let ok: Vec<usize> = (0..t.rows.len()).filter(|&i| t.rows[i][status] == "ok").collect();
+    let failed = t.rows.len() - ok.len();
+    let metrics = choose_metrics(&t, error, &ok, &o.metrics)?;
+    let censoring = metrics
+        .iter()
+        .flat_map(|m| &m.columns)
+        .any(|c| censored_at_end(c))
+        || metrics
+            .iter()
+            .any(|m| matches!(&m.event, Some(Limit::Column(c)) if censored_at_end(c)));
+    let duration = match censoring {
+        true => Some(t.need("duration_s")?),
+        false => None,
+    };
+    let sweep = Sweep {
+        t: &t,
+        swept: &swept,
+        ok: &ok,
+        metrics: &metrics,
+        duration,
+    };
+    let mut parts = Vec::new();
+    // Per comparison of values: its part, and its samples (for the interval).
+    let mut samples: Vec<(usize, Sample)> = Vec::new();
+    for (by_key, against) in &asked {
+        let part = part(&sweep, by_key, against.as_deref(), |x| {
+            samples.push((parts.len(), x))
+        })?;
+        parts.push(part);
+    }
+    let tests = compare::holm_over(parts.iter_mut().flat_map(|p| p.rows.iter_mut()));
+    // Bonferroni over the table's tests: an interval that excludes 0 at 1 − α/m is a test
+    // that holds at α/m, which Holm's first step holds to.
+    let level = 1.0 - stats::ALPHA / tests.max(1) as f64;
+    for (p, x) in samples {
+        let paired = parts[p].paired;
+        if let Some(a) = parts[p].rows[x.row].cells[x.cell].against_mut() {
+            let (_, ci) = stats::difference_interval(&x.x, &x.y, paired, level);
+            a.interval = Some((ci.low, ci.high));
+        }
+    }
+    Ok(Comparisons {
+        swept,
+        metrics,
+        parts,
+        level,
+        failed,
+        torn: t.torn,
+    })
+}
+
+/// What every comparison of a table reads: the file, its swept keys, the runs that ended ok,
+/// the metrics, and the column of each run's duration (where a time can be censored).
+struct Sweep<'a> {
+    t: &'a Table,
+    swept: &'a [String],
+    ok: &'a [usize],
+    metrics: &'a [Metric],
+    duration: Option<usize>,
+}
+
+/// A comparison of values' two samples (the row's and the baseline's), for the interval the
+/// whole table's level decides.
+struct Sample {
+    row: usize,
+    cell: usize,
+    x: Vec<f64>,
+    y: Vec<f64>,
+}
+
+/// The comparison of every value of `by_key` with `against` (default: its first value), per
+/// setting of the other swept keys; each comparison of values hands its samples to `sample`.
+fn part(
+    s: &Sweep,
+    by_key: &str,
+    against: Option<&str>,
+    mut sample: impl FnMut(Sample),
+) -> Result<Part, TableError> {
+    let (t, swept, ok, metrics, duration) = (s.t, s.swept, s.ok, s.metrics, s.duration);
+    if !swept.iter().any(|k| k == by_key) {
         return Err(refused(
-            &t,
+            t,
             format!(
-                "--by {}: not a swept key (the sweep's are {})",
-                o.by,
+                "--by {by_key}: not a swept key (the sweep's are {})",
                 swept.join(", ")
             ),
         ));
     }
-    let by = t.need(&o.by)?;
-    let group_keys: Vec<String> = swept.iter().filter(|k| **k != o.by).cloned().collect();
+    let (seed, status, by) = (t.need("seed")?, t.need("status")?, t.need(by_key)?);
+    let group_keys: Vec<String> = swept.iter().filter(|k| *k != by_key).cloned().collect();
     let group_cols: Vec<usize> = group_keys.iter().map(|k| t.col(k).expect("swept")).collect();
-    let ok: Vec<usize> = (0..t.rows.len()).filter(|&i| t.rows[i][status] == "ok").collect();
-    let failed = t.rows.len() - ok.len();
-    let metrics = choose_metrics(&t, error, &ok, &o.metrics)?;
     // The values of --by and the groups, in the order of the file.
     let mut values: Vec<String> = Vec::new();
     let mut groups: Vec<Vec<String>> = Vec::new();
-    for &i in &ok {
+    for &i in ok {
         let r = &t.rows[i];
         if !values.contains(&r[by]) {
             values.push(r[by].clone());
@@ -280,16 +261,16 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
             .map(|(v, o)| o.iter().position(|x| x == v).unwrap_or(0))
             .collect::<Vec<_>>()
     });
-    let baseline = match &o.against {
+    let baseline = match against {
         Some(a) => values
             .iter()
             .find(|v| same_value(v, a))
             .cloned()
-            .ok_or_else(|| refused(&t, format!("--against {a}: {} takes {}", o.by, values.join(", "))))?,
+            .ok_or_else(|| refused(t, format!("--against {a}: {by_key} takes {}", values.join(", "))))?,
         None => values
             .first()
             .cloned()
-            .ok_or_else(|| refused(&t, "no run ended ok".into()))?,
+            .ok_or_else(|| refused(t, "no run ended ok".into()))?,
     };
     let rep = t.need("rep")?;
     let rep_of = |i: usize| t.rows[i][rep].parse::<u64>().unwrap_or(u64::MAX);
@@ -314,14 +295,7 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
                     .all(|(&a, &b)| t.rows[a][seed] == t.rows[b][seed] && rep_of(a) == rep_of(b))
         })
     });
-    let censoring = metrics.iter().any(|m| censored_at_end(&m.name));
-    let duration = match censoring {
-        true => Some(t.need("duration_s")?),
-        false => None,
-    };
     let mut rows = Vec::new();
-    // Per comparison of values: its row and cell, and the two samples (for the interval).
-    let mut samples: Vec<(usize, usize, Vec<f64>, Vec<f64>)> = Vec::new();
     for g in &groups {
         let base = runs_of(g, &baseline, true);
         // The group's longest run ended ok: where a time that never came is censored.
@@ -329,7 +303,7 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
         if let Some(c) = duration {
             for v in &values {
                 for i in runs_of(g, v, true) {
-                    end_s = end_s.max(number(&t, i, c)?);
+                    end_s = end_s.max(number(t, i, c)?);
                 }
             }
         }
@@ -341,14 +315,8 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
                 continue;
             }
             let mut cells = Vec::new();
-            for m in &metrics {
-                let col = t.need(&m.name)?;
-                let censored = censored_at_end(&m.name);
-                // A run's value; a time that never came at the group's end.
-                let value = |i: usize| -> Result<f64, TableError> {
-                    let x = number(&t, i, col)?;
-                    Ok(if censored && x.is_nan() { end_s } else { x })
-                };
+            for m in metrics {
+                let value = |i: usize| run_value(t, i, m, end_s);
                 let read = |rs: &[usize]| -> Result<Vec<f64>, TableError> {
                     match paired {
                         false => rs.iter().map(|&i| value(i)).collect(),
@@ -363,17 +331,26 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
                     }
                 };
                 let (x, y) = (read(&rs)?, read(&base)?);
-                let never = |rs: &[usize]| match censored {
-                    true => rs
+                // Runs whose time never came (of a metric of values that can be censored).
+                let never = |rs: &[usize]| -> Result<usize, TableError> {
+                    if m.is_event() || !censored_at_end(m.name()) {
+                        return Ok(0);
+                    }
+                    let col = t.need(m.name())?;
+                    Ok(rs
                         .iter()
-                        .filter(|&&i| matches!(number(&t, i, col), Ok(v) if v.is_nan()))
-                        .count(),
-                    false => 0,
+                        .filter(|&&i| matches!(number(t, i, col), Ok(v) if v.is_nan()))
+                        .count())
                 };
                 let compare = *v != baseline;
-                let c = compare::cell(m, &x, &y, compare, paired, [never(&rs), never(&base)]);
-                if compare && m.event_above.is_none() {
-                    samples.push((rows.len(), cells.len(), x, y));
+                let c = compare::cell(m, &x, &y, compare, paired, [never(&rs)?, never(&base)?]);
+                if compare && !m.is_event() {
+                    sample(Sample {
+                        row: rows.len(),
+                        cell: cells.len(),
+                        x,
+                        y,
+                    });
                 }
                 cells.push(c);
             }
@@ -386,27 +363,43 @@ pub fn comparisons(dir: &Path, o: &Options) -> Result<Comparisons, TableError> {
             });
         }
     }
-    let tests = compare::holm_over(&mut rows);
-    // Bonferroni over the table's tests: an interval that excludes 0 at 1 − α/m is a test
-    // that holds at α/m, which Holm's first step holds to.
-    let level = 1.0 - stats::ALPHA / tests.max(1) as f64;
-    for (r, c, x, y) in samples {
-        if let Some(a) = rows[r].cells[c].against_mut() {
-            let (_, ci) = stats::difference_interval(&x, &y, paired, level);
-            a.interval = Some((ci.low, ci.high));
-        }
-    }
-    Ok(Comparisons {
-        by: o.by.clone(),
+    Ok(Part {
+        by: by_key.to_string(),
         baseline,
         paired,
         group_keys,
-        metrics,
         rows,
-        level,
-        failed,
-        torn: t.torn,
     })
+}
+
+/// Run `i`'s value of `m`: its column, a time that never came at `end_s`; for an event, 1 if
+/// any of its columns exceeds the limit, 0 if none of those with a value does, NaN if none
+/// has one.
+fn run_value(t: &Table, i: usize, m: &Metric, end_s: f64) -> Result<f64, TableError> {
+    let value = |c: &str| -> Result<f64, TableError> {
+        let x = number(t, i, t.need(c)?)?;
+        Ok(if censored_at_end(c) && x.is_nan() {
+            end_s
+        } else {
+            x
+        })
+    };
+    let Some(limit) = &m.event else {
+        return value(m.name());
+    };
+    let limit = match limit {
+        Limit::Value(x) => *x,
+        Limit::Column(c) => value(c)?,
+    };
+    let mut known = false;
+    for c in &m.columns {
+        let x = value(c)?;
+        if x > limit {
+            return Ok(1.0);
+        }
+        known |= !(x.is_nan() || limit.is_nan());
+    }
+    Ok(if known { 0.0 } else { f64::NAN })
 }
 
 /// Sorts values that are all numbers by their value (others keep their order).
@@ -449,13 +442,20 @@ fn choose_metrics(
         return asked
             .iter()
             .map(|s| {
-                let m = Metric::parse(s)
-                    .ok_or_else(|| refused(t, format!("--metrics {s}: NAME or NAME>X with X a number")))?;
-                if !metric_cols.contains(&m.name) {
-                    return Err(refused(
+                let m = Metric::parse(s).ok_or_else(|| {
+                    refused(
                         t,
-                        format!("--metrics {}: no such metric in runs.csv", m.name),
-                    ));
+                        format!(
+                            "--metrics {s}: NAME, or NAME>X with X a number or a metric (A|B>X: any of them)"
+                        ),
+                    )
+                })?;
+                let limit = match &m.event {
+                    Some(Limit::Column(c)) => Some(c),
+                    _ => None,
+                };
+                if let Some(c) = m.columns.iter().chain(limit).find(|c| !metric_cols.contains(c)) {
+                    return Err(refused(t, format!("--metrics {s}: no metric {c} in runs.csv")));
                 }
                 Ok(m)
             })
@@ -475,8 +475,8 @@ fn choose_metrics(
         let finite: Vec<f64> = xs.into_iter().filter(|x| !x.is_nan()).collect();
         if finite.iter().any(|x| *x != finite[0]) {
             out.push(Metric {
-                name: name.clone(),
-                event_above: None,
+                columns: vec![name.clone()],
+                event: None,
             });
         }
     }
