@@ -17,14 +17,26 @@
 #   bash results/experiments.sh --tables  rewrites the tables from the runs.csv kept (after a
 #                                         change to the statistics alone; the single-scenario
 #                                         tables, which keep no runs, are rerun)
+#   bash results/experiments.sh --master-seed N
+#                                         reruns every experiment on another seed list (each
+#                                         sweep with master_seed N, each single-scenario table
+#                                         on its stream from N) and prints the tables, writing
+#                                         nothing: a claim rechecked on fresh seeds
+#
+# --check also reruns one claim per folder on a second seed list (results/fresh_claims.py)
+# and fails if its verdict flips.
 #
 # Run from the repository root; the tables are written by results/sweep_table.py.
 set -euo pipefail
-check=false full=false plots=false tables=false
+check=false full=false plots=false tables=false reseed=""
 [ "${1:-}" = "--check" ] && check=true
 [ "${1:-}" = "--check-full" ] && check=true full=true
 [ "${1:-}" = "--plots" ] && plots=true
 [ "${1:-}" = "--tables" ] && tables=true
+if [ "${1:-}" = "--master-seed" ]; then
+  reseed="${2:?--master-seed N: give the master seed}"
+  [[ "$reseed" =~ ^[0-9]+$ ]] || { echo "--master-seed $reseed: a whole number" >&2; exit 2; }
+fi
 # Figures with PDFs too (feature pdf) when writing; a check compares tables only. The
 # scripts this one calls build the same binary (SHOAL_FEATURES).
 $check || export SHOAL_FEATURES=pdf
@@ -70,7 +82,13 @@ experiment() {
   while [ "$1" != "--" ]; do plot+=("$1"); shift; done
   shift
   local readme="results/$folder/${DOC:-README.md}" kept="results/$folder/$name" out
-  if $plots; then
+  if [ -n "$reseed" ]; then
+    out="$(mktemp -d)"
+    "$py" results/reseed.py "scenarios/$sweep.toml" "$reseed" "$out/sweep.toml"
+    "$bin" sweep "$out/sweep.toml" --out "$out/runs" --quiet >/dev/null
+    "$py" results/sweep_table.py "$out/runs/runs.csv" "$readme" "$name" --bin "$bin" --print "$@"
+    rm -rf "$out"
+  elif $plots; then
     "$bin" plot "$kept" "${plot[@]}" >/dev/null
   elif $tables; then
     "$py" results/sweep_table.py "$kept/runs.csv" "$readme" "$name" --bin "$bin" "$@"
@@ -134,10 +152,10 @@ done
 
 # Tables of single scenarios over 30 seeds a row (results/runs_table.py).
 $plots || for t in channel/table policies/table paper/claims; do
-  PYTHON="$py" bash "results/$t.sh" $($check && echo --check)
+  PYTHON="$py" bash "results/$t.sh" $($check && echo --check) ${reseed:+--master-seed "$reseed" --print}
 done
 
-bound="$("$py" results/delay/bound.py "$bin" $($check || $plots && echo --check))"
+bound="$("$py" results/delay/bound.py "$bin" $($check || $plots || [ -n "$reseed" ] && echo --check))"
 experiment delay delay-bitrate bitrate --mark-x "$bound=shoal check's delay bound" \
   --x channel.bitrate_bps --metric formation_error_final_m --metric collisions \
   --metric settle_time_s --metric latency_p50_s -- \
@@ -222,7 +240,10 @@ experiment bathymetry bathymetry-ridge-sweep ridge \
   --compare channel.file=../channel-models/ocean-summer.toml \
   --test pdr --test lost_range --test lost_collision --test connected_fraction --test mean_lambda2
 
-if $check; then echo "results/ experiments are current"
+if $check; then
+  "$py" results/fresh_claims.py --bin "$bin"
+  echo "results/ experiments are current"
+elif [ -n "$reseed" ]; then echo "printed the experiments on master seed $reseed (nothing written)"
 elif $plots; then echo "redrew the figures in results/"
 elif $tables; then echo "rewrote the tables in results/"
 else echo "wrote the experiments in results/"; fi

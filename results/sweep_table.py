@@ -11,7 +11,7 @@ table out and words the verdicts; it needs no SciPy.
 
     python3 results/sweep_table.py RUNS.csv README.md NAME --by KEY[,KEY] \\
         --metric COLUMN[=LABEL] ... [--off COLUMN,COLUMN=LIMIT[=LABEL] ...] \\
-        [--compare KEY=BASELINE --test COLUMN ...] [--bin SHOAL] [--check]
+        [--compare KEY=BASELINE --test COLUMN ...] [--bin SHOAL] [--check | --print]
 
 `--off` (repeatable) adds a column counting the runs in which any of those columns exceeds
 LIMIT (a number or the name of another column). `--check` writes nothing and exits 1 if the
@@ -310,6 +310,7 @@ def arguments(ap):
     ap.add_argument("--off", action="append", default=[])
     ap.add_argument("--test", action="append", default=[])
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--print", action="store_true", help="print the table instead of writing the README")
     ap.add_argument("--bin", default=default_bin())
 
 
@@ -325,8 +326,12 @@ def options(a):
     return metrics, offs
 
 
-def write(readme, name, text, check):
-    """Writes the block, stamped with the commit and machine; with check, fails if stale."""
+def write(readme, name, text, check, to_stdout=False):
+    """Writes the block, stamped with the commit and machine; with check, fails if stale;
+    with to_stdout, prints it instead."""
+    if to_stdout:
+        print(f"## {readme}: {name}\n\n{text}")
+        return
     if check:
         if text not in block.body(readme, name):
             block.stale(readme, name)
@@ -348,7 +353,7 @@ def main():
     metrics, offs = options(a)
     comparisons = [tuple(c.split("=", 1)) for c in a.compare]
     text = table(a.bin, os.path.dirname(os.path.abspath(a.runs)), a.by.split(","), metrics, offs, comparisons, a.test)
-    write(a.readme, a.name, text, a.check)
+    write(a.readme, a.name, text, a.check, a.print)
 
 
 if __name__ == "__main__":

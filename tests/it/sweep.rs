@@ -361,3 +361,37 @@ fn runs_over_the_time_limit_are_recorded_as_timed_out_and_stopped_workers_start_
     assert_eq!((r.planned, r.ran, r.interrupted), (4, 0, true));
     assert_eq!(rows(&dir.join("stopped/runs.csv")).len(), 1);
 }
+
+/// Every bundled sweep draws its own seeds (issue 53): a paired sweep's seed is a hash of
+/// (master seed, replication), so two sweeps with one master seed run on one seed list, and
+/// their tables would not be independent evidence.
+#[test]
+fn no_two_bundled_sweeps_share_a_master_seed() {
+    let mut seen: std::collections::BTreeMap<String, String> = Default::default();
+    for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let text = read(&path);
+        if !text.contains("[[axes]]") {
+            continue;
+        }
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let seed = text
+            .lines()
+            .find_map(|l| l.strip_prefix("master_seed"))
+            .map(|l| {
+                l.trim_start_matches([' ', '='])
+                    .split_whitespace()
+                    .next()
+                    .unwrap_or("")
+                    .to_string()
+            })
+            .unwrap_or_else(|| panic!("{name}: no master_seed"));
+        if let Some(other) = seen.insert(seed.clone(), name.clone()) {
+            panic!("{name} and {other} share master_seed = {seed}");
+        }
+    }
+    assert!(seen.len() >= 20, "{seen:?}");
+}
