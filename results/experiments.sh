@@ -24,7 +24,8 @@
 #                                         nothing: a claim rechecked on fresh seeds
 #
 # --check also reruns one claim per folder on a second seed list (results/fresh_claims.py)
-# and fails if its verdict flips.
+# and fails if its verdict flips, and fails where a page's prose quotes a number its tables
+# no longer show (results/prose_check.py).
 #
 # Run from the repository root; the tables are written by results/sweep_table.py.
 set -euo pipefail
@@ -242,6 +243,7 @@ experiment bathymetry bathymetry-ridge-sweep ridge \
 
 if $check; then
   "$py" results/fresh_claims.py --bin "$bin"
+  "$py" results/prose_check.py
   echo "results/ experiments are current"
 elif [ -n "$reseed" ]; then echo "printed the experiments on master seed $reseed (nothing written)"
 elif $plots; then echo "redrew the figures in results/"

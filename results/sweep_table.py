@@ -151,7 +151,11 @@ def table(binary, folder, by, metrics, offs, comparisons, tests, order=None):
     shown = rows_of(shoal_table(binary, folder, comparisons[:1], [c for c, _ in metrics]))
     family = list(tests) + [event_metric(cols, limit) for cols, limit, _ in offs]
     labels = [dict(metrics).get(c, c) for c in tests] + [label for _, _, label in offs]
-    tested = rows_of(shoal_table(binary, folder, comparisons, family))
+    found_rows = shoal_table(binary, folder, comparisons, family)
+    swept = list(found_rows[0])[:list(found_rows[0]).index("by")] if found_rows else by
+    if sorted(swept) != sorted(by):
+        sys.exit(f"sweep_table.py: --by {','.join(by)}: give every swept key ({', '.join(swept)})")
+    tested = rows_of(found_rows)
     summaries = {k: ts for (b, k), ts in shown.items() if b == first}
     keys = [k for k in order if k in summaries] if order else sorted(summaries, key=sort_key)
     head = "| " + " | ".join(by) + " | runs | "
