@@ -26,7 +26,7 @@ import runs_table
 import sweep_table
 
 # (folder, sweep, its folder in results/FOLDER, the points kept, what is compared, the metric,
-# the row, its verdict[, replications of the fresh side when fewer than the sweep's])
+# the row, its verdict)
 SWEEPS = [
     ("dpc", "dpc-obstacles-loss", "loss", {"channel.p": ["0.3"]}, ("planner.kind", "independent"), "pi_broken_s",
      "dpc", "lower"),
@@ -44,11 +44,10 @@ SWEEPS = [
      "24", "higher"),
     ("ocean", "ocean-formation-sweep", "formation", {"channel.file": ["../channel-models/ocean-summer.toml"]},
      ("channel.propagation", "thorp"), "estimation_error_final_m", "rays", "higher"),
-    # Fifty nodes over a ridge cost about 18 s of CPU a run: the fresh side draws 6 pairs
-    # (all six one way give the exact signed-rank p = 2/64), not the kept 30.
-    ("bathymetry", "bathymetry-ridge-sweep", "ridge", {}, ("channel.file", "../channel-models/ocean-summer.toml"), "pdr",
-     "../channel-models/ocean-ridge.toml", "higher", 6),
 ]
+# Not here: results/bathymetry. Its sweep (fifty nodes over a ridge) costs about 18 s of CPU
+# a run, minutes even for a few fresh pairs, which CI's time cannot spare; recheck it by hand
+# with `bash results/experiments.sh --master-seed N`.
 # (folder, scenario, --set for every run, table name, seeds, baseline row, row, metric, verdict)
 TABLES = [
     ("paper", "paper-formation", ["placement.jitter_m=2", "estimator.noise_m=0.02"], "claims", 30, "none",
@@ -90,12 +89,11 @@ def main():
     a = ap.parse_args()
     failed = []
     with tempfile.TemporaryDirectory() as tmp:
-        for folder, sweep, name, narrow, (by, against), metric, row, want, *fewer in SWEEPS:
+        for folder, sweep, name, narrow, (by, against), metric, row, want in SWEEPS:
             here = os.path.join(tmp, folder)
             kept = verdict(a.bin, narrowed(f"results/{folder}/{name}/runs.csv", narrow, os.path.join(here, "kept")),
                            by, against, metric, row)
-            reseed.reseed(f"scenarios/{sweep}.toml", a.master_seed, os.path.join(here, "sweep.toml"), narrow,
-                          *fewer)
+            reseed.reseed(f"scenarios/{sweep}.toml", a.master_seed, os.path.join(here, "sweep.toml"), narrow)
             done = subprocess.run([a.bin, "sweep", os.path.join(here, "sweep.toml"), "--out",
                                    os.path.join(here, "fresh"), "--quiet"], capture_output=True, text=True)
             if done.returncode != 0:

@@ -41,9 +41,8 @@ def kept(sweep, axis, wanted):
     return out
 
 
-def reseed(sweep, master_seed, out, narrow=None, replications=None):
-    """Writes the copy of `sweep` to `out`; `narrow`: {key: [values as text]};
-    `replications`: fewer (or more) than the sweep's."""
+def reseed(sweep, master_seed, out, narrow=None):
+    """Writes the copy of `sweep` to `out`; `narrow`: {key: [values as text]}."""
     with open(sweep, "rb") as f:
         d = tomllib.load(f)
     narrow = narrow or {}
@@ -53,7 +52,7 @@ def reseed(sweep, master_seed, out, narrow=None, replications=None):
     lines = [
         f"name = {toml_value(d['name'])}",
         f"scenario = {toml_value(os.path.abspath(os.path.join(os.path.dirname(sweep), d['scenario'])))}",
-        f"replications = {replications or d['replications']}",
+        f"replications = {d['replications']}",
         f"master_seed = {int(master_seed)}",
     ]
     if "paired" in d:
