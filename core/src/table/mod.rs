@@ -358,7 +358,6 @@ fn part(
                 group: group_keys.iter().cloned().zip(g.iter().cloned()).collect(),
                 value: v.clone(),
                 runs: rs.len(),
-                end_s,
                 cells,
             });
         }

@@ -69,8 +69,6 @@ pub struct Row {
     pub group: Vec<(String, String)>,
     pub value: String,
     pub runs: usize,
-    /// Where a time that never came is censored: the longest run of the group, s.
-    pub end_s: f64,
     /// One per metric.
     pub cells: Vec<Cell>,
 }
